@@ -1,0 +1,17 @@
+//! The core's compile-time capacities. Every table is checked against these at decode,
+//! and a table compiled for a larger core is rejected with the limit named.
+
+/// Propositions (areas of interest) a label can hold: one bit each in a `u64`.
+pub const MAX_PROPS: usize = 64;
+/// Longest proposition name, in bytes.
+pub const MAX_NAME_LEN: usize = 32;
+/// DFA states; state ids are `u16`.
+pub const MAX_DFA_STATES: usize = 8192;
+/// Letters (label bit sets) in the world's alphabet.
+pub const MAX_LETTERS: usize = 4096;
+/// Entries of the dense DFA transition table (states x letters).
+pub const MAX_DFA_TRANSITIONS: usize = 1 << 20;
+/// Sections in one tables file.
+pub const MAX_SECTIONS: usize = 16;
+/// Largest tables file the vehicle accepts, in bytes.
+pub const MAX_TABLES_BYTES: usize = 16 << 20;

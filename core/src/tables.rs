@@ -1,0 +1,439 @@
+//! The tables file: the versioned container a mission is uploaded in.
+//!
+//! Layout (all integers little-endian):
+//!
+//! | bytes | field |
+//! |---|---|
+//! | 4 | magic `AUVT` |
+//! | 2 | format version |
+//! | 4 | header length `H` |
+//! | H | header, postcard: the capacities the tables need and the section list |
+//! | ... | section bodies; each entry's offset is relative to the end of the header |
+//! | 4 | CRC-32 (ISO-HDLC) of every byte before it |
+//!
+//! The CRC is checked first, so random corruption is reported as such; the structural
+//! checks that follow catch files that were built wrong but checksummed correctly.
+
+use heapless::Vec;
+use serde::{Deserialize, Serialize};
+
+use crate::capacity::{MAX_SECTIONS, MAX_TABLES_BYTES};
+use crate::dfa::Dfa;
+use crate::error::{DecodeError, DecodeErrorKind as K, Section};
+use crate::le::{Full, Reader, Sink, SinkExt};
+
+pub const MAGIC: [u8; 4] = *b"AUVT";
+pub const FORMAT_VERSION: u16 = 1;
+const PREAMBLE_LEN: usize = 10;
+const CRC_LEN: usize = 4;
+const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// CRC-32 (ISO-HDLC, as zlib) of `bytes`.
+pub fn crc32(bytes: &[u8]) -> u32 {
+    CRC32.checksum(bytes)
+}
+
+/// A capacity a table can need; ids are stable on the wire.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CapacityId {
+    Props,
+    DfaStates,
+    Letters,
+    DfaTransitions,
+}
+
+impl CapacityId {
+    pub const ALL: [CapacityId; 4] = [
+        CapacityId::Props,
+        CapacityId::DfaStates,
+        CapacityId::Letters,
+        CapacityId::DfaTransitions,
+    ];
+
+    pub const fn id(self) -> u8 {
+        match self {
+            CapacityId::Props => 1,
+            CapacityId::DfaStates => 2,
+            CapacityId::Letters => 3,
+            CapacityId::DfaTransitions => 4,
+        }
+    }
+
+    pub fn from_id(id: u8) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.id() == id)
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            CapacityId::Props => "propositions",
+            CapacityId::DfaStates => "dfa_states",
+            CapacityId::Letters => "letters",
+            CapacityId::DfaTransitions => "dfa_transitions",
+        }
+    }
+
+    /// What this core holds.
+    pub const fn limit(self) -> usize {
+        use crate::capacity::*;
+        match self {
+            CapacityId::Props => MAX_PROPS,
+            CapacityId::DfaStates => MAX_DFA_STATES,
+            CapacityId::Letters => MAX_LETTERS,
+            CapacityId::DfaTransitions => MAX_DFA_TRANSITIONS,
+        }
+    }
+}
+
+/// One capacity the tables need, as declared in the header.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Need {
+    pub id: u8,
+    pub value: u32,
+}
+
+/// Where a section's body lies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SectionEntry {
+    pub id: u8,
+    pub offset: u32,
+    pub len: u32,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+struct Header {
+    needs: Vec<Need, 16>,
+    sections: Vec<SectionEntry, MAX_SECTIONS>,
+}
+
+/// A checked tables file: CRC verified, header decoded, section bounds validated.
+#[derive(Debug, Clone)]
+pub struct Container<'a> {
+    needs: Vec<Need, 16>,
+    sections: Vec<(Section, &'a [u8]), MAX_SECTIONS>,
+    total_len: usize,
+}
+
+impl<'a> Container<'a> {
+    /// Checks magic, version, length, CRC, header and section bounds.
+    pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
+        let h = |field, kind| DecodeError::new(Section::Header, field, kind);
+        if bytes.len() > MAX_TABLES_BYTES {
+            return Err(h(
+                "file",
+                K::ExceedsCapacity {
+                    value: bytes.len() as u64,
+                    capacity: MAX_TABLES_BYTES as u64,
+                },
+            ));
+        }
+        let min = PREAMBLE_LEN + CRC_LEN;
+        if bytes.len() < min {
+            return Err(h(
+                "file",
+                K::Truncated {
+                    needed: min as u64,
+                    available: bytes.len() as u64,
+                },
+            ));
+        }
+        if bytes.get(..4) != Some(&MAGIC[..]) {
+            return Err(h("magic", K::BadMagic));
+        }
+        let (payload, crc_bytes) = bytes.split_at(bytes.len() - CRC_LEN);
+        let mut r = Reader::new(Section::Header, crc_bytes);
+        let stored: u32 = r.scalar("crc32")?;
+        let computed = crc32(payload);
+        if stored != computed {
+            return Err(h("crc32", K::CrcMismatch { stored, computed }));
+        }
+        let mut r = Reader::new(Section::Header, payload);
+        r.bytes("magic", 4)?;
+        let version: u16 = r.scalar("version")?;
+        if version != FORMAT_VERSION {
+            return Err(h(
+                "version",
+                K::UnsupportedVersion {
+                    found: version,
+                    supported: FORMAT_VERSION,
+                },
+            ));
+        }
+        let header_len: u32 = r.scalar("header_len")?;
+        let header_bytes = r.bytes("header", header_len as usize)?;
+        let mut hr = Reader::new(Section::Header, header_bytes);
+        let header: Header = hr.postcard("header")?;
+        hr.finish()?;
+        let body_len = r.remaining();
+        let body = r.bytes("body", body_len)?;
+
+        for (i, need) in header.needs.iter().enumerate() {
+            let cap = CapacityId::from_id(need.id).ok_or(
+                h(
+                    "needs.id",
+                    K::OutOfRange {
+                        value: need.id as i64,
+                        min: 1,
+                        max: 4,
+                    },
+                )
+                .at(i),
+            )?;
+            if need.value as usize > cap.limit() {
+                return Err(h(
+                    cap.name(),
+                    K::ExceedsCapacity {
+                        value: need.value as u64,
+                        capacity: cap.limit() as u64,
+                    },
+                ));
+            }
+        }
+
+        let mut sections: Vec<(Section, &'a [u8]), MAX_SECTIONS> = Vec::new();
+        for (i, e) in header.sections.iter().enumerate() {
+            let sec = match Section::from_id(e.id) {
+                Some(s) if s != Section::Header => s,
+                _ => return Err(h("sections.id", K::UnknownSection { id: e.id }).at(i)),
+            };
+            if sections.iter().any(|(s, _)| *s == sec) {
+                return Err(DecodeError::new(sec, "(section)", K::DuplicateSection));
+            }
+            let start = e.offset as usize;
+            let end = start.checked_add(e.len as usize);
+            let slice = end.and_then(|end| body.get(start..end)).ok_or(
+                h(
+                    "sections.len",
+                    K::OutOfRange {
+                        value: start as i64 + e.len as i64,
+                        min: 0,
+                        max: body.len() as i64,
+                    },
+                )
+                .at(i),
+            )?;
+            // Sections tile the body in order: no gaps, no overlaps, nothing unaccounted.
+            let expected_start: usize =
+                header.sections.iter().take(i).map(|p| p.len as usize).sum();
+            if start != expected_start {
+                return Err(h(
+                    "sections.offset",
+                    K::OutOfRange {
+                        value: start as i64,
+                        min: expected_start as i64,
+                        max: expected_start as i64,
+                    },
+                )
+                .at(i));
+            }
+            sections
+                .push((sec, slice))
+                .map_err(|_| h("sections", K::Malformed))?;
+        }
+        let covered: usize = sections.iter().map(|(_, b)| b.len()).sum();
+        if covered != body.len() {
+            return Err(h(
+                "body",
+                K::TrailingBytes {
+                    count: (body.len() - covered) as u64,
+                },
+            ));
+        }
+        Ok(Container {
+            needs: header.needs,
+            sections,
+            total_len: bytes.len(),
+        })
+    }
+
+    /// The body of `section`, if present.
+    pub fn section(&self, section: Section) -> Option<&'a [u8]> {
+        self.sections
+            .iter()
+            .find(|(s, _)| *s == section)
+            .map(|(_, b)| *b)
+    }
+
+    /// The body of `section`, or a `MissingSection` error.
+    pub fn require(&self, section: Section) -> Result<&'a [u8], DecodeError> {
+        self.section(section)
+            .ok_or(DecodeError::new(section, "(section)", K::MissingSection))
+    }
+
+    /// Sections in file order with their body sizes.
+    pub fn sections(&self) -> impl Iterator<Item = (Section, usize)> + '_ {
+        self.sections.iter().map(|(s, b)| (*s, b.len()))
+    }
+
+    /// The capacities the tables declare they need.
+    pub fn needs(&self) -> impl Iterator<Item = (CapacityId, u32)> + '_ {
+        self.needs
+            .iter()
+            .filter_map(|n| CapacityId::from_id(n.id).map(|c| (c, n.value)))
+    }
+
+    pub fn total_len(&self) -> usize {
+        self.total_len
+    }
+
+    /// Checks that a decoded count agrees with the header's declared need.
+    pub fn check_need(
+        &self,
+        cap: CapacityId,
+        actual: usize,
+        section: Section,
+    ) -> Result<(), DecodeError> {
+        match self.needs.iter().find(|n| n.id == cap.id()) {
+            Some(n) if n.value as usize >= actual => Ok(()),
+            Some(_) => Err(DecodeError::new(section, cap.name(), K::Inconsistent)),
+            None => Err(DecodeError::new(
+                Section::Header,
+                cap.name(),
+                K::MissingSection,
+            )),
+        }
+    }
+}
+
+/// Every section of a tables file, decoded and validated.
+#[derive(Debug, Clone)]
+pub struct Tables<'a> {
+    pub container: Container<'a>,
+    pub dfa: Dfa<'a>,
+}
+
+impl<'a> Tables<'a> {
+    /// Decodes and validates a whole tables file.
+    pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
+        let container = Container::decode(bytes)?;
+        let dfa = Dfa::decode(container.require(Section::Dfa)?)?;
+        container.check_need(CapacityId::DfaStates, dfa.num_states(), Section::Dfa)?;
+        container.check_need(CapacityId::Letters, dfa.num_letters(), Section::Dfa)?;
+        container.check_need(CapacityId::Props, dfa.num_props(), Section::Dfa)?;
+        container.check_need(
+            CapacityId::DfaTransitions,
+            dfa.num_states() * dfa.num_letters(),
+            Section::Dfa,
+        )?;
+        Ok(Tables { container, dfa })
+    }
+}
+
+/// A sink that feeds the CRC as bytes pass through.
+struct CrcSink<'s, S: Sink + ?Sized> {
+    inner: &'s mut S,
+    digest: crc::Digest<'static, u32>,
+}
+
+impl<S: Sink + ?Sized> Sink for CrcSink<'_, S> {
+    fn put(&mut self, bytes: &[u8]) -> Result<(), Full> {
+        self.digest.update(bytes);
+        self.inner.put(bytes)
+    }
+}
+
+/// Writes a tables file: `needs` declared in the header, then `sections` in order.
+pub fn emit<S: Sink + ?Sized>(
+    sink: &mut S,
+    needs: &[(CapacityId, u32)],
+    sections: &[(Section, &[u8])],
+) -> Result<(), Full> {
+    let mut header = Header {
+        needs: Vec::new(),
+        sections: Vec::new(),
+    };
+    for (c, v) in needs {
+        header
+            .needs
+            .push(Need {
+                id: c.id(),
+                value: *v,
+            })
+            .map_err(|_| Full)?;
+    }
+    let mut offset = 0u32;
+    for (s, b) in sections {
+        let len = u32::try_from(b.len()).map_err(|_| Full)?;
+        header
+            .sections
+            .push(SectionEntry {
+                id: s.id(),
+                offset,
+                len,
+            })
+            .map_err(|_| Full)?;
+        offset = offset.checked_add(len).ok_or(Full)?;
+    }
+    let mut hbuf = [0u8; 512];
+    let hbytes = postcard::to_slice(&header, &mut hbuf).map_err(|_| Full)?;
+    let hlen = u32::try_from(hbytes.len()).map_err(|_| Full)?;
+    let mut c = CrcSink {
+        inner: sink,
+        digest: CRC32.digest(),
+    };
+    c.put(&MAGIC)?;
+    c.scalar(FORMAT_VERSION)?;
+    c.scalar(hlen)?;
+    c.put(hbytes)?;
+    for (_, b) in sections {
+        c.put(b)?;
+    }
+    let crc = c.digest.finalize();
+    c.inner.scalar(crc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::le::SliceSink;
+
+    fn tiny() -> ([u8; 128], usize) {
+        let mut buf = [0u8; 128];
+        let mut s = SliceSink::new(&mut buf);
+        emit(
+            &mut s,
+            &[(CapacityId::Props, 1)],
+            &[(Section::World, b"abc"), (Section::Vehicle, b"de")],
+        )
+        .unwrap();
+        let n = s.len;
+        (buf, n)
+    }
+
+    #[test]
+    fn container_round_trips() {
+        let (buf, n) = tiny();
+        let c = Container::decode(&buf[..n]).unwrap();
+        assert_eq!(c.section(Section::World), Some(&b"abc"[..]));
+        assert_eq!(c.section(Section::Vehicle), Some(&b"de"[..]));
+        assert_eq!(c.section(Section::Dfa), None);
+    }
+
+    #[test]
+    fn every_single_byte_corruption_is_rejected() {
+        let (buf, n) = tiny();
+        for i in 0..n {
+            for flip in [0x01u8, 0x80, 0xff] {
+                let mut b = buf;
+                b[i] ^= flip;
+                assert!(
+                    Container::decode(&b[..n]).is_err(),
+                    "byte {i} ^ {flip:#x} accepted"
+                );
+            }
+        }
+        for cut in 0..n {
+            assert!(Container::decode(&buf[..cut]).is_err());
+        }
+    }
+
+    #[test]
+    fn structural_errors_survive_a_recomputed_crc() {
+        let (mut buf, n) = tiny();
+        // Bump the version and fix up the CRC: the version check must catch it.
+        buf[4] = 9;
+        let crc = crc32(&buf[..n - 4]);
+        buf[n - 4..n].copy_from_slice(&crc.to_le_bytes());
+        let e = Container::decode(&buf[..n]).unwrap_err();
+        assert_eq!(e.field, "version");
+    }
+}

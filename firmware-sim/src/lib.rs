@@ -1,0 +1,1 @@
+//! The vehicle computer, emulated as a host process.

@@ -1,0 +1,2 @@
+//! auvplan on the operator's laptop: mission files, the LTL compiler, table
+//! compilation, planning, simulation, plots, benchmarks and exports.

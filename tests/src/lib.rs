@@ -1,0 +1,1 @@
+//! Shared helpers for auvplan's cross-crate tests.
