@@ -28,5 +28,7 @@ pub mod dfa;
 pub mod error;
 pub mod le;
 pub mod tables;
+pub mod vehicle;
+pub mod world;
 
 pub use error::{DecodeError, DecodeErrorKind, Section};
