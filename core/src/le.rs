@@ -53,7 +53,7 @@ impl<T: LeScalar> core::fmt::Debug for LeView<'_, T> {
 impl<'a, T: LeScalar> LeView<'a, T> {
     /// A view over `bytes`, which must hold a whole number of `T`.
     pub fn new(bytes: &'a [u8]) -> Option<Self> {
-        if bytes.len() % T::SIZE != 0 {
+        if !bytes.len().is_multiple_of(T::SIZE) {
             return None;
         }
         Some(LeView {
