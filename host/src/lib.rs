@@ -1,4 +1,6 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod geo;
+pub mod import;
 pub mod mission;

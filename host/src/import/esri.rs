@@ -1,0 +1,160 @@
+//! Esri ASCII grids in degrees: a header (`ncols`, `nrows`, `xllcorner`|`xllcenter`,
+//! `yllcorner`|`yllcenter`, `cellsize`, optional `NODATA_value`), then `nrows` rows of
+//! elevations from north to south.
+
+use std::path::Path;
+
+use super::{Axis, GeoRaster, ImportError, SeafloorGrid};
+use crate::mission::Origin;
+
+pub(crate) fn read_esri_ascii(path: &Path) -> Result<GeoRaster, ImportError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ImportError::new(path, "", format!("cannot read: {e}")))?;
+    parse_esri_ascii(path, &text)
+}
+
+pub(crate) fn parse_esri_ascii(path: &Path, text: &str) -> Result<GeoRaster, ImportError> {
+    let mut lines = text.lines().enumerate().peekable();
+    let (mut ncols, mut nrows, mut cellsize, mut nodata) = (None, None, None, None);
+    let (mut xll, mut yll) = (None, None);
+    while let Some(&(ln, line)) = lines.peek() {
+        let mut parts = line.split_whitespace();
+        let Some(key) = parts.next() else {
+            lines.next();
+            continue;
+        };
+        if !key.chars().next().is_some_and(char::is_alphabetic) {
+            break;
+        }
+        let what = format!("line {} header `{key}`", ln + 1);
+        let value: f64 = parts
+            .next()
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| ImportError::new(path, &what, "expected a number after the key"))?;
+        match key.to_ascii_lowercase().as_str() {
+            "ncols" => ncols = Some(value),
+            "nrows" => nrows = Some(value),
+            "xllcorner" => xll = Some((value, false)),
+            "xllcenter" => xll = Some((value, true)),
+            "yllcorner" => yll = Some((value, false)),
+            "yllcenter" => yll = Some((value, true)),
+            "cellsize" => cellsize = Some(value),
+            "nodata_value" => nodata = Some(value),
+            _ => {
+                return Err(ImportError::new(
+                    path,
+                    &what,
+                    "expected one of ncols, nrows, xllcorner, xllcenter, yllcorner, yllcenter, \
+                     cellsize, NODATA_value",
+                ));
+            }
+        }
+        lines.next();
+    }
+    let need = |v: Option<f64>, key: &str| {
+        v.ok_or_else(|| {
+            ImportError::new(
+                path,
+                format!("header `{key}`"),
+                "expected in the header, missing",
+            )
+        })
+    };
+    let count = |v: f64, key: &str| {
+        if v >= 1.0 && v.fract() == 0.0 && v <= 1e6 {
+            Ok(v as usize)
+        } else {
+            Err(ImportError::new(
+                path,
+                format!("header `{key}`"),
+                format!("expected a positive whole number, found {v}"),
+            ))
+        }
+    };
+    let ncols = count(need(ncols, "ncols")?, "ncols")?;
+    let nrows = count(need(nrows, "nrows")?, "nrows")?;
+    let cs = need(cellsize, "cellsize")?;
+    if !(cs.is_finite() && cs > 0.0) {
+        return Err(ImportError::new(
+            path,
+            "header `cellsize`",
+            format!("expected a positive size in degrees, found {cs}"),
+        ));
+    }
+    let (x0, xc) = xll.ok_or_else(|| {
+        ImportError::new(
+            path,
+            "header `xllcorner`",
+            "expected in the header, missing",
+        )
+    })?;
+    let (y0, yc) = yll.ok_or_else(|| {
+        ImportError::new(
+            path,
+            "header `yllcorner`",
+            "expected in the header, missing",
+        )
+    })?;
+    let lon0 = if xc { x0 } else { x0 + 0.5 * cs };
+    let lat_south = if yc { y0 } else { y0 + 0.5 * cs };
+    if !(-90.0..=90.0).contains(&lat_south)
+        || !(-90.0..=90.0).contains(&(lat_south + (nrows - 1) as f64 * cs))
+    {
+        return Err(ImportError::new(
+            path,
+            "header `yllcorner`",
+            "expected latitudes in degrees (-90..90): the grid must be in longitude/latitude",
+        ));
+    }
+    let mut values = Vec::with_capacity(ncols * nrows);
+    for (ln, line) in lines {
+        for tok in line.split_whitespace() {
+            let v: f64 = tok.parse().map_err(|_| {
+                ImportError::new(
+                    path,
+                    format!("line {}", ln + 1),
+                    format!("expected a number, found `{tok}`"),
+                )
+            })?;
+            values.push(if Some(v) == nodata || !v.is_finite() {
+                f64::NAN
+            } else {
+                v
+            });
+        }
+    }
+    if values.len() != ncols * nrows {
+        return Err(ImportError::new(
+            path,
+            "data",
+            format!(
+                "expected nrows × ncols = {nrows} × {ncols} = {} values, found {}",
+                ncols * nrows,
+                values.len()
+            ),
+        ));
+    }
+    // Rows run north to south; the lat axis follows them (descending).
+    let lat = (0..nrows)
+        .map(|j| lat_south + (nrows - 1 - j) as f64 * cs)
+        .collect();
+    let lon = (0..ncols).map(|i| lon0 + i as f64 * cs).collect();
+    Ok(GeoRaster {
+        lat: Axis::new(path, "header `yllcorner`", lat)?,
+        lon: Axis::new(path, "header `xllcorner`", lon)?,
+        values,
+        what: "elevation grid".into(),
+    })
+}
+
+/// Seafloor depth (= −elevation) from an Esri ASCII grid over the workspace; see
+/// [`super::load_bathymetry`].
+pub fn load_esri_ascii(
+    path: &Path,
+    origin: &Origin,
+    x_m: [f64; 2],
+    y_m: [f64; 2],
+    resolution_m: Option<f64>,
+) -> Result<SeafloorGrid, ImportError> {
+    read_esri_ascii(path)?.resample_depth(path, origin, x_m, y_m, resolution_m)
+}

@@ -1,0 +1,221 @@
+//! Areas from the chart: boxes given in latitude/longitude, or the polygons of a
+//! GeoJSON file, mapped into the local frame as (x, y, depth) boxes.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::{ImportError, unwrap_lon};
+use crate::geo::LocalFrame;
+use crate::mission::Origin;
+
+/// Points sampled along each edge of a lat/lon box: parallels are curves in the local
+/// frame (sagitta ~ x² tan(lat) / 2R, 2 m over ±5 km at 45°), so corners alone would
+/// under-cover the box.
+const EDGE_SAMPLES: usize = 16;
+
+/// A lat/lon box (degrees) and depth range (m) -> local (`min`, `max`) as
+/// [x, y, depth]: the bounding box of its projected outline.
+pub fn geo_box_to_local(
+    origin: &Origin,
+    lat: [f64; 2],
+    lon: [f64; 2],
+    depth: [f64; 2],
+) -> Result<([f64; 3], [f64; 3]), String> {
+    for (name, r, lim) in [
+        ("lat", lat, 90.0),
+        ("lon", lon, 360.0),
+        ("depth", depth, f64::INFINITY),
+    ] {
+        if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && r[0] >= -lim && r[1] <= lim) {
+            return Err(format!(
+                "{name} = [{}, {}]: expected finite [min, max] with min <= max",
+                r[0], r[1]
+            ));
+        }
+    }
+    let frame = LocalFrame::new(origin);
+    let (lo0, lo1) = (
+        unwrap_lon(lon[0], origin.lon),
+        unwrap_lon(lon[1], origin.lon),
+    );
+    let lo1 = if lo1 < lo0 { lo1 + 360.0 } else { lo1 };
+    let mut pts = Vec::with_capacity(4 * (EDGE_SAMPLES + 1));
+    for s in 0..=EDGE_SAMPLES {
+        let f = s as f64 / EDGE_SAMPLES as f64;
+        let (la, lo) = (lat[0] + f * (lat[1] - lat[0]), lo0 + f * (lo1 - lo0));
+        pts.extend([(lat[0], lo), (lat[1], lo), (la, lo0), (la, lo1)]);
+    }
+    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for (la, lo) in pts {
+        let (x, y) = frame.to_local(la, lo);
+        min = [min[0].min(x), min[1].min(y)];
+        max = [max[0].max(x), max[1].max(y)];
+    }
+    Ok(([min[0], min[1], depth[0]], [max[0], max[1], depth[1]]))
+}
+
+/// One area read from a GeoJSON file: its name, local box and what was approximated.
+pub type GeoJsonArea = (String, [f64; 3], [f64; 3], Vec<String>);
+
+/// The Polygon / MultiPolygon features of a GeoJSON file (a FeatureCollection, one
+/// Feature or one geometry) as local boxes: each polygon's bounding box (said in a
+/// warning), named by its `name` property, its depth range from a `depth` = [min, max]
+/// property or else `default_depth`.
+pub fn areas_from_geojson(
+    path: &Path,
+    origin: &Origin,
+    default_depth: [f64; 2],
+) -> Result<Vec<GeoJsonArea>, ImportError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ImportError::new(path, "", format!("cannot read: {e}")))?;
+    let doc: Value = serde_json::from_str(&text).map_err(|e| {
+        ImportError::new(
+            path,
+            format!("line {} column {}", e.line(), e.column()),
+            format!("expected JSON: {e}"),
+        )
+    })?;
+    let features: Vec<(String, &Value)> = match doc.get("type").and_then(Value::as_str) {
+        Some("FeatureCollection") => doc
+            .get("features")
+            .and_then(Value::as_array)
+            .ok_or_else(|| ImportError::new(path, "features", "expected an array of features"))?
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (format!("features[{i}]"), f))
+            .collect(),
+        Some("Feature") => vec![("feature".to_string(), &doc)],
+        Some("Polygon" | "MultiPolygon") => vec![("geometry".to_string(), &doc)],
+        other => {
+            return Err(ImportError::new(
+                path,
+                "type",
+                format!(
+                    "expected FeatureCollection, Feature, Polygon or MultiPolygon, found {other:?}"
+                ),
+            ));
+        }
+    };
+    let frame = LocalFrame::new(origin);
+    let mut out = Vec::new();
+    for (at, f) in features {
+        let geom = if f.get("type").and_then(Value::as_str) == Some("Feature") {
+            f.get("geometry").ok_or_else(|| {
+                ImportError::new(path, format!("{at}.geometry"), "expected a geometry")
+            })?
+        } else {
+            f
+        };
+        let props = f.get("properties");
+        let name = props
+            .and_then(|p| p.get("name"))
+            .and_then(Value::as_str)
+            .map(str::to_string)
+            .ok_or_else(|| {
+                ImportError::new(
+                    path,
+                    format!("{at}.properties.name"),
+                    "expected a string naming the area",
+                )
+            })?;
+        let depth = match props.and_then(|p| p.get("depth")) {
+            None => default_depth,
+            Some(d) => match d
+                .as_array()
+                .map(|a| a.iter().map(Value::as_f64).collect::<Vec<_>>())
+            {
+                Some(v) if v.len() == 2 && v.iter().all(Option::is_some) => {
+                    [v[0].unwrap_or(0.0), v[1].unwrap_or(0.0)]
+                }
+                _ => {
+                    return Err(ImportError::new(
+                        path,
+                        format!("{at}.properties.depth"),
+                        "expected [min, max] in metres",
+                    ));
+                }
+            },
+        };
+        if !(depth[0].is_finite() && depth[1].is_finite() && depth[0] <= depth[1]) {
+            return Err(ImportError::new(
+                path,
+                format!("{at}.properties.depth"),
+                "expected [min, max] with min <= max",
+            ));
+        }
+        let gtype = geom.get("type").and_then(Value::as_str);
+        let coords = geom.get("coordinates");
+        let rings: Vec<&Value> = match (gtype, coords.and_then(Value::as_array)) {
+            (Some("Polygon"), Some(rings)) => rings.iter().take(1).collect(),
+            (Some("MultiPolygon"), Some(polys)) => polys
+                .iter()
+                .filter_map(|p| p.as_array().and_then(|r| r.first()))
+                .collect(),
+            _ => {
+                return Err(ImportError::new(
+                    path,
+                    format!("{at}.geometry"),
+                    format!("expected a Polygon or MultiPolygon with coordinates, found {gtype:?}"),
+                ));
+            }
+        };
+        let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let mut vertices = 0usize;
+        for ring in rings {
+            let pts = ring.as_array().ok_or_else(|| {
+                ImportError::new(
+                    path,
+                    format!("{at}.geometry.coordinates"),
+                    "expected rings of [lon, lat] positions",
+                )
+            })?;
+            for (k, p) in pts.iter().enumerate() {
+                let pos = p
+                    .as_array()
+                    .map(|a| a.iter().filter_map(Value::as_f64).collect::<Vec<_>>());
+                let Some([lon, lat, ..]) = pos.as_deref() else {
+                    return Err(ImportError::new(
+                        path,
+                        format!("{at}.geometry.coordinates[{k}]"),
+                        "expected a [lon, lat] position",
+                    ));
+                };
+                if !(-90.0..=90.0).contains(lat) || !lon.is_finite() {
+                    return Err(ImportError::new(
+                        path,
+                        format!("{at}.geometry.coordinates[{k}]"),
+                        format!("expected [lon, lat] in degrees, found [{lon}, {lat}]"),
+                    ));
+                }
+                let (x, y) = frame.to_local(*lat, unwrap_lon(*lon, origin.lon));
+                min = [min[0].min(x), min[1].min(y)];
+                max = [max[0].max(x), max[1].max(y)];
+                vertices += 1;
+            }
+        }
+        if vertices < 3 {
+            return Err(ImportError::new(
+                path,
+                format!("{at}.geometry.coordinates"),
+                format!("expected a polygon of at least 3 positions, found {vertices}"),
+            ));
+        }
+        let warnings = vec![format!(
+            "{}: area `{name}`: polygon of {vertices} positions taken as its bounding box \
+             x {:.0}..{:.0} m, y {:.0}..{:.0} m",
+            path.display(),
+            min[0],
+            max[0],
+            min[1],
+            max[1]
+        )];
+        out.push((
+            name,
+            [min[0], min[1], depth[0]],
+            [max[0], max[1], depth[1]],
+            warnings,
+        ));
+    }
+    Ok(out)
+}
