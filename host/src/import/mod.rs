@@ -307,15 +307,24 @@ impl GeoRaster {
             (j1 * nx + i0, (1.0 - wx) * wy),
             (j1 * nx + i1, wx * wy),
         ];
-        let (mut sum, mut wsum) = (0.0, 0.0);
+        let (mut sum, mut wsum, mut plain, mut count) = (0.0, 0.0, 0.0, 0usize);
         for (idx, w) in corners {
             let v = self.values.get(idx).copied().unwrap_or(f64::NAN);
             if v.is_finite() {
                 sum += w * v;
                 wsum += w;
+                plain += v;
+                count += 1;
             }
         }
-        Some(if wsum > 1e-12 { sum / wsum } else { f64::NAN })
+        // On a no-data sample itself, the stencil's other (zero-weight) corners stand in.
+        Some(if wsum > 1e-9 {
+            sum / wsum
+        } else if count > 0 {
+            plain / count as f64
+        } else {
+            f64::NAN
+        })
     }
 
     /// Seafloor depth (−elevation) on a regular local grid over the workspace.

@@ -87,13 +87,21 @@ pub(crate) fn coordinate(
     Ok(v.into_iter().map(|x| x * scale + offset).collect())
 }
 
+/// Looks an attribute up by listing them: asking libnetcdf for a missing attribute of
+/// a NetCDF-4 variable by name makes HDF5 print diagnostics to stderr.
+fn attr_value(var: &netcdf::Variable<'_>, name: &str) -> Option<netcdf::Result<AttributeValue>> {
+    var.attributes()
+        .find(|a| a.name() == name)
+        .map(|a| a.value())
+}
+
 /// A numeric attribute as f64 (the first element of an array attribute).
 pub(crate) fn attr_f64(
     path: &Path,
     var: &netcdf::Variable<'_>,
     name: &str,
 ) -> Result<Option<f64>, ImportError> {
-    let Some(value) = var.attribute_value(name) else {
+    let Some(value) = attr_value(var, name) else {
         return Ok(None);
     };
     let bad = |msg: String| {
@@ -125,7 +133,7 @@ pub(crate) fn attr_f64(
 }
 
 pub(crate) fn attr_string(var: &netcdf::Variable<'_>, name: &str) -> Option<String> {
-    match var.attribute_value(name)?.ok()? {
+    match attr_value(var, name)?.ok()? {
         AttributeValue::Str(s) => Some(s),
         AttributeValue::Strs(v) => v.into_iter().next(),
         _ => None,

@@ -1,0 +1,91 @@
+//! Areas from the chart: lat/lon boxes and GeoJSON polygons as local boxes.
+
+use auvplan::geo::LocalFrame;
+use auvplan::import::{areas_from_geojson, geo_box_to_local};
+use auvplan::mission::Origin;
+
+const O: Origin = Origin {
+    lat: 36.85,
+    lon: -75.98,
+};
+
+#[test]
+fn geo_box_covers_its_outline() {
+    let (lat, lon) = ([36.86, 36.87], [-75.975, -75.96]);
+    let (min, max) = geo_box_to_local(&O, lat, lon, [0.0, 40.0]).unwrap();
+    let f = LocalFrame::new(&O);
+    for la in [36.86, 36.865, 36.87] {
+        for lo in [-75.975, -75.9675, -75.96] {
+            let (x, y) = f.to_local(la, lo);
+            assert!(
+                x >= min[0] - 1e-9
+                    && x <= max[0] + 1e-9
+                    && y >= min[1] - 1e-9
+                    && y <= max[1] + 1e-9
+            );
+        }
+    }
+    // Tight: about 0.015° x 0.01° of the globe here.
+    assert!((max[0] - min[0] - 1336.0).abs() < 5.0, "{min:?} {max:?}");
+    assert!((max[1] - min[1] - 1110.0).abs() < 5.0, "{min:?} {max:?}");
+    assert_eq!((min[2], max[2]), (0.0, 40.0));
+    // 0..360 longitudes give the same box.
+    let (m2, x2) = geo_box_to_local(&O, lat, [284.025, 284.04], [0.0, 40.0]).unwrap();
+    assert!((m2[0] - min[0]).abs() < 1e-6 && (x2[1] - max[1]).abs() < 1e-6);
+    let e = geo_box_to_local(&O, [36.9, 36.8], lon, [0.0, 1.0]).unwrap_err();
+    assert!(e.starts_with("lat = [36.9, 36.8]"), "{e}");
+}
+
+#[test]
+fn geojson_polygons_become_named_boxes() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("areas");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("areas.geojson");
+    std::fs::write(
+        &path,
+        r#"{"type":"FeatureCollection","features":[
+          {"type":"Feature","properties":{"name":"reef","depth":[10,60]},
+           "geometry":{"type":"Polygon","coordinates":[[[-75.97,36.86],[-75.96,36.86],[-75.965,36.87],[-75.97,36.86]]]}},
+          {"type":"Feature","properties":{"name":"wreck"},
+           "geometry":{"type":"MultiPolygon","coordinates":[[[[284.01,36.855],[284.015,36.855],[284.015,36.86],[284.01,36.855]]]]}}
+        ]}"#,
+    )
+    .unwrap();
+    let areas = areas_from_geojson(&path, &O, [0.0, 250.0]).unwrap();
+    assert_eq!(areas.len(), 2);
+    let f = LocalFrame::new(&O);
+    let (name, min, max, warn) = &areas[0];
+    assert_eq!(name, "reef");
+    let (x0, y0) = f.to_local(36.86, -75.97);
+    let (_, y1) = f.to_local(36.87, -75.965);
+    assert!((min[0] - x0).abs() < 1e-6 && (min[1] - y0).abs() < 0.5 && (max[1] - y1).abs() < 1e-6);
+    assert_eq!((min[2], max[2]), (10.0, 60.0));
+    assert!(warn[0].contains("bounding box"), "{warn:?}");
+    let (name, min, max, _) = &areas[1];
+    assert_eq!(name, "wreck");
+    assert_eq!((min[2], max[2]), (0.0, 250.0));
+    assert!(
+        min[0] < 0.0 && max[0] < 0.0 && min[1] > 0.0,
+        "{min:?} {max:?}"
+    );
+
+    std::fs::write(
+        &path,
+        r#"{"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[]}}"#,
+    )
+    .unwrap();
+    let e = areas_from_geojson(&path, &O, [0.0, 1.0]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: feature.properties.name: expected a string naming the area",
+            path.display()
+        )
+    );
+    std::fs::write(&path, "{").unwrap();
+    let e = areas_from_geojson(&path, &O, [0.0, 1.0]).unwrap_err();
+    assert!(
+        e.to_string().contains("line 1 column 1: expected JSON"),
+        "{e}"
+    );
+}
