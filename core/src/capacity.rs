@@ -15,3 +15,15 @@ pub const MAX_DFA_TRANSITIONS: usize = 1 << 20;
 pub const MAX_SECTIONS: usize = 16;
 /// Largest tables file the vehicle accepts, in bytes.
 pub const MAX_TABLES_BYTES: usize = 16 << 20;
+/// Samples of the seafloor grid (nx * ny): 256 x 256, 256 KiB of f32.
+pub const MAX_GRID_CELLS: usize = 1 << 16;
+/// Samples of each current component (nx * ny * depths * times): 1 MiB of f32 each.
+pub const MAX_CURRENT_SAMPLES: usize = 1 << 18;
+/// Depth levels of the current field.
+pub const MAX_CURRENT_DEPTHS: usize = 64;
+/// Time slices of the current field.
+pub const MAX_CURRENT_TIMES: usize = 1024;
+/// Obstacles (spheres and boxes) in the world.
+pub const MAX_OBSTACLES: usize = 64;
+/// Areas of interest: one per proposition.
+pub const MAX_AREAS: usize = MAX_PROPS;

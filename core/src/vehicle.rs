@@ -1,9 +1,27 @@
 //! The vehicle model: a second-order AUV as MOOS-IvP's uSimMarine, driven by a helm
 //! set-point (desired heading, speed, depth) and advected by the current.
 //!
-//! CONTRACT: `propagate(params, world, state, helm, out)` advances one `dt_s` step.
+//! One step of `dt_s` (explicit, deterministic, never panics on finite input):
+//! 1. speed moves toward the desired speed (clamped to `[0, max_speed]`) by at most
+//!    `max_accel * dt` up or `max_decel * dt` down;
+//! 2. heading turns the shortest way toward the desired heading by at most
+//!    `turn_rate_limit(speed) * dt`, with the limit taken at the speed at the start of
+//!    the step: linear in speed, `max_turn_rate` at `cruise_speed`, zero at rest, and
+//!    CAPPED at `max_turn_rate` above cruise (so the documented limit always holds;
+//!    uSimMarine V22 keeps growing linearly);
+//! 3. depth moves toward the desired depth (clamped to `>= 0`) by at most
+//!    `max_depth_rate * dt`;
+//! 4. position advances by the mean of the old and new speeds along the new heading
+//!    (compass: dx = speed sin h, dy = speed cos h) plus the current at the start
+//!    state's (x, y, depth, t).
+//!
+//! The `vehicle` section is the postcard encoding of [`VehicleParams`].
 
 use serde::{Deserialize, Serialize};
+
+use crate::error::{DecodeError, DecodeErrorKind as K, Section};
+use crate::le::{Full, Reader, Sink, SinkExt};
+use crate::world::{MAX_COORD_M, World};
 
 /// Vehicle state in the local frame. Heading is compass (0 = north, clockwise).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -47,3 +65,190 @@ pub struct VehicleParams {
     pub recovery_m: Option<[f32; 2]>,
     pub start: VehicleState,
 }
+
+/// Largest propagation step accepted, s.
+pub const MAX_DT_S: f32 = 10.0;
+/// Largest speed accepted, m/s (anything faster is a units mistake).
+pub const MAX_SPEED_LIMIT_MPS: f32 = 50.0;
+
+const TAU: f32 = core::f32::consts::TAU;
+const PI: f32 = core::f32::consts::PI;
+
+/// `a` wrapped into `[0, 2 pi)`; non-finite becomes 0.
+#[inline]
+pub fn wrap_heading_rad(a: f32) -> f32 {
+    if !a.is_finite() {
+        return 0.0;
+    }
+    let w = a - TAU * libm::floorf(a / TAU);
+    if (0.0..TAU).contains(&w) { w } else { 0.0 }
+}
+
+/// The signed shortest turn from `from` to `to`, in `[-pi, pi]`.
+#[inline]
+pub fn heading_diff_rad(to: f32, from: f32) -> f32 {
+    let d = wrap_heading_rad(to - from);
+    if d > PI { d - TAU } else { d }
+}
+
+impl VehicleParams {
+    /// Turn-rate limit at `speed_mps`: linear up to cruise, capped at the max above.
+    #[inline]
+    pub fn turn_rate_limit_rad_s(&self, speed_mps: f32) -> f32 {
+        let frac = if self.cruise_speed_mps > 0.0 {
+            (speed_mps / self.cruise_speed_mps).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.max_turn_rate_rad_s * frac
+    }
+
+    /// Writes the `vehicle` section body.
+    pub fn emit<S: Sink + ?Sized>(&self, sink: &mut S) -> Result<(), Full> {
+        sink.postcard(self)
+    }
+
+    /// Decodes and validates a `vehicle` section body.
+    pub fn decode(body: &[u8]) -> Result<VehicleParams, DecodeError> {
+        let mut r = Reader::new(Section::Vehicle, body);
+        let p: VehicleParams = r.postcard("vehicle")?;
+        r.finish()?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The checks `decode` makes, naming the first bad field.
+    pub fn validate(&self) -> Result<(), DecodeError> {
+        let e = |field, kind| DecodeError::new(Section::Vehicle, field, kind);
+        let range = |field, v: f32, min: f32, max: f32| {
+            if !v.is_finite() {
+                return Err(e(field, K::NotFinite));
+            }
+            if v < min || v > max {
+                return Err(e(
+                    field,
+                    K::OutOfRange {
+                        value: v as i64,
+                        min: libm::floorf(min) as i64,
+                        max: libm::ceilf(max) as i64,
+                    },
+                ));
+            }
+            Ok(())
+        };
+        // Strictly positive: `min` is the smallest positive f32.
+        let pos = f32::MIN_POSITIVE;
+        range(
+            "max_speed_mps",
+            self.max_speed_mps,
+            pos,
+            MAX_SPEED_LIMIT_MPS,
+        )?;
+        range(
+            "cruise_speed_mps",
+            self.cruise_speed_mps,
+            pos,
+            self.max_speed_mps,
+        )?;
+        range("max_accel_mps2", self.max_accel_mps2, pos, 100.0)?;
+        range("max_decel_mps2", self.max_decel_mps2, pos, 100.0)?;
+        range("max_turn_rate_rad_s", self.max_turn_rate_rad_s, pos, 100.0)?;
+        range("max_depth_rate_mps", self.max_depth_rate_mps, pos, 100.0)?;
+        range("dt_s", self.dt_s, pos, MAX_DT_S)?;
+        range("altitude_min_m", self.altitude_min_m, 0.0, MAX_COORD_M)?;
+        range("altitude_max_m", self.altitude_max_m, 0.0, MAX_COORD_M)?;
+        if self.altitude_min_m >= self.altitude_max_m {
+            return Err(e("altitude_max_m", K::Inconsistent));
+        }
+        range("clearance_m", self.clearance_m, 0.0, MAX_COORD_M)?;
+        if let Some(t) = self.endurance_s {
+            range("endurance_s", t, pos, f32::MAX)?;
+        }
+        if let Some([x, y]) = self.recovery_m {
+            range("recovery_m", x, -MAX_COORD_M, MAX_COORD_M)?;
+            range("recovery_m", y, -MAX_COORD_M, MAX_COORD_M)?;
+        }
+        let s = &self.start;
+        range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
+        range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;
+        range("start.depth_m", s.depth_m, 0.0, MAX_COORD_M)?;
+        range("start.heading_rad", s.heading_rad, -TAU, 2.0 * TAU)?;
+        range("start.speed_mps", s.speed_mps, 0.0, self.max_speed_mps)?;
+        range("start.t_s", s.t_s, -1.0e9, 1.0e9)?;
+        Ok(())
+    }
+}
+
+/// One `dt_s` step with the current taken from the world's forecast.
+#[inline]
+pub fn propagate(
+    params: &VehicleParams,
+    world: &World<'_>,
+    s: &VehicleState,
+    helm: &Helm,
+    out: &mut VehicleState,
+) {
+    propagate_with(
+        params,
+        |x, y, d, t| world.current_mps(x, y, d, t),
+        s,
+        helm,
+        out,
+    );
+}
+
+/// One `dt_s` step with the current from `current_mps(x, y, depth, t) -> [east, north]`
+/// (the simulator injects its "true" currents here).
+#[inline]
+pub fn propagate_with(
+    params: &VehicleParams,
+    current_mps: impl Fn(f32, f32, f32, f32) -> [f32; 2],
+    s: &VehicleState,
+    helm: &Helm,
+    out: &mut VehicleState,
+) {
+    let dt = params.dt_s;
+
+    let want_speed = helm.speed_mps.clamp(0.0, params.max_speed_mps);
+    let want_speed = if want_speed.is_finite() {
+        want_speed
+    } else {
+        0.0
+    };
+    let speed0 = s.speed_mps.clamp(0.0, params.max_speed_mps);
+    let speed0 = if speed0.is_finite() { speed0 } else { 0.0 };
+    let speed = if want_speed > speed0 {
+        want_speed.min(speed0 + params.max_accel_mps2 * dt)
+    } else {
+        want_speed.max(speed0 - params.max_decel_mps2 * dt)
+    };
+
+    let max_turn = params.turn_rate_limit_rad_s(speed0) * dt;
+    let h0 = wrap_heading_rad(s.heading_rad);
+    let turn = heading_diff_rad(helm.heading_rad, h0).clamp(-max_turn, max_turn);
+    let heading = wrap_heading_rad(h0 + turn);
+
+    let want_depth = helm.depth_m.max(0.0);
+    let want_depth = if want_depth.is_finite() {
+        want_depth
+    } else {
+        s.depth_m
+    };
+    let max_dz = params.max_depth_rate_mps * dt;
+    let depth = s.depth_m + (want_depth - s.depth_m).clamp(-max_dz, max_dz);
+
+    let [cu, cv] = current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
+    let v = 0.5 * (speed0 + speed);
+    let (sin_h, cos_h) = libm::sincosf(heading);
+    *out = VehicleState {
+        x_m: s.x_m + (v * sin_h + cu) * dt,
+        y_m: s.y_m + (v * cos_h + cv) * dt,
+        depth_m: depth,
+        heading_rad: heading,
+        speed_mps: speed,
+        t_s: s.t_s + dt,
+    };
+}
+
+#[cfg(test)]
+mod tests;

@@ -2,3 +2,4 @@
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
 pub mod mission;
+pub mod world;

@@ -4,12 +4,45 @@
 //! Frame: local metres, x east, y north, depth positive down. Time in seconds from
 //! mission start.
 //!
-//! CONTRACT (shared by core, host and planner; implementations fill this module):
-//! - `WorldParts::emit` writes the `world` section; `World::decode` validates it.
-//! - Queries: `World::seafloor_depth_m(x, y)`, `World::current_mps(x, y, depth, t)`,
-//!   `World::label(p)`, `World::obstacle_clearance_m(p)`, `World::check_state(..)`.
+//! Section layout (little-endian):
+//! - `bounds`: 6 x f32 (x min/max, y min/max, depth min/max), `seafloor_uncertainty_m: f32`
+//! - seafloor: `nx: u16, ny: u16, x0_m, y0_m, dx_m, dy_m: f32`, `values: [f32; nx*ny]`
+//! - currents: `nx, ny, nz, nt: u16, x0_m, y0_m, dx_m, dy_m: f32`, `depths_m: [f32; nz]`,
+//!   `times_s: [f32; nt]`, `u_mps`, `v_mps: [f32; nx*ny*nz*nt]`
+//! - obstacles: `count: u16`, `kinds: [u8; count]` (0 sphere, 1 box),
+//!   `values: [f32; 6*count]` (sphere: centre, radius, 0, 0; box: min, max)
+//! - areas: `count: u8`, `values: [f32; 6*count]` (min, max)
+//!
+//! Queries (total once decoded; NaN inputs give some finite answer, never a panic):
+//! - [`World::seafloor_depth_m`]: bilinear, clamped at the grid edges.
+//! - [`World::current_mps`]: bilinear in (x, y), linear between depth levels, linear
+//!   between time slices; clamped outside the grid in x, y and depth, and held at the
+//!   first slice before `times_s[0]` and at the last slice after the last time.
+//! - [`World::obstacle_clearance_m`], [`World::label`] (closed boxes, [`box_contains`]).
+//! - Validity ([`World::check_state`], [`World::check_segment`]) in `validity`.
+
+// Negated float comparisons (`!(a < b)`) are deliberate: they also reject NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod interp;
+mod validity;
+
+pub use validity::{SEGMENT_RESOLUTION_M, Violation};
 
 use serde::{Deserialize, Serialize};
+
+use crate::capacity::{
+    MAX_AREAS, MAX_CURRENT_DEPTHS, MAX_CURRENT_SAMPLES, MAX_CURRENT_TIMES, MAX_GRID_CELLS,
+    MAX_OBSTACLES,
+};
+use crate::error::{DecodeError, DecodeErrorKind as K, Section};
+use crate::le::{Full, LeView, Reader, Sink, SinkExt};
+use interp::{bilinear, irregular, lerp, regular};
+
+/// Largest coordinate magnitude (m) a world may use; keeps every distance finite in f32.
+pub const MAX_COORD_M: f32 = 1.0e7;
+/// Largest current component (m/s) accepted; anything faster is a units mistake.
+pub const MAX_CURRENT_MPS: f32 = 20.0;
 
 /// Axis-aligned workspace extent.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -50,6 +83,22 @@ pub struct CurrentParts<'p> {
     pub v_mps: &'p [f32],
 }
 
+impl CurrentParts<'static> {
+    /// No current anywhere: one sample of zero.
+    pub const NONE: CurrentParts<'static> = CurrentParts {
+        nx: 1,
+        ny: 1,
+        x0_m: 0.0,
+        y0_m: 0.0,
+        dx_m: 1.0,
+        dy_m: 1.0,
+        depths_m: &[0.0],
+        times_s: &[0.0],
+        u_mps: &[0.0],
+        v_mps: &[0.0],
+    };
+}
+
 /// An obstacle in (x, y, depth).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Obstacle {
@@ -57,11 +106,68 @@ pub enum Obstacle {
     Box { min_m: [f32; 3], max_m: [f32; 3] },
 }
 
+impl Obstacle {
+    /// Signed distance from `p` to the surface: positive outside, negative inside.
+    #[inline]
+    pub fn signed_distance_m(&self, p: [f32; 3]) -> f32 {
+        match *self {
+            Obstacle::Sphere { center_m, radius_m } => {
+                let [dx, dy, dz] = sub(p, center_m);
+                libm::sqrtf(dx * dx + dy * dy + dz * dz) - radius_m
+            }
+            Obstacle::Box { min_m, max_m } => box_signed_distance(min_m, max_m, p),
+        }
+    }
+}
+
+#[inline]
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// Signed distance to a closed box: Euclidean outside, minus the distance to the
+/// nearest face inside.
+#[inline]
+fn box_signed_distance(min: [f32; 3], max: [f32; 3], p: [f32; 3]) -> f32 {
+    let mut outside = 0.0f32;
+    let mut inside = f32::NEG_INFINITY;
+    for ((lo, hi), v) in min.into_iter().zip(max).zip(p) {
+        // d > 0 outside along this axis, <= 0 inside (distance to the nearer face).
+        let d = (lo - v).max(v - hi);
+        if d > 0.0 {
+            outside += d * d;
+        }
+        inside = inside.max(d);
+    }
+    if outside > 0.0 {
+        libm::sqrtf(outside)
+    } else {
+        inside.min(0.0)
+    }
+}
+
+/// THE closed-box membership test (`min <= p <= max` on every axis), shared by the
+/// core's labels and the host's alphabet computation.
+#[inline]
+pub fn box_contains(min: [f32; 3], max: [f32; 3], p: [f32; 3]) -> bool {
+    min.into_iter()
+        .zip(max)
+        .zip(p)
+        .all(|((lo, hi), v)| lo <= v && v <= hi)
+}
+
 /// An area of interest: a closed box in (x, y, depth). Area `i` is proposition `i`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AreaBox {
     pub min_m: [f32; 3],
     pub max_m: [f32; 3],
+}
+
+impl AreaBox {
+    #[inline]
+    pub fn contains(&self, p: [f32; 3]) -> bool {
+        box_contains(self.min_m, self.max_m, p)
+    }
 }
 
 /// Everything the `world` section holds, for emitting one.
@@ -75,3 +181,510 @@ pub struct WorldParts<'p> {
     pub obstacles: &'p [Obstacle],
     pub areas: &'p [AreaBox],
 }
+
+const OBSTACLE_SPHERE: u8 = 0;
+const OBSTACLE_BOX: u8 = 1;
+
+impl WorldParts<'_> {
+    /// Writes the section body. Lengths are written as given; `World::decode` checks
+    /// them, so the host should decode what it emitted.
+    pub fn emit<S: Sink + ?Sized>(&self, sink: &mut S) -> Result<(), Full> {
+        let b = &self.bounds;
+        sink.array([
+            b.x_m[0],
+            b.x_m[1],
+            b.y_m[0],
+            b.y_m[1],
+            b.depth_m[0],
+            b.depth_m[1],
+        ])?;
+        sink.scalar(self.seafloor_uncertainty_m)?;
+        let g = &self.seafloor;
+        sink.scalar(g.nx)?;
+        sink.scalar(g.ny)?;
+        sink.array([g.x0_m, g.y0_m, g.dx_m, g.dy_m])?;
+        sink.array(g.values.iter().copied())?;
+        let c = &self.currents;
+        let nz = u16::try_from(c.depths_m.len()).map_err(|_| Full)?;
+        let nt = u16::try_from(c.times_s.len()).map_err(|_| Full)?;
+        sink.array([c.nx, c.ny, nz, nt])?;
+        sink.array([c.x0_m, c.y0_m, c.dx_m, c.dy_m])?;
+        sink.array(c.depths_m.iter().copied())?;
+        sink.array(c.times_s.iter().copied())?;
+        sink.array(c.u_mps.iter().copied())?;
+        sink.array(c.v_mps.iter().copied())?;
+        let no = u16::try_from(self.obstacles.len()).map_err(|_| Full)?;
+        sink.scalar(no)?;
+        for o in self.obstacles {
+            sink.scalar(match o {
+                Obstacle::Sphere { .. } => OBSTACLE_SPHERE,
+                Obstacle::Box { .. } => OBSTACLE_BOX,
+            })?;
+        }
+        for o in self.obstacles {
+            match *o {
+                Obstacle::Sphere { center_m, radius_m } => {
+                    sink.array(center_m)?;
+                    sink.array([radius_m, 0.0, 0.0])?;
+                }
+                Obstacle::Box { min_m, max_m } => {
+                    sink.array(min_m)?;
+                    sink.array(max_m)?;
+                }
+            }
+        }
+        let na = u8::try_from(self.areas.len()).map_err(|_| Full)?;
+        sink.scalar(na)?;
+        for a in self.areas {
+            sink.array(a.min_m)?;
+            sink.array(a.max_m)?;
+        }
+        Ok(())
+    }
+}
+
+/// A validated regular (x, y) grid view.
+#[derive(Debug, Clone, Copy)]
+struct GridView<'a> {
+    nx: u16,
+    ny: u16,
+    x0_m: f32,
+    y0_m: f32,
+    dx_m: f32,
+    dy_m: f32,
+    values: LeView<'a, f32>,
+}
+
+/// A validated current field view.
+#[derive(Debug, Clone, Copy)]
+struct CurrentView<'a> {
+    nx: u16,
+    ny: u16,
+    x0_m: f32,
+    y0_m: f32,
+    dx_m: f32,
+    dy_m: f32,
+    depths_m: LeView<'a, f32>,
+    times_s: LeView<'a, f32>,
+    u_mps: LeView<'a, f32>,
+    v_mps: LeView<'a, f32>,
+}
+
+/// A validated world view over a `world` section body.
+#[derive(Debug, Clone, Copy)]
+pub struct World<'a> {
+    bounds: Bounds,
+    uncertainty_m: f32,
+    seafloor: GridView<'a>,
+    currents: CurrentView<'a>,
+    obstacle_kinds: LeView<'a, u8>,
+    obstacle_values: LeView<'a, f32>,
+    area_values: LeView<'a, f32>,
+}
+
+fn range_err(r: &Reader<'_>, field: &'static str, v: f32, min: f32, max: f32) -> DecodeError {
+    let v = if v.is_finite() { v as i64 } else { i64::MAX };
+    r.err(
+        field,
+        K::OutOfRange {
+            value: v,
+            min: libm::floorf(min) as i64,
+            max: libm::ceilf(max) as i64,
+        },
+    )
+}
+
+/// A finite coordinate within `MAX_COORD_M`.
+fn coord(r: &mut Reader<'_>, field: &'static str) -> Result<f32, DecodeError> {
+    let v = r.f32(field)?;
+    if v.abs() > MAX_COORD_M {
+        return Err(range_err(r, field, v, -MAX_COORD_M, MAX_COORD_M));
+    }
+    Ok(v)
+}
+
+/// A grid spacing: positive and at most `MAX_COORD_M`.
+fn spacing(r: &mut Reader<'_>, field: &'static str) -> Result<f32, DecodeError> {
+    let v = r.f32(field)?;
+    if !(v > 0.0 && v <= MAX_COORD_M) {
+        return Err(range_err(r, field, v, 0.0, MAX_COORD_M));
+    }
+    Ok(v)
+}
+
+fn side(r: &mut Reader<'_>, field: &'static str) -> Result<u16, DecodeError> {
+    let n: u16 = r.scalar(field)?;
+    if n == 0 {
+        return Err(r.err(
+            field,
+            K::OutOfRange {
+                value: 0,
+                min: 1,
+                max: u16::MAX as i64,
+            },
+        ));
+    }
+    Ok(n)
+}
+
+fn coord_array<'a>(
+    r: &mut Reader<'a>,
+    field: &'static str,
+    n: usize,
+    capacity: usize,
+) -> Result<LeView<'a, f32>, DecodeError> {
+    let v = r.f32_array(field, n, capacity)?;
+    if let Some(i) = v.iter().position(|x| x.abs() > MAX_COORD_M) {
+        let x = v.get(i).unwrap_or(0.0);
+        return Err(range_err(r, field, x, -MAX_COORD_M, MAX_COORD_M).at(i));
+    }
+    Ok(v)
+}
+
+fn strictly_increasing(
+    r: &Reader<'_>,
+    field: &'static str,
+    v: &LeView<'_, f32>,
+) -> Result<(), DecodeError> {
+    let mut prev = f32::NEG_INFINITY;
+    for (i, x) in v.iter().enumerate() {
+        if !(x > prev) {
+            return Err(r.err(field, K::NotSorted { index: i as u64 }));
+        }
+        prev = x;
+    }
+    Ok(())
+}
+
+impl<'a> World<'a> {
+    /// Decodes and validates a world section body.
+    pub fn decode(body: &'a [u8]) -> Result<World<'a>, DecodeError> {
+        let mut r = Reader::new(Section::World, body);
+        let bx = [coord(&mut r, "bounds.x_m")?, coord(&mut r, "bounds.x_m")?];
+        let by = [coord(&mut r, "bounds.y_m")?, coord(&mut r, "bounds.y_m")?];
+        let bd = [
+            coord(&mut r, "bounds.depth_m")?,
+            coord(&mut r, "bounds.depth_m")?,
+        ];
+        if !(bx[0] < bx[1]) {
+            return Err(r.err("bounds.x_m", K::NotSorted { index: 1 }));
+        }
+        if !(by[0] < by[1]) {
+            return Err(r.err("bounds.y_m", K::NotSorted { index: 1 }));
+        }
+        if bd[0] < 0.0 {
+            return Err(range_err(&r, "bounds.depth_m", bd[0], 0.0, MAX_COORD_M).at(0));
+        }
+        if !(bd[0] < bd[1]) {
+            return Err(r.err("bounds.depth_m", K::NotSorted { index: 1 }));
+        }
+        let bounds = Bounds {
+            x_m: bx,
+            y_m: by,
+            depth_m: bd,
+        };
+        let uncertainty_m = r.f32("seafloor_uncertainty_m")?;
+        if !(0.0..=MAX_COORD_M).contains(&uncertainty_m) {
+            return Err(range_err(
+                &r,
+                "seafloor_uncertainty_m",
+                uncertainty_m,
+                0.0,
+                MAX_COORD_M,
+            ));
+        }
+
+        let nx = side(&mut r, "seafloor.nx")?;
+        let ny = side(&mut r, "seafloor.ny")?;
+        let cells = nx as usize * ny as usize;
+        if cells > MAX_GRID_CELLS {
+            return Err(r.err(
+                "seafloor.values",
+                K::ExceedsCapacity {
+                    value: cells as u64,
+                    capacity: MAX_GRID_CELLS as u64,
+                },
+            ));
+        }
+        let seafloor = GridView {
+            nx,
+            ny,
+            x0_m: coord(&mut r, "seafloor.x0_m")?,
+            y0_m: coord(&mut r, "seafloor.y0_m")?,
+            dx_m: spacing(&mut r, "seafloor.dx_m")?,
+            dy_m: spacing(&mut r, "seafloor.dy_m")?,
+            values: coord_array(&mut r, "seafloor.values", cells, MAX_GRID_CELLS)?,
+        };
+
+        let nx = side(&mut r, "currents.nx")?;
+        let ny = side(&mut r, "currents.ny")?;
+        let nz = side(&mut r, "currents.nz")?;
+        let nt = side(&mut r, "currents.nt")?;
+        if nz as usize > MAX_CURRENT_DEPTHS {
+            return Err(r.err(
+                "currents.depths_m",
+                K::ExceedsCapacity {
+                    value: nz as u64,
+                    capacity: MAX_CURRENT_DEPTHS as u64,
+                },
+            ));
+        }
+        if nt as usize > MAX_CURRENT_TIMES {
+            return Err(r.err(
+                "currents.times_s",
+                K::ExceedsCapacity {
+                    value: nt as u64,
+                    capacity: MAX_CURRENT_TIMES as u64,
+                },
+            ));
+        }
+        let samples = nx as usize * ny as usize * nz as usize * nt as usize;
+        if samples > MAX_CURRENT_SAMPLES {
+            return Err(r.err(
+                "currents.u_mps",
+                K::ExceedsCapacity {
+                    value: samples as u64,
+                    capacity: MAX_CURRENT_SAMPLES as u64,
+                },
+            ));
+        }
+        let x0_m = coord(&mut r, "currents.x0_m")?;
+        let y0_m = coord(&mut r, "currents.y0_m")?;
+        let dx_m = spacing(&mut r, "currents.dx_m")?;
+        let dy_m = spacing(&mut r, "currents.dy_m")?;
+        let depths_m = coord_array(&mut r, "currents.depths_m", nz as usize, MAX_CURRENT_DEPTHS)?;
+        strictly_increasing(&r, "currents.depths_m", &depths_m)?;
+        // Times up to ~ 300 years; the cap only keeps arithmetic finite.
+        let times_s = coord_array(&mut r, "currents.times_s", nt as usize, MAX_CURRENT_TIMES)?;
+        strictly_increasing(&r, "currents.times_s", &times_s)?;
+        let mut component = |field| -> Result<LeView<'a, f32>, DecodeError> {
+            let v = r.f32_array(field, samples, MAX_CURRENT_SAMPLES)?;
+            if let Some(i) = v.iter().position(|x| x.abs() > MAX_CURRENT_MPS) {
+                let x = v.get(i).unwrap_or(0.0);
+                return Err(range_err(&r, field, x, -MAX_CURRENT_MPS, MAX_CURRENT_MPS).at(i));
+            }
+            Ok(v)
+        };
+        let u_mps = component("currents.u_mps")?;
+        let v_mps = component("currents.v_mps")?;
+        let currents = CurrentView {
+            nx,
+            ny,
+            x0_m,
+            y0_m,
+            dx_m,
+            dy_m,
+            depths_m,
+            times_s,
+            u_mps,
+            v_mps,
+        };
+
+        let no: u16 = r.scalar("obstacles.count")?;
+        let no = no as usize;
+        let obstacle_kinds: LeView<'a, u8> = r.array("obstacles.kinds", no, MAX_OBSTACLES)?;
+        let obstacle_values = coord_array(&mut r, "obstacles.values", no * 6, MAX_OBSTACLES * 6)?;
+        for i in 0..no {
+            let val = |k: usize| obstacle_values.get(i * 6 + k).unwrap_or(0.0);
+            match obstacle_kinds.get(i) {
+                Some(OBSTACLE_SPHERE) => {
+                    let radius = val(3);
+                    if !(radius > 0.0) {
+                        return Err(
+                            range_err(&r, "obstacles.radius_m", radius, 0.0, MAX_COORD_M).at(i),
+                        );
+                    }
+                    if val(4) != 0.0 || val(5) != 0.0 {
+                        return Err(r.err("obstacles.values", K::Inconsistent).at(i));
+                    }
+                }
+                Some(OBSTACLE_BOX) => {
+                    if !(0..3).all(|a| val(a) <= val(a + 3)) {
+                        return Err(r.err("obstacles.max_m", K::Inconsistent).at(i));
+                    }
+                }
+                k => {
+                    return Err(r
+                        .err(
+                            "obstacles.kinds",
+                            K::OutOfRange {
+                                value: k.unwrap_or(0) as i64,
+                                min: 0,
+                                max: 1,
+                            },
+                        )
+                        .at(i));
+                }
+            }
+        }
+
+        let na: u8 = r.scalar("areas.count")?;
+        let na = na as usize;
+        let area_values = coord_array(&mut r, "areas.values", na * 6, MAX_AREAS * 6)?;
+        for i in 0..na {
+            let val = |k: usize| area_values.get(i * 6 + k).unwrap_or(0.0);
+            if !(0..3).all(|a| val(a) <= val(a + 3)) {
+                return Err(r.err("areas.max_m", K::Inconsistent).at(i));
+            }
+        }
+        r.finish()?;
+        Ok(World {
+            bounds,
+            uncertainty_m,
+            seafloor,
+            currents,
+            obstacle_kinds,
+            obstacle_values,
+            area_values,
+        })
+    }
+
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
+
+    /// Added to the band's minimum altitude.
+    pub fn seafloor_uncertainty_m(&self) -> f32 {
+        self.uncertainty_m
+    }
+
+    /// Seafloor depth at (x, y): bilinear between grid nodes, clamped at the edges.
+    #[inline]
+    pub fn seafloor_depth_m(&self, x_m: f32, y_m: f32) -> f32 {
+        let g = &self.seafloor;
+        let bx = regular(x_m, g.x0_m, g.dx_m, g.nx as usize);
+        let by = regular(y_m, g.y0_m, g.dy_m, g.ny as usize);
+        bilinear(&g.values, 0, g.nx as usize, bx, by)
+    }
+
+    /// Seafloor grid shape `(nx, ny, x0_m, y0_m, dx_m, dy_m)`, for plots and exports.
+    pub fn seafloor_grid(&self) -> (u16, u16, f32, f32, f32, f32) {
+        let g = &self.seafloor;
+        (g.nx, g.ny, g.x0_m, g.y0_m, g.dx_m, g.dy_m)
+    }
+
+    /// The seafloor sample at node (i, j).
+    pub fn seafloor_node_m(&self, i: usize, j: usize) -> Option<f32> {
+        let g = &self.seafloor;
+        if i >= g.nx as usize || j >= g.ny as usize {
+            return None;
+        }
+        g.values.get(j * g.nx as usize + i)
+    }
+
+    /// Current (east, north) m/s at (x, y, depth, t). Bilinear in (x, y), linear in
+    /// depth between levels and in time between slices; clamped outside the grid and
+    /// the depth levels, held at the first / last slice before / after the tabulated
+    /// times.
+    #[inline]
+    pub fn current_mps(&self, x_m: f32, y_m: f32, depth_m: f32, t_s: f32) -> [f32; 2] {
+        let c = &self.currents;
+        let (nx, ny) = (c.nx as usize, c.ny as usize);
+        let nz = c.depths_m.len();
+        let bx = regular(x_m, c.x0_m, c.dx_m, nx);
+        let by = regular(y_m, c.y0_m, c.dy_m, ny);
+        let bz = irregular(depth_m, &c.depths_m);
+        let bt = irregular(t_s, &c.times_s);
+        let plane = nx * ny;
+        let at_level = |t: usize, k: usize| {
+            let base = (t * nz + k) * plane;
+            [
+                bilinear(&c.u_mps, base, nx, bx, by),
+                bilinear(&c.v_mps, base, nx, bx, by),
+            ]
+        };
+        let at_time = |t: usize| {
+            let a = at_level(t, bz.lo);
+            if bz.w == 0.0 {
+                a
+            } else {
+                let b = at_level(t, bz.hi);
+                [lerp(a[0], b[0], bz.w), lerp(a[1], b[1], bz.w)]
+            }
+        };
+        let a = at_time(bt.lo);
+        if bt.w == 0.0 {
+            a
+        } else {
+            let b = at_time(bt.hi);
+            [lerp(a[0], b[0], bt.w), lerp(a[1], b[1], bt.w)]
+        }
+    }
+
+    /// Tabulated current times `(first, last)`; outside them the field is held.
+    pub fn current_time_range_s(&self) -> (f32, f32) {
+        let t = &self.currents.times_s;
+        (
+            t.get(0).unwrap_or(0.0),
+            t.get(t.len().saturating_sub(1)).unwrap_or(0.0),
+        )
+    }
+
+    pub fn num_obstacles(&self) -> usize {
+        self.obstacle_kinds.len()
+    }
+
+    /// Obstacle `i`.
+    pub fn obstacle(&self, i: usize) -> Option<Obstacle> {
+        let kind = self.obstacle_kinds.get(i)?;
+        let base = i.checked_mul(6)?;
+        let v = |k: usize| self.obstacle_values.get(base + k).unwrap_or(0.0);
+        Some(match kind {
+            OBSTACLE_SPHERE => Obstacle::Sphere {
+                center_m: [v(0), v(1), v(2)],
+                radius_m: v(3),
+            },
+            _ => Obstacle::Box {
+                min_m: [v(0), v(1), v(2)],
+                max_m: [v(3), v(4), v(5)],
+            },
+        })
+    }
+
+    pub fn obstacles(&self) -> impl Iterator<Item = Obstacle> + '_ {
+        (0..self.num_obstacles()).filter_map(|i| self.obstacle(i))
+    }
+
+    /// Distance from (x, y, depth) to the nearest obstacle surface: negative (or 0 on
+    /// a box's surface) inside one, `f32::INFINITY` when there are none.
+    #[inline]
+    pub fn obstacle_clearance_m(&self, x_m: f32, y_m: f32, depth_m: f32) -> f32 {
+        let p = [x_m, y_m, depth_m];
+        self.obstacles()
+            .map(|o| o.signed_distance_m(p))
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    pub fn num_areas(&self) -> usize {
+        self.area_values.len() / 6
+    }
+
+    /// Area `i` (proposition `i`).
+    pub fn area(&self, i: usize) -> Option<AreaBox> {
+        if i >= self.num_areas() {
+            return None;
+        }
+        let v = |k: usize| self.area_values.get(i * 6 + k).unwrap_or(0.0);
+        Some(AreaBox {
+            min_m: [v(0), v(1), v(2)],
+            max_m: [v(3), v(4), v(5)],
+        })
+    }
+
+    pub fn areas(&self) -> impl Iterator<Item = AreaBox> + '_ {
+        (0..self.num_areas()).filter_map(|i| self.area(i))
+    }
+
+    /// The label at (x, y, depth): bit `i` set when area `i`'s closed box holds it.
+    #[inline]
+    pub fn label(&self, x_m: f32, y_m: f32, depth_m: f32) -> u64 {
+        let p = [x_m, y_m, depth_m];
+        self.areas()
+            .enumerate()
+            .filter(|(_, a)| a.contains(p))
+            .fold(0u64, |l, (i, _)| l | (1u64 << i))
+    }
+}
+
+#[cfg(test)]
+mod tests;

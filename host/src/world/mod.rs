@@ -1,0 +1,488 @@
+//! Building the `world` section from a mission: the `[world]` and `[areas]` tables
+//! become owned grids ([`WorldData`]), emitted as [`WorldParts`] and decoded back into
+//! the core's [`World`] for host-side queries. Also the `[vehicle]` table ->
+//! [`VehicleParams`].
+//!
+//! Generation is seeded (`Xoshiro256PlusPlus::seed_from_u64`), so the same mission
+//! always gives the same bytes.
+
+mod currents;
+mod seafloor;
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
+use auvplan_core::vehicle::{VehicleParams, VehicleState, wrap_heading_rad};
+use auvplan_core::world::{AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts};
+use auvplan_core::{DecodeError, Section};
+
+use crate::mission::{AreaSpec, Mission, ObstacleSpec, VehicleSpec, WorldSpec};
+
+pub use currents::{GyreField, gyres_eddies};
+
+/// A bad mission value: the field path (`world.currents.max_speed`) and what was
+/// expected.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WorldError {
+    pub path: String,
+    pub message: String,
+}
+
+impl WorldError {
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        WorldError {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for WorldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.path, self.message)
+    }
+}
+
+impl std::error::Error for WorldError {}
+
+/// An owned regular (x, y) grid; see [`GridParts`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridData {
+    pub nx: u16,
+    pub ny: u16,
+    pub x0_m: f32,
+    pub y0_m: f32,
+    pub dx_m: f32,
+    pub dy_m: f32,
+    pub values: Vec<f32>,
+}
+
+impl GridData {
+    pub fn parts(&self) -> GridParts<'_> {
+        GridParts {
+            nx: self.nx,
+            ny: self.ny,
+            x0_m: self.x0_m,
+            y0_m: self.y0_m,
+            dx_m: self.dx_m,
+            dy_m: self.dy_m,
+            values: &self.values,
+        }
+    }
+}
+
+/// An owned current field; see [`CurrentParts`] for the layout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurrentData {
+    pub nx: u16,
+    pub ny: u16,
+    pub x0_m: f32,
+    pub y0_m: f32,
+    pub dx_m: f32,
+    pub dy_m: f32,
+    pub depths_m: Vec<f32>,
+    pub times_s: Vec<f32>,
+    pub u_mps: Vec<f32>,
+    pub v_mps: Vec<f32>,
+}
+
+impl CurrentData {
+    /// One sample of (u, v) everywhere and always.
+    pub fn uniform(u_mps: f32, v_mps: f32) -> Self {
+        CurrentData {
+            nx: 1,
+            ny: 1,
+            x0_m: 0.0,
+            y0_m: 0.0,
+            dx_m: 1.0,
+            dy_m: 1.0,
+            depths_m: vec![0.0],
+            times_s: vec![0.0],
+            u_mps: vec![u_mps],
+            v_mps: vec![v_mps],
+        }
+    }
+
+    pub fn parts(&self) -> CurrentParts<'_> {
+        CurrentParts {
+            nx: self.nx,
+            ny: self.ny,
+            x0_m: self.x0_m,
+            y0_m: self.y0_m,
+            dx_m: self.dx_m,
+            dy_m: self.dy_m,
+            depths_m: &self.depths_m,
+            times_s: &self.times_s,
+            u_mps: &self.u_mps,
+            v_mps: &self.v_mps,
+        }
+    }
+}
+
+/// Everything the `world` section holds, owned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldData {
+    pub bounds: Bounds,
+    pub seafloor: GridData,
+    pub seafloor_uncertainty_m: f32,
+    pub currents: CurrentData,
+    pub obstacles: Vec<Obstacle>,
+    pub areas: Vec<AreaBox>,
+    /// `area_names[i]` is proposition `i` (the sorted order of `[areas]`).
+    pub area_names: Vec<String>,
+}
+
+/// A finite number, or an error naming `path`.
+pub(crate) fn finite(path: &str, v: f64) -> Result<f32, WorldError> {
+    let f = v as f32;
+    if v.is_finite()
+        && f.is_finite()
+        && f64::from(f).abs() <= f64::from(auvplan_core::world::MAX_COORD_M)
+    {
+        Ok(f)
+    } else {
+        Err(WorldError::new(
+            path,
+            format!("expected a finite number of magnitude at most 1e7, found {v}"),
+        ))
+    }
+}
+
+/// A number > 0.
+pub(crate) fn positive(path: &str, v: f64) -> Result<f32, WorldError> {
+    let f = finite(path, v)?;
+    if f > 0.0 {
+        Ok(f)
+    } else {
+        Err(WorldError::new(
+            path,
+            format!("expected a number > 0, found {v}"),
+        ))
+    }
+}
+
+/// A number >= 0.
+pub(crate) fn non_negative(path: &str, v: f64) -> Result<f32, WorldError> {
+    let f = finite(path, v)?;
+    if f >= 0.0 {
+        Ok(f)
+    } else {
+        Err(WorldError::new(
+            path,
+            format!("expected a number >= 0, found {v}"),
+        ))
+    }
+}
+
+fn point3(path: &str, p: [f64; 3]) -> Result<[f32; 3], WorldError> {
+    Ok([
+        finite(&format!("{path}[0]"), p[0])?,
+        finite(&format!("{path}[1]"), p[1])?,
+        finite(&format!("{path}[2]"), p[2])?,
+    ])
+}
+
+fn ordered_box(
+    path: &str,
+    min: [f64; 3],
+    max: [f64; 3],
+) -> Result<([f32; 3], [f32; 3]), WorldError> {
+    let lo = point3(&format!("{path}.min"), min)?;
+    let hi = point3(&format!("{path}.max"), max)?;
+    for a in 0..3 {
+        if lo[a] > hi[a] {
+            return Err(WorldError::new(
+                format!("{path}.max[{a}]"),
+                format!("expected max >= min ({}), found {}", min[a], max[a]),
+            ));
+        }
+    }
+    Ok((lo, hi))
+}
+
+fn range(path: &str, r: [f64; 2], min_first: Option<f64>) -> Result<[f32; 2], WorldError> {
+    let a = finite(&format!("{path}[0]"), r[0])?;
+    let b = finite(&format!("{path}[1]"), r[1])?;
+    if let Some(m) = min_first
+        && r[0] < m
+    {
+        return Err(WorldError::new(
+            format!("{path}[0]"),
+            format!("expected a value >= {m}, found {}", r[0]),
+        ));
+    }
+    if !(a < b) {
+        return Err(WorldError::new(
+            path,
+            format!(
+                "expected [low, high] with low < high, found [{}, {}]",
+                r[0], r[1]
+            ),
+        ));
+    }
+    Ok([a, b])
+}
+
+impl WorldData {
+    /// The world of a mission; `world` is required.
+    pub fn from_mission(m: &Mission) -> Result<Self, WorldError> {
+        let w = m
+            .world
+            .as_ref()
+            .ok_or_else(|| WorldError::new("world", "missing [world] table"))?;
+        Self::from_spec(w, &m.areas)
+    }
+
+    /// Builds the world from its spec and the areas (proposition `i` is the `i`-th
+    /// name in sorted order).
+    pub fn from_spec(
+        w: &WorldSpec,
+        areas: &BTreeMap<String, AreaSpec>,
+    ) -> Result<Self, WorldError> {
+        let bounds = Bounds {
+            x_m: range("world.x", w.x, None)?,
+            y_m: range("world.y", w.y, None)?,
+            depth_m: range("world.depth", w.depth, Some(0.0))?,
+        };
+        let (seafloor, seafloor_uncertainty_m) = seafloor::build(&bounds, &w.seafloor)?;
+        let currents = currents::build(&bounds, &w.currents)?;
+
+        if w.obstacles.len() > MAX_OBSTACLES {
+            return Err(WorldError::new(
+                "world.obstacles",
+                format!(
+                    "{} obstacles, at most {MAX_OBSTACLES} are supported",
+                    w.obstacles.len()
+                ),
+            ));
+        }
+        let mut obstacles = Vec::with_capacity(w.obstacles.len());
+        for (i, o) in w.obstacles.iter().enumerate() {
+            let path = format!("world.obstacles[{i}]");
+            obstacles.push(match o {
+                ObstacleSpec::Sphere { center, radius } => Obstacle::Sphere {
+                    center_m: point3(&format!("{path}.center"), *center)?,
+                    radius_m: positive(&format!("{path}.radius"), *radius)?,
+                },
+                ObstacleSpec::Box { min, max } => {
+                    let (min_m, max_m) = ordered_box(&path, *min, *max)?;
+                    Obstacle::Box { min_m, max_m }
+                }
+            });
+        }
+
+        if areas.len() > MAX_AREAS {
+            return Err(WorldError::new(
+                "areas",
+                format!("{} areas, at most {MAX_AREAS} are supported", areas.len()),
+            ));
+        }
+        let mut boxes = Vec::with_capacity(areas.len());
+        let mut area_names = Vec::with_capacity(areas.len());
+        for (name, a) in areas {
+            let (min_m, max_m) = ordered_box(&format!("areas.{name}"), a.min, a.max)?;
+            boxes.push(AreaBox { min_m, max_m });
+            area_names.push(name.clone());
+        }
+        Ok(WorldData {
+            bounds,
+            seafloor,
+            seafloor_uncertainty_m,
+            currents,
+            obstacles,
+            areas: boxes,
+            area_names,
+        })
+    }
+
+    pub fn parts(&self) -> WorldParts<'_> {
+        WorldParts {
+            bounds: self.bounds,
+            seafloor: self.seafloor.parts(),
+            seafloor_uncertainty_m: self.seafloor_uncertainty_m,
+            currents: self.currents.parts(),
+            obstacles: &self.obstacles,
+            areas: &self.areas,
+        }
+    }
+
+    /// The `world` section body.
+    pub fn world_section(&self) -> Vec<u8> {
+        let mut out = VecSink(Vec::new());
+        // A Vec sink never fills; `emit` fails only on counts past u16, which
+        // `from_spec` and the capacity checks rule out, and decode reports.
+        let _ = self.parts().emit(&mut out);
+        out.0
+    }
+
+    /// Emits and validates the section, keeping the bytes for [`CompiledWorld::world`].
+    pub fn compile(&self) -> Result<CompiledWorld, WorldError> {
+        let bytes = self.world_section();
+        World::decode(&bytes).map_err(section_error)?;
+        Ok(CompiledWorld { bytes })
+    }
+}
+
+/// A core decode error of a section the host built, as a `WorldError`.
+pub fn section_error(e: DecodeError) -> WorldError {
+    let section = match e.section {
+        Section::Vehicle => "vehicle",
+        _ => "world",
+    };
+    WorldError::new(
+        format!("{section} section"),
+        format!("compiled table rejected by the core: {e}"),
+    )
+}
+
+/// A `Vec<u8>` as a core [`auvplan_core::le::Sink`].
+#[derive(Debug, Default)]
+pub struct VecSink(pub Vec<u8>);
+
+impl auvplan_core::le::Sink for VecSink {
+    fn put(&mut self, bytes: &[u8]) -> Result<(), auvplan_core::le::Full> {
+        self.0.extend_from_slice(bytes);
+        Ok(())
+    }
+}
+
+/// A validated world section, for host-side queries through the core's view.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CompiledWorld {
+    bytes: Vec<u8>,
+}
+
+impl CompiledWorld {
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// The core view. The bytes were validated by [`WorldData::compile`]; decode is
+    /// deterministic, so this only re-reads them.
+    pub fn world(&self) -> Result<World<'_>, WorldError> {
+        World::decode(&self.bytes).map_err(section_error)
+    }
+}
+
+/// The `vehicle` section parameters from `[vehicle]` (degrees -> radians).
+pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
+    let p = |k: &str| format!("vehicle.{k}");
+    let max_speed = positive(&p("max_speed"), v.max_speed)?;
+    let cruise = positive(&p("cruise_speed"), v.cruise_speed)?;
+    if cruise > max_speed {
+        return Err(WorldError::new(
+            p("cruise_speed"),
+            format!(
+                "expected at most max_speed ({}), found {}",
+                v.max_speed, v.cruise_speed
+            ),
+        ));
+    }
+    let alt_min = non_negative(&p("altitude[0]"), v.altitude[0])?;
+    let alt_max = non_negative(&p("altitude[1]"), v.altitude[1])?;
+    if !(alt_min < alt_max) {
+        return Err(WorldError::new(
+            p("altitude"),
+            format!(
+                "expected [min, max] with min < max, found [{}, {}]",
+                v.altitude[0], v.altitude[1]
+            ),
+        ));
+    }
+    let dt = positive(&p("dt"), v.dt)?;
+    if dt > auvplan_core::vehicle::MAX_DT_S {
+        return Err(WorldError::new(
+            p("dt"),
+            format!("expected a step in (0, 10] s, found {}", v.dt),
+        ));
+    }
+    let start_speed = non_negative(&p("start.speed"), v.start.speed)?;
+    if start_speed > max_speed {
+        return Err(WorldError::new(
+            p("start.speed"),
+            format!(
+                "expected at most max_speed ({}), found {}",
+                v.max_speed, v.start.speed
+            ),
+        ));
+    }
+    let params = VehicleParams {
+        max_speed_mps: max_speed,
+        cruise_speed_mps: cruise,
+        max_accel_mps2: positive(&p("max_accel"), v.max_accel)?,
+        max_decel_mps2: positive(&p("max_decel"), v.max_decel)?,
+        max_turn_rate_rad_s: positive(&p("max_turn_rate"), v.max_turn_rate)?.to_radians(),
+        max_depth_rate_mps: positive(&p("max_depth_rate"), v.max_depth_rate)?,
+        dt_s: dt,
+        altitude_min_m: alt_min,
+        altitude_max_m: alt_max,
+        clearance_m: non_negative(&p("clearance"), v.clearance)?,
+        endurance_s: v
+            .endurance
+            .map(|e| positive(&p("endurance"), e))
+            .transpose()?,
+        recovery_m: v
+            .recovery
+            .as_ref()
+            .map(|r| -> Result<[f32; 2], WorldError> {
+                Ok([
+                    finite(&p("recovery.x"), r.x)?,
+                    finite(&p("recovery.y"), r.y)?,
+                ])
+            })
+            .transpose()?,
+        start: VehicleState {
+            x_m: finite(&p("start.x"), v.start.x)?,
+            y_m: finite(&p("start.y"), v.start.y)?,
+            depth_m: non_negative(&p("start.depth"), v.start.depth)?,
+            heading_rad: wrap_heading_rad(
+                finite(&p("start.heading"), v.start.heading)?.to_radians(),
+            ),
+            speed_mps: start_speed,
+            t_s: 0.0,
+        },
+    };
+    // The core's checks are the last word (limits such as the largest rates).
+    params.validate().map_err(|e| {
+        WorldError::new(
+            format!("vehicle.{}", mission_key(e.field)),
+            format!("rejected by the core: {e}"),
+        )
+    })?;
+    Ok(params)
+}
+
+/// The `[vehicle]` key of a core `VehicleParams` field.
+fn mission_key(core_field: &str) -> &str {
+    match core_field {
+        "max_speed_mps" => "max_speed",
+        "cruise_speed_mps" => "cruise_speed",
+        "max_accel_mps2" => "max_accel",
+        "max_decel_mps2" => "max_decel",
+        "max_turn_rate_rad_s" => "max_turn_rate",
+        "max_depth_rate_mps" => "max_depth_rate",
+        "dt_s" => "dt",
+        "altitude_min_m" | "altitude_max_m" => "altitude",
+        "clearance_m" => "clearance",
+        "endurance_s" => "endurance",
+        "recovery_m" => "recovery",
+        "start.x_m" => "start.x",
+        "start.y_m" => "start.y",
+        "start.depth_m" => "start.depth",
+        "start.heading_rad" => "start.heading",
+        "start.speed_mps" => "start.speed",
+        other => other,
+    }
+}
+
+/// The `vehicle` section body.
+pub fn vehicle_section(p: &VehicleParams) -> Vec<u8> {
+    let mut out = VecSink(Vec::new());
+    // VehicleParams is ~80 bytes of postcard, well inside the 512-byte bound.
+    let _ = p.emit(&mut out);
+    out.0
+}
+
+#[cfg(test)]
+mod tests;
