@@ -115,8 +115,10 @@ mod tests {
 
     #[test]
     fn regular_clamps_and_brackets() {
-        assert_eq!(regular(-5.0, 0.0, 10.0, 3), Bracket::FIRST);
-        assert_eq!(regular(f32::NAN, 0.0, 10.0, 3), Bracket::FIRST);
+        for v in [-5.0, f32::NAN, f32::NEG_INFINITY] {
+            let b = regular(v, 0.0, 10.0, 3);
+            assert_eq!((b.lo, b.w), (0, 0.0));
+        }
         let b = regular(15.0, 0.0, 10.0, 3);
         assert_eq!((b.lo, b.hi), (1, 2));
         assert!((b.w - 0.5).abs() < 1e-6);

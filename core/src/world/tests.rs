@@ -1,1 +1,477 @@
 use super::*;
+use crate::le::SliceSink;
+use crate::vehicle::{VehicleParams, VehicleState};
+
+const SEAFLOOR: [f32; 6] = [100.0, 110.0, 120.0, 130.0, 140.0, 150.0];
+// u = t + 0.5 k + 0.1 i, v = 0.2 j, at [((t * 2 + k) * 2 + j) * 2 + i].
+const U: [f32; 16] = [
+    0.0, 0.1, 0.0, 0.1, 0.5, 0.6, 0.5, 0.6, 1.0, 1.1, 1.0, 1.1, 1.5, 1.6, 1.5, 1.6,
+];
+const V: [f32; 16] = [
+    0.0, 0.0, 0.2, 0.2, 0.0, 0.0, 0.2, 0.2, 0.0, 0.0, 0.2, 0.2, 0.0, 0.0, 0.2, 0.2,
+];
+const OBSTACLES: [Obstacle; 2] = [
+    Obstacle::Sphere {
+        center_m: [50.0, 50.0, 50.0],
+        radius_m: 10.0,
+    },
+    Obstacle::Box {
+        min_m: [80.0, 0.0, 0.0],
+        max_m: [90.0, 10.0, 200.0],
+    },
+];
+const AREAS: [AreaBox; 2] = [
+    AreaBox {
+        min_m: [0.0, 0.0, 0.0],
+        max_m: [10.0, 10.0, 200.0],
+    },
+    AreaBox {
+        min_m: [5.0, 5.0, 0.0],
+        max_m: [20.0, 20.0, 50.0],
+    },
+];
+
+fn parts() -> WorldParts<'static> {
+    WorldParts {
+        bounds: Bounds {
+            x_m: [0.0, 100.0],
+            y_m: [0.0, 100.0],
+            depth_m: [0.0, 200.0],
+        },
+        seafloor: GridParts {
+            nx: 3,
+            ny: 2,
+            x0_m: 0.0,
+            y0_m: 0.0,
+            dx_m: 50.0,
+            dy_m: 100.0,
+            values: &SEAFLOOR,
+        },
+        seafloor_uncertainty_m: 1.0,
+        currents: CurrentParts {
+            nx: 2,
+            ny: 2,
+            x0_m: 0.0,
+            y0_m: 0.0,
+            dx_m: 100.0,
+            dy_m: 100.0,
+            depths_m: &[0.0, 100.0],
+            times_s: &[0.0, 10.0],
+            u_mps: &U,
+            v_mps: &V,
+        },
+        obstacles: &OBSTACLES,
+        areas: &AREAS,
+    }
+}
+
+// Byte offsets of fields in the test world's section.
+const OFF_BOUNDS_X1: usize = 4;
+const OFF_SEAFLOOR_NX: usize = 28;
+const OFF_SEAFLOOR_DX: usize = 40;
+const OFF_SEAFLOOR_VALUES: usize = 48;
+const OFF_CUR_NZ: usize = 76;
+const OFF_CUR_DEPTHS: usize = 96;
+const OFF_CUR_TIMES: usize = 104;
+const OFF_CUR_U: usize = 112;
+const OFF_OBST_KINDS: usize = 242;
+const OFF_OBST_VALUES: usize = 244;
+const OFF_AREA_VALUES: usize = 293;
+const TOTAL: usize = 341;
+
+fn emit(p: &WorldParts<'_>, buf: &mut [u8]) -> usize {
+    let mut s = SliceSink::new(buf);
+    p.emit(&mut s).unwrap();
+    s.len
+}
+
+fn bytes() -> [u8; TOTAL] {
+    let mut buf = [0u8; TOTAL];
+    assert_eq!(emit(&parts(), &mut buf), TOTAL);
+    buf
+}
+
+fn params() -> VehicleParams {
+    VehicleParams {
+        max_speed_mps: 2.0,
+        cruise_speed_mps: 1.5,
+        max_accel_mps2: 0.2,
+        max_decel_mps2: 0.5,
+        max_turn_rate_rad_s: 0.2,
+        max_depth_rate_mps: 1.0,
+        dt_s: 1.0,
+        altitude_min_m: 5.0,
+        altitude_max_m: 30.0,
+        clearance_m: 2.0,
+        endurance_s: None,
+        recovery_m: None,
+        start: VehicleState::default(),
+    }
+}
+
+fn at(x: f32, y: f32, d: f32) -> VehicleState {
+    VehicleState {
+        x_m: x,
+        y_m: y,
+        depth_m: d,
+        ..VehicleState::default()
+    }
+}
+
+fn put_f32(b: &mut [u8], off: usize, v: f32) {
+    b[off..off + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+fn close(a: f32, b: f32) -> bool {
+    (a - b).abs() < 1e-4
+}
+
+#[test]
+fn seafloor_exact_at_nodes_and_bilinear_between() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    for j in 0..2 {
+        for i in 0..3 {
+            let d = w.seafloor_depth_m(i as f32 * 50.0, j as f32 * 100.0);
+            assert_eq!(d, SEAFLOOR[j * 3 + i]);
+            assert_eq!(w.seafloor_node_m(i, j), Some(d));
+        }
+    }
+    // Halfway in x and a quarter in y: rows 105 and 135 -> 112.5.
+    assert!(close(w.seafloor_depth_m(25.0, 25.0), 112.5));
+    // Bilinear: (x=75, y=50) -> rows 115, 145 -> 130.
+    assert!(close(w.seafloor_depth_m(75.0, 50.0), 130.0));
+    assert_eq!(w.seafloor_node_m(3, 0), None);
+}
+
+#[test]
+fn seafloor_clamped_at_edges_and_total_on_nan() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    assert_eq!(w.seafloor_depth_m(-1e6, -5.0), 100.0);
+    assert_eq!(w.seafloor_depth_m(1e6, 1e6), 150.0);
+    assert_eq!(w.seafloor_depth_m(f32::NAN, f32::NAN), 100.0);
+    assert_eq!(w.seafloor_depth_m(f32::INFINITY, 0.0), 120.0);
+}
+
+#[test]
+fn currents_interpolate_in_space_depth_and_time() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    // Node (i=1, j=1), depth level 0, time 0.
+    let [u, v] = w.current_mps(100.0, 100.0, 0.0, 0.0);
+    assert!(close(u, 0.1) && close(v, 0.2));
+    // Bilinear in x: 0.05 at x = 50.
+    assert!(close(w.current_mps(50.0, 0.0, 0.0, 0.0)[0], 0.05));
+    // Linear in depth: half way, +0.25.
+    assert!(close(w.current_mps(0.0, 0.0, 50.0, 0.0)[0], 0.25));
+    // Linear in time: t = 2.5 -> +0.25.
+    assert!(close(w.current_mps(0.0, 0.0, 0.0, 2.5)[0], 0.25));
+    // All four at once: 0.05 + 0.25 + 0.25.
+    assert!(close(w.current_mps(50.0, 50.0, 50.0, 2.5)[0], 0.55));
+    assert!(close(w.current_mps(50.0, 50.0, 50.0, 2.5)[1], 0.1));
+}
+
+#[test]
+fn currents_clamped_in_space_and_depth_and_held_in_time() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    assert!(close(w.current_mps(-50.0, 0.0, 0.0, 0.0)[0], 0.0));
+    assert!(close(w.current_mps(500.0, 0.0, 0.0, 0.0)[0], 0.1));
+    assert!(close(w.current_mps(0.0, 0.0, 1000.0, 0.0)[0], 0.5));
+    assert!(close(w.current_mps(0.0, 0.0, -3.0, 0.0)[0], 0.0));
+    assert!(close(w.current_mps(0.0, 0.0, 0.0, -100.0)[0], 0.0));
+    assert!(close(w.current_mps(0.0, 0.0, 0.0, 1e6)[0], 1.0));
+    assert_eq!(w.current_time_range_s(), (0.0, 10.0));
+}
+
+#[test]
+fn no_currents_is_zero_everywhere() {
+    let mut p = parts();
+    p.currents = CurrentParts::NONE;
+    let mut buf = [0u8; 512];
+    let n = emit(&p, &mut buf);
+    let w = World::decode(&buf[..n]).unwrap();
+    for (x, y, d, t) in [(0.0, 0.0, 0.0, 0.0), (77.0, -5.0, 300.0, 1e5)] {
+        assert_eq!(w.current_mps(x, y, d, t), [0.0, 0.0]);
+    }
+}
+
+#[test]
+fn obstacle_clearance_spheres_boxes_and_none() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    assert_eq!(w.num_obstacles(), 2);
+    assert_eq!(w.obstacle(0), Some(OBSTACLES[0]));
+    assert_eq!(w.obstacle(1), Some(OBSTACLES[1]));
+    // 20 m from the sphere centre, 10 from its surface; the box is farther.
+    assert!(close(w.obstacle_clearance_m(50.0, 70.0, 50.0), 10.0));
+    assert!(close(w.obstacle_clearance_m(50.0, 50.0, 50.0), -10.0));
+    // Box: 3 m east of its east face, and a corner distance 3-4-5.
+    assert!(close(w.obstacle_clearance_m(93.0, 5.0, 10.0), 3.0));
+    assert!(close(w.obstacle_clearance_m(93.0, 14.0, 10.0), 5.0));
+    // Inside the box: minus the distance to the nearest face; on a face: 0.
+    assert!(close(w.obstacle_clearance_m(82.0, 5.0, 100.0), -2.0));
+    assert_eq!(w.obstacle_clearance_m(80.0, 5.0, 100.0), 0.0);
+    let mut p = parts();
+    p.obstacles = &[];
+    let mut buf = [0u8; 512];
+    let n = emit(&p, &mut buf);
+    let w = World::decode(&buf[..n]).unwrap();
+    assert_eq!(w.obstacle_clearance_m(50.0, 50.0, 50.0), f32::INFINITY);
+}
+
+#[test]
+fn labels_use_closed_boxes() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    assert_eq!(w.num_areas(), 2);
+    assert_eq!(w.area(1), Some(AREAS[1]));
+    assert_eq!(w.area(2), None);
+    assert_eq!(w.label(1.0, 1.0, 10.0), 0b01);
+    assert_eq!(w.label(7.0, 7.0, 10.0), 0b11);
+    assert_eq!(w.label(7.0, 7.0, 60.0), 0b01);
+    // Boundaries belong to the box on every axis.
+    assert_eq!(w.label(10.0, 10.0, 200.0), 0b01);
+    assert_eq!(w.label(20.0, 5.0, 50.0), 0b10);
+    assert_eq!(w.label(20.001, 5.0, 50.0), 0);
+    assert_eq!(w.label(f32::NAN, 5.0, 5.0), 0);
+    assert!(box_contains([0.0; 3], [0.0; 3], [0.0; 3]));
+    assert!(!box_contains([0.0; 3], [1.0; 3], [0.5, 0.5, 1.5]));
+}
+
+#[test]
+fn check_state_names_each_violation() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let p = params();
+    // Seafloor 120 at (25, 50); band depths [90, 114] (uncertainty 1).
+    assert_eq!(w.band_depth_range_m(&p, 25.0, 50.0), (90.0, 114.0));
+    assert_eq!(w.check_state(&p, &at(25.0, 50.0, 100.0), true), Ok(()));
+    assert!(w.in_band(&p, &at(25.0, 50.0, 100.0)));
+    assert_eq!(
+        w.check_state(&p, &at(-1.0, 50.0, 100.0), true),
+        Err(Violation::OutOfBounds)
+    );
+    assert_eq!(
+        w.check_state(&p, &at(25.0, 100.5, 100.0), true),
+        Err(Violation::OutOfBounds)
+    );
+    assert_eq!(
+        w.check_state(&p, &at(25.0, 50.0, -0.5), false),
+        Err(Violation::AboveSurface)
+    );
+    assert_eq!(
+        w.check_state(&p, &at(25.0, 50.0, 201.0), false),
+        Err(Violation::BelowMaxDepth)
+    );
+    assert_eq!(
+        w.check_state(&p, &at(25.0, 50.0, 115.0), true),
+        Err(Violation::AltitudeLow { altitude_m: 5.0 })
+    );
+    assert_eq!(
+        w.check_state(&p, &at(25.0, 50.0, 80.0), true),
+        Err(Violation::AltitudeHigh { altitude_m: 40.0 })
+    );
+    assert_eq!(
+        w.check_state(&p, &at(f32::NAN, 50.0, 80.0), true),
+        Err(Violation::NotFinite)
+    );
+    // Near the sphere: 11 m from the centre, 1 m from the surface (< 2 m clearance).
+    assert_eq!(
+        w.check_state(&p, &at(50.0, 50.0, 61.0), false),
+        Err(Violation::Obstacle { clearance_m: 1.0 })
+    );
+}
+
+#[test]
+fn launch_dive_allows_too_high_until_band_reached() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let p = params();
+    let surface = at(25.0, 50.0, 0.0);
+    assert!(!w.in_band(&p, &surface));
+    assert_eq!(w.check_state(&p, &surface, false), Ok(()));
+    assert_eq!(
+        w.check_state(&p, &surface, true),
+        Err(Violation::AltitudeHigh { altitude_m: 120.0 })
+    );
+    assert!(!w.band_reached_after(&p, &surface, false));
+    assert!(w.band_reached_after(&p, &at(25.0, 50.0, 100.0), false));
+    // Deeper than the band is never allowed, dive or not.
+    assert!(matches!(
+        w.check_state(&p, &at(25.0, 50.0, 118.0), false),
+        Err(Violation::AltitudeLow { .. })
+    ));
+}
+
+#[test]
+fn band_depth_range_clamps_to_workspace_and_reports_empty() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let mut p = params();
+    p.altitude_max_m = 500.0;
+    assert_eq!(w.band_depth_range_m(&p, 0.0, 0.0), (0.0, 94.0));
+    p.altitude_min_m = 150.0;
+    let (lo, hi) = w.band_depth_range_m(&p, 0.0, 0.0);
+    assert!(lo > hi, "no depth fits: ({lo}, {hi})");
+}
+
+#[test]
+fn check_segment_finds_obstacle_between_valid_ends() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let p = params();
+    // Both ends clear of the sphere (centre (50, 50, 50), r 10), the middle is inside.
+    let a = at(30.0, 50.0, 50.0);
+    let e = at(70.0, 50.0, 50.0);
+    assert_eq!(w.check_state(&p, &a, false), Ok(()));
+    assert_eq!(w.check_state(&p, &e, false), Ok(()));
+    assert!(matches!(
+        w.check_segment(&p, &a, &e, false, SEGMENT_RESOLUTION_M),
+        Err(Violation::Obstacle { .. })
+    ));
+    // A clear segment passes, at the default resolution too.
+    let a = at(25.0, 10.0, 90.0);
+    let e = at(25.0, 30.0, 95.0);
+    assert_eq!(w.check_segment(&p, &a, &e, true, 0.0), Ok(()));
+    // The band binds from its first point inside it: dive into it then climb out.
+    let top = at(25.0, 50.0, 20.0);
+    let inside = at(25.0, 50.0, 100.0);
+    assert_eq!(w.check_segment(&p, &top, &inside, false, 1.0), Ok(()));
+    assert!(matches!(
+        w.check_segment(&p, &inside, &top, false, 1.0),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+}
+
+#[test]
+fn round_trip_keeps_every_query() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    assert_eq!(w.bounds(), parts().bounds);
+    assert_eq!(w.seafloor_uncertainty_m(), 1.0);
+    assert_eq!(w.seafloor_grid(), (3, 2, 0.0, 0.0, 50.0, 100.0));
+    let mut buf = [0u8; TOTAL];
+    let mut s = SliceSink::new(&mut buf);
+    // Re-emitting the decoded view gives the same bytes.
+    let obstacles = [w.obstacle(0).unwrap(), w.obstacle(1).unwrap()];
+    let areas = [w.area(0).unwrap(), w.area(1).unwrap()];
+    let p = WorldParts {
+        obstacles: &obstacles,
+        areas: &areas,
+        ..parts()
+    };
+    p.emit(&mut s).unwrap();
+    assert_eq!(buf, b);
+}
+
+fn decode_err(b: &[u8]) -> DecodeError {
+    World::decode(b).unwrap_err()
+}
+
+#[test]
+fn corruptions_are_rejected_naming_the_field() {
+    let cases: [(&str, fn(&mut [u8])); 12] = [
+        ("bounds.x_m", |b| put_f32(b, OFF_BOUNDS_X1, f32::NAN)),
+        ("bounds.x_m", |b| put_f32(b, OFF_BOUNDS_X1, -1.0)),
+        ("seafloor.dx_m", |b| put_f32(b, OFF_SEAFLOOR_DX, 0.0)),
+        ("seafloor.values", |b| {
+            put_f32(b, OFF_SEAFLOOR_VALUES + 8, f32::INFINITY)
+        }),
+        ("seafloor.nx", |b| {
+            b[OFF_SEAFLOOR_NX..OFF_SEAFLOOR_NX + 2].fill(0)
+        }),
+        ("currents.depths_m", |b| put_f32(b, OFF_CUR_DEPTHS + 4, 0.0)),
+        ("currents.times_s", |b| put_f32(b, OFF_CUR_TIMES, 20.0)),
+        ("currents.u_mps", |b| put_f32(b, OFF_CUR_U + 4, f32::NAN)),
+        ("currents.u_mps", |b| put_f32(b, OFF_CUR_U, 100.0)),
+        ("obstacles.radius_m", |b| {
+            put_f32(b, OFF_OBST_VALUES + 12, 0.0)
+        }),
+        ("obstacles.kinds", |b| b[OFF_OBST_KINDS] = 7),
+        ("areas.max_m", |b| put_f32(b, OFF_AREA_VALUES + 12, -1.0)),
+    ];
+    for (field, corrupt) in cases {
+        let mut b = bytes();
+        corrupt(&mut b);
+        let e = decode_err(&b);
+        assert_eq!(e.section, Section::World);
+        assert_eq!(e.field, field, "{e}");
+    }
+    let mut b = bytes();
+    put_f32(&mut b, OFF_OBST_VALUES + 24 + 12, 70.0); // box max x < min x
+    assert_eq!(decode_err(&b).field, "obstacles.max_m");
+    assert_eq!(decode_err(&b).index, Some(1));
+    let mut b = bytes();
+    b[OFF_CUR_NZ..OFF_CUR_NZ + 2].copy_from_slice(&200u16.to_le_bytes());
+    assert!(matches!(
+        decode_err(&b).kind,
+        K::ExceedsCapacity { value: 200, .. }
+    ));
+    // Truncated and trailing bytes.
+    let b = bytes();
+    assert!(matches!(
+        decode_err(&b[..TOTAL - 1]).kind,
+        K::Truncated { .. }
+    ));
+    let mut long = [0u8; TOTAL + 1];
+    long[..TOTAL].copy_from_slice(&b);
+    assert_eq!(decode_err(&long).field, "(end)");
+}
+
+#[test]
+fn capacity_overflow_is_rejected_before_reading_arrays() {
+    let mut p = parts();
+    p.seafloor.nx = 300;
+    p.seafloor.ny = 300;
+    let mut buf = [0u8; 512];
+    let n = emit(&p, &mut buf);
+    let e = decode_err(&buf[..n]);
+    assert_eq!(e.field, "seafloor.values");
+    assert!(matches!(e.kind, K::ExceedsCapacity { value: 90000, .. }));
+
+    let mut p = parts();
+    p.currents.nx = 1000;
+    p.currents.ny = 1000;
+    let n = emit(&p, &mut buf);
+    assert_eq!(decode_err(&buf[..n]).field, "currents.u_mps");
+
+    let many = [AREAS[0]; MAX_AREAS + 1];
+    let mut p = parts();
+    p.areas = &many;
+    let mut big = [0u8; 2048];
+    let n = emit(&p, &mut big);
+    assert!(matches!(
+        decode_err(&big[..n]).kind,
+        K::ExceedsCapacity { .. }
+    ));
+    let many = [OBSTACLES[0]; MAX_OBSTACLES + 1];
+    let mut p = parts();
+    p.obstacles = &many;
+    let n = emit(&p, &mut big);
+    assert_eq!(decode_err(&big[..n]).field, "obstacles.kinds");
+}
+
+#[test]
+fn arbitrary_bytes_never_panic() {
+    let base = bytes();
+    let mut x: u32 = 0x9e37_79b9;
+    let params = params();
+    for _ in 0..20000 {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        let mut b = base;
+        let i = (x as usize) % TOTAL;
+        b[i] = (x >> 8) as u8;
+        let cut = ((x >> 16) as usize) % (TOTAL + 1);
+        if let Ok(w) = World::decode(&b[..cut]) {
+            let f = (x >> 4) as f32 * 1e-3;
+            let _ = w.seafloor_depth_m(f, -f);
+            let _ = w.current_mps(f, f, f, f);
+            let _ = w.label(f, f, f);
+            let _ = w.check_state(&params, &at(f, f, f), false);
+        }
+    }
+}
