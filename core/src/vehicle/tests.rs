@@ -69,8 +69,8 @@ proptest! {
 
     #[test]
     fn steady_set_point_converges(
-        heading in 0f32..6.28, speed in 0f32..2.5, depth in 0f32..200.0,
-        want_h in 0f32..6.28, want_s in 0.3f32..2.5, want_d in 0f32..200.0,
+        heading in 0f32..TAU, speed in 0f32..2.5, depth in 0f32..200.0,
+        want_h in 0f32..TAU, want_s in 0.3f32..2.5, want_d in 0f32..200.0,
     ) {
         let p = params();
         let mut s = VehicleState { heading_rad: heading, speed_mps: speed, depth_m: depth, ..VehicleState::default() };
@@ -242,7 +242,8 @@ fn vehicle_section_round_trips() {
 
 #[test]
 fn bad_vehicle_values_are_rejected_by_field() {
-    let cases: [(&str, fn(&mut VehicleParams)); 11] = [
+    type Case = (&'static str, fn(&mut VehicleParams));
+    let cases: [Case; 11] = [
         ("max_speed_mps", |p| p.max_speed_mps = 0.0),
         ("cruise_speed_mps", |p| p.cruise_speed_mps = 3.0),
         ("max_accel_mps2", |p| p.max_accel_mps2 = -1.0),

@@ -372,7 +372,8 @@ fn decode_err(b: &[u8]) -> DecodeError {
 
 #[test]
 fn corruptions_are_rejected_naming_the_field() {
-    let cases: [(&str, fn(&mut [u8])); 12] = [
+    type Case = (&'static str, fn(&mut [u8]));
+    let cases: [Case; 12] = [
         ("bounds.x_m", |b| put_f32(b, OFF_BOUNDS_X1, f32::NAN)),
         ("bounds.x_m", |b| put_f32(b, OFF_BOUNDS_X1, -1.0)),
         ("seafloor.dx_m", |b| put_f32(b, OFF_SEAFLOOR_DX, 0.0)),
