@@ -212,7 +212,7 @@ fn range(path: &str, r: [f64; 2], min_first: Option<f64>) -> Result<[f32; 2], Wo
             format!("expected a value >= {m}, found {}", r[0]),
         ));
     }
-    if !(a < b) {
+    if a >= b {
         return Err(WorldError::new(
             path,
             format!(
@@ -381,7 +381,7 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
     }
     let alt_min = non_negative(&p("altitude[0]"), v.altitude[0])?;
     let alt_max = non_negative(&p("altitude[1]"), v.altitude[1])?;
-    if !(alt_min < alt_max) {
+    if alt_min >= alt_max {
         return Err(WorldError::new(
             p("altitude"),
             format!(
