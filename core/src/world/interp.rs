@@ -77,6 +77,20 @@ pub(crate) fn irregular(v: f32, axis: &LeView<'_, f32>) -> Bracket {
     Bracket { lo, hi, w }
 }
 
+/// Samples `idx` and `idx + 1` of a view in one bounds check (0 past the end; decode
+/// guarantees every index used here exists).
+#[inline]
+fn pair(values: &LeView<'_, f32>, idx: usize) -> (f32, f32) {
+    let off = idx.wrapping_mul(4);
+    match values.as_bytes().get(off..off.wrapping_add(8)) {
+        Some(&[a0, a1, a2, a3, b0, b1, b2, b3]) => (
+            f32::from_le_bytes([a0, a1, a2, a3]),
+            f32::from_le_bytes([b0, b1, b2, b3]),
+        ),
+        _ => (values.get(idx).unwrap_or(0.0), 0.0),
+    }
+}
+
 /// Bilinear interpolation of the `nx`-wide row-major plane starting at `base`.
 #[inline]
 pub(crate) fn bilinear(
@@ -86,13 +100,14 @@ pub(crate) fn bilinear(
     bx: Bracket,
     by: Bracket,
 ) -> f32 {
-    let at = |i: usize, j: usize| values.get(base + j * nx + i).unwrap_or(0.0);
     let row = |j: usize| {
-        let a = at(bx.lo, j);
+        let idx = base + j * nx + bx.lo;
         if bx.w == 0.0 {
-            a
+            values.get(idx).unwrap_or(0.0)
         } else {
-            a + (at(bx.hi, j) - a) * bx.w
+            // bx.hi == bx.lo + 1 whenever the weight is non-zero.
+            let (a, b) = pair(values, idx);
+            a + (b - a) * bx.w
         }
     };
     let r0 = row(by.lo);

@@ -36,7 +36,7 @@ use crate::capacity::{
     MAX_OBSTACLES,
 };
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
-use crate::le::{Full, LeView, Reader, Sink, SinkExt};
+use crate::le::{Full, LeScalar, LeView, Reader, Sink, SinkExt};
 use interp::{bilinear, irregular, lerp, regular};
 
 /// Largest coordinate magnitude (m) a world may use; keeps every distance finite in f32.
@@ -642,7 +642,26 @@ impl<'a> World<'a> {
     }
 
     pub fn obstacles(&self) -> impl Iterator<Item = Obstacle> + '_ {
-        (0..self.num_obstacles()).filter_map(|i| self.obstacle(i))
+        self.obstacle_kinds
+            .iter()
+            .zip(self.obstacle_values.as_bytes().chunks_exact(24))
+            .map(|(kind, rec)| {
+                let mut v = [0.0f32; 6];
+                for (o, b) in v.iter_mut().zip(rec.chunks_exact(4)) {
+                    *o = f32::from_le(b).unwrap_or(0.0);
+                }
+                let [a, b, c, d, e, f] = v;
+                match kind {
+                    OBSTACLE_SPHERE => Obstacle::Sphere {
+                        center_m: [a, b, c],
+                        radius_m: d,
+                    },
+                    _ => Obstacle::Box {
+                        min_m: [a, b, c],
+                        max_m: [d, e, f],
+                    },
+                }
+            })
     }
 
     /// Distance from (x, y, depth) to the nearest obstacle surface: negative (or 0 on
@@ -653,6 +672,36 @@ impl<'a> World<'a> {
         self.obstacles()
             .map(|o| o.signed_distance_m(p))
             .fold(f32::INFINITY, f32::min)
+    }
+
+    /// The clearance of the first obstacle found closer than `margin_m` to the point,
+    /// or `None`; cheaper than [`World::obstacle_clearance_m`] (no square root unless
+    /// one is that close).
+    #[inline]
+    pub fn obstacle_within_m(
+        &self,
+        x_m: f32,
+        y_m: f32,
+        depth_m: f32,
+        margin_m: f32,
+    ) -> Option<f32> {
+        let p = [x_m, y_m, depth_m];
+        self.obstacles().find_map(|o| {
+            let near = match o {
+                Obstacle::Sphere { center_m, radius_m } => {
+                    let [dx, dy, dz] = sub(p, center_m);
+                    let reach = radius_m + margin_m;
+                    reach > 0.0 && dx * dx + dy * dy + dz * dz < reach * reach
+                }
+                Obstacle::Box { .. } => true,
+            };
+            let d = if near {
+                o.signed_distance_m(p)
+            } else {
+                f32::INFINITY
+            };
+            (d < margin_m).then_some(d)
+        })
     }
 
     pub fn num_areas(&self) -> usize {

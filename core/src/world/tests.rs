@@ -213,6 +213,21 @@ fn obstacle_clearance_spheres_boxes_and_none() {
     // Inside the box: minus the distance to the nearest face; on a face: 0.
     assert!(close(w.obstacle_clearance_m(82.0, 5.0, 100.0), -2.0));
     assert_eq!(w.obstacle_clearance_m(80.0, 5.0, 100.0), 0.0);
+    // The early-exit test agrees with the clearance on either side of the margin.
+    assert_eq!(w.obstacle_within_m(50.0, 70.0, 50.0, 9.9), None);
+    assert!(close(
+        w.obstacle_within_m(50.0, 70.0, 50.0, 10.1).unwrap(),
+        10.0
+    ));
+    assert_eq!(w.obstacle_within_m(93.0, 5.0, 10.0, 3.0), None);
+    assert!(close(
+        w.obstacle_within_m(93.0, 5.0, 10.0, 3.1).unwrap(),
+        3.0
+    ));
+    assert!(close(
+        w.obstacle_within_m(82.0, 5.0, 100.0, 0.0).unwrap(),
+        -2.0
+    ));
     let mut p = parts();
     p.obstacles = &[];
     let mut buf = [0u8; 512];

@@ -105,11 +105,8 @@ impl<'a> World<'a> {
         if band_reached && alt > params.altitude_max_m {
             return Err(Violation::AltitudeHigh { altitude_m: alt });
         }
-        if self.num_obstacles() > 0 {
-            let c = self.obstacle_clearance_m(x, y, d);
-            if c < params.clearance_m {
-                return Err(Violation::Obstacle { clearance_m: c });
-            }
+        if let Some(c) = self.obstacle_within_m(x, y, d, params.clearance_m) {
+            return Err(Violation::Obstacle { clearance_m: c });
         }
         Ok(())
     }
