@@ -146,7 +146,7 @@ fn main() {
                 x_m: px,
                 y_m: py,
                 depth_m: (floor - 5.0 - 25.0 * rnd()).max(0.0),
-                heading_rad: rnd() * 6.28,
+                heading_rad: rnd() * std::f32::consts::TAU,
                 speed_mps: rnd() * 2.5,
                 t_s: rnd() * 43200.0,
             }
@@ -154,7 +154,7 @@ fn main() {
         .collect();
     let helms: Vec<Helm> = (0..INPUTS)
         .map(|_| Helm {
-            heading_rad: rnd() * 6.28,
+            heading_rad: rnd() * std::f32::consts::TAU,
             speed_mps: rnd() * 2.5,
             depth_m: rnd() * 250.0,
         })
