@@ -30,6 +30,26 @@ pub enum Violation {
     Obstacle { clearance_m: f32 },
 }
 
+impl core::fmt::Display for Violation {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            Violation::NotFinite => f.write_str("state is not finite"),
+            Violation::OutOfBounds => f.write_str("outside the workspace bounds"),
+            Violation::AboveSurface => f.write_str("above the surface"),
+            Violation::BelowMaxDepth => f.write_str("deeper than the workspace allows"),
+            Violation::AltitudeLow { altitude_m } => {
+                write!(f, "altitude {altitude_m} m is below the band")
+            }
+            Violation::AltitudeHigh { altitude_m } => {
+                write!(f, "altitude {altitude_m} m is above the band")
+            }
+            Violation::Obstacle { clearance_m } => {
+                write!(f, "obstacle clearance {clearance_m} m is below the margin")
+            }
+        }
+    }
+}
+
 impl<'a> World<'a> {
     /// Altitude (m) of a vehicle at `depth_m` above the seafloor at (x, y).
     #[inline]
@@ -114,7 +134,9 @@ impl<'a> World<'a> {
     /// Checks points along the straight segment a -> b (in x, y, depth) every
     /// `resolution_m` (non-positive or NaN: [`SEGMENT_RESOLUTION_M`]), `b` included and
     /// `a` not (it was checked when it was reached). `band_reached` is as at `a` and
-    /// is updated along the segment. At most [`MAX_SEGMENT_POINTS`] points.
+    /// is updated along the segment. At most [`MAX_SEGMENT_POINTS`] points. On success
+    /// the path's flag at `b` is `band_reached_after(params, b, band_reached)` (a band
+    /// entered mid-segment and left again fails here).
     pub fn check_segment(
         &self,
         params: &VehicleParams,
