@@ -1,2 +1,4 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
+
+pub mod ltl;

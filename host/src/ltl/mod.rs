@@ -1,0 +1,289 @@
+//! The LTL → minimal DFA compiler (host side).
+//!
+//! Pipeline: [`parse`] (Spot syntax) → negation normal form (hash-consed) → DFA by
+//! progression with BDD states and cube guards → minimisation → text, HOA v1 or DOT
+//! over all letters ([`Dfa`]), or a dense table over the world's alphabet
+//! ([`AlphabetDfa`], [`DenseDfa`]) for the vehicle's DFA section.
+//!
+//! Semantics: LTL over finite, non-empty traces (LTLf); `X` is strong next, `WX`
+//! weak. A DFA reads a trace letter by letter from the initial state and accepts iff
+//! it ends in an accepting state; the empty trace is rejected.
+
+mod alphabet;
+mod bdd;
+mod dfa;
+mod dot;
+#[doc(hidden)]
+pub mod eval;
+mod fxhash;
+mod hoa;
+mod minimize;
+mod nnf;
+mod parse;
+mod text;
+
+use std::fmt;
+
+pub use alphabet::{AlphabetDfa, DenseDfa, VecSink, world_alphabet};
+pub use dfa::{Cube, Dfa, DfaState, Edge, Limits};
+pub use parse::{Ast, AstId, Formula, MAX_DEPTH, PropRef, parse};
+
+/// Everything that can go wrong compiling a spec.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LtlError {
+    /// The text is not a formula. `column` is 1-based, in characters.
+    Parse {
+        input: String,
+        column: usize,
+        expected: String,
+        found: String,
+    },
+    /// A proposition that is not one of the given names (areas).
+    UnknownProp {
+        input: String,
+        name: String,
+        column: usize,
+        known: Vec<String>,
+    },
+    TooManyProps {
+        count: usize,
+        limit: usize,
+    },
+    /// A compile-time resource cap was hit.
+    TooLarge {
+        what: &'static str,
+        limit: usize,
+    },
+    /// The result does not fit a core capacity.
+    Capacity {
+        what: &'static str,
+        value: usize,
+        limit: usize,
+    },
+    /// The given alphabet is malformed.
+    Alphabet {
+        reason: String,
+    },
+}
+
+/// The input line and a caret under `column`.
+fn caret(f: &mut fmt::Formatter<'_>, input: &str, column: usize) -> fmt::Result {
+    // Show control characters as spaces so the caret stays aligned.
+    let shown: String = input
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    write!(
+        f,
+        "\n  {shown}\n  {}^",
+        " ".repeat(column.saturating_sub(1))
+    )
+}
+
+impl fmt::Display for LtlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LtlError::Parse {
+                input,
+                column,
+                expected,
+                found,
+            } => {
+                write!(f, "column {column}: expected {expected}, found {found}")?;
+                caret(f, input, *column)
+            }
+            LtlError::UnknownProp {
+                input,
+                name,
+                column,
+                known,
+            } => {
+                write!(f, "column {column}: unknown proposition '{name}'")?;
+                if known.is_empty() {
+                    write!(f, " (no areas are defined)")?;
+                } else {
+                    write!(f, "; expected one of the areas: {}", known.join(", "))?;
+                }
+                caret(f, input, *column)
+            }
+            LtlError::TooManyProps { count, limit } => write!(
+                f,
+                "{count} propositions, more than the limit of {limit} (MAX_PROPS)"
+            ),
+            LtlError::TooLarge { what, limit } => {
+                write!(f, "the automaton exceeds {limit} {what}")
+            }
+            LtlError::Capacity { what, value, limit } => {
+                write!(f, "{value} {what}, more than the core's limit of {limit}")
+            }
+            LtlError::Alphabet { reason } => write!(f, "bad alphabet: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for LtlError {}
+
+/// Binds `f`'s propositions to `names` (bit `i` = `names[i]`) and puts its negation
+/// normal form into `arena`.
+fn prepare(f: &Formula, names: &[&str], arena: &mut nnf::Arena) -> Result<nnf::Fid, LtlError> {
+    let bits = f.bind(names)?;
+    Ok(nnf::to_nnf(arena, f, &bits))
+}
+
+/// Compiles `formula` over every letter of `names` into the minimal complete DFA
+/// with cube guards.
+pub fn compile_formula(f: &Formula, names: &[&str], limits: &Limits) -> Result<Dfa, LtlError> {
+    let mut arena = nnf::Arena::default();
+    let root = prepare(f, names, &mut arena)?;
+    let mut b = dfa::Builder::new(&arena, *limits);
+    let init = b.atom(root, true)?;
+    dfa::build_symbolic(&mut b, init, names.iter().map(|s| s.to_string()).collect())
+}
+
+/// Compiles `formula` over the given alphabet (sorted letters, starting with 0)
+/// into the minimal complete DFA over those letters, never building the automaton
+/// over all letters.
+pub fn compile_over(
+    f: &Formula,
+    names: &[&str],
+    letters: &[u64],
+    limits: &Limits,
+) -> Result<AlphabetDfa, LtlError> {
+    let mut arena = nnf::Arena::default();
+    let root = prepare(f, names, &mut arena)?;
+    let mut b = dfa::Builder::new(&arena, *limits);
+    let init = b.atom(root, true)?;
+    alphabet::build_over(
+        &mut b,
+        init,
+        names.iter().map(|s| s.to_string()).collect(),
+        letters,
+    )
+}
+
+/// Parses and compiles `text` over all letters, with its propositions in order of
+/// first appearance (as `auvplan dfa` does).
+pub fn compile(text: &str) -> Result<Dfa, LtlError> {
+    let f = parse(text)?;
+    let names = f.prop_names();
+    compile_formula(&f, &names, &Limits::default())
+}
+
+/// What `auvplan check` reports about a mission's spec.
+#[derive(Debug, Clone)]
+pub struct SpecReport {
+    /// The propositions the spec uses, in the mission's area order.
+    pub propositions: Vec<String>,
+    /// The minimal DFA over every letter, or why it was not built (it can be
+    /// exponential in the number of areas; the world's alphabet is what matters).
+    pub full: Result<Dfa, LtlError>,
+    /// The minimal DFA over the world's alphabet, when one was given.
+    pub world: Option<AlphabetDfa>,
+    /// Some trace over the world's alphabet (all letters without one) is accepted.
+    pub satisfiable: bool,
+}
+
+/// Limits for the informational full-alphabet DFA in [`check_spec`]: small, so a
+/// mission with many overlapping areas fails fast instead of exploding.
+const REPORT_FULL_LIMITS: Limits = Limits {
+    max_states: 1 << 14,
+    max_bdd_nodes: 1 << 21,
+    max_atoms: 1024,
+};
+
+/// Compiles a mission's spec: `names` are the mission's areas in order (fixing the
+/// label bits), `alphabet` the world's letters (see [`world_alphabet`]).
+pub fn check_spec(
+    formula: &str,
+    names: &[&str],
+    alphabet: Option<&[u64]>,
+) -> Result<SpecReport, LtlError> {
+    let f = parse(formula)?;
+    let bits = f.bind(names)?;
+    let mut used: Vec<u8> = bits.clone();
+    used.sort_unstable();
+    used.dedup();
+    let propositions = used
+        .iter()
+        .map(|&i| names[i as usize].to_string())
+        .collect();
+    let world = alphabet
+        .map(|l| compile_over(&f, names, l, &Limits::default()))
+        .transpose()?;
+    let full = compile_formula(&f, names, &REPORT_FULL_LIMITS);
+    let satisfiable = match (&world, &full) {
+        (Some(w), _) => w.is_satisfiable(),
+        (None, Ok(d)) => d.is_satisfiable(),
+        (None, Err(e)) => return Err(e.clone()),
+    };
+    Ok(SpecReport {
+        propositions,
+        full,
+        world,
+        satisfiable,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_prop_names_identifier_and_column() {
+        let e = check_spec("F a & F zone_b", &["a", "b"], None).unwrap_err();
+        assert!(matches!(&e, LtlError::UnknownProp { name, column: 9, .. } if name == "zone_b"));
+        let msg = e.to_string();
+        assert!(msg.contains("zone_b") && msg.contains("column 9"), "{msg}");
+        assert!(msg.ends_with("\n  F a & F zone_b\n          ^"), "{msg}");
+    }
+
+    #[test]
+    fn too_many_props_names_the_limit() {
+        let names: Vec<String> = (0..65).map(|i| format!("p{i}")).collect();
+        let text = names
+            .iter()
+            .map(|n| format!("F {n}"))
+            .collect::<Vec<_>>()
+            .join(" & ");
+        let e = compile(&text).unwrap_err();
+        assert_eq!(
+            e,
+            LtlError::TooManyProps {
+                count: 65,
+                limit: 64
+            }
+        );
+        assert!(e.to_string().contains("MAX_PROPS"));
+    }
+
+    #[test]
+    fn report_uses_the_world_alphabet() {
+        let names = ["a", "b", "c"];
+        let disjoint = [0, 1, 2, 4];
+        let r = check_spec("F (a & b)", &names, Some(&disjoint)).unwrap();
+        assert!(!r.satisfiable);
+        assert!(r.full.as_ref().unwrap().is_satisfiable());
+        assert_eq!(r.propositions, ["a", "b"]);
+        let r = check_spec("F a & F b", &names, Some(&disjoint)).unwrap();
+        assert!(r.satisfiable);
+        assert_eq!(r.world.as_ref().unwrap().num_states(), 4);
+    }
+
+    #[test]
+    fn small_dfas() {
+        // Coverage of two areas: 4 states, no dead one.
+        let d = compile("F a & F b").unwrap();
+        assert_eq!(d.num_states(), 4);
+        assert!(d.states().iter().all(|s| !s.dead));
+        assert!(d.accepts(&[0, 1, 0, 2]));
+        assert!(!d.accepts(&[0, 1, 1]));
+        // Unsatisfiable: one dead state.
+        let d = compile("F a & G !a").unwrap();
+        assert!(!d.is_satisfiable());
+        assert_eq!(d.num_states(), 1);
+        // The empty trace is rejected, so `true` needs two states.
+        assert_eq!(compile("true").unwrap().num_states(), 2);
+        assert_eq!(compile("G a").unwrap().num_states(), 3);
+        assert_eq!(compile("X X a").unwrap().num_states(), 5);
+    }
+}
