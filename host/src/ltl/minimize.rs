@@ -194,7 +194,7 @@ impl SymbolicMin {
                     bfs.push(b);
                 }
             }
-            edges_of.push(paths);
+            edges_of.push(merge_cubes(paths));
             i += 1;
         }
         let accepting: Vec<bool> = bfs
@@ -226,6 +226,51 @@ impl SymbolicMin {
             .collect();
         Dfa { names, states }
     }
+}
+
+/// Groups `paths` by target (in order of first appearance) and merges cubes of one
+/// target that differ in a single literal (`a & b`, `!a & b` → `b`), until none do.
+/// The cubes stay disjoint and cover the same letters; the result is deterministic,
+/// so canonical DFAs stay canonical. Groups beyond `MERGE_MAX` cubes (the quadratic
+/// search would dominate) are left as they are.
+fn merge_cubes(paths: Vec<(Cube, u32)>) -> Vec<(Cube, u32)> {
+    const MERGE_MAX: usize = 128;
+    let mut slot: HashMap<u32, usize, FxBuild> = HashMap::default();
+    let mut groups: Vec<(u32, Vec<Cube>)> = Vec::new();
+    for (c, t) in paths {
+        let k = *slot.entry(t).or_insert_with(|| {
+            groups.push((t, Vec::new()));
+            groups.len() - 1
+        });
+        groups[k].1.push(c);
+    }
+    let mut out = Vec::new();
+    for (t, mut cs) in groups {
+        if cs.len() <= MERGE_MAX {
+            'again: loop {
+                for i in 0..cs.len() {
+                    for j in i + 1..cs.len() {
+                        let (a, b) = (cs[i], cs[j]);
+                        let diff = a.must_true ^ b.must_true;
+                        if diff.count_ones() == 1
+                            && a.must_false ^ b.must_false == diff
+                            && a.must_true | a.must_false == b.must_true | b.must_false
+                        {
+                            cs[i] = Cube {
+                                must_true: a.must_true & !diff,
+                                must_false: a.must_false & !diff,
+                            };
+                            cs.remove(j);
+                            continue 'again;
+                        }
+                    }
+                }
+                break;
+            }
+        }
+        out.extend(cs.into_iter().map(|c| (c, t)));
+    }
+    out
 }
 
 /// Moore refinement of a dense table (`next[s * letters + l]`). Returns the block of
