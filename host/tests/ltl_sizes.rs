@@ -132,3 +132,46 @@ fn state_cap_is_an_error_naming_the_limit() {
     let e = compile_formula(&f, &names, &limits).unwrap_err();
     assert!(e.to_string().contains("max_states"), "{e}");
 }
+
+#[test]
+fn exponentially_many_guards_are_an_error_not_a_hang() {
+    // Parity of 40 areas: a linear BDD with 2^40 paths.
+    let n = 40;
+    let text = format!(
+        "F ({})",
+        (1..=n)
+            .map(|i| format!("p{i}"))
+            .collect::<Vec<_>>()
+            .join(" <-> (")
+            + &")".repeat(n - 1)
+    );
+    let f = parse(&text).unwrap();
+    let names = names(n);
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let e = compile_formula(&f, &names, &Limits::default()).unwrap_err();
+    assert!(e.to_string().contains("max_edges"), "{e}");
+    // Over disjoint areas it is small.
+    let d = compile_over(&f, &names, &disjoint(n), &Limits::default()).unwrap();
+    assert!(d.num_states() <= 3);
+}
+
+#[test]
+fn many_obligations_stay_within_the_stack() {
+    // Deep X chains, each an obligation: runs on a 2 MiB test thread.
+    let chains: Vec<String> = (0..20)
+        .map(|i| format!("{}p{}", "X ".repeat(40 + i), i % 4 + 1))
+        .collect();
+    let f = parse(&chains.join(" | ")).unwrap();
+    let names = names(4);
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let r = compile_formula(&f, &names, &Limits::default());
+    assert!(r.is_ok(), "{r:?}");
+    let deep = format!("{}p1", "X ".repeat(190));
+    let f = parse(&deep).unwrap();
+    assert_eq!(
+        compile_formula(&f, &names, &Limits::default())
+            .unwrap()
+            .num_states(),
+        190 + 3
+    );
+}

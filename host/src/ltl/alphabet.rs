@@ -244,6 +244,12 @@ pub(crate) fn build_over(
         let s = states[i];
         accepting.push(b.accepting(s));
         let r = b.successors(s)?;
+        if next.len() + nl > b.limits.max_transitions {
+            return Err(LtlError::TooLarge {
+                what: "state x letter entries before minimisation (Limits::max_transitions)",
+                limit: b.limits.max_transitions,
+            });
+        }
         for &l in letters {
             let t = b.bdd.walk(r, l);
             let id = match index.get(&t) {

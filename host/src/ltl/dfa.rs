@@ -38,14 +38,21 @@ pub struct Limits {
     /// Distinct obligations, i.e. BDD variables beyond the propositions. BDD
     /// operations recurse once per variable, so this also bounds stack use.
     pub max_atoms: usize,
+    /// Cube-guarded edges of the minimal symbolic DFA. A small BDD can have
+    /// exponentially many paths (parity over many areas, say).
+    pub max_edges: usize,
+    /// Entries of the explicit state x letter table before minimisation.
+    pub max_transitions: usize,
 }
 
 impl Default for Limits {
     fn default() -> Self {
         Limits {
             max_states: 1 << 17,
-            max_bdd_nodes: 1 << 23,
+            max_bdd_nodes: 1 << 22,
             max_atoms: 1024,
+            max_edges: 1 << 22,
+            max_transitions: 1 << 25,
         }
     }
 }
@@ -347,7 +354,7 @@ pub(crate) fn build_symbolic(
         leaf_state[s as usize] = k as u32;
     }
     let min = minimize::refine_symbolic(&b.bdd, &succ, &accepting, &leaf_state);
-    Ok(min.into_dfa(names))
+    min.into_dfa(names, b.limits.max_edges)
 }
 
 /// Fewest transitions from each state to an accepting one, by BFS backwards over

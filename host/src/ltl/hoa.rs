@@ -36,8 +36,11 @@ impl Dfa {
         let _ = writeln!(s, "name: {}", quote(name));
         let _ = writeln!(s, "States: {}", self.states.len());
         let _ = writeln!(s, "Start: 0");
-        let aps: Vec<String> = self.names.iter().map(|n| quote(n)).collect();
-        let _ = writeln!(s, "AP: {} {}", self.names.len(), aps.join(" "));
+        let _ = write!(s, "AP: {}", self.names.len());
+        for n in &self.names {
+            let _ = write!(s, " {}", quote(n));
+        }
+        let _ = writeln!(s);
         let _ = writeln!(s, "acc-name: Buchi");
         let _ = writeln!(s, "Acceptance: 1 Inf(0)");
         let _ = writeln!(
@@ -54,5 +57,23 @@ impl Dfa {
         }
         let _ = writeln!(s, "--END--");
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guards_and_quoting() {
+        assert_eq!(cube_hoa(&Cube::default()), "t");
+        let c = Cube {
+            must_true: 0b101,
+            must_false: 0b010,
+        };
+        assert_eq!(cube_hoa(&c), "0&!1&2");
+        assert_eq!(quote("a\"b"), "\"a\\\"b\"");
+        let h = crate::ltl::compile("false").unwrap().to_hoa("false");
+        assert!(h.contains("\nAP: 0\n"), "{h}");
     }
 }

@@ -8,6 +8,7 @@
 
 use std::collections::{HashMap, VecDeque};
 
+use super::LtlError;
 use super::bdd::{Bdd, NodeId};
 use super::dfa::{Cube, Dfa, DfaState, Edge, distances};
 use super::fxhash::FxBuild;
@@ -40,11 +41,15 @@ impl Mtbdd {
         self.unique.clear();
     }
 
-    /// Paths from `root` as (cube, block), `!v` branch before `v`.
-    fn paths(&self, root: u32, out: &mut Vec<(Cube, u32)>) {
+    /// Paths from `root` as (cube, block), `!v` branch before `v`; `Err` once `out`
+    /// would exceed `max` entries.
+    fn paths(&self, root: u32, out: &mut Vec<(Cube, u32)>, max: usize) -> Result<(), ()> {
         let mut stack = vec![(root, Cube::default())];
         while let Some((n, cube)) = stack.pop() {
             if n & LEAF != 0 {
+                if out.len() >= max {
+                    return Err(());
+                }
                 out.push((cube, n & !LEAF));
                 continue;
             }
@@ -65,6 +70,7 @@ impl Mtbdd {
                 },
             ));
         }
+        Ok(())
     }
 }
 
@@ -167,7 +173,7 @@ fn signature(
 
 impl SymbolicMin {
     /// The quotient DFA, numbered breadth first from the initial state's block.
-    pub(crate) fn into_dfa(self, names: Vec<String>) -> Dfa {
+    pub(crate) fn into_dfa(self, names: Vec<String>, max_edges: usize) -> Result<Dfa, LtlError> {
         let nblocks = self
             .block
             .iter()
@@ -185,9 +191,20 @@ impl SymbolicMin {
         order[self.block[0] as usize] = 0;
         let mut edges_of: Vec<Vec<(Cube, u32)>> = Vec::with_capacity(nblocks);
         let mut i = 0;
+        let mut edges = 0;
         while i < bfs.len() {
             let mut paths = Vec::new();
-            self.mt.paths(self.roots[rep[bfs[i] as usize]], &mut paths);
+            self.mt
+                .paths(
+                    self.roots[rep[bfs[i] as usize]],
+                    &mut paths,
+                    max_edges - edges,
+                )
+                .map_err(|()| LtlError::TooLarge {
+                    what: "cube-guarded edges (Limits::max_edges)",
+                    limit: max_edges,
+                })?;
+            edges += paths.len();
             for &(_, b) in &paths {
                 if order[b as usize] == u32::MAX {
                     order[b as usize] = bfs.len() as u32;
@@ -224,7 +241,7 @@ impl SymbolicMin {
                     .collect(),
             })
             .collect();
-        Dfa { names, states }
+        Ok(Dfa { names, states })
     }
 }
 
@@ -336,4 +353,39 @@ pub(crate) fn quotient_dense(
         }
     }
     (acc, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(t: u64, f: u64) -> Cube {
+        Cube {
+            must_true: t,
+            must_false: f,
+        }
+    }
+
+    #[test]
+    fn cubes_of_one_target_merge() {
+        // a&b, !a&b -> 1 become b; !b -> 2 stays.
+        let m = merge_cubes(vec![
+            (c(0, 0b11), 2),
+            (c(0b10, 0b01), 1),
+            (c(0b11, 0), 1),
+            (c(0b01, 0b10), 2),
+        ]);
+        assert_eq!(m, vec![(c(0, 0b10), 2), (c(0b10, 0), 1)]);
+    }
+
+    #[test]
+    fn dense_refinement_merges_equivalent_states() {
+        // Over one letter: 0 -> 1 -> 2 -> 2, with 1 and 2 accepting: 1 and 2 merge.
+        let next = [1, 2, 2];
+        let (block, count) = refine_dense(&next, 1, &[false, true, true]);
+        assert_eq!(count, 2);
+        assert_eq!(block[1], block[2]);
+        let (acc, q) = quotient_dense(&next, 1, &[false, true, true], &block, count, 0);
+        assert_eq!((acc, q), (vec![false, true], vec![1, 1]));
+    }
 }

@@ -189,6 +189,8 @@ const REPORT_FULL_LIMITS: Limits = Limits {
     max_states: 1 << 14,
     max_bdd_nodes: 1 << 21,
     max_atoms: 1024,
+    max_edges: 1 << 20,
+    max_transitions: 1 << 20,
 };
 
 /// Compiles a mission's spec: `names` are the mission's areas in order (fixing the

@@ -26,7 +26,12 @@ impl Dfa {
     /// One line per state and per edge.
     pub fn to_text(&self) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "propositions: {}", self.names.join(" "));
+        let props = if self.names.is_empty() {
+            "(none)".to_string()
+        } else {
+            self.names.join(" ")
+        };
+        let _ = writeln!(s, "propositions: {props}");
         let acc: Vec<String> = (0..self.states.len())
             .filter(|&i| self.states[i].accepting)
             .map(|i| i.to_string())
