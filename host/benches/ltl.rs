@@ -36,7 +36,9 @@ fn ordered(n: usize) -> String {
     format!("{b} U ({inner})")
 }
 
-fn median(runs: usize, mut f: impl FnMut() -> usize) -> (Duration, usize) {
+/// (median, fastest) wall time of `runs` calls, and what the last call returned. The
+/// fastest run is the figure least disturbed by other load on a shared machine.
+fn median(runs: usize, mut f: impl FnMut() -> usize) -> ((Duration, Duration), usize) {
     let mut times = Vec::with_capacity(runs);
     let mut states = 0;
     for _ in 0..runs {
@@ -45,7 +47,7 @@ fn median(runs: usize, mut f: impl FnMut() -> usize) -> (Duration, usize) {
         times.push(t.elapsed());
     }
     times.sort();
-    (times[runs / 2], states)
+    ((times[runs / 2], times[0]), states)
 }
 
 /// Size of the dense section over `letters`, if it fits the core.
@@ -62,10 +64,11 @@ fn dense_bytes(text: &str, names: &[&str], letters: &[u64], states: usize) -> St
     }
 }
 
-fn row(case: &str, n: usize, letters: &str, states: usize, t: Duration, bytes: &str) {
+fn row(case: &str, n: usize, letters: &str, states: usize, t: (Duration, Duration), bytes: &str) {
     println!(
-        "| {case} | {n} | {letters} | {states} | {:.3} | {bytes} |",
-        t.as_secs_f64() * 1e3
+        "| {case} | {n} | {letters} | {states} | {:.3} | {:.3} | {bytes} |",
+        t.0.as_secs_f64() * 1e3,
+        t.1.as_secs_f64() * 1e3
     );
 }
 
@@ -80,8 +83,8 @@ fn main() {
     let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     let wanted = |key: &str| filters.is_empty() || filters.iter().any(|f| key.contains(f.as_str()));
     println!("median of {runs} runs per case\n");
-    println!("| mission | n | alphabet | states | compile ms | dense section bytes |");
-    println!("|---|---:|---|---:|---:|---:|");
+    println!("| mission | n | alphabet | states | median ms | fastest ms | dense section bytes |");
+    println!("|---|---:|---|---:|---:|---:|---:|");
     for n in 1..=12 {
         if !wanted(&format!("coverage/{n}/all")) {
             continue;

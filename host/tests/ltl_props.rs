@@ -37,6 +37,9 @@ proptest! {
         let f = parse(&text).unwrap();
         let bits = f.bind(&NAMES).unwrap();
         let dfa = compile_formula(&f, &NAMES, &Limits::default()).unwrap();
+        let mut compact = dfa.clone();
+        compact.compact_guards().unwrap();
+        prop_assert!(compact.num_edges() <= dfa.num_edges());
         let all: Vec<u64> = (0..16).collect();
         let dense = compile_over(&f, &NAMES, &all, &Limits::default()).unwrap();
         prop_assert_eq!(dense.num_states(), dfa.num_states());
@@ -47,9 +50,20 @@ proptest! {
         for t in &traces {
             let want = holds(&f, &bits, t);
             prop_assert_eq!(dfa.accepts(t), want, "{} on {:?}", text, t);
+            prop_assert_eq!(compact.accepts(t), want, "{} on {:?} (compact guards)", text, t);
             prop_assert_eq!(dense.accepts(t), Some(want), "{} on {:?} (dense)", text, t);
             let tw: Vec<u64> = t.iter().map(|l| if l.count_ones() > 1 { l & l.wrapping_neg() } else { *l }).collect();
             prop_assert_eq!(world.accepts(&tw), Some(holds(&f, &bits, &tw)), "{} on {:?} (world)", text, tw);
+        }
+        // Guards are deterministic and complete: every letter's matching edges agree
+        // on one target.
+        for (i, st) in dfa.states().iter().chain(compact.states()).enumerate() {
+            for l in 0..16u64 {
+                let mut to = st.edges.iter().filter(|e| e.guard.contains(l)).map(|e| e.to);
+                let first = to.next();
+                prop_assert!(first.is_some(), "{}: state {} has no edge for {}", text, i, l);
+                prop_assert!(to.all(|t| Some(t) == first), "{}: state {} ambiguous on {}", text, i, l);
+            }
         }
         // The minimal DFA has at most one dead state, and it is dead exactly when
         // acceptance is unreachable.

@@ -7,6 +7,7 @@
 
 use std::collections::HashMap;
 
+use super::dfa::Cube;
 use super::fxhash::FxBuild;
 
 pub(crate) type NodeId = u32;
@@ -35,6 +36,7 @@ pub(crate) struct Bdd {
     nodes: Vec<Node>,
     unique: HashMap<(u32, NodeId, NodeId), NodeId, FxBuild>,
     ite_memo: HashMap<(NodeId, NodeId, NodeId), NodeId, FxBuild>,
+    isop_memo: HashMap<(NodeId, NodeId), (NodeId, Vec<Cube>), FxBuild>,
     max_nodes: usize,
 }
 
@@ -56,6 +58,7 @@ impl Bdd {
             ],
             unique: HashMap::default(),
             ite_memo: HashMap::default(),
+            isop_memo: HashMap::default(),
             max_nodes,
         }
     }
@@ -158,6 +161,79 @@ impl Bdd {
         self.ite(a, FALSE, TRUE)
     }
 
+    /// The BDD of a cube over the propositions.
+    pub(crate) fn cube(&mut self, c: Cube) -> Result<NodeId, NodeLimit> {
+        let mut n = TRUE;
+        // Build bottom-up: highest variable first.
+        for v in (0..ATOM_BASE).rev() {
+            let bit = 1u64 << v;
+            if c.must_true & bit != 0 {
+                n = self.mk(v, FALSE, n)?;
+            } else if c.must_false & bit != 0 {
+                n = self.mk(v, n, FALSE)?;
+            }
+        }
+        Ok(n)
+    }
+
+    /// An irredundant sum of products of `f` (a function of the propositions only),
+    /// by Minato-Morreale: fewer, larger cubes than the BDD's paths, and
+    /// deterministic, so canonical DFAs keep canonical guards.
+    pub(crate) fn isop(&mut self, f: NodeId) -> Result<Vec<Cube>, NodeLimit> {
+        Ok(self.isop_between(f, f)?.1)
+    }
+
+    /// A cover `g` with `lower <= g <= upper`, as (BDD of `g`, cubes).
+    fn isop_between(
+        &mut self,
+        lower: NodeId,
+        upper: NodeId,
+    ) -> Result<(NodeId, Vec<Cube>), NodeLimit> {
+        if lower == FALSE {
+            return Ok((FALSE, Vec::new()));
+        }
+        if upper == TRUE {
+            return Ok((TRUE, vec![Cube::default()]));
+        }
+        if let Some(r) = self.isop_memo.get(&(lower, upper)) {
+            return Ok(r.clone());
+        }
+        let v = self.var(lower).min(self.var(upper));
+        let (l0, l1) = self.cofactors(lower, v);
+        let (u0, u1) = self.cofactors(upper, v);
+        // Cubes that must mention !v: in l0 but outside u1; likewise v.
+        let nu1 = self.ite(u1, FALSE, TRUE)?;
+        let nu0 = self.ite(u0, FALSE, TRUE)?;
+        let need0 = self.and(l0, nu1)?;
+        let need1 = self.and(l1, nu0)?;
+        let (f0, c0) = self.isop_between(need0, u0)?;
+        let (f1, c1) = self.isop_between(need1, u1)?;
+        // What is left is covered by cubes without v.
+        let nf0 = self.ite(f0, FALSE, TRUE)?;
+        let nf1 = self.ite(f1, FALSE, TRUE)?;
+        let rest0 = self.and(l0, nf0)?;
+        let rest1 = self.and(l1, nf1)?;
+        let rest = self.or(rest0, rest1)?;
+        let both = self.and(u0, u1)?;
+        let (fs, cs) = self.isop_between(rest, both)?;
+        let bit = 1u64 << v;
+        let mut cubes = Vec::with_capacity(c0.len() + c1.len() + cs.len());
+        cubes.extend(c0.into_iter().map(|c| Cube {
+            must_false: c.must_false | bit,
+            ..c
+        }));
+        cubes.extend(c1.into_iter().map(|c| Cube {
+            must_true: c.must_true | bit,
+            ..c
+        }));
+        cubes.extend(cs);
+        let hi = self.or(f1, fs)?;
+        let lo = self.or(f0, fs)?;
+        let g = self.mk(v, lo, hi)?;
+        self.isop_memo.insert((lower, upper), (g, cubes.clone()));
+        Ok((g, cubes))
+    }
+
     /// Follows `letter`'s bits through the proposition levels of `n`.
     #[inline]
     pub(crate) fn walk(&self, mut n: NodeId, letter: u64) -> NodeId {
@@ -197,6 +273,27 @@ mod tests {
         assert_eq!(l, r);
         assert_eq!(b.walk(xy, 0b11), TRUE);
         assert_eq!(b.walk(xy, 0b01), FALSE);
+    }
+
+    #[test]
+    fn isop_finds_large_cubes() {
+        let mut b = Bdd::new(1 << 16);
+        let x = b.var_node(0).unwrap();
+        let y = b.var_node(1).unwrap();
+        let z = b.var_node(2).unwrap();
+        // x | (y & z): two cubes.
+        let yz = b.and(y, z).unwrap();
+        let f = b.or(x, yz).unwrap();
+        let cover = b.isop(f).unwrap();
+        assert_eq!(cover.len(), 2);
+        let mut g = FALSE;
+        for c in &cover {
+            let cb = b.cube(*c).unwrap();
+            g = b.or(g, cb).unwrap();
+        }
+        assert_eq!(g, f);
+        assert_eq!(b.isop(TRUE).unwrap(), vec![Cube::default()]);
+        assert!(b.isop(FALSE).unwrap().is_empty());
     }
 
     #[test]

@@ -151,6 +151,15 @@ impl Dfa {
         !self.states[0].dead
     }
 
+    /// Replaces the guards of every target reached by several cubes by an
+    /// irredundant cover (`a & b`, `!a & b` → `b`): the form to print. Compilation
+    /// leaves the guards as the disjoint paths of the canonical successor BDD, which
+    /// is cheaper; both forms are canonical.
+    pub fn compact_guards(&mut self) -> Result<(), LtlError> {
+        let max = Limits::default().max_bdd_nodes;
+        Ok(minimize::compact_guards(self, max)?)
+    }
+
     /// Total number of cube-guarded edges.
     pub fn num_edges(&self) -> usize {
         self.states.iter().map(|s| s.edges.len()).sum()

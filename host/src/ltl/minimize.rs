@@ -9,7 +9,7 @@
 use std::collections::{HashMap, VecDeque};
 
 use super::LtlError;
-use super::bdd::{Bdd, NodeId};
+use super::bdd::{Bdd, FALSE, NodeId, NodeLimit};
 use super::dfa::{Cube, Dfa, DfaState, Edge, distances};
 use super::fxhash::FxBuild;
 
@@ -194,12 +194,9 @@ impl SymbolicMin {
         let mut edges = 0;
         while i < bfs.len() {
             let mut paths = Vec::new();
+            let root = self.roots[rep[bfs[i] as usize]];
             self.mt
-                .paths(
-                    self.roots[rep[bfs[i] as usize]],
-                    &mut paths,
-                    max_edges - edges,
-                )
+                .paths(root, &mut paths, max_edges - edges)
                 .map_err(|()| LtlError::TooLarge {
                     what: "cube-guarded edges (Limits::max_edges)",
                     limit: max_edges,
@@ -211,7 +208,7 @@ impl SymbolicMin {
                     bfs.push(b);
                 }
             }
-            edges_of.push(merge_cubes(paths));
+            edges_of.push(paths);
             i += 1;
         }
         let accepting: Vec<bool> = bfs
@@ -245,49 +242,41 @@ impl SymbolicMin {
     }
 }
 
-/// Groups `paths` by target (in order of first appearance) and merges cubes of one
-/// target that differ in a single literal (`a & b`, `!a & b` → `b`), until none do.
-/// The cubes stay disjoint and cover the same letters; the result is deterministic,
-/// so canonical DFAs stay canonical. Groups beyond `MERGE_MAX` cubes (the quadratic
-/// search would dominate) are left as they are.
-fn merge_cubes(paths: Vec<(Cube, u32)>) -> Vec<(Cube, u32)> {
-    const MERGE_MAX: usize = 128;
-    let mut slot: HashMap<u32, usize, FxBuild> = HashMap::default();
-    let mut groups: Vec<(u32, Vec<Cube>)> = Vec::new();
-    for (c, t) in paths {
-        let k = *slot.entry(t).or_insert_with(|| {
-            groups.push((t, Vec::new()));
-            groups.len() - 1
-        });
-        groups[k].1.push(c);
-    }
-    let mut out = Vec::new();
-    for (t, mut cs) in groups {
-        if cs.len() <= MERGE_MAX {
-            'again: loop {
-                for i in 0..cs.len() {
-                    for j in i + 1..cs.len() {
-                        let (a, b) = (cs[i], cs[j]);
-                        let diff = a.must_true ^ b.must_true;
-                        if diff.count_ones() == 1
-                            && a.must_false ^ b.must_false == diff
-                            && a.must_true | a.must_false == b.must_true | b.must_false
-                        {
-                            cs[i] = Cube {
-                                must_true: a.must_true & !diff,
-                                must_false: a.must_false & !diff,
-                            };
-                            cs.remove(j);
-                            continue 'again;
-                        }
-                    }
-                }
-                break;
-            }
+/// Rewrites every state's guards so that each target reached by several cubes gets
+/// an irredundant cover of their union instead (`a & b`, `!a & b` → `b`). Different
+/// targets' guards stay disjoint; one target's cubes may overlap, which is harmless
+/// in a DFA. Deterministic, so canonical DFAs stay canonical.
+pub(crate) fn compact_guards(dfa: &mut Dfa, max_bdd_nodes: usize) -> Result<(), NodeLimit> {
+    let mut bdd = Bdd::new(max_bdd_nodes);
+    for st in &mut dfa.states {
+        let mut slot: HashMap<u32, usize, FxBuild> = HashMap::default();
+        let mut groups: Vec<(u32, Vec<Cube>)> = Vec::new();
+        for e in &st.edges {
+            let k = *slot.entry(e.to).or_insert_with(|| {
+                groups.push((e.to, Vec::new()));
+                groups.len() - 1
+            });
+            groups[k].1.push(e.guard);
         }
-        out.extend(cs.into_iter().map(|c| (c, t)));
+        if groups.len() == st.edges.len() {
+            continue;
+        }
+        let mut edges = Vec::with_capacity(groups.len());
+        for (to, cs) in groups {
+            if cs.len() == 1 {
+                edges.push(Edge { guard: cs[0], to });
+                continue;
+            }
+            let mut guard = FALSE;
+            for c in cs {
+                let cb = bdd.cube(c)?;
+                guard = bdd.or(guard, cb)?;
+            }
+            edges.extend(bdd.isop(guard)?.into_iter().map(|guard| Edge { guard, to }));
+        }
+        st.edges = edges;
     }
-    out
+    Ok(())
 }
 
 /// Moore refinement of a dense table (`next[s * letters + l]`). Returns the block of
@@ -367,15 +356,33 @@ mod tests {
     }
 
     #[test]
-    fn cubes_of_one_target_merge() {
-        // a&b, !a&b -> 1 become b; !b -> 2 stays.
-        let m = merge_cubes(vec![
-            (c(0, 0b11), 2),
-            (c(0b10, 0b01), 1),
+    fn compaction_merges_cubes_of_one_target() {
+        // a&b, !a&b -> 1 become b; a&!b -> 0 and !a&!b -> 2 stay.
+        let edges = [
             (c(0b11, 0), 1),
-            (c(0b01, 0b10), 2),
-        ]);
-        assert_eq!(m, vec![(c(0, 0b10), 2), (c(0b10, 0), 1)]);
+            (c(0b01, 0b10), 0),
+            (c(0b10, 0b01), 1),
+            (c(0, 0b11), 2),
+        ];
+        let st = DfaState {
+            accepting: false,
+            dead: false,
+            distance: Some(1),
+            edges: edges
+                .iter()
+                .map(|&(guard, to)| Edge { guard, to })
+                .collect(),
+        };
+        let mut d = Dfa {
+            names: vec!["a".into(), "b".into()],
+            states: vec![st],
+        };
+        compact_guards(&mut d, 1 << 10).unwrap();
+        let got: Vec<(Cube, u32)> = d.states[0].edges.iter().map(|e| (e.guard, e.to)).collect();
+        assert_eq!(
+            got,
+            vec![(c(0b10, 0), 1), (c(0b01, 0b10), 0), (c(0, 0b11), 2)]
+        );
     }
 
     #[test]

@@ -162,11 +162,13 @@ pub fn compile_over(
 }
 
 /// Parses and compiles `text` over all letters, with its propositions in order of
-/// first appearance (as `auvplan dfa` does).
+/// first appearance and compact guards (as `auvplan dfa` prints it).
 pub fn compile(text: &str) -> Result<Dfa, LtlError> {
     let f = parse(text)?;
     let names = f.prop_names();
-    compile_formula(&f, &names, &Limits::default())
+    let mut d = compile_formula(&f, &names, &Limits::default())?;
+    d.compact_guards()?;
+    Ok(d)
 }
 
 /// What `auvplan check` reports about a mission's spec.
