@@ -7,7 +7,7 @@ use super::parse::{Ast, AstId, Formula};
 /// Whether `f` holds on the non-empty `trace` at position 0; `bits[k]` is the label
 /// bit of the formula's `k`-th proposition (see [`Formula::bind`]).
 pub fn holds(f: &Formula, bits: &[u8], trace: &[u64]) -> bool {
-    !trace.is_empty() && at(f, bits, trace, f.root, 0)
+    !trace.is_empty() && at(f, bits, trace, f.root(), 0)
 }
 
 fn at(f: &Formula, bits: &[u8], t: &[u64], id: AstId, i: usize) -> bool {

@@ -7,7 +7,18 @@
 //!
 //! Semantics: LTL over finite, non-empty traces (LTLf); `X` is strong next, `WX`
 //! weak. A DFA reads a trace letter by letter from the initial state and accepts iff
-//! it ends in an accepting state; the empty trace is rejected.
+//! it ends in an accepting state. The empty trace is rejected (traces are never
+//! empty), so the initial state is never accepting: a planner starting in it must
+//! read the start position's label before it can be done. (Marking it by whether φ
+//! holds on the empty trace instead would merge it with an accepting state for
+//! formulas like `G a`; `tests/ltl_props.rs` checks the chosen reading against an
+//! independent evaluator.)
+//!
+//! Sizes (over all letters, `tests/ltl_sizes.rs`): `F p1 & ... & F pn` has 2^n
+//! states; the paper's ordered mission, nested as
+//! `b U (p1 & ((p1 | b) U (p2 & ... ((p{n-1} | b) U pn))))` with
+//! `b = !p1 & ... & !pn`, has 2, 4, 6, 9, 14, 23, 39, 67, 116, 202 states for
+//! n = 1..10, and n + 2 over disjoint areas.
 
 mod alphabet;
 mod bdd;

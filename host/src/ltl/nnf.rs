@@ -118,7 +118,7 @@ impl Arena {
 /// both polarities, which would otherwise double the work at every nesting level.
 pub(crate) fn to_nnf(arena: &mut Arena, f: &Formula, bits: &[u8]) -> Fid {
     let mut memo: HashMap<(AstId, bool), Fid, FxBuild> = HashMap::default();
-    nnf(arena, f, bits, f.root, false, &mut memo)
+    nnf(arena, f, bits, f.root(), false, &mut memo)
 }
 
 fn nnf(

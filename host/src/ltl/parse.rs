@@ -50,15 +50,30 @@ pub struct PropRef {
 /// first appearance (Spot's AP order).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Formula {
-    pub text: String,
-    pub nodes: Vec<Ast>,
-    pub root: AstId,
-    pub props: Vec<PropRef>,
+    text: String,
+    nodes: Vec<Ast>,
+    root: AstId,
+    props: Vec<PropRef>,
 }
 
 impl Formula {
+    /// The text it was parsed from.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+    pub fn root(&self) -> AstId {
+        self.root
+    }
+    /// Node `id`; ids inside a parsed formula are always valid.
     pub fn node(&self, id: AstId) -> &Ast {
         &self.nodes[id as usize]
+    }
+    pub fn num_nodes(&self) -> usize {
+        self.nodes.len()
+    }
+    /// Propositions in order of first appearance.
+    pub fn props(&self) -> &[PropRef] {
+        &self.props
     }
 
     /// Proposition names in order of first appearance.
@@ -422,7 +437,7 @@ mod tests {
     fn precedence_follows_spot() {
         let f = parse("F a & G b -> c U d U e | !f").unwrap();
         // Top is ->, its left an &, its right an |.
-        let Ast::Implies(l, r) = f.node(f.root) else {
+        let Ast::Implies(l, r) = f.node(f.root()) else {
             panic!()
         };
         assert!(matches!(f.node(*l), Ast::And(v) if v.len() == 2));
@@ -439,12 +454,12 @@ mod tests {
     fn aliases_and_doubled_operators() {
         for t in ["[]<>a && b || c", "G F a & b | c", "GFa&b|c"] {
             let f = parse(t).unwrap();
-            assert!(matches!(f.node(f.root), Ast::Or(_)), "{t}");
+            assert!(matches!(f.node(f.root()), Ast::Or(_)), "{t}");
         }
         let f = parse("WX a").unwrap();
-        assert!(matches!(f.node(f.root), Ast::WX(_)));
+        assert!(matches!(f.node(f.root()), Ast::WX(_)));
         let f = parse("a W X b").unwrap();
-        assert!(matches!(f.node(f.root), Ast::W(..)));
+        assert!(matches!(f.node(f.root()), Ast::W(..)));
     }
 
     #[test]
