@@ -11,7 +11,7 @@ use super::LtlError;
 /// recurses on its structure; the cap keeps that far inside a 2 MiB thread stack.
 pub const MAX_DEPTH: usize = 200;
 
-/// Index of a node in [`Formula::nodes`].
+/// Index of a node of a [`Formula`] (see [`Formula::node`]).
 pub type AstId = u32;
 
 /// A parsed formula node, before negation normal form.
