@@ -1,6 +1,7 @@
 //! The `auvplan` command line. Exit status: 0 done; 1 spec unsatisfiable (or no
 //! plan); 2 bad input.
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use auvplan::ltl;
@@ -51,7 +52,8 @@ fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
         DfaFormat::Hoa => d.to_hoa(formula),
         DfaFormat::Dot => d.to_dot(formula),
     };
-    print!("{out}");
+    // A closed pipe (`| head`) is not an error worth a panic.
+    let _ = std::io::stdout().lock().write_all(out.as_bytes());
     if d.is_satisfiable() {
         ExitCode::SUCCESS
     } else {

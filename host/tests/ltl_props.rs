@@ -72,6 +72,26 @@ proptest! {
     }
 
     #[test]
+    fn dfa_over_any_alphabet_equals_the_evaluator(
+        text in formula(),
+        subset in 0u16..=u16::MAX,
+        traces in traces(),
+    ) {
+        // Any alphabet containing the empty letter.
+        let letters: Vec<u64> = (0..16u64).filter(|&l| l == 0 || subset >> l & 1 == 1).collect();
+        let f = parse(&text).unwrap();
+        let bits = f.bind(&NAMES).unwrap();
+        let d = compile_over(&f, &NAMES, &letters, &Limits::default()).unwrap();
+        let full = compile_formula(&f, &NAMES, &Limits::default()).unwrap();
+        prop_assert!(d.num_states() <= full.num_states());
+        prop_assert_eq!(d.is_satisfiable(), (0..d.num_states() as u32).any(|s| d.is_accepting(s)));
+        for t in &traces {
+            let t: Vec<u64> = t.iter().map(|&k| letters[k as usize % letters.len()]).collect();
+            prop_assert_eq!(d.accepts(&t), Some(holds(&f, &bits, &t)), "{} on {:?} over {:?}", text, t, letters);
+        }
+    }
+
+    #[test]
     fn parser_never_panics(text in "[a-dXFGUWRM!&|()<>\\[\\]\\- 01tru]{0,40}") {
         let _ = parse(&text);
     }
