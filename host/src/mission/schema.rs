@@ -1,9 +1,8 @@
 //! The mission file schema. Keys are the contract shared by docs, tests and users'
 //! files: extend freely, never rename. Lengths m, speeds m/s, angles degrees, times s.
 
-use std::collections::BTreeMap;
-
-use serde::{Deserialize, Serialize};
+use indexmap::IndexMap;
+use serde::{Deserialize, Deserializer, Serialize};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -14,10 +13,9 @@ pub struct Mission {
     /// Absent: the file is checked as a spec alone.
     #[serde(default)]
     pub world: Option<WorldSpec>,
-    /// Area name -> box. Order of propositions is the sorted-by-name order of this map
-    /// unless `area_order` says otherwise.
+    /// Area name -> box, in file order: area `i` is proposition `i`.
     #[serde(default)]
-    pub areas: BTreeMap<String, AreaSpec>,
+    pub areas: IndexMap<String, AreaSpec>,
     #[serde(default)]
     pub vehicle: Option<VehicleSpec>,
     #[serde(default)]
@@ -49,9 +47,81 @@ pub struct WorldSpec {
     pub obstacles: Vec<ObstacleSpec>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum SeafloorSpec {
+/// A `kind`-tagged enum that serialises with serde's internal tag, and deserialises
+/// through an externally tagged mirror (serde `remote`) so that a wrong type inside
+/// names its field (serde's internally tagged derive buffers the table and loses it).
+macro_rules! kind_tagged {
+    ($(#[$m:meta])* $name:ident, $mirror:ident, $remote:literal, units = [$($unit:literal),*],
+     { $($body:tt)* }) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, PartialEq, Serialize)]
+        #[serde(tag = "kind", rename_all = "kebab-case")]
+        pub enum $name { $($body)* }
+
+        #[derive(Deserialize)]
+        #[serde(remote = $remote, rename_all = "kebab-case", deny_unknown_fields)]
+        #[allow(dead_code)]
+        enum $mirror { $($body)* }
+
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let table = toml::Table::deserialize(d)?;
+                let value = externally_tagged(table, &[$($unit),*])?;
+                let mut track = serde_path_to_error::Track::new();
+                $mirror::deserialize(serde_path_to_error::Deserializer::new(value, &mut track))
+                    .map_err(|e| {
+                        // Drop the variant segment: the user wrote `kind = ...`, not a table.
+                        let path = track.path().to_string();
+                        let field = path.split_once('.').map_or("", |(_, f)| f);
+                        nested_error(field, e.message())
+                    })
+            }
+        }
+    };
+}
+
+/// `{kind = "k", rest..}` -> `{k = {rest..}}` (or `"k"` for unit variants).
+fn externally_tagged<E: serde::de::Error>(
+    mut table: toml::Table,
+    units: &[&str],
+) -> Result<toml::Value, E> {
+    let kind = match table.remove("kind") {
+        Some(toml::Value::String(k)) => k,
+        Some(other) => {
+            return Err(E::custom(format!(
+                "at `kind`: expected a string naming the kind, found {}",
+                other.type_str()
+            )));
+        }
+        None => return Err(E::missing_field("kind")),
+    };
+    if table.is_empty() && units.contains(&kind.as_str()) {
+        return Ok(toml::Value::String(kind));
+    }
+    let mut outer = toml::Table::new();
+    outer.insert(kind, toml::Value::Table(table));
+    Ok(toml::Value::Table(outer))
+}
+
+/// An error inside a tagged table, carrying the inner field for the loader to join
+/// onto the outer path (`at `field`: message`).
+fn nested_error<E: serde::de::Error>(field: &str, message: &str) -> E {
+    let message = message.trim_end();
+    // serde says "unknown variant `x`, expected one of ..." for a bad kind.
+    if field.is_empty() && message.starts_with("unknown variant") {
+        return E::custom(format!(
+            "at `kind`: {}",
+            message.replacen("variant", "kind", 1)
+        ));
+    }
+    if field.is_empty() {
+        E::custom(message)
+    } else {
+        E::custom(format!("at `{field}`: {message}"))
+    }
+}
+
+kind_tagged!(SeafloorSpec, SeafloorMirror, "SeafloorSpec", units = [], {
     Flat {
         mean_depth: f64,
         #[serde(default)]
@@ -83,12 +153,9 @@ pub enum SeafloorSpec {
         #[serde(default)]
         uncertainty: f64,
     },
-}
+});
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum CurrentsSpec {
-    #[default]
+kind_tagged!(CurrentsSpec, CurrentsMirror, "CurrentsSpec", units = ["none"], {
     None,
     Uniform {
         /// [east, north] m/s.
@@ -108,13 +175,45 @@ pub enum CurrentsSpec {
     Hycom {
         file: String,
     },
+});
+
+impl Default for CurrentsSpec {
+    fn default() -> Self {
+        CurrentsSpec::None
+    }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged, deny_unknown_fields)]
+/// A sphere (`center`, `radius`) or a box (`min`, `max`); the keys tell which.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum ObstacleSpec {
     Sphere { center: [f64; 3], radius: f64 },
     Box { min: [f64; 3], max: [f64; 3] },
+}
+
+/// Both shapes' keys, so that an unknown key or a wrong type names its field (an
+/// untagged enum would only say that no variant matched).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObstacleKeys {
+    center: Option<[f64; 3]>,
+    radius: Option<f64>,
+    min: Option<[f64; 3]>,
+    max: Option<[f64; 3]>,
+}
+
+impl<'de> Deserialize<'de> for ObstacleSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let k = ObstacleKeys::deserialize(d)?;
+        match (k.center, k.radius, k.min, k.max) {
+            (Some(center), Some(radius), None, None) => Ok(ObstacleSpec::Sphere { center, radius }),
+            (None, None, Some(min), Some(max)) => Ok(ObstacleSpec::Box { min, max }),
+            _ => Err(serde::de::Error::custom(
+                "expected a sphere (`center` = [x, y, depth] and `radius`) or a box \
+                 (`min` and `max` = [x, y, depth]), not a mix or a part of either",
+            )),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
