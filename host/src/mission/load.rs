@@ -245,10 +245,10 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
         }
         // serde reports a missing or unknown key at its table; name the key itself.
         for lead in ["missing field ", "unknown field "] {
-            if let Some(name) = backticked_after(message, lead) {
-                if !field.ends_with(&name) {
-                    field = join(&field, &name);
-                }
+            if let Some(name) = backticked_after(message, lead)
+                && !field.ends_with(&name)
+            {
+                field = join(&field, &name);
             }
         }
         let message = message.to_string();

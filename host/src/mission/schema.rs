@@ -177,6 +177,8 @@ kind_tagged!(CurrentsSpec, CurrentsMirror, "CurrentsSpec", units = ["none"], {
     },
 });
 
+// Not derivable: the enum is declared inside `kind_tagged!`.
+#[allow(clippy::derivable_impls)]
 impl Default for CurrentsSpec {
     fn default() -> Self {
         CurrentsSpec::None

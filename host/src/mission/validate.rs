@@ -1,0 +1,637 @@
+//! Checking a parsed mission: every problem, by field path, not only the first.
+//!
+//! The geometric checks (start depth against the seafloor, areas the altitude band can
+//! reach, currents the vehicle can stem) need the seafloor and currents: they go through
+//! [`WorldQuery`], which the built world implements.
+
+use super::load::{MissionFile, Problem};
+use super::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec, VehicleSpec, WorldSpec};
+
+/// What validation and plots need to know of a built world (host units, f64).
+pub trait WorldQuery {
+    /// Seafloor depth (m, positive down) at (x, y).
+    fn seafloor_depth_m(&self, x: f64, y: f64) -> f64;
+    /// Current [east, north] (m/s) at (x, y, depth) and time `t_s` from mission start.
+    fn current_mps(&self, x: f64, y: f64, depth: f64, t_s: f64) -> [f64; 2];
+    /// Fastest current anywhere in the tabulated field, m/s.
+    fn max_current_mps(&self) -> f64;
+}
+
+/// The worlds that need no generation: a flat seafloor with no or uniform currents.
+#[derive(Debug, Clone, Copy)]
+pub struct AnalyticWorld {
+    pub seafloor_depth_m: f64,
+    pub current_mps: [f64; 2],
+}
+
+impl AnalyticWorld {
+    /// `Some` when the spec is simple enough to answer without building grids.
+    pub fn from_spec(w: &WorldSpec) -> Option<Self> {
+        let SeafloorSpec::Flat { mean_depth, .. } = w.seafloor else {
+            return None;
+        };
+        let current_mps = match w.currents {
+            CurrentsSpec::None => [0.0, 0.0],
+            CurrentsSpec::Uniform { velocity } => velocity,
+            _ => return None,
+        };
+        Some(AnalyticWorld {
+            seafloor_depth_m: mean_depth,
+            current_mps,
+        })
+    }
+}
+
+impl WorldQuery for AnalyticWorld {
+    fn seafloor_depth_m(&self, _x: f64, _y: f64) -> f64 {
+        self.seafloor_depth_m
+    }
+    fn current_mps(&self, _x: f64, _y: f64, _depth: f64, _t_s: f64) -> [f64; 2] {
+        self.current_mps
+    }
+    fn max_current_mps(&self) -> f64 {
+        self.current_mps[0].hypot(self.current_mps[1])
+    }
+}
+
+/// The LTL operator keywords an area name must not be.
+pub const LTL_KEYWORDS: [&str; 10] = ["true", "false", "X", "F", "G", "U", "R", "W", "M", "WX"];
+
+/// Most areas a mission may name (a label is a 64-bit set).
+pub const MAX_AREAS: usize = 64;
+
+/// Added to every seafloor-kind's optional uncertainty.
+pub fn seafloor_uncertainty_m(s: &SeafloorSpec) -> f64 {
+    match s {
+        SeafloorSpec::Flat { uncertainty, .. }
+        | SeafloorSpec::Peaks { uncertainty, .. }
+        | SeafloorSpec::Gebco { uncertainty, .. }
+        | SeafloorSpec::EsriAscii { uncertainty, .. }
+        | SeafloorSpec::Geotiff { uncertainty, .. } => *uncertainty,
+    }
+}
+
+/// `[a-z_][a-z0-9_]*` and not an LTL keyword.
+pub fn is_valid_area_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    let first_ok = chars
+        .next()
+        .is_some_and(|c| c.is_ascii_lowercase() || c == '_');
+    first_ok
+        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && !LTL_KEYWORDS.contains(&name)
+}
+
+/// Depths (shallow, deep) the altitude band allows over seafloor depth `sf`, clipped to
+/// the workspace; `None` when the band is empty there.
+pub fn band_depths_m(sf: f64, altitude: [f64; 2], unc: f64, ws: [f64; 2]) -> Option<[f64; 2]> {
+    let lo = (sf - altitude[1]).max(ws[0]);
+    let hi = (sf - altitude[0] - unc).min(ws[1]);
+    (lo <= hi).then_some([lo, hi])
+}
+
+/// Footprint samples per side for the reachability check: about every 2 m, at least
+/// the corners and centre, at most 64 x 64.
+fn footprint_samples(min: f64, max: f64) -> impl Iterator<Item = f64> {
+    let n = (((max - min) / 2.0).ceil() as usize).clamp(2, 63);
+    (0..=n).map(move |i| min + (max - min) * i as f64 / n as f64)
+}
+
+/// Seafloor depth range over an area's footprint and whether any band depth there meets
+/// the area's depth range.
+pub fn area_reach(
+    world: &dyn WorldQuery,
+    min: [f64; 3],
+    max: [f64; 3],
+    altitude: [f64; 2],
+    unc: f64,
+    ws_depth: [f64; 2],
+) -> (bool, [f64; 2]) {
+    let mut reach = false;
+    let mut sf_range = [f64::INFINITY, f64::NEG_INFINITY];
+    for x in footprint_samples(min[0], max[0]) {
+        for y in footprint_samples(min[1], max[1]) {
+            let sf = world.seafloor_depth_m(x, y);
+            sf_range = [sf_range[0].min(sf), sf_range[1].max(sf)];
+            if let Some([lo, hi]) = band_depths_m(sf, altitude, unc, ws_depth) {
+                reach |= lo <= max[2] && hi >= min[2];
+            }
+        }
+    }
+    (reach, sf_range)
+}
+
+/// Distance from point `p` to obstacle `o` (negative or zero inside).
+pub fn obstacle_distance_m(o: &ObstacleSpec, p: [f64; 3]) -> f64 {
+    match o {
+        ObstacleSpec::Sphere { center, radius } => {
+            let d: f64 = (0..3).map(|i| (p[i] - center[i]).powi(2)).sum();
+            d.sqrt() - radius
+        }
+        ObstacleSpec::Box { min, max } => {
+            let out: f64 = (0..3)
+                .map(|i| (min[i] - p[i]).max(p[i] - max[i]).max(0.0).powi(2))
+                .sum();
+            let inside = (0..3)
+                .map(|i| (p[i] - min[i]).min(max[i] - p[i]))
+                .fold(f64::INFINITY, f64::min);
+            if out > 0.0 { out.sqrt() } else { -inside }
+        }
+    }
+}
+
+/// Axis-aligned bounding box of an obstacle.
+pub fn obstacle_bounds(o: &ObstacleSpec) -> ([f64; 3], [f64; 3]) {
+    match o {
+        ObstacleSpec::Sphere { center, radius } => (
+            [center[0] - radius, center[1] - radius, center[2] - radius],
+            [center[0] + radius, center[1] + radius, center[2] + radius],
+        ),
+        ObstacleSpec::Box { min, max } => (*min, *max),
+    }
+}
+
+struct Report<'f> {
+    file: &'f MissionFile,
+    problems: Vec<Problem>,
+}
+
+impl Report<'_> {
+    fn add(&mut self, field: &str, message: impl Into<String>) {
+        self.problems.push(self.file.problem(field, message));
+    }
+
+    fn finite(&mut self, field: &str, v: f64) -> bool {
+        if !v.is_finite() {
+            self.add(field, format!("expected a finite number, found {v}"));
+        }
+        v.is_finite()
+    }
+
+    fn positive(&mut self, field: &str, v: f64) {
+        if self.finite(field, v) && v <= 0.0 {
+            self.add(field, format!("expected a positive number, found {v}"));
+        }
+    }
+
+    fn non_negative(&mut self, field: &str, v: f64) {
+        if self.finite(field, v) && v < 0.0 {
+            self.add(field, format!("expected zero or more, found {v}"));
+        }
+    }
+
+    fn ordered(&mut self, field: &str, v: [f64; 2], what: &str) -> bool {
+        let ok =
+            self.finite(&format!("{field}[0]"), v[0]) & self.finite(&format!("{field}[1]"), v[1]);
+        if ok && v[0] >= v[1] {
+            self.add(
+                field,
+                format!(
+                    "expected [{what}] with the first below the second, found [{}, {}]",
+                    v[0], v[1]
+                ),
+            );
+            return false;
+        }
+        ok
+    }
+}
+
+fn fmt3(p: [f64; 3]) -> String {
+    format!("[{}, {}, {}]", p[0], p[1], p[2])
+}
+
+/// Every problem in the mission. `world` answers the geometric checks; without it
+/// (a world kind this build cannot generate) they are skipped.
+pub fn validate(file: &MissionFile, world: Option<&dyn WorldQuery>) -> Vec<Problem> {
+    let mut r = Report {
+        file,
+        problems: Vec::new(),
+    };
+    let m: &Mission = &file.mission;
+    if m.name.trim().is_empty() {
+        r.add("name", "expected a non-empty mission name");
+    }
+    if m.spec.trim().is_empty() {
+        r.add("spec", "expected an LTL formula over the area names");
+    }
+    check_areas_names(&mut r, m);
+    let ws_ok = m.world.as_ref().map(|w| check_world(&mut r, w, file));
+    if let Some(v) = &m.vehicle {
+        check_vehicle(&mut r, v);
+    }
+    check_planner(&mut r, m);
+    if let (Some(w), Some(true)) = (&m.world, ws_ok) {
+        check_areas_in_world(&mut r, m, w);
+        if let Some(v) = &m.vehicle {
+            check_start(&mut r, w, v, world);
+            if let Some(q) = world {
+                check_reach(&mut r, m, w, v, q);
+                let max_c = q.max_current_mps();
+                if max_c.is_finite() && v.max_speed.is_finite() && max_c >= v.max_speed {
+                    let field = match w.currents {
+                        CurrentsSpec::Gyres { .. } => "world.currents.max_speed",
+                        CurrentsSpec::Uniform { .. } => "world.currents.velocity",
+                        _ => "world.currents",
+                    };
+                    r.add(
+                        field,
+                        format!(
+                            "the current reaches {max_c:.3} m/s, at or above the vehicle's \
+                             max_speed {} m/s: it cannot stem it; expected currents below \
+                             vehicle.max_speed",
+                            v.max_speed
+                        ),
+                    );
+                }
+            }
+        }
+    } else if m.world.is_none() && m.vehicle.is_some() {
+        r.add("vehicle", "a vehicle needs a [world] to move in");
+    }
+    r.problems
+}
+
+fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
+    if m.areas.len() > MAX_AREAS {
+        r.add(
+            "areas",
+            format!(
+                "expected at most {MAX_AREAS} areas, found {}",
+                m.areas.len()
+            ),
+        );
+    }
+    for (name, a) in &m.areas {
+        let field = format!("areas.{name}");
+        if !is_valid_area_name(name) {
+            let why = if LTL_KEYWORDS.contains(&name.as_str()) {
+                "is an LTL keyword".to_string()
+            } else {
+                "is not of the form [a-z_][a-z0-9_]*".to_string()
+            };
+            r.add(
+                &field,
+                format!("area name `{name}` {why}; expected a lower-case identifier that is not one of {LTL_KEYWORDS:?}"),
+            );
+        }
+        for (i, axis) in ["x", "y", "depth"].iter().enumerate() {
+            let (lo, hi) = (a.min[i], a.max[i]);
+            if r.finite(&format!("{field}.min[{i}]"), lo)
+                & r.finite(&format!("{field}.max[{i}]"), hi)
+                && lo >= hi
+            {
+                r.add(
+                    &format!("{field}.max[{i}]"),
+                    format!(
+                        "expected the area's max {axis} above its min, found min {lo} and max {hi}"
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// World extents and kinds; returns whether the extents are usable for further checks.
+fn check_world(r: &mut Report<'_>, w: &WorldSpec, file: &MissionFile) -> bool {
+    let mut ok = r.ordered("world.x", w.x, "west, east");
+    ok &= r.ordered("world.y", w.y, "south, north");
+    ok &= r.ordered("world.depth", w.depth, "shallowest, deepest");
+    if w.depth[0] < 0.0 {
+        r.add(
+            "world.depth[0]",
+            format!(
+                "expected a depth of 0 (the surface) or more, found {}",
+                w.depth[0]
+            ),
+        );
+    }
+    if let Some(o) = &w.origin {
+        if !(-90.0..=90.0).contains(&o.lat) {
+            r.add(
+                "world.origin.lat",
+                format!("expected a latitude in [-90, 90], found {}", o.lat),
+            );
+        }
+        if !(-180.0..=360.0).contains(&o.lon) {
+            r.add(
+                "world.origin.lon",
+                format!("expected a longitude in [-180, 180], found {}", o.lon),
+            );
+        }
+    }
+    let unc = seafloor_uncertainty_m(&w.seafloor);
+    r.non_negative("world.seafloor.uncertainty", unc);
+    match &w.seafloor {
+        SeafloorSpec::Flat { mean_depth, .. } | SeafloorSpec::Peaks { mean_depth, .. } => {
+            if r.finite("world.seafloor.mean_depth", *mean_depth)
+                && !(w.depth[0] < *mean_depth && *mean_depth <= w.depth[1])
+            {
+                r.add(
+                    "world.seafloor.mean_depth",
+                    format!(
+                        "expected a depth inside world.depth ({}, {}], found {mean_depth}",
+                        w.depth[0], w.depth[1]
+                    ),
+                );
+            }
+        }
+        SeafloorSpec::Gebco { file: f, .. }
+        | SeafloorSpec::EsriAscii { file: f, .. }
+        | SeafloorSpec::Geotiff { file: f, .. } => {
+            let p = file.base_dir().join(f);
+            if !p.is_file() {
+                r.add(
+                    "world.seafloor.file",
+                    format!("no such file: {}", p.display()),
+                );
+            }
+            if matches!(
+                w.seafloor,
+                SeafloorSpec::Gebco { .. } | SeafloorSpec::Geotiff { .. }
+            ) && w.origin.is_none()
+            {
+                r.add(
+                    "world.origin",
+                    "a geographic seafloor file needs world.origin = { lat, lon }",
+                );
+            }
+        }
+    }
+    if let SeafloorSpec::Peaks {
+        relief,
+        features,
+        resolution,
+        ..
+    } = &w.seafloor
+    {
+        r.non_negative("world.seafloor.relief", *relief);
+        if *features == 0 {
+            r.add("world.seafloor.features", "expected at least one feature");
+        }
+        if let Some(res) = resolution {
+            r.positive("world.seafloor.resolution", *res);
+        }
+    }
+    match &w.currents {
+        CurrentsSpec::None => {}
+        CurrentsSpec::Uniform { velocity } => {
+            r.finite("world.currents.velocity[0]", velocity[0]);
+            r.finite("world.currents.velocity[1]", velocity[1]);
+        }
+        CurrentsSpec::Gyres {
+            max_speed,
+            period_h,
+            count,
+            duration_h,
+            ..
+        } => {
+            r.non_negative("world.currents.max_speed", *max_speed);
+            r.positive("world.currents.period_h", *period_h);
+            if *count == Some(0) {
+                r.add("world.currents.count", "expected at least one gyre");
+            }
+            if let Some(d) = duration_h {
+                r.positive("world.currents.duration_h", *d);
+            }
+        }
+        CurrentsSpec::Hycom { file: f } => {
+            let p = file.base_dir().join(f);
+            if !p.is_file() {
+                r.add(
+                    "world.currents.file",
+                    format!("no such file: {}", p.display()),
+                );
+            }
+            if w.origin.is_none() {
+                r.add(
+                    "world.origin",
+                    "HYCOM currents need world.origin = { lat, lon }",
+                );
+            }
+        }
+    }
+    for (i, o) in w.obstacles.iter().enumerate() {
+        let field = format!("world.obstacles[{i}]");
+        match o {
+            ObstacleSpec::Sphere { center, radius } => {
+                for (k, c) in center.iter().enumerate() {
+                    r.finite(&format!("{field}.center[{k}]"), *c);
+                }
+                r.positive(&format!("{field}.radius"), *radius);
+            }
+            ObstacleSpec::Box { min, max } => {
+                for k in 0..3 {
+                    if r.finite(&format!("{field}.min[{k}]"), min[k])
+                        & r.finite(&format!("{field}.max[{k}]"), max[k])
+                        && min[k] >= max[k]
+                    {
+                        r.add(
+                            &format!("{field}.max[{k}]"),
+                            format!(
+                                "expected max above min on axis {k}, found min {} and max {}",
+                                min[k], max[k]
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        if ok {
+            let (lo, hi) = obstacle_bounds(o);
+            let ext = [w.x, w.y, w.depth];
+            if (0..3).any(|k| hi[k] < ext[k][0] || lo[k] > ext[k][1]) {
+                r.add(
+                    &field,
+                    format!(
+                        "the obstacle lies entirely outside the workspace x {:?}, y {:?}, depth {:?}; expected it to overlap the workspace",
+                        w.x, w.y, w.depth
+                    ),
+                );
+            }
+        }
+    }
+    ok
+}
+
+fn check_vehicle(r: &mut Report<'_>, v: &VehicleSpec) {
+    r.positive("vehicle.max_speed", v.max_speed);
+    r.positive("vehicle.cruise_speed", v.cruise_speed);
+    if v.cruise_speed > v.max_speed {
+        r.add(
+            "vehicle.cruise_speed",
+            format!(
+                "expected cruise_speed <= max_speed ({}), found {}",
+                v.max_speed, v.cruise_speed
+            ),
+        );
+    }
+    r.positive("vehicle.max_accel", v.max_accel);
+    r.positive("vehicle.max_decel", v.max_decel);
+    r.positive("vehicle.max_turn_rate", v.max_turn_rate);
+    r.positive("vehicle.max_depth_rate", v.max_depth_rate);
+    r.positive("vehicle.dt", v.dt);
+    r.non_negative("vehicle.clearance", v.clearance);
+    if let Some(e) = v.endurance {
+        r.positive("vehicle.endurance", e);
+    }
+    r.non_negative("vehicle.altitude[0]", v.altitude[0]);
+    r.ordered("vehicle.altitude", v.altitude, "min altitude, max altitude");
+    r.finite("vehicle.start.heading", v.start.heading);
+    if r.finite("vehicle.start.speed", v.start.speed)
+        && !(0.0..=v.max_speed).contains(&v.start.speed)
+    {
+        r.add(
+            "vehicle.start.speed",
+            format!(
+                "expected a speed in [0, max_speed = {}], found {}",
+                v.max_speed, v.start.speed
+            ),
+        );
+    }
+}
+
+fn check_planner(r: &mut Report<'_>, m: &Mission) {
+    let p = &m.planner;
+    if p.samples == 0 {
+        r.add("planner.samples", "expected at least one roadmap sample");
+    }
+    if p.neighbors == 0 {
+        r.add(
+            "planner.neighbors",
+            "expected at least one neighbour per sample",
+        );
+    }
+    if p.grid_cells == Some(0) {
+        r.add("planner.grid_cells", "expected at least one cell per side");
+    }
+    r.positive("planner.time_limit", p.time_limit);
+}
+
+fn inside(p: [f64; 3], w: &WorldSpec) -> bool {
+    (w.x[0]..=w.x[1]).contains(&p[0])
+        && (w.y[0]..=w.y[1]).contains(&p[1])
+        && (w.depth[0]..=w.depth[1]).contains(&p[2])
+}
+
+fn check_areas_in_world(r: &mut Report<'_>, m: &Mission, w: &WorldSpec) {
+    for (name, a) in &m.areas {
+        if !(inside(a.min, w) && inside(a.max, w)) {
+            r.add(
+                &format!("areas.{name}"),
+                format!(
+                    "the area min {} max {} is not inside the workspace x {:?}, y {:?}, depth {:?}",
+                    fmt3(a.min),
+                    fmt3(a.max),
+                    w.x,
+                    w.y,
+                    w.depth
+                ),
+            );
+        }
+    }
+}
+
+fn check_start(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec, q: Option<&dyn WorldQuery>) {
+    let s = &v.start;
+    let p = [s.x, s.y, s.depth];
+    if !p.iter().all(|c| c.is_finite()) {
+        r.add("vehicle.start", "expected finite x, y and depth");
+        return;
+    }
+    if !inside(p, w) {
+        r.add(
+            "vehicle.start",
+            format!(
+                "the start {} is outside the workspace x {:?}, y {:?}, depth {:?}",
+                fmt3(p),
+                w.x,
+                w.y,
+                w.depth
+            ),
+        );
+        return;
+    }
+    for (i, o) in w.obstacles.iter().enumerate() {
+        let d = obstacle_distance_m(o, p);
+        if d < v.clearance {
+            r.add(
+                "vehicle.start",
+                format!(
+                    "the start {} is {} world.obstacles[{i}] (distance {d:.1} m, clearance {} m); expected it clear of every obstacle by vehicle.clearance",
+                    fmt3(p),
+                    if d <= 0.0 { "inside" } else { "too close to" },
+                    v.clearance
+                ),
+            );
+        }
+    }
+    if let Some(q) = q {
+        let sf = q.seafloor_depth_m(s.x, s.y);
+        let deepest = sf - v.altitude[0] - seafloor_uncertainty_m(&w.seafloor);
+        if s.depth > deepest {
+            r.add(
+                "vehicle.start.depth",
+                format!(
+                    "the start depth {} m is deeper than the altitude band allows there: \
+                     seafloor {sf:.1} m - altitude min {} m{} = {deepest:.1} m",
+                    s.depth,
+                    v.altitude[0],
+                    match seafloor_uncertainty_m(&w.seafloor) {
+                        u if u > 0.0 => format!(" - uncertainty {u} m"),
+                        _ => String::new(),
+                    }
+                ),
+            );
+        }
+    }
+    if let Some(rec) = &v.recovery
+        && !(w.x[0]..=w.x[1]).contains(&rec.x) | !(w.y[0]..=w.y[1]).contains(&rec.y)
+    {
+        r.add(
+            "vehicle.recovery",
+            format!(
+                "the recovery point ({}, {}) is outside the workspace",
+                rec.x, rec.y
+            ),
+        );
+    }
+}
+
+fn check_reach(
+    r: &mut Report<'_>,
+    m: &Mission,
+    w: &WorldSpec,
+    v: &VehicleSpec,
+    q: &dyn WorldQuery,
+) {
+    // A bad band is reported by check_vehicle; reach means nothing without one.
+    if v.altitude[0].partial_cmp(&v.altitude[1]) != Some(std::cmp::Ordering::Less) {
+        return;
+    }
+    let unc = seafloor_uncertainty_m(&w.seafloor);
+    for (name, a) in &m.areas {
+        if !(a.min.iter().chain(&a.max).all(|c| c.is_finite())) {
+            continue;
+        }
+        let (reach, sf) = area_reach(q, a.min, a.max, v.altitude, unc, w.depth);
+        if !reach {
+            r.add(
+                &format!("areas.{name}"),
+                format!(
+                    "no depth inside the altitude band reaches this area: the seafloor under it is \
+                     {:.1}..{:.1} m, so the band [{}, {}] m above it allows depths {:.1}..{:.1} m, \
+                     but the area spans depths {}..{} m",
+                    sf[0],
+                    sf[1],
+                    v.altitude[0],
+                    v.altitude[1],
+                    sf[0] - v.altitude[1],
+                    sf[1] - v.altitude[0] - unc,
+                    a.min[2],
+                    a.max[2]
+                ),
+            );
+        }
+    }
+}
