@@ -1,4 +1,8 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod ltl;
 pub mod mission;
+pub mod render;
+pub mod svg;
+pub mod world;

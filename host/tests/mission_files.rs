@@ -45,6 +45,6 @@ fn every_mission_in_missions_dir_is_valid() {
 #[test]
 fn areas_keep_file_order() {
     let f = load_valid_mission(&missions_dir().join("starter.toml")).unwrap();
-    let names: Vec<&str> = f.mission.areas.keys().map(String::as_str).collect();
+    let names: Vec<&str> = f.file.mission.areas.keys().map(String::as_str).collect();
     assert_eq!(names, ["reef", "wreck", "outfall"]);
 }

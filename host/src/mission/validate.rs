@@ -17,43 +17,6 @@ pub trait WorldQuery {
     fn max_current_mps(&self) -> f64;
 }
 
-/// The worlds that need no generation: a flat seafloor with no or uniform currents.
-#[derive(Debug, Clone, Copy)]
-pub struct AnalyticWorld {
-    pub seafloor_depth_m: f64,
-    pub current_mps: [f64; 2],
-}
-
-impl AnalyticWorld {
-    /// `Some` when the spec is simple enough to answer without building grids.
-    pub fn from_spec(w: &WorldSpec) -> Option<Self> {
-        let SeafloorSpec::Flat { mean_depth, .. } = w.seafloor else {
-            return None;
-        };
-        let current_mps = match w.currents {
-            CurrentsSpec::None => [0.0, 0.0],
-            CurrentsSpec::Uniform { velocity } => velocity,
-            _ => return None,
-        };
-        Some(AnalyticWorld {
-            seafloor_depth_m: mean_depth,
-            current_mps,
-        })
-    }
-}
-
-impl WorldQuery for AnalyticWorld {
-    fn seafloor_depth_m(&self, _x: f64, _y: f64) -> f64 {
-        self.seafloor_depth_m
-    }
-    fn current_mps(&self, _x: f64, _y: f64, _depth: f64, _t_s: f64) -> [f64; 2] {
-        self.current_mps
-    }
-    fn max_current_mps(&self) -> f64 {
-        self.current_mps[0].hypot(self.current_mps[1])
-    }
-}
-
 /// The LTL operator keywords an area name must not be.
 pub const LTL_KEYWORDS: [&str; 10] = ["true", "false", "X", "F", "G", "U", "R", "W", "M", "WX"];
 
@@ -201,9 +164,8 @@ fn fmt3(p: [f64; 3]) -> String {
     format!("[{}, {}, {}]", p[0], p[1], p[2])
 }
 
-/// Every problem in the mission. `world` answers the geometric checks; without it
-/// (a world kind this build cannot generate) they are skipped.
-pub fn validate(file: &MissionFile, world: Option<&dyn WorldQuery>) -> Vec<Problem> {
+/// Every problem found in the mission file alone (no seafloor or currents needed).
+pub fn validate(file: &MissionFile) -> Vec<Problem> {
     let mut r = Report {
         file,
         problems: Vec::new(),
@@ -221,33 +183,49 @@ pub fn validate(file: &MissionFile, world: Option<&dyn WorldQuery>) -> Vec<Probl
         check_vehicle(&mut r, v);
     }
     check_planner(&mut r, m);
-    if let (Some(w), Some(true)) = (&m.world, ws_ok) {
-        check_areas_in_world(&mut r, m, w);
-        if let Some(v) = &m.vehicle {
-            check_start(&mut r, w, v, world);
-            if let Some(q) = world {
-                check_reach(&mut r, m, w, v, q);
-                let max_c = q.max_current_mps();
-                if max_c.is_finite() && v.max_speed.is_finite() && max_c >= v.max_speed {
-                    let field = match w.currents {
-                        CurrentsSpec::Gyres { .. } => "world.currents.max_speed",
-                        CurrentsSpec::Uniform { .. } => "world.currents.velocity",
-                        _ => "world.currents",
-                    };
-                    r.add(
-                        field,
-                        format!(
-                            "the current reaches {max_c:.3} m/s, at or above the vehicle's \
-                             max_speed {} m/s: it cannot stem it; expected currents below \
-                             vehicle.max_speed",
-                            v.max_speed
-                        ),
-                    );
-                }
+    match (&m.world, ws_ok) {
+        (Some(w), Some(true)) => {
+            check_areas_in_world(&mut r, m, w);
+            if let Some(v) = &m.vehicle {
+                check_start(&mut r, w, v);
             }
         }
-    } else if m.world.is_none() && m.vehicle.is_some() {
-        r.add("vehicle", "a vehicle needs a [world] to move in");
+        (None, _) if m.vehicle.is_some() => {
+            r.add("vehicle", "a vehicle needs a [world] to move in")
+        }
+        _ => {}
+    }
+    r.problems
+}
+
+/// The checks that need the seafloor and currents: start depth, areas the band can
+/// reach, currents the vehicle can stem. Run on a mission that passed [`validate`].
+pub fn validate_world(file: &MissionFile, q: &dyn WorldQuery) -> Vec<Problem> {
+    let mut r = Report {
+        file,
+        problems: Vec::new(),
+    };
+    let m: &Mission = &file.mission;
+    let (Some(w), Some(v)) = (&m.world, &m.vehicle) else {
+        return r.problems;
+    };
+    check_start_depth(&mut r, w, v, q);
+    check_reach(&mut r, m, w, v, q);
+    let max_c = q.max_current_mps();
+    if max_c.is_finite() && v.max_speed.is_finite() && max_c >= v.max_speed {
+        let field = match w.currents {
+            CurrentsSpec::Gyres { .. } => "world.currents.max_speed",
+            CurrentsSpec::Uniform { .. } => "world.currents.velocity",
+            _ => "world.currents",
+        };
+        r.add(
+            field,
+            format!(
+                "the current reaches {max_c:.3} m/s, at or above the vehicle's max_speed {} m/s, \
+                 so the vehicle cannot stem it; expected currents below vehicle.max_speed",
+                v.max_speed
+            ),
+        );
     }
     r.problems
 }
@@ -532,7 +510,7 @@ fn check_areas_in_world(r: &mut Report<'_>, m: &Mission, w: &WorldSpec) {
     }
 }
 
-fn check_start(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec, q: Option<&dyn WorldQuery>) {
+fn check_start(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec) {
     let s = &v.start;
     let p = [s.x, s.y, s.depth];
     if !p.iter().all(|c| c.is_finite()) {
@@ -566,25 +544,6 @@ fn check_start(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec, q: Option<&dy
             );
         }
     }
-    if let Some(q) = q {
-        let sf = q.seafloor_depth_m(s.x, s.y);
-        let deepest = sf - v.altitude[0] - seafloor_uncertainty_m(&w.seafloor);
-        if s.depth > deepest {
-            r.add(
-                "vehicle.start.depth",
-                format!(
-                    "the start depth {} m is deeper than the altitude band allows there: \
-                     seafloor {sf:.1} m - altitude min {} m{} = {deepest:.1} m",
-                    s.depth,
-                    v.altitude[0],
-                    match seafloor_uncertainty_m(&w.seafloor) {
-                        u if u > 0.0 => format!(" - uncertainty {u} m"),
-                        _ => String::new(),
-                    }
-                ),
-            );
-        }
-    }
     if let Some(rec) = &v.recovery
         && !(w.x[0]..=w.x[1]).contains(&rec.x) | !(w.y[0]..=w.y[1]).contains(&rec.y)
     {
@@ -593,6 +552,27 @@ fn check_start(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec, q: Option<&dy
             format!(
                 "the recovery point ({}, {}) is outside the workspace",
                 rec.x, rec.y
+            ),
+        );
+    }
+}
+
+fn check_start_depth(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec, q: &dyn WorldQuery) {
+    let s = &v.start;
+    let sf = q.seafloor_depth_m(s.x, s.y);
+    let deepest = sf - v.altitude[0] - seafloor_uncertainty_m(&w.seafloor);
+    if s.depth > deepest {
+        r.add(
+            "vehicle.start.depth",
+            format!(
+                "the start depth {} m is deeper than the altitude band allows there: \
+                     seafloor {sf:.1} m - altitude min {} m{} = {deepest:.1} m",
+                s.depth,
+                v.altitude[0],
+                match seafloor_uncertainty_m(&w.seafloor) {
+                    u if u > 0.0 => format!(" - uncertainty {u} m"),
+                    _ => String::new(),
+                }
             ),
         );
     }
