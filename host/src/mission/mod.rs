@@ -89,9 +89,13 @@ pub struct CheckedMission {
 /// Load, validate and build the world: the mission, or every problem found.
 pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
     let file = load_mission_file(path)?;
-    let invalid = |problems| MissionError::Invalid {
-        path: path.to_path_buf(),
-        problems,
+    let invalid = |mut problems: Vec<Problem>| {
+        // In file order, so they read top to bottom alongside the file.
+        problems.sort_by_key(|p| p.at);
+        MissionError::Invalid {
+            path: path.to_path_buf(),
+            problems,
+        }
     };
     let problems = validate(&file);
     if !problems.is_empty() {
