@@ -3,4 +3,6 @@
 
 pub mod ltl;
 pub mod mission;
+pub mod render;
+pub mod svg;
 pub mod world;

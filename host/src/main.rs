@@ -4,7 +4,9 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use auvplan::ltl;
+use std::path::PathBuf;
+
+use auvplan::{ltl, mission, render};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Debug, Parser)]
@@ -16,6 +18,21 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Validate a mission and summarise its world, areas, vehicle and DFA.
+    Check {
+        /// The mission file (TOML).
+        mission: PathBuf,
+    },
+    /// Draw a mission's world (bathymetry, currents, obstacles, areas) as SVG.
+    Render {
+        mission: PathBuf,
+        /// Where to write the SVG.
+        #[arg(long)]
+        svg: PathBuf,
+        /// Time of the current field to draw, hours from mission start.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+    },
     /// Compile an LTLf formula to its minimal DFA and print it.
     Dfa {
         /// The formula, in Spot's syntax (e.g. 'F a & F b').
@@ -36,6 +53,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Check { mission } => check(&mission),
+        Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
     }
 }
 
@@ -59,5 +78,23 @@ fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
     } else {
         eprintln!("the spec is unsatisfiable: no trace is accepted");
         ExitCode::from(1)
+    }
+}
+
+fn check(path: &std::path::Path) -> ExitCode {
+    match mission::check::check_mission(path) {
+        Ok(out) => {
+            print!("{}", out.summary);
+            if out.satisfiable() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("{}: spec: unsatisfiable over this world", path.display());
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
     }
 }
