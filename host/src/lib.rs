@@ -1,6 +1,11 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod export;
 pub mod geo;
 pub mod import;
+pub mod ltl;
 pub mod mission;
+pub mod render;
+pub mod svg;
+pub mod world;

@@ -1,3 +1,113 @@
-fn main() {
-    std::process::exit(0);
+//! The `auvplan` command line. Exit status: 0 done; 1 spec unsatisfiable (or no
+//! plan); 2 bad input.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use std::path::PathBuf;
+
+use auvplan::{ltl, mission, render};
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Debug, Parser)]
+#[command(name = "auvplan", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Validate a mission and summarise its world, areas, vehicle and DFA.
+    Check {
+        /// The mission file (TOML).
+        mission: PathBuf,
+    },
+    /// Draw a mission's world (bathymetry, currents, obstacles, areas) as SVG.
+    Render {
+        mission: PathBuf,
+        /// Where to write the SVG.
+        #[arg(long)]
+        svg: PathBuf,
+        /// Time of the current field to draw, hours from mission start.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+    },
+    /// Export a plan.json for a vehicle or a chart (stdout by default).
+    Export {
+        /// plan.json, as `auvplan plan` writes it.
+        plan: PathBuf,
+        #[arg(long, value_enum)]
+        format: auvplan::export::Format,
+        /// Write here instead of stdout (MOOS: also FILE.moos with LatOrigin/LongOrigin).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+    },
+    /// Compile an LTLf formula to its minimal DFA and print it.
+    Dfa {
+        /// The formula, in Spot's syntax (e.g. 'F a & F b').
+        formula: String,
+        #[arg(long, value_enum, default_value_t = DfaFormat::Text)]
+        format: DfaFormat,
+    },
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum DfaFormat {
+    Text,
+    Hoa,
+    Dot,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Export { plan, format, out } => {
+            auvplan::export::export_command(&plan, format, out.as_deref())
+        }
+        Command::Check { mission } => check(&mission),
+        Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
+    }
+}
+
+fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
+    let d = match ltl::compile(formula) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = match format {
+        DfaFormat::Text => d.to_text(),
+        DfaFormat::Hoa => d.to_hoa(formula),
+        DfaFormat::Dot => d.to_dot(formula),
+    };
+    // A closed pipe (`| head`) is not an error worth a panic.
+    let _ = std::io::stdout().lock().write_all(out.as_bytes());
+    if d.is_satisfiable() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("the spec is unsatisfiable: no trace is accepted");
+        ExitCode::from(1)
+    }
+}
+
+fn check(path: &std::path::Path) -> ExitCode {
+    match mission::check::check_mission(path) {
+        Ok(out) => {
+            print!("{}", out.summary);
+            if out.satisfiable() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("{}: spec: unsatisfiable over this world", path.display());
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
 }

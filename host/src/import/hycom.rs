@@ -5,6 +5,8 @@
 
 use std::path::Path;
 
+use auvplan_core::capacity::{MAX_CURRENT_DEPTHS, MAX_CURRENT_SAMPLES, MAX_CURRENT_TIMES};
+
 use super::{
     Axis, CurrentGrid, ImportError, check_workspace, grid_axis, nc, source_spacing_m, unwrap_lon,
 };
@@ -131,10 +133,26 @@ pub fn load_hycom(
         ));
     }
 
-    // The local grid: half the source spacing, at least 2 points a side.
-    let step = 0.5 * source_spacing_m(&lat, &lon, origin);
-    let (nx, dx) = grid_axis(x_m[0], x_m[1], step);
-    let (ny, dy) = grid_axis(y_m[0], y_m[1], step);
+    if nz > MAX_CURRENT_DEPTHS || nt > MAX_CURRENT_TIMES || nt * nz * 4 > MAX_CURRENT_SAMPLES {
+        return Err(ImportError::new(
+            path,
+            "variable `water_u`",
+            format!(
+                "expected at most {MAX_CURRENT_DEPTHS} depths, {MAX_CURRENT_TIMES} times and                  {MAX_CURRENT_SAMPLES} samples (the vehicle's capacity), found {nz} depths and                  {nt} times: subset fewer (NCSS `vertCoord`, `time_start`/`time_end`)"
+            ),
+        ));
+    }
+    // The local grid: half the source spacing, at least 2 points a side, coarsened
+    // until it fits the vehicle's capacity.
+    let mut step = 0.5 * source_spacing_m(&lat, &lon, origin);
+    let (nx, dx, ny, dy) = loop {
+        let (nx, dx) = grid_axis(x_m[0], x_m[1], step);
+        let (ny, dy) = grid_axis(y_m[0], y_m[1], step);
+        if nt * nz * nx * ny <= MAX_CURRENT_SAMPLES || (nx == 2 && ny == 2) {
+            break (nx, dx, ny, dy);
+        }
+        step = dx.max(dy) * 1.25;
+    };
     let frame = LocalFrame::new(origin);
     let mut stencils = Vec::with_capacity(nx * ny);
     for j in 0..ny {
