@@ -47,7 +47,6 @@ pub fn to_moos(plan: &PlanFile, frame: &LocalFrame) -> (String, String) {
     );
     let _ = writeln!(s);
     let _ = writeln!(s, "initialize DEPLOY = false");
-    let _ = writeln!(s, "initialize RETURN = false");
     let _ = writeln!(s, "initialize MOOS_MANUAL_OVERRIDE = false");
     let _ = writeln!(s, "initialize AUVPLAN_LEG = 1");
     let _ = writeln!(s, "initialize AUVPLAN_DONE = false");
