@@ -125,7 +125,7 @@ fn moos_points_land_where_ours_do() {
     // Back through MOOS's UTM geodesy into our frame.
     let moos = MoosLocal::new(&O);
     let ours = LocalFrame::new(&O);
-    let mut worst_naive = 0.0f64;
+    let (mut worst, mut worst_naive) = (0.0f64, 0.0f64);
     for (&(mx, my), &(wx, wy, _)) in points.iter().zip(WPS.iter()) {
         let (lat, lon) = moos.to_geo(mx, my);
         let (x, y) = ours.to_local(lat, lon);
@@ -135,7 +135,11 @@ fn moos_points_land_where_ours_do() {
             "waypoint ({wx}, {wy}) comes back at ({x}, {y}): {err} m"
         );
         worst_naive = worst_naive.max((mx - wx).hypot(my - wy));
+        worst = worst.max(err);
     }
+    eprintln!(
+        "MOOS round trip: worst {worst:.2e} m; MOOS x, y differ from ours by up to {worst_naive:.1} m"
+    );
     // Copying our x, y straight into MOOS would be off by more (UTM scale, convergence).
     assert!(worst_naive > 0.5, "{worst_naive}");
 }

@@ -311,6 +311,14 @@ mod tests {
             parse_cf_time_units("days since 2000-01-02"),
             Ok((86400.0, 946_771_200.0))
         );
+        assert_eq!(
+            parse_cf_time_units("hours since 2000-01-01 00:00:00.000 UTC"),
+            Ok((3600.0, 946_684_800.0))
+        );
+        assert_eq!(
+            parse_cf_time_units("seconds since 1970-01-01T00:00:00Z"),
+            Ok((1.0, 0.0))
+        );
         assert!(parse_cf_time_units("fortnights since 2000-01-01").is_err());
     }
 }

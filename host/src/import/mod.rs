@@ -16,7 +16,7 @@ use std::path::Path;
 use auvplan_core::world::{CurrentParts, GridParts};
 
 use crate::geo::{LocalFrame, wrap_deg};
-use crate::mission::Origin;
+use crate::mission::{Origin, SeafloorSpec};
 
 pub use esri::load_esri_ascii;
 pub use gebco::load_gebco;
@@ -130,6 +130,25 @@ pub enum BathymetryKind {
     EsriAscii,
     /// GeoTIFF, EPSG:4326, ModelTiepoint + ModelPixelScale.
     Geotiff,
+}
+
+impl BathymetryKind {
+    /// The kind, file and uncertainty of a file-based `[world.seafloor]`; `None` for
+    /// the generated kinds.
+    pub fn of_spec(spec: &SeafloorSpec) -> Option<(BathymetryKind, &str, f64)> {
+        match spec {
+            SeafloorSpec::Gebco { file, uncertainty } => {
+                Some((BathymetryKind::Gebco, file, *uncertainty))
+            }
+            SeafloorSpec::EsriAscii { file, uncertainty } => {
+                Some((BathymetryKind::EsriAscii, file, *uncertainty))
+            }
+            SeafloorSpec::Geotiff { file, uncertainty } => {
+                Some((BathymetryKind::Geotiff, file, *uncertainty))
+            }
+            _ => None,
+        }
+    }
 }
 
 /// Most grid points per axis an import produces (a 256 × 256 f32 grid is 256 KiB).
