@@ -15,3 +15,19 @@ pub const MAX_DFA_TRANSITIONS: usize = 1 << 20;
 pub const MAX_SECTIONS: usize = 16;
 /// Largest tables file the vehicle accepts, in bytes.
 pub const MAX_TABLES_BYTES: usize = 16 << 20;
+/// Regions of the decomposition; region ids are `u16` (`u16::MAX` means "none").
+pub const MAX_REGIONS: usize = 8192;
+/// Directed adjacency entries of the decomposition (twice the undirected edges).
+pub const MAX_REGION_EDGES: usize = 1 << 17;
+/// Cells of the decomposition's point-to-region grid.
+pub const MAX_REGION_GRID_CELLS: usize = 1 << 20;
+/// Abstract states <z, r> (DFA states x regions) the heuristic is computed over.
+pub const MAX_ABSTRACT_STATES: usize = 1 << 21;
+/// Motion-tree vertices.
+pub const MAX_TREE_VERTICES: usize = 1 << 16;
+/// Non-empty equivalence classes of the motion tree.
+pub const MAX_CLASSES: usize = 1 << 15;
+/// Propagation steps of one plan.
+pub const MAX_PLAN_STEPS: usize = 1 << 16;
+/// Steering segments (tree edges) of one plan.
+pub const MAX_PLAN_SEGMENTS: usize = 4096;

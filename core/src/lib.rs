@@ -24,9 +24,11 @@
 )]
 
 pub mod capacity;
+pub mod decomposition;
 pub mod dfa;
 pub mod error;
 pub mod le;
+pub mod planner;
 pub mod tables;
 pub mod vehicle;
 pub mod world;

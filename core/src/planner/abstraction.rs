@@ -1,0 +1,504 @@
+//! The discrete abstraction <z, r> (DFA state, region) and its heuristic: h(<z, r>) is
+//! the shortest roadmap distance from <z, r> to a goal abstract state, by one Dijkstra
+//! run backwards from all of them, in caller storage.
+//!
+//! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, label(r')), at the cost
+//! of the edge length. Goal states are <z, r> with z accepting (for every r, or only
+//! the recovery point's region when the mission has one). Abstract state ids are
+//! `z * num_regions + r`.
+
+use crate::decomposition::{Decomposition, RegionId};
+use crate::dfa::{Dfa, StateId};
+
+/// Heap slot of a state not in the heap.
+const NOT_QUEUED: u32 = u32::MAX;
+/// Marker of a settled state.
+const SETTLED: u32 = u32::MAX - 1;
+
+/// Which storage was too small.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Capacity {
+    /// `h`/`slot`/`heap` (DFA states x regions).
+    AbstractStates,
+    /// Per-region letter cache.
+    Regions,
+    /// DFA predecessor lists (DFA states x letters).
+    Predecessors,
+    TreeVertices,
+    Classes,
+    PlanSteps,
+    PlanSegments,
+}
+
+/// Storage the heuristic needs, all handed in by the caller.
+#[derive(Debug)]
+pub struct AbstractionStorage<'s> {
+    /// h per abstract state (>= DFA states x regions).
+    pub h: &'s mut [f32],
+    /// Heap position per abstract state during Dijkstra; the tree reuses it afterwards
+    /// as the abstract state's class slot.
+    pub slot: &'s mut [u32],
+    /// The binary heap (>= DFA states x regions).
+    pub heap: &'s mut [u32],
+    /// Letter index of each region's label (>= regions).
+    pub region_letter: &'s mut [u16],
+    /// CSR offsets of the DFA predecessor lists per (state, letter) (>= states x letters + 1).
+    pub pred_start: &'s mut [u32],
+    /// DFA predecessor lists (>= states x letters).
+    pub pred: &'s mut [u16],
+}
+
+/// Why the abstraction could not be built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AbstractionError {
+    Capacity(Capacity),
+    /// A region's label is not a letter of the DFA's alphabet.
+    LabelNotInAlphabet(RegionId),
+}
+
+/// The abstraction's dimensions and the heuristic, borrowed from storage.
+#[derive(Debug)]
+pub struct Abstraction<'s> {
+    pub num_states: usize,
+    pub num_regions: usize,
+    pub h: &'s mut [f32],
+    pub slot: &'s mut [u32],
+    pub region_letter: &'s mut [u16],
+}
+
+impl<'s> Abstraction<'s> {
+    /// Builds the abstraction and runs the backward Dijkstra. `goal_region` limits the
+    /// goal states to one region (the recovery point's).
+    pub fn build(
+        dfa: &Dfa<'_>,
+        dec: &Decomposition<'_>,
+        goal_region: Option<RegionId>,
+        st: AbstractionStorage<'s>,
+    ) -> Result<Self, AbstractionError> {
+        let nz = dfa.num_states();
+        let nr = dec.num_regions();
+        let nl = dfa.num_letters();
+        let na = nz
+            .checked_mul(nr)
+            .ok_or(AbstractionError::Capacity(Capacity::AbstractStates))?;
+        let cap = |c| AbstractionError::Capacity(c);
+        let AbstractionStorage {
+            h,
+            slot,
+            heap,
+            region_letter,
+            pred_start,
+            pred,
+        } = st;
+        let h = h.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+        let slot_all = slot;
+        let slot = slot_all
+            .get_mut(..na)
+            .ok_or(cap(Capacity::AbstractStates))?;
+        let heap = heap.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+        let region_letter_all = region_letter;
+        let rl = region_letter_all
+            .get_mut(..nr)
+            .ok_or(cap(Capacity::Regions))?;
+        let npl = nz * nl;
+        let pred_start = pred_start
+            .get_mut(..npl + 1)
+            .ok_or(cap(Capacity::Predecessors))?;
+        let pred = pred.get_mut(..npl).ok_or(cap(Capacity::Predecessors))?;
+
+        for (r, l) in rl.iter_mut().enumerate() {
+            let label = dec.label(r as RegionId).unwrap_or(0);
+            let li = dfa
+                .letter_index(label)
+                .ok_or(AbstractionError::LabelNotInAlphabet(r as RegionId))?;
+            *l = li as u16;
+        }
+        build_predecessors(dfa, pred_start, pred);
+
+        h.fill(f32::INFINITY);
+        slot.fill(NOT_QUEUED);
+        let mut heap = Heap {
+            heap,
+            len: 0,
+            slot,
+            key: h,
+        };
+        for z in 0..nz {
+            if !dfa.is_accepting(z as StateId) {
+                continue;
+            }
+            for r in 0..nr {
+                if goal_region.is_some_and(|g| g as usize != r) {
+                    continue;
+                }
+                heap.push_or_decrease(z * nr + r, 0.0);
+            }
+        }
+        while let Some(a) = heap.pop() {
+            let d = heap.key.get(a).copied().unwrap_or(f32::INFINITY);
+            let z2 = a / nr;
+            let r2 = a % nr;
+            let letter = rl.get(r2).copied().unwrap_or(0) as usize;
+            let pl = z2 * nl + letter;
+            let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
+            let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
+            for (r1, len) in dec.neighbors(r2 as RegionId) {
+                for &z1 in pred.get(ps..pe).unwrap_or(&[]) {
+                    heap.push_or_decrease(z1 as usize * nr + r1 as usize, d + len);
+                }
+            }
+        }
+        Ok(Abstraction {
+            num_states: nz,
+            num_regions: nr,
+            h: heap.key,
+            slot: heap.slot,
+            region_letter: rl,
+        })
+    }
+
+    #[inline]
+    pub fn id(&self, z: StateId, r: RegionId) -> usize {
+        z as usize * self.num_regions + r as usize
+    }
+
+    /// h(<z, r>); infinite when no goal is reachable.
+    #[inline]
+    pub fn h(&self, z: StateId, r: RegionId) -> f32 {
+        self.h.get(self.id(z, r)).copied().unwrap_or(f32::INFINITY)
+    }
+
+    #[inline]
+    pub fn region_letter(&self, r: RegionId) -> usize {
+        self.region_letter.get(r as usize).copied().unwrap_or(0) as usize
+    }
+
+    /// The successor of <z, r> on its shortest abstract path: the neighbour minimising
+    /// edge length + h, with that sum. `None` at a goal or where no goal is reachable.
+    pub fn next_on_path(
+        &self,
+        dfa: &Dfa<'_>,
+        dec: &Decomposition<'_>,
+        z: StateId,
+        r: RegionId,
+    ) -> Option<(StateId, RegionId, f32)> {
+        let mut best: Option<(StateId, RegionId, f32)> = None;
+        for (r2, len) in dec.neighbors(r) {
+            let Some(z2) = dfa.step_letter(z, self.region_letter(r2)) else {
+                continue;
+            };
+            let c = len + self.h(z2, r2);
+            if c.is_finite() && best.is_none_or(|b| c < b.2) {
+                best = Some((z2, r2, c));
+            }
+        }
+        best
+    }
+}
+
+/// Fills the CSR predecessor lists: `pred[pred_start[z' * nl + l]..]` holds every z
+/// with delta(z, l) = z'.
+fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
+    let nz = dfa.num_states();
+    let nl = dfa.num_letters();
+    start.fill(0);
+    for z in 0..nz {
+        for l in 0..nl {
+            if let Some(z2) = dfa.step_letter(z as StateId, l)
+                && let Some(c) = start.get_mut(z2 as usize * nl + l + 1)
+            {
+                *c += 1;
+            }
+        }
+    }
+    // Prefix sums: `start[k]` becomes the beginning of list k.
+    let mut acc = 0u32;
+    for s in start.iter_mut() {
+        acc += *s;
+        *s = acc;
+    }
+    // Fill, using `start[k]` as list k's cursor; it ends at the beginning of list k + 1.
+    for z in 0..nz {
+        for l in 0..nl {
+            if let Some(z2) = dfa.step_letter(z as StateId, l) {
+                let k = z2 as usize * nl + l;
+                if let Some(c) = start.get_mut(k) {
+                    if let Some(p) = pred.get_mut(*c as usize) {
+                        *p = z as u16;
+                    }
+                    *c += 1;
+                }
+            }
+        }
+    }
+    // Each cursor now holds its list's end; shift right by one to restore the offsets.
+    for k in (1..start.len()).rev() {
+        let prev = start.get(k - 1).copied().unwrap_or(0);
+        if let Some(s) = start.get_mut(k) {
+            *s = prev;
+        }
+    }
+    if let Some(s) = start.first_mut() {
+        *s = 0;
+    }
+}
+
+/// An indexed binary min-heap over abstract states keyed by `key`, with `slot` the
+/// heap position of each state (`NOT_QUEUED`, `SETTLED`).
+struct Heap<'h> {
+    heap: &'h mut [u32],
+    len: usize,
+    slot: &'h mut [u32],
+    key: &'h mut [f32],
+}
+
+impl Heap<'_> {
+    #[inline]
+    fn k(&self, pos: usize) -> f32 {
+        self.heap
+            .get(pos)
+            .and_then(|&a| self.key.get(a as usize))
+            .copied()
+            .unwrap_or(f32::INFINITY)
+    }
+
+    #[inline]
+    fn swap(&mut self, i: usize, j: usize) {
+        if i >= self.len || j >= self.len {
+            return;
+        }
+        self.heap.swap(i, j);
+        for p in [i, j] {
+            if let Some(&a) = self.heap.get(p)
+                && let Some(s) = self.slot.get_mut(a as usize)
+            {
+                *s = p as u32;
+            }
+        }
+    }
+
+    fn push_or_decrease(&mut self, a: usize, d: f32) {
+        let Some(&s) = self.slot.get(a) else { return };
+        if s == SETTLED {
+            return;
+        }
+        let Some(k) = self.key.get_mut(a) else { return };
+        if d >= *k {
+            return;
+        }
+        *k = d;
+        let pos = if s == NOT_QUEUED {
+            let p = self.len;
+            let Some(h) = self.heap.get_mut(p) else {
+                return;
+            };
+            *h = a as u32;
+            if let Some(s) = self.slot.get_mut(a) {
+                *s = p as u32;
+            }
+            self.len += 1;
+            p
+        } else {
+            s as usize
+        };
+        self.sift_up(pos);
+    }
+
+    fn sift_up(&mut self, mut pos: usize) {
+        while pos > 0 {
+            let parent = (pos - 1) / 2;
+            if self.k(pos) < self.k(parent) {
+                self.swap(pos, parent);
+                pos = parent;
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn pop(&mut self) -> Option<usize> {
+        if self.len == 0 {
+            return None;
+        }
+        let top = *self.heap.first()? as usize;
+        let last = self.len - 1;
+        self.swap(0, last);
+        self.len = last;
+        if let Some(s) = self.slot.get_mut(top) {
+            *s = SETTLED;
+        }
+        let mut pos = 0;
+        loop {
+            let (l, r) = (2 * pos + 1, 2 * pos + 2);
+            let mut m = pos;
+            if l < self.len && self.k(l) < self.k(m) {
+                m = l;
+            }
+            if r < self.len && self.k(r) < self.k(m) {
+                m = r;
+            }
+            if m == pos {
+                break;
+            }
+            self.swap(pos, m);
+            pos = m;
+        }
+        Some(top)
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::decomposition::tests::strip;
+    use crate::dfa::{DfaParts, FLAG_ACCEPTING};
+    use crate::le::SliceSink;
+
+    /// `F a & F b` over {a, b}: 0 none, 1 a, 2 b, 3 accepting.
+    pub(crate) fn coverage2(buf: &mut [u8]) -> usize {
+        let letters = [0b00, 0b01, 0b10, 0b11];
+        #[rustfmt::skip]
+        let next = [0, 1, 2, 3, 1, 1, 3, 3, 2, 3, 2, 3, 3, 3, 3, 3];
+        let parts = DfaParts {
+            initial: 0,
+            names: &["a", "b"],
+            letters: &letters,
+            flags: &[0, 0, 0, FLAG_ACCEPTING],
+            distance: &[1, 1, 1, 0],
+            next: &next,
+        };
+        let mut s = SliceSink::new(buf);
+        parts.emit(&mut s).unwrap();
+        s.len
+    }
+
+    pub(crate) struct Owned {
+        pub h: [f32; 256],
+        pub slot: [u32; 256],
+        pub heap: [u32; 256],
+        pub rl: [u16; 16],
+        pub ps: [u32; 17],
+        pub pred: [u16; 16],
+    }
+    impl Owned {
+        pub(crate) fn new() -> Self {
+            Owned {
+                h: [0.0; 256],
+                slot: [0; 256],
+                heap: [0; 256],
+                rl: [0; 16],
+                ps: [0; 17],
+                pred: [0; 16],
+            }
+        }
+        pub(crate) fn storage(&mut self) -> AbstractionStorage<'_> {
+            AbstractionStorage {
+                h: &mut self.h,
+                slot: &mut self.slot,
+                heap: &mut self.heap,
+                region_letter: &mut self.rl,
+                pred_start: &mut self.ps,
+                pred: &mut self.pred,
+            }
+        }
+    }
+
+    #[test]
+    fn heuristic_is_the_shortest_tour_on_a_strip() {
+        // Regions 0..6 in a chain 10 m apart; a at region 1, b at region 5.
+        let mut db = [0u8; 1024];
+        let n = strip(&mut db, &[0, 1, 0, 0, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        // From region 0 with nothing seen: 0 -> 1 (a) -> ... -> 5 (b): 50 m.
+        assert_eq!(a.h(0, 0), 50.0);
+        // From region 3 with nothing seen: visit a (20 m) then b (40 m) = 60, or b (20)
+        // then a (40) = 60.
+        assert_eq!(a.h(0, 3), 60.0);
+        // Having seen a, from region 2: 30 m to b.
+        assert_eq!(a.h(1, 2), 30.0);
+        // Accepting is 0 everywhere.
+        assert_eq!(a.h(3, 4), 0.0);
+        // Next on path from <0, 0> is <1, 1> (into a).
+        let (z, r, c) = a.next_on_path(&dfa, &dec, 0, 0).unwrap();
+        assert_eq!((z, r, c), (1, 1, 50.0));
+        assert!(a.next_on_path(&dfa, &dec, 3, 2).is_some());
+    }
+
+    #[test]
+    fn unreachable_area_gives_infinite_h_and_recovery_limits_goals() {
+        let mut db = [0u8; 1024];
+        // No region holds b.
+        let n = strip(&mut db, &[0, 1, 0, 0]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert!(a.h(0, 0).is_infinite());
+        assert!(a.next_on_path(&dfa, &dec, 0, 0).is_none());
+
+        let n = strip(&mut db, &[0, 1, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, Some(0), o.storage()).unwrap();
+        // a at 1, b at 3, then back to region 0: 10 + 20 + 30.
+        assert_eq!(a.h(0, 0), 60.0);
+        assert_eq!(a.h(3, 3), 30.0);
+    }
+
+    #[test]
+    fn small_storage_is_a_capacity_error() {
+        let mut db = [0u8; 1024];
+        let n = strip(&mut db, &[0, 1, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut o = Owned::new();
+        let st = o.storage();
+        let st = AbstractionStorage {
+            h: &mut st.h[..15],
+            ..st
+        };
+        assert_eq!(
+            Abstraction::build(&dfa, &dec, None, st).unwrap_err(),
+            AbstractionError::Capacity(Capacity::AbstractStates)
+        );
+        let mut o = Owned::new();
+        let st = o.storage();
+        let st = AbstractionStorage {
+            pred: &mut st.pred[..3],
+            ..st
+        };
+        assert_eq!(
+            Abstraction::build(&dfa, &dec, None, st).unwrap_err(),
+            AbstractionError::Capacity(Capacity::Predecessors)
+        );
+    }
+
+    #[test]
+    fn predecessor_lists_invert_the_table() {
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut ps = [0u32; 17];
+        let mut pred = [0u16; 16];
+        build_predecessors(&dfa, &mut ps, &mut pred);
+        for z2 in 0..4u16 {
+            for l in 0..4 {
+                let k = z2 as usize * 4 + l;
+                let list = &pred[ps[k] as usize..ps[k + 1] as usize];
+                for z in 0..4u16 {
+                    let is_pred = dfa.step_letter(z, l) == Some(z2);
+                    assert_eq!(list.contains(&z), is_pred, "z={z} l={l} z2={z2}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,1159 @@
+//! The LTL motion planner (McMahon & Plaku): a motion tree guided by a discrete
+//! abstraction <DFA state, region> and its heuristic, in caller-provided fixed storage.
+//!
+//! [`Planner::new`] builds the abstraction and the heuristic ([`abstraction`]) and
+//! plants the tree at the start; [`Planner::step`] runs a budget of iterations and
+//! reports a [`PlannerStatus`], so a caller can interleave planning with other work.
+//! Each search iteration selects an equivalence class ([`tree`]), samples a target on
+//! the class's shortest abstract path, takes the class's vertex nearest to it and
+//! extends a trajectory with helm steering ([`steer`]) through the vehicle model,
+//! checking every step. When a vertex reaches the goal, the path is extracted into a
+//! plan ([`plan`]), improved by shortcutting for `improve_iterations` attempts, and
+//! re-simulated by the independent verifier ([`verify`]) before `Solved` is reported.
+//!
+//! The planner sees the world through [`Env`], implemented for the core world model
+//! and vehicle (and by small synthetic worlds in tests).
+
+pub mod abstraction;
+pub mod plan;
+pub mod settings;
+pub mod steer;
+pub mod tree;
+pub mod verify;
+
+use rand_core::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::decomposition::{Decomposition, RegionId};
+use crate::dfa::{Dfa, Label, StateId};
+use crate::vehicle::{Helm, VehicleParams, VehicleState};
+
+pub use abstraction::{Abstraction, AbstractionError, AbstractionStorage, Capacity};
+pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
+pub use settings::PlannerSettings;
+pub use tree::{Class, NONE, Tree, Vertex};
+pub use verify::{VerifyError, VerifyErrorKind, verify};
+
+/// The world and vehicle as the planner queries them.
+pub trait Env {
+    /// Current (east, north) in m/s at a point and time.
+    fn current_mps(&self, x_m: f32, y_m: f32, depth_m: f32, t_s: f32) -> [f32; 2];
+    /// Largest current speed anywhere, for lower bounds.
+    fn max_current_mps(&self) -> f32;
+    /// The areas holding a point.
+    fn label(&self, x_m: f32, y_m: f32, depth_m: f32) -> Label;
+    /// Depths `[shallow, deep]` the altitude band allows at (x, y), within the
+    /// workspace; `None` where there are none.
+    fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]>;
+    /// Whether the state is inside its altitude band.
+    fn in_band(&self, s: &VehicleState) -> bool;
+    /// Whether the state is valid (bounds, band or launch dive, obstacles).
+    fn valid(&self, s: &VehicleState, band_reached: bool) -> bool;
+    /// Whether the straight segment between two consecutive states is valid.
+    fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool;
+    /// One propagation step of the vehicle model.
+    fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState;
+}
+
+/// Why one propagation step was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepFail {
+    Invalid,
+    /// The DFA state became dead (the spec can no longer hold).
+    Dead,
+    /// The plan would outlast the endurance.
+    Endurance,
+    /// The label is not a letter of the DFA.
+    UnknownLetter,
+}
+
+/// A simulation cursor: the state, its DFA state, the band flag, and the last label
+/// with its letter index (labels change rarely, so the letter search is cached).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cursor {
+    pub state: VehicleState,
+    pub z: StateId,
+    pub band_reached: bool,
+    pub label: Label,
+    pub letter: u16,
+}
+
+/// Stepping a cursor: what plan extraction and shortcutting need.
+pub trait Sim {
+    /// Steers toward `target` for one step; returns the helm used.
+    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail>;
+    fn is_goal(&self, c: &Cursor) -> bool;
+    fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool;
+    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor;
+    fn fast_speed(&self) -> f32;
+}
+
+/// The planner's view of world, DFA, vehicle and settings.
+#[derive(Debug, Clone, Copy)]
+pub struct Ctx<'a, E: Env + ?Sized> {
+    pub env: &'a E,
+    pub dfa: &'a Dfa<'a>,
+    pub params: &'a VehicleParams,
+    pub settings: &'a PlannerSettings,
+}
+
+impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
+    #[inline]
+    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+        let helm = steer::steer(
+            self.env,
+            &c.state,
+            target,
+            speed_mps,
+            self.settings.depth_lookahead_s,
+        );
+        let next = self.env.propagate(&c.state, &helm);
+        if let Some(e) = self.params.endurance_s
+            && next.t_s - self.params.start.t_s > e
+        {
+            return Err(StepFail::Endurance);
+        }
+        let band = c.band_reached || self.env.in_band(&next);
+        // The segment into the band is still part of the launch dive.
+        if !self.env.valid(&next, band) || !self.env.segment_valid(&c.state, &next, c.band_reached)
+        {
+            return Err(StepFail::Invalid);
+        }
+        let label = self.env.label(next.x_m, next.y_m, next.depth_m);
+        let letter = if label == c.label {
+            c.letter
+        } else {
+            self.dfa
+                .letter_index(label)
+                .ok_or(StepFail::UnknownLetter)? as u16
+        };
+        let z = self
+            .dfa
+            .step_letter(c.z, letter as usize)
+            .ok_or(StepFail::UnknownLetter)?;
+        if self.dfa.is_dead(z) {
+            return Err(StepFail::Dead);
+        }
+        *c = Cursor {
+            state: next,
+            z,
+            band_reached: band,
+            label,
+            letter,
+        };
+        Ok(helm)
+    }
+
+    #[inline]
+    fn is_goal(&self, c: &Cursor) -> bool {
+        self.dfa.is_accepting(c.z) && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
+    }
+
+    #[inline]
+    fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool {
+        let dx = c.state.x_m - target[0];
+        let dy = c.state.y_m - target[1];
+        let r = self.settings.reach_radius_m;
+        dx * dx + dy * dy <= r * r
+    }
+
+    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor {
+        Cursor {
+            state,
+            z,
+            band_reached,
+            label,
+            letter: self.dfa.letter_index(label).unwrap_or(0) as u16,
+        }
+    }
+
+    fn fast_speed(&self) -> f32 {
+        self.params.max_speed_mps
+    }
+}
+
+/// What is wrong with the start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StartProblem {
+    /// The start state is invalid (collision, out of bounds, below the band).
+    Invalid,
+    /// The start lies outside every region of the decomposition.
+    OutsideRoadmap,
+    /// The start's label already makes the spec false.
+    DeadDfaState,
+    /// The recovery point lies outside every region of the decomposition.
+    RecoveryOutsideRoadmap,
+}
+
+/// Tables that do not fit together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TablesProblem {
+    /// A region's label is not a letter of the DFA.
+    RegionLabelNotInAlphabet(RegionId),
+    /// The start's label is not a letter of the DFA.
+    StartLabelNotInAlphabet,
+}
+
+/// What a call to [`Planner::step`] (or [`Planner::new`]) ended with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlannerStatus {
+    /// This call's iteration budget is used up, no solution yet: call again.
+    BudgetExhausted,
+    /// A solution was found and is being improved: call again.
+    Improving,
+    /// Done: the best plan, verified, is in [`Planner::plan`].
+    Solved,
+    /// `max_iterations` search iterations ran without a solution.
+    IterationLimit,
+    InfeasibleStart(StartProblem),
+    /// No goal abstract state is reachable from the start's: the spec cannot be
+    /// satisfied on this roadmap.
+    Unsatisfiable,
+    /// No plan within the vehicle's endurance was found (or none can exist).
+    EnduranceExceeded,
+    /// Caller storage or a core capacity is too small.
+    CapacityExhausted(Capacity),
+    BadTables(TablesProblem),
+    /// The verifier rejected the extracted plan (a planner bug, reported, not hidden).
+    VerifyFailed(VerifyError),
+    /// Re-simulating the tree path failed (a planner bug, reported, not hidden).
+    ExtractionFailed(SimError),
+}
+
+impl PlannerStatus {
+    /// Whether calling `step` again can change the outcome.
+    pub fn is_final(self) -> bool {
+        !matches!(
+            self,
+            PlannerStatus::BudgetExhausted | PlannerStatus::Improving
+        )
+    }
+}
+
+/// Counters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    pub iterations: u32,
+    pub improve_iterations: u32,
+    pub improvements: u32,
+    /// Extensions cut short by the endurance.
+    pub endurance_cuts: u32,
+    pub vertices: u32,
+    pub classes: u32,
+}
+
+/// All storage the planner needs, handed in by the caller.
+#[derive(Debug)]
+pub struct PlannerStorage<'s> {
+    pub abstraction: AbstractionStorage<'s>,
+    pub vertices: &'s mut [Vertex],
+    pub classes: &'s mut [Class],
+    pub plan: PlanStorage<'s>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Search,
+    Improve,
+    Done(PlannerStatus),
+}
+
+/// The planner.
+#[derive(Debug)]
+pub struct Planner<'a, 's, E: Env + ?Sized> {
+    ctx: Ctx<'a, E>,
+    dec: &'a Decomposition<'a>,
+    abs: Abstraction<'s>,
+    tree: Tree<'s>,
+    plan: PlanBuf<'s>,
+    rng: Xoshiro256PlusPlus,
+    phase: Phase,
+    stats: Stats,
+    /// Mean roadmap edge length: the heuristic's unit in class weights.
+    ell: f32,
+}
+
+impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
+    /// Builds the abstraction and heuristic and plants the tree at `params.start`. Fails
+    /// with the final status when planning cannot start.
+    pub fn new(
+        env: &'a E,
+        dfa: &'a Dfa<'a>,
+        dec: &'a Decomposition<'a>,
+        params: &'a VehicleParams,
+        settings: &'a PlannerSettings,
+        storage: PlannerStorage<'s>,
+    ) -> Result<Self, PlannerStatus> {
+        use PlannerStatus as P;
+        let ctx = Ctx {
+            env,
+            dfa,
+            params,
+            settings,
+        };
+        let start = params.start;
+        let band = env.in_band(&start);
+        if !env.valid(&start, band) {
+            return Err(P::InfeasibleStart(StartProblem::Invalid));
+        }
+        let r0 = dec
+            .region_at(start.x_m, start.y_m)
+            .ok_or(P::InfeasibleStart(StartProblem::OutsideRoadmap))?;
+        let label = env.label(start.x_m, start.y_m, start.depth_m);
+        let letter = dfa
+            .letter_index(label)
+            .ok_or(P::BadTables(TablesProblem::StartLabelNotInAlphabet))?;
+        let z0 = dfa
+            .step_letter(dfa.initial(), letter)
+            .ok_or(P::BadTables(TablesProblem::StartLabelNotInAlphabet))?;
+        if dfa.is_dead(z0) {
+            return Err(P::InfeasibleStart(StartProblem::DeadDfaState));
+        }
+        let goal_region = match params.recovery_m {
+            Some([x, y]) => Some(
+                dec.region_at(x, y)
+                    .ok_or(P::InfeasibleStart(StartProblem::RecoveryOutsideRoadmap))?,
+            ),
+            None => None,
+        };
+        let abs =
+            Abstraction::build(dfa, dec, goal_region, storage.abstraction).map_err(
+                |e| match e {
+                    AbstractionError::Capacity(c) => P::CapacityExhausted(c),
+                    AbstractionError::LabelNotInAlphabet(r) => {
+                        P::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
+                    }
+                },
+            )?;
+        abs.slot.fill(NONE);
+        let h0 = abs.h(z0, r0);
+        if !h0.is_finite() {
+            return Err(P::Unsatisfiable);
+        }
+        if let Some(e) = params.endurance_s {
+            // Roadmap paths can be longer than the best path, but not twice as long.
+            let v = params.max_speed_mps + env.max_current_mps();
+            if v > 0.0 && 0.5 * h0 / v > e {
+                return Err(P::EnduranceExceeded);
+            }
+        }
+        let (sum, n) = (0..dec.num_regions() as u16)
+            .flat_map(|r| dec.neighbors(r))
+            .fold((0.0f32, 0u32), |(s, n), (_, l)| (s + l, n + 1));
+        let ell = if n > 0 {
+            (sum / n as f32).max(1.0e-3)
+        } else {
+            1.0
+        };
+        let mut planner = Planner {
+            ctx,
+            dec,
+            abs,
+            tree: Tree::new(storage.vertices, storage.classes),
+            plan: PlanBuf::new(storage.plan),
+            rng: Xoshiro256PlusPlus::seed_from_u64(settings.seed),
+            phase: Phase::Search,
+            stats: Stats::default(),
+            ell,
+        };
+        let root = Vertex {
+            state: start,
+            target_m: [start.x_m, start.y_m],
+            speed_mps: 0.0,
+            parent: NONE,
+            next_in_class: NONE,
+            steps: 0,
+            z: z0,
+            region: r0,
+            band_reached: band,
+        };
+        let root_id = planner
+            .tree
+            .add(&mut planner.abs, root)
+            .map_err(P::CapacityExhausted)?;
+        let c = planner.ctx.cursor(start, z0, band, label);
+        if planner.ctx.is_goal(&c) {
+            planner.found(root_id);
+        }
+        planner.sync_stats();
+        Ok(planner)
+    }
+
+    /// Runs up to `iterations` iterations (search or improvement) and reports.
+    pub fn step(&mut self, iterations: u32) -> PlannerStatus {
+        let mut budget = iterations;
+        while budget > 0 {
+            match self.phase {
+                Phase::Done(s) => return s,
+                Phase::Search => {
+                    if self.stats.iterations >= self.ctx.settings.max_iterations {
+                        let s = if self.stats.endurance_cuts > 0 {
+                            PlannerStatus::EnduranceExceeded
+                        } else {
+                            PlannerStatus::IterationLimit
+                        };
+                        self.phase = Phase::Done(s);
+                        continue;
+                    }
+                    self.stats.iterations += 1;
+                    budget -= 1;
+                    match self.iterate() {
+                        Ok(Some(v)) => self.found(v),
+                        Ok(None) => {}
+                        Err(s) => self.phase = Phase::Done(s),
+                    }
+                }
+                Phase::Improve => {
+                    if self.stats.improve_iterations >= self.ctx.settings.improve_iterations {
+                        self.finish();
+                        continue;
+                    }
+                    self.stats.improve_iterations += 1;
+                    budget -= 1;
+                    self.improve_once();
+                }
+            }
+        }
+        self.sync_stats();
+        match self.phase {
+            Phase::Search => PlannerStatus::BudgetExhausted,
+            Phase::Improve => PlannerStatus::Improving,
+            Phase::Done(s) => s,
+        }
+    }
+
+    /// Steps until a final status.
+    pub fn run(&mut self) -> PlannerStatus {
+        loop {
+            let s = self.step(1024);
+            if s.is_final() {
+                return s;
+            }
+        }
+    }
+
+    /// The verified plan, once `Solved`.
+    pub fn plan(&self) -> Option<Plan<'_>> {
+        (self.phase == Phase::Done(PlannerStatus::Solved)).then(|| self.plan.plan())
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    pub fn tree(&self) -> &Tree<'s> {
+        &self.tree
+    }
+
+    pub fn abstraction(&self) -> &Abstraction<'s> {
+        &self.abs
+    }
+
+    fn sync_stats(&mut self) {
+        self.stats.vertices = self.tree.len as u32;
+        self.stats.classes = self.tree.num_classes as u32;
+    }
+
+    fn unit(&mut self) -> f32 {
+        (self.rng.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// One search iteration; `Some(vertex)` when a vertex reached the goal.
+    fn iterate(&mut self) -> Result<Option<u32>, PlannerStatus> {
+        let u = self.unit();
+        let s = self.ctx.settings;
+        let Some(c) = self.tree.select(&self.abs, self.ell, s.greed, u) else {
+            return Err(PlannerStatus::Unsatisfiable);
+        };
+        let (z, r) = self
+            .tree
+            .class_state(&self.abs, c)
+            .ok_or(PlannerStatus::Unsatisfiable)?;
+        let target = self.sample_target(z, r);
+        let Some(v) = self.tree.nearest_in_class(c, target) else {
+            return Ok(None);
+        };
+        let speed = if self.unit() < s.fast_prob {
+            self.ctx.params.max_speed_mps
+        } else {
+            self.ctx.params.cruise_speed_mps
+        };
+        let (added, goal) = self.extend(v, target, speed)?;
+        self.tree.charge(c, if added == 0 { 2 } else { 0 });
+        Ok(goal)
+    }
+
+    /// A target point on the class's shortest abstract path, `lookahead_regions` ahead
+    /// (the recovery point itself at its region), or in a random neighbour region.
+    fn sample_target(&mut self, z: StateId, r: RegionId) -> [f32; 2] {
+        let s = self.ctx.settings;
+        let here = self.dec.center(r).unwrap_or([0.0, 0.0]);
+        let mut to = r;
+        if self.unit() < s.explore_prob {
+            let n = self.dec.neighbors(r).count();
+            if n > 0 {
+                let k = (self.rng.next_u64() % n as u64) as usize;
+                to = self.dec.neighbors(r).nth(k).map_or(r, |(q, _)| q);
+            }
+        } else {
+            let (mut zz, mut rr) = (z, r);
+            for _ in 0..s.lookahead_regions {
+                if self.abs.h(zz, rr) <= 0.0 {
+                    break;
+                }
+                match self.abs.next_on_path(self.ctx.dfa, self.dec, zz, rr) {
+                    Some((z2, r2, _)) => {
+                        zz = z2;
+                        rr = r2;
+                    }
+                    None => break,
+                }
+            }
+            to = rr;
+            if self.abs.h(zz, rr) <= 0.0
+                && let Some(p) = self.ctx.params.recovery_m
+            {
+                return p;
+            }
+        }
+        let c = self.dec.center(to).unwrap_or(here);
+        let (ex, ey) = (c[0] - here[0], c[1] - here[1]);
+        let d = libm::sqrtf(ex * ex + ey * ey);
+        let rad = s.target_spread * d.max(self.ell);
+        let a = self.unit() * core::f32::consts::TAU;
+        let q = libm::sqrtf(self.unit()) * rad;
+        [c[0] + q * libm::cosf(a), c[1] + q * libm::sinf(a)]
+    }
+
+    /// Extends the tree from `v` toward `target`; returns the vertices added and the
+    /// goal vertex if one was reached.
+    fn extend(
+        &mut self,
+        v: u32,
+        target: [f32; 2],
+        speed: f32,
+    ) -> Result<(u32, Option<u32>), PlannerStatus> {
+        let Some(&from) = self.tree.vertex(v) else {
+            return Ok((0, None));
+        };
+        let s = self.ctx.settings;
+        let label = self
+            .ctx
+            .env
+            .label(from.state.x_m, from.state.y_m, from.state.depth_m);
+        let mut cur = self
+            .ctx
+            .cursor(from.state, from.z, from.band_reached, label);
+        let (mut parent, mut pz, mut pr) = (v, from.z, from.region);
+        let mut since = 0u16;
+        let mut added = 0u32;
+        for k in 0..s.extend_steps {
+            match self.ctx.advance(&mut cur, target, speed) {
+                Ok(_) => {}
+                Err(StepFail::Endurance) => {
+                    self.stats.endurance_cuts += 1;
+                    break;
+                }
+                Err(_) => break,
+            }
+            since += 1;
+            let Some(region) = self.dec.region_at(cur.state.x_m, cur.state.y_m) else {
+                break;
+            };
+            let goal = self.ctx.is_goal(&cur);
+            let z_changed = cur.z != pz;
+            let reached = self.ctx.reached(&cur, target);
+            if since >= s.vertex_every_steps
+                || z_changed
+                || region != pr
+                || goal
+                || reached
+                || k + 1 == s.extend_steps
+            {
+                let id = self
+                    .tree
+                    .add(
+                        &mut self.abs,
+                        Vertex {
+                            state: cur.state,
+                            target_m: target,
+                            speed_mps: speed,
+                            parent,
+                            next_in_class: NONE,
+                            steps: since,
+                            z: cur.z,
+                            region,
+                            band_reached: cur.band_reached,
+                        },
+                    )
+                    .map_err(PlannerStatus::CapacityExhausted)?;
+                added += 1;
+                (parent, pz, pr) = (id, cur.z, region);
+                since = 0;
+                if goal {
+                    return Ok((added, Some(id)));
+                }
+                if z_changed || reached {
+                    break;
+                }
+            }
+        }
+        Ok((added, None))
+    }
+
+    /// A vertex reached the goal: extract its path into the plan.
+    fn found(&mut self, v: u32) {
+        let mut n = 0usize;
+        let mut x = v;
+        while let Some(vert) = self.tree.vertex(x) {
+            if vert.parent == NONE {
+                break;
+            }
+            n += 1;
+            x = vert.parent;
+        }
+        if n > self.plan.st.segments.len() {
+            self.phase = Phase::Done(PlannerStatus::CapacityExhausted(Capacity::PlanSegments));
+            return;
+        }
+        let mut x = v;
+        for i in (0..n).rev() {
+            let Some(vert) = self.tree.vertex(x).copied() else {
+                break;
+            };
+            if let Some(seg) = self.plan.st.segments.get_mut(i) {
+                *seg = Segment {
+                    target_m: vert.target_m,
+                    speed_mps: vert.speed_mps,
+                    steps: vert.steps,
+                    start_step: 0,
+                };
+            }
+            x = vert.parent;
+        }
+        let p = self.ctx.params.start;
+        let label = self.ctx.env.label(p.x_m, p.y_m, p.depth_m);
+        let Some(root) = self.tree.vertex(0).copied() else {
+            return;
+        };
+        let start = self.ctx.cursor(p, root.z, root.band_reached, label);
+        self.phase = match self.plan.extract(&self.ctx, start, n) {
+            Ok(()) => Phase::Improve,
+            Err(SimError::Capacity(c)) => Phase::Done(PlannerStatus::CapacityExhausted(c)),
+            Err(e) => Phase::Done(PlannerStatus::ExtractionFailed(e)),
+        };
+    }
+
+    /// One shortcut attempt on the current best plan.
+    fn improve_once(&mut self) {
+        let n = self.plan.num_segments;
+        if n < 2 {
+            self.stats.improve_iterations = self.ctx.settings.improve_iterations;
+            return;
+        }
+        let i = (self.rng.next_u64() % (n as u64 - 1)) as usize;
+        let room = (n - 1 - i) as u64;
+        let span = if self.rng.next_u64() & 1 == 0 {
+            1 + self.rng.next_u64() % room.min(4)
+        } else {
+            1 + self.rng.next_u64() % room
+        };
+        let j = i + span as usize;
+        let max_steps: u32 = self
+            .plan
+            .st
+            .segments
+            .get(i..=j)
+            .map_or(0, |s| s.iter().map(|s| s.steps as u32).sum());
+        let max_steps = max_steps.min(u16::MAX as u32) as u16;
+        match self.plan.try_shortcut(&self.ctx, i, j, max_steps) {
+            Ok(true) => self.stats.improvements += 1,
+            Ok(false) => {}
+            Err(SimError::Capacity(c)) => {
+                self.phase = Phase::Done(PlannerStatus::CapacityExhausted(c));
+            }
+            Err(e) => self.phase = Phase::Done(PlannerStatus::ExtractionFailed(e)),
+        }
+    }
+
+    /// Verifies the best plan and reports.
+    fn finish(&mut self) {
+        let p = self.plan.plan();
+        let radius = self.ctx.settings.reach_radius_m;
+        let s = match verify(
+            self.ctx.env,
+            self.ctx.dfa,
+            self.ctx.params,
+            &self.ctx.params.start,
+            p.steps,
+            radius,
+        ) {
+            Ok(()) => PlannerStatus::Solved,
+            Err(e) => PlannerStatus::VerifyFailed(e),
+        };
+        self.phase = Phase::Done(s);
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::decomposition::{DecompositionKind, DecompositionParts, NO_REGION, RegionGrid};
+    use crate::le::SliceSink;
+    use crate::planner::abstraction::tests::coverage2;
+    use std::vec;
+    use std::vec::Vec;
+
+    extern crate std;
+
+    /// A flat 200 x 100 m world, seafloor at 50 m, a wall x in [90, 110], y < 70,
+    /// area a at x, y in [20, 40] x [60, 80], b at [160, 180] x [10, 30].
+    pub(crate) struct TestEnv {
+        pub p: VehicleParams,
+        pub current: [f32; 2],
+    }
+
+    const FLOOR: f32 = 50.0;
+    const AREAS: [[f32; 4]; 2] = [[20.0, 40.0, 60.0, 80.0], [160.0, 180.0, 10.0, 30.0]];
+
+    fn wall(x: f32, y: f32, margin: f32) -> bool {
+        x > 90.0 - margin && x < 110.0 + margin && y < 70.0 + margin
+    }
+
+    impl Env for TestEnv {
+        fn current_mps(&self, _: f32, _: f32, _: f32, _: f32) -> [f32; 2] {
+            self.current
+        }
+        fn max_current_mps(&self) -> f32 {
+            libm::sqrtf(self.current[0] * self.current[0] + self.current[1] * self.current[1])
+        }
+        fn label(&self, x: f32, y: f32, _: f32) -> Label {
+            let mut l = 0;
+            for (i, a) in AREAS.iter().enumerate() {
+                if x >= a[0] && x <= a[1] && y >= a[2] && y <= a[3] {
+                    l |= 1 << i;
+                }
+            }
+            l
+        }
+        fn band_depth_range_m(&self, _: f32, _: f32) -> Option<[f32; 2]> {
+            Some([FLOOR - self.p.altitude_max_m, FLOOR - self.p.altitude_min_m])
+        }
+        fn in_band(&self, s: &VehicleState) -> bool {
+            let alt = FLOOR - s.depth_m;
+            alt >= self.p.altitude_min_m && alt <= self.p.altitude_max_m
+        }
+        fn valid(&self, s: &VehicleState, band: bool) -> bool {
+            let inside = s.x_m >= 0.0 && s.x_m <= 200.0 && s.y_m >= 0.0 && s.y_m <= 100.0;
+            let alt = FLOOR - s.depth_m;
+            let depth_ok = if band {
+                self.in_band(s)
+            } else {
+                alt >= self.p.altitude_min_m
+            };
+            inside && depth_ok && s.depth_m >= 0.0 && !wall(s.x_m, s.y_m, self.p.clearance_m)
+        }
+        fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band: bool) -> bool {
+            let m = VehicleState {
+                x_m: 0.5 * (a.x_m + b.x_m),
+                y_m: 0.5 * (a.y_m + b.y_m),
+                depth_m: 0.5 * (a.depth_m + b.depth_m),
+                ..*b
+            };
+            self.valid(&m, band)
+        }
+        fn propagate(&self, s: &VehicleState, h: &Helm) -> VehicleState {
+            let p = &self.p;
+            let dt = p.dt_s;
+            let dv =
+                (h.speed_mps - s.speed_mps).clamp(-p.max_decel_mps2 * dt, p.max_accel_mps2 * dt);
+            let speed = s.speed_mps + dv;
+            let rate = p.max_turn_rate_rad_s * (speed / p.cruise_speed_mps).min(1.0);
+            let mut dh = h.heading_rad - s.heading_rad;
+            let pi = core::f32::consts::PI;
+            while dh > pi {
+                dh -= 2.0 * pi;
+            }
+            while dh < -pi {
+                dh += 2.0 * pi;
+            }
+            let heading = steer::wrap_2pi(s.heading_rad + dh.clamp(-rate * dt, rate * dt));
+            let dd = (h.depth_m - s.depth_m)
+                .clamp(-p.max_depth_rate_mps * dt, p.max_depth_rate_mps * dt);
+            VehicleState {
+                x_m: s.x_m + (speed * libm::sinf(heading) + self.current[0]) * dt,
+                y_m: s.y_m + (speed * libm::cosf(heading) + self.current[1]) * dt,
+                depth_m: s.depth_m + dd,
+                heading_rad: heading,
+                speed_mps: speed,
+                t_s: s.t_s + dt,
+            }
+        }
+    }
+
+    pub(crate) fn params() -> VehicleParams {
+        VehicleParams {
+            max_speed_mps: 2.0,
+            cruise_speed_mps: 1.5,
+            max_accel_mps2: 0.5,
+            max_decel_mps2: 0.5,
+            max_turn_rate_rad_s: 0.3,
+            max_depth_rate_mps: 1.0,
+            dt_s: 1.0,
+            altitude_min_m: 5.0,
+            altitude_max_m: 20.0,
+            clearance_m: 2.0,
+            endurance_s: None,
+            recovery_m: None,
+            start: VehicleState {
+                x_m: 10.0,
+                y_m: 10.0,
+                depth_m: 0.0,
+                heading_rad: 0.0,
+                speed_mps: 0.0,
+                t_s: 0.0,
+            },
+        }
+    }
+
+    /// A 4-adjacent grid decomposition of the test world with `cell` m cells.
+    pub(crate) fn grid_decomposition(env: &TestEnv, cell: f32) -> Vec<u8> {
+        let nx = (200.0 / cell) as usize;
+        let ny = (100.0 / cell) as usize;
+        let mut id = vec![NO_REGION; nx * ny];
+        let mut centers = Vec::new();
+        let mut labels = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                let c = [(i as f32 + 0.5) * cell, (j as f32 + 0.5) * cell];
+                if !wall(c[0], c[1], 0.0) {
+                    id[j * nx + i] = centers.len() as u16;
+                    centers.push(c);
+                    labels.push(env.label(c[0], c[1], 40.0));
+                }
+            }
+        }
+        let mut adj_start = vec![0u32];
+        let mut adj = Vec::new();
+        let mut lens = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                if id[j * nx + i] == NO_REGION {
+                    continue;
+                }
+                let nb = [(0, -1), (-1, 0), (1, 0), (0, 1)];
+                for (di, dj) in nb {
+                    let (a, b) = (i as i32 + di, j as i32 + dj);
+                    if a < 0 || b < 0 || a >= nx as i32 || b >= ny as i32 {
+                        continue;
+                    }
+                    let q = id[b as usize * nx + a as usize];
+                    if q != NO_REGION {
+                        adj.push(q);
+                        lens.push(cell);
+                    }
+                }
+                adj_start.push(adj.len() as u32);
+            }
+        }
+        let parts = DecompositionParts {
+            kind: DecompositionKind::Grid,
+            grid: RegionGrid {
+                nx: nx as u16,
+                ny: ny as u16,
+                x0_m: 0.0,
+                y0_m: 0.0,
+                dx_m: cell,
+                dy_m: cell,
+            },
+            centers: &centers,
+            labels: &labels,
+            adj_start: &adj_start,
+            adj: &adj,
+            adj_len_m: &lens,
+            cells: &id,
+        };
+        let mut buf = vec![0u8; 1 << 16];
+        let mut s = SliceSink::new(&mut buf);
+        parts.emit(&mut s).unwrap();
+        let n = s.len;
+        buf.truncate(n);
+        buf
+    }
+
+    pub(crate) struct OwnedStorage {
+        h: Vec<f32>,
+        slot: Vec<u32>,
+        heap: Vec<u32>,
+        rl: Vec<u16>,
+        ps: Vec<u32>,
+        pred: Vec<u16>,
+        vertices: Vec<Vertex>,
+        classes: Vec<Class>,
+        steps: Vec<PlanStep>,
+        segs: Vec<Segment>,
+        scratch: Vec<Segment>,
+    }
+
+    impl OwnedStorage {
+        pub(crate) fn new(
+            abstract_states: usize,
+            vertices: usize,
+            classes: usize,
+            steps: usize,
+            segs: usize,
+        ) -> Self {
+            OwnedStorage {
+                h: vec![0.0; abstract_states],
+                slot: vec![0; abstract_states],
+                heap: vec![0; abstract_states],
+                rl: vec![0; 1024],
+                ps: vec![0; 1024],
+                pred: vec![0; 1024],
+                vertices: vec![Vertex::default(); vertices],
+                classes: vec![Class::default(); classes],
+                steps: vec![PlanStep::default(); steps],
+                segs: vec![Segment::default(); segs],
+                scratch: vec![Segment::default(); segs],
+            }
+        }
+        pub(crate) fn storage(&mut self) -> PlannerStorage<'_> {
+            PlannerStorage {
+                abstraction: AbstractionStorage {
+                    h: &mut self.h,
+                    slot: &mut self.slot,
+                    heap: &mut self.heap,
+                    region_letter: &mut self.rl,
+                    pred_start: &mut self.ps,
+                    pred: &mut self.pred,
+                },
+                vertices: &mut self.vertices,
+                classes: &mut self.classes,
+                plan: PlanStorage {
+                    steps: &mut self.steps,
+                    segments: &mut self.segs,
+                    scratch: &mut self.scratch,
+                },
+            }
+        }
+    }
+
+    fn solve(
+        env: &TestEnv,
+        seed: u64,
+        st: &mut OwnedStorage,
+    ) -> (PlannerStatus, Vec<PlanStep>, Stats) {
+        let db = grid_decomposition(env, 10.0);
+        let dec = Decomposition::decode(&db).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let settings = PlannerSettings {
+            seed,
+            max_iterations: 20_000,
+            ..Default::default()
+        };
+        match Planner::new(env, &dfa, &dec, &env.p, &settings, st.storage()) {
+            Ok(mut p) => {
+                let s = p.run();
+                let steps = p.plan().map(|pl| pl.steps.to_vec()).unwrap_or_default();
+                (s, steps, p.stats())
+            }
+            Err(s) => (s, Vec::new(), Stats::default()),
+        }
+    }
+
+    fn big() -> OwnedStorage {
+        OwnedStorage::new(4096, 20_000, 4000, 4000, 1000)
+    }
+
+    #[test]
+    fn solves_coverage_around_a_wall_with_current_and_verifies() {
+        for (seed, current) in [(1, [0.0, 0.0]), (2, [0.3, -0.2]), (3, [-0.4, 0.0])] {
+            let env = TestEnv {
+                p: params(),
+                current,
+            };
+            let (s, steps, stats) = solve(&env, seed, &mut big());
+            assert_eq!(s, PlannerStatus::Solved, "seed {seed}: {stats:?}");
+            let last = steps.last().unwrap();
+            assert_eq!(last.dfa_state, 3);
+            // Independent re-check.
+            let mut fb = [0u8; 256];
+            let m = coverage2(&mut fb);
+            let dfa = Dfa::decode(&fb[..m]).unwrap();
+            verify(&env, &dfa, &env.p, &env.p.start, &steps, 3.0).unwrap();
+            // Both areas were visited on the way.
+            assert!(steps.iter().any(|p| p.label & 1 != 0));
+            assert!(steps.iter().any(|p| p.label & 2 != 0));
+        }
+    }
+
+    #[test]
+    fn same_seed_same_plan_and_tampering_is_caught() {
+        let env = TestEnv {
+            p: params(),
+            current: [0.2, 0.1],
+        };
+        let (_, a, _) = solve(&env, 7, &mut big());
+        let (_, b, _) = solve(&env, 7, &mut big());
+        assert!(!a.is_empty());
+        assert_eq!(a, b);
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut t = a.clone();
+        t[20].helm.speed_mps = 0.0;
+        assert_eq!(
+            verify(&env, &dfa, &env.p, &env.p.start, &t, 3.0)
+                .unwrap_err()
+                .kind,
+            VerifyErrorKind::StateMismatch
+        );
+        let mut t = a.clone();
+        t[3].dfa_state = 3;
+        assert!(verify(&env, &dfa, &env.p, &env.p.start, &t, 3.0).is_err());
+        let t = &a[..a.len() - 1];
+        assert_eq!(
+            verify(&env, &dfa, &env.p, &env.p.start, t, 3.0)
+                .unwrap_err()
+                .kind,
+            VerifyErrorKind::NotAccepting
+        );
+    }
+
+    #[test]
+    fn recovery_and_endurance() {
+        let mut p = params();
+        p.recovery_m = Some([15.0, 15.0]);
+        let env = TestEnv {
+            p,
+            current: [0.0, 0.0],
+        };
+        let (s, steps, _) = solve(&env, 1, &mut big());
+        assert_eq!(s, PlannerStatus::Solved);
+        let end = steps.last().unwrap().state;
+        assert!((end.x_m - 15.0).hypot(end.y_m - 15.0) <= 3.0);
+        // Far too little endurance is known infeasible up front.
+        let mut p = params();
+        p.endurance_s = Some(20.0);
+        let env = TestEnv {
+            p,
+            current: [0.0, 0.0],
+        };
+        assert_eq!(
+            solve(&env, 1, &mut big()).0,
+            PlannerStatus::EnduranceExceeded
+        );
+        // A generous endurance still solves, and the plan respects it.
+        let mut p = params();
+        p.endurance_s = Some(2000.0);
+        let env = TestEnv {
+            p,
+            current: [0.0, 0.0],
+        };
+        let (s, steps, _) = solve(&env, 1, &mut big());
+        assert_eq!(s, PlannerStatus::Solved);
+        assert!(steps.last().unwrap().state.t_s <= 2000.0);
+    }
+
+    #[test]
+    fn bad_starts_are_reported() {
+        let mut p = params();
+        p.start.x_m = 100.0;
+        p.start.y_m = 10.0;
+        let env = TestEnv {
+            p,
+            current: [0.0, 0.0],
+        };
+        assert_eq!(
+            solve(&env, 1, &mut big()).0,
+            PlannerStatus::InfeasibleStart(StartProblem::Invalid)
+        );
+        let mut p = params();
+        p.start.depth_m = 49.0;
+        let env = TestEnv {
+            p,
+            current: [0.0, 0.0],
+        };
+        assert_eq!(
+            solve(&env, 1, &mut big()).0,
+            PlannerStatus::InfeasibleStart(StartProblem::Invalid)
+        );
+    }
+
+    #[test]
+    fn tiny_storage_gives_a_status_never_a_panic() {
+        let env = TestEnv {
+            p: params(),
+            current: [0.0, 0.0],
+        };
+        let cases = [
+            (
+                OwnedStorage::new(100, 20_000, 4000, 4000, 1000),
+                Capacity::AbstractStates,
+            ),
+            (
+                OwnedStorage::new(4096, 30, 4000, 4000, 1000),
+                Capacity::TreeVertices,
+            ),
+            (
+                OwnedStorage::new(4096, 20_000, 5, 4000, 1000),
+                Capacity::Classes,
+            ),
+            (
+                OwnedStorage::new(4096, 20_000, 4000, 20, 1000),
+                Capacity::PlanSteps,
+            ),
+            (
+                OwnedStorage::new(4096, 20_000, 4000, 4000, 2),
+                Capacity::PlanSegments,
+            ),
+        ];
+        for (mut st, cap) in cases {
+            assert_eq!(
+                solve(&env, 1, &mut st).0,
+                PlannerStatus::CapacityExhausted(cap)
+            );
+        }
+        let mut st = OwnedStorage::new(4096, 20_000, 4000, 4000, 1000);
+        st.vertices.clear();
+        assert_eq!(
+            solve(&env, 1, &mut st).0,
+            PlannerStatus::CapacityExhausted(Capacity::TreeVertices)
+        );
+    }
+
+    #[test]
+    fn budgeted_steps_interleave() {
+        let env = TestEnv {
+            p: params(),
+            current: [0.0, 0.0],
+        };
+        let db = grid_decomposition(&env, 10.0);
+        let dec = Decomposition::decode(&db).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let settings = PlannerSettings::default();
+        let mut st = big();
+        let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+        assert_eq!(p.step(1), PlannerStatus::BudgetExhausted);
+        assert!(p.plan().is_none());
+        let mut calls = 1;
+        let mut saw_improving = false;
+        loop {
+            let s = p.step(5);
+            calls += 1;
+            saw_improving |= s == PlannerStatus::Improving;
+            if s.is_final() {
+                assert_eq!(s, PlannerStatus::Solved);
+                break;
+            }
+        }
+        assert!(calls > 2 && saw_improving);
+        let plan = p.plan().unwrap();
+        assert!(plan.waypoints().count() == plan.segments.len());
+        assert!(plan.cost.duration_s > 0.0 && plan.cost.length_m > 0.0);
+    }
+}

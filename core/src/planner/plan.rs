@@ -1,0 +1,289 @@
+//! Plans in caller storage: the steering segments (tree edges) and, simulated from
+//! them, the state, helm set-point, label and DFA state at every propagation step.
+
+use crate::dfa::{Label, StateId};
+use crate::vehicle::{Helm, VehicleState};
+
+use super::abstraction::Capacity;
+use super::{Cursor, Sim, StepFail};
+
+/// Steer toward `target_m` at `speed_mps` for `steps` propagation steps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Segment {
+    pub target_m: [f32; 2],
+    pub speed_mps: f32,
+    pub steps: u16,
+    /// Index of the plan step the segment starts at (filled by extraction).
+    pub start_step: u32,
+}
+
+/// One propagation step of a plan: the state, the helm set-point applied from it to
+/// the next state (the last step repeats the one before), the state's label and the
+/// DFA state after reading it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanStep {
+    pub state: VehicleState,
+    pub helm: Helm,
+    pub label: Label,
+    pub dfa_state: StateId,
+    pub band_reached: bool,
+}
+
+/// Plan cost.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Cost {
+    /// Travel time, the cost the planner minimises.
+    pub duration_s: f32,
+    /// Length over ground.
+    pub length_m: f32,
+}
+
+/// Plan storage handed in by the caller.
+#[derive(Debug)]
+pub struct PlanStorage<'s> {
+    /// >= the longest plan's steps + 1.
+    pub steps: &'s mut [PlanStep],
+    /// >= the most segments of a plan.
+    pub segments: &'s mut [Segment],
+    /// Same length as `segments`: candidate plans during improvement.
+    pub scratch: &'s mut [Segment],
+}
+
+/// A plan held in storage.
+#[derive(Debug)]
+pub struct PlanBuf<'s> {
+    pub st: PlanStorage<'s>,
+    pub num_steps: usize,
+    pub num_segments: usize,
+    pub cost: Cost,
+}
+
+/// A finished, verified plan.
+#[derive(Debug, Clone, Copy)]
+pub struct Plan<'p> {
+    pub steps: &'p [PlanStep],
+    pub segments: &'p [Segment],
+    pub cost: Cost,
+}
+
+impl Plan<'_> {
+    /// Waypoints: the state at the end of every segment (the tree vertices on the path).
+    pub fn waypoints(&self) -> impl Iterator<Item = VehicleState> + '_ {
+        let last = self.steps.len().saturating_sub(1);
+        self.segments.iter().enumerate().filter_map(move |(i, _)| {
+            let end = self
+                .segments
+                .get(i + 1)
+                .map_or(last, |n| n.start_step as usize);
+            self.steps.get(end).map(|s| s.state)
+        })
+    }
+}
+
+/// Why a simulation of segments did not give a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SimError {
+    Step(StepFail),
+    /// The segments ended without reaching the goal.
+    NoGoal,
+    Capacity(Capacity),
+}
+
+impl<'s> PlanBuf<'s> {
+    pub fn new(st: PlanStorage<'s>) -> Self {
+        PlanBuf {
+            st,
+            num_steps: 0,
+            num_segments: 0,
+            cost: Cost::default(),
+        }
+    }
+
+    /// Simulates `segments[..n]` (already in `self.st.segments`) from `start` into the
+    /// step array, stopping at the goal; truncates the segments there and records each
+    /// one's start step.
+    pub fn extract<S: Sim + ?Sized>(
+        &mut self,
+        sim: &S,
+        start: Cursor,
+        n: usize,
+    ) -> Result<(), SimError> {
+        let cap = SimError::Capacity;
+        let steps = &mut *self.st.steps;
+        let segs = self
+            .st
+            .segments
+            .get_mut(..n)
+            .ok_or(cap(Capacity::PlanSegments))?;
+        let mut cur = start;
+        let mut k = 0usize;
+        let mut length = 0.0f32;
+        let first = steps.get_mut(0).ok_or(cap(Capacity::PlanSteps))?;
+        *first = step_of(&cur, Helm::default());
+        let mut used = 0;
+        let mut goal = sim.is_goal(&cur);
+        for seg in segs.iter_mut() {
+            if goal {
+                break;
+            }
+            seg.start_step = k as u32;
+            used += 1;
+            let mut done = 0u16;
+            while done < seg.steps {
+                let prev = cur.state;
+                let helm = sim
+                    .advance(&mut cur, seg.target_m, seg.speed_mps)
+                    .map_err(SimError::Step)?;
+                length += dist(&prev, &cur.state);
+                if let Some(p) = steps.get_mut(k) {
+                    p.helm = helm;
+                }
+                k += 1;
+                done += 1;
+                let slot = steps.get_mut(k).ok_or(cap(Capacity::PlanSteps))?;
+                *slot = step_of(&cur, helm);
+                if sim.is_goal(&cur) {
+                    goal = true;
+                    break;
+                }
+            }
+            seg.steps = done;
+        }
+        if !goal {
+            return Err(SimError::NoGoal);
+        }
+        let t0 = steps.first().map_or(0.0, |s| s.state.t_s);
+        self.num_steps = k + 1;
+        self.num_segments = used;
+        self.cost = Cost {
+            duration_s: cur.state.t_s - t0,
+            length_m: length,
+        };
+        Ok(())
+    }
+
+    pub fn plan(&self) -> Plan<'_> {
+        Plan {
+            steps: self.st.steps.get(..self.num_steps).unwrap_or(&[]),
+            segments: self.st.segments.get(..self.num_segments).unwrap_or(&[]),
+            cost: self.cost,
+        }
+    }
+
+    /// The cursor at plan step `k`.
+    pub fn cursor_at<S: Sim + ?Sized>(&self, sim: &S, k: usize) -> Option<Cursor> {
+        let p = self.st.steps.get(..self.num_steps)?.get(k)?;
+        Some(sim.cursor(p.state, p.dfa_state, p.band_reached, p.label))
+    }
+
+    /// Tries replacing segments `i..=j` by one segment steering straight to where
+    /// segment `j` ends. Keeps it (and re-extracts) when the result still reaches the
+    /// goal, stays valid, and is faster. Returns whether it was kept.
+    pub fn try_shortcut<S: Sim + ?Sized>(
+        &mut self,
+        sim: &S,
+        i: usize,
+        j: usize,
+        max_steps: u16,
+    ) -> Result<bool, SimError> {
+        let n = self.num_segments;
+        if i >= j || j >= n {
+            return Ok(false);
+        }
+        let seg_i = *self.st.segments.get(i).ok_or(SimError::NoGoal)?;
+        let end_step = self
+            .st
+            .segments
+            .get(j + 1)
+            .map_or(self.num_steps.saturating_sub(1), |s| s.start_step as usize);
+        let Some(end) = self.st.steps.get(end_step).map(|s| s.state) else {
+            return Ok(false);
+        };
+        let Some(mut cur) = self.cursor_at(sim, seg_i.start_step as usize) else {
+            return Ok(false);
+        };
+        let target = [end.x_m, end.y_m];
+        let speed = sim.fast_speed();
+        let mut done = 0u16;
+        let mut goal = false;
+        while done < max_steps {
+            if sim.advance(&mut cur, target, speed).is_err() {
+                return Ok(false);
+            }
+            done += 1;
+            if sim.is_goal(&cur) {
+                goal = true;
+                break;
+            }
+            if sim.reached(&cur, target) {
+                break;
+            }
+        }
+        if !goal {
+            let rest = self.st.segments.get(j + 1..n).unwrap_or(&[]);
+            'outer: for seg in rest {
+                for _ in 0..seg.steps {
+                    if sim.advance(&mut cur, seg.target_m, seg.speed_mps).is_err() {
+                        return Ok(false);
+                    }
+                    if sim.is_goal(&cur) {
+                        goal = true;
+                        break 'outer;
+                    }
+                }
+            }
+        }
+        let t0 = self.st.steps.first().map_or(0.0, |s| s.state.t_s);
+        if !goal || cur.state.t_s - t0 >= self.cost.duration_s {
+            return Ok(false);
+        }
+        // Candidate: segments[..i] + shortcut + segments[j + 1..].
+        let m = i + 1 + (n - j - 1);
+        {
+            let (segs, scratch) = (&*self.st.segments, &mut *self.st.scratch);
+            let out = scratch
+                .get_mut(..m)
+                .ok_or(SimError::Capacity(Capacity::PlanSegments))?;
+            for (o, s) in out.iter_mut().zip(
+                segs.get(..i)
+                    .unwrap_or(&[])
+                    .iter()
+                    .copied()
+                    .chain(core::iter::once(Segment {
+                        target_m: target,
+                        speed_mps: speed,
+                        steps: done,
+                        start_step: 0,
+                    }))
+                    .chain(segs.get(j + 1..n).unwrap_or(&[]).iter().copied()),
+            ) {
+                *o = s;
+            }
+        }
+        let (segs, scratch) = (&mut *self.st.segments, &*self.st.scratch);
+        for (o, s) in segs.iter_mut().zip(scratch.get(..m).unwrap_or(&[])) {
+            *o = *s;
+        }
+        let Some(first) = self.cursor_at(sim, 0) else {
+            return Ok(false);
+        };
+        self.extract(sim, first, m)?;
+        Ok(true)
+    }
+}
+
+fn step_of(c: &Cursor, helm: Helm) -> PlanStep {
+    PlanStep {
+        state: c.state,
+        helm,
+        label: c.label,
+        dfa_state: c.z,
+        band_reached: c.band_reached,
+    }
+}
+
+fn dist(a: &VehicleState, b: &VehicleState) -> f32 {
+    let dx = b.x_m - a.x_m;
+    let dy = b.y_m - a.y_m;
+    libm::sqrtf(dx * dx + dy * dy)
+}

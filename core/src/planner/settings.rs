@@ -1,0 +1,147 @@
+//! The `planner` section: search and improvement budgets, the seed, and the knobs of
+//! class selection, target sampling and steering. Postcard, validated on decode.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{DecodeError, DecodeErrorKind as K, Section};
+use crate::le::{Full, Reader, Sink, SinkExt};
+
+/// Planner settings; [`PlannerSettings::default`] is what `auvplan compile` writes
+/// unless the mission's `[planner]` table says otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlannerSettings {
+    /// Seed of the planner's random stream: same seed and tables, same plan.
+    pub seed: u64,
+    /// Search iterations before the planner gives up (`BudgetExhausted` until then).
+    pub max_iterations: u32,
+    /// Shortcut attempts on the first solution before it is reported.
+    pub improve_iterations: u32,
+    /// Most propagation steps of one tree extension.
+    pub extend_steps: u16,
+    /// A tree vertex is added every this many steps (and wherever the region or the
+    /// DFA state changes).
+    pub vertex_every_steps: u16,
+    /// Abstract steps ahead on the class's shortest abstract path that the target is
+    /// sampled at.
+    pub lookahead_regions: u8,
+    /// Target noise radius as a fraction of the distance to the target region's vertex.
+    pub target_spread: f32,
+    /// Probability of sampling the target in a random neighbour region instead.
+    pub explore_prob: f32,
+    /// Exponent of the heuristic in the class weight (see `tree`).
+    pub greed: f32,
+    /// An extension stops this close to its target; the recovery point counts as
+    /// reached this close.
+    pub reach_radius_m: f32,
+    /// Probability that an extension runs at `max_speed` rather than `cruise_speed`.
+    pub fast_prob: f32,
+    /// Seconds ahead that the seafloor is looked at for depth tracking.
+    pub depth_lookahead_s: f32,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        PlannerSettings {
+            seed: 1,
+            max_iterations: 200_000,
+            improve_iterations: 100,
+            extend_steps: 80,
+            vertex_every_steps: 8,
+            lookahead_regions: 2,
+            target_spread: 0.3,
+            explore_prob: 0.1,
+            greed: 4.0,
+            reach_radius_m: 3.0,
+            fast_prob: 0.8,
+            depth_lookahead_s: 10.0,
+        }
+    }
+}
+
+impl PlannerSettings {
+    /// Writes the section body.
+    pub fn emit<S: Sink + ?Sized>(&self, sink: &mut S) -> Result<(), Full> {
+        sink.postcard(self)
+    }
+
+    /// Decodes and validates a planner section body.
+    pub fn decode(body: &[u8]) -> Result<Self, DecodeError> {
+        let mut r = Reader::new(Section::Planner, body);
+        let s: PlannerSettings = r.postcard("settings")?;
+        r.finish()?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), DecodeError> {
+        let e = |f, kind| Err(DecodeError::new(Section::Planner, f, kind));
+        let range = |v: i64, min: i64, max: i64| K::OutOfRange { value: v, min, max };
+        if self.extend_steps == 0 {
+            return e("extend_steps", range(0, 1, u16::MAX as i64));
+        }
+        if self.vertex_every_steps == 0 {
+            return e("vertex_every_steps", range(0, 1, u16::MAX as i64));
+        }
+        if self.lookahead_regions == 0 {
+            return e("lookahead_regions", range(0, 1, u8::MAX as i64));
+        }
+        let unit = [
+            ("target_spread", self.target_spread),
+            ("explore_prob", self.explore_prob),
+            ("fast_prob", self.fast_prob),
+        ];
+        for (f, v) in unit {
+            if !v.is_finite() {
+                return e(f, K::NotFinite);
+            }
+            if !(0.0..=1.0).contains(&v) {
+                return e(f, K::Inconsistent);
+            }
+        }
+        let positive = [
+            ("greed", self.greed),
+            ("reach_radius_m", self.reach_radius_m),
+            ("depth_lookahead_s", self.depth_lookahead_s),
+        ];
+        for (f, v) in positive {
+            if !v.is_finite() {
+                return e(f, K::NotFinite);
+            }
+            if v <= 0.0 || v > 1.0e6 {
+                return e(f, K::Inconsistent);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::le::SliceSink;
+
+    #[test]
+    fn round_trips_and_rejects_bad_values() {
+        let mut buf = [0u8; 128];
+        let mut s = SliceSink::new(&mut buf);
+        let set = PlannerSettings {
+            seed: 42,
+            ..Default::default()
+        };
+        set.emit(&mut s).unwrap();
+        let n = s.len;
+        assert_eq!(PlannerSettings::decode(&buf[..n]).unwrap(), set);
+        let bad = PlannerSettings {
+            explore_prob: 2.0,
+            ..set
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "explore_prob");
+        let bad = PlannerSettings {
+            greed: f32::NAN,
+            ..set
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "greed");
+        assert!(PlannerSettings::decode(&buf[..n - 1]).is_err());
+    }
+}

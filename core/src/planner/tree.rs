@@ -1,0 +1,245 @@
+//! The motion tree and its equivalence classes Γ<z, r>, in caller storage.
+//!
+//! Vertices live in one array; each class keeps its vertices as a singly linked list
+//! through that array (`next_in_class`), so adding a vertex is O(1) and the nearest
+//! vertex of a class is a scan of its (small) list. The abstraction's `slot` array maps
+//! an abstract state to its class index.
+//!
+//! Class selection weight: `w = 1 / ((1 + h / ell)^greed * (1 + sel))`, with `h` the
+//! class's heuristic (metres), `ell` the mean roadmap edge length (so `h / ell` counts
+//! regions to go), `greed` from the settings and `sel` the times the class was selected
+//! (plus penalties for failed extensions). Classes nearer the goal are preferred
+//! polynomially; repeated selection of a class that does not make progress lets the
+//! others take over (as Plaku's selection-penalty scheme).
+
+use crate::decomposition::RegionId;
+use crate::dfa::StateId;
+use crate::vehicle::VehicleState;
+
+use super::abstraction::{Abstraction, Capacity};
+
+/// No vertex / no class.
+pub const NONE: u32 = u32::MAX;
+
+/// A motion-tree vertex: a state reached by steering from `parent` toward `target_m`
+/// for `steps` propagation steps at `speed_mps`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Vertex {
+    pub state: VehicleState,
+    pub target_m: [f32; 2],
+    pub speed_mps: f32,
+    pub parent: u32,
+    pub next_in_class: u32,
+    pub steps: u16,
+    /// DFA state of the path to this vertex.
+    pub z: StateId,
+    pub region: RegionId,
+    /// The vehicle has been inside its altitude band (the launch dive is over).
+    pub band_reached: bool,
+}
+
+/// An equivalence class: the vertices with the same <z, r>.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Class {
+    /// Abstract state id `z * num_regions + r`.
+    pub id: u32,
+    pub head: u32,
+    pub count: u32,
+    /// Selections plus failure penalties.
+    pub sel: u32,
+}
+
+/// The tree over caller storage.
+#[derive(Debug)]
+pub struct Tree<'s> {
+    pub vertices: &'s mut [Vertex],
+    pub len: usize,
+    pub classes: &'s mut [Class],
+    pub num_classes: usize,
+}
+
+impl<'s> Tree<'s> {
+    pub fn new(vertices: &'s mut [Vertex], classes: &'s mut [Class]) -> Self {
+        Tree {
+            vertices,
+            len: 0,
+            classes,
+            num_classes: 0,
+        }
+    }
+
+    #[inline]
+    pub fn vertex(&self, v: u32) -> Option<&Vertex> {
+        self.vertices.get(..self.len)?.get(v as usize)
+    }
+
+    /// Adds `vert` and files it in its class; returns its id.
+    pub fn add(&mut self, abs: &mut Abstraction<'_>, mut vert: Vertex) -> Result<u32, Capacity> {
+        let a = abs.id(vert.z, vert.region);
+        let slot = abs.slot.get_mut(a).ok_or(Capacity::AbstractStates)?;
+        let id = self.len as u32;
+        let c = if *slot == NONE {
+            let c = self.num_classes;
+            let class = self.classes.get_mut(c).ok_or(Capacity::Classes)?;
+            if self.len >= self.vertices.len() {
+                return Err(Capacity::TreeVertices);
+            }
+            *class = Class {
+                id: a as u32,
+                head: NONE,
+                count: 0,
+                sel: 0,
+            };
+            *slot = c as u32;
+            self.num_classes += 1;
+            c
+        } else {
+            *slot as usize
+        };
+        let class = self.classes.get_mut(c).ok_or(Capacity::Classes)?;
+        let dst = self
+            .vertices
+            .get_mut(self.len)
+            .ok_or(Capacity::TreeVertices)?;
+        vert.next_in_class = class.head;
+        *dst = vert;
+        class.head = id;
+        class.count += 1;
+        self.len += 1;
+        Ok(id)
+    }
+
+    /// The class's vertex nearest `p` in (x, y).
+    pub fn nearest_in_class(&self, c: usize, p: [f32; 2]) -> Option<u32> {
+        let class = self.classes.get(c)?;
+        let mut v = class.head;
+        let mut best = (NONE, f32::INFINITY);
+        let mut guard = self.len;
+        while v != NONE && guard > 0 {
+            let vert = self.vertex(v)?;
+            let dx = vert.state.x_m - p[0];
+            let dy = vert.state.y_m - p[1];
+            let d = dx * dx + dy * dy;
+            if d < best.1 {
+                best = (v, d);
+            }
+            v = vert.next_in_class;
+            guard -= 1;
+        }
+        (best.0 != NONE).then_some(best.0)
+    }
+
+    /// Picks a class with probability proportional to its weight; `u` in [0, 1).
+    /// `None` when every class has infinite heuristic.
+    pub fn select(&self, abs: &Abstraction<'_>, ell: f32, greed: f32, u: f32) -> Option<usize> {
+        let classes = self.classes.get(..self.num_classes)?;
+        let w = |c: &Class| {
+            let h = abs.h.get(c.id as usize).copied().unwrap_or(f32::INFINITY);
+            if h.is_finite() {
+                1.0 / (libm::powf(1.0 + h / ell, greed) * (1.0 + c.sel as f32))
+            } else {
+                0.0
+            }
+        };
+        let total: f32 = classes.iter().map(w).sum();
+        if total <= 0.0 || !total.is_finite() {
+            return None;
+        }
+        let mut x = u * total;
+        let mut last = None;
+        for (i, c) in classes.iter().enumerate() {
+            let wi = w(c);
+            if wi > 0.0 {
+                last = Some(i);
+                if x < wi {
+                    return Some(i);
+                }
+                x -= wi;
+            }
+        }
+        last
+    }
+
+    /// Charges class `c` for a selection (`penalty` extra for a failed extension).
+    pub fn charge(&mut self, c: usize, penalty: u32) {
+        if let Some(cl) = self.classes.get_mut(c) {
+            cl.sel = cl.sel.saturating_add(1 + penalty);
+        }
+    }
+
+    /// The class `(z, r)` of class index `c`.
+    pub fn class_state(&self, abs: &Abstraction<'_>, c: usize) -> Option<(StateId, RegionId)> {
+        let id = self.classes.get(c)?.id as usize;
+        let nr = abs.num_regions.max(1);
+        Some(((id / nr) as StateId, (id % nr) as RegionId))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decomposition::Decomposition;
+    use crate::decomposition::tests::strip;
+    use crate::dfa::Dfa;
+    use crate::planner::abstraction::tests::{Owned, coverage2};
+
+    #[test]
+    fn classes_group_vertices_and_selection_prefers_low_h() {
+        let mut db = [0u8; 1024];
+        let n = strip(&mut db, &[0, 1, 0, 0, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut o = Owned::new();
+        let mut abs = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        abs.slot.fill(NONE);
+        let mut vs = [Vertex::default(); 8];
+        let mut cs = [Class::default(); 3];
+        let mut t = Tree::new(&mut vs, &mut cs);
+        let mk = |x: f32, z, region| Vertex {
+            state: VehicleState {
+                x_m: x,
+                y_m: 5.0,
+                ..Default::default()
+            },
+            z,
+            region,
+            parent: NONE,
+            ..Default::default()
+        };
+        let a = t.add(&mut abs, mk(1.0, 0, 0)).unwrap();
+        let b = t.add(&mut abs, mk(8.0, 0, 0)).unwrap();
+        let c = t.add(&mut abs, mk(15.0, 1, 1)).unwrap();
+        assert_eq!((a, b, c), (0, 1, 2));
+        assert_eq!(t.num_classes, 2);
+        assert_eq!(t.classes[0].count, 2);
+        assert_eq!(t.nearest_in_class(0, [9.0, 5.0]), Some(1));
+        assert_eq!(t.nearest_in_class(0, [0.0, 5.0]), Some(0));
+        assert_eq!(t.class_state(&abs, 1), Some((1, 1)));
+        // h(<0,0>) = 50, h(<1,1>) = 40: with greed 4 and ell 10 the second weighs
+        // (6/5)^4 = 2.07 times more; u near 1 picks it, u near 0 the first.
+        assert_eq!(t.select(&abs, 10.0, 4.0, 0.0), Some(0));
+        assert_eq!(t.select(&abs, 10.0, 4.0, 0.99), Some(1));
+        let w0 = 1.0 / 6f32.powi(4);
+        let w1 = 1.0 / 5f32.powi(4);
+        let split = w0 / (w0 + w1);
+        assert_eq!(t.select(&abs, 10.0, 4.0, split - 0.01), Some(0));
+        assert_eq!(t.select(&abs, 10.0, 4.0, split + 0.01), Some(1));
+        // Selection penalties shift the split.
+        t.charge(1, 9);
+        let w1 = w1 / 11.0;
+        let split = w0 / (w0 + w1);
+        assert_eq!(t.select(&abs, 10.0, 4.0, split - 0.01), Some(0));
+        assert_eq!(t.select(&abs, 10.0, 4.0, split + 0.01), Some(1));
+        // A third class fits, a fourth does not.
+        t.add(&mut abs, mk(25.0, 1, 2)).unwrap();
+        assert_eq!(t.add(&mut abs, mk(35.0, 1, 3)), Err(Capacity::Classes));
+        // Existing classes still take vertices until the vertex array is full.
+        for _ in 0..4 {
+            t.add(&mut abs, mk(2.0, 0, 0)).unwrap();
+        }
+        assert_eq!(t.add(&mut abs, mk(2.0, 0, 0)), Err(Capacity::TreeVertices));
+        assert_eq!(t.classes[0].count, 6);
+    }
+}
