@@ -22,6 +22,23 @@ enum Command {
         #[arg(long, value_enum, default_value_t = DfaFormat::Text)]
         format: DfaFormat,
     },
+    /// Plan a mission (MISSION.toml, or a compiled FILE.auvt) and write plan.json.
+    Plan {
+        /// The mission file or tables file.
+        mission: String,
+        /// Planner seed (the mission's `[planner] seed` by default).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-time safety cap in seconds (the mission's `time_limit` by default).
+        #[arg(long)]
+        time_limit: Option<f64>,
+        /// Where to write plan.json.
+        #[arg(long, default_value = "plan.json")]
+        out: String,
+        /// Also plot the world, roadmap, tree and path.
+        #[arg(long)]
+        svg: Option<String>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -35,6 +52,59 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Plan {
+            mission,
+            seed,
+            time_limit,
+            out,
+            svg,
+        } => plan(&mission, seed, time_limit, &out, svg.as_deref()),
+    }
+}
+
+fn plan(
+    mission: &str,
+    seed: Option<u64>,
+    time_limit: Option<f64>,
+    out: &str,
+    svg: Option<&str>,
+) -> ExitCode {
+    let o = match auvplan::plan::plan_file(mission, seed, time_limit) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(e.exit_code);
+        }
+    };
+    let text = serde_json::to_string_pretty(&o.json).unwrap_or_default();
+    if let Err(e) = std::fs::write(out, text) {
+        eprintln!("error: {out}: {e}");
+        return ExitCode::from(2);
+    }
+    if let Some(path) = svg
+        && let Err(e) = std::fs::write(path, &o.svg)
+    {
+        eprintln!("error: {path}: {e}");
+        return ExitCode::from(2);
+    }
+    let status = auvplan::plan::status_text(&o.run);
+    if o.run.status == auvplan_core::planner::PlannerStatus::Solved {
+        println!(
+            "solved in {:.3} s: {:.1} s, {:.1} m, {} iterations, {} vertices, {} classes -> {out}",
+            o.planning_time_s,
+            o.run.cost.duration_s,
+            o.run.cost.length_m,
+            o.run.stats.iterations,
+            o.run.stats.vertices,
+            o.run.stats.classes
+        );
+        ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "no plan: {status} (after {:.3} s, {} iterations)",
+            o.planning_time_s, o.run.stats.iterations
+        );
+        ExitCode::from(1)
     }
 }
 

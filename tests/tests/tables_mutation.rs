@@ -18,7 +18,9 @@ fn exercise(t: &Tables<'_>, trace: &[u64]) {
     let mut z = dfa.initial();
     for &l in trace {
         let letter = dfa.letter(l as usize % dfa.num_letters()).unwrap();
-        z = dfa.step(z, letter).expect("a validated DFA steps on its own letters");
+        z = dfa
+            .step(z, letter)
+            .expect("a validated DFA steps on its own letters");
         let _ = (dfa.is_accepting(z), dfa.is_dead(z), dfa.distance(z));
     }
 }
@@ -88,7 +90,10 @@ fn every_single_byte_corruption_is_rejected() {
         for flip in 1..=255u8 {
             let mut b = bytes.clone();
             b[i] ^= flip;
-            assert!(Tables::decode(&b).is_err(), "byte {i} ^ {flip:#04x} accepted");
+            assert!(
+                Tables::decode(&b).is_err(),
+                "byte {i} ^ {flip:#04x} accepted"
+            );
         }
     }
 }

@@ -20,6 +20,7 @@ pub mod settings;
 pub mod steer;
 pub mod tree;
 pub mod verify;
+pub mod world_env;
 
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -33,6 +34,7 @@ pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
 pub use settings::PlannerSettings;
 pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{VerifyError, VerifyErrorKind, verify};
+pub use world_env::WorldEnv;
 
 /// The world and vehicle as the planner queries them.
 pub trait Env {
@@ -49,7 +51,9 @@ pub trait Env {
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).
     fn valid(&self, s: &VehicleState, band_reached: bool) -> bool;
-    /// Whether the straight segment between two consecutive states is valid.
+    /// Whether the straight segment between two consecutive states is valid, `b`
+    /// included; `band_reached` is as at `a` (the step into the band is still part of
+    /// the launch dive).
     fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool;
     /// One propagation step of the vehicle model.
     fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState;
@@ -114,9 +118,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             return Err(StepFail::Endurance);
         }
         let band = c.band_reached || self.env.in_band(&next);
-        // The segment into the band is still part of the launch dive.
-        if !self.env.valid(&next, band) || !self.env.segment_valid(&c.state, &next, c.band_reached)
-        {
+        if !self.env.segment_valid(&c.state, &next, c.band_reached) {
             return Err(StepFail::Invalid);
         }
         let label = self.env.label(next.x_m, next.y_m, next.depth_m);
@@ -384,7 +386,10 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let mut budget = iterations;
         while budget > 0 {
             match self.phase {
-                Phase::Done(s) => return s,
+                Phase::Done(s) => {
+                    self.sync_stats();
+                    return s;
+                }
                 Phase::Search => {
                     if self.stats.iterations >= self.ctx.settings.max_iterations {
                         let s = if self.stats.endurance_cuts > 0 {
@@ -760,7 +765,7 @@ pub(crate) mod tests {
                 depth_m: 0.5 * (a.depth_m + b.depth_m),
                 ..*b
             };
-            self.valid(&m, band)
+            self.valid(&m, band) && self.valid(b, band || self.in_band(b))
         }
         fn propagate(&self, s: &VehicleState, h: &Helm) -> VehicleState {
             let p = &self.p;

@@ -37,6 +37,9 @@ pub struct PlannerSettings {
     pub fast_prob: f32,
     /// Seconds ahead that the seafloor is looked at for depth tracking.
     pub depth_lookahead_s: f32,
+    /// Largest current speed in the world's forecast (compiled from its grid nodes,
+    /// which bound the interpolated field): the endurance lower bound uses it.
+    pub max_current_mps: f32,
 }
 
 impl Default for PlannerSettings {
@@ -54,6 +57,7 @@ impl Default for PlannerSettings {
             reach_radius_m: 3.0,
             fast_prob: 0.8,
             depth_lookahead_s: 10.0,
+            max_current_mps: 0.0,
         }
     }
 }
@@ -111,6 +115,12 @@ impl PlannerSettings {
             if v <= 0.0 || v > 1.0e6 {
                 return e(f, K::Inconsistent);
             }
+        }
+        if !self.max_current_mps.is_finite() {
+            return e("max_current_mps", K::NotFinite);
+        }
+        if !(0.0..=1.0e3).contains(&self.max_current_mps) {
+            return e("max_current_mps", K::Inconsistent);
         }
         Ok(())
     }

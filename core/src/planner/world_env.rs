@@ -1,0 +1,57 @@
+//! [`Env`] for the core world model and vehicle: what the planner plans against on the
+//! vehicle and on the host.
+
+use crate::dfa::Label;
+use crate::vehicle::{Helm, VehicleParams, VehicleState, propagate};
+use crate::world::World;
+
+use super::Env;
+
+/// The world and the vehicle parameters, as the planner sees them.
+#[derive(Debug, Clone, Copy)]
+pub struct WorldEnv<'a> {
+    pub world: &'a World<'a>,
+    pub params: &'a VehicleParams,
+    /// An upper bound of the current speed anywhere (for the endurance lower bound):
+    /// the largest tabulated node magnitude bounds the interpolated field.
+    pub max_current_mps: f32,
+}
+
+impl Env for WorldEnv<'_> {
+    #[inline]
+    fn current_mps(&self, x_m: f32, y_m: f32, depth_m: f32, t_s: f32) -> [f32; 2] {
+        self.world.current_mps(x_m, y_m, depth_m, t_s)
+    }
+    fn max_current_mps(&self) -> f32 {
+        self.max_current_mps
+    }
+    #[inline]
+    fn label(&self, x_m: f32, y_m: f32, depth_m: f32) -> Label {
+        self.world.label(x_m, y_m, depth_m)
+    }
+    #[inline]
+    fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]> {
+        let (lo, hi) = self.world.band_depth_range_m(self.params, x_m, y_m);
+        (lo <= hi).then_some([lo, hi])
+    }
+    #[inline]
+    fn in_band(&self, s: &VehicleState) -> bool {
+        self.world.in_band(self.params, s)
+    }
+    #[inline]
+    fn valid(&self, s: &VehicleState, band_reached: bool) -> bool {
+        self.world.check_state(self.params, s, band_reached).is_ok()
+    }
+    #[inline]
+    fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool {
+        self.world
+            .check_segment(self.params, a, b, band_reached, 0.0)
+            .is_ok()
+    }
+    #[inline]
+    fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState {
+        let mut out = *s;
+        propagate(self.params, self.world, s, helm, &mut out);
+        out
+    }
+}

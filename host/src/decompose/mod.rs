@@ -1,0 +1,216 @@
+//! Workspace decompositions for the planner's abstraction, built on the host and
+//! emitted as the core's `decomposition` section: the paper's probabilistic roadmap
+//! ([`prm`]) and the prior work's uniform grid ([`grid`]).
+//!
+//! Both work in the (x, y) plane for a vehicle holding its altitude band: a point is
+//! free when the band allows some depth there and the middle of that depth range is a
+//! valid state (bounds, seafloor, obstacle clearance). A region lies in an area when
+//! its point is in the area's footprint and the band's depths there meet the area's
+//! depth range.
+
+pub mod grid;
+pub mod prm;
+
+use auvplan_core::decomposition::{DecompositionKind, DecompositionParts, RegionGrid, RegionId};
+use auvplan_core::vehicle::{VehicleParams, VehicleState};
+use auvplan_core::world::World;
+
+/// Most cells per side of the point-to-region grid.
+const MAX_GRID_SIDE: usize = 1024;
+
+/// An owned decomposition, ready to emit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decomp {
+    pub kind: DecompositionKind,
+    pub grid: RegionGrid,
+    pub centers: Vec<[f32; 2]>,
+    pub labels: Vec<u64>,
+    pub adj_start: Vec<u32>,
+    pub adj: Vec<RegionId>,
+    pub adj_len_m: Vec<f32>,
+    pub cells: Vec<RegionId>,
+}
+
+/// Why a decomposition could not be built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecomposeError(pub String);
+
+impl std::fmt::Display for DecomposeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for DecomposeError {}
+
+impl Decomp {
+    /// The section body.
+    pub fn section(&self) -> Vec<u8> {
+        let mut sink = crate::world::VecSink(Vec::new());
+        // A Vec sink never fills; counts are within u16/u32 by construction.
+        let _ = DecompositionParts {
+            kind: self.kind,
+            grid: self.grid,
+            centers: &self.centers,
+            labels: &self.labels,
+            adj_start: &self.adj_start,
+            adj: &self.adj,
+            adj_len_m: &self.adj_len_m,
+            cells: &self.cells,
+        }
+        .emit(&mut sink);
+        sink.0
+    }
+
+    pub fn num_regions(&self) -> usize {
+        self.centers.len()
+    }
+
+    /// Undirected edges `(a, b)` with `a < b`.
+    pub fn edges(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.num_regions()).flat_map(move |a| {
+            let (s, e) = (self.adj_start[a] as usize, self.adj_start[a + 1] as usize);
+            self.adj[s..e]
+                .iter()
+                .map(|&b| b as usize)
+                .filter(move |&b| a < b)
+                .map(move |b| (a, b))
+        })
+    }
+}
+
+/// Free-space queries for a vehicle holding its band.
+#[derive(Debug, Clone, Copy)]
+pub struct Free<'a> {
+    pub world: &'a World<'a>,
+    pub params: &'a VehicleParams,
+    /// The DFA's alphabet (sorted): region labels must be letters of it.
+    pub letters: &'a [u64],
+}
+
+impl Free<'_> {
+    /// The band's depth range at (x, y), if any.
+    pub fn band(&self, x: f32, y: f32) -> Option<(f32, f32)> {
+        let (lo, hi) = self.world.band_depth_range_m(self.params, x, y);
+        (lo <= hi).then_some((lo, hi))
+    }
+
+    /// Whether a vehicle in the middle of its band at (x, y) is valid.
+    pub fn point(&self, x: f32, y: f32) -> bool {
+        let Some((lo, hi)) = self.band(x, y) else {
+            return false;
+        };
+        let s = VehicleState {
+            x_m: x,
+            y_m: y,
+            depth_m: 0.5 * (lo + hi),
+            ..Default::default()
+        };
+        self.world.check_state(self.params, &s, true).is_ok()
+    }
+
+    /// Whether every point of the segment (every `step_m`) is free.
+    pub fn segment(&self, a: [f32; 2], b: [f32; 2], step_m: f32) -> bool {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = (dx * dx + dy * dy).sqrt();
+        let n = ((len / step_m).ceil() as usize).max(1);
+        (0..=n).all(|i| {
+            let f = i as f32 / n as f32;
+            self.point(a[0] + dx * f, a[1] + dy * f)
+        })
+    }
+
+    /// The areas holding the region point (x, y): in the footprint, and the band's
+    /// depths there meet the area's depth range.
+    pub fn label(&self, x: f32, y: f32) -> u64 {
+        let Some((lo, hi)) = self.band(x, y) else {
+            return 0;
+        };
+        let mut l = 0u64;
+        for (i, a) in self.world.areas().enumerate() {
+            let inside = x >= a.min_m[0] && x <= a.max_m[0] && y >= a.min_m[1] && y <= a.max_m[1];
+            if inside && lo <= a.max_m[2] && hi >= a.min_m[2] && i < 64 {
+                l |= 1 << i;
+            }
+        }
+        self.fit(l)
+    }
+
+    /// `l` if it is a letter, else `l` with its highest areas dropped until it is: the
+    /// band's depth range can meet two areas whose boxes share no point.
+    pub fn fit(&self, mut l: u64) -> u64 {
+        while l != 0 && self.letters.binary_search(&l).is_err() {
+            l &= !(1u64 << (63 - l.leading_zeros()));
+        }
+        l
+    }
+
+    /// Spacing for segment checks: fine against obstacles and seafloor cells.
+    pub fn check_step_m(&self) -> f32 {
+        let (_, _, _, _, dx, dy) = self.world.seafloor_grid();
+        dx.min(dy).clamp(0.5, 4.0)
+    }
+}
+
+/// Keeps the vertices of the component holding `root` of an undirected graph given as
+/// neighbour lists; returns the kept vertices' old indices, in order.
+pub(crate) fn component(nbrs: &[Vec<(usize, f32)>], root: usize) -> Vec<usize> {
+    let mut seen = vec![false; nbrs.len()];
+    let mut stack = vec![root];
+    seen[root] = true;
+    while let Some(v) = stack.pop() {
+        for &(w, _) in &nbrs[v] {
+            if !seen[w] {
+                seen[w] = true;
+                stack.push(w);
+            }
+        }
+    }
+    (0..nbrs.len()).filter(|&v| seen[v]).collect()
+}
+
+/// CSR adjacency of the kept vertices, re-indexed.
+pub(crate) fn csr(
+    nbrs: &[Vec<(usize, f32)>],
+    keep: &[usize],
+) -> (Vec<u32>, Vec<RegionId>, Vec<f32>) {
+    let mut new_id = vec![usize::MAX; nbrs.len()];
+    for (i, &v) in keep.iter().enumerate() {
+        new_id[v] = i;
+    }
+    let mut start = vec![0u32];
+    let mut adj = Vec::new();
+    let mut len = Vec::new();
+    for &v in keep {
+        let mut list: Vec<(usize, f32)> = nbrs[v]
+            .iter()
+            .filter(|(w, _)| new_id[*w] != usize::MAX)
+            .map(|&(w, l)| (new_id[w], l))
+            .collect();
+        list.sort_by_key(|a| a.0);
+        list.dedup_by_key(|a| a.0);
+        for (w, l) in list {
+            adj.push(w as RegionId);
+            len.push(l);
+        }
+        start.push(adj.len() as u32);
+    }
+    (start, adj, len)
+}
+
+/// The point-to-region grid's geometry over the workspace, `cell_m` target spacing.
+pub(crate) fn region_grid(world: &World<'_>, cell_m: f32) -> RegionGrid {
+    let b = world.bounds();
+    let (w, h) = (b.x_m[1] - b.x_m[0], b.y_m[1] - b.y_m[0]);
+    let nx = ((w / cell_m).ceil() as usize).clamp(1, MAX_GRID_SIDE);
+    let ny = ((h / cell_m).ceil() as usize).clamp(1, MAX_GRID_SIDE);
+    RegionGrid {
+        nx: nx as u16,
+        ny: ny as u16,
+        x0_m: b.x_m[0],
+        y0_m: b.y_m[0],
+        // Slightly larger cells so the far bounds fall inside the grid.
+        dx_m: w / nx as f32 * (1.0 + 1.0e-6) + 1.0e-6,
+        dy_m: h / ny as f32 * (1.0 + 1.0e-6) + 1.0e-6,
+    }
+}

@@ -1,0 +1,640 @@
+//! `auvplan plan`: build a mission's tables (DFA, world, decomposition, vehicle,
+//! planner settings), decode them back as the vehicle does, plan from the decoded
+//! tables with the core planner in host-allocated storage, and write plan.json and an
+//! SVG.
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use auvplan_core::capacity::{MAX_CLASSES, MAX_PLAN_SEGMENTS, MAX_PLAN_STEPS, MAX_TREE_VERTICES};
+use auvplan_core::decomposition::Decomposition;
+use auvplan_core::dfa::Dfa;
+use auvplan_core::error::Section;
+use auvplan_core::planner::{
+    AbstractionStorage, Class, Cost, PlanStep, PlanStorage, Planner, PlannerSettings,
+    PlannerStatus, PlannerStorage, Segment, Stats, Vertex, WorldEnv,
+};
+use auvplan_core::tables::{self, CapacityId, Container};
+use auvplan_core::vehicle::VehicleParams;
+use auvplan_core::world::{AreaBox, Obstacle, World};
+use serde_json::{Value, json};
+
+use crate::decompose::{Decomp, Free, grid, prm};
+use crate::mission::{DecompositionKind, Mission};
+use crate::world::{VecSink, WorldData, vehicle_params, vehicle_section};
+
+/// A failure with its exit status: 2 bad input, 1 no plan.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlanError {
+    pub exit_code: u8,
+    pub message: String,
+}
+
+impl PlanError {
+    fn input(message: impl Into<String>) -> Self {
+        PlanError {
+            exit_code: 2,
+            message: message.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for PlanError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for PlanError {}
+
+/// A compiled tables file and how long its parts took.
+#[derive(Debug, Clone)]
+pub struct BuiltTables {
+    pub bytes: Vec<u8>,
+    /// The decomposition (PRM or grid) alone.
+    pub decomposition_s: f64,
+    /// DFA, world, decomposition and emitting, together.
+    pub build_s: f64,
+    pub decomposition: Decomp,
+}
+
+/// Planner settings from the mission's `[planner]` table (`seed` overrides its seed).
+pub fn settings_for(m: &Mission, seed: Option<u64>, max_current_mps: f32) -> PlannerSettings {
+    let mut s = PlannerSettings {
+        seed: seed.unwrap_or(m.planner.seed),
+        max_current_mps,
+        ..PlannerSettings::default()
+    };
+    if let Some(n) = m.planner.improve_iterations {
+        s.improve_iterations = n;
+    }
+    s
+}
+
+/// Largest node magnitude of the current grid: it bounds the interpolated field.
+fn max_current(w: &WorldData) -> f32 {
+    w.currents
+        .u_mps
+        .iter()
+        .zip(&w.currents.v_mps)
+        .map(|(u, v)| (u * u + v * v).sqrt())
+        .fold(0.0f32, f32::max)
+}
+
+/// Builds every section of `m`'s tables through `auvplan_core::tables::emit`. `seed`
+/// overrides the mission's planner seed (for the roadmap samples and the planner).
+pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanError> {
+    let t0 = Instant::now();
+    let world = WorldData::from_mission(m).map_err(|e| PlanError::input(e.to_string()))?;
+    let vspec = m
+        .vehicle
+        .as_ref()
+        .ok_or_else(|| PlanError::input("missing [vehicle] table"))?;
+    let params = vehicle_params(vspec).map_err(|e| PlanError::input(e.to_string()))?;
+    let names: Vec<&str> = world.area_names.iter().map(String::as_str).collect();
+    let boxes: Vec<([f64; 3], [f64; 3])> = world
+        .areas
+        .iter()
+        .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
+        .collect();
+    let ltl_err = |e: crate::ltl::LtlError| PlanError::input(format!("spec: {e}"));
+    let letters = crate::ltl::world_alphabet(&boxes).map_err(ltl_err)?;
+    let formula = crate::ltl::parse(&m.spec).map_err(ltl_err)?;
+    let dfa = crate::ltl::compile_over(&formula, &names, &letters, &Default::default())
+        .map_err(ltl_err)?;
+    let dense = dfa.dense_parts().map_err(ltl_err)?;
+    let dfa_section = dense.emit_section();
+
+    let compiled = world
+        .compile()
+        .map_err(|e| PlanError::input(e.to_string()))?;
+    let core_world = compiled
+        .world()
+        .map_err(|e| PlanError::input(e.to_string()))?;
+    let free = Free {
+        world: &core_world,
+        params: &params,
+        letters: dense.letters(),
+    };
+    let settings = settings_for(m, seed, max_current(&world));
+    let td = Instant::now();
+    let start = [params.start.x_m, params.start.y_m];
+    let mut anchors = vec![start];
+    if let Some(r) = params.recovery_m {
+        anchors.push(r);
+    }
+    let dec = match m.planner.decomposition {
+        DecompositionKind::Prm => prm::build(
+            &free,
+            &anchors,
+            &prm::PrmOptions {
+                samples: m.planner.samples as usize,
+                neighbors: m.planner.neighbors as usize,
+                seed: settings.seed,
+                per_area: 4,
+            },
+        ),
+        DecompositionKind::Grid => grid::build(
+            &free,
+            start,
+            m.planner.grid_cells.map_or_else(
+                || (m.planner.samples as f64).sqrt().ceil() as usize,
+                |c| c as usize,
+            ),
+        ),
+    }
+    .map_err(|e| PlanError::input(format!("decomposition: {e}")))?;
+    let decomposition_s = td.elapsed().as_secs_f64();
+
+    let mut planner_section = VecSink(Vec::new());
+    settings
+        .emit(&mut planner_section)
+        .map_err(|_| PlanError::input("planner section too large"))?;
+    let needs = [
+        (CapacityId::Props, names.len() as u32),
+        (CapacityId::DfaStates, dfa.num_states() as u32),
+        (CapacityId::Letters, dense.letters().len() as u32),
+        (CapacityId::DfaTransitions, dense.next().len() as u32),
+    ];
+    let sections = [
+        (Section::Dfa, dfa_section),
+        (Section::World, compiled.bytes().to_vec()),
+        (Section::Decomposition, dec.section()),
+        (Section::Vehicle, vehicle_section(&params)),
+        (Section::Planner, planner_section.0),
+    ];
+    let refs: Vec<(Section, &[u8])> = sections.iter().map(|(s, b)| (*s, b.as_slice())).collect();
+    let mut out = VecSink(Vec::new());
+    tables::emit(&mut out, &needs, &refs).map_err(|_| PlanError::input("tables too large"))?;
+    Ok(BuiltTables {
+        bytes: out.0,
+        decomposition_s,
+        build_s: t0.elapsed().as_secs_f64(),
+        decomposition: dec,
+    })
+}
+
+/// Decoded tables, borrowed from the file bytes.
+#[derive(Debug)]
+pub struct Decoded<'a> {
+    pub dfa: Dfa<'a>,
+    pub world: World<'a>,
+    pub dec: Decomposition<'a>,
+    pub params: VehicleParams,
+    pub settings: PlannerSettings,
+}
+
+/// Decodes and validates the sections the planner needs, as the vehicle does.
+pub fn decode_tables(bytes: &[u8]) -> Result<Decoded<'_>, PlanError> {
+    let bad = |e: auvplan_core::DecodeError| PlanError::input(format!("tables: {e}"));
+    let c = Container::decode(bytes).map_err(bad)?;
+    let dfa = Dfa::decode(c.require(Section::Dfa).map_err(bad)?).map_err(bad)?;
+    c.check_need(CapacityId::DfaStates, dfa.num_states(), Section::Dfa)
+        .map_err(bad)?;
+    let world = World::decode(c.require(Section::World).map_err(bad)?).map_err(bad)?;
+    let dec =
+        Decomposition::decode(c.require(Section::Decomposition).map_err(bad)?).map_err(bad)?;
+    let params = VehicleParams::decode(c.require(Section::Vehicle).map_err(bad)?).map_err(bad)?;
+    let settings =
+        PlannerSettings::decode(c.require(Section::Planner).map_err(bad)?).map_err(bad)?;
+    Ok(Decoded {
+        dfa,
+        world,
+        dec,
+        params,
+        settings,
+    })
+}
+
+/// Planner storage in host memory, sized for the given tables (abstraction exactly,
+/// tree and plan at the core's capacities).
+#[derive(Debug)]
+pub struct PlannerBuffers {
+    pub h: Vec<f32>,
+    pub slot: Vec<u32>,
+    pub heap: Vec<u32>,
+    pub region_letter: Vec<u16>,
+    pub pred_start: Vec<u32>,
+    pub pred: Vec<u16>,
+    pub vertices: Vec<Vertex>,
+    pub classes: Vec<Class>,
+    pub steps: Vec<PlanStep>,
+    pub segments: Vec<Segment>,
+    pub scratch: Vec<Segment>,
+}
+
+impl PlannerBuffers {
+    /// Buffers for `dfa` x `dec`.
+    pub fn for_tables(dfa: &Dfa<'_>, dec: &Decomposition<'_>) -> Self {
+        let na = dfa.num_states() * dec.num_regions();
+        let nl = dfa.num_states() * dfa.num_letters();
+        Self::with(
+            na,
+            dec.num_regions(),
+            nl,
+            MAX_TREE_VERTICES,
+            MAX_CLASSES,
+            MAX_PLAN_STEPS,
+            MAX_PLAN_SEGMENTS,
+        )
+    }
+
+    /// Buffers of explicit capacities.
+    pub fn with(
+        abstract_states: usize,
+        regions: usize,
+        dfa_transitions: usize,
+        vertices: usize,
+        classes: usize,
+        plan_steps: usize,
+        plan_segments: usize,
+    ) -> Self {
+        PlannerBuffers {
+            h: vec![0.0; abstract_states],
+            slot: vec![0; abstract_states],
+            heap: vec![0; abstract_states],
+            region_letter: vec![0; regions],
+            pred_start: vec![0; dfa_transitions + 1],
+            pred: vec![0; dfa_transitions],
+            vertices: vec![Vertex::default(); vertices],
+            classes: vec![Class::default(); classes],
+            steps: vec![PlanStep::default(); plan_steps],
+            segments: vec![Segment::default(); plan_segments],
+            scratch: vec![Segment::default(); plan_segments],
+        }
+    }
+
+    pub fn storage(&mut self) -> PlannerStorage<'_> {
+        PlannerStorage {
+            abstraction: AbstractionStorage {
+                h: &mut self.h,
+                slot: &mut self.slot,
+                heap: &mut self.heap,
+                region_letter: &mut self.region_letter,
+                pred_start: &mut self.pred_start,
+                pred: &mut self.pred,
+            },
+            vertices: &mut self.vertices,
+            classes: &mut self.classes,
+            plan: PlanStorage {
+                steps: &mut self.steps,
+                segments: &mut self.segments,
+                scratch: &mut self.scratch,
+            },
+        }
+    }
+}
+
+/// What a planning run produced.
+#[derive(Debug, Clone)]
+pub struct PlanRun {
+    pub status: PlannerStatus,
+    pub steps: Vec<PlanStep>,
+    pub segments: Vec<Segment>,
+    pub cost: Cost,
+    pub stats: Stats,
+    /// Tree vertices `(x, y, parent x, parent y)` for plots.
+    pub tree: Vec<[f32; 4]>,
+    /// Seconds in the core planner (abstraction, heuristic, tree, improvement, verify).
+    pub planner_s: f64,
+    /// Roadmap distance from the start to the goal (the heuristic at the start), m.
+    pub roadmap_bound_m: Option<f32>,
+    pub timed_out: bool,
+}
+
+/// Plans from tables bytes. `seed` overrides the tables' planner seed; `time_limit_s`
+/// caps the wall time (a safety cap: the plan itself is budgeted in iterations).
+pub fn plan_tables(
+    bytes: &[u8],
+    seed: Option<u64>,
+    time_limit_s: f64,
+) -> Result<PlanRun, PlanError> {
+    let d = decode_tables(bytes)?;
+    let mut settings = d.settings;
+    if let Some(s) = seed {
+        settings.seed = s;
+    }
+    let t0 = Instant::now();
+    let env = WorldEnv {
+        world: &d.world,
+        params: &d.params,
+        max_current_mps: settings.max_current_mps,
+    };
+    let mut buf = PlannerBuffers::for_tables(&d.dfa, &d.dec);
+    let empty = |status| PlanRun {
+        status,
+        steps: Vec::new(),
+        segments: Vec::new(),
+        cost: Cost::default(),
+        stats: Stats::default(),
+        tree: Vec::new(),
+        planner_s: t0.elapsed().as_secs_f64(),
+        roadmap_bound_m: None,
+        timed_out: false,
+    };
+    let mut planner = match Planner::new(&env, &d.dfa, &d.dec, &d.params, &settings, buf.storage())
+    {
+        Ok(p) => p,
+        Err(s) => return Ok(empty(s)),
+    };
+    let mut timed_out = false;
+    let status = loop {
+        let s = planner.step(256);
+        if s.is_final() {
+            break s;
+        }
+        if t0.elapsed().as_secs_f64() > time_limit_s {
+            timed_out = true;
+            break s;
+        }
+    };
+    let planner_s = t0.elapsed().as_secs_f64();
+    let t = planner.tree();
+    let tree = t.vertices[..t.len]
+        .iter()
+        .filter_map(|v| {
+            let p = t.vertex(v.parent)?;
+            Some([v.state.x_m, v.state.y_m, p.state.x_m, p.state.y_m])
+        })
+        .collect();
+    let root = t.vertex(0).copied();
+    let bound = root.map(|r| planner.abstraction().h(r.z, r.region));
+    let (steps, segments, cost) = match planner.plan() {
+        Some(p) => (p.steps.to_vec(), p.segments.to_vec(), p.cost),
+        None => (Vec::new(), Vec::new(), Cost::default()),
+    };
+    Ok(PlanRun {
+        status,
+        steps,
+        segments,
+        cost,
+        stats: planner.stats(),
+        tree,
+        planner_s,
+        roadmap_bound_m: bound.filter(|b| b.is_finite()),
+        timed_out,
+    })
+}
+
+/// The status as plan.json writes it.
+pub fn status_text(run: &PlanRun) -> String {
+    if run.timed_out {
+        return "time limit reached".into();
+    }
+    match run.status {
+        PlannerStatus::Solved => "solved".into(),
+        s => format!("{s:?}"),
+    }
+}
+
+/// Area names and boxes of decoded tables.
+pub fn areas_of(d: &Decoded<'_>) -> Vec<(String, AreaBox)> {
+    d.world
+        .areas()
+        .enumerate()
+        .map(|(i, a)| (d.dfa.prop_name(i).unwrap_or("?").to_string(), a))
+        .collect()
+}
+
+/// plan.json.
+pub fn plan_json(
+    mission: &str,
+    origin: Option<(f64, f64)>,
+    d: &Decoded<'_>,
+    run: &PlanRun,
+    planning_time_s: f64,
+) -> Value {
+    let areas = areas_of(d);
+    let names_of = |l: u64| -> Vec<&str> {
+        areas
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| l >> i & 1 == 1)
+            .map(|(_, (n, _))| n.as_str())
+            .collect()
+    };
+    let deg = |r: f32| f64::from(r).to_degrees().rem_euclid(360.0);
+    let states: Vec<Value> = run
+        .steps
+        .iter()
+        .map(|p| {
+            json!({
+                "t": p.state.t_s, "x": p.state.x_m, "y": p.state.y_m, "depth": p.state.depth_m,
+                "heading": deg(p.state.heading_rad), "speed": p.state.speed_mps,
+                "label": names_of(p.label), "dfa_state": p.dfa_state,
+            })
+        })
+        .collect();
+    // The helm schedule: a set-point per change (the last step has none of its own).
+    let mut helm = Vec::new();
+    let mut last: Option<[f32; 3]> = None;
+    for p in run.steps.iter().take(run.steps.len().saturating_sub(1)) {
+        let h = [p.helm.heading_rad, p.helm.speed_mps, p.helm.depth_m];
+        if last != Some(h) {
+            helm.push(
+                json!({"t": p.state.t_s, "heading": deg(h[0]), "speed": h[1], "depth": h[2]}),
+            );
+            last = Some(h);
+        }
+    }
+    let last_step = run.steps.len().saturating_sub(1);
+    let waypoints: Vec<Value> = run
+        .segments
+        .iter()
+        .enumerate()
+        .filter_map(|(i, _)| {
+            let end = run
+                .segments
+                .get(i + 1)
+                .map_or(last_step, |n| n.start_step as usize);
+            run.steps
+                .get(end)
+                .map(|p| json!({"x": p.state.x_m, "y": p.state.y_m, "depth": p.state.depth_m}))
+        })
+        .collect();
+    let best = d.params.max_speed_mps + d.settings.max_current_mps;
+    let start = d.params.start;
+    let straight = areas
+        .iter()
+        .map(|(_, a)| {
+            let dx = (a.min_m[0] - start.x_m)
+                .max(start.x_m - a.max_m[0])
+                .max(0.0);
+            let dy = (a.min_m[1] - start.y_m)
+                .max(start.y_m - a.max_m[1])
+                .max(0.0);
+            (dx * dx + dy * dy).sqrt()
+        })
+        .fold(0.0f32, f32::max);
+    let mut v = json!({
+        "mission": mission,
+        "areas": areas.iter().map(|(n, a)| json!({"name": n, "min": a.min_m, "max": a.max_m})).collect::<Vec<_>>(),
+        "status": status_text(run),
+        "planning_time_s": planning_time_s,
+        "cost": {"duration_s": run.cost.duration_s, "length_m": run.cost.length_m},
+        "lower_bound": {
+            "length_m": straight,
+            "duration_s": if best > 0.0 { straight / best } else { 0.0 },
+            "roadmap_length_m": run.roadmap_bound_m,
+            "note": "length_m: straight line to the farthest area; roadmap_length_m: shortest roadmap tour (heuristic at the start)",
+        },
+        "stats": {
+            "iterations": run.stats.iterations, "vertices": run.stats.vertices,
+            "classes": run.stats.classes, "improve_iterations": run.stats.improve_iterations,
+            "improvements": run.stats.improvements,
+        },
+        "states": states,
+        "helm": helm,
+        "waypoints": waypoints,
+    });
+    if let Some((lat, lon)) = origin {
+        v["origin"] = json!({"lat": lat, "lon": lon});
+    }
+    v
+}
+
+/// A plot of the world (obstacles, areas), the roadmap, the tree and the path.
+pub fn plan_svg(d: &Decoded<'_>, decomposition: Option<&Decomp>, run: &PlanRun) -> String {
+    let b = d.world.bounds();
+    let (w, h) = (b.x_m[1] - b.x_m[0], b.y_m[1] - b.y_m[0]);
+    let scale = 800.0 / w.max(h);
+    let px = |x: f32| (x - b.x_m[0]) * scale;
+    let py = |y: f32| (b.y_m[1] - y) * scale;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="{:.0}"><rect width="100%" height="100%" fill="#eef4fa"/>"##,
+        w * scale,
+        h * scale
+    );
+    if let Some(dec) = decomposition {
+        for (a, c) in dec.edges() {
+            let (p, q) = (dec.centers[a], dec.centers[c]);
+            let _ = writeln!(
+                s,
+                r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#c8d4e0" stroke-width="0.5"/>"##,
+                px(p[0]),
+                py(p[1]),
+                px(q[0]),
+                py(q[1])
+            );
+        }
+    }
+    for o in d.world.obstacles() {
+        match o {
+            Obstacle::Sphere { center_m, radius_m } => {
+                let _ = writeln!(
+                    s,
+                    r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="#555"/>"##,
+                    px(center_m[0]),
+                    py(center_m[1]),
+                    radius_m * scale
+                );
+            }
+            Obstacle::Box { min_m, max_m } => {
+                let _ = writeln!(
+                    s,
+                    r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#555"/>"##,
+                    px(min_m[0]),
+                    py(max_m[1]),
+                    (max_m[0] - min_m[0]) * scale,
+                    (max_m[1] - min_m[1]) * scale
+                );
+            }
+        }
+    }
+    for (n, a) in areas_of(d) {
+        let _ = writeln!(
+            s,
+            r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#d22" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#d22">{n}</text>"##,
+            px(a.min_m[0]),
+            py(a.max_m[1]),
+            (a.max_m[0] - a.min_m[0]) * scale,
+            (a.max_m[1] - a.min_m[1]) * scale,
+            px(a.min_m[0]),
+            py(a.max_m[1]) - 2.0
+        );
+    }
+    for t in &run.tree {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#999" stroke-width="0.4"/>"##,
+            px(t[0]),
+            py(t[1]),
+            px(t[2]),
+            py(t[3])
+        );
+    }
+    if !run.steps.is_empty() {
+        let pts: Vec<String> = run
+            .steps
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", px(p.state.x_m), py(p.state.y_m)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r##"<polyline points="{}" fill="none" stroke="#1565c0" stroke-width="2"/>"##,
+            pts.join(" ")
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Reads a mission file, with the TOML error's line and column.
+pub fn load_mission(path: &str) -> Result<Mission, PlanError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| PlanError::input(format!("{path}: {e}")))?;
+    toml::from_str(&text).map_err(|e| PlanError::input(format!("{path}: {e}")))
+}
+
+/// Everything `auvplan plan` does, returning plan.json and the SVG.
+#[derive(Debug)]
+pub struct PlanOutput {
+    pub json: Value,
+    pub svg: String,
+    pub run: PlanRun,
+    pub planning_time_s: f64,
+}
+
+/// Plans a mission file (`.toml`) or a compiled tables file (`.auvt`).
+pub fn plan_file(
+    path: &str,
+    seed: Option<u64>,
+    time_limit_s: Option<f64>,
+) -> Result<PlanOutput, PlanError> {
+    let t0 = Instant::now();
+    let (bytes, name, origin, decomp, limit) = if path.ends_with(".auvt") {
+        let bytes = std::fs::read(path).map_err(|e| PlanError::input(format!("{path}: {e}")))?;
+        let name = std::path::Path::new(path)
+            .file_stem()
+            .map_or("mission".into(), |s| s.to_string_lossy().into_owned());
+        (bytes, name, None, None, time_limit_s.unwrap_or(10.0))
+    } else {
+        let m = load_mission(path)?;
+        let built = build_tables(&m, seed)?;
+        let origin = m
+            .world
+            .as_ref()
+            .and_then(|w| w.origin.as_ref())
+            .map(|o| (o.lat, o.lon));
+        (
+            built.bytes,
+            m.name.clone(),
+            origin,
+            Some(built.decomposition),
+            time_limit_s.unwrap_or(m.planner.time_limit),
+        )
+    };
+    let run = plan_tables(&bytes, seed, limit)?;
+    let planning_time_s = t0.elapsed().as_secs_f64();
+    let d = decode_tables(&bytes)?;
+    let json = plan_json(&name, origin, &d, &run, planning_time_s);
+    let svg = plan_svg(&d, decomp.as_ref(), &run);
+    Ok(PlanOutput {
+        json,
+        svg,
+        run,
+        planning_time_s,
+    })
+}
