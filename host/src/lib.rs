@@ -1,11 +1,13 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod decompose;
 pub mod export;
 pub mod geo;
 pub mod import;
 pub mod ltl;
 pub mod mission;
+pub mod plan;
 pub mod render;
 pub mod svg;
 pub mod world;
