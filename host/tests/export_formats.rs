@@ -34,7 +34,7 @@ fn plan_json(with_origin: bool) -> Value {
         for k in 0..n {
             let f = k as f64 / n as f64;
             let label: Vec<&str> = if leg == 1 && k > n / 2 {
-                vec!["a1", "a2"]
+                vec!["c1", "c2"]
             } else {
                 vec![]
             };
@@ -158,6 +158,7 @@ fn qgc_wpl_fields() {
         assert_eq!(r[1], if i == 0 { "1" } else { "0" });
         assert_eq!(r[2], if i == 0 { "0" } else { "3" });
         assert_eq!(r[3], "16");
+        assert_eq!(r[5], if i == 0 { "0" } else { "5" }, "acceptance radius");
         assert_eq!(r[11], "1");
         let (lat, lon, alt): (f64, f64, f64) = (
             r[8].parse().unwrap(),
@@ -205,6 +206,7 @@ fn qgc_plan_fields() {
         let p = it["params"].as_array().unwrap();
         assert_eq!(p.len(), 7);
         assert!(p[3].is_null());
+        assert_eq!(p[1], 5.0);
         let (x, y) = ours.to_local(p[4].as_f64().unwrap(), p[5].as_f64().unwrap());
         assert!((x - WPS[i].0).hypot(y - WPS[i].1) < 0.01);
         assert_eq!(p[6].as_f64().unwrap(), -WPS[i].2);
@@ -376,4 +378,47 @@ fn cli_export_writes_files_and_exit_codes() {
     let (code, _, err) = cli(&["export", p4.to_str().unwrap(), "--format", "csv"]);
     assert_eq!(code, 2);
     assert!(err.contains("states[3].x"), "{err}");
+}
+
+#[test]
+fn area_visits_get_targets_inside_their_area() {
+    // A path that clips an area's corner, then ends 0.2 m inside a second area's face
+    // (as plans do: they stop at the first accepting state).
+    let mut states = Vec::new();
+    for k in 0..=100 {
+        let (x, y) = (f64::from(k) * 2.0, 100.0 + f64::from(k) * 0.5);
+        let mut label = vec![];
+        if (95.0..=110.0).contains(&x) && (120.0..=200.0).contains(&y) {
+            label.push("corner");
+        }
+        if x >= 199.8 {
+            label.push("end");
+        }
+        let heading = 2.0f64.atan2(0.5).to_degrees();
+        states.push(json!({"t": k, "x": x, "y": y, "depth": 10.0, "heading": heading, "speed": 2.0, "label": label, "dfa_state": 0}));
+    }
+    let v = json!({"mission": "m", "status": "solved", "states": states,
+        "areas": [{"name": "corner", "min": [95.0, 120.0, 0.0], "max": [110.0, 200.0, 50.0]},
+                  {"name": "end", "min": [199.8, 0.0, 0.0], "max": [400.0, 400.0, 50.0]}],
+        "waypoints": [{"x": 100.0, "y": 125.0, "depth": 10.0}, {"x": 200.0, "y": 150.0, "depth": 10.0}]});
+    let plan = parse_plan(&v.to_string()).unwrap();
+    let legs = auvplan::export::legs(&plan);
+    let areas: Vec<_> = legs.iter().filter(|l| l.area.is_some()).collect();
+    assert_eq!(areas.len(), 2, "{legs:?}");
+    for l in &areas {
+        let a = &plan.areas[l.area.unwrap()];
+        let margin = (l.x - a.min[0])
+            .min(a.max[0] - l.x)
+            .min(l.y - a.min[1])
+            .min(a.max[1] - l.y);
+        assert!(
+            margin > l.capture_radius,
+            "{} target {l:?}: margin {margin}",
+            a.name
+        );
+    }
+    // The last leg goes into `end`, past the plan's final state.
+    let last = legs.last().unwrap();
+    assert_eq!(last.area, Some(1));
+    assert!(last.x > 205.0, "{last:?}");
 }

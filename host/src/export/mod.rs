@@ -293,76 +293,183 @@ fn frame_of(plan: &PlanFile, format: Format) -> Result<LocalFrame, ExportError> 
     }))
 }
 
-/// The legs of the plan, from the first state through every waypoint (the last state
-/// when plan.json lists none): each leg's end point and depth, and its commanded speed
-/// (the mean helm speed over the leg, else the mean state speed).
+/// Capture radius of an ordinary leg, m: the leg is done within it.
+pub const CAPTURE_RADIUS_M: f64 = 5.0;
+/// How far past an area visit's deepest-inside state its target may move along the
+/// planned heading, m (the vehicle carries on that way; it cannot stop dead).
+pub const AREA_LOOKAHEAD_M: f64 = 10.0;
+
+/// One leg of the exported route: its end point, depth, commanded speed and capture
+/// radius.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Leg {
     pub x: f64,
     pub y: f64,
     pub depth: f64,
     pub speed: f64,
+    pub capture_radius: f64,
+    /// The area this leg's end visits, for area targets.
+    pub area: Option<usize>,
 }
 
+/// The legs of the plan, from the first state on: every waypoint of plan.json (the
+/// last state when it lists none), plus one target per area visit.
+///
+/// Why area targets: the plan's states graze areas (a corner clipped for a few
+/// seconds; the plan ends at the first state inside the last area, often centimetres
+/// past its face), and a vehicle that counts a waypoint done within its capture radius
+/// would turn away, or stop, before entering. So for every run of states labelled with
+/// an area, the state deepest inside the area's (x, y) footprint is moved along its
+/// heading by up to [`AREA_LOOKAHEAD_M`] to where it is deepest inside, and that point
+/// is a target whose capture radius is smaller than its margin to the area's faces.
+///
+/// Speeds: the mean helm speed over the leg, else the mean state speed.
 pub fn legs(plan: &PlanFile) -> Vec<Leg> {
+    let states = &plan.states;
     let mean = |v: &mut dyn Iterator<Item = f64>| {
         let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
         (n > 0).then(|| s / n as f64)
     };
     let overall = mean(&mut plan.helm.iter().map(|h| h.speed).filter(|&s| s > 0.0))
-        .or_else(|| mean(&mut plan.states.iter().map(|s| s.speed).filter(|&s| s > 0.0)))
+        .or_else(|| mean(&mut states.iter().map(|s| s.speed).filter(|&s| s > 0.0)))
         .unwrap_or(1.0);
-    let mut out = Vec::with_capacity(plan.waypoints.len());
+
+    // (state index, leg) for the waypoints, found on the states in order.
+    let mut targets: Vec<(usize, Leg)> = Vec::new();
     let mut k = 0usize;
-    let mut t_prev = plan.states.first().map_or(0.0, |s| s.t);
-    let last = plan.states.last().map(|s| Waypoint {
-        x: s.x,
-        y: s.y,
-        depth: s.depth,
-    });
     let wps: Vec<Waypoint> = if plan.waypoints.is_empty() {
-        last.into_iter().collect()
+        states
+            .last()
+            .map(|s| Waypoint {
+                x: s.x,
+                y: s.y,
+                depth: s.depth,
+            })
+            .into_iter()
+            .collect()
     } else {
         plan.waypoints.clone()
     };
     for w in &wps {
-        // The first state from k on that sits on the waypoint.
-        let hit = plan.states[k..]
+        let hit = states[k..]
             .iter()
             .position(|s| (s.x - w.x).hypot(s.y - w.y) < 1e-3)
-            .map(|p| p + k);
-        let speed = match hit {
-            Some(h) => {
-                let t_hit = plan.states[h].t;
-                let s = mean(
-                    &mut plan
-                        .helm
-                        .iter()
-                        .filter(|p| p.t >= t_prev - 1e-9 && p.t < t_hit)
-                        .map(|p| p.speed)
-                        .filter(|&s| s > 0.0),
-                )
-                .or_else(|| {
-                    mean(
-                        &mut plan.states[k..=h]
-                            .iter()
-                            .map(|s| s.speed)
-                            .filter(|&s| s > 0.0),
-                    )
-                })
-                .unwrap_or(overall);
-                k = h;
-                t_prev = t_hit;
-                s
-            }
-            None => overall,
+            .map_or(states.len().saturating_sub(1).max(k), |p| p + k);
+        k = hit;
+        targets.push((
+            hit,
+            Leg {
+                x: w.x,
+                y: w.y,
+                depth: w.depth,
+                speed: overall,
+                capture_radius: CAPTURE_RADIUS_M,
+                area: None,
+            },
+        ));
+    }
+
+    // One target per area visit (a run of states whose label holds the area).
+    for (ai, area) in plan.areas.iter().enumerate() {
+        let inside = |s: &PlanState| s.label.iter().any(|l| l == &area.name);
+        let margin = |x: f64, y: f64| {
+            (x - area.min[0])
+                .min(area.max[0] - x)
+                .min(y - area.min[1])
+                .min(area.max[1] - y)
         };
-        out.push(Leg {
-            x: w.x,
-            y: w.y,
-            depth: w.depth,
-            speed,
-        });
+        let mut i = 0;
+        while i < states.len() {
+            if !inside(&states[i]) {
+                i += 1;
+                continue;
+            }
+            let run_end = (i..states.len())
+                .find(|&j| !inside(&states[j]))
+                .unwrap_or(states.len());
+            let best = (i..run_end)
+                .max_by(|&a, &b| {
+                    margin(states[a].x, states[a].y).total_cmp(&margin(states[b].x, states[b].y))
+                })
+                .unwrap_or(i);
+            let s = &states[best];
+            let (sin_h, cos_h) = s.heading.to_radians().sin_cos();
+            let (mut px, mut py, mut m) = (s.x, s.y, margin(s.x, s.y));
+            for step in 1..=(AREA_LOOKAHEAD_M as usize) {
+                let (qx, qy) = (s.x + step as f64 * sin_h, s.y + step as f64 * cos_h);
+                let mq = margin(qx, qy);
+                if mq > m {
+                    (px, py, m) = (qx, qy, mq);
+                }
+            }
+            targets.push((
+                best,
+                Leg {
+                    x: px,
+                    y: py,
+                    depth: s.depth,
+                    speed: overall,
+                    capture_radius: (0.5 * m).clamp(0.5, CAPTURE_RADIUS_M),
+                    area: Some(ai),
+                },
+            ));
+            i = run_end;
+        }
+    }
+    // In plan order; an area target goes after a waypoint at the same state. A
+    // waypoint that the path reaches before it gets as far as an area target's
+    // look-ahead point would send the vehicle back: dropped.
+    targets.sort_by_key(|(i, l)| (*i, l.area.is_some()));
+    let mut arc = Vec::with_capacity(states.len());
+    let mut acc = 0.0;
+    for (i, s) in states.iter().enumerate() {
+        if i > 0 {
+            acc += (s.x - states[i - 1].x).hypot(s.y - states[i - 1].y);
+        }
+        arc.push(acc);
+    }
+    let mut kept: Vec<(usize, Leg)> = Vec::with_capacity(targets.len());
+    for (idx, leg) in targets {
+        let shadowed = leg.area.is_none()
+            && idx + 1 < states.len()
+            && kept
+                .iter()
+                .rev()
+                .find(|(_, l)| l.area.is_some())
+                .is_some_and(|&(ai, al)| {
+                    let ahead = (al.x - states[ai].x).hypot(al.y - states[ai].y);
+                    idx > ai && arc[idx] - arc[ai] < ahead
+                });
+        if !shadowed {
+            kept.push((idx, leg));
+        }
+    }
+    let targets = kept;
+
+    // Speeds per leg, over the states since the previous target.
+    let mut out = Vec::with_capacity(targets.len());
+    let mut from = 0usize;
+    for (idx, mut leg) in targets {
+        let (t0, t1) = (states[from].t, states[idx].t);
+        leg.speed = mean(
+            &mut plan
+                .helm
+                .iter()
+                .filter(|p| p.t >= t0 - 1e-9 && p.t < t1)
+                .map(|p| p.speed)
+                .filter(|&s| s > 0.0),
+        )
+        .or_else(|| {
+            mean(
+                &mut states[from..=idx]
+                    .iter()
+                    .map(|s| s.speed)
+                    .filter(|&s| s > 0.0),
+            )
+        })
+        .unwrap_or(overall);
+        from = idx;
+        out.push(leg);
     }
     out
 }

@@ -10,10 +10,9 @@ use std::fmt::Write;
 use super::{PlanFile, deg8, legs};
 use crate::geo::{LocalFrame, MoosLocal};
 
-/// Waypoint capture radius, m: the leg is done within it.
-pub const CAPTURE_RADIUS_M: f64 = 5.0;
-/// Slip radius, m: done when the range stops decreasing within it.
-pub const SLIP_RADIUS_M: f64 = 15.0;
+/// Slip radius over capture radius: a leg is also done when the range stops
+/// decreasing within `SLIP_FACTOR * capture_radius`.
+pub const SLIP_FACTOR: f64 = 3.0;
 /// Track-line lead, m.
 pub const LEAD_M: f64 = 8.0;
 
@@ -55,6 +54,9 @@ pub fn to_moos(plan: &PlanFile, frame: &LocalFrame) -> (String, String) {
         let k = i + 1;
         let (mx, my) = to_moos(leg.x, leg.y);
         let _ = writeln!(s);
+        if let Some(a) = leg.area.and_then(|a| plan.areas.get(a)) {
+            let _ = writeln!(s, "// leg {k} ends inside area `{}`", a.name);
+        }
         let _ = writeln!(s, "Behavior = BHV_Waypoint");
         let _ = writeln!(s, "{{");
         let _ = writeln!(s, "  name           = auvplan_leg_{k}");
@@ -69,8 +71,12 @@ pub fn to_moos(plan: &PlanFile, frame: &LocalFrame) -> (String, String) {
         }
         let _ = writeln!(s, "  perpetual      = true");
         let _ = writeln!(s, "  speed          = {:.2}", leg.speed);
-        let _ = writeln!(s, "  capture_radius = {CAPTURE_RADIUS_M}");
-        let _ = writeln!(s, "  slip_radius    = {SLIP_RADIUS_M}");
+        let _ = writeln!(s, "  capture_radius = {:.1}", leg.capture_radius);
+        let _ = writeln!(
+            s,
+            "  slip_radius    = {:.1}",
+            SLIP_FACTOR * leg.capture_radius
+        );
         let _ = writeln!(s, "  lead           = {LEAD_M}");
         let _ = writeln!(s, "  lead_to_start  = true");
         let _ = writeln!(s, "  points         = {mx:.3},{my:.3}");

@@ -1,7 +1,8 @@
 //! QGroundControl mission files for ArduSub: the WPL 110 text format and the `.plan`
 //! JSON. Home (item 0 / plannedHomePosition) is the plan's start; each waypoint is a
 //! MAV_CMD_NAV_WAYPOINT (16) in MAV_FRAME_GLOBAL_RELATIVE_ALT (3) with depth as a
-//! negative altitude relative to the surface.
+//! negative altitude relative to the surface, PARAM2 the acceptance radius (MAVLink;
+//! ArduSub itself uses its WPNAV_RADIUS).
 
 use std::fmt::Write;
 
@@ -38,8 +39,9 @@ pub fn to_wpl(plan: &PlanFile, frame: &LocalFrame) -> String {
         let (lat, lon) = frame.to_geo(leg.x, leg.y);
         let _ = writeln!(
             s,
-            "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t0\t0\t0\t0\t{}\t{}\t{}\t1",
+            "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t0\t{}\t0\t0\t{}\t{}\t{}\t1",
             i + 1,
+            leg.capture_radius,
             deg8(lat),
             deg8(lon),
             alt(leg.depth)
@@ -68,7 +70,7 @@ pub fn to_plan(plan: &PlanFile, frame: &LocalFrame) -> String {
                 "command": MAV_CMD_NAV_WAYPOINT,
                 "doJumpId": i + 1,
                 "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                "params": [0, 0, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
+                "params": [0, leg.capture_radius, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
                 "type": "SimpleItem",
             })
         })
