@@ -296,6 +296,21 @@ mod tests {
         assert!((y - 0.1351).abs() < 0.001, "{y}");
     }
 
+    proptest::proptest! {
+        #[test]
+        fn round_trip_anywhere(lat in -80.0f64..80.0, lon in -180.0f64..180.0,
+                               x in -50_000.0f64..50_000.0, y in -50_000.0f64..50_000.0) {
+            let f = LocalFrame::new(&Origin { lat, lon });
+            let (la, lo) = f.to_geo(x, y);
+            let (x2, y2) = f.to_local(la, lo);
+            proptest::prop_assert!((x2 - x).abs() < 1e-5 && (y2 - y).abs() < 1e-5, "{} {}", x2 - x, y2 - y);
+            let m = MoosLocal::new(&Origin { lat, lon });
+            let (la, lo) = m.to_geo(x, y);
+            let (x3, y3) = m.to_local(la, lo);
+            proptest::prop_assert!((x3 - x).abs() < 1e-5 && (y3 - y).abs() < 1e-5);
+        }
+    }
+
     #[test]
     fn longitudes_wrap() {
         assert_eq!(wrap_deg(284.02), 284.02 - 360.0);

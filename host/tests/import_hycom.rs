@@ -84,67 +84,77 @@ fn check_values(netcdf4: bool) {
 
 #[test]
 fn hycom_netcdf3_values_at_known_points() {
-    check_values(false);
+    on_nc_thread(|| {
+        check_values(false);
+    });
 }
 
 #[test]
 fn hycom_netcdf4_values_at_known_points() {
-    check_values(true);
+    on_nc_thread(|| {
+        check_values(true);
+    });
 }
 
 #[test]
 fn hycom_without_start_time_starts_at_first_record() {
-    let dir = scratch("hycom_nostart");
-    let path = dir.join("subset.nc");
-    write_hycom(&path, false, HycomFlaw::None);
-    let g = load_hycom(&path, &origin(), None, X, Y).unwrap();
-    assert_eq!(g.times_s, vec![0.0, 10800.0, 21600.0]);
-    assert!(g.warnings.iter().any(|w| w.contains("start_time")));
-    // A start after the forecast: warned, times negative.
-    let g = load_hycom(&path, &origin(), Some("2026-12-15T00:00:00Z"), X, Y).unwrap();
-    assert_eq!(g.times_s[2], -54000.0);
-    assert!(
-        g.warnings
-            .iter()
-            .any(|w| w.contains("does not contain the mission start"))
-    );
-    let e = load_hycom(&path, &origin(), Some("14 Dec 2026"), X, Y).unwrap_err();
-    assert!(e.to_string().contains("world.start_time"), "{e}");
+    on_nc_thread(|| {
+        let dir = scratch("hycom_nostart");
+        let path = dir.join("subset.nc");
+        write_hycom(&path, false, HycomFlaw::None);
+        let g = load_hycom(&path, &origin(), None, X, Y).unwrap();
+        assert_eq!(g.times_s, vec![0.0, 10800.0, 21600.0]);
+        assert!(g.warnings.iter().any(|w| w.contains("start_time")));
+        // A start after the forecast: warned, times negative.
+        let g = load_hycom(&path, &origin(), Some("2026-12-15T00:00:00Z"), X, Y).unwrap();
+        assert_eq!(g.times_s[2], -54000.0);
+        assert!(
+            g.warnings
+                .iter()
+                .any(|w| w.contains("does not contain the mission start"))
+        );
+        let e = load_hycom(&path, &origin(), Some("14 Dec 2026"), X, Y).unwrap_err();
+        assert!(e.to_string().contains("world.start_time"), "{e}");
+    });
 }
 
 #[test]
 fn hycom_wrong_dimensions_named() {
-    let dir = scratch("hycom_dims");
-    let path = dir.join("subset.nc");
-    write_hycom(&path, false, HycomFlaw::NoDepthDim);
-    let e = load_hycom(&path, &origin(), Some(START_TIME), X, Y).unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        format!(
-            "{}: variable `water_u`: expected dimensions (time, depth, lat, lon), found (time, lat, lon)",
-            path.display()
-        )
-    );
+    on_nc_thread(|| {
+        let dir = scratch("hycom_dims");
+        let path = dir.join("subset.nc");
+        write_hycom(&path, false, HycomFlaw::NoDepthDim);
+        let e = load_hycom(&path, &origin(), Some(START_TIME), X, Y).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: variable `water_u`: expected dimensions (time, depth, lat, lon), found (time, lat, lon)",
+                path.display()
+            )
+        );
+    });
 }
 
 #[test]
 fn hycom_workspace_outside_subset_is_an_error() {
-    let dir = scratch("hycom_outside");
-    let path = dir.join("subset.nc");
-    write_hycom(&path, true, HycomFlaw::None);
-    let e = load_hycom(&path, &origin(), Some(START_TIME), [0.0, 30_000.0], Y).unwrap_err();
-    assert!(
-        e.to_string()
-            .contains("expected the subset to cover the workspace"),
-        "{e}"
-    );
-    let e = load_hycom(&dir.join("missing.nc"), &origin(), None, X, Y).unwrap_err();
-    assert!(e.to_string().contains("missing.nc: file not found"), "{e}");
-    std::fs::write(dir.join("junk.nc"), b"not netcdf").unwrap();
-    let e = load_hycom(&dir.join("junk.nc"), &origin(), None, X, Y).unwrap_err();
-    assert!(
-        e.to_string()
-            .contains("expected a NetCDF-3 or NetCDF-4 file"),
-        "{e}"
-    );
+    on_nc_thread(|| {
+        let dir = scratch("hycom_outside");
+        let path = dir.join("subset.nc");
+        write_hycom(&path, true, HycomFlaw::None);
+        let e = load_hycom(&path, &origin(), Some(START_TIME), [0.0, 30_000.0], Y).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("expected the subset to cover the workspace"),
+            "{e}"
+        );
+        let e = load_hycom(&dir.join("missing.nc"), &origin(), None, X, Y).unwrap_err();
+        assert!(e.to_string().contains("missing.nc: file not found"), "{e}");
+        std::fs::write(dir.join("junk.nc"), b"not netcdf").unwrap();
+        let e = load_hycom(&dir.join("junk.nc"), &origin(), None, X, Y).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("expected a NetCDF-3 or NetCDF-4 file"),
+            "{e}"
+        );
+    });
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use auvplan::import::{BathymetryKind, load_bathymetry, load_hycom};
 use auvplan::mission::{CurrentsSpec, load_mission};
-use make::realistic;
+use make::{on_nc_thread, realistic};
 
 fn missions() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/real-data")
@@ -18,81 +18,85 @@ fn missions() -> PathBuf {
 
 #[test]
 fn committed_fixtures_match_the_generator() {
-    let tmp = Path::new(env!("CARGO_TARGET_TMPDIR")).join("realistic");
-    std::fs::create_dir_all(&tmp).unwrap();
-    let data = missions();
-    for (name, write) in [
-        (realistic::GEBCO_FILE, realistic::write_gebco as fn(&Path)),
-        (realistic::HYCOM_FILE, realistic::write_hycom),
-    ] {
-        let fresh = tmp.join(name);
-        write(&fresh);
-        if std::env::var_os("AUVPLAN_REGEN_FIXTURES").is_some() {
-            std::fs::copy(&fresh, data.join(name)).unwrap();
+    on_nc_thread(|| {
+        let tmp = Path::new(env!("CARGO_TARGET_TMPDIR")).join("realistic");
+        std::fs::create_dir_all(&tmp).unwrap();
+        let data = missions();
+        for (name, write) in [
+            (realistic::GEBCO_FILE, realistic::write_gebco as fn(&Path)),
+            (realistic::HYCOM_FILE, realistic::write_hycom),
+        ] {
+            let fresh = tmp.join(name);
+            write(&fresh);
+            if std::env::var_os("AUVPLAN_REGEN_FIXTURES").is_some() {
+                std::fs::copy(&fresh, data.join(name)).unwrap();
+            }
+            let committed = std::fs::read(data.join(name)).unwrap();
+            assert!(
+                committed == std::fs::read(&fresh).unwrap(),
+                "{name} differs from the generator's output"
+            );
+            assert!(committed.len() < 64 * 1024, "{name}: keep fixtures small");
         }
-        let committed = std::fs::read(data.join(name)).unwrap();
-        assert!(
-            committed == std::fs::read(&fresh).unwrap(),
-            "{name} differs from the generator's output"
-        );
-        assert!(committed.len() < 64 * 1024, "{name}: keep fixtures small");
-    }
+    });
 }
 
 #[test]
 fn realistic_mission_data_imports_over_its_workspace() {
-    let path = missions().join("realistic.toml");
-    let m = load_mission(&path).unwrap();
-    let w = m.world.as_ref().unwrap();
-    let origin = w.origin.as_ref().unwrap();
-    let base = path.parent().unwrap();
-    let (kind, file, unc) = BathymetryKind::of_spec(&w.seafloor).unwrap();
-    assert_eq!((kind, unc), (BathymetryKind::Gebco, 3.0));
-    let floor = load_bathymetry(kind, &base.join(file), origin, w.x, w.y, None).unwrap();
-    assert!(floor.warnings.is_empty(), "{:?}", floor.warnings);
-    // 15″ cells are ~370 m east-west here: half that -> 18 x 16 points over 3 km.
-    assert!(
-        floor.nx >= 10 && floor.ny >= 10,
-        "{} x {}",
-        floor.nx,
-        floor.ny
-    );
-    let (lo, hi) = floor
-        .values
-        .iter()
-        .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    assert!(lo > 20.0 && hi < 160.0, "depths {lo}..{hi}");
-    // The bank is shallower than the slope.
-    let at = |x: f32, y: f32| {
-        let i = ((x - floor.x0_m) / floor.dx_m).round() as usize;
-        let j = ((y - floor.y0_m) / floor.dy_m).round() as usize;
-        floor.values[j * floor.nx as usize + i]
-    };
-    assert!(
-        at(1500.0, 1700.0) + 30.0 < at(2650.0, 2450.0),
-        "{} vs {}",
-        at(1500.0, 1700.0),
-        at(2650.0, 2450.0)
-    );
+    on_nc_thread(|| {
+        let path = missions().join("realistic.toml");
+        let m = load_mission(&path).unwrap();
+        let w = m.world.as_ref().unwrap();
+        let origin = w.origin.as_ref().unwrap();
+        let base = path.parent().unwrap();
+        let (kind, file, unc) = BathymetryKind::of_spec(&w.seafloor).unwrap();
+        assert_eq!((kind, unc), (BathymetryKind::Gebco, 3.0));
+        let floor = load_bathymetry(kind, &base.join(file), origin, w.x, w.y, None).unwrap();
+        assert!(floor.warnings.is_empty(), "{:?}", floor.warnings);
+        // 15″ cells are ~370 m east-west here: half that -> 18 x 16 points over 3 km.
+        assert!(
+            floor.nx >= 10 && floor.ny >= 10,
+            "{} x {}",
+            floor.nx,
+            floor.ny
+        );
+        let (lo, hi) = floor
+            .values
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(lo > 20.0 && hi < 160.0, "depths {lo}..{hi}");
+        // The bank is shallower than the slope.
+        let at = |x: f32, y: f32| {
+            let i = ((x - floor.x0_m) / floor.dx_m).round() as usize;
+            let j = ((y - floor.y0_m) / floor.dy_m).round() as usize;
+            floor.values[j * floor.nx as usize + i]
+        };
+        assert!(
+            at(1500.0, 1700.0) + 30.0 < at(2650.0, 2450.0),
+            "{} vs {}",
+            at(1500.0, 1700.0),
+            at(2650.0, 2450.0)
+        );
 
-    let CurrentsSpec::Hycom { file } = &w.currents else {
-        panic!("hycom currents expected")
-    };
-    let cur = load_hycom(&base.join(file), origin, w.start_time.as_deref(), w.x, w.y).unwrap();
-    assert_eq!(cur.times_s.first(), Some(&-10800.0));
-    assert_eq!(cur.times_s.len(), 10);
-    assert_eq!(cur.depths_m.len(), 23);
-    // Fill below the seafloor and on land is warned about and is no current.
-    assert!(
-        cur.warnings.iter().any(|s| s.contains("fill values")),
-        "{:?}",
-        cur.warnings
-    );
-    let fastest = cur
-        .u_mps
-        .iter()
-        .zip(&cur.v_mps)
-        .map(|(u, v)| u.hypot(*v))
-        .fold(0.0f32, f32::max);
-    assert!(fastest > 0.2 && fastest < 0.4, "{fastest}");
+        let CurrentsSpec::Hycom { file } = &w.currents else {
+            panic!("hycom currents expected")
+        };
+        let cur = load_hycom(&base.join(file), origin, w.start_time.as_deref(), w.x, w.y).unwrap();
+        assert_eq!(cur.times_s.first(), Some(&-10800.0));
+        assert_eq!(cur.times_s.len(), 10);
+        assert_eq!(cur.depths_m.len(), 23);
+        // Fill below the seafloor and on land is warned about and is no current.
+        assert!(
+            cur.warnings.iter().any(|s| s.contains("fill values")),
+            "{:?}",
+            cur.warnings
+        );
+        let fastest = cur
+            .u_mps
+            .iter()
+            .zip(&cur.v_mps)
+            .map(|(u, v)| u.hypot(*v))
+            .fold(0.0f32, f32::max);
+        assert!(fastest > 0.2 && fastest < 0.4, "{fastest}");
+    });
 }

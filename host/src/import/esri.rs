@@ -158,3 +158,15 @@ pub fn load_esri_ascii(
 ) -> Result<SeafloorGrid, ImportError> {
     read_esri_ascii(path)?.resample_depth(path, origin, x_m, y_m, resolution_m)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        #[test]
+        fn any_text_is_an_error_or_a_grid(text in "(ncols|nrows|xllcorner|yllcenter|cellsize|NODATA_value|-?[0-9.]{1,6}| |\n){0,40}") {
+            let _ = parse_esri_ascii(Path::new("t.asc"), &text);
+        }
+    }
+}

@@ -98,6 +98,15 @@ pub fn load_hycom(
     }
 
     let (nt, nz, nlat, nlon) = (times.len(), depth.len(), lat.values.len(), lon.values.len());
+    for (name, n) in [("time", nt), ("depth", nz)] {
+        if n == 0 {
+            return Err(ImportError::new(
+                path,
+                format!("variable `{name}`"),
+                "expected at least one value, found none",
+            ));
+        }
+    }
     let mut layers = Vec::new();
     let mut fill_cells = vec![false; nz * nlat * nlon];
     for name in ["water_u", "water_v"] {
