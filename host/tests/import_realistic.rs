@@ -8,7 +8,9 @@ mod make;
 
 use std::path::{Path, PathBuf};
 
-use auvplan::import::{BathymetryKind, load_bathymetry, load_hycom};
+use auvplan::import::{
+    BathymetryKind, currents_from_spec, load_bathymetry, load_hycom, seafloor_from_spec,
+};
 use auvplan::mission::{CurrentsSpec, load_mission};
 use make::{on_nc_thread, realistic};
 
@@ -98,5 +100,39 @@ fn realistic_mission_data_imports_over_its_workspace() {
             .map(|(u, v)| u.hypot(*v))
             .fold(0.0f32, f32::max);
         assert!(fastest > 0.2 && fastest < 0.4, "{fastest}");
+    });
+}
+
+#[test]
+fn spec_level_imports_match_and_need_the_origin() {
+    on_nc_thread(|| {
+        let path = missions().join("realistic.toml");
+        let m = load_mission(&path).unwrap();
+        let mut w = m.world.clone().unwrap();
+        let base = path.parent().unwrap();
+        let floor = seafloor_from_spec(&w, base).unwrap().unwrap();
+        let cur = currents_from_spec(&w, base).unwrap().unwrap();
+        let origin = w.origin.clone().unwrap();
+        let CurrentsSpec::Hycom { file } = &w.currents else {
+            panic!()
+        };
+        let direct =
+            load_hycom(&base.join(file), &origin, w.start_time.as_deref(), w.x, w.y).unwrap();
+        assert_eq!(cur, direct);
+        assert!(floor.nx >= 10);
+        w.origin = None;
+        let e = seafloor_from_spec(&w, base).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("world.origin: expected `origin = { lat = .., lon = .. }`"),
+            "{e}"
+        );
+        let e = currents_from_spec(&w, base).unwrap_err();
+        assert!(
+            e.to_string().contains("world.currents is geographic"),
+            "{e}"
+        );
+        w.currents = CurrentsSpec::None;
+        assert!(currents_from_spec(&w, base).unwrap().is_none());
     });
 }

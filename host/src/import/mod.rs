@@ -16,7 +16,7 @@ use std::path::Path;
 use auvplan_core::world::{CurrentParts, GridParts};
 
 use crate::geo::{LocalFrame, wrap_deg};
-use crate::mission::{Origin, SeafloorSpec};
+use crate::mission::{CurrentsSpec, Origin, SeafloorSpec, WorldSpec};
 
 pub use esri::load_esri_ascii;
 pub use gebco::load_gebco;
@@ -171,6 +171,49 @@ pub fn load_bathymetry(
         BathymetryKind::Geotiff => geotiff::read_geotiff(path)?,
     };
     src.resample_depth(path, origin, x_m, y_m, resolution_m)
+}
+
+/// The file-based `[world.seafloor]` of a mission, imported over its workspace; `None`
+/// for the generated kinds. `base_dir` is the mission file's folder (file paths are
+/// relative to it). The world builder's one line:
+/// `if let Some(g) = import::seafloor_from_spec(w, base_dir)? { .. g.parts() .. }`.
+pub fn seafloor_from_spec(
+    w: &WorldSpec,
+    base_dir: &Path,
+) -> Result<Option<SeafloorGrid>, ImportError> {
+    let Some((kind, file, _uncertainty)) = BathymetryKind::of_spec(&w.seafloor) else {
+        return Ok(None);
+    };
+    let path = base_dir.join(file);
+    let origin = needs_origin(w, &path, "world.seafloor")?;
+    load_bathymetry(kind, &path, origin, w.x, w.y, None).map(Some)
+}
+
+/// `[world.currents] kind = "hycom"` of a mission, imported over its workspace through
+/// its origin and `start_time`; `None` for the other kinds.
+pub fn currents_from_spec(
+    w: &WorldSpec,
+    base_dir: &Path,
+) -> Result<Option<CurrentGrid>, ImportError> {
+    let CurrentsSpec::Hycom { file } = &w.currents else {
+        return Ok(None);
+    };
+    let path = base_dir.join(file);
+    let origin = needs_origin(w, &path, "world.currents")?;
+    load_hycom(&path, origin, w.start_time.as_deref(), w.x, w.y).map(Some)
+}
+
+fn needs_origin<'w>(w: &'w WorldSpec, path: &Path, table: &str) -> Result<&'w Origin, ImportError> {
+    w.origin.as_ref().ok_or_else(|| {
+        ImportError::new(
+            path,
+            "world.origin",
+            format!(
+                "expected `origin = {{ lat = .., lon = .. }}` in [world]: {table} is geographic \
+                 data and needs it to place the workspace"
+            ),
+        )
+    })
 }
 
 /// A 1-D geographic coordinate axis (cell centres), strictly monotonic.
