@@ -1,0 +1,69 @@
+//! Planner benchmark: medians over seeds of planning time (tables build, i.e. DFA +
+//! decomposition, plus the core planner), success rate, decomposition time, and
+//! solution cost beside the lower bounds. `PLAN_BENCH_SEEDS` (default 10) and
+//! `PLAN_BENCH_FILTER` (substring of the mission name) narrow a run.
+
+#[path = "../tests/plan_common/mod.rs"]
+mod plan_common;
+
+use auvplan::plan::{build_tables, plan_tables};
+use auvplan_core::planner::PlannerStatus;
+use plan_common::{Spec, ompl, paper};
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let seeds: u64 = std::env::var("PLAN_BENCH_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(10);
+    let filter = std::env::var("PLAN_BENCH_FILTER").unwrap_or_default();
+    let cases: Vec<(&str, Box<dyn Fn(u64) -> auvplan::mission::Mission>)> = vec![
+        ("coverage-5", Box::new(|s| paper(Spec::Coverage, 5, s))),
+        ("coverage-10", Box::new(|s| paper(Spec::Coverage, 10, s))),
+        ("ordered-10", Box::new(|s| paper(Spec::Ordered, 10, s))),
+        ("ompl-coverage-8", Box::new(|s| ompl(Spec::Coverage, 8, s))),
+        ("ompl-coverage-10", Box::new(|s| ompl(Spec::Coverage, 10, s))),
+        ("ompl-sequence-10", Box::new(|s| ompl(Spec::Sequence, 10, s))),
+    ];
+    println!("| mission | seeds | solved | median total s | median decomposition s | median planner s | median iterations | median duration s | median length m | median roadmap bound m |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (name, make) in &cases {
+        if !name.contains(filter.as_str()) {
+            continue;
+        }
+        let (mut total, mut dec, mut pl, mut it, mut dur, mut len, mut lb) =
+            (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+        let mut solved = 0;
+        for seed in 1..=seeds {
+            let m = make(seed);
+            let t = build_tables(&m, Some(seed)).expect("tables");
+            let run = plan_tables(&t.bytes, Some(seed), 30.0).expect("plan");
+            if run.status == PlannerStatus::Solved {
+                solved += 1;
+                dur.push(run.cost.duration_s as f64);
+                len.push(run.cost.length_m as f64);
+            } else if std::env::var("PLAN_BENCH_VERBOSE").is_ok() {
+                eprintln!("{name} seed {seed}: {:?} {:?}", run.status, run.stats);
+            }
+            total.push(t.build_s + run.planner_s);
+            dec.push(t.decomposition_s);
+            pl.push(run.planner_s);
+            it.push(run.stats.iterations as f64);
+            lb.push(run.roadmap_bound_m.unwrap_or(f32::NAN) as f64);
+        }
+        println!(
+            "| {name} | {seeds} | {solved}/{seeds} | {:.3} | {:.3} | {:.3} | {:.0} | {:.0} | {:.0} | {:.0} |",
+            median(&mut total),
+            median(&mut dec),
+            median(&mut pl),
+            median(&mut it),
+            median(&mut dur),
+            median(&mut len),
+            median(&mut lb)
+        );
+    }
+}
