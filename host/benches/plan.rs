@@ -19,17 +19,28 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn main() {
-    let seeds: u64 = std::env::var("PLAN_BENCH_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(10);
+    let seeds: u64 = std::env::var("PLAN_BENCH_SEEDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10);
     let filter = std::env::var("PLAN_BENCH_FILTER").unwrap_or_default();
     let cases: Vec<(&str, Box<dyn Fn(u64) -> auvplan::mission::Mission>)> = vec![
         ("coverage-5", Box::new(|s| paper(Spec::Coverage, 5, s))),
         ("coverage-10", Box::new(|s| paper(Spec::Coverage, 10, s))),
         ("ordered-10", Box::new(|s| paper(Spec::Ordered, 10, s))),
         ("ompl-coverage-8", Box::new(|s| ompl(Spec::Coverage, 8, s))),
-        ("ompl-coverage-10", Box::new(|s| ompl(Spec::Coverage, 10, s))),
-        ("ompl-sequence-10", Box::new(|s| ompl(Spec::Sequence, 10, s))),
+        (
+            "ompl-coverage-10",
+            Box::new(|s| ompl(Spec::Coverage, 10, s)),
+        ),
+        (
+            "ompl-sequence-10",
+            Box::new(|s| ompl(Spec::Sequence, 10, s)),
+        ),
     ];
-    println!("| mission | seeds | solved | median total s | median decomposition s | median planner s | median iterations | median duration s | median length m | median roadmap bound m |");
+    println!(
+        "| mission | seeds | solved | median total s | median decomposition s | median planner s | median iterations | median duration s | median length m | median roadmap bound m |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for (name, make) in &cases {
         if !name.contains(filter.as_str()) {

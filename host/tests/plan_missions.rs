@@ -11,14 +11,28 @@ use plan_common::{Spec, ompl, paper};
 fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
     let t = build_tables(m, Some(seed)).unwrap();
     let run = plan_tables(&t.bytes, Some(seed), 60.0).unwrap();
-    assert_eq!(run.status, PlannerStatus::Solved, "{} seed {seed}: {:?}", m.name, run.stats);
+    assert_eq!(
+        run.status,
+        PlannerStatus::Solved,
+        "{} seed {seed}: {:?}",
+        m.name,
+        run.stats
+    );
     let d = decode_tables(&t.bytes).unwrap();
     let env = WorldEnv {
         world: &d.world,
         params: &d.params,
         max_current_mps: d.settings.max_current_mps,
     };
-    verify(&env, &d.dfa, &d.params, &d.params.start, &run.steps, d.settings.reach_radius_m).unwrap();
+    verify(
+        &env,
+        &d.dfa,
+        &d.params,
+        &d.params.start,
+        &run.steps,
+        d.settings.reach_radius_m,
+    )
+    .unwrap();
     assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
     t.build_s + run.planner_s
 }
@@ -26,7 +40,12 @@ fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
 #[test]
 fn paper_missions_solve_and_verify() {
     for seed in 1..=3 {
-        for (spec, n) in [(Spec::Coverage, 3), (Spec::Coverage, 5), (Spec::Ordered, 4), (Spec::Coverage, 10)] {
+        for (spec, n) in [
+            (Spec::Coverage, 3),
+            (Spec::Coverage, 5),
+            (Spec::Ordered, 4),
+            (Spec::Coverage, 10),
+        ] {
             solve_and_verify(&paper(spec, n, seed), seed);
         }
     }
@@ -35,7 +54,11 @@ fn paper_missions_solve_and_verify() {
 #[test]
 fn ompl_like_missions_solve_and_verify() {
     for seed in 1..=3 {
-        for (spec, n) in [(Spec::Coverage, 8), (Spec::Coverage, 10), (Spec::Sequence, 10)] {
+        for (spec, n) in [
+            (Spec::Coverage, 8),
+            (Spec::Coverage, 10),
+            (Spec::Sequence, 10),
+        ] {
             solve_and_verify(&ompl(spec, n, seed), seed);
         }
     }

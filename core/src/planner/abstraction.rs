@@ -115,13 +115,33 @@ impl<'s> Abstraction<'s> {
         }
         build_predecessors(dfa, pred_start, pred);
 
+        // Dial's bucket queue: with bucket width `q` no larger than any edge cost, the
+        // states of one bucket cannot improve each other, so popping them in any order
+        // is exact. Edges shorter than `q` cost `q` (a harmless rounding up of very
+        // short roadmap edges that keeps the bucket ring small).
+        let (mut min_len, mut max_len) = (f32::INFINITY, 0.0f32);
+        for r in 0..nr {
+            for (_, l) in dec.neighbors(r as RegionId) {
+                min_len = min_len.min(l);
+                max_len = max_len.max(l);
+            }
+        }
+        let q = if max_len > 0.0 {
+            min_len.max(max_len / (BUCKETS as f32 - 2.0))
+        } else {
+            1.0
+        };
         h.fill(f32::INFINITY);
         slot.fill(NOT_QUEUED);
-        let mut heap = Heap {
-            heap,
-            len: 0,
-            slot,
+        heap.fill(NOT_QUEUED);
+        let mut queue = Buckets {
+            next: heap,
+            prev: slot,
             key: h,
+            heads: [END; BUCKETS],
+            q,
+            cur: 0,
+            len: 0,
         };
         for z in 0..nz {
             if !dfa.is_accepting(z as StateId) {
@@ -131,28 +151,33 @@ impl<'s> Abstraction<'s> {
                 if goal_region.is_some_and(|g| g as usize != r) {
                     continue;
                 }
-                heap.push_or_decrease(z * nr + r, 0.0);
+                queue.push_or_decrease(z * nr + r, 0.0);
             }
         }
-        while let Some(a) = heap.pop() {
-            let d = heap.key.get(a).copied().unwrap_or(f32::INFINITY);
+        while let Some(a) = queue.pop() {
+            let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
             let z2 = a / nr;
             let r2 = a % nr;
             let letter = rl.get(r2).copied().unwrap_or(0) as usize;
             let pl = z2 * nl + letter;
             let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
             let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
+            let preds = pred.get(ps..pe).unwrap_or(&[]);
             for (r1, len) in dec.neighbors(r2 as RegionId) {
-                for &z1 in pred.get(ps..pe).unwrap_or(&[]) {
-                    heap.push_or_decrease(z1 as usize * nr + r1 as usize, d + len);
+                let nd = d + len.max(q);
+                for &z1 in preds {
+                    queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
                 }
             }
         }
+        let Buckets {
+            key: h, prev: slot, ..
+        } = queue;
         Ok(Abstraction {
             num_states: nz,
             num_regions: nr,
-            h: heap.key,
-            slot: heap.slot,
+            h,
+            slot,
             region_letter: rl,
         })
     }
@@ -243,107 +268,103 @@ fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
     }
 }
 
-/// An indexed binary min-heap over abstract states keyed by `key`, with `slot` the
-/// heap position of each state (`NOT_QUEUED`, `SETTLED`).
-struct Heap<'h> {
-    heap: &'h mut [u32],
-    len: usize,
-    slot: &'h mut [u32],
+/// Buckets in Dial's ring.
+const BUCKETS: usize = 64;
+/// End of a bucket list.
+const END: u32 = u32::MAX - 2;
+
+/// Dial's bucket queue over abstract states keyed by `key`: bucket lists are doubly
+/// linked through `next`/`prev` (`next` is `NOT_QUEUED` or `SETTLED` off the lists).
+struct Buckets<'h> {
+    next: &'h mut [u32],
+    prev: &'h mut [u32],
     key: &'h mut [f32],
+    heads: [u32; BUCKETS],
+    q: f32,
+    /// Absolute index of the bucket being emptied.
+    cur: usize,
+    len: usize,
 }
 
-impl Heap<'_> {
+impl Buckets<'_> {
     #[inline]
-    fn k(&self, pos: usize) -> f32 {
-        self.heap
-            .get(pos)
-            .and_then(|&a| self.key.get(a as usize))
-            .copied()
-            .unwrap_or(f32::INFINITY)
+    fn bucket(&self, d: f32) -> usize {
+        ((d / self.q) as usize) % BUCKETS
     }
 
-    #[inline]
-    fn swap(&mut self, i: usize, j: usize) {
-        if i >= self.len || j >= self.len {
-            return;
-        }
-        self.heap.swap(i, j);
-        for p in [i, j] {
-            if let Some(&a) = self.heap.get(p)
-                && let Some(s) = self.slot.get_mut(a as usize)
-            {
-                *s = p as u32;
+    fn unlink(&mut self, a: usize, b: usize) {
+        let n = self.next.get(a).copied().unwrap_or(END);
+        let p = self.prev.get(a).copied().unwrap_or(END);
+        if p == END {
+            if let Some(h) = self.heads.get_mut(b) {
+                *h = n;
             }
+        } else if let Some(x) = self.next.get_mut(p as usize) {
+            *x = n;
         }
+        if n != END
+            && let Some(x) = self.prev.get_mut(n as usize)
+        {
+            *x = p;
+        }
+        self.len -= 1;
     }
 
+    #[inline]
     fn push_or_decrease(&mut self, a: usize, d: f32) {
-        let Some(&s) = self.slot.get(a) else { return };
-        if s == SETTLED {
+        let Some(&n) = self.next.get(a) else { return };
+        if n == SETTLED {
             return;
         }
-        let Some(k) = self.key.get_mut(a) else { return };
-        if d >= *k {
+        let Some(&k) = self.key.get(a) else { return };
+        if d >= k {
             return;
         }
-        *k = d;
-        let pos = if s == NOT_QUEUED {
-            let p = self.len;
-            let Some(h) = self.heap.get_mut(p) else {
-                return;
-            };
+        if n != NOT_QUEUED {
+            let b = self.bucket(k);
+            self.unlink(a, b);
+        }
+        if let Some(k) = self.key.get_mut(a) {
+            *k = d;
+        }
+        let b = self.bucket(d);
+        let head = self.heads.get(b).copied().unwrap_or(END);
+        if let Some(x) = self.next.get_mut(a) {
+            *x = head;
+        }
+        if let Some(x) = self.prev.get_mut(a) {
+            *x = END;
+        }
+        if head != END
+            && let Some(x) = self.prev.get_mut(head as usize)
+        {
+            *x = a as u32;
+        }
+        if let Some(h) = self.heads.get_mut(b) {
             *h = a as u32;
-            if let Some(s) = self.slot.get_mut(a) {
-                *s = p as u32;
-            }
-            self.len += 1;
-            p
-        } else {
-            s as usize
-        };
-        self.sift_up(pos);
-    }
-
-    fn sift_up(&mut self, mut pos: usize) {
-        while pos > 0 {
-            let parent = (pos - 1) / 2;
-            if self.k(pos) < self.k(parent) {
-                self.swap(pos, parent);
-                pos = parent;
-            } else {
-                break;
-            }
         }
+        self.len += 1;
     }
 
     fn pop(&mut self) -> Option<usize> {
         if self.len == 0 {
             return None;
         }
-        let top = *self.heap.first()? as usize;
-        let last = self.len - 1;
-        self.swap(0, last);
-        self.len = last;
-        if let Some(s) = self.slot.get_mut(top) {
-            *s = SETTLED;
+        // Queued keys span less than the ring, so a non-empty bucket is near.
+        for _ in 0..=BUCKETS {
+            let b = self.cur % BUCKETS;
+            let head = self.heads.get(b).copied().unwrap_or(END);
+            if head != END {
+                let a = head as usize;
+                self.unlink(a, b);
+                if let Some(x) = self.next.get_mut(a) {
+                    *x = SETTLED;
+                }
+                return Some(a);
+            }
+            self.cur += 1;
         }
-        let mut pos = 0;
-        loop {
-            let (l, r) = (2 * pos + 1, 2 * pos + 2);
-            let mut m = pos;
-            if l < self.len && self.k(l) < self.k(m) {
-                m = l;
-            }
-            if r < self.len && self.k(r) < self.k(m) {
-                m = r;
-            }
-            if m == pos {
-                break;
-            }
-            self.swap(pos, m);
-            pos = m;
-        }
-        Some(top)
+        None
     }
 }
 

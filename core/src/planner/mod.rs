@@ -351,7 +351,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             ctx,
             dec,
             abs,
-            tree: Tree::new(storage.vertices, storage.classes),
+            tree: Tree::new(storage.vertices, storage.classes, ell, settings.greed),
             plan: PlanBuf::new(storage.plan),
             rng: Xoshiro256PlusPlus::seed_from_u64(settings.seed),
             phase: Phase::Search,
@@ -467,7 +467,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     fn iterate(&mut self) -> Result<Option<u32>, PlannerStatus> {
         let u = self.unit();
         let s = self.ctx.settings;
-        let Some(c) = self.tree.select(&self.abs, self.ell, s.greed, u) else {
+        let Some(c) = self.tree.select(u) else {
             return Err(PlannerStatus::Unsatisfiable);
         };
         let (z, r) = self

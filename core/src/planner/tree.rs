@@ -47,6 +47,15 @@ pub struct Class {
     pub count: u32,
     /// Selections plus failure penalties.
     pub sel: u32,
+    /// `1 / (1 + h / ell)^greed`, fixed when the class is created.
+    pub base_weight: f32,
+}
+
+impl Class {
+    #[inline]
+    fn weight(&self) -> f32 {
+        self.base_weight / (1.0 + self.sel as f32)
+    }
 }
 
 /// The tree over caller storage.
@@ -56,15 +65,20 @@ pub struct Tree<'s> {
     pub len: usize,
     pub classes: &'s mut [Class],
     pub num_classes: usize,
+    /// Heuristic unit (mean roadmap edge length) and exponent of the class weight.
+    pub ell: f32,
+    pub greed: f32,
 }
 
 impl<'s> Tree<'s> {
-    pub fn new(vertices: &'s mut [Vertex], classes: &'s mut [Class]) -> Self {
+    pub fn new(vertices: &'s mut [Vertex], classes: &'s mut [Class], ell: f32, greed: f32) -> Self {
         Tree {
             vertices,
             len: 0,
             classes,
             num_classes: 0,
+            ell,
+            greed,
         }
     }
 
@@ -84,11 +98,18 @@ impl<'s> Tree<'s> {
             if self.len >= self.vertices.len() {
                 return Err(Capacity::TreeVertices);
             }
+            let h = abs.h.get(a).copied().unwrap_or(f32::INFINITY);
+            let base_weight = if h.is_finite() {
+                1.0 / libm::powf(1.0 + h / self.ell, self.greed)
+            } else {
+                0.0
+            };
             *class = Class {
                 id: a as u32,
                 head: NONE,
                 count: 0,
                 sel: 0,
+                base_weight,
             };
             *slot = c as u32;
             self.num_classes += 1;
@@ -131,24 +152,16 @@ impl<'s> Tree<'s> {
 
     /// Picks a class with probability proportional to its weight; `u` in [0, 1).
     /// `None` when every class has infinite heuristic.
-    pub fn select(&self, abs: &Abstraction<'_>, ell: f32, greed: f32, u: f32) -> Option<usize> {
+    pub fn select(&self, u: f32) -> Option<usize> {
         let classes = self.classes.get(..self.num_classes)?;
-        let w = |c: &Class| {
-            let h = abs.h.get(c.id as usize).copied().unwrap_or(f32::INFINITY);
-            if h.is_finite() {
-                1.0 / (libm::powf(1.0 + h / ell, greed) * (1.0 + c.sel as f32))
-            } else {
-                0.0
-            }
-        };
-        let total: f32 = classes.iter().map(w).sum();
+        let total: f32 = classes.iter().map(Class::weight).sum();
         if total <= 0.0 || !total.is_finite() {
             return None;
         }
         let mut x = u * total;
         let mut last = None;
         for (i, c) in classes.iter().enumerate() {
-            let wi = w(c);
+            let wi = c.weight();
             if wi > 0.0 {
                 last = Some(i);
                 if x < wi {
@@ -196,7 +209,7 @@ mod tests {
         abs.slot.fill(NONE);
         let mut vs = [Vertex::default(); 8];
         let mut cs = [Class::default(); 3];
-        let mut t = Tree::new(&mut vs, &mut cs);
+        let mut t = Tree::new(&mut vs, &mut cs, 10.0, 4.0);
         let mk = |x: f32, z, region| Vertex {
             state: VehicleState {
                 x_m: x,
@@ -219,19 +232,19 @@ mod tests {
         assert_eq!(t.class_state(&abs, 1), Some((1, 1)));
         // h(<0,0>) = 50, h(<1,1>) = 40: with greed 4 and ell 10 the second weighs
         // (6/5)^4 = 2.07 times more; u near 1 picks it, u near 0 the first.
-        assert_eq!(t.select(&abs, 10.0, 4.0, 0.0), Some(0));
-        assert_eq!(t.select(&abs, 10.0, 4.0, 0.99), Some(1));
+        assert_eq!(t.select(0.0), Some(0));
+        assert_eq!(t.select(0.99), Some(1));
         let w0 = 1.0 / 6f32.powi(4);
         let w1 = 1.0 / 5f32.powi(4);
         let split = w0 / (w0 + w1);
-        assert_eq!(t.select(&abs, 10.0, 4.0, split - 0.01), Some(0));
-        assert_eq!(t.select(&abs, 10.0, 4.0, split + 0.01), Some(1));
+        assert_eq!(t.select(split - 0.01), Some(0));
+        assert_eq!(t.select(split + 0.01), Some(1));
         // Selection penalties shift the split.
         t.charge(1, 9);
         let w1 = w1 / 11.0;
         let split = w0 / (w0 + w1);
-        assert_eq!(t.select(&abs, 10.0, 4.0, split - 0.01), Some(0));
-        assert_eq!(t.select(&abs, 10.0, 4.0, split + 0.01), Some(1));
+        assert_eq!(t.select(split - 0.01), Some(0));
+        assert_eq!(t.select(split + 0.01), Some(1));
         // A third class fits, a fourth does not.
         t.add(&mut abs, mk(25.0, 1, 2)).unwrap();
         assert_eq!(t.add(&mut abs, mk(35.0, 1, 3)), Err(Capacity::Classes));

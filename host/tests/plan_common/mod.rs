@@ -7,7 +7,9 @@
 use auvplan::mission::Mission;
 
 fn lcg(s: &mut u64) -> f64 {
-    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -23,7 +25,10 @@ pub enum Spec {
 pub fn spec_text(spec: Spec, n: usize) -> String {
     let a = |i: usize| format!("a{i}");
     match spec {
-        Spec::Coverage => (1..=n).map(|i| format!("F {}", a(i))).collect::<Vec<_>>().join(" & "),
+        Spec::Coverage => (1..=n)
+            .map(|i| format!("F {}", a(i)))
+            .collect::<Vec<_>>()
+            .join(" & "),
         Spec::Sequence => {
             let mut s = a(n);
             for i in (1..n).rev() {
@@ -32,7 +37,13 @@ pub fn spec_text(spec: Spec, n: usize) -> String {
             if n == 1 { format!("F {s}") } else { s }
         }
         Spec::Ordered => {
-            let beta = format!("({})", (1..=n).map(|i| format!("!{}", a(i))).collect::<Vec<_>>().join(" & "));
+            let beta = format!(
+                "({})",
+                (1..=n)
+                    .map(|i| format!("!{}", a(i)))
+                    .collect::<Vec<_>>()
+                    .join(" & ")
+            );
             let mut s = a(n);
             for i in (1..n).rev() {
                 s = format!("({ai} & (({ai} | {beta}) U {s}))", ai = a(i));
@@ -57,7 +68,14 @@ fn areas_toml(boxes: &[[f64; 4]], depth: f64) -> String {
     t
 }
 
-fn place(n: usize, seed: u64, world: f64, size: f64, margin: f64, blocked: &[[f64; 4]]) -> Vec<[f64; 4]> {
+fn place(
+    n: usize,
+    seed: u64,
+    world: f64,
+    size: f64,
+    margin: f64,
+    blocked: &[[f64; 4]],
+) -> Vec<[f64; 4]> {
     let mut s = seed.wrapping_mul(0x9e3779b97f4a7c15) ^ 0xabcdef;
     let mut out: Vec<[f64; 4]> = Vec::new();
     let overlaps = |a: &[f64; 4], b: &[f64; 4], m: f64| {
@@ -67,7 +85,9 @@ fn place(n: usize, seed: u64, world: f64, size: f64, margin: f64, blocked: &[[f6
         let x = margin + lcg(&mut s) * (world - 2.0 * margin - size);
         let y = margin + lcg(&mut s) * (world - 2.0 * margin - size);
         let b = [x, y, x + size, y + size];
-        if out.iter().any(|o| overlaps(o, &b, 0.5 * size)) || blocked.iter().any(|o| overlaps(o, &b, 0.3 * size)) {
+        if out.iter().any(|o| overlaps(o, &b, 0.5 * size))
+            || blocked.iter().any(|o| overlaps(o, &b, 0.3 * size))
+        {
             continue;
         }
         out.push(b);
@@ -77,8 +97,24 @@ fn place(n: usize, seed: u64, world: f64, size: f64, margin: f64, blocked: &[[f6
 
 /// The paper-like 2 km world with `n` areas of 150 m.
 pub fn paper(spec: Spec, n: usize, seed: u64) -> Mission {
-    let obstacles = [[740.0, 840.0, 860.0, 960.0], [1200.0, 300.0, 1300.0, 450.0], [400.0, 1000.0, 520.0, 1120.0]];
-    let boxes = place(n, seed, 2000.0, 150.0, 100.0, &[obstacles[0], obstacles[1], obstacles[2], [0.0, 0.0, 150.0, 150.0]]);
+    let obstacles = [
+        [740.0, 840.0, 860.0, 960.0],
+        [1200.0, 300.0, 1300.0, 450.0],
+        [400.0, 1000.0, 520.0, 1120.0],
+    ];
+    let boxes = place(
+        n,
+        seed,
+        2000.0,
+        150.0,
+        100.0,
+        &[
+            obstacles[0],
+            obstacles[1],
+            obstacles[2],
+            [0.0, 0.0, 150.0, 150.0],
+        ],
+    );
     let text = format!(
         r#"name = "{name}-{n}"
 spec = "{spec}"
@@ -147,7 +183,10 @@ pub fn ompl(spec: Spec, n: usize, seed: u64) -> Mission {
     let boxes = place(n, seed, 100.0, 10.0, 3.0, &blocked);
     let mut obs = String::new();
     for o in obstacles {
-        obs += &format!("[[world.obstacles]]\nmin = [{}, {}, 0.0]\nmax = [{}, {}, 100.0]\n", o[0], o[1], o[2], o[3]);
+        obs += &format!(
+            "[[world.obstacles]]\nmin = [{}, {}, 0.0]\nmax = [{}, {}, 100.0]\n",
+            o[0], o[1], o[2], o[3]
+        );
     }
     let text = format!(
         r#"name = "ompl-{name}-{n}"
