@@ -1,0 +1,113 @@
+//! `auvplan plan` end to end: plan.json fields, the SVG, exit statuses.
+
+mod plan_common;
+
+use std::process::Command;
+
+use plan_common::{Spec, ompl};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_auvplan"))
+}
+
+#[test]
+fn plan_writes_plan_json_and_svg() {
+    let dir = std::env::temp_dir().join(format!("auvplan-plan-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let m = ompl(Spec::Coverage, 3, 1);
+    let mission = dir.join("m.toml");
+    std::fs::write(&mission, toml::to_string(&m).unwrap()).unwrap();
+    let out = dir.join("plan.json");
+    let svg = dir.join("plan.svg");
+    let o = bin()
+        .args([
+            "plan",
+            mission.to_str().unwrap(),
+            "--seed",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["status"], "solved");
+    assert_eq!(v["mission"], m.name.as_str());
+    for k in [
+        "planning_time_s",
+        "cost",
+        "stats",
+        "states",
+        "helm",
+        "waypoints",
+        "areas",
+        "lower_bound",
+    ] {
+        assert!(!v[k].is_null(), "missing {k}");
+    }
+    let states = v["states"].as_array().unwrap();
+    assert!(states.len() > 10);
+    for k in [
+        "t",
+        "x",
+        "y",
+        "depth",
+        "heading",
+        "speed",
+        "label",
+        "dfa_state",
+    ] {
+        assert!(!states[0][k].is_null(), "state missing {k}");
+    }
+    let seen: std::collections::BTreeSet<String> = states
+        .iter()
+        .flat_map(|s| {
+            s["label"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|l| l.as_str().unwrap().to_string())
+        })
+        .collect();
+    assert_eq!(seen.len(), 3, "{seen:?}");
+    assert!(
+        v["cost"]["duration_s"].as_f64().unwrap()
+            >= v["lower_bound"]["duration_s"].as_f64().unwrap()
+    );
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_exits_2_and_unsatisfiable_exits_1() {
+    let dir = std::env::temp_dir().join(format!("auvplan-plan-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = 3\n").unwrap();
+    let o = bin()
+        .args(["plan", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
+    let mut m = ompl(Spec::Coverage, 2, 1);
+    m.spec = "F a1 & G !a1".into();
+    let f = dir.join("unsat.toml");
+    std::fs::write(&f, toml::to_string(&m).unwrap()).unwrap();
+    let out = dir.join("p.json");
+    let o = bin()
+        .args(["plan", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
