@@ -18,9 +18,13 @@ use heapless::Vec;
 use serde::{Deserialize, Serialize};
 
 use crate::capacity::{MAX_SECTIONS, MAX_TABLES_BYTES};
+use crate::decomposition::Decomposition;
 use crate::dfa::Dfa;
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, Reader, Sink, SinkExt};
+use crate::planner::settings::PlannerSettings;
+use crate::vehicle::VehicleParams;
+use crate::world::World;
 
 pub const MAGIC: [u8; 4] = *b"AUVT";
 pub const FORMAT_VERSION: u16 = 1;
@@ -294,7 +298,7 @@ impl<'a> Container<'a> {
     }
 }
 
-/// Every section of a tables file, decoded and validated.
+/// A tables file with its DFA decoded; other sections are decoded on demand.
 #[derive(Debug, Clone)]
 pub struct Tables<'a> {
     pub container: Container<'a>,
@@ -302,7 +306,8 @@ pub struct Tables<'a> {
 }
 
 impl<'a> Tables<'a> {
-    /// Decodes and validates a whole tables file.
+    /// Decodes the container and the DFA section, checking the DFA against the
+    /// capacities the header declares.
     pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
         let container = Container::decode(bytes)?;
         let dfa = Dfa::decode(container.require(Section::Dfa)?)?;
@@ -315,6 +320,56 @@ impl<'a> Tables<'a> {
             Section::Dfa,
         )?;
         Ok(Tables { container, dfa })
+    }
+
+    /// Decodes every other section and checks that they fit together.
+    pub fn mission(&self) -> Result<MissionTables<'a>, DecodeError> {
+        let c = &self.container;
+        let world = World::decode(c.require(Section::World)?)?;
+        let decomposition = Decomposition::decode(c.require(Section::Decomposition)?)?;
+        let vehicle = VehicleParams::decode(c.require(Section::Vehicle)?)?;
+        let planner = PlannerSettings::decode(c.require(Section::Planner)?)?;
+        let dfa = self.dfa;
+        if world.num_areas() != dfa.num_props() {
+            return Err(DecodeError::new(Section::World, "areas", K::Inconsistent));
+        }
+        // Every region label must be a letter the DFA was compiled for, so that
+        // stepping on a region's label can never fail on the vehicle.
+        for r in 0..decomposition.num_regions() {
+            let label = decomposition
+                .label(r as u16)
+                .ok_or(DecodeError::new(Section::Decomposition, "labels", K::Malformed).at(r))?;
+            if dfa.letter_index(label).is_none() {
+                return Err(
+                    DecodeError::new(Section::Decomposition, "labels", K::Inconsistent).at(r),
+                );
+            }
+        }
+        Ok(MissionTables {
+            dfa,
+            world,
+            decomposition,
+            vehicle,
+            planner,
+        })
+    }
+}
+
+/// Everything the planner needs, decoded, validated and cross-checked.
+#[derive(Debug, Clone, Copy)]
+pub struct MissionTables<'a> {
+    pub dfa: Dfa<'a>,
+    pub world: World<'a>,
+    pub decomposition: Decomposition<'a>,
+    pub vehicle: VehicleParams,
+    pub planner: PlannerSettings,
+}
+
+impl<'a> MissionTables<'a> {
+    /// Decodes and cross-checks a whole mission tables file, as the vehicle does on
+    /// upload.
+    pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
+        Tables::decode(bytes)?.mission()
     }
 }
 

@@ -33,6 +33,15 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         time: f64,
     },
+    /// Compile a mission into the tables file the vehicle receives.
+    Compile {
+        mission: PathBuf,
+        /// Where to write the tables file (.auvt).
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+    },
+    /// Validate a tables file and print its sections and capacity use.
+    Inspect { file: PathBuf },
     /// Compile an LTLf formula to its minimal DFA and print it.
     Dfa {
         /// The formula, in Spot's syntax (e.g. 'F a & F b').
@@ -71,6 +80,8 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
         Command::Check { mission } => check(&mission),
+        Command::Compile { mission, out } => compile(&mission, &out),
+        Command::Inspect { file } => inspect(&file),
         Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
         Command::Plan {
             mission,
@@ -164,6 +175,39 @@ fn check(path: &std::path::Path) -> ExitCode {
         }
         Err(e) => {
             eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn compile(mission: &std::path::Path, out: &std::path::Path) -> ExitCode {
+    match auvplan::compile::compile_to_file(mission, out) {
+        Ok(summary) => {
+            println!("{summary}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code)
+        }
+    }
+}
+
+fn inspect(path: &std::path::Path) -> ExitCode {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(2);
+        }
+    };
+    match auvplan::compile::inspect_bytes(path, &bytes) {
+        Ok(report) => {
+            print!("{report}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
             ExitCode::from(2)
         }
     }

@@ -1,0 +1,161 @@
+//! `auvplan compile` and `auvplan inspect`: the tables file the vehicle receives.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use auvplan_core::Section;
+use auvplan_core::tables::{Container, MissionTables, Tables};
+
+use crate::mission::load_valid_mission;
+use crate::plan::{PlanError, build_tables};
+
+/// Compiles a mission file into a tables file at `out`; returns a one-line summary.
+pub fn compile_to_file(mission: &Path, out: &Path) -> Result<String, PlanError> {
+    let checked = load_valid_mission(mission).map_err(|e| PlanError {
+        exit_code: 2,
+        message: e.to_string(),
+    })?;
+    let built = build_tables(&checked.file.mission, None)?;
+    // Decode what we are about to hand the vehicle, exactly as it will.
+    MissionTables::decode(&built.bytes).map_err(|e| PlanError {
+        exit_code: 2,
+        message: format!("compiled tables do not validate (a compiler bug): {e}"),
+    })?;
+    std::fs::write(out, &built.bytes).map_err(|e| PlanError {
+        exit_code: 2,
+        message: format!("{}: {e}", out.display()),
+    })?;
+    Ok(format!(
+        "{} -> {}: {} bytes, CRC-32 {:08x}; built in {:.3} s (decomposition {:.3} s)",
+        mission.display(),
+        out.display(),
+        built.bytes.len(),
+        auvplan_core::tables::crc32(&built.bytes[..built.bytes.len().saturating_sub(4)]),
+        built.build_s,
+        built.decomposition_s
+    ))
+}
+
+fn pct(used: usize, cap: usize) -> String {
+    if cap == 0 {
+        return "-".into();
+    }
+    format!("{:.1}%", used as f64 * 100.0 / cap as f64)
+}
+
+/// Validates a tables file and describes each section, its size and how much of each
+/// core capacity it uses. Errors name the section and field.
+pub fn inspect_bytes(path: &Path, bytes: &[u8]) -> Result<String, String> {
+    let at = |e: auvplan_core::DecodeError| format!("{}: {e}", path.display());
+    let container = Container::decode(bytes).map_err(at)?;
+    let tables = Tables::decode(bytes).map_err(at)?;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: auvplan tables, format version {}, {} bytes, CRC-32 ok",
+        path.display(),
+        auvplan_core::tables::FORMAT_VERSION,
+        container.total_len()
+    );
+    let _ = writeln!(s, "\nsections:");
+    for (sec, len) in container.sections() {
+        let _ = writeln!(s, "  {:<14} {:>10} bytes", sec.name(), len);
+    }
+    let dfa = tables.dfa;
+    let _ = writeln!(
+        s,
+        "\ndfa: {} states (initial {}), {} letters, {} propositions: {}",
+        dfa.num_states(),
+        dfa.initial(),
+        dfa.num_letters(),
+        dfa.num_props(),
+        (0..dfa.num_props())
+            .filter_map(|i| dfa.prop_name(i))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let accepting = (0..dfa.num_states() as u16)
+        .filter(|&z| dfa.is_accepting(z))
+        .count();
+    let _ = writeln!(
+        s,
+        "  accepting states {accepting}; initial distance to acceptance {}",
+        dfa.distance(dfa.initial())
+            .map_or("unreachable (spec unsatisfiable)".into(), |d| d.to_string())
+    );
+
+    let mut usage: Vec<(&str, usize, usize)> = Vec::new();
+    for (cap, need) in container.needs() {
+        usage.push((cap.name(), need as usize, cap.limit()));
+    }
+    if container.section(Section::World).is_some() {
+        let m = tables.mission().map_err(at)?;
+        let b = m.world.bounds();
+        let (nx, ny, _, _, dx, dy) = m.world.seafloor_grid();
+        let _ = writeln!(
+            s,
+            "\nworld: x {:.0}..{:.0} m, y {:.0}..{:.0} m, depth {:.0}..{:.0} m; seafloor grid {nx} x {ny} at {dx:.1} x {dy:.1} m; {} obstacles, {} areas",
+            b.x_m[0],
+            b.x_m[1],
+            b.y_m[0],
+            b.y_m[1],
+            b.depth_m[0],
+            b.depth_m[1],
+            m.world.num_obstacles(),
+            m.world.num_areas()
+        );
+        let (t0, t1) = m.world.current_time_range_s();
+        let _ = writeln!(s, "  currents tabulated from t = {t0:.0} s to {t1:.0} s");
+        let d = &m.decomposition;
+        let _ = writeln!(
+            s,
+            "decomposition: {:?}, {} regions, {} adjacency entries",
+            d.kind(),
+            d.num_regions(),
+            d.num_edges()
+        );
+        let v = &m.vehicle;
+        let _ = writeln!(
+            s,
+            "vehicle: start ({:.1}, {:.1}, {:.1} m), max speed {:.2} m/s, cruise {:.2} m/s, turn {:.1} deg/s, altitude band {:.1}..{:.1} m, dt {:.2} s",
+            v.start.x_m,
+            v.start.y_m,
+            v.start.depth_m,
+            v.max_speed_mps,
+            v.cruise_speed_mps,
+            v.max_turn_rate_rad_s.to_degrees(),
+            v.altitude_min_m,
+            v.altitude_max_m,
+            v.dt_s
+        );
+        let _ = writeln!(s, "planner: {:?}", m.planner);
+        use auvplan_core::capacity as cap;
+        usage.push(("regions", d.num_regions(), cap::MAX_REGIONS));
+        usage.push(("obstacles", m.world.num_obstacles(), cap::MAX_OBSTACLES));
+        usage.push(("areas", m.world.num_areas(), cap::MAX_AREAS));
+        usage.push((
+            "seafloor_cells",
+            nx as usize * ny as usize,
+            cap::MAX_GRID_CELLS,
+        ));
+        usage.push((
+            "abstract_states",
+            d.num_regions() * dfa.num_states(),
+            cap::MAX_ABSTRACT_STATES,
+        ));
+    }
+    usage.push((
+        "tables_bytes",
+        container.total_len(),
+        auvplan_core::capacity::MAX_TABLES_BYTES,
+    ));
+    let _ = writeln!(s, "\ncore capacity use:");
+    for (name, used, cap) in usage {
+        let _ = writeln!(
+            s,
+            "  {name:<16} {used:>10} / {cap:<10} {:>7}",
+            pct(used, cap)
+        );
+    }
+    Ok(s)
+}
