@@ -1,9 +1,12 @@
 //! The `auvplan` command line. Exit status: 0 done; 1 spec unsatisfiable (or no
 //! plan); 2 bad input.
 
+use std::io::Write;
 use std::process::ExitCode;
 
-use auvplan::ltl;
+use std::path::PathBuf;
+
+use auvplan::{ltl, mission, render};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Debug, Parser)]
@@ -15,6 +18,30 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Validate a mission and summarise its world, areas, vehicle and DFA.
+    Check {
+        /// The mission file (TOML).
+        mission: PathBuf,
+    },
+    /// Draw a mission's world (bathymetry, currents, obstacles, areas) as SVG.
+    Render {
+        mission: PathBuf,
+        /// Where to write the SVG.
+        #[arg(long)]
+        svg: PathBuf,
+        /// Time of the current field to draw, hours from mission start.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+    },
+    /// Compile a mission into the tables file the vehicle receives.
+    Compile {
+        mission: PathBuf,
+        /// Where to write the tables file (.auvt).
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+    },
+    /// Validate a tables file and print its sections and capacity use.
+    Inspect { file: PathBuf },
     /// Compile an LTLf formula to its minimal DFA and print it.
     Dfa {
         /// The formula, in Spot's syntax (e.g. 'F a & F b').
@@ -52,6 +79,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Check { mission } => check(&mission),
+        Command::Compile { mission, out } => compile(&mission, &out),
+        Command::Inspect { file } => inspect(&file),
+        Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
         Command::Plan {
             mission,
             seed,
@@ -121,11 +152,63 @@ fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
         DfaFormat::Hoa => d.to_hoa(formula),
         DfaFormat::Dot => d.to_dot(formula),
     };
-    print!("{out}");
+    // A closed pipe (`| head`) is not an error worth a panic.
+    let _ = std::io::stdout().lock().write_all(out.as_bytes());
     if d.is_satisfiable() {
         ExitCode::SUCCESS
     } else {
         eprintln!("the spec is unsatisfiable: no trace is accepted");
         ExitCode::from(1)
+    }
+}
+
+fn check(path: &std::path::Path) -> ExitCode {
+    match mission::check::check_mission(path) {
+        Ok(out) => {
+            print!("{}", out.summary);
+            if out.satisfiable() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("{}: spec: unsatisfiable over this world", path.display());
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn compile(mission: &std::path::Path, out: &std::path::Path) -> ExitCode {
+    match auvplan::compile::compile_to_file(mission, out) {
+        Ok(summary) => {
+            println!("{summary}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code)
+        }
+    }
+}
+
+fn inspect(path: &std::path::Path) -> ExitCode {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(2);
+        }
+    };
+    match auvplan::compile::inspect_bytes(path, &bytes) {
+        Ok(report) => {
+            print!("{report}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
     }
 }

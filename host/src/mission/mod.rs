@@ -1,8 +1,120 @@
 //! Mission files: the TOML an operator writes (see DESIGN, "Mission files").
 //!
-//! `schema` is the serde mirror of the file; loading adds file, line, column and field
-//! path to every error; validation checks the world against the vehicle.
+//! `schema` is the serde mirror of the file; `load` adds file, line, column and field
+//! path to every error; `validate` checks the world against the vehicle.
 
+pub mod check;
+pub mod generate;
+pub mod load;
 pub mod schema;
+pub mod validate;
 
+pub use load::{
+    LineCol, Locations, MissionError, MissionFile, Problem, load_mission, load_mission_file,
+    parse_mission,
+};
 pub use schema::*;
+pub use validate::{WorldQuery, validate, validate_world};
+
+use std::path::Path;
+
+use auvplan_core::world::World;
+
+use crate::world::{CompiledWorld, WorldData, WorldError};
+
+/// A mission's built world: the owned grids and the core's validated view of them.
+#[derive(Debug, Clone)]
+pub struct WorldModel {
+    pub data: WorldData,
+    compiled: CompiledWorld,
+    max_current_mps: f64,
+}
+
+impl WorldModel {
+    pub fn build(m: &Mission) -> Result<Self, WorldError> {
+        let data = WorldData::from_mission(m)?;
+        let compiled = data.compile()?;
+        let c = &data.currents;
+        let max_current_mps = c
+            .u_mps
+            .iter()
+            .zip(&c.v_mps)
+            .map(|(u, v)| f64::from(u.hypot(*v)))
+            .fold(0.0, f64::max);
+        Ok(WorldModel {
+            data,
+            compiled,
+            max_current_mps,
+        })
+    }
+
+    /// The core view, for queries.
+    pub fn view(&self) -> Result<WorldView<'_>, WorldError> {
+        Ok(WorldView {
+            world: self.compiled.world()?,
+            max_current_mps: self.max_current_mps,
+        })
+    }
+}
+
+/// Queries on a built world through the core (the planner's own numbers).
+#[derive(Debug, Clone)]
+pub struct WorldView<'a> {
+    pub world: World<'a>,
+    max_current_mps: f64,
+}
+
+impl WorldQuery for WorldView<'_> {
+    fn seafloor_depth_m(&self, x: f64, y: f64) -> f64 {
+        f64::from(self.world.seafloor_depth_m(x as f32, y as f32))
+    }
+    fn current_mps(&self, x: f64, y: f64, depth: f64, t_s: f64) -> [f64; 2] {
+        let c = self
+            .world
+            .current_mps(x as f32, y as f32, depth as f32, t_s as f32);
+        [f64::from(c[0]), f64::from(c[1])]
+    }
+    fn max_current_mps(&self) -> f64 {
+        self.max_current_mps
+    }
+}
+
+/// A mission that passed every check, with its world built when it has one.
+#[derive(Debug, Clone)]
+pub struct CheckedMission {
+    pub file: MissionFile,
+    pub world: Option<WorldModel>,
+}
+
+/// Load, validate and build the world: the mission, or every problem found.
+pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
+    let file = load_mission_file(path)?;
+    let invalid = |mut problems: Vec<Problem>| {
+        // In file order, so they read top to bottom alongside the file.
+        problems.sort_by_key(|p| p.at);
+        MissionError::Invalid {
+            path: path.to_path_buf(),
+            problems,
+        }
+    };
+    let problems = validate(&file);
+    if !problems.is_empty() {
+        return Err(invalid(problems));
+    }
+    let Some(_) = &file.mission.world else {
+        return Ok(CheckedMission { file, world: None });
+    };
+    let model = WorldModel::build(&file.mission)
+        .map_err(|e| invalid(vec![file.problem(&e.path, e.message)]))?;
+    let view = model
+        .view()
+        .map_err(|e| invalid(vec![file.problem(&e.path, e.message)]))?;
+    let problems = validate_world(&file, &view);
+    if !problems.is_empty() {
+        return Err(invalid(problems));
+    }
+    Ok(CheckedMission {
+        file,
+        world: Some(model),
+    })
+}
