@@ -229,7 +229,17 @@ const CASES: &[Case] = &[
         field: "spec",
         says: "unknown proposition 'outflow'",
         line_at: "spec = ",
-        col: None,
+        // `spec = "` is 8 characters; `outflow` is the formula's 23rd.
+        col: Some(31),
+    },
+    Case {
+        name: "spec_syntax",
+        from: "F reef & F (wreck & F outfall)",
+        to: "F reef & & F wreck",
+        field: "spec",
+        says: "column 10: expected",
+        line_at: "spec = ",
+        col: Some(18),
     },
 ];
 

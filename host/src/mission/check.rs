@@ -44,9 +44,20 @@ pub fn spec_report(m: &Mission) -> Result<SpecReport, LtlError> {
 pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
     let mission = load_valid_mission(path)?;
     let m = &mission.file.mission;
-    let spec = spec_report(m).map_err(|e| MissionError::Invalid {
-        path: path.to_path_buf(),
-        problems: vec![mission.file.problem("spec", e.to_string())],
+    let spec = spec_report(m).map_err(|e| {
+        let mut problem = mission.file.problem("spec", e.to_string());
+        // Point at the offending character of the formula in the file.
+        let column = match &e {
+            LtlError::Parse { column, .. } | LtlError::UnknownProp { column, .. } => Some(*column),
+            _ => None,
+        };
+        if let Some(at) = column.and_then(|c| mission.file.locations.in_string("spec", c)) {
+            problem.at = Some(at);
+        }
+        MissionError::Invalid {
+            path: path.to_path_buf(),
+            problems: vec![problem],
+        }
     })?;
     let summary = summarise(&mission, &spec);
     Ok(CheckOutcome {

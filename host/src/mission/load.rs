@@ -99,6 +99,9 @@ impl std::error::Error for MissionError {}
 #[derive(Debug, Clone, Default)]
 pub struct Locations {
     starts: BTreeMap<String, usize>,
+    /// Start of single-line string values (after the opening quote), for pointing at a
+    /// character inside one (a column in the spec).
+    strings: BTreeMap<String, usize>,
     line_starts: Vec<usize>,
 }
 
@@ -108,6 +111,7 @@ impl Locations {
         line_starts.extend(src.match_indices('\n').map(|(i, _)| i + 1));
         Locations {
             starts: BTreeMap::new(),
+            strings: BTreeMap::new(),
             line_starts,
         }
     }
@@ -126,6 +130,17 @@ impl Locations {
         self.starts.get(field).map(|&o| self.line_col(o))
     }
 
+    /// The position of the `column`-th character (1-based) inside the string value of
+    /// `field`, when it is a one-line string without escapes before that column.
+    pub fn in_string(&self, field: &str, column: usize) -> Option<LineCol> {
+        let &start = self.strings.get(field)?;
+        let at = self.line_col(start);
+        Some(LineCol {
+            line: at.line,
+            col: at.col + column.checked_sub(1)?,
+        })
+    }
+
     /// The position of `field`, or of its nearest enclosing field that has one.
     pub fn find(&self, field: &str) -> Option<LineCol> {
         let mut f = field;
@@ -142,7 +157,19 @@ impl Locations {
         self.starts.entry(path.to_string()).or_insert(span.start);
     }
 
-    fn walk_table(&mut self, prefix: &str, table: &DeTable<'_>) {
+    /// A one-line string whose raw text equals its value (no escapes), so characters
+    /// of the value map one to one onto the file.
+    fn record_string(&mut self, path: &str, span: &Range<usize>, src: &str, value: &str) {
+        let Some(raw) = src.get(span.clone()) else {
+            return;
+        };
+        let quoted = |q: char| raw.len() >= 2 && raw.starts_with(q) && raw.ends_with(q);
+        if (quoted('"') || quoted('\'')) && raw.get(1..raw.len() - 1) == Some(value) {
+            self.strings.insert(path.to_string(), span.start + 1);
+        }
+    }
+
+    fn walk_table(&mut self, src: &str, prefix: &str, table: &DeTable<'_>) {
         for (k, v) in table.iter() {
             let path = if prefix.is_empty() {
                 k.get_ref().to_string()
@@ -152,18 +179,21 @@ impl Locations {
             // The key's position reads best ("here is the field"); values may sit
             // on the next line for tables.
             self.record(&path, &k.span());
-            self.walk_value(&path, v.get_ref());
+            if let DeValue::String(text) = v.get_ref() {
+                self.record_string(&path, &v.span(), src, text);
+            }
+            self.walk_value(src, &path, v.get_ref());
         }
     }
 
-    fn walk_value(&mut self, path: &str, v: &DeValue<'_>) {
+    fn walk_value(&mut self, src: &str, path: &str, v: &DeValue<'_>) {
         match v {
-            DeValue::Table(t) => self.walk_table(path, t),
+            DeValue::Table(t) => self.walk_table(src, path, t),
             DeValue::Array(a) => {
                 for (i, e) in a.iter().enumerate() {
                     let p = format!("{path}[{i}]");
                     self.record(&p, &e.span());
-                    self.walk_value(&p, e.get_ref());
+                    self.walk_value(src, &p, e.get_ref());
                 }
             }
             _ => {}
@@ -227,7 +257,7 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
             message: format!("not valid TOML: {}", e.message().trim_end()),
         })
     })?;
-    locations.walk_table("", root.get_ref());
+    locations.walk_table(src, "", root.get_ref());
     let de = toml::de::Deserializer::from(root);
     let mission: Mission = serde_path_to_error::deserialize(de).map_err(|e| {
         let mut field = e.path().to_string();

@@ -615,3 +615,100 @@ fn check_reach(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seafloor sloping down to the east: depth = 100 + x / 10.
+    struct Slope;
+
+    impl WorldQuery for Slope {
+        fn seafloor_depth_m(&self, x: f64, _y: f64) -> f64 {
+            100.0 + x / 10.0
+        }
+        fn current_mps(&self, _x: f64, _y: f64, _d: f64, _t: f64) -> [f64; 2] {
+            [0.0, 0.0]
+        }
+        fn max_current_mps(&self) -> f64 {
+            0.0
+        }
+    }
+
+    #[test]
+    fn area_names() {
+        for ok in ["a1", "_x", "reef_2", "wx", "f"] {
+            assert!(is_valid_area_name(ok), "{ok}");
+        }
+        for bad in ["", "1a", "A", "reef-2", "F", "WX", "true", "U", "a b", "é"] {
+            assert!(!is_valid_area_name(bad), "{bad}");
+        }
+    }
+
+    #[test]
+    fn band_is_clipped_and_may_be_empty() {
+        assert_eq!(
+            band_depths_m(100.0, [5.0, 30.0], 2.0, [0.0, 250.0]),
+            Some([70.0, 93.0])
+        );
+        assert_eq!(
+            band_depths_m(20.0, [5.0, 30.0], 0.0, [0.0, 250.0]),
+            Some([0.0, 15.0])
+        );
+        assert_eq!(band_depths_m(3.0, [5.0, 30.0], 0.0, [0.0, 250.0]), None);
+    }
+
+    #[test]
+    fn reach_needs_one_footprint_point_only() {
+        // Footprint x 0..100: seafloor 100..110, band depths 70..105.
+        let (reach, sf) = area_reach(
+            &Slope,
+            [0.0, 0.0, 104.0],
+            [100.0, 10.0, 120.0],
+            [5.0, 30.0],
+            0.0,
+            [0.0, 250.0],
+        );
+        assert!(reach);
+        assert_eq!(sf, [100.0, 110.0]);
+        // Only the east edge reaches 104.5; with 1 m uncertainty nothing does.
+        let (reach, _) = area_reach(
+            &Slope,
+            [0.0, 0.0, 104.5],
+            [100.0, 10.0, 120.0],
+            [5.0, 30.0],
+            1.0,
+            [0.0, 250.0],
+        );
+        assert!(!reach);
+        let (reach, _) = area_reach(
+            &Slope,
+            [0.0, 0.0, 0.0],
+            [100.0, 10.0, 60.0],
+            [5.0, 30.0],
+            0.0,
+            [0.0, 250.0],
+        );
+        assert!(!reach, "too shallow everywhere");
+    }
+
+    #[test]
+    fn obstacle_distances() {
+        let s = ObstacleSpec::Sphere {
+            center: [0.0, 0.0, 50.0],
+            radius: 10.0,
+        };
+        assert_eq!(obstacle_distance_m(&s, [0.0, 0.0, 50.0]), -10.0);
+        assert_eq!(obstacle_distance_m(&s, [20.0, 0.0, 50.0]), 10.0);
+        let b = ObstacleSpec::Box {
+            min: [0.0, 0.0, 0.0],
+            max: [10.0, 10.0, 10.0],
+        };
+        assert_eq!(obstacle_distance_m(&b, [5.0, 5.0, 5.0]), -5.0);
+        assert_eq!(obstacle_distance_m(&b, [13.0, 14.0, 5.0]), 5.0);
+        assert_eq!(
+            obstacle_bounds(&s),
+            ([-10.0, -10.0, 40.0], [10.0, 10.0, 60.0])
+        );
+    }
+}
