@@ -77,9 +77,9 @@ pub fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A number for SVG: two decimals, trailing zeros dropped.
+/// A number for SVG: one decimal (a tenth of a pixel), trailing zeros dropped.
 fn f(v: f64) -> String {
-    let s = format!("{v:.2}");
+    let s = format!("{v:.1}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" {
         "0".to_string()
@@ -436,7 +436,7 @@ fn depth_scale(g: &DepthGrid) -> (f64, f64) {
 }
 
 /// Bathymetry shading: `levels` colour bands, one rect per run of equal colour in a row.
-pub fn bathymetry(svg: &mut Svg, w: &WorldSpec, g: &DepthGrid, levels: usize) {
+pub fn bathymetry(svg: &mut Svg, g: &DepthGrid, levels: usize) {
     let (lo, hi) = depth_scale(g);
     let levels = levels.max(2);
     let (cw, ch) = (
@@ -445,7 +445,24 @@ pub fn bathymetry(svg: &mut Svg, w: &WorldSpec, g: &DepthGrid, levels: usize) {
     );
     svg.begin_layer("bathymetry");
     let band = |d: f64| (((d - lo) / (hi - lo) * levels as f64).floor() as usize).min(levels - 1);
-    for r in 0..g.rows {
+    // Runs (first col, end col, band) of one row; a run equal to one in the row above
+    // grows that rect downwards instead of starting a new one.
+    let mut open: Vec<(usize, usize, usize, usize, usize)> = Vec::new(); // c, e, b, top row, rows
+    let emit = |svg: &mut Svg, (c, e, b, top, n): (usize, usize, usize, usize, usize)| {
+        let colour = DEPTH_RAMP.at((b as f64 + 0.5) / levels as f64);
+        // A hair of overlap hides anti-aliasing seams between rects.
+        svg.raw(&format!(
+            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{colour}\"/>",
+            f(svg.frame.left_px + c as f64 * cw),
+            f(svg.frame.top_px + top as f64 * ch),
+            f((e - c) as f64 * cw + 0.6),
+            f(n as f64 * ch + 0.6)
+        ));
+    };
+    // Pixel rows from the top (north): grid row g.rows - 1 first.
+    for top in 0..g.rows {
+        let r = g.rows - 1 - top;
+        let mut next = Vec::new();
         let mut c = 0;
         while c < g.cols {
             let b = band(g.at(c, r));
@@ -453,21 +470,23 @@ pub fn bathymetry(svg: &mut Svg, w: &WorldSpec, g: &DepthGrid, levels: usize) {
             while e < g.cols && band(g.at(e, r)) == b {
                 e += 1;
             }
-            let colour = DEPTH_RAMP.at((b as f64 + 0.5) / levels as f64);
-            let top = svg.frame.top_px + (g.rows - 1 - r) as f64 * ch;
-            let left = svg.frame.left_px + c as f64 * cw;
-            // A hair of overlap hides anti-aliasing seams between rects.
-            svg.raw(&format!(
-                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{colour}\"/>",
-                f(left),
-                f(top),
-                f((e - c) as f64 * cw + 0.6),
-                f(ch + 0.6)
-            ));
+            match open.iter().position(|o| o.0 == c && o.1 == e && o.2 == b) {
+                Some(i) => {
+                    let o = open.swap_remove(i);
+                    next.push((c, e, b, o.3, o.4 + 1));
+                }
+                None => next.push((c, e, b, top, 1)),
+            }
             c = e;
         }
+        for o in open.drain(..) {
+            emit(svg, o);
+        }
+        open = next;
     }
-    let _ = w;
+    for o in open {
+        emit(svg, o);
+    }
     svg.end_layer();
 }
 
@@ -533,6 +552,9 @@ pub fn contours(svg: &mut Svg, w: &WorldSpec, g: &DepthGrid, step_m: f64) {
     svg.end_layer();
 }
 
+/// Colour steps of current arrows.
+const SPEED_BINS: usize = 12;
+
 /// Current arrows on a grid of about `per_side` arrows, coloured by speed, at the
 /// depths `depth_at(x, y)` and time `t_s`. Returns the largest speed drawn.
 pub fn current_arrows(
@@ -574,6 +596,8 @@ pub fn current_arrows(
     }
     svg.begin_layer("currents");
     let len_px = spacing * svg.frame.scale() * 0.9;
+    let mut halo = String::new();
+    let mut bins = vec![String::new(); SPEED_BINS];
     for (x, y, c, s) in arrows {
         if s < vmax * 0.02 {
             continue;
@@ -587,7 +611,7 @@ pub fn current_arrows(
         let h = (l * 0.35).clamp(3.0, 7.0);
         let (hx, hy) = (x1 - ux * h, y1 - uy * h);
         let (nxp, nyp) = (-uy * h * 0.5, ux * h * 0.5);
-        let colour = SPEED_RAMP.at(s / vmax);
+        let bin = (((s / vmax) * SPEED_BINS as f64) as usize).min(SPEED_BINS - 1);
         let d = format!(
             "M{} {}L{} {}M{} {}L{} {}L{} {}z",
             f(x0),
@@ -601,12 +625,25 @@ pub fn current_arrows(
             f(hx - nxp),
             f(hy - nyp)
         );
-        // A dark halo keeps pale arrows readable over pale shallows.
-        svg.raw(&format!(
-            "<path d=\"{d}\" stroke=\"#10202e\" stroke-opacity=\"0.45\" stroke-width=\"3.2\" \
-             fill=\"none\" stroke-linejoin=\"round\"/><path d=\"{d}\" stroke=\"{colour}\" \
-             stroke-width=\"1.6\" fill=\"{colour}\" stroke-linejoin=\"round\"/>"
-        ));
+        halo.push_str(&d);
+        if let Some(b) = bins.get_mut(bin) {
+            b.push_str(&d);
+        }
+    }
+    // A dark halo under every arrow keeps pale ones readable over pale shallows; one
+    // path per colour bin keeps the file small.
+    svg.raw(&format!(
+        "<path d=\"{halo}\" stroke=\"#10202e\" stroke-opacity=\"0.45\" stroke-width=\"3.2\" \
+         fill=\"none\" stroke-linejoin=\"round\"/>"
+    ));
+    for (i, d) in bins.iter().enumerate() {
+        if !d.is_empty() {
+            let colour = SPEED_RAMP.at((i as f64 + 0.5) / SPEED_BINS as f64);
+            svg.raw(&format!(
+                "<path d=\"{d}\" stroke=\"{colour}\" stroke-width=\"1.6\" fill=\"{colour}\" \
+                 stroke-linejoin=\"round\"/>"
+            ));
+        }
     }
     svg.end_layer();
     max_seen
@@ -939,7 +976,7 @@ pub fn plan_view(m: &Mission, q: &dyn WorldQuery, opts: &PlanViewOptions) -> Opt
     let flat = g.max_m - g.min_m < 0.5;
     let (dlo, dhi) = depth_scale(&g);
     svg.begin_clip();
-    bathymetry(&mut svg, w, &g, 24);
+    bathymetry(&mut svg, &g, 24);
     contours(&mut svg, w, &g, nice_step(g.max_m - g.min_m, 12.0));
     let band_mid = m
         .vehicle
