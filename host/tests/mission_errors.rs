@@ -241,6 +241,15 @@ const CASES: &[Case] = &[
         line_at: "spec = ",
         col: Some(18),
     },
+    Case {
+        name: "bad_start_time",
+        from: "depth = [0.0, 200.0]",
+        to: "depth = [0.0, 200.0]\nstart_time = \"tomorrow\"",
+        field: "world.start_time",
+        says: "expected an RFC 3339 UTC time",
+        line_at: "start_time = ",
+        col: None,
+    },
 ];
 
 #[test]

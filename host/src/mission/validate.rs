@@ -284,6 +284,19 @@ fn check_world(r: &mut Report<'_>, w: &WorldSpec, file: &MissionFile) -> bool {
             ),
         );
     }
+    if let Some(t) = &w.start_time {
+        let full = t
+            .parse::<toml::value::Datetime>()
+            .is_ok_and(|d| d.date.is_some() && d.time.is_some() && d.offset.is_some());
+        if !full {
+            r.add(
+                "world.start_time",
+                format!(
+                    "expected an RFC 3339 UTC time such as \"2026-12-14T06:00:00Z\", found {t:?}"
+                ),
+            );
+        }
+    }
     if let Some(o) = &w.origin {
         if !(-90.0..=90.0).contains(&o.lat) {
             r.add(
