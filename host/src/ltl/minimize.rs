@@ -8,7 +8,8 @@
 
 use std::collections::{HashMap, VecDeque};
 
-use super::bdd::{Bdd, NodeId};
+use super::LtlError;
+use super::bdd::{Bdd, FALSE, NodeId, NodeLimit};
 use super::dfa::{Cube, Dfa, DfaState, Edge, distances};
 use super::fxhash::FxBuild;
 
@@ -40,11 +41,15 @@ impl Mtbdd {
         self.unique.clear();
     }
 
-    /// Paths from `root` as (cube, block), `!v` branch before `v`.
-    fn paths(&self, root: u32, out: &mut Vec<(Cube, u32)>) {
+    /// Paths from `root` as (cube, block), `!v` branch before `v`; `Err` once `out`
+    /// would exceed `max` entries.
+    fn paths(&self, root: u32, out: &mut Vec<(Cube, u32)>, max: usize) -> Result<(), ()> {
         let mut stack = vec![(root, Cube::default())];
         while let Some((n, cube)) = stack.pop() {
             if n & LEAF != 0 {
+                if out.len() >= max {
+                    return Err(());
+                }
                 out.push((cube, n & !LEAF));
                 continue;
             }
@@ -65,6 +70,7 @@ impl Mtbdd {
                 },
             ));
         }
+        Ok(())
     }
 }
 
@@ -167,7 +173,7 @@ fn signature(
 
 impl SymbolicMin {
     /// The quotient DFA, numbered breadth first from the initial state's block.
-    pub(crate) fn into_dfa(self, names: Vec<String>) -> Dfa {
+    pub(crate) fn into_dfa(self, names: Vec<String>, max_edges: usize) -> Result<Dfa, LtlError> {
         let nblocks = self
             .block
             .iter()
@@ -185,9 +191,17 @@ impl SymbolicMin {
         order[self.block[0] as usize] = 0;
         let mut edges_of: Vec<Vec<(Cube, u32)>> = Vec::with_capacity(nblocks);
         let mut i = 0;
+        let mut edges = 0;
         while i < bfs.len() {
             let mut paths = Vec::new();
-            self.mt.paths(self.roots[rep[bfs[i] as usize]], &mut paths);
+            let root = self.roots[rep[bfs[i] as usize]];
+            self.mt
+                .paths(root, &mut paths, max_edges - edges)
+                .map_err(|()| LtlError::TooLarge {
+                    what: "cube-guarded edges (Limits::max_edges)",
+                    limit: max_edges,
+                })?;
+            edges += paths.len();
             for &(_, b) in &paths {
                 if order[b as usize] == u32::MAX {
                     order[b as usize] = bfs.len() as u32;
@@ -224,8 +238,45 @@ impl SymbolicMin {
                     .collect(),
             })
             .collect();
-        Dfa { names, states }
+        Ok(Dfa { names, states })
     }
+}
+
+/// Rewrites every state's guards so that each target reached by several cubes gets
+/// an irredundant cover of their union instead (`a & b`, `!a & b` → `b`). Different
+/// targets' guards stay disjoint; one target's cubes may overlap, which is harmless
+/// in a DFA. Deterministic, so canonical DFAs stay canonical.
+pub(crate) fn compact_guards(dfa: &mut Dfa, max_bdd_nodes: usize) -> Result<(), NodeLimit> {
+    let mut bdd = Bdd::new(max_bdd_nodes);
+    for st in &mut dfa.states {
+        let mut slot: HashMap<u32, usize, FxBuild> = HashMap::default();
+        let mut groups: Vec<(u32, Vec<Cube>)> = Vec::new();
+        for e in &st.edges {
+            let k = *slot.entry(e.to).or_insert_with(|| {
+                groups.push((e.to, Vec::new()));
+                groups.len() - 1
+            });
+            groups[k].1.push(e.guard);
+        }
+        if groups.len() == st.edges.len() {
+            continue;
+        }
+        let mut edges = Vec::with_capacity(groups.len());
+        for (to, cs) in groups {
+            if cs.len() == 1 {
+                edges.push(Edge { guard: cs[0], to });
+                continue;
+            }
+            let mut guard = FALSE;
+            for c in cs {
+                let cb = bdd.cube(c)?;
+                guard = bdd.or(guard, cb)?;
+            }
+            edges.extend(bdd.isop(guard)?.into_iter().map(|guard| Edge { guard, to }));
+        }
+        st.edges = edges;
+    }
+    Ok(())
 }
 
 /// Moore refinement of a dense table (`next[s * letters + l]`). Returns the block of
@@ -291,4 +342,57 @@ pub(crate) fn quotient_dense(
         }
     }
     (acc, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(t: u64, f: u64) -> Cube {
+        Cube {
+            must_true: t,
+            must_false: f,
+        }
+    }
+
+    #[test]
+    fn compaction_merges_cubes_of_one_target() {
+        // a&b, !a&b -> 1 become b; a&!b -> 0 and !a&!b -> 2 stay.
+        let edges = [
+            (c(0b11, 0), 1),
+            (c(0b01, 0b10), 0),
+            (c(0b10, 0b01), 1),
+            (c(0, 0b11), 2),
+        ];
+        let st = DfaState {
+            accepting: false,
+            dead: false,
+            distance: Some(1),
+            edges: edges
+                .iter()
+                .map(|&(guard, to)| Edge { guard, to })
+                .collect(),
+        };
+        let mut d = Dfa {
+            names: vec!["a".into(), "b".into()],
+            states: vec![st],
+        };
+        compact_guards(&mut d, 1 << 10).unwrap();
+        let got: Vec<(Cube, u32)> = d.states[0].edges.iter().map(|e| (e.guard, e.to)).collect();
+        assert_eq!(
+            got,
+            vec![(c(0b10, 0), 1), (c(0b01, 0b10), 0), (c(0, 0b11), 2)]
+        );
+    }
+
+    #[test]
+    fn dense_refinement_merges_equivalent_states() {
+        // Over one letter: 0 -> 1 -> 2 -> 2, with 1 and 2 accepting: 1 and 2 merge.
+        let next = [1, 2, 2];
+        let (block, count) = refine_dense(&next, 1, &[false, true, true]);
+        assert_eq!(count, 2);
+        assert_eq!(block[1], block[2]);
+        let (acc, q) = quotient_dense(&next, 1, &[false, true, true], &block, count, 0);
+        assert_eq!((acc, q), (vec![false, true], vec![1, 1]));
+    }
 }
