@@ -18,13 +18,16 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
+/// A named mission family: seed -> mission.
+type Case = (&'static str, Box<dyn Fn(u64) -> auvplan::mission::Mission>);
+
 fn main() {
     let seeds: u64 = std::env::var("PLAN_BENCH_SEEDS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(10);
     let filter = std::env::var("PLAN_BENCH_FILTER").unwrap_or_default();
-    let cases: Vec<(&str, Box<dyn Fn(u64) -> auvplan::mission::Mission>)> = vec![
+    let cases: Vec<Case> = vec![
         ("coverage-5", Box::new(|s| paper(Spec::Coverage, 5, s))),
         ("coverage-10", Box::new(|s| paper(Spec::Coverage, 10, s))),
         ("ordered-10", Box::new(|s| paper(Spec::Ordered, 10, s))),

@@ -6,6 +6,7 @@ pub mod decompose;
 pub mod ltl;
 pub mod mission;
 pub mod plan;
+pub mod plot;
 pub mod render;
 pub mod svg;
 pub mod world;

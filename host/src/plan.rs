@@ -14,7 +14,7 @@ use auvplan_core::planner::{
     AbstractionStorage, Class, Cost, PlanStep, PlanStorage, Planner, PlannerSettings,
     PlannerStatus, PlannerStorage, Segment, Stats, Vertex, WorldEnv,
 };
-use auvplan_core::tables::{self, CapacityId, Container};
+use auvplan_core::tables::{self, CapacityId};
 use auvplan_core::vehicle::VehicleParams;
 use auvplan_core::world::{AreaBox, Obstacle, World};
 use serde_json::{Value, json};
@@ -184,25 +184,16 @@ pub struct Decoded<'a> {
     pub settings: PlannerSettings,
 }
 
-/// Decodes and validates the sections the planner needs, as the vehicle does.
+/// Decodes, validates and cross-checks every section, as the vehicle does.
 pub fn decode_tables(bytes: &[u8]) -> Result<Decoded<'_>, PlanError> {
-    let bad = |e: auvplan_core::DecodeError| PlanError::input(format!("tables: {e}"));
-    let c = Container::decode(bytes).map_err(bad)?;
-    let dfa = Dfa::decode(c.require(Section::Dfa).map_err(bad)?).map_err(bad)?;
-    c.check_need(CapacityId::DfaStates, dfa.num_states(), Section::Dfa)
-        .map_err(bad)?;
-    let world = World::decode(c.require(Section::World).map_err(bad)?).map_err(bad)?;
-    let dec =
-        Decomposition::decode(c.require(Section::Decomposition).map_err(bad)?).map_err(bad)?;
-    let params = VehicleParams::decode(c.require(Section::Vehicle).map_err(bad)?).map_err(bad)?;
-    let settings =
-        PlannerSettings::decode(c.require(Section::Planner).map_err(bad)?).map_err(bad)?;
+    let m = auvplan_core::tables::MissionTables::decode(bytes)
+        .map_err(|e| PlanError::input(format!("tables: {e}")))?;
     Ok(Decoded {
-        dfa,
-        world,
-        dec,
-        params,
-        settings,
+        dfa: m.dfa,
+        world: m.world,
+        dec: m.decomposition,
+        params: m.vehicle,
+        settings: m.planner,
     })
 }
 
@@ -581,11 +572,11 @@ pub fn plan_svg(d: &Decoded<'_>, decomposition: Option<&Decomp>, run: &PlanRun) 
     s
 }
 
-/// Reads a mission file, with the TOML error's line and column.
+/// Reads and validates a mission file; errors name the file, line, column and field.
 pub fn load_mission(path: &str) -> Result<Mission, PlanError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| PlanError::input(format!("{path}: {e}")))?;
-    toml::from_str(&text).map_err(|e| PlanError::input(format!("{path}: {e}")))
+    crate::mission::load_valid_mission(std::path::Path::new(path))
+        .map(|c| c.file.mission)
+        .map_err(|e| PlanError::input(e.to_string()))
 }
 
 /// Everything `auvplan plan` does, returning plan.json and the SVG.
@@ -604,6 +595,7 @@ pub fn plan_file(
     time_limit_s: Option<f64>,
 ) -> Result<PlanOutput, PlanError> {
     let t0 = Instant::now();
+    let mut mission = None;
     let (bytes, name, origin, decomp, limit) = if path.ends_with(".auvt") {
         let bytes = std::fs::read(path).map_err(|e| PlanError::input(format!("{path}: {e}")))?;
         let name = std::path::Path::new(path)
@@ -613,6 +605,7 @@ pub fn plan_file(
     } else {
         let m = load_mission(path)?;
         let built = build_tables(&m, seed)?;
+        mission = Some(m.clone());
         let origin = m
             .world
             .as_ref()
@@ -630,11 +623,57 @@ pub fn plan_file(
     let planning_time_s = t0.elapsed().as_secs_f64();
     let d = decode_tables(&bytes)?;
     let json = plan_json(&name, origin, &d, &run, planning_time_s);
-    let svg = plan_svg(&d, decomp.as_ref(), &run);
+    let svg = match &mission {
+        Some(m) => plan_world_svg(m, decomp.as_ref(), &run)?,
+        None => plan_svg(&d, decomp.as_ref(), &run),
+    };
     Ok(PlanOutput {
         json,
         svg,
         run,
         planning_time_s,
     })
+}
+
+/// The overlay of a plan run: roadmap, motion tree, path and waypoints.
+pub fn plan_overlay(decomposition: Option<&Decomp>, run: &PlanRun) -> crate::plot::Overlay {
+    let p = |a: [f32; 2]| [f64::from(a[0]), f64::from(a[1])];
+    let mut o = crate::plot::Overlay::default();
+    if let Some(dec) = decomposition {
+        o.roadmap = dec
+            .edges()
+            .map(|(a, c)| (p(dec.centers[a]), p(dec.centers[c])))
+            .collect();
+    }
+    o.tree = run
+        .tree
+        .iter()
+        .map(|t| (p([t[0], t[1]]), p([t[2], t[3]])))
+        .collect();
+    o.planned = run
+        .steps
+        .iter()
+        .map(|s| p([s.state.x_m, s.state.y_m]))
+        .collect();
+    o.waypoints = run
+        .segments
+        .iter()
+        .filter_map(|seg| run.steps.get(seg.start_step as usize))
+        .chain(run.steps.last())
+        .map(|s| p([s.state.x_m, s.state.y_m]))
+        .collect();
+    o
+}
+
+/// The plan drawn over the mission's world (bathymetry, currents, obstacles, areas).
+pub fn plan_world_svg(
+    m: &Mission,
+    decomposition: Option<&Decomp>,
+    run: &PlanRun,
+) -> Result<String, PlanError> {
+    let title = format!("{}: {}", m.name, m.spec);
+    let overlay = plan_overlay(decomposition, run);
+    crate::plot::mission_plot(m, &title, &overlay)
+        .map_err(PlanError::input)?
+        .ok_or_else(|| PlanError::input("the mission has no [world] to plot"))
 }
