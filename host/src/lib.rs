@@ -1,6 +1,7 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod compile;
 pub mod decompose;
 pub mod export;
 pub mod geo;
@@ -8,6 +9,7 @@ pub mod import;
 pub mod ltl;
 pub mod mission;
 pub mod plan;
+pub mod plot;
 pub mod render;
 pub mod svg;
 pub mod world;

@@ -229,6 +229,25 @@ const CASES: &[Case] = &[
         field: "spec",
         says: "unknown proposition 'outflow'",
         line_at: "spec = ",
+        // `spec = "` is 8 characters; `outflow` is the formula's 23rd.
+        col: Some(31),
+    },
+    Case {
+        name: "spec_syntax",
+        from: "F reef & F (wreck & F outfall)",
+        to: "F reef & & F wreck",
+        field: "spec",
+        says: "column 10: expected",
+        line_at: "spec = ",
+        col: Some(18),
+    },
+    Case {
+        name: "bad_start_time",
+        from: "depth = [0.0, 200.0]",
+        to: "depth = [0.0, 200.0]\nstart_time = \"tomorrow\"",
+        field: "world.start_time",
+        says: "expected an RFC 3339 UTC time",
+        line_at: "start_time = ",
         col: None,
     },
 ];
