@@ -77,6 +77,22 @@ pub struct CurrentGrid {
 }
 
 impl CurrentGrid {
+    /// The field as the world builder holds it.
+    pub fn into_current_data(self) -> crate::world::CurrentData {
+        crate::world::CurrentData {
+            nx: self.nx,
+            ny: self.ny,
+            x0_m: self.x0_m,
+            y0_m: self.y0_m,
+            dx_m: self.dx_m,
+            dy_m: self.dy_m,
+            depths_m: self.depths_m,
+            times_s: self.times_s,
+            u_mps: self.u_mps,
+            v_mps: self.v_mps,
+        }
+    }
+
     pub fn parts(&self) -> CurrentParts<'_> {
         CurrentParts {
             nx: self.nx,
@@ -108,6 +124,19 @@ pub struct SeafloorGrid {
 }
 
 impl SeafloorGrid {
+    /// The grid as the world builder holds it.
+    pub fn into_grid_data(self) -> crate::world::GridData {
+        crate::world::GridData {
+            nx: self.nx,
+            ny: self.ny,
+            x0_m: self.x0_m,
+            y0_m: self.y0_m,
+            dx_m: self.dx_m,
+            dy_m: self.dy_m,
+            values: self.values,
+        }
+    }
+
     pub fn parts(&self) -> GridParts<'_> {
         GridParts {
             nx: self.nx,

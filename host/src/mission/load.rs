@@ -259,7 +259,7 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
     })?;
     locations.walk_table(src, "", root.get_ref());
     let de = toml::de::Deserializer::from(root);
-    let mission: Mission = serde_path_to_error::deserialize(de).map_err(|e| {
+    let mut mission: Mission = serde_path_to_error::deserialize(de).map_err(|e| {
         let mut field = e.path().to_string();
         if field == "." {
             field.clear();
@@ -293,6 +293,11 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
             message: explain(&message),
         })
     })?;
+    mission.base_dir = Some(
+        path.parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| std::path::PathBuf::from("."), Path::to_path_buf),
+    );
     Ok(MissionFile {
         path: path.to_path_buf(),
         mission,

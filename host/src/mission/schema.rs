@@ -20,6 +20,10 @@ pub struct Mission {
     pub vehicle: Option<VehicleSpec>,
     #[serde(default)]
     pub planner: PlannerSpec,
+    /// The folder data-file paths (`file = "..."`) are relative to: the mission file's
+    /// own folder, set by the loader.
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

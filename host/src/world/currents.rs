@@ -181,7 +181,7 @@ pub(crate) fn build(bounds: &Bounds, spec: &CurrentsSpec) -> Result<CurrentData,
         }
         CurrentsSpec::Hycom { .. } => Err(WorldError::new(
             "world.currents.kind",
-            "\"hycom\" currents are not supported yet; use \"none\", \"uniform\" or \"gyres\"",
+            "\"hycom\" currents are read by the importer, not generated",
         )),
     }
 }

@@ -131,6 +131,19 @@ pub struct WorldData {
     pub areas: Vec<AreaBox>,
     /// `area_names[i]` is proposition `i` (the file order of `[areas]`).
     pub area_names: Vec<String>,
+    /// What imports want the operator to know (land cells, coverage), one a line.
+    pub warnings: Vec<String>,
+}
+
+fn non_negative_f32(path: &str, v: f64) -> Result<f32, WorldError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v as f32)
+    } else {
+        Err(WorldError::new(
+            path,
+            format!("expected a number >= 0, found {v}"),
+        ))
+    }
 }
 
 /// A finite number, or an error naming `path`.
@@ -231,7 +244,11 @@ impl WorldData {
             .world
             .as_ref()
             .ok_or_else(|| WorldError::new("world", "missing [world] table"))?;
-        Self::from_spec(w, &m.areas)
+        let base = m
+            .base_dir
+            .clone()
+            .unwrap_or_else(|| std::path::PathBuf::from("."));
+        Self::from_spec_in(w, &m.areas, &base)
     }
 
     /// Builds the world from its spec and the areas (proposition `i` is the `i`-th
@@ -240,13 +257,42 @@ impl WorldData {
         w: &WorldSpec,
         areas: &IndexMap<String, AreaSpec>,
     ) -> Result<Self, WorldError> {
+        Self::from_spec_in(w, areas, std::path::Path::new("."))
+    }
+
+    /// As [`WorldData::from_spec`], with data files (GEBCO, Esri ASCII, GeoTIFF, HYCOM)
+    /// read relative to `base_dir`.
+    pub fn from_spec_in(
+        w: &WorldSpec,
+        areas: &IndexMap<String, AreaSpec>,
+        base_dir: &std::path::Path,
+    ) -> Result<Self, WorldError> {
         let bounds = Bounds {
             x_m: range("world.x", w.x, None)?,
             y_m: range("world.y", w.y, None)?,
             depth_m: range("world.depth", w.depth, Some(0.0))?,
         };
-        let (seafloor, seafloor_uncertainty_m) = seafloor::build(&bounds, &w.seafloor)?;
-        let currents = currents::build(&bounds, &w.currents)?;
+        let mut warnings = Vec::new();
+        let imported = crate::import::seafloor_from_spec(w, base_dir)
+            .map_err(|e| WorldError::new("world.seafloor.file", e.to_string()))?;
+        let (seafloor, seafloor_uncertainty_m) = match imported {
+            Some(g) => {
+                warnings.extend(g.warnings.iter().map(|m| format!("world.seafloor: {m}")));
+                let u = crate::import::BathymetryKind::of_spec(&w.seafloor).map_or(0.0, |k| k.2);
+                let u = non_negative_f32("world.seafloor.uncertainty", u)?;
+                (g.into_grid_data(), u)
+            }
+            None => seafloor::build(&bounds, &w.seafloor)?,
+        };
+        let imported = crate::import::currents_from_spec(w, base_dir)
+            .map_err(|e| WorldError::new("world.currents.file", e.to_string()))?;
+        let currents = match imported {
+            Some(c) => {
+                warnings.extend(c.warnings.iter().map(|m| format!("world.currents: {m}")));
+                c.into_current_data()
+            }
+            None => currents::build(&bounds, &w.currents)?,
+        };
 
         if w.obstacles.len() > MAX_OBSTACLES {
             return Err(WorldError::new(
@@ -293,6 +339,7 @@ impl WorldData {
             obstacles,
             areas: boxes,
             area_names,
+            warnings,
         })
     }
 

@@ -86,7 +86,7 @@ pub(crate) fn build(bounds: &Bounds, spec: &SeafloorSpec) -> Result<(GridData, f
         | SeafloorSpec::EsriAscii { .. }
         | SeafloorSpec::Geotiff { .. } => Err(WorldError::new(
             "world.seafloor.kind",
-            "file-based seafloor (gebco, esri-ascii, geotiff) is not supported yet; use \"flat\" or \"peaks\"",
+            "file-based seafloor (gebco, esri-ascii, geotiff) is read by the importer, not generated",
         )),
     }
 }

@@ -304,12 +304,13 @@ fn bad_world_values_name_the_field() {
                 velocity: [0.0, 1e3],
             }
         }),
-        ("world.currents.kind", |m| {
+        // A data file that cannot be read (here: no origin, and no such file).
+        ("world.currents.file", |m| {
             m.world.as_mut().unwrap().currents = CurrentsSpec::Hycom {
                 file: "x.nc".into(),
             }
         }),
-        ("world.seafloor.kind", |m| {
+        ("world.seafloor.file", |m| {
             m.world.as_mut().unwrap().seafloor = SeafloorSpec::Gebco {
                 file: "x.nc".into(),
                 uncertainty: 0.0,
