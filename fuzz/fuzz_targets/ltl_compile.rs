@@ -78,9 +78,7 @@ fuzz_target!(|data: &[u8]| {
         let body = parts.emit_section();
         let core = CoreDfa::decode(&body).expect("the core rejects a compiled DFA");
         let mask = (1u64 << refs.len()) - 1;
-        let trace: Vec<u64> = (0..3u64)
-            .map(|k| mix(u64::from(seed) + k) & mask)
-            .collect();
+        let trace: Vec<u64> = (0..3u64).map(|k| mix(u64::from(seed) + k) & mask).collect();
         let mut z = core.initial();
         let mut h = dense.initial();
         for &l in &trace {

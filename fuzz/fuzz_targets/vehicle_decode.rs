@@ -18,7 +18,8 @@ fuzz_target!(|data: &[u8]| {
     let Ok(p) = VehicleParams::decode(data) else {
         return;
     };
-    p.validate().expect("decoded params fail their own validation");
+    p.validate()
+        .expect("decoded params fail their own validation");
     let mut buf = [0u8; 512];
     let mut sink = SliceSink::new(&mut buf);
     p.emit(&mut sink).expect("fits 512 bytes");
@@ -41,8 +42,14 @@ fuzz_target!(|data: &[u8]| {
             out.x_m.is_finite() && out.y_m.is_finite() && out.depth_m.is_finite(),
             "step {i}: {out:?}"
         );
-        assert!(out.speed_mps >= 0.0 && out.speed_mps <= p.max_speed_mps, "{out:?}");
-        assert!((0.0..core::f32::consts::TAU).contains(&out.heading_rad), "{out:?}");
+        assert!(
+            out.speed_mps >= 0.0 && out.speed_mps <= p.max_speed_mps,
+            "{out:?}"
+        );
+        assert!(
+            (0.0..core::f32::consts::TAU).contains(&out.heading_rad),
+            "{out:?}"
+        );
         assert!(out.depth_m >= 0.0, "{out:?}");
         s = out;
     }

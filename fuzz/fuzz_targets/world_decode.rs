@@ -77,7 +77,10 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             "current ({u}, {v}) at ({x}, {y}, {d}, {t})"
         );
         let l = w.label(x, y, d);
-        assert!(areas >= 64 || l >> areas == 0, "label {l:#x} with {areas} areas");
+        assert!(
+            areas >= 64 || l >> areas == 0,
+            "label {l:#x} with {areas} areas"
+        );
         let c = w.obstacle_clearance_m(x, y, d);
         assert!(!c.is_nan() || !(x.is_finite() && y.is_finite() && d.is_finite()));
         let s = VehicleState {
@@ -113,8 +116,14 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             out.x_m.is_finite() && out.y_m.is_finite() && out.depth_m.is_finite(),
             "step {i}: {out:?}"
         );
-        assert!(out.speed_mps >= 0.0 && out.speed_mps <= p.max_speed_mps, "{out:?}");
-        assert!((0.0..core::f32::consts::TAU).contains(&out.heading_rad), "{out:?}");
+        assert!(
+            out.speed_mps >= 0.0 && out.speed_mps <= p.max_speed_mps,
+            "{out:?}"
+        );
+        assert!(
+            (0.0..core::f32::consts::TAU).contains(&out.heading_rad),
+            "{out:?}"
+        );
         reached = w.band_reached_after(p, &out, reached);
         let _ = w.check_segment(p, &s, &out, reached, 0.0);
         let _ = w.label(out.x_m, out.y_m, out.depth_m);
@@ -131,7 +140,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(w) = World::decode(world) else {
         return;
     };
-    let (vlen, rest) = rest.split_first().map_or((0, &[][..]), |(n, r)| (*n as usize, r));
+    let (vlen, rest) = rest
+        .split_first()
+        .map_or((0, &[][..]), |(n, r)| (*n as usize, r));
     let vlen = vlen.min(rest.len());
     let (vehicle, queries) = rest.split_at(vlen);
     let p = VehicleParams::decode(vehicle).unwrap_or(FALLBACK);

@@ -9,61 +9,14 @@
 
 use std::path::PathBuf;
 
-use auvplan::ltl::{self, Limits, VecSink};
-use auvplan::mission::Mission;
-use auvplan::world::{WorldData, vehicle_params, vehicle_section};
+#[path = "support/smoke_world.rs"]
+mod smoke_world;
+
 use auvplan_core::error::Section;
-use auvplan_core::tables::{self, CapacityId, Container, Tables};
+use auvplan_core::tables::{Container, Tables};
 use auvplan_core::vehicle::VehicleParams;
 use auvplan_core::world::World;
-
-/// The smoke world's mission. The binary drives start -> a -> b at cruise speed and
-/// 30 m depth, so the legs must stay clear of the obstacles and inside the band
-/// (floor 50..70 m, altitude 5..50 m).
-pub const SMOKE_MISSION: &str = r#"
-name = "nostd-smoke"
-spec = "F a & F b"
-
-[world]
-x = [0.0, 400.0]
-y = [0.0, 400.0]
-depth = [0.0, 100.0]
-
-[world.seafloor]
-kind = "peaks"
-seed = 7
-mean_depth = 60.0
-relief = 20.0
-features = 6
-resolution = 40.0
-
-[world.currents]
-kind = "uniform"
-velocity = [0.1, -0.05]
-
-[[world.obstacles]]
-center = [250.0, 150.0, 40.0]
-radius = 20.0
-[[world.obstacles]]
-min = [300.0, 40.0, 0.0]
-max = [350.0, 100.0, 100.0]
-
-[areas]
-a = { min = [80.0, 280.0, 0.0], max = [140.0, 340.0, 100.0] }
-b = { min = [280.0, 280.0, 0.0], max = [340.0, 340.0, 100.0] }
-
-[vehicle]
-start = { x = 50.0, y = 50.0, depth = 5.0, heading = 0.0, speed = 0.0 }
-max_speed = 2.5
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 50.0]
-clearance = 5.0
-dt = 1.0
-"#;
+use smoke_world::smoke_world_tables;
 
 fn golden(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -84,46 +37,6 @@ fn check_golden(name: &str, fresh: &[u8]) -> Vec<u8> {
     committed
 }
 
-/// The smoke world's tables file: DFA over the world's alphabet, world, vehicle.
-pub fn smoke_world_tables() -> Vec<u8> {
-    let m: Mission = toml::from_str(SMOKE_MISSION).unwrap();
-    let w = WorldData::from_mission(&m).unwrap();
-    let world = w.world_section();
-    let params = vehicle_params(m.vehicle.as_ref().unwrap()).unwrap();
-    let vehicle = vehicle_section(&params);
-    let boxes: Vec<([f64; 3], [f64; 3])> = w
-        .areas
-        .iter()
-        .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
-        .collect();
-    let letters = ltl::world_alphabet(&boxes).unwrap();
-    let names: Vec<&str> = w.area_names.iter().map(String::as_str).collect();
-    let f = ltl::parse(&m.spec).unwrap();
-    let dense = ltl::compile_over(&f, &names, &letters, &Limits::default())
-        .unwrap()
-        .dense_parts()
-        .unwrap();
-    let dfa = dense.emit_section();
-    let states = dense.flags().len() as u32;
-    let mut out = VecSink::default();
-    tables::emit(
-        &mut out,
-        &[
-            (CapacityId::Props, names.len() as u32),
-            (CapacityId::DfaStates, states),
-            (CapacityId::Letters, letters.len() as u32),
-            (CapacityId::DfaTransitions, states * letters.len() as u32),
-        ],
-        &[
-            (Section::Dfa, &dfa),
-            (Section::World, &world),
-            (Section::Vehicle, &vehicle),
-        ],
-    )
-    .unwrap();
-    out.0
-}
-
 #[test]
 fn smoke_table_matches_the_compiler() {
     let fresh = auvplan_tests::dfa_only_tables("F a & F b", &["a", "b"]);
@@ -140,12 +53,18 @@ fn smoke_world_table_matches_the_builder() {
     let c = Container::decode(&committed).unwrap();
     let w = World::decode(c.require(Section::World).unwrap()).unwrap();
     let p = VehicleParams::decode(c.require(Section::Vehicle).unwrap()).unwrap();
-    assert_eq!((t.dfa.prop_index("a"), t.dfa.prop_index("b")), (Some(0), Some(1)));
+    assert_eq!(
+        (t.dfa.prop_index("a"), t.dfa.prop_index("b")),
+        (Some(0), Some(1))
+    );
     assert_eq!(w.num_obstacles(), 2);
     // The smoke binary's route must be valid at the waypoints it steers through.
     for (x, y) in [(110.0, 310.0), (310.0, 310.0)] {
         let floor = w.seafloor_depth_m(x, y);
-        assert!((50.0..=70.0).contains(&floor), "floor {floor} at ({x}, {y})");
+        assert!(
+            (50.0..=70.0).contains(&floor),
+            "floor {floor} at ({x}, {y})"
+        );
         let s = auvplan_core::vehicle::VehicleState {
             x_m: x,
             y_m: y,

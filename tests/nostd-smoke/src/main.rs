@@ -1,18 +1,38 @@
 //! Proof that auvplan-core is no_std and no-alloc: this binary has no std, no global
 //! allocator and its own panic handler. It links the C runtime only for process entry
-//! and `memcpy`-style symbols. It decodes an embedded tables file, steps the DFA over a
-//! trace and exits 0 only when every check holds.
+//! and `memcpy`-style symbols. It decodes two embedded tables files, steps the DFA,
+//! queries the world and drives the vehicle model through it for a few hundred steps,
+//! and exits 0 only when every check holds.
+//!
+//! Every input goes through `core::hint::black_box` (and the argument count), so the
+//! optimiser cannot fold a decode or a query into a constant: with `--features
+//! panic-proof` the link then proves that no panic path of that code survives.
 #![no_std]
 #![no_main]
 
-use auvplan_core::tables::Tables;
+use core::hint::black_box;
+
+use auvplan_core::Section;
+use auvplan_core::tables::{Container, Tables};
+use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate};
+use auvplan_core::world::World;
 
 /// `F a & F b`, compiled by the host (see tests/tests/nostd_table.rs, which keeps this
 /// file in sync with the compiler).
 static TABLE: &[u8] = include_bytes!("../coverage2.auvt");
 
-fn run() -> i32 {
-    let tables = match Tables::decode(TABLE) {
+/// A tiny world (areas `a`, `b`, two obstacles, peaks seafloor 50..70 m, uniform
+/// current), its vehicle and `F a & F b` over the world's alphabet, built by the host
+/// (tests/tests/support/smoke_world.rs; kept in sync by tests/tests/nostd_table.rs).
+static WORLD_TABLE: &[u8] = include_bytes!("../world.auvt");
+
+/// Holding depth while driving, m: inside the band everywhere on the route.
+const CRUISE_DEPTH_M: f32 = 30.0;
+/// Steps allowed to reach `a` and then `b` (about 330 needed at cruise speed).
+const MAX_STEPS: usize = 600;
+
+fn dfa_checks(table: &[u8]) -> i32 {
+    let tables = match Tables::decode(table) {
         Ok(t) => t,
         Err(_) => return 10,
     };
@@ -45,11 +65,11 @@ fn run() -> i32 {
     }
     // Corruption is caught.
     let mut copy = [0u8; 512];
-    let Some(dst) = copy.get_mut(..TABLE.len()) else {
+    let Some(dst) = copy.get_mut(..table.len()) else {
         return 15;
     };
-    dst.copy_from_slice(TABLE);
-    if let Some(byte) = dst.get_mut(TABLE.len() / 2) {
+    dst.copy_from_slice(table);
+    if let Some(byte) = dst.get_mut(table.len() / 2) {
         *byte ^= 0x10;
     }
     if Tables::decode(dst).is_ok() {
@@ -58,9 +78,166 @@ fn run() -> i32 {
     0
 }
 
+/// World queries at points the optimiser cannot see.
+fn world_checks(w: &World<'_>, p: &VehicleParams, bias: f32) -> i32 {
+    if w.num_areas() != 2 || w.num_obstacles() != 2 {
+        return 20;
+    }
+    // Area centres carry their own label bit only.
+    let (Some(a), Some(b)) = (w.area(0), w.area(1)) else {
+        return 21;
+    };
+    for (i, area) in [a, b].iter().enumerate() {
+        let c = |k: usize| 0.5 * (area.min_m[k] + area.max_m[k]) + bias;
+        if w.label(c(0), c(1), c(2)) != 1 << i {
+            return 22;
+        }
+    }
+    if w.label(bias, bias, bias) != 0 {
+        return 23;
+    }
+    // The seafloor stays inside the generated relief, even far outside the grid and
+    // at NaN (clamped to the grid).
+    for (x, y) in [(200.0, 200.0), (-1.0e6, 5.0e6), (f32::NAN, 10.0)] {
+        let floor = w.seafloor_depth_m(x + bias, y + bias);
+        if !(49.9..=70.1).contains(&floor) {
+            return 24;
+        }
+    }
+    // Uniform current.
+    let [u, v] = w.current_mps(100.0 + bias, 100.0, 20.0, 50.0);
+    if libm::fabsf(u - 0.1) > 1e-6 || libm::fabsf(v + 0.05) > 1e-6 {
+        return 25;
+    }
+    // Inside an obstacle, clearance is negative; the start is clear and valid.
+    let Some(o) = w.obstacles().next() else {
+        return 26;
+    };
+    let centre = match o {
+        auvplan_core::world::Obstacle::Sphere { center_m, .. } => center_m,
+        auvplan_core::world::Obstacle::Box { min_m, .. } => min_m,
+    };
+    if w.obstacle_clearance_m(centre[0] + bias, centre[1], centre[2]) >= 0.0 {
+        return 27;
+    }
+    let inside = VehicleState {
+        x_m: centre[0] + bias,
+        y_m: centre[1],
+        depth_m: centre[2],
+        ..p.start
+    };
+    if w.check_state(p, &inside, true).is_ok() {
+        return 28;
+    }
+    if w.check_state(p, &p.start, false).is_err() {
+        return 29;
+    }
+    0
+}
+
+/// Drives start -> centre of `a` -> centre of `b` by pure pursuit at cruise speed,
+/// checking every state and segment and stepping the DFA on the labels; the spec must
+/// be accepted before `MAX_STEPS`.
+fn drive(tables: &Tables<'_>, w: &World<'_>, p: &VehicleParams, depth_m: f32) -> i32 {
+    let dfa = &tables.dfa;
+    let (Some(a), Some(b)) = (w.area(0), w.area(1)) else {
+        return 30;
+    };
+    let centre = |area: auvplan_core::world::AreaBox| {
+        [
+            0.5 * (area.min_m[0] + area.max_m[0]),
+            0.5 * (area.min_m[1] + area.max_m[1]),
+        ]
+    };
+    let targets = [centre(a), centre(b)];
+    let mut s = p.start;
+    let mut reached = w.band_reached_after(p, &s, false);
+    let mut z = match dfa.step(dfa.initial(), w.label(s.x_m, s.y_m, s.depth_m)) {
+        Ok(z) => z,
+        Err(_) => return 31,
+    };
+    let mut leg = 0usize;
+    for _ in 0..MAX_STEPS {
+        if dfa.is_accepting(z) {
+            return if leg == 2 { 0 } else { 32 };
+        }
+        let Some(&[tx, ty]) = targets.get(leg) else {
+            return 33;
+        };
+        let helm = Helm {
+            heading_rad: libm::atan2f(tx - s.x_m, ty - s.y_m),
+            speed_mps: p.cruise_speed_mps,
+            depth_m,
+        };
+        let mut next = VehicleState::default();
+        propagate(p, w, &s, &helm, &mut next);
+        if w.check_segment(p, &s, &next, reached, 0.0).is_err() {
+            return 34;
+        }
+        reached = w.band_reached_after(p, &next, reached);
+        if w.check_state(p, &next, reached).is_err() {
+            return 35;
+        }
+        let label = w.label(next.x_m, next.y_m, next.depth_m);
+        z = match dfa.step(z, label) {
+            Ok(z) => z,
+            Err(_) => return 36,
+        };
+        if label & (1 << leg) != 0 {
+            leg += 1;
+        }
+        s = next;
+    }
+    37
+}
+
+fn world_table_checks(table: &[u8], bias: f32) -> i32 {
+    let tables = match Tables::decode(table) {
+        Ok(t) => t,
+        Err(_) => return 40,
+    };
+    let Ok(container) = Container::decode(table) else {
+        return 41;
+    };
+    let (Ok(wb), Ok(vb)) = (
+        container.require(Section::World),
+        container.require(Section::Vehicle),
+    ) else {
+        return 42;
+    };
+    let Ok(w) = World::decode(wb) else {
+        return 43;
+    };
+    let Ok(p) = VehicleParams::decode(vb) else {
+        return 44;
+    };
+    // Cut sections are errors.
+    if World::decode(wb.get(..wb.len() / 2).unwrap_or(&[])).is_ok()
+        || VehicleParams::decode(vb.get(..vb.len().saturating_sub(1)).unwrap_or(&[])).is_ok()
+    {
+        return 45;
+    }
+    match world_checks(&w, &p, bias) {
+        0 => {}
+        e => return e,
+    }
+    drive(&tables, &w, &p, CRUISE_DEPTH_M + bias)
+}
+
+fn run(argc: i32) -> i32 {
+    // With no arguments (as CI runs it), `extra` is 0; the optimiser cannot know.
+    let extra = black_box(argc).saturating_sub(1);
+    let bias = extra as f32;
+    match dfa_checks(black_box(TABLE)) {
+        0 => {}
+        e => return e,
+    }
+    world_table_checks(black_box(WORLD_TABLE), bias)
+}
+
 #[unsafe(no_mangle)]
-pub extern "C" fn main(_argc: i32, _argv: *const *const u8) -> i32 {
-    run()
+pub extern "C" fn main(argc: i32, _argv: *const *const u8) -> i32 {
+    run(argc)
 }
 
 #[cfg(not(feature = "panic-proof"))]
