@@ -9,7 +9,7 @@
 mod currents;
 mod seafloor;
 
-use std::collections::BTreeMap;
+use indexmap::IndexMap;
 use std::fmt;
 
 use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
@@ -129,7 +129,7 @@ pub struct WorldData {
     pub currents: CurrentData,
     pub obstacles: Vec<Obstacle>,
     pub areas: Vec<AreaBox>,
-    /// `area_names[i]` is proposition `i` (the sorted order of `[areas]`).
+    /// `area_names[i]` is proposition `i` (the file order of `[areas]`).
     pub area_names: Vec<String>,
 }
 
@@ -235,10 +235,10 @@ impl WorldData {
     }
 
     /// Builds the world from its spec and the areas (proposition `i` is the `i`-th
-    /// name in sorted order).
+    /// name in file order).
     pub fn from_spec(
         w: &WorldSpec,
-        areas: &BTreeMap<String, AreaSpec>,
+        areas: &IndexMap<String, AreaSpec>,
     ) -> Result<Self, WorldError> {
         let bounds = Bounds {
             x_m: range("world.x", w.x, None)?,

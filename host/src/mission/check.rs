@@ -1,0 +1,262 @@
+//! `auvplan check`: validate a mission and summarise its world, areas, vehicle and DFA.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::load::MissionError;
+use super::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec};
+use super::{CheckedMission, WorldModel, load_valid_mission};
+use crate::ltl::{self, LtlError, SpecReport};
+
+/// What `check` found.
+#[derive(Debug)]
+pub struct CheckOutcome {
+    pub mission: CheckedMission,
+    pub spec: SpecReport,
+    /// The human-readable summary.
+    pub summary: String,
+}
+
+impl CheckOutcome {
+    pub fn satisfiable(&self) -> bool {
+        self.spec.satisfiable
+    }
+}
+
+/// Area boxes as (min, max) corners, in proposition order.
+pub fn area_boxes(m: &Mission) -> Vec<([f64; 3], [f64; 3])> {
+    m.areas.values().map(|a| (a.min, a.max)).collect()
+}
+
+/// Compile the mission's spec over its areas (and its world's alphabet when it has a
+/// world): the one call `check` makes for the DFA part.
+pub fn spec_report(m: &Mission) -> Result<SpecReport, LtlError> {
+    let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
+    let letters = match &m.world {
+        Some(_) => Some(ltl::world_alphabet(&area_boxes(m))?),
+        None => None,
+    };
+    ltl::check_spec(&m.spec, &names, letters.as_deref())
+}
+
+/// Load, validate, compile the spec and write the summary. Bad input is an `Err`
+/// (exit 2); an unsatisfiable spec is an `Ok` whose `satisfiable()` is false (exit 1).
+pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
+    let mission = load_valid_mission(path)?;
+    let m = &mission.file.mission;
+    let spec = spec_report(m).map_err(|e| MissionError::Invalid {
+        path: path.to_path_buf(),
+        problems: vec![mission.file.problem("spec", e.to_string())],
+    })?;
+    let summary = summarise(&mission, &spec);
+    Ok(CheckOutcome {
+        mission,
+        spec,
+        summary,
+    })
+}
+
+fn num(v: f64) -> String {
+    // Whole numbers without a trailing ".0"; others to 0.1.
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round())
+    } else {
+        format!("{v:.1}")
+    }
+}
+
+fn range(a: f64, b: f64) -> String {
+    format!("{}..{}", num(a), num(b))
+}
+
+fn world_lines(s: &mut String, m: &Mission, model: Option<&WorldModel>) {
+    let Some(w) = &m.world else {
+        let _ = writeln!(s, "world      none: the file is checked as a spec alone");
+        return;
+    };
+    let _ = writeln!(
+        s,
+        "workspace  x {} m, y {} m, depth {} m ({} x {} km)",
+        range(w.x[0], w.x[1]),
+        range(w.y[0], w.y[1]),
+        range(w.depth[0], w.depth[1]),
+        num((w.x[1] - w.x[0]) / 1000.0),
+        num((w.y[1] - w.y[0]) / 1000.0)
+    );
+    if let Some(o) = &w.origin {
+        let _ = writeln!(s, "origin     lat {}, lon {}", o.lat, o.lon);
+    }
+    let kind = match &w.seafloor {
+        SeafloorSpec::Flat { .. } => "flat".to_string(),
+        SeafloorSpec::Peaks {
+            seed,
+            features,
+            relief,
+            ..
+        } => {
+            format!(
+                "peaks (seed {seed}, {features} features, relief {} m)",
+                num(*relief)
+            )
+        }
+        SeafloorSpec::Gebco { file, .. } => format!("gebco ({file})"),
+        SeafloorSpec::EsriAscii { file, .. } => format!("esri-ascii ({file})"),
+        SeafloorSpec::Geotiff { file, .. } => format!("geotiff ({file})"),
+    };
+    let _ = write!(s, "seafloor   {kind}");
+    if let Some(model) = model {
+        let g = &model.data.seafloor;
+        let (lo, hi) = g
+            .values
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let _ = write!(
+            s,
+            ", depth {} m, grid {} x {} at {} m",
+            range(f64::from(lo), f64::from(hi)),
+            g.nx,
+            g.ny,
+            num(f64::from(g.dx_m))
+        );
+        if model.data.seafloor_uncertainty_m > 0.0 {
+            let _ = write!(
+                s,
+                ", uncertainty {} m",
+                num(f64::from(model.data.seafloor_uncertainty_m))
+            );
+        }
+    }
+    let _ = writeln!(s);
+    let kind = match &w.currents {
+        CurrentsSpec::None => "none".to_string(),
+        CurrentsSpec::Uniform { velocity } => {
+            format!("uniform ({} east, {} north m/s)", velocity[0], velocity[1])
+        }
+        CurrentsSpec::Gyres { seed, period_h, .. } => {
+            format!("gyres (seed {seed}, period {} h)", num(*period_h))
+        }
+        CurrentsSpec::Hycom { file } => format!("hycom ({file})"),
+    };
+    let _ = write!(s, "currents   {kind}");
+    if let Some(model) = model {
+        let c = &model.data.currents;
+        let _ = write!(
+            s,
+            ", max {:.3} m/s, {} depth level(s), {} time slice(s)",
+            model.max_current_mps,
+            c.depths_m.len(),
+            c.times_s.len()
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "obstacles  {}", w.obstacles.len());
+    for (i, o) in w.obstacles.iter().enumerate() {
+        let _ = match o {
+            ObstacleSpec::Sphere { center, radius } => writeln!(
+                s,
+                "  [{i}] sphere centre ({}, {}, {}) radius {} m",
+                num(center[0]),
+                num(center[1]),
+                num(center[2]),
+                num(*radius)
+            ),
+            ObstacleSpec::Box { min, max } => writeln!(
+                s,
+                "  [{i}] box x {} y {} depth {}",
+                range(min[0], max[0]),
+                range(min[1], max[1]),
+                range(min[2], max[2])
+            ),
+        };
+    }
+}
+
+fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
+    let m = &c.file.mission;
+    let mut s = String::new();
+    let _ = writeln!(s, "mission    {} ({})", m.name, c.file.path.display());
+    world_lines(&mut s, m, c.world.as_ref());
+    let _ = writeln!(s, "areas      {} (proposition order)", m.areas.len());
+    let width = m.areas.keys().map(String::len).max().unwrap_or(0);
+    for (i, (name, a)) in m.areas.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  p{i:<2} {name:<width$}  x {}  y {}  depth {}",
+            range(a.min[0], a.max[0]),
+            range(a.min[1], a.max[1]),
+            range(a.min[2], a.max[2])
+        );
+    }
+    if let Some(v) = &m.vehicle {
+        let st = &v.start;
+        let _ = writeln!(
+            s,
+            "vehicle    start ({}, {}, depth {}) heading {} deg speed {} m/s",
+            num(st.x),
+            num(st.y),
+            num(st.depth),
+            num(st.heading),
+            num(st.speed)
+        );
+        let _ = writeln!(
+            s,
+            "           cruise {} m/s, max {} m/s, accel {} / decel {} m/s^2, turn {} deg/s, depth rate {} m/s",
+            num(v.cruise_speed),
+            num(v.max_speed),
+            v.max_accel,
+            v.max_decel,
+            v.max_turn_rate,
+            v.max_depth_rate
+        );
+        let _ = writeln!(
+            s,
+            "           altitude band {} m, clearance {} m, dt {} s{}",
+            range(v.altitude[0], v.altitude[1]),
+            num(v.clearance),
+            v.dt,
+            v.endurance
+                .map(|e| format!(", endurance {} s", num(e)))
+                .unwrap_or_default()
+        );
+    } else {
+        let _ = writeln!(s, "vehicle    none");
+    }
+    let _ = writeln!(s, "spec       {}", m.spec);
+    let _ = writeln!(
+        s,
+        "DFA        propositions: {}",
+        spec.propositions.join(" ")
+    );
+    let n = m.areas.len();
+    let _ = match &spec.full {
+        Ok(d) => writeln!(
+            s,
+            "           {} states over the full alphabet (2^{n} letters)",
+            d.num_states()
+        ),
+        Err(e) => writeln!(
+            s,
+            "           full alphabet (2^{n} letters): not built ({e})"
+        ),
+    };
+    if let Some(w) = &spec.world {
+        let _ = writeln!(
+            s,
+            "           {} states over the world alphabet ({} letters)",
+            w.num_states(),
+            w.letters().len()
+        );
+    }
+    let _ = writeln!(
+        s,
+        "           {}",
+        if spec.satisfiable {
+            "satisfiable"
+        } else {
+            "UNSATISFIABLE: no trace of the world's labels is accepted"
+        }
+    );
+    s
+}
