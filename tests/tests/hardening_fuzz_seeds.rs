@@ -175,3 +175,20 @@ fn ltl_compile_seeds() {
         seed("ltl_compile", name, &bytes);
     }
 }
+
+#[test]
+fn mission_load_seeds() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    let mut n = 0;
+    for name in ["starter", "coverage-3", "ordered-4", "ompl-sequence-10"] {
+        let text = std::fs::read(dir.join(format!("{name}.toml"))).unwrap();
+        seed("mission_load", name, &text);
+        n += 1;
+    }
+    seed(
+        "mission_load",
+        "smoke",
+        smoke_world::SMOKE_MISSION.as_bytes(),
+    );
+    assert_eq!(n, 4);
+}
