@@ -13,7 +13,6 @@ use auvplan_core::decomposition::{
 };
 use auvplan_core::dfa::{Dfa, DfaParts};
 use auvplan_core::error::{DecodeError, Section};
-use auvplan_core::le::SinkExt;
 use auvplan_core::tables::{self, CapacityId, Container, MAGIC, Tables, crc32};
 use auvplan_core::world::{AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts};
 
