@@ -192,3 +192,17 @@ fn mission_load_seeds() {
     );
     assert_eq!(n, 4);
 }
+
+/// A whole mission's tables, small: the smoke world with a 40-sample roadmap.
+#[test]
+fn planner_seeds() {
+    let text = format!(
+        "{}\n[planner]\nsamples = 40\nneighbors = 6\n",
+        smoke_world::SMOKE_MISSION
+    );
+    let m: auvplan::mission::Mission = toml::from_str(&text).unwrap();
+    let built = auvplan::plan::build_tables(&m, None).unwrap();
+    auvplan_core::tables::MissionTables::decode(&built.bytes).unwrap();
+    assert!(built.bytes.len() < 64 * 1024, "{} bytes", built.bytes.len());
+    seed("planner", "smoke", &built.bytes);
+}
