@@ -8,12 +8,19 @@ use auvplan::ltl::{self, Limits, LtlError};
 use auvplan_core::dfa::Dfa as CoreDfa;
 use libfuzzer_sys::fuzz_target;
 
-/// Small enough that the worst input compiles in milliseconds.
-const LIMITS: Limits = Limits {
-    max_states: 256,
-    max_bdd_nodes: 1 << 14,
-    max_atoms: 64,
-};
+/// Small enough that the worst input compiles in milliseconds; any cap added later
+/// keeps its default.
+#[allow(clippy::needless_update)]
+fn limits() -> Limits {
+    Limits {
+        max_states: 256,
+        max_bdd_nodes: 1 << 14,
+        max_atoms: 64,
+        max_edges: 1 << 12,
+        max_transitions: 1 << 16,
+        ..Limits::default()
+    }
+}
 
 /// Props for binding: the formula's own plus one spare, so a label bit the formula
 /// does not use is exercised.
@@ -62,11 +69,11 @@ fuzz_target!(|data: &[u8]| {
     let refs: Vec<&str> = owned.iter().map(String::as_str).collect();
     let all: Vec<u64> = (0..1u64 << refs.len()).collect();
 
-    let symbolic = ltl::compile_formula(&f, &refs, &LIMITS);
+    let symbolic = ltl::compile_formula(&f, &refs, &limits());
     if let Ok(d) = &symbolic {
         let _ = (d.to_text(), d.to_hoa(text), d.to_dot(text));
     }
-    let dense = match ltl::compile_over(&f, &refs, &all, &LIMITS) {
+    let dense = match ltl::compile_over(&f, &refs, &all, &limits()) {
         Ok(d) => d,
         Err(e) => {
             let _ = e.to_string();

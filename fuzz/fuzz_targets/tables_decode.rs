@@ -1,5 +1,6 @@
 //! Any bytes, with or without a valid CRC, must decode to an error or to tables that
-//! can be stepped without a panic.
+//! can be stepped without a panic; whole mission tables must keep the promises of
+//! their cross-checks.
 #![no_main]
 
 use auvplan_core::tables::{Tables, crc32};
@@ -13,6 +14,31 @@ fn exercise(bytes: &[u8]) {
             let letter = dfa.letter(*b as usize % dfa.num_letters()).unwrap_or(0);
             z = dfa.step(z, letter).unwrap_or(z);
             let _ = (dfa.is_accepting(z), dfa.distance(z), dfa.prop_name(i));
+        }
+        // A whole mission's tables: the cross-checks promise that every region's label
+        // steps the DFA from any state, and that the areas are the propositions.
+        if let Ok(m) = t.mission() {
+            assert_eq!(m.world.num_areas(), m.dfa.num_props());
+            let dec = &m.decomposition;
+            for r in 0..dec.num_regions() {
+                let label = dec.label(r as u16).expect("region in range");
+                let z = (r % m.dfa.num_states()) as u16;
+                m.dfa
+                    .step(z, label)
+                    .expect("region label outside the DFA's alphabet");
+                for (nb, len) in dec.neighbors(r as u16) {
+                    assert!((nb as usize) < dec.num_regions() && len > 0.0);
+                }
+            }
+            let b = m.world.bounds();
+            for (i, k) in bytes.iter().take(16).enumerate() {
+                let f = *k as f32 / 255.0;
+                let x = b.x_m[0] + (b.x_m[1] - b.x_m[0]) * f;
+                let y = b.y_m[0] + (b.y_m[1] - b.y_m[0]) * (1.0 - f) + i as f32;
+                if let Some(r) = dec.region_at(x, y) {
+                    assert!((r as usize) < dec.num_regions());
+                }
+            }
         }
     }
 }

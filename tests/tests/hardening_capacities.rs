@@ -432,3 +432,52 @@ fn every_section_error_names_its_section() {
     let e = Decomposition::decode(&decomposition_body(2, 1, (1025, 1024))).unwrap_err();
     assert!(e.to_string().starts_with("decomposition section"), "{e}");
 }
+
+/// The densest decomposition the edge capacity allows (a complete graph of 362
+/// regions, 130682 directed edges) decodes. Its validation pairs every edge with its
+/// reverse by scanning neighbour lists, so this is also the decode-time worst case; the
+/// time is printed (`--nocapture`) for the record.
+#[test]
+fn decomposition_at_edge_capacity_decodes() {
+    let n = 362usize;
+    let centers = vec![[1.0f32, 1.0]; n];
+    let labels = vec![0u64; n];
+    let mut adj_start = vec![0u32];
+    let mut adj = Vec::new();
+    for a in 0..n {
+        adj.extend((0..n).filter(|&b| b != a).map(|b| b as u16));
+        adj_start.push(adj.len() as u32);
+    }
+    assert!(adj.len() <= MAX_REGION_EDGES);
+    let adj_len = vec![1.0f32; adj.len()];
+    let cells = vec![0u16; 4];
+    let mut out = VecSink::default();
+    DecompositionParts {
+        kind: DecompositionKind::Prm,
+        grid: RegionGrid {
+            nx: 2,
+            ny: 2,
+            x0_m: 0.0,
+            y0_m: 0.0,
+            dx_m: 1.0,
+            dy_m: 1.0,
+        },
+        centers: &centers,
+        labels: &labels,
+        adj_start: &adj_start,
+        adj: &adj,
+        adj_len_m: &adj_len,
+        cells: &cells,
+    }
+    .emit(&mut out)
+    .unwrap();
+    let t = std::time::Instant::now();
+    let d = Decomposition::decode(&out.0).unwrap();
+    eprintln!(
+        "decomposition decode, {} regions, {} edges: {:.3} s",
+        n,
+        adj.len(),
+        t.elapsed().as_secs_f64()
+    );
+    assert_eq!(d.num_edges(), adj.len());
+}

@@ -205,4 +205,5 @@ fn planner_seeds() {
     auvplan_core::tables::MissionTables::decode(&built.bytes).unwrap();
     assert!(built.bytes.len() < 64 * 1024, "{} bytes", built.bytes.len());
     seed("planner", "smoke", &built.bytes);
+    seed("tables_decode", "smoke-mission", &built.bytes);
 }
