@@ -3,6 +3,9 @@
 
 pub mod compile;
 pub mod decompose;
+pub mod export;
+pub mod geo;
+pub mod import;
 pub mod ltl;
 pub mod mission;
 pub mod plan;
