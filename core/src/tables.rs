@@ -30,6 +30,8 @@ pub const MAGIC: [u8; 4] = *b"AUVT";
 pub const FORMAT_VERSION: u16 = 1;
 const PREAMBLE_LEN: usize = 10;
 const CRC_LEN: usize = 4;
+/// Capacity declarations one header can hold.
+const MAX_NEEDS: usize = 16;
 const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
 /// CRC-32 (ISO-HDLC, as zlib) of `bytes`.
@@ -105,14 +107,42 @@ pub struct SectionEntry {
 
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 struct Header {
-    needs: Vec<Need, 16>,
+    needs: Vec<Need, MAX_NEEDS>,
     sections: Vec<SectionEntry, MAX_SECTIONS>,
+}
+
+/// A header too big for this core's lists, said as such: a header that decodes with
+/// roomier lists names the list and its limit instead of "malformed".
+fn over_capacity(header_bytes: &[u8]) -> Option<DecodeError> {
+    #[derive(Deserialize)]
+    struct Loose {
+        needs: Vec<Need, 64>,
+        sections: Vec<SectionEntry, 64>,
+    }
+    let (loose, _) = postcard::take_from_bytes::<Loose>(header_bytes).ok()?;
+    let cap = |field, value: usize, capacity: usize| {
+        DecodeError::new(
+            Section::Header,
+            field,
+            K::ExceedsCapacity {
+                value: value as u64,
+                capacity: capacity as u64,
+            },
+        )
+    };
+    if loose.sections.len() > MAX_SECTIONS {
+        return Some(cap("sections", loose.sections.len(), MAX_SECTIONS));
+    }
+    if loose.needs.len() > MAX_NEEDS {
+        return Some(cap("needs", loose.needs.len(), MAX_NEEDS));
+    }
+    None
 }
 
 /// A checked tables file: CRC verified, header decoded, section bounds validated.
 #[derive(Debug, Clone)]
 pub struct Container<'a> {
-    needs: Vec<Need, 16>,
+    needs: Vec<Need, MAX_NEEDS>,
     sections: Vec<(Section, &'a [u8]), MAX_SECTIONS>,
     total_len: usize,
 }
@@ -165,7 +195,10 @@ impl<'a> Container<'a> {
         let header_len: u32 = r.scalar("header_len")?;
         let header_bytes = r.bytes("header", header_len as usize)?;
         let mut hr = Reader::new(Section::Header, header_bytes);
-        let header: Header = hr.postcard("header")?;
+        let header: Header = match hr.postcard("header") {
+            Ok(h) => h,
+            Err(e) => return Err(over_capacity(header_bytes).unwrap_or(e)),
+        };
         hr.finish()?;
         let body_len = r.remaining();
         let body = r.bytes("body", body_len)?;

@@ -209,13 +209,13 @@ pub fn propagate_with(
 ) {
     let dt = params.dt_s;
 
-    let want_speed = helm.speed_mps.clamp(0.0, params.max_speed_mps);
+    let want_speed = helm.speed_mps.max(0.0).min(params.max_speed_mps);
     let want_speed = if want_speed.is_finite() {
         want_speed
     } else {
         0.0
     };
-    let speed0 = s.speed_mps.clamp(0.0, params.max_speed_mps);
+    let speed0 = s.speed_mps.max(0.0).min(params.max_speed_mps);
     let speed0 = if speed0.is_finite() { speed0 } else { 0.0 };
     let speed = if want_speed > speed0 {
         want_speed.min(speed0 + params.max_accel_mps2 * dt)
@@ -225,7 +225,9 @@ pub fn propagate_with(
 
     let max_turn = params.turn_rate_limit_rad_s(speed0) * dt;
     let h0 = wrap_heading_rad(s.heading_rad);
-    let turn = heading_diff_rad(helm.heading_rad, h0).clamp(-max_turn, max_turn);
+    let turn = heading_diff_rad(helm.heading_rad, h0)
+        .max(-max_turn)
+        .min(max_turn);
     let heading = wrap_heading_rad(h0 + turn);
 
     let want_depth = helm.depth_m.max(0.0);
@@ -235,7 +237,7 @@ pub fn propagate_with(
         s.depth_m
     };
     let max_dz = params.max_depth_rate_mps * dt;
-    let depth = s.depth_m + (want_depth - s.depth_m).clamp(-max_dz, max_dz);
+    let depth = s.depth_m + (want_depth - s.depth_m).max(-max_dz).min(max_dz);
 
     let [cu, cv] = current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
     let v = 0.5 * (speed0 + speed);

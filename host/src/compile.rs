@@ -6,16 +6,12 @@ use std::path::Path;
 use auvplan_core::Section;
 use auvplan_core::tables::{Container, MissionTables, Tables};
 
-use crate::mission::load_valid_mission;
 use crate::plan::{PlanError, build_tables};
 
 /// Compiles a mission file into a tables file at `out`; returns a one-line summary.
 pub fn compile_to_file(mission: &Path, out: &Path) -> Result<String, PlanError> {
-    let checked = load_valid_mission(mission).map_err(|e| PlanError {
-        exit_code: 2,
-        message: e.to_string(),
-    })?;
-    let built = build_tables(&checked.file.mission, None)?;
+    let m = crate::plan::load_mission(&mission.to_string_lossy())?;
+    let built = build_tables(&m, None)?;
     // Decode what we are about to hand the vehicle, exactly as it will.
     MissionTables::decode(&built.bytes).map_err(|e| PlanError {
         exit_code: 2,

@@ -372,9 +372,42 @@ pub fn status_text(run: &PlanRun) -> String {
     if run.timed_out {
         return "time limit reached".into();
     }
-    match run.status {
+    status_message(run.status)
+}
+
+/// A planner status in words, for people and for plan.json.
+pub fn status_message(status: PlannerStatus) -> String {
+    use auvplan_core::planner::StartProblem as S;
+    match status {
         PlannerStatus::Solved => "solved".into(),
-        s => format!("{s:?}"),
+        PlannerStatus::BudgetExhausted | PlannerStatus::Improving => {
+            "iteration budget exhausted".into()
+        }
+        PlannerStatus::IterationLimit => "iteration limit reached without a plan".into(),
+        PlannerStatus::InfeasibleStart(S::Invalid) => {
+            "infeasible start: the start state breaks a constraint (bounds, altitude band, obstacle)".into()
+        }
+        PlannerStatus::InfeasibleStart(S::OutsideRoadmap) => {
+            "infeasible start: the start lies outside every roadmap region".into()
+        }
+        PlannerStatus::InfeasibleStart(S::DeadDfaState) => {
+            "spec unsatisfiable from the start: the start's label already makes it false".into()
+        }
+        PlannerStatus::InfeasibleStart(S::RecoveryOutsideRoadmap) => {
+            "the recovery point lies outside every roadmap region".into()
+        }
+        PlannerStatus::Unsatisfiable => {
+            "unsatisfiable on this roadmap: no accepting abstract state is reachable from the start".into()
+        }
+        PlannerStatus::EnduranceExceeded => "no plan within the vehicle's endurance".into(),
+        PlannerStatus::CapacityExhausted(c) => format!("capacity exhausted: {c:?}"),
+        PlannerStatus::BadTables(p) => format!("tables do not fit together: {p:?}"),
+        PlannerStatus::VerifyFailed(e) => {
+            format!("the verifier rejected the plan (a planner bug, please report): {e:?}")
+        }
+        PlannerStatus::ExtractionFailed(e) => {
+            format!("re-simulating the plan failed (a planner bug, please report): {e:?}")
+        }
     }
 }
 
@@ -572,11 +605,18 @@ pub fn plan_svg(d: &Decoded<'_>, decomposition: Option<&Decomp>, run: &PlanRun) 
     s
 }
 
-/// Reads and validates a mission file; errors name the file, line, column and field.
+/// Reads and validates a mission file and its spec; errors name the file, line,
+/// column and field. An unsatisfiable spec is exit status 1.
 pub fn load_mission(path: &str) -> Result<Mission, PlanError> {
-    crate::mission::load_valid_mission(std::path::Path::new(path))
-        .map(|c| c.file.mission)
-        .map_err(|e| PlanError::input(e.to_string()))
+    let checked = crate::mission::check::check_mission(std::path::Path::new(path))
+        .map_err(|e| PlanError::input(e.to_string()))?;
+    if !checked.satisfiable() {
+        return Err(PlanError {
+            exit_code: 1,
+            message: format!("{path}: spec: unsatisfiable over this world: no trace is accepted"),
+        });
+    }
+    Ok(checked.mission.file.mission)
 }
 
 /// Everything `auvplan plan` does, returning plan.json and the SVG.
@@ -619,9 +659,13 @@ pub fn plan_file(
             time_limit_s.unwrap_or(m.planner.time_limit),
         )
     };
-    let run = plan_tables(&bytes, seed, limit)?;
+    let in_file = |e: PlanError| PlanError {
+        exit_code: e.exit_code,
+        message: format!("{path}: {}", e.message),
+    };
+    let run = plan_tables(&bytes, seed, limit).map_err(in_file)?;
     let planning_time_s = t0.elapsed().as_secs_f64();
-    let d = decode_tables(&bytes)?;
+    let d = decode_tables(&bytes).map_err(in_file)?;
     let json = plan_json(&name, origin, &d, &run, planning_time_s);
     let svg = match &mission {
         Some(m) => plan_world_svg(m, decomp.as_ref(), &run)?,

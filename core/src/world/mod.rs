@@ -520,6 +520,15 @@ impl<'a> World<'a> {
 
         let na: u8 = r.scalar("areas.count")?;
         let na = na as usize;
+        if na > MAX_AREAS {
+            return Err(r.err(
+                "areas.count",
+                K::ExceedsCapacity {
+                    value: na as u64,
+                    capacity: MAX_AREAS as u64,
+                },
+            ));
+        }
         let area_values = coord_array(&mut r, "areas.values", na * 6, MAX_AREAS * 6)?;
         for i in 0..na {
             let val = |k: usize| area_values.get(i * 6 + k).unwrap_or(0.0);
