@@ -27,6 +27,7 @@ pub mod capacity;
 pub mod dfa;
 pub mod error;
 pub mod le;
+pub mod link;
 pub mod tables;
 pub mod vehicle;
 pub mod world;

@@ -1,1 +1,14 @@
-//! The vehicle computer, emulated as a host process.
+//! The vehicle computer, emulated as a host process: the auvplan core in memory
+//! allocated once at start, behind the iceoryx2 link.
+//!
+//! [`firmware`] is the mission logic and the main loop body, [`follow`] turns a plan
+//! into set-points, [`checkpoint`] is the emulated non-volatile storage, [`wire`] and
+//! [`transport`] are the iceoryx2 side shared with the host tools, and [`ipc`] connects
+//! the loop body to the services.
+
+pub mod checkpoint;
+pub mod firmware;
+pub mod follow;
+pub mod ipc;
+pub mod transport;
+pub mod wire;

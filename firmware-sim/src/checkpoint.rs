@@ -1,0 +1,239 @@
+//! The vehicle computer's non-volatile storage, emulated by files in `--state-dir`.
+//!
+//! Two files: `tables.auvt` (the accepted tables, written once per upload) and
+//! `progress.bin` (a 64-byte record: mission id, mode, DFA state, counters, last nav
+//! time; written whenever one of them changes). Each is written to a temporary file,
+//! synced and renamed over the old one, so a crash at any moment leaves either the old
+//! or the new file, never a torn one. The progress record carries a CRC and the
+//! mission id of the tables it belongs to; a record that fails either check is ignored.
+//!
+//! Paths are built once at start: saving allocates nothing (std turns short paths into
+//! C strings on the stack).
+
+use std::fs::{self, File};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+
+use auvplan_core::link::{Mode, StatusError};
+use auvplan_core::tables::crc32;
+
+const MAGIC: [u8; 4] = *b"AUVP";
+const VERSION: u32 = 1;
+pub const PROGRESS_LEN: usize = 64;
+
+/// What the vehicle needs to resume a mission after a restart. The plan itself is not
+/// kept: the vehicle re-plans from its navigation and this DFA state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// CRC32 of the tables file this record belongs to.
+    pub mission_id: u32,
+    pub mode: Mode,
+    pub last_error: StatusError,
+    pub dfa_state: u16,
+    /// The DFA has read the first navigated label.
+    pub dfa_started: bool,
+    pub replans: u32,
+    pub uploads_accepted: u32,
+    pub uploads_rejected: u32,
+    pub restarts: u32,
+    pub last_nav_t_s: f32,
+}
+
+impl Progress {
+    pub fn encode(&self) -> [u8; PROGRESS_LEN] {
+        let mut b = [0u8; PROGRESS_LEN];
+        let words: [u32; 12] = [
+            u32::from_le_bytes(MAGIC),
+            VERSION,
+            self.mission_id,
+            self.mode.code(),
+            self.last_error.code(),
+            u32::from(self.dfa_state),
+            u32::from(self.dfa_started),
+            self.replans,
+            self.uploads_accepted,
+            self.uploads_rejected,
+            self.restarts,
+            self.last_nav_t_s.to_bits(),
+        ];
+        for (chunk, w) in b.chunks_exact_mut(4).zip(words) {
+            chunk.copy_from_slice(&w.to_le_bytes());
+        }
+        let crc = crc32(&b[..PROGRESS_LEN - 4]);
+        b[PROGRESS_LEN - 4..].copy_from_slice(&crc.to_le_bytes());
+        b
+    }
+
+    pub fn decode(b: &[u8]) -> Option<Progress> {
+        if b.len() != PROGRESS_LEN {
+            return None;
+        }
+        let (body, crc) = b.split_at(PROGRESS_LEN - 4);
+        if crc32(body).to_le_bytes() != crc {
+            return None;
+        }
+        let w = |i: usize| {
+            body.get(i * 4..i * 4 + 4)
+                .and_then(|s| s.try_into().ok())
+                .map(u32::from_le_bytes)
+        };
+        if w(0)? != u32::from_le_bytes(MAGIC) || w(1)? != VERSION {
+            return None;
+        }
+        let last_nav_t_s = f32::from_bits(w(11)?);
+        Some(Progress {
+            mission_id: w(2)?,
+            mode: Mode::from_code(w(3)?)?,
+            last_error: StatusError::from_code(w(4)?)?,
+            dfa_state: u16::try_from(w(5)?).ok()?,
+            dfa_started: match w(6)? {
+                0 => false,
+                1 => true,
+                _ => return None,
+            },
+            replans: w(7)?,
+            uploads_accepted: w(8)?,
+            uploads_rejected: w(9)?,
+            restarts: w(10)?,
+            last_nav_t_s: if last_nav_t_s.is_finite() { last_nav_t_s } else { 0.0 },
+        })
+    }
+}
+
+/// The state directory.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    dir: PathBuf,
+    tables: PathBuf,
+    tables_tmp: PathBuf,
+    progress: PathBuf,
+    progress_tmp: PathBuf,
+}
+
+fn write_atomic(dir: &Path, tmp: &Path, dst: &Path, bytes: &[u8]) -> io::Result<()> {
+    {
+        let mut f = File::create(tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    fs::rename(tmp, dst)?;
+    // Make the rename itself durable.
+    File::open(dir)?.sync_all()
+}
+
+impl Checkpoint {
+    pub fn open(dir: &Path) -> io::Result<Self> {
+        fs::create_dir_all(dir)?;
+        Ok(Checkpoint {
+            dir: dir.to_path_buf(),
+            tables: dir.join("tables.auvt"),
+            tables_tmp: dir.join("tables.auvt.tmp"),
+            progress: dir.join("progress.bin"),
+            progress_tmp: dir.join("progress.bin.tmp"),
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn save_tables(&self, bytes: &[u8]) -> io::Result<()> {
+        write_atomic(&self.dir, &self.tables_tmp, &self.tables, bytes)
+    }
+
+    pub fn save_progress(&self, p: &Progress) -> io::Result<()> {
+        write_atomic(&self.dir, &self.progress_tmp, &self.progress, &p.encode())
+    }
+
+    /// Reads the saved tables into `buf`; `Ok(None)` when there are none, an error when
+    /// they do not fit.
+    pub fn load_tables(&self, buf: &mut [u8]) -> io::Result<Option<usize>> {
+        let mut f = match File::open(&self.tables) {
+            Ok(f) => f,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e),
+        };
+        let len = f.metadata()?.len();
+        if len > buf.len() as u64 {
+            return Err(io::Error::other(format!(
+                "{}: {len} bytes exceed the tables buffer of {} bytes",
+                self.tables.display(),
+                buf.len()
+            )));
+        }
+        let n = len as usize;
+        f.read_exact(buf.get_mut(..n).unwrap_or(&mut []))?;
+        Ok(Some(n))
+    }
+
+    pub fn load_progress(&self) -> Option<Progress> {
+        let mut b = [0u8; PROGRESS_LEN + 1];
+        let mut f = File::open(&self.progress).ok()?;
+        let mut n = 0;
+        while n < b.len() {
+            match f.read(&mut b[n..]) {
+                Ok(0) => break,
+                Ok(k) => n += k,
+                Err(_) => return None,
+            }
+        }
+        Progress::decode(b.get(..n)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Progress {
+        Progress {
+            mission_id: 0xabcd_0123,
+            mode: Mode::Executing,
+            last_error: StatusError::StaleNav,
+            dfa_state: 3,
+            dfa_started: true,
+            replans: 2,
+            uploads_accepted: 1,
+            uploads_rejected: 4,
+            restarts: 1,
+            last_nav_t_s: 123.5,
+        }
+    }
+
+    #[test]
+    fn progress_round_trips_and_rejects_any_corruption() {
+        let p = sample();
+        let b = p.encode();
+        assert_eq!(Progress::decode(&b), Some(p));
+        for i in 0..PROGRESS_LEN {
+            let mut c = b;
+            c[i] ^= 0x10;
+            assert_eq!(Progress::decode(&c), None, "byte {i}");
+        }
+        assert_eq!(Progress::decode(&b[..10]), None);
+    }
+
+    #[test]
+    fn files_survive_a_reopen_and_leave_no_temporaries() {
+        let dir = std::env::temp_dir().join(format!("auvplan-ckpt-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let c = Checkpoint::open(&dir).unwrap();
+        let mut buf = [0u8; 16];
+        assert_eq!(c.load_tables(&mut buf).unwrap(), None);
+        assert_eq!(c.load_progress(), None);
+        c.save_tables(b"tables!").unwrap();
+        c.save_progress(&sample()).unwrap();
+        let c2 = Checkpoint::open(&dir).unwrap();
+        assert_eq!(c2.load_tables(&mut buf).unwrap(), Some(7));
+        assert_eq!(&buf[..7], b"tables!");
+        assert_eq!(c2.load_progress(), Some(sample()));
+        let mut small = [0u8; 3];
+        assert!(c2.load_tables(&mut small).is_err());
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,676 @@
+//! The vehicle computer's mission logic, independent of the transport.
+//!
+//! [`cycle`] is the body of the main loop: serve at most one upload request, read the
+//! navigation, track the DFA, plan or follow the plan, answer with a helm set-point and
+//! publish the status. It works on storage allocated once at start ([`Buffers`]) and
+//! allocates nothing itself, which the `no_alloc` integration test checks.
+//!
+//! Modes (see [`Mode`]):
+//! - `idle`: no mission; every navigation message is answered with the hold set-point.
+//! - `planning`: a mission is loaded and the planner runs from the current navigation
+//!   and DFA state. The answer to the navigation message the search started from is
+//!   held back until the search ends, so a lock-step simulator waits for the plan
+//!   instead of drifting away from its start.
+//! - `executing`: the follower turns the plan into set-points; leaving the plan by more
+//!   than `replan_cross_track_m`, or a DFA state the plan does not expect there, starts
+//!   a re-plan from the current state.
+//! - `safe`: stale navigation (no message for `stale_wall_s` of wall clock while none
+//!   is owed an answer), no plan found, or a dead DFA state. Set-point: hold the
+//!   heading and depth at which safe was entered, zero speed. Navigation coming back
+//!   (or, after "no plan", `retry_s` of vehicle time) re-plans; a dead DFA stays safe.
+//! - `done`: the spec holds; hold heading and depth at zero speed.
+//! - `aborted`: by the operator; zero speed and ascend to the surface (depth 0).
+//!
+//! A jump in the vehicle's clock of more than `stale_nav_s` between two messages (or
+//! back in time: the simulator restarted) also counts as stale navigation: the vehicle
+//! was unobserved, so the plan is dropped and re-planned from the new state.
+
+use auvplan_core::dfa::{StateId, UNREACHABLE};
+use auvplan_core::link::{
+    Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
+    UploadRequest,
+};
+use auvplan_core::tables::{Tables, crc32};
+use auvplan_core::vehicle::{Helm, VehicleState};
+
+use crate::checkpoint::{Checkpoint, Progress};
+use crate::follow::{FollowSettings, PlanPoint, PlanView, follow};
+
+/// Outcome of one planner call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanProgress {
+    /// More budget needed.
+    Working,
+    /// A plan is ready in `plan()`.
+    Found,
+    /// No plan from this start (the budget or the search is exhausted).
+    Failed,
+}
+
+/// The planner as the firmware drives it: one mission's tables, storage held inside.
+pub trait MissionPlanner {
+    type Plan: PlanView + ?Sized;
+    /// Starts a search from `start` with the DFA in `dfa_state` (the label at `start`
+    /// already read); `attempt` counts searches this mission, to vary the seed.
+    fn begin(&mut self, start: &VehicleState, dfa_state: StateId, attempt: u32);
+    /// Spends at most `budget` iterations.
+    fn step(&mut self, budget: u32) -> PlanProgress;
+    /// The last plan found (empty before).
+    fn plan(&self) -> &Self::Plan;
+}
+
+/// What the firmware reads from the mission's tables.
+pub trait MissionModel {
+    fn tables(&self) -> &Tables<'_>;
+    /// The areas holding a position.
+    fn label(&self, s: &VehicleState) -> u64;
+}
+
+/// A mission whose tables describe no world: every position is outside every area.
+#[derive(Debug)]
+pub struct DfaOnly<'t>(pub Tables<'t>);
+
+impl MissionModel for DfaOnly<'_> {
+    fn tables(&self) -> &Tables<'_> {
+        &self.0
+    }
+    fn label(&self, _: &VehicleState) -> u64 {
+        0
+    }
+}
+
+/// The process's side of the link, as the loop body needs it.
+pub trait Io {
+    /// Seconds of wall clock since start.
+    fn wall_s(&self) -> f64;
+    /// The next navigation message, oldest first.
+    fn recv_nav(&mut self) -> Option<NavMsg>;
+    /// Answers at most one waiting upload request with `f`.
+    fn serve_request(&mut self, f: &mut dyn FnMut(&UploadRequest, &[u8]) -> UploadAck);
+    fn send_helm(&mut self, m: &HelmMsg);
+    fn send_status(&mut self, m: &StatusMsg);
+}
+
+/// Tunables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Largest gap in the vehicle clock between navigation messages, s.
+    pub stale_nav_s: f32,
+    /// Wall-clock silence after which navigation is stale, s.
+    pub stale_wall_s: f64,
+    /// Distance from the plan that triggers a re-plan, m.
+    pub replan_cross_track_m: f32,
+    /// Planner iterations per loop cycle (keeps uploads and aborts served while planning).
+    pub plan_budget: u32,
+    /// Searches per start before giving up to `safe`.
+    pub plan_attempts: u32,
+    /// Vehicle time in `safe` after "no plan" before trying again, s.
+    pub retry_s: f32,
+    /// Status publication period, wall s (also published with every helm).
+    pub status_period_s: f64,
+    pub follow: FollowSettings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            stale_nav_s: 5.0,
+            stale_wall_s: 2.0,
+            replan_cross_track_m: 40.0,
+            plan_budget: 200,
+            plan_attempts: 3,
+            retry_s: 30.0,
+            status_period_s: 0.1,
+            follow: FollowSettings::default(),
+        }
+    }
+}
+
+/// A tables buffer, allocated once at its full capacity.
+#[derive(Debug)]
+pub struct TablesBuf {
+    buf: Box<[u8]>,
+    len: usize,
+}
+
+impl TablesBuf {
+    pub fn new(capacity: usize) -> Self {
+        TablesBuf {
+            buf: vec![0u8; capacity].into_boxed_slice(),
+            len: 0,
+        }
+    }
+    pub fn bytes(&self) -> &[u8] {
+        self.buf.get(..self.len).unwrap_or(&[])
+    }
+    pub fn capacity(&self) -> usize {
+        self.buf.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+    /// Copies `src` in; `false` (and nothing copied) when it does not fit.
+    pub fn fill(&mut self, src: &[u8]) -> bool {
+        match self.buf.get_mut(..src.len()) {
+            Some(d) => {
+                d.copy_from_slice(src);
+                self.len = src.len();
+                true
+            }
+            None => false,
+        }
+    }
+    /// The whole buffer for a reader that reports the length it wrote.
+    pub fn raw_mut(&mut self) -> &mut [u8] {
+        &mut self.buf
+    }
+    pub fn set_len(&mut self, len: usize) {
+        self.len = len.min(self.buf.len());
+    }
+}
+
+/// The two tables buffers: the running mission's, and the one an upload is copied into
+/// and validated in, so a bad upload never touches the running mission.
+#[derive(Debug)]
+pub struct Buffers {
+    pub active: TablesBuf,
+    pub staging: TablesBuf,
+}
+
+impl Buffers {
+    pub fn new(max_tables_bytes: usize) -> Self {
+        Buffers {
+            active: TablesBuf::new(max_tables_bytes),
+            staging: TablesBuf::new(max_tables_bytes),
+        }
+    }
+    /// Makes the validated staging tables the active ones.
+    pub fn promote(&mut self) {
+        core::mem::swap(&mut self.active, &mut self.staging);
+        self.staging.clear();
+    }
+    pub fn bytes(&self) -> usize {
+        self.active.capacity() + self.staging.capacity()
+    }
+}
+
+/// What the outer loop must do after a cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cycle {
+    Continue,
+    /// An upload was accepted into staging: promote it and start the new mission.
+    NewMission,
+}
+
+/// The firmware's state between cycles.
+#[derive(Debug)]
+pub struct Firmware {
+    pub settings: Settings,
+    checkpoint: Option<Checkpoint>,
+    mode: Mode,
+    last_error: StatusError,
+    mission_id: u32,
+    dfa_state: StateId,
+    dfa_started: bool,
+    dfa_distance: u16,
+    replans: u32,
+    uploads_accepted: u32,
+    uploads_rejected: u32,
+    restarts: u32,
+    nav: Option<Nav>,
+    nav_wall_s: f64,
+    /// Sequence number of the navigation message still owed a helm answer.
+    owed: Option<u64>,
+    searching: bool,
+    attempt: u32,
+    /// Plan search failures since the last success.
+    failures: u32,
+    retry_at_s: f32,
+    step_index: usize,
+    plan_len: usize,
+    cross_track_m: f32,
+    hold: Helm,
+    helm_seq: u64,
+    status_seq: u64,
+    status_wall_s: f64,
+    dirty: bool,
+}
+
+impl Firmware {
+    pub fn new(settings: Settings, checkpoint: Option<Checkpoint>) -> Self {
+        Firmware {
+            settings,
+            checkpoint,
+            mode: Mode::Idle,
+            last_error: StatusError::None,
+            mission_id: 0,
+            dfa_state: 0,
+            dfa_started: false,
+            dfa_distance: UNREACHABLE,
+            replans: 0,
+            uploads_accepted: 0,
+            uploads_rejected: 0,
+            restarts: 0,
+            nav: None,
+            nav_wall_s: 0.0,
+            owed: None,
+            searching: false,
+            attempt: 0,
+            failures: 0,
+            retry_at_s: 0.0,
+            step_index: 0,
+            plan_len: 0,
+            cross_track_m: 0.0,
+            hold: Helm::default(),
+            helm_seq: 0,
+            status_seq: 0,
+            status_wall_s: f64::NEG_INFINITY,
+            dirty: false,
+        }
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    pub fn last_error(&self) -> StatusError {
+        self.last_error
+    }
+    pub fn dfa_state(&self) -> StateId {
+        self.dfa_state
+    }
+    pub fn replans(&self) -> u32 {
+        self.replans
+    }
+    pub fn mission_id(&self) -> u32 {
+        self.mission_id
+    }
+
+    /// Restores the checkpoint into `storage`; returns whether a mission was resumed.
+    /// Tables that no longer decode (or a progress record of other tables) are ignored.
+    pub fn restore(&mut self, active: &mut TablesBuf) -> Result<bool, String> {
+        let Some(c) = &self.checkpoint else {
+            return Ok(false);
+        };
+        let progress = c.load_progress();
+        let len = c
+            .load_tables(active.raw_mut())
+            .map_err(|e| format!("reading the checkpoint: {e}"))?;
+        let Some(len) = len else { return Ok(false) };
+        active.set_len(len);
+        let id = crc32(active.bytes());
+        if Tables::decode(active.bytes()).is_err() {
+            active.clear();
+            return Ok(false);
+        }
+        self.mission_id = id;
+        match progress.filter(|p| p.mission_id == id) {
+            Some(p) => {
+                self.mode = match p.mode {
+                    // Resume from wherever the vehicle is now.
+                    Mode::Executing | Mode::Planning | Mode::Safe => Mode::Planning,
+                    m => m,
+                };
+                if p.mode == Mode::Safe && p.last_error == StatusError::SpecViolated {
+                    self.mode = Mode::Safe;
+                }
+                self.last_error = p.last_error;
+                self.dfa_state = p.dfa_state;
+                self.dfa_started = p.dfa_started;
+                self.replans = p.replans;
+                self.uploads_accepted = p.uploads_accepted;
+                self.uploads_rejected = p.uploads_rejected;
+                self.restarts = p.restarts.saturating_add(1);
+            }
+            None => {
+                self.mode = Mode::Planning;
+                self.restarts = 1;
+            }
+        }
+        self.dirty = true;
+        Ok(true)
+    }
+
+    /// Starts the mission now in `storage.active` (after [`Cycle::NewMission`]).
+    pub fn start_mission<M: MissionModel>(&mut self, mission: &M, mission_id: u32) {
+        self.mission_id = mission_id;
+        self.mode = Mode::Planning;
+        self.last_error = StatusError::None;
+        self.dfa_state = mission.tables().dfa.initial();
+        self.dfa_started = false;
+        self.dfa_distance = mission.tables().dfa.distance(self.dfa_state).unwrap_or(UNREACHABLE);
+        self.replans = 0;
+        self.reset_plan();
+        self.dirty = true;
+    }
+
+    fn reset_plan(&mut self) {
+        self.searching = false;
+        self.attempt = 0;
+        self.failures = 0;
+        self.step_index = 0;
+        self.plan_len = 0;
+        self.cross_track_m = 0.0;
+    }
+
+    fn progress(&self) -> Progress {
+        Progress {
+            mission_id: self.mission_id,
+            mode: self.mode,
+            last_error: self.last_error,
+            dfa_state: self.dfa_state,
+            dfa_started: self.dfa_started,
+            replans: self.replans,
+            uploads_accepted: self.uploads_accepted,
+            uploads_rejected: self.uploads_rejected,
+            restarts: self.restarts,
+            last_nav_t_s: self.nav.map_or(0.0, |n| n.state.t_s),
+        }
+    }
+
+    fn set_mode(&mut self, mode: Mode) {
+        if mode != self.mode {
+            if matches!(mode, Mode::Safe | Mode::Done | Mode::Aborted) {
+                self.latch_hold(mode == Mode::Aborted);
+            }
+            self.mode = mode;
+            self.dirty = true;
+        }
+    }
+
+    fn latch_hold(&mut self, surface: bool) {
+        let s = self.nav.map(|n| n.state).unwrap_or_default();
+        self.hold = Helm {
+            heading_rad: s.heading_rad,
+            speed_mps: 0.0,
+            depth_m: if surface { 0.0 } else { s.depth_m.max(0.0) },
+        };
+    }
+
+    fn replan(&mut self, why: StatusError) {
+        if why != StatusError::None {
+            self.last_error = why;
+        }
+        self.replans = self.replans.saturating_add(1);
+        self.reset_plan();
+        self.latch_hold(false);
+        self.set_mode(Mode::Planning);
+        self.dirty = true;
+    }
+
+    /// Handles one upload request against the staging buffer.
+    fn on_request(
+        &mut self,
+        req: &UploadRequest,
+        payload: &[u8],
+        staging: &mut TablesBuf,
+    ) -> (UploadAck, bool) {
+        let cmd = match req.validate() {
+            Ok(c) => c,
+            Err(_) => return (UploadAck::bad_request(), false),
+        };
+        if cmd == Command::Abort {
+            if self.mode != Mode::Idle {
+                self.set_mode(Mode::Aborted);
+                self.latch_hold(true);
+                self.searching = false;
+            }
+            return (UploadAck::aborted(), false);
+        }
+        if cmd == Command::Upload && self.mode.is_active() {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (UploadAck::busy(self.mode), false);
+        }
+        // Copy first, then validate the copy: the client's shared memory could change
+        // under a decode that read it in place.
+        if !staging.fill(payload) {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (
+                UploadAck::too_large(payload.len() as u64, staging.capacity() as u64),
+                false,
+            );
+        }
+        let n = payload.len();
+        let bytes = staging.bytes();
+        if req.payload_len != n as u64 || req.payload_crc != crc32(bytes) {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (UploadAck::bad_request(), false);
+        }
+        if let Err(e) = Tables::decode(bytes) {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (UploadAck::decode_error(&e), false);
+        }
+        self.uploads_accepted = self.uploads_accepted.saturating_add(1);
+        let id = crc32(bytes);
+        let saved = match &self.checkpoint {
+            Some(c) => c.save_tables(bytes).is_ok(),
+            None => true,
+        };
+        if saved {
+            (UploadAck::accepted(id), true)
+        } else {
+            (UploadAck::accepted_not_saved(id), true)
+        }
+    }
+
+    /// Reads one navigation message: staleness, DFA tracking, done / dead.
+    fn on_nav<M: MissionModel>(&mut self, mission: Option<&M>, msg: &NavMsg, wall_s: f64) {
+        let nav = match msg.validate() {
+            Ok(n) => n,
+            Err(_) => {
+                self.last_error = StatusError::BadNav;
+                return;
+            }
+        };
+        let gap = self.nav.map(|p| nav.state.t_s - p.state.t_s);
+        let was_stale = self.mode == Mode::Safe && self.last_error == StatusError::StaleNav;
+        self.nav = Some(nav);
+        self.nav_wall_s = wall_s;
+        self.owed = Some(nav.seq);
+        let Some(mission) = mission else { return };
+        if matches!(self.mode, Mode::Idle | Mode::Done | Mode::Aborted) {
+            return;
+        }
+        let dfa = &mission.tables().dfa;
+        let label = mission.label(&nav.state);
+        let from = if self.dfa_started {
+            self.dfa_state
+        } else {
+            dfa.initial()
+        };
+        match dfa.step(from, label) {
+            Ok(z) => {
+                if z != self.dfa_state || !self.dfa_started {
+                    self.dirty = true;
+                }
+                self.dfa_state = z;
+                self.dfa_started = true;
+                self.dfa_distance = dfa.distance(z).unwrap_or(UNREACHABLE);
+            }
+            Err(_) => self.last_error = StatusError::UnknownLabel,
+        }
+        if dfa.is_accepting(self.dfa_state) {
+            self.searching = false;
+            self.set_mode(Mode::Done);
+            return;
+        }
+        if dfa.is_dead(self.dfa_state) {
+            self.searching = false;
+            self.last_error = StatusError::SpecViolated;
+            self.set_mode(Mode::Safe);
+            return;
+        }
+        let jumped = gap.is_some_and(|g| g > self.settings.stale_nav_s || g < 0.0);
+        if was_stale || (jumped && self.mode == Mode::Executing) {
+            self.replan(StatusError::StaleNav);
+        } else if jumped && self.mode == Mode::Planning && !self.searching {
+            self.last_error = StatusError::StaleNav;
+        }
+    }
+
+    /// Follows the plan from `nav`; `None` after starting a re-plan instead.
+    fn follow_plan<P: PlanView + ?Sized>(&mut self, plan: &P, nav: &Nav) -> Option<Helm> {
+        let Some(f) = follow(plan, self.step_index, &nav.state, &self.settings.follow) else {
+            self.replan(StatusError::None);
+            return None;
+        };
+        self.step_index = f.index;
+        self.cross_track_m = f.cross_track_m;
+        // The plan is still valid while it expects the DFA state we are in about here.
+        let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
+            .filter_map(|i| plan.point(i))
+            .any(|p: PlanPoint| p.dfa_state == self.dfa_state);
+        // Running off the end before the spec holds: the actual track missed an area.
+        if f.cross_track_m > self.settings.replan_cross_track_m || !expected || f.at_end {
+            self.replan(StatusError::None);
+            return None;
+        }
+        Some(f.helm)
+    }
+
+    /// Plans, follows and answers the owed navigation message.
+    fn drive<P: MissionPlanner + ?Sized>(&mut self, planner: Option<&mut P>, io: &mut dyn Io) {
+        let wall = io.wall_s();
+        // Stale navigation: silence we are not the cause of.
+        if self.owed.is_none()
+            && matches!(self.mode, Mode::Planning | Mode::Executing)
+            && self.nav.is_some()
+            && wall - self.nav_wall_s > self.settings.stale_wall_s
+        {
+            self.searching = false;
+            self.last_error = StatusError::StaleNav;
+            self.set_mode(Mode::Safe);
+        }
+        let Some(nav) = self.nav else { return };
+        let mut answer: Option<Helm> = None;
+        if let Some(planner) = planner {
+            if self.mode == Mode::Safe
+                && self.last_error == StatusError::NoPlan
+                && self.owed.is_some()
+                && nav.state.t_s >= self.retry_at_s
+            {
+                self.replan(StatusError::None);
+            }
+            if self.mode == Mode::Executing && self.owed.is_some() {
+                answer = self.follow_plan(planner.plan(), &nav);
+            }
+            if self.mode == Mode::Planning {
+                if !self.searching && self.owed.is_some() {
+                    planner.begin(&nav.state, self.dfa_state, self.attempt);
+                    self.attempt = self.attempt.saturating_add(1);
+                    self.searching = true;
+                }
+                if self.searching {
+                    match planner.step(self.settings.plan_budget) {
+                        PlanProgress::Working => return,
+                        PlanProgress::Found => {
+                            self.searching = false;
+                            self.failures = 0;
+                            self.plan_len = planner.plan().len();
+                            self.step_index = 0;
+                            self.last_error = StatusError::None;
+                            self.set_mode(Mode::Executing);
+                            // A plan that fails at once is followed next message.
+                            answer = self.follow_plan(planner.plan(), &nav);
+                        }
+                        PlanProgress::Failed => {
+                            self.searching = false;
+                            self.failures = self.failures.saturating_add(1);
+                            if self.failures >= self.settings.plan_attempts {
+                                self.last_error = StatusError::NoPlan;
+                                self.retry_at_s = nav.state.t_s + self.settings.retry_s;
+                                self.set_mode(Mode::Safe);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let Some(seq) = self.owed.take() else { return };
+        if self.mode == Mode::Idle {
+            self.latch_hold(false);
+        }
+        let (helm, mode) = match answer {
+            Some(h) => (h, HelmMode::Mission),
+            None => (self.hold, HelmMode::Safe),
+        };
+        self.helm_seq += 1;
+        io.send_helm(&HelmMsg::new(self.helm_seq, seq, nav.state.t_s, &helm, mode));
+        self.publish_status(io, true);
+    }
+
+    fn publish_status(&mut self, io: &mut dyn Io, force: bool) {
+        let wall = io.wall_s();
+        if !force && wall - self.status_wall_s < self.settings.status_period_s {
+            return;
+        }
+        self.status_wall_s = wall;
+        self.status_seq += 1;
+        let nav_t = self.nav.map_or(0.0, |n| n.state.t_s);
+        io.send_status(&StatusMsg {
+            seq: self.status_seq,
+            t_s: nav_t,
+            mode: self.mode.code(),
+            dfa_state: u32::from(self.dfa_state),
+            dfa_distance: u32::from(self.dfa_distance),
+            replans: self.replans,
+            plan_steps: self.plan_len as u32,
+            step_index: self.step_index as u32,
+            last_error: self.last_error.code(),
+            mission_id: self.mission_id,
+            uploads_accepted: self.uploads_accepted,
+            uploads_rejected: self.uploads_rejected,
+            restarts: self.restarts,
+            cross_track_m: self.cross_track_m,
+            nav_age_s: (wall - self.nav_wall_s).max(0.0) as f32,
+        });
+    }
+
+    fn save(&mut self) {
+        if !self.dirty {
+            return;
+        }
+        self.dirty = false;
+        if let Some(c) = &self.checkpoint
+            && c.save_progress(&self.progress()).is_err()
+        {
+            self.last_error = StatusError::Storage;
+        }
+    }
+}
+
+/// One pass of the main loop. `mission` and `planner` are absent when idle.
+pub fn cycle<M: MissionModel, P: MissionPlanner + ?Sized>(
+    fw: &mut Firmware,
+    mission: Option<&M>,
+    planner: Option<&mut P>,
+    staging: &mut TablesBuf,
+    io: &mut dyn Io,
+) -> Cycle {
+    let mut outcome = Cycle::Continue;
+    io.serve_request(&mut |req, payload| {
+        let (ack, accepted) = fw.on_request(req, payload, staging);
+        if accepted {
+            outcome = Cycle::NewMission;
+        }
+        ack
+    });
+    if outcome == Cycle::NewMission {
+        fw.save();
+        return outcome;
+    }
+    let wall = io.wall_s();
+    while let Some(m) = io.recv_nav() {
+        fw.on_nav(mission, &m, wall);
+    }
+    fw.drive(planner, io);
+    fw.publish_status(io, false);
+    fw.save();
+    outcome
+}

@@ -1,0 +1,137 @@
+//! `auvplan-firmware-sim [--vehicle NAME] [--state-dir DIR]`: the vehicle computer.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use auvplan_core::capacity::MAX_TABLES_BYTES;
+use auvplan_core::tables::{Tables, crc32};
+use auvplan_firmware_sim::checkpoint::Checkpoint;
+use auvplan_firmware_sim::firmware::{
+    Buffers, Cycle, DfaOnly, Firmware, MissionPlanner, Settings, cycle,
+};
+use auvplan_firmware_sim::follow::PlanPoint;
+use auvplan_firmware_sim::ipc::FirmwareIo;
+use auvplan_firmware_sim::transport::{self, DEFAULT_VEHICLE, LinkName};
+use clap::Parser;
+
+/// The AUV vehicle computer, emulated: takes uploaded tables, plans, executes and
+/// re-plans over the iceoryx2 link.
+#[derive(Debug, Parser)]
+#[command(name = "auvplan-firmware-sim", version)]
+struct Args {
+    /// Vehicle name: services are `<prefix>auvplan/<vehicle>/...`.
+    #[arg(long, default_value = DEFAULT_VEHICLE)]
+    vehicle: String,
+    /// Prepended to every service name (lets test runs share a machine).
+    #[arg(long, default_value = "")]
+    service_prefix: String,
+    /// Emulated non-volatile storage: the checkpoint to resume a mission from.
+    #[arg(long)]
+    state_dir: Option<PathBuf>,
+    /// Size of each tables buffer, bytes.
+    #[arg(long, default_value_t = MAX_TABLES_BYTES)]
+    max_tables_bytes: usize,
+    /// Wall-clock seconds without navigation before the safe behaviour.
+    #[arg(long, default_value_t = 2.0)]
+    stale_wall_s: f64,
+}
+
+type NoPlanner = dyn MissionPlanner<Plan = [PlanPoint]>;
+
+fn run(args: Args) -> Result<(), String> {
+    if args.max_tables_bytes == 0 || args.max_tables_bytes > MAX_TABLES_BYTES {
+        return Err(format!(
+            "--max-tables-bytes {}: expected 1..={MAX_TABLES_BYTES}",
+            args.max_tables_bytes
+        ));
+    }
+    let link = LinkName::new(&args.service_prefix, &args.vehicle).map_err(|e| e.to_string())?;
+    let checkpoint = match &args.state_dir {
+        Some(d) => Some(
+            Checkpoint::open(d).map_err(|e| format!("--state-dir {}: {e}", d.display()))?,
+        ),
+        None => None,
+    };
+    // Everything the loop uses is allocated here, once.
+    let mut buffers = Buffers::new(args.max_tables_bytes);
+    let settings = Settings {
+        stale_wall_s: args.stale_wall_s,
+        ..Settings::default()
+    };
+    let mut fw = Firmware::new(settings, checkpoint);
+    let resumed = fw.restore(&mut buffers.active)?;
+    println!("auvplan-firmware-sim: vehicle {}", link.vehicle);
+    println!("static memory budget:");
+    println!(
+        "  tables buffers   2 x {} B (capacity MAX_TABLES_BYTES or --max-tables-bytes)",
+        buffers.active.capacity()
+    );
+    println!("  firmware state   {} B", std::mem::size_of::<Firmware>());
+    println!("  total            {} B", buffers.bytes() + std::mem::size_of::<Firmware>());
+    if resumed {
+        println!(
+            "resumed mission {:#010x} from the checkpoint: mode {}, DFA state {}",
+            fw.mission_id(),
+            fw.mode().name(),
+            fw.dfa_state()
+        );
+    }
+    let node = transport::node("auvplan-firmware").map_err(|e| e.to_string())?;
+    let mut io = FirmwareIo::new(&node, &link).map_err(|e| e.to_string())?;
+    let mut last_cleanup = Instant::now();
+    let mut idle_since = Instant::now();
+    loop {
+        let Buffers { active, staging } = &mut buffers;
+        let tables = if active.is_empty() {
+            None
+        } else {
+            Tables::decode(active.bytes()).ok()
+        };
+        let mission = tables.map(DfaOnly);
+        loop {
+            // Busy: poll again at once; idle: sleep a little (SIGTERM/SIGINT end here).
+            let pause = if idle_since.elapsed() < Duration::from_millis(20) {
+                Duration::from_micros(20)
+            } else {
+                Duration::from_millis(1)
+            };
+            if node.wait(pause).is_err() {
+                return Ok(());
+            }
+            if last_cleanup.elapsed() > Duration::from_secs(1) {
+                transport::cleanup_dead_nodes(&node);
+                last_cleanup = Instant::now();
+            }
+            io.busy = false;
+            let c = cycle(&mut fw, mission.as_ref(), None::<&mut NoPlanner>, staging, &mut io);
+            if io.busy {
+                idle_since = Instant::now();
+            }
+            if c == Cycle::NewMission {
+                break;
+            }
+        }
+        drop(mission);
+        buffers.promote();
+        let id = crc32(buffers.active.bytes());
+        match Tables::decode(buffers.active.bytes()) {
+            Ok(t) => {
+                fw.start_mission(&DfaOnly(t), id);
+                println!("mission {id:#010x} accepted");
+            }
+            Err(e) => return Err(format!("accepted tables no longer decode: {e}")),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("auvplan-firmware-sim: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
