@@ -229,7 +229,12 @@ impl HelmMsg {
         let mode = match self.mode {
             0 => HelmMode::Mission,
             1 => HelmMode::Safe,
-            v => return Err(LinkError::UnknownCode { field: "mode", value: v }),
+            v => {
+                return Err(LinkError::UnknownCode {
+                    field: "mode",
+                    value: v,
+                });
+            }
         };
         Ok(HelmCmd {
             seq: self.seq,
@@ -542,13 +547,22 @@ pub struct RemoteDecodeError {
 /// A validated ack.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Ack {
-    Accepted { mission_id: u32 },
+    Accepted {
+        mission_id: u32,
+    },
     /// Accepted and running, but the checkpoint was not saved: a restart loses it.
-    AcceptedNotSaved { mission_id: u32 },
+    AcceptedNotSaved {
+        mission_id: u32,
+    },
     Aborted,
     Decode(RemoteDecodeError),
-    Busy { mode: Mode },
-    TooLarge { len: u64, capacity: u64 },
+    Busy {
+        mode: Mode,
+    },
+    TooLarge {
+        len: u64,
+        capacity: u64,
+    },
     BadRequest,
 }
 
@@ -843,24 +857,40 @@ mod tests {
     #[test]
     fn decode_errors_render_as_the_core_does() {
         let errs = [
-            DecodeError::new(Section::Dfa, "next", DecodeErrorKind::OutOfRange {
-                value: 9,
-                min: 0,
-                max: 3,
-            })
+            DecodeError::new(
+                Section::Dfa,
+                "next",
+                DecodeErrorKind::OutOfRange {
+                    value: 9,
+                    min: 0,
+                    max: 3,
+                },
+            )
             .at(15),
-            DecodeError::new(Section::Header, "crc32", DecodeErrorKind::CrcMismatch {
-                stored: 0xdead_beef,
-                computed: 1,
-            }),
-            DecodeError::new(Section::World, "seafloor", DecodeErrorKind::Truncated {
-                needed: 1 << 40,
-                available: 3,
-            }),
-            DecodeError::new(Section::Header, "version", DecodeErrorKind::UnsupportedVersion {
-                found: 9,
-                supported: 1,
-            }),
+            DecodeError::new(
+                Section::Header,
+                "crc32",
+                DecodeErrorKind::CrcMismatch {
+                    stored: 0xdead_beef,
+                    computed: 1,
+                },
+            ),
+            DecodeError::new(
+                Section::World,
+                "seafloor",
+                DecodeErrorKind::Truncated {
+                    needed: 1 << 40,
+                    available: 3,
+                },
+            ),
+            DecodeError::new(
+                Section::Header,
+                "version",
+                DecodeErrorKind::UnsupportedVersion {
+                    found: 9,
+                    supported: 1,
+                },
+            ),
         ];
         for e in errs {
             let ack = UploadAck::decode_error(&e).validate().unwrap();
@@ -873,15 +903,31 @@ mod tests {
     fn every_kind_code_round_trips() {
         use DecodeErrorKind as K;
         let kinds = [
-            K::Truncated { needed: 5, available: 1 },
+            K::Truncated {
+                needed: 5,
+                available: 1,
+            },
             K::TrailingBytes { count: 3 },
-            K::OutOfRange { value: -1, min: 0, max: 2 },
-            K::ExceedsCapacity { value: 9, capacity: 8 },
+            K::OutOfRange {
+                value: -1,
+                min: 0,
+                max: 2,
+            },
+            K::ExceedsCapacity {
+                value: 9,
+                capacity: 8,
+            },
             K::NotFinite,
             K::Malformed,
             K::BadMagic,
-            K::UnsupportedVersion { found: 2, supported: 1 },
-            K::CrcMismatch { stored: u32::MAX, computed: 0 },
+            K::UnsupportedVersion {
+                found: 2,
+                supported: 1,
+            },
+            K::CrcMismatch {
+                stored: u32::MAX,
+                computed: 0,
+            },
             K::MissingSection,
             K::DuplicateSection,
             K::UnknownSection { id: 200 },
@@ -917,7 +963,12 @@ mod tests {
         a.values = [-1, 1 << 20, 0];
         assert!(a.validate().is_err());
         let mut b = UploadAck::busy(Mode::Executing);
-        assert_eq!(b.validate().unwrap(), Ack::Busy { mode: Mode::Executing });
+        assert_eq!(
+            b.validate().unwrap(),
+            Ack::Busy {
+                mode: Mode::Executing
+            }
+        );
         b.detail = 42;
         assert!(b.validate().is_err());
         b.code = 1234;

@@ -95,7 +95,11 @@ impl Progress {
             uploads_accepted: w(8)?,
             uploads_rejected: w(9)?,
             restarts: w(10)?,
-            last_nav_t_s: if last_nav_t_s.is_finite() { last_nav_t_s } else { 0.0 },
+            last_nav_t_s: if last_nav_t_s.is_finite() {
+                last_nav_t_s
+            } else {
+                0.0
+            },
         })
     }
 }

@@ -27,11 +27,13 @@
 
 use auvplan_core::dfa::{StateId, UNREACHABLE};
 use auvplan_core::link::{
-    Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
-    UploadRequest,
+    Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck, UploadRequest,
 };
 use auvplan_core::tables::{Tables, crc32};
+use auvplan_core::vehicle::VehicleParams;
 use auvplan_core::vehicle::{Helm, VehicleState};
+use auvplan_core::world::World;
+use auvplan_core::{DecodeError, Section};
 
 use crate::checkpoint::{Checkpoint, Progress};
 use crate::follow::{FollowSettings, PlanPoint, PlanView, follow};
@@ -66,16 +68,52 @@ pub trait MissionModel {
     fn label(&self, s: &VehicleState) -> u64;
 }
 
-/// A mission whose tables describe no world: every position is outside every area.
-#[derive(Debug)]
-pub struct DfaOnly<'t>(pub Tables<'t>);
+/// A decoded mission: the tables, and the world and vehicle sections when present.
+#[derive(Debug, Clone)]
+pub struct Mission<'t> {
+    pub tables: Tables<'t>,
+    pub world: Option<World<'t>>,
+    pub vehicle: Option<VehicleParams>,
+}
 
-impl MissionModel for DfaOnly<'_> {
-    fn tables(&self) -> &Tables<'_> {
-        &self.0
+impl<'t> Mission<'t> {
+    /// Decodes and validates every section the vehicle reads. A mission without a world
+    /// section is a spec alone: every position is outside every area.
+    pub fn decode(bytes: &'t [u8]) -> Result<Self, DecodeError> {
+        let tables = Tables::decode(bytes)?;
+        let world = match tables.container.section(Section::World) {
+            Some(b) => Some(World::decode(b)?),
+            None => None,
+        };
+        let vehicle = match tables.container.section(Section::Vehicle) {
+            Some(b) => Some(VehicleParams::decode(b)?),
+            None => None,
+        };
+        if let Some(w) = &world
+            && w.num_areas() != tables.dfa.num_props()
+        {
+            return Err(DecodeError::new(
+                Section::World,
+                "areas",
+                auvplan_core::DecodeErrorKind::Inconsistent,
+            ));
+        }
+        Ok(Mission {
+            tables,
+            world,
+            vehicle,
+        })
     }
-    fn label(&self, _: &VehicleState) -> u64 {
-        0
+}
+
+impl MissionModel for Mission<'_> {
+    fn tables(&self) -> &Tables<'_> {
+        &self.tables
+    }
+    fn label(&self, s: &VehicleState) -> u64 {
+        self.world
+            .as_ref()
+            .map_or(0, |w| w.label(s.x_m, s.y_m, s.depth_m))
     }
 }
 
@@ -301,7 +339,7 @@ impl Firmware {
         let Some(len) = len else { return Ok(false) };
         active.set_len(len);
         let id = crc32(active.bytes());
-        if Tables::decode(active.bytes()).is_err() {
+        if Mission::decode(active.bytes()).is_err() {
             active.clear();
             return Ok(false);
         }
@@ -340,7 +378,11 @@ impl Firmware {
         self.last_error = StatusError::None;
         self.dfa_state = mission.tables().dfa.initial();
         self.dfa_started = false;
-        self.dfa_distance = mission.tables().dfa.distance(self.dfa_state).unwrap_or(UNREACHABLE);
+        self.dfa_distance = mission
+            .tables()
+            .dfa
+            .distance(self.dfa_state)
+            .unwrap_or(UNREACHABLE);
         self.replans = 0;
         self.reset_plan();
         self.dirty = true;
@@ -441,7 +483,7 @@ impl Firmware {
             self.dirty = true;
             return (UploadAck::bad_request(), false);
         }
-        if let Err(e) = Tables::decode(bytes) {
+        if let Err(e) = Mission::decode(bytes) {
             self.uploads_rejected = self.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (UploadAck::decode_error(&e), false);
@@ -601,7 +643,13 @@ impl Firmware {
             None => (self.hold, HelmMode::Safe),
         };
         self.helm_seq += 1;
-        io.send_helm(&HelmMsg::new(self.helm_seq, seq, nav.state.t_s, &helm, mode));
+        io.send_helm(&HelmMsg::new(
+            self.helm_seq,
+            seq,
+            nav.state.t_s,
+            &helm,
+            mode,
+        ));
         self.publish_status(io, true);
     }
 

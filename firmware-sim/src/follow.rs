@@ -122,7 +122,12 @@ pub fn follow<P: PlanView + ?Sized>(
     let ahead = plan.point(ahead_i)?;
     let mut heading = sched.helm.heading_rad;
     if ahead_i > index {
-        let planned = bearing_rad(here.state.x_m, here.state.y_m, ahead.state.x_m, ahead.state.y_m);
+        let planned = bearing_rad(
+            here.state.x_m,
+            here.state.y_m,
+            ahead.state.x_m,
+            ahead.state.y_m,
+        );
         let wanted = bearing_rad(nav.x_m, nav.y_m, ahead.state.x_m, ahead.state.y_m);
         let corr = angle_diff(wanted, planned).clamp(-s.max_correction_rad, s.max_correction_rad);
         heading = wrap_2pi(heading + corr);
@@ -206,7 +211,15 @@ mod tests {
     #[test]
     fn empty_plan_gives_nothing_and_the_end_is_reported() {
         let empty: Vec<PlanPoint> = Vec::new();
-        assert!(follow(&empty[..], 0, &VehicleState::default(), &FollowSettings::default()).is_none());
+        assert!(
+            follow(
+                &empty[..],
+                0,
+                &VehicleState::default(),
+                &FollowSettings::default()
+            )
+            .is_none()
+        );
         let plan = straight_east(5);
         let f = follow(&plan[..], 4, &plan[4].state, &FollowSettings::default()).unwrap();
         assert!(f.at_end);
@@ -227,7 +240,8 @@ mod tests {
                 worst = worst.max(f.cross_track_m);
             }
             // First-order heading response, 1 s step.
-            s.heading_rad = wrap_2pi(s.heading_rad + 0.5 * angle_diff(f.helm.heading_rad, s.heading_rad));
+            s.heading_rad =
+                wrap_2pi(s.heading_rad + 0.5 * angle_diff(f.helm.heading_rad, s.heading_rad));
             s.x_m += f.helm.speed_mps * libm::sinf(s.heading_rad);
             s.y_m += f.helm.speed_mps * libm::cosf(s.heading_rad) + 0.3;
             s.t_s += 1.0;

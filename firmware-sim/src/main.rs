@@ -5,10 +5,10 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use auvplan_core::capacity::MAX_TABLES_BYTES;
-use auvplan_core::tables::{Tables, crc32};
+use auvplan_core::tables::crc32;
 use auvplan_firmware_sim::checkpoint::Checkpoint;
 use auvplan_firmware_sim::firmware::{
-    Buffers, Cycle, DfaOnly, Firmware, MissionPlanner, Settings, cycle,
+    Buffers, Cycle, Firmware, Mission, MissionPlanner, Settings, cycle,
 };
 use auvplan_firmware_sim::follow::PlanPoint;
 use auvplan_firmware_sim::ipc::FirmwareIo;
@@ -48,9 +48,9 @@ fn run(args: Args) -> Result<(), String> {
     }
     let link = LinkName::new(&args.service_prefix, &args.vehicle).map_err(|e| e.to_string())?;
     let checkpoint = match &args.state_dir {
-        Some(d) => Some(
-            Checkpoint::open(d).map_err(|e| format!("--state-dir {}: {e}", d.display()))?,
-        ),
+        Some(d) => {
+            Some(Checkpoint::open(d).map_err(|e| format!("--state-dir {}: {e}", d.display()))?)
+        }
         None => None,
     };
     // Everything the loop uses is allocated here, once.
@@ -68,7 +68,10 @@ fn run(args: Args) -> Result<(), String> {
         buffers.active.capacity()
     );
     println!("  firmware state   {} B", std::mem::size_of::<Firmware>());
-    println!("  total            {} B", buffers.bytes() + std::mem::size_of::<Firmware>());
+    println!(
+        "  total            {} B",
+        buffers.bytes() + std::mem::size_of::<Firmware>()
+    );
     if resumed {
         println!(
             "resumed mission {:#010x} from the checkpoint: mode {}, DFA state {}",
@@ -83,12 +86,11 @@ fn run(args: Args) -> Result<(), String> {
     let mut idle_since = Instant::now();
     loop {
         let Buffers { active, staging } = &mut buffers;
-        let tables = if active.is_empty() {
+        let mission = if active.is_empty() {
             None
         } else {
-            Tables::decode(active.bytes()).ok()
+            Mission::decode(active.bytes()).ok()
         };
-        let mission = tables.map(DfaOnly);
         loop {
             // Busy: poll again at once; idle: sleep a little (SIGTERM/SIGINT end here).
             let pause = if idle_since.elapsed() < Duration::from_millis(20) {
@@ -104,7 +106,13 @@ fn run(args: Args) -> Result<(), String> {
                 last_cleanup = Instant::now();
             }
             io.busy = false;
-            let c = cycle(&mut fw, mission.as_ref(), None::<&mut NoPlanner>, staging, &mut io);
+            let c = cycle(
+                &mut fw,
+                mission.as_ref(),
+                None::<&mut NoPlanner>,
+                staging,
+                &mut io,
+            );
             if io.busy {
                 idle_since = Instant::now();
             }
@@ -115,9 +123,9 @@ fn run(args: Args) -> Result<(), String> {
         drop(mission);
         buffers.promote();
         let id = crc32(buffers.active.bytes());
-        match Tables::decode(buffers.active.bytes()) {
-            Ok(t) => {
-                fw.start_mission(&DfaOnly(t), id);
+        match Mission::decode(buffers.active.bytes()) {
+            Ok(m) => {
+                fw.start_mission(&m, id);
                 println!("mission {id:#010x} accepted");
             }
             Err(e) => return Err(format!("accepted tables no longer decode: {e}")),

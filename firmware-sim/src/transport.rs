@@ -85,6 +85,8 @@ impl LinkName {
 
 /// Creates this process's node and removes what dead processes left behind.
 pub fn node(role: &str) -> Result<Node<Svc>, BoxError> {
+    // iceoryx2 warns on stderr that it runs with its default config, which we intend.
+    set_log_level(LogLevel::Error);
     let name = NodeName::new(role).map_err(|e| format!("node name {role:?}: {e:?}"))?;
     let node = NodeBuilder::new()
         .name(&name)
@@ -144,8 +146,22 @@ macro_rules! endpoints {
     };
 }
 
-endpoints!(nav_publisher, nav_subscriber, NavMsg, "nav", NavPublisher, NavSubscriber);
-endpoints!(helm_publisher, helm_subscriber, HelmMsg, "helm", HelmPublisher, HelmSubscriber);
+endpoints!(
+    nav_publisher,
+    nav_subscriber,
+    NavMsg,
+    "nav",
+    NavPublisher,
+    NavSubscriber
+);
+endpoints!(
+    helm_publisher,
+    helm_subscriber,
+    HelmMsg,
+    "helm",
+    HelmPublisher,
+    HelmSubscriber
+);
 endpoints!(
     status_publisher,
     status_subscriber,

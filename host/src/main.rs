@@ -15,6 +15,12 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the vehicle simulator: publishes navigation, takes helm set-points.
+    Sim(auvplan::sim::SimArgs),
+    /// Upload a compiled tables file to the vehicle (--replace re-tasks it).
+    Upload(auvplan::link_host::UploadArgs),
+    /// Send the vehicle to its safe behaviour.
+    Abort(auvplan::link_host::AbortArgs),
     /// Compile an LTLf formula to its minimal DFA and print it.
     Dfa {
         /// The formula, in Spot's syntax (e.g. 'F a & F b').
@@ -35,6 +41,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Sim(a) => auvplan::sim::main(a),
+        Command::Upload(a) => auvplan::link_host::main_upload(a),
+        Command::Abort(a) => auvplan::link_host::main_abort(a),
     }
 }
 

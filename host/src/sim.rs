@@ -1,0 +1,551 @@
+//! `auvplan sim`: the vehicle simulator process. It integrates the core's vehicle model
+//! (`propagate_with`, uSimMarine-like) through the "true" ocean, publishes navigation
+//! and takes helm set-points over the iceoryx2 link.
+//!
+//! The true currents are the mission's (the planner's forecast) plus a seeded, smooth
+//! perturbation standing for forecast error: a relative error of the forecast
+//! (`perturbation` x |forecast|) plus an additive field of `perturbation` x the
+//! forecast's largest speed, both smooth in space and time (sums of a few sinusoids).
+//!
+//! Modes: lock-step (default) advances one `dt` only after the helm answer to the last
+//! navigation message arrived, or after `helm_wait` of wall clock (then the last
+//! set-point is kept), so a run is deterministic and as fast as the CPU allows; real
+//! time advances one `dt` per `dt` of wall clock with the newest set-point.
+//!
+//! With `state_file`, the true vehicle state is saved every simulated second, and a
+//! restarted simulator continues from it (the vehicle does not jump back to its start).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use auvplan_core::Section;
+use auvplan_core::link::{HelmMode, NavMsg};
+use auvplan_core::tables::Container;
+use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate_with};
+use auvplan_core::world::World;
+use auvplan_firmware_sim::transport::{self, LinkName};
+use auvplan_firmware_sim::wire::Wire;
+
+use crate::mission::Mission;
+use crate::world::{WorldData, vehicle_params};
+
+/// The world bytes and vehicle limits the simulator runs on.
+#[derive(Debug, Clone)]
+pub struct SimWorld {
+    /// A validated `world` section body.
+    pub world_section: Vec<u8>,
+    pub params: VehicleParams,
+}
+
+impl SimWorld {
+    /// Loads a mission TOML or a compiled tables file (by extension: `.toml` or not).
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let shown = path.display();
+        let bytes = std::fs::read(path).map_err(|e| format!("{shown}: {e}"))?;
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = String::from_utf8(bytes).map_err(|_| format!("{shown}: not UTF-8"))?;
+            let m: Mission = toml::from_str(&text).map_err(|e| format!("{shown}: {e}"))?;
+            let world = WorldData::from_mission(&m)
+                .and_then(|w| w.compile())
+                .map_err(|e| format!("{shown}: {e}"))?;
+            let v = m
+                .vehicle
+                .as_ref()
+                .ok_or_else(|| format!("{shown}: missing [vehicle] table"))?;
+            let params = vehicle_params(v).map_err(|e| format!("{shown}: {e}"))?;
+            Ok(SimWorld {
+                world_section: world.bytes().to_vec(),
+                params,
+            })
+        } else {
+            let c = Container::decode(&bytes).map_err(|e| format!("{shown}: {e}"))?;
+            let w = c
+                .require(Section::World)
+                .map_err(|e| format!("{shown}: {e}"))?;
+            World::decode(w).map_err(|e| format!("{shown}: {e}"))?;
+            let v = c
+                .require(Section::Vehicle)
+                .map_err(|e| format!("{shown}: {e}"))?;
+            let params = VehicleParams::decode(v).map_err(|e| format!("{shown}: {e}"))?;
+            Ok(SimWorld {
+                world_section: w.to_vec(),
+                params,
+            })
+        }
+    }
+}
+
+/// Simulator options.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    pub link: LinkName,
+    pub lockstep: bool,
+    pub seed: u64,
+    /// Relative size of the forecast error, e.g. 0.15.
+    pub perturbation: f32,
+    /// Standard deviation of the navigation position noise, m (0: none).
+    pub nav_noise_m: f32,
+    /// Stop after this much simulated time, s.
+    pub duration_s: Option<f64>,
+    /// Lock-step: longest wall-clock wait for a helm answer.
+    pub helm_wait: Duration,
+    pub state_file: Option<PathBuf>,
+    /// Write every step as CSV.
+    pub trace: Option<PathBuf>,
+}
+
+impl SimOptions {
+    pub fn new(link: LinkName) -> Self {
+        SimOptions {
+            link,
+            lockstep: true,
+            seed: 1,
+            perturbation: 0.15,
+            nav_noise_m: 0.0,
+            duration_s: None,
+            helm_wait: Duration::from_secs(30),
+            state_file: None,
+            trace: None,
+        }
+    }
+}
+
+/// What a finished run reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSummary {
+    pub steps: u64,
+    pub sim_s: f64,
+    pub wall_s: f64,
+    /// Helm answers that did not arrive within `helm_wait` (lock-step).
+    pub missed_helms: u64,
+    pub final_state: VehicleState,
+}
+
+impl SimSummary {
+    pub fn speedup(&self) -> f64 {
+        if self.wall_s > 0.0 {
+            self.sim_s / self.wall_s
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// splitmix64: small, seeded, reproducible.
+#[derive(Debug, Clone)]
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Approximately standard normal (Irwin-Hall, 12 uniforms).
+    fn normal(&mut self) -> f64 {
+        (0..12).map(|_| self.unit()).sum::<f64>() - 6.0
+    }
+}
+
+/// A smooth random field in [-1, 1] over (x, y, t).
+#[derive(Debug, Clone)]
+struct SmoothField {
+    modes: Vec<[f64; 4]>,
+}
+
+impl SmoothField {
+    fn new(rng: &mut Rng, extent_m: f64) -> Self {
+        let modes = (0..4)
+            .map(|_| {
+                let wavelength = extent_m * (0.3 + 0.7 * rng.unit());
+                let dir = rng.unit() * std::f64::consts::TAU;
+                let k = std::f64::consts::TAU / wavelength.max(1.0);
+                // Periods of one to six hours.
+                let omega = std::f64::consts::TAU / (3600.0 * (1.0 + 5.0 * rng.unit()));
+                [
+                    k * dir.sin(),
+                    k * dir.cos(),
+                    omega,
+                    rng.unit() * std::f64::consts::TAU,
+                ]
+            })
+            .collect();
+        SmoothField { modes }
+    }
+
+    fn at(&self, x: f64, y: f64, t: f64) -> f64 {
+        let n = self.modes.len().max(1) as f64;
+        self.modes
+            .iter()
+            .map(|[kx, ky, w, ph]| (kx * x + ky * y + w * t + ph).sin())
+            .sum::<f64>()
+            / n
+    }
+}
+
+/// The ocean the simulated vehicle meets: the forecast plus the perturbation.
+#[derive(Debug)]
+pub struct TrueOcean<'w> {
+    world: &'w World<'w>,
+    relative: f32,
+    additive_mps: f32,
+    fields: [SmoothField; 3],
+}
+
+impl<'w> TrueOcean<'w> {
+    pub fn new(world: &'w World<'w>, seed: u64, perturbation: f32) -> Self {
+        let mut rng = Rng(seed ^ 0x5eed_0cea_u64);
+        let b = world.bounds();
+        let extent = f64::from((b.x_m[1] - b.x_m[0]).max(b.y_m[1] - b.y_m[0]));
+        // The forecast's largest speed, sampled on a coarse grid at the start.
+        let mut vmax: f32 = 0.0;
+        for i in 0..=10 {
+            for j in 0..=10 {
+                let x = b.x_m[0] + (b.x_m[1] - b.x_m[0]) * i as f32 / 10.0;
+                let y = b.y_m[0] + (b.y_m[1] - b.y_m[0]) * j as f32 / 10.0;
+                let [u, v] = world.current_mps(x, y, b.depth_m[0], 0.0);
+                vmax = vmax.max((u * u + v * v).sqrt());
+            }
+        }
+        TrueOcean {
+            world,
+            relative: perturbation,
+            additive_mps: perturbation * vmax,
+            fields: [
+                SmoothField::new(&mut rng, extent),
+                SmoothField::new(&mut rng, extent),
+                SmoothField::new(&mut rng, extent),
+            ],
+        }
+    }
+
+    pub fn current_mps(&self, x: f32, y: f32, depth: f32, t: f32) -> [f32; 2] {
+        let [u, v] = self.world.current_mps(x, y, depth, t);
+        let (xd, yd, td) = (f64::from(x), f64::from(y), f64::from(t));
+        let scale = 1.0 + self.relative * self.fields[0].at(xd, yd, td) as f32;
+        let du = self.additive_mps * self.fields[1].at(xd, yd, td) as f32;
+        let dv = self.additive_mps * self.fields[2].at(xd, yd, td) as f32;
+        [u * scale + du, v * scale + dv]
+    }
+}
+
+fn load_state(path: &Path) -> Option<(u64, VehicleState)> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|s| s.parse().ok())
+        .collect::<Option<_>>()?;
+    let [seq, t, x, y, d, h, s] = v.as_slice().try_into().ok()?;
+    let state = VehicleState {
+        t_s: t as f32,
+        x_m: x as f32,
+        y_m: y as f32,
+        depth_m: d as f32,
+        heading_rad: h as f32,
+        speed_mps: s as f32,
+    };
+    NavMsg::new(0, &state, None).validate().ok()?;
+    Some((seq as u64, state))
+}
+
+fn save_state(path: &Path, seq: u64, s: &VehicleState) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(
+        &tmp,
+        format!(
+            "{seq} {} {} {} {} {} {}\n",
+            s.t_s, s.x_m, s.y_m, s.depth_m, s.heading_rad, s.speed_mps
+        ),
+    )?;
+    std::fs::rename(tmp, path)
+}
+
+/// Runs the simulator until `duration_s` (or forever; SIGTERM/SIGINT stop it).
+pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
+    let w = World::decode(&world.world_section).map_err(|e| format!("world section: {e}"))?;
+    let ocean = TrueOcean::new(&w, opts.seed, opts.perturbation);
+    let params = world.params;
+    let node = transport::node("auvplan-sim").map_err(|e| e.to_string())?;
+    let nav_pub = transport::nav_publisher(&node, &opts.link).map_err(|e| e.to_string())?;
+    let helm_sub = transport::helm_subscriber(&node, &opts.link).map_err(|e| e.to_string())?;
+    let mut trace = match &opts.trace {
+        Some(p) => {
+            let mut f = std::io::BufWriter::new(
+                std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            );
+            writeln!(f, "t,x,y,depth,heading,speed,altitude,helm_mode")
+                .map_err(|e| e.to_string())?;
+            Some(f)
+        }
+        None => None,
+    };
+    let (mut seq, mut state) = opts
+        .state_file
+        .as_deref()
+        .and_then(load_state)
+        .unwrap_or((0, params.start));
+    let mut rng = Rng(opts.seed);
+    // Until the vehicle computer says otherwise: hold heading and depth, no thrust.
+    let mut helm = Helm {
+        heading_rad: state.heading_rad,
+        speed_mps: 0.0,
+        depth_m: state.depth_m,
+    };
+    let mut helm_mode = HelmMode::Safe;
+    let start = Instant::now();
+    let t0 = f64::from(state.t_s);
+    let mut steps = 0u64;
+    let mut missed = 0u64;
+    let mut last_saved_t = f32::NEG_INFINITY;
+    let mut last_cleanup = Instant::now();
+    let dt = Duration::from_secs_f32(params.dt_s);
+    let mut next_tick = Instant::now();
+    let mut line = String::new();
+    loop {
+        if opts
+            .duration_s
+            .is_some_and(|d| f64::from(state.t_s) - t0 >= d)
+        {
+            break;
+        }
+        if last_cleanup.elapsed() > Duration::from_secs(1) {
+            transport::cleanup_dead_nodes(&node);
+            last_cleanup = Instant::now();
+        }
+        seq += 1;
+        let mut nav_state = state;
+        if opts.nav_noise_m > 0.0 {
+            nav_state.x_m += opts.nav_noise_m * rng.normal() as f32;
+            nav_state.y_m += opts.nav_noise_m * rng.normal() as f32;
+        }
+        let altitude = w.seafloor_depth_m(state.x_m, state.y_m) - state.depth_m;
+        let nav = NavMsg::new(seq, &nav_state, Some(altitude));
+        nav_pub
+            .send_copy(Wire(nav))
+            .map_err(|e| format!("publishing nav: {e:?}"))?;
+        if opts.lockstep {
+            let asked = Instant::now();
+            let mut got = false;
+            while !got {
+                while let Ok(Some(s)) = helm_sub.receive() {
+                    if let Ok(h) = s.payload().0.validate() {
+                        helm = h.helm;
+                        helm_mode = h.mode;
+                        got |= h.nav_seq == seq;
+                    }
+                }
+                if got {
+                    break;
+                }
+                if asked.elapsed() > opts.helm_wait {
+                    missed += 1;
+                    break;
+                }
+                if node.wait(Duration::from_micros(20)).is_err() {
+                    return Ok(summary(steps, state, t0, start, missed));
+                }
+            }
+        } else {
+            next_tick += dt;
+            let now = Instant::now();
+            if next_tick > now && node.wait(next_tick - now).is_err() {
+                return Ok(summary(steps, state, t0, start, missed));
+            }
+            while let Ok(Some(s)) = helm_sub.receive() {
+                if let Ok(h) = s.payload().0.validate() {
+                    helm = h.helm;
+                    helm_mode = h.mode;
+                }
+            }
+        }
+        if let Some(f) = trace.as_mut() {
+            line.clear();
+            let _ = writeln!(
+                line,
+                "{},{},{},{},{},{},{},{}",
+                state.t_s,
+                state.x_m,
+                state.y_m,
+                state.depth_m,
+                state.heading_rad.to_degrees(),
+                state.speed_mps,
+                altitude,
+                if helm_mode == HelmMode::Mission {
+                    "mission"
+                } else {
+                    "safe"
+                }
+            );
+            f.write_all(line.as_bytes()).map_err(|e| e.to_string())?;
+        }
+        let mut next = state;
+        propagate_with(
+            &params,
+            |x, y, d, t| ocean.current_mps(x, y, d, t),
+            &state,
+            &helm,
+            &mut next,
+        );
+        state = next;
+        steps += 1;
+        if let Some(p) = &opts.state_file
+            && state.t_s - last_saved_t >= 1.0
+        {
+            save_state(p, seq, &state).map_err(|e| format!("{}: {e}", p.display()))?;
+            last_saved_t = state.t_s;
+        }
+    }
+    if let Some(mut f) = trace {
+        f.flush().map_err(|e| e.to_string())?;
+    }
+    Ok(summary(steps, state, t0, start, missed))
+}
+
+fn summary(steps: u64, state: VehicleState, t0: f64, start: Instant, missed: u64) -> SimSummary {
+    SimSummary {
+        steps,
+        sim_s: f64::from(state.t_s) - t0,
+        wall_s: start.elapsed().as_secs_f64(),
+        missed_helms: missed,
+        final_state: state,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smooth_field_is_bounded_and_seeded() {
+        let f1 = SmoothField::new(&mut Rng(3), 2000.0);
+        let f2 = SmoothField::new(&mut Rng(3), 2000.0);
+        let f3 = SmoothField::new(&mut Rng(4), 2000.0);
+        let mut differs = false;
+        for i in 0..50 {
+            let (x, y, t) = (i as f64 * 37.0, i as f64 * 11.0, i as f64 * 60.0);
+            let a = f1.at(x, y, t);
+            assert!((-1.0..=1.0).contains(&a));
+            assert_eq!(a, f2.at(x, y, t));
+            differs |= a != f3.at(x, y, t);
+            // Smooth: a metre moves it by far less than its range.
+            assert!((a - f1.at(x + 1.0, y, t)).abs() < 0.05);
+        }
+        assert!(differs);
+    }
+
+    #[test]
+    fn state_file_round_trips_and_rejects_garbage() {
+        let dir = std::env::temp_dir().join(format!("auvplan-simstate-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("sim.state");
+        let s = VehicleState {
+            x_m: 10.5,
+            y_m: 20.25,
+            depth_m: 7.0,
+            heading_rad: 1.0,
+            speed_mps: 1.2,
+            t_s: 42.0,
+        };
+        save_state(&p, 42, &s).unwrap();
+        assert_eq!(load_state(&p), Some((42, s)));
+        std::fs::write(&p, "1 2 nan 4 5 6 7").unwrap();
+        assert_eq!(load_state(&p), None);
+        std::fs::write(&p, "1 2 3").unwrap();
+        assert_eq!(load_state(&p), None);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// `auvplan sim` arguments.
+#[derive(Debug, clap::Args)]
+pub struct SimArgs {
+    /// A mission file (.toml) or a compiled tables file (.auvt).
+    pub mission: PathBuf,
+    #[command(flatten)]
+    pub link: crate::link_host::LinkArgs,
+    /// Advance only after the helm answer (default): deterministic, as fast as the CPU.
+    #[arg(long, conflicts_with = "realtime")]
+    pub lockstep: bool,
+    /// Advance one dt per dt of wall clock.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Seed of the forecast error and the navigation noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Forecast error, relative (0.15 = 15%).
+    #[arg(long, default_value_t = 0.15)]
+    pub perturbation: f32,
+    /// Navigation position noise, standard deviation in m.
+    #[arg(long, default_value_t = 0.0)]
+    pub nav_noise: f32,
+    /// Stop after this many simulated seconds.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Lock-step: longest wait for a helm answer, wall seconds.
+    #[arg(long, default_value_t = 30.0)]
+    pub helm_wait: f64,
+    /// Keep the true vehicle state here; a restarted simulator continues from it.
+    #[arg(long)]
+    pub state_file: Option<PathBuf>,
+    /// Write every step to this CSV file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+}
+
+/// Runs `auvplan sim`: exit 0 when done, 2 on bad input or link failure.
+pub fn main(a: SimArgs) -> std::process::ExitCode {
+    let fail = |e: String| {
+        eprintln!("error: {e}");
+        std::process::ExitCode::from(2)
+    };
+    if !(0.0..=1.0).contains(&a.perturbation) {
+        return fail(format!("--perturbation {}: expected 0..=1", a.perturbation));
+    }
+    if !(a.nav_noise.is_finite() && a.nav_noise >= 0.0) {
+        return fail(format!("--nav-noise {}: expected >= 0", a.nav_noise));
+    }
+    if !(a.helm_wait.is_finite() && a.helm_wait > 0.0) {
+        return fail(format!("--helm-wait {}: expected > 0", a.helm_wait));
+    }
+    let link = match a.link.link() {
+        Ok(l) => l,
+        Err(e) => return fail(e),
+    };
+    let world = match SimWorld::load(&a.mission) {
+        Ok(w) => w,
+        Err(e) => return fail(e),
+    };
+    let opts = SimOptions {
+        lockstep: !a.realtime,
+        seed: a.seed,
+        perturbation: a.perturbation,
+        nav_noise_m: a.nav_noise,
+        duration_s: a.duration,
+        helm_wait: Duration::from_secs_f64(a.helm_wait),
+        state_file: a.state_file,
+        trace: a.trace,
+        ..SimOptions::new(link)
+    };
+    match run(&world, &opts) {
+        Ok(s) => {
+            println!(
+                "simulated {:.1} s in {:.2} s wall ({:.0}x real time), {} steps, {} helm answers missed",
+                s.sim_s,
+                s.wall_s,
+                s.speedup(),
+                s.steps,
+                s.missed_helms
+            );
+            std::process::ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}

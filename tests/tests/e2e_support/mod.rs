@@ -1,0 +1,230 @@
+//! Shared pieces of the end-to-end tests: build the binaries, spawn them as real
+//! processes with a unique vehicle name, kill them on drop, and build tables files.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+use auvplan::link_host::StatusWatch;
+use auvplan::ltl::{self, Limits, VecSink};
+use auvplan::mission::Mission;
+use auvplan::world::{WorldData, vehicle_params, vehicle_section};
+use auvplan_core::error::Section;
+use auvplan_core::link::Status;
+use auvplan_core::tables::{self, CapacityId};
+use auvplan_firmware_sim::transport::LinkName;
+
+/// Where the workspace's binaries are, built (once per test binary) if needed.
+pub fn bin_dir() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable path");
+        // target/<profile>/deps/<test> -> target/<profile>
+        let profile_dir = exe
+            .parent()
+            .and_then(Path::parent)
+            .expect("test executable in target/<profile>/deps")
+            .to_path_buf();
+        let target = profile_dir.parent().expect("target dir").to_path_buf();
+        let mut cmd = Command::new(env!("CARGO"));
+        cmd.args([
+            "build",
+            "-p",
+            "auvplan",
+            "-p",
+            "auvplan-firmware-sim",
+            "--bins",
+        ])
+        .env("CARGO_TARGET_DIR", &target)
+        .current_dir(env!("CARGO_MANIFEST_DIR"));
+        if profile_dir.file_name().is_some_and(|n| n == "release") {
+            cmd.arg("--release");
+        }
+        let st = cmd.status().expect("running cargo build");
+        assert!(st.success(), "building the binaries failed");
+        profile_dir
+    })
+}
+
+/// A child process killed (SIGKILL) and reaped when dropped, also on panic.
+#[derive(Debug)]
+pub struct Proc {
+    pub name: String,
+    child: Option<Child>,
+}
+
+impl Proc {
+    pub fn spawn(name: &str, bin: &str, args: &[String]) -> Proc {
+        let path = bin_dir().join(bin);
+        let child = Command::new(&path)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .unwrap_or_else(|e| panic!("spawning {}: {e}", path.display()));
+        Proc {
+            name: name.to_string(),
+            child: Some(child),
+        }
+    }
+
+    /// Kills the process (as a crash would) and waits for it.
+    pub fn kill(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+
+    pub fn is_running(&mut self) -> bool {
+        self.child
+            .as_mut()
+            .is_some_and(|c| matches!(c.try_wait(), Ok(None)))
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// A vehicle name unique to this test and process.
+pub fn vehicle(test: &str) -> String {
+    format!("t{}-{test}", std::process::id())
+}
+
+pub fn link(vehicle: &str) -> LinkName {
+    LinkName::new("", vehicle).expect("valid vehicle name")
+}
+
+pub fn firmware(vehicle: &str, state_dir: Option<&Path>) -> Proc {
+    let mut args = vec!["--vehicle".to_string(), vehicle.to_string()];
+    if let Some(d) = state_dir {
+        args.push("--state-dir".into());
+        args.push(d.display().to_string());
+    }
+    Proc::spawn("firmware", "auvplan-firmware-sim", &args)
+}
+
+pub fn sim(vehicle: &str, mission: &Path, state_file: &Path) -> Proc {
+    let args = [
+        "sim",
+        &mission.display().to_string(),
+        "--vehicle",
+        vehicle,
+        "--lockstep",
+        "--state-file",
+        &state_file.display().to_string(),
+        "--helm-wait",
+        "0.05",
+    ]
+    .map(String::from);
+    Proc::spawn("sim", "auvplan", &args)
+}
+
+/// A fresh scratch directory for one test.
+pub fn scratch(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("auvplan-e2e-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+pub const MISSION: &str = r#"
+name = "e2e"
+spec = "F a1 & F a2"
+
+[world]
+x = [0.0, 600.0]
+y = [0.0, 600.0]
+depth = [0.0, 100.0]
+
+[world.seafloor]
+kind = "flat"
+mean_depth = 60.0
+
+[world.currents]
+kind = "uniform"
+velocity = [0.1, 0.05]
+
+[areas]
+a1 = { min = [400.0, 400.0, 0.0], max = [500.0, 500.0, 100.0] }
+a2 = { min = [100.0, 450.0, 0.0], max = [200.0, 550.0, 100.0] }
+
+[vehicle]
+start = { x = 50.0, y = 50.0, depth = 5.0, heading = 45.0, speed = 0.0 }
+max_speed = 2.5
+cruise_speed = 1.5
+max_accel = 0.2
+max_decel = 0.5
+max_turn_rate = 12.0
+max_depth_rate = 1.0
+altitude = [5.0, 30.0]
+"#;
+
+/// Writes the test mission and its tables (DFA, world and vehicle sections).
+pub fn mission_files(dir: &Path, spec: &str) -> (PathBuf, PathBuf) {
+    let text = MISSION.replace("F a1 & F a2", spec);
+    let toml_path = dir.join("mission.toml");
+    std::fs::write(&toml_path, &text).expect("write mission");
+    let m: Mission = toml::from_str(&text).expect("mission parses");
+    let world = WorldData::from_mission(&m)
+        .and_then(|w| w.compile())
+        .expect("world compiles");
+    let params = vehicle_params(m.vehicle.as_ref().expect("vehicle")).expect("vehicle params");
+    let props: Vec<&str> = m.areas.keys().map(String::as_str).collect();
+    let f = ltl::parse(&m.spec).expect("spec parses");
+    let letters: Vec<u64> = (0..1u64 << props.len()).collect();
+    let dfa = ltl::compile_over(&f, &props, &letters, &Limits::default()).expect("compiles");
+    let dense = dfa.dense_parts().expect("fits the core");
+    let body = dense.emit_section();
+    let states = dense.flags().len() as u32;
+    let mut out = VecSink::default();
+    tables::emit(
+        &mut out,
+        &[
+            (CapacityId::Props, props.len() as u32),
+            (CapacityId::DfaStates, states),
+            (CapacityId::Letters, letters.len() as u32),
+            (CapacityId::DfaTransitions, states * letters.len() as u32),
+        ],
+        &[
+            (Section::Dfa, &body),
+            (Section::World, world.bytes()),
+            (Section::Vehicle, &vehicle_section(&params)),
+        ],
+    )
+    .expect("a Vec never fills");
+    let auvt = dir.join("mission.auvt");
+    std::fs::write(&auvt, &out.0).expect("write tables");
+    (toml_path, auvt)
+}
+
+/// Waits for a status satisfying `pred`, panicking with `what` and the last status.
+pub fn expect_status(
+    w: &StatusWatch,
+    timeout: Duration,
+    what: &str,
+    pred: impl FnMut(&Status) -> bool,
+) -> Status {
+    match w.wait_for(timeout, pred) {
+        Ok(s) => s,
+        Err(last) => panic!("timed out waiting for {what}; last status: {last:?}"),
+    }
+}
+
+/// Polls `f` until it returns true or the timeout passes.
+pub fn eventually(timeout: Duration, mut f: impl FnMut() -> bool) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < timeout {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    false
+}
