@@ -1,8 +1,12 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod decompose;
 pub mod link_host;
 pub mod ltl;
 pub mod mission;
+pub mod plan;
+pub mod render;
 pub mod sim;
+pub mod svg;
 pub mod world;

@@ -1,9 +1,12 @@
 //! The `auvplan` command line. Exit status: 0 done; 1 spec unsatisfiable (or no
 //! plan); 2 bad input.
 
+use std::io::Write;
 use std::process::ExitCode;
 
-use auvplan::ltl;
+use std::path::PathBuf;
+
+use auvplan::{ltl, mission, render};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Debug, Parser)]
@@ -15,6 +18,21 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Validate a mission and summarise its world, areas, vehicle and DFA.
+    Check {
+        /// The mission file (TOML).
+        mission: PathBuf,
+    },
+    /// Draw a mission's world (bathymetry, currents, obstacles, areas) as SVG.
+    Render {
+        mission: PathBuf,
+        /// Where to write the SVG.
+        #[arg(long)]
+        svg: PathBuf,
+        /// Time of the current field to draw, hours from mission start.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+    },
     /// Run the vehicle simulator: publishes navigation, takes helm set-points.
     Sim(auvplan::sim::SimArgs),
     /// Upload a compiled tables file to the vehicle (--replace re-tasks it).
@@ -27,6 +45,23 @@ enum Command {
         formula: String,
         #[arg(long, value_enum, default_value_t = DfaFormat::Text)]
         format: DfaFormat,
+    },
+    /// Plan a mission (MISSION.toml, or a compiled FILE.auvt) and write plan.json.
+    Plan {
+        /// The mission file or tables file.
+        mission: String,
+        /// Planner seed (the mission's `[planner] seed` by default).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-time safety cap in seconds (the mission's `time_limit` by default).
+        #[arg(long)]
+        time_limit: Option<f64>,
+        /// Where to write plan.json.
+        #[arg(long, default_value = "plan.json")]
+        out: String,
+        /// Also plot the world, roadmap, tree and path.
+        #[arg(long)]
+        svg: Option<String>,
     },
 }
 
@@ -44,6 +79,61 @@ fn main() -> ExitCode {
         Command::Sim(a) => auvplan::sim::main(a),
         Command::Upload(a) => auvplan::link_host::main_upload(a),
         Command::Abort(a) => auvplan::link_host::main_abort(a),
+        Command::Check { mission } => check(&mission),
+        Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
+        Command::Plan {
+            mission,
+            seed,
+            time_limit,
+            out,
+            svg,
+        } => plan(&mission, seed, time_limit, &out, svg.as_deref()),
+    }
+}
+
+fn plan(
+    mission: &str,
+    seed: Option<u64>,
+    time_limit: Option<f64>,
+    out: &str,
+    svg: Option<&str>,
+) -> ExitCode {
+    let o = match auvplan::plan::plan_file(mission, seed, time_limit) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(e.exit_code);
+        }
+    };
+    let text = serde_json::to_string_pretty(&o.json).unwrap_or_default();
+    if let Err(e) = std::fs::write(out, text) {
+        eprintln!("error: {out}: {e}");
+        return ExitCode::from(2);
+    }
+    if let Some(path) = svg
+        && let Err(e) = std::fs::write(path, &o.svg)
+    {
+        eprintln!("error: {path}: {e}");
+        return ExitCode::from(2);
+    }
+    let status = auvplan::plan::status_text(&o.run);
+    if o.run.status == auvplan_core::planner::PlannerStatus::Solved {
+        println!(
+            "solved in {:.3} s: {:.1} s, {:.1} m, {} iterations, {} vertices, {} classes -> {out}",
+            o.planning_time_s,
+            o.run.cost.duration_s,
+            o.run.cost.length_m,
+            o.run.stats.iterations,
+            o.run.stats.vertices,
+            o.run.stats.classes
+        );
+        ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "no plan: {status} (after {:.3} s, {} iterations)",
+            o.planning_time_s, o.run.stats.iterations
+        );
+        ExitCode::from(1)
     }
 }
 
@@ -60,11 +150,30 @@ fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
         DfaFormat::Hoa => d.to_hoa(formula),
         DfaFormat::Dot => d.to_dot(formula),
     };
-    print!("{out}");
+    // A closed pipe (`| head`) is not an error worth a panic.
+    let _ = std::io::stdout().lock().write_all(out.as_bytes());
     if d.is_satisfiable() {
         ExitCode::SUCCESS
     } else {
         eprintln!("the spec is unsatisfiable: no trace is accepted");
         ExitCode::from(1)
+    }
+}
+
+fn check(path: &std::path::Path) -> ExitCode {
+    match mission::check::check_mission(path) {
+        Ok(out) => {
+            print!("{}", out.summary);
+            if out.satisfiable() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!("{}: spec: unsatisfiable over this world", path.display());
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(2)
+        }
     }
 }

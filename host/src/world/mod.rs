@@ -9,7 +9,7 @@
 mod currents;
 mod seafloor;
 
-use std::collections::BTreeMap;
+use indexmap::IndexMap;
 use std::fmt;
 
 use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
@@ -129,7 +129,7 @@ pub struct WorldData {
     pub currents: CurrentData,
     pub obstacles: Vec<Obstacle>,
     pub areas: Vec<AreaBox>,
-    /// `area_names[i]` is proposition `i` (the sorted order of `[areas]`).
+    /// `area_names[i]` is proposition `i` (the file order of `[areas]`).
     pub area_names: Vec<String>,
 }
 
@@ -212,7 +212,7 @@ fn range(path: &str, r: [f64; 2], min_first: Option<f64>) -> Result<[f32; 2], Wo
             format!("expected a value >= {m}, found {}", r[0]),
         ));
     }
-    if !(a < b) {
+    if a >= b {
         return Err(WorldError::new(
             path,
             format!(
@@ -235,10 +235,10 @@ impl WorldData {
     }
 
     /// Builds the world from its spec and the areas (proposition `i` is the `i`-th
-    /// name in sorted order).
+    /// name in file order).
     pub fn from_spec(
         w: &WorldSpec,
-        areas: &BTreeMap<String, AreaSpec>,
+        areas: &IndexMap<String, AreaSpec>,
     ) -> Result<Self, WorldError> {
         let bounds = Bounds {
             x_m: range("world.x", w.x, None)?,
@@ -381,7 +381,7 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
     }
     let alt_min = non_negative(&p("altitude[0]"), v.altitude[0])?;
     let alt_max = non_negative(&p("altitude[1]"), v.altitude[1])?;
-    if !(alt_min < alt_max) {
+    if alt_min >= alt_max {
         return Err(WorldError::new(
             p("altitude"),
             format!(
