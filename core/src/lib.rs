@@ -28,11 +28,8 @@ pub mod decomposition;
 pub mod dfa;
 pub mod error;
 pub mod le;
-<<<<<<< HEAD
 pub mod link;
-=======
 pub mod planner;
->>>>>>> main
 pub mod tables;
 pub mod vehicle;
 pub mod world;
