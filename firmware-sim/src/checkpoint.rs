@@ -30,6 +30,8 @@ pub struct Progress {
     pub mode: Mode,
     pub last_error: StatusError,
     pub dfa_state: u16,
+    /// The DFA state before the last label read (a re-plan roots the DFA there).
+    pub dfa_before: u16,
     /// The DFA has read the first navigated label.
     pub dfa_started: bool,
     pub replans: u32,
@@ -42,7 +44,7 @@ pub struct Progress {
 impl Progress {
     pub fn encode(&self) -> [u8; PROGRESS_LEN] {
         let mut b = [0u8; PROGRESS_LEN];
-        let words: [u32; 12] = [
+        let words: [u32; 13] = [
             u32::from_le_bytes(MAGIC),
             VERSION,
             self.mission_id,
@@ -55,6 +57,7 @@ impl Progress {
             self.uploads_rejected,
             self.restarts,
             self.last_nav_t_s.to_bits(),
+            u32::from(self.dfa_before),
         ];
         for (chunk, w) in b.chunks_exact_mut(4).zip(words) {
             chunk.copy_from_slice(&w.to_le_bytes());
@@ -100,6 +103,7 @@ impl Progress {
             } else {
                 0.0
             },
+            dfa_before: u16::try_from(w(12)?).ok()?,
         })
     }
 }
@@ -195,6 +199,7 @@ mod tests {
             mode: Mode::Executing,
             last_error: StatusError::StaleNav,
             dfa_state: 3,
+            dfa_before: 2,
             dfa_started: true,
             replans: 2,
             uploads_accepted: 1,

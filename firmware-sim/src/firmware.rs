@@ -25,10 +25,12 @@
 //! back in time: the simulator restarted) also counts as stale navigation: the vehicle
 //! was unobserved, so the plan is dropped and re-planned from the new state.
 
+use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{StateId, UNREACHABLE};
 use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck, UploadRequest,
 };
+use auvplan_core::planner::PlannerSettings;
 use auvplan_core::tables::{Tables, crc32};
 use auvplan_core::vehicle::VehicleParams;
 use auvplan_core::vehicle::{Helm, VehicleState};
@@ -52,9 +54,10 @@ pub enum PlanProgress {
 /// The planner as the firmware drives it: one mission's tables, storage held inside.
 pub trait MissionPlanner {
     type Plan: PlanView + ?Sized;
-    /// Starts a search from `start` with the DFA in `dfa_state` (the label at `start`
-    /// already read); `attempt` counts searches this mission, to vary the seed.
-    fn begin(&mut self, start: &VehicleState, dfa_state: StateId, attempt: u32);
+    /// Starts a search from `start`. `dfa_before` is the DFA state before reading the
+    /// label at `start` (the DFA's initial state at the first message); `attempt`
+    /// counts searches this mission, to vary the seed.
+    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32);
     /// Spends at most `budget` iterations.
     fn step(&mut self, budget: u32) -> PlanProgress;
     /// The last plan found (empty before).
@@ -74,6 +77,8 @@ pub struct Mission<'t> {
     pub tables: Tables<'t>,
     pub world: Option<World<'t>>,
     pub vehicle: Option<VehicleParams>,
+    pub decomposition: Option<Decomposition<'t>>,
+    pub planner: Option<PlannerSettings>,
 }
 
 impl<'t> Mission<'t> {
@@ -89,6 +94,14 @@ impl<'t> Mission<'t> {
             Some(b) => Some(VehicleParams::decode(b)?),
             None => None,
         };
+        let decomposition = match tables.container.section(Section::Decomposition) {
+            Some(b) => Some(Decomposition::decode(b)?),
+            None => None,
+        };
+        let planner = match tables.container.section(Section::Planner) {
+            Some(b) => Some(PlannerSettings::decode(b)?),
+            None => None,
+        };
         if let Some(w) = &world
             && w.num_areas() != tables.dfa.num_props()
         {
@@ -102,6 +115,8 @@ impl<'t> Mission<'t> {
             tables,
             world,
             vehicle,
+            decomposition,
+            planner,
         })
     }
 }
@@ -252,6 +267,8 @@ pub struct Firmware {
     last_error: StatusError,
     mission_id: u32,
     dfa_state: StateId,
+    /// The DFA state before the last label read (what a re-plan roots the DFA at).
+    dfa_before: StateId,
     dfa_started: bool,
     dfa_distance: u16,
     replans: u32,
@@ -286,6 +303,7 @@ impl Firmware {
             last_error: StatusError::None,
             mission_id: 0,
             dfa_state: 0,
+            dfa_before: 0,
             dfa_started: false,
             dfa_distance: UNREACHABLE,
             replans: 0,
@@ -356,6 +374,7 @@ impl Firmware {
                 }
                 self.last_error = p.last_error;
                 self.dfa_state = p.dfa_state;
+                self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
                 self.replans = p.replans;
                 self.uploads_accepted = p.uploads_accepted;
@@ -377,6 +396,7 @@ impl Firmware {
         self.mode = Mode::Planning;
         self.last_error = StatusError::None;
         self.dfa_state = mission.tables().dfa.initial();
+        self.dfa_before = self.dfa_state;
         self.dfa_started = false;
         self.dfa_distance = mission
             .tables()
@@ -403,6 +423,7 @@ impl Firmware {
             mode: self.mode,
             last_error: self.last_error,
             dfa_state: self.dfa_state,
+            dfa_before: self.dfa_before,
             dfa_started: self.dfa_started,
             replans: self.replans,
             uploads_accepted: self.uploads_accepted,
@@ -531,6 +552,7 @@ impl Firmware {
                 if z != self.dfa_state || !self.dfa_started {
                     self.dirty = true;
                 }
+                self.dfa_before = from;
                 self.dfa_state = z;
                 self.dfa_started = true;
                 self.dfa_distance = dfa.distance(z).unwrap_or(UNREACHABLE);
@@ -604,7 +626,7 @@ impl Firmware {
             }
             if self.mode == Mode::Planning {
                 if !self.searching && self.owed.is_some() {
-                    planner.begin(&nav.state, self.dfa_state, self.attempt);
+                    planner.begin(&nav.state, self.dfa_before, self.attempt);
                     self.attempt = self.attempt.saturating_add(1);
                     self.searching = true;
                 }

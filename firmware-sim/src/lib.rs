@@ -10,5 +10,6 @@ pub mod checkpoint;
 pub mod firmware;
 pub mod follow;
 pub mod ipc;
+pub mod planning;
 pub mod transport;
 pub mod wire;

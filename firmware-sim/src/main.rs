@@ -7,11 +7,9 @@ use std::time::{Duration, Instant};
 use auvplan_core::capacity::MAX_TABLES_BYTES;
 use auvplan_core::tables::crc32;
 use auvplan_firmware_sim::checkpoint::Checkpoint;
-use auvplan_firmware_sim::firmware::{
-    Buffers, Cycle, Firmware, Mission, MissionPlanner, Settings, cycle,
-};
-use auvplan_firmware_sim::follow::PlanPoint;
+use auvplan_firmware_sim::firmware::{Buffers, Cycle, Firmware, Mission, Settings, cycle};
 use auvplan_firmware_sim::ipc::FirmwareIo;
+use auvplan_firmware_sim::planning::{PlannerMemory, VehiclePlanner};
 use auvplan_firmware_sim::transport::{self, DEFAULT_VEHICLE, LinkName};
 use clap::Parser;
 
@@ -37,8 +35,6 @@ struct Args {
     stale_wall_s: f64,
 }
 
-type NoPlanner = dyn MissionPlanner<Plan = [PlanPoint]>;
-
 fn run(args: Args) -> Result<(), String> {
     if args.max_tables_bytes == 0 || args.max_tables_bytes > MAX_TABLES_BYTES {
         return Err(format!(
@@ -55,6 +51,7 @@ fn run(args: Args) -> Result<(), String> {
     };
     // Everything the loop uses is allocated here, once.
     let mut buffers = Buffers::new(args.max_tables_bytes);
+    let mut planner_memory = PlannerMemory::new();
     let settings = Settings {
         stale_wall_s: args.stale_wall_s,
         ..Settings::default()
@@ -85,42 +82,47 @@ fn run(args: Args) -> Result<(), String> {
     let mut last_cleanup = Instant::now();
     let mut idle_since = Instant::now();
     loop {
-        let Buffers { active, staging } = &mut buffers;
-        let mission = if active.is_empty() {
-            None
-        } else {
-            Mission::decode(active.bytes()).ok()
-        };
-        loop {
-            // Busy: poll again at once; idle: sleep a little (SIGTERM/SIGINT end here).
-            let pause = if idle_since.elapsed() < Duration::from_millis(20) {
-                Duration::from_micros(20)
+        // One mission: its decoded view and planner borrow the active buffer.
+        {
+            let Buffers { active, staging } = &mut buffers;
+            let mission = if active.is_empty() {
+                None
             } else {
-                Duration::from_millis(1)
+                Mission::decode(active.bytes()).ok()
             };
-            if node.wait(pause).is_err() {
-                return Ok(());
-            }
-            if last_cleanup.elapsed() > Duration::from_secs(1) {
-                transport::cleanup_dead_nodes(&node);
-                last_cleanup = Instant::now();
-            }
-            io.busy = false;
-            let c = cycle(
-                &mut fw,
-                mission.as_ref(),
-                None::<&mut NoPlanner>,
-                staging,
-                &mut io,
-            );
-            if io.busy {
-                idle_since = Instant::now();
-            }
-            if c == Cycle::NewMission {
-                break;
+            let mut planner = mission
+                .as_ref()
+                .and_then(|m| VehiclePlanner::new(&mut planner_memory, m));
+            loop {
+                // Busy: poll again at once; idle: sleep a little (SIGTERM/SIGINT end here).
+                let pause = if idle_since.elapsed() < Duration::from_millis(20) {
+                    Duration::from_micros(20)
+                } else {
+                    Duration::from_millis(1)
+                };
+                if node.wait(pause).is_err() {
+                    return Ok(());
+                }
+                if last_cleanup.elapsed() > Duration::from_secs(1) {
+                    transport::cleanup_dead_nodes(&node);
+                    last_cleanup = Instant::now();
+                }
+                io.busy = false;
+                let c = cycle(
+                    &mut fw,
+                    mission.as_ref(),
+                    planner.as_mut(),
+                    staging,
+                    &mut io,
+                );
+                if io.busy {
+                    idle_since = Instant::now();
+                }
+                if c == Cycle::NewMission {
+                    break;
+                }
             }
         }
-        drop(mission);
         buffers.promote();
         let id = crc32(buffers.active.bytes());
         match Mission::decode(buffers.active.bytes()) {

@@ -8,12 +8,8 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use auvplan::link_host::StatusWatch;
-use auvplan::ltl::{self, Limits, VecSink};
 use auvplan::mission::Mission;
-use auvplan::world::{WorldData, vehicle_params, vehicle_section};
-use auvplan_core::error::Section;
 use auvplan_core::link::Status;
-use auvplan_core::tables::{self, CapacityId};
 use auvplan_firmware_sim::transport::LinkName;
 
 /// Where the workspace's binaries are, built (once per test binary) if needed.
@@ -172,35 +168,9 @@ pub fn mission_files(dir: &Path, spec: &str) -> (PathBuf, PathBuf) {
     let toml_path = dir.join("mission.toml");
     std::fs::write(&toml_path, &text).expect("write mission");
     let m: Mission = toml::from_str(&text).expect("mission parses");
-    let world = WorldData::from_mission(&m)
-        .and_then(|w| w.compile())
-        .expect("world compiles");
-    let params = vehicle_params(m.vehicle.as_ref().expect("vehicle")).expect("vehicle params");
-    let props: Vec<&str> = m.areas.keys().map(String::as_str).collect();
-    let f = ltl::parse(&m.spec).expect("spec parses");
-    let letters: Vec<u64> = (0..1u64 << props.len()).collect();
-    let dfa = ltl::compile_over(&f, &props, &letters, &Limits::default()).expect("compiles");
-    let dense = dfa.dense_parts().expect("fits the core");
-    let body = dense.emit_section();
-    let states = dense.flags().len() as u32;
-    let mut out = VecSink::default();
-    tables::emit(
-        &mut out,
-        &[
-            (CapacityId::Props, props.len() as u32),
-            (CapacityId::DfaStates, states),
-            (CapacityId::Letters, letters.len() as u32),
-            (CapacityId::DfaTransitions, states * letters.len() as u32),
-        ],
-        &[
-            (Section::Dfa, &body),
-            (Section::World, world.bytes()),
-            (Section::Vehicle, &vehicle_section(&params)),
-        ],
-    )
-    .expect("a Vec never fills");
+    let built = auvplan::plan::build_tables(&m, None).expect("tables build");
     let auvt = dir.join("mission.auvt");
-    std::fs::write(&auvt, &out.0).expect("write tables");
+    std::fs::write(&auvt, &built.bytes).expect("write tables");
     (toml_path, auvt)
 }
 

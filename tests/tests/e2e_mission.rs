@@ -1,0 +1,40 @@
+//! The vehicle in the loop: firmware and simulator as real processes run a mission to
+//! the end, and two such runs side by side with different vehicle names.
+
+mod e2e_support;
+
+use std::time::{Duration, Instant};
+
+use auvplan::link_host::{StatusWatch, request};
+use auvplan_core::link::{Ack, Command, Mode};
+use e2e_support::*;
+
+const T: Duration = Duration::from_secs(10);
+
+#[test]
+fn e2e_mission_runs_to_done_in_lockstep() {
+    let name = vehicle("mission");
+    let dir = scratch("mission");
+    let (toml, auvt) = mission_files(&dir, "F a1 & F a2");
+    let tables = std::fs::read(&auvt).unwrap();
+    let l = link(&name);
+    let _fw = firmware(&name, None);
+    let watch = StatusWatch::new(&l).unwrap();
+    assert!(matches!(
+        request(&l, Command::Upload, &tables, T).unwrap(),
+        Ack::Accepted { .. }
+    ));
+    let _sim = sim(&name, &toml, &dir.join("sim.state"));
+    let wall = Instant::now();
+    let first = expect_status(&watch, T, "executing", |s| s.mode == Mode::Executing);
+    let done = expect_status(&watch, Duration::from_secs(60), "done", |s| {
+        s.mode == Mode::Done
+    });
+    let secs = wall.elapsed().as_secs_f64();
+    let speed = f64::from(done.t_s - first.t_s) / secs;
+    eprintln!(
+        "mission done at t = {:.0} s after {} re-plans; lock-step {:.0} simulated s per wall s",
+        done.t_s, done.replans, speed
+    );
+    assert!(done.plan_steps > 0);
+}
