@@ -500,6 +500,16 @@ impl UploadRequest {
     }
 }
 
+/// The id of a mission: its tables file's stored CRC32 (the last four bytes), 0 for a
+/// file too short to have one. (The CRC of the whole file, CRC included, is the same
+/// constant for every valid file, so it cannot serve.)
+pub fn mission_id(tables: &[u8]) -> u32 {
+    match tables.len().checked_sub(4).and_then(|n| tables.get(n..)) {
+        Some([a, b, c, d]) => u32::from_le_bytes([*a, *b, *c, *d]),
+        _ => 0,
+    }
+}
+
 /// Ack codes.
 pub const ACK_ACCEPTED: u32 = 0;
 /// The tables failed to decode: section, field, index and kind say why.

@@ -28,7 +28,8 @@
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{StateId, UNREACHABLE};
 use auvplan_core::link::{
-    Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck, UploadRequest,
+    Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
+    UploadRequest, mission_id,
 };
 use auvplan_core::planner::PlannerSettings;
 use auvplan_core::tables::{Tables, crc32};
@@ -356,11 +357,11 @@ impl Firmware {
             .map_err(|e| format!("reading the checkpoint: {e}"))?;
         let Some(len) = len else { return Ok(false) };
         active.set_len(len);
-        let id = crc32(active.bytes());
-        if Mission::decode(active.bytes()).is_err() {
+        let id = mission_id(active.bytes());
+        let Ok(mission) = Mission::decode(active.bytes()) else {
             active.clear();
             return Ok(false);
-        }
+        };
         self.mission_id = id;
         match progress.filter(|p| p.mission_id == id) {
             Some(p) => {
@@ -374,6 +375,11 @@ impl Firmware {
                 }
                 self.last_error = p.last_error;
                 self.dfa_state = p.dfa_state;
+                self.dfa_distance = mission
+                    .tables
+                    .dfa
+                    .distance(p.dfa_state)
+                    .unwrap_or(UNREACHABLE);
                 self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
                 self.replans = p.replans;
@@ -510,7 +516,7 @@ impl Firmware {
             return (UploadAck::decode_error(&e), false);
         }
         self.uploads_accepted = self.uploads_accepted.saturating_add(1);
-        let id = crc32(bytes);
+        let id = mission_id(bytes);
         let saved = match &self.checkpoint {
             Some(c) => c.save_tables(bytes).is_ok(),
             None => true,

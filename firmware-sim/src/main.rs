@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use auvplan_core::capacity::MAX_TABLES_BYTES;
-use auvplan_core::tables::crc32;
+use auvplan_core::link::mission_id;
 use auvplan_firmware_sim::checkpoint::Checkpoint;
 use auvplan_firmware_sim::firmware::{Buffers, Cycle, Firmware, Mission, Settings, cycle};
 use auvplan_firmware_sim::ipc::FirmwareIo;
@@ -124,7 +124,7 @@ fn run(args: Args) -> Result<(), String> {
             }
         }
         buffers.promote();
-        let id = crc32(buffers.active.bytes());
+        let id = mission_id(buffers.active.bytes());
         match Mission::decode(buffers.active.bytes()) {
             Ok(m) => {
                 fw.start_mission(&m, id);

@@ -27,6 +27,12 @@ fn e2e_mission_runs_to_done_in_lockstep() {
     let _sim = sim(&name, &toml, &dir.join("sim.state"));
     let wall = Instant::now();
     let first = expect_status(&watch, T, "executing", |s| s.mode == Mode::Executing);
+    // A corrupted re-task is rejected and the mission goes on undisturbed.
+    let mut bad = tables.clone();
+    let n = bad.len();
+    bad[n / 2] ^= 0x55;
+    let ack = request(&l, Command::Replace, &bad, T).unwrap();
+    assert!(matches!(ack, Ack::Decode(_)), "{ack:?}");
     let done = expect_status(&watch, Duration::from_secs(60), "done", |s| {
         s.mode == Mode::Done
     });
@@ -37,4 +43,38 @@ fn e2e_mission_runs_to_done_in_lockstep() {
         done.t_s, done.replans, speed
     );
     assert!(done.plan_steps > 0);
+    assert_eq!(done.mission_id, first.mission_id);
+    assert_eq!(done.uploads_rejected, 1);
+}
+
+#[test]
+fn e2e_two_vehicles_side_by_side() {
+    let specs = ["F a1 & F a2", "F a2"];
+    let runs: Vec<_> = specs
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            let name = vehicle(&format!("pair{i}"));
+            let dir = scratch(&format!("pair{i}"));
+            let (toml, auvt) = mission_files(&dir, spec);
+            let tables = std::fs::read(&auvt).unwrap();
+            let l = link(&name);
+            let fw = firmware(&name, None);
+            let watch = StatusWatch::new(&l).unwrap();
+            let ack = request(&l, Command::Upload, &tables, T).unwrap();
+            let Ack::Accepted { mission_id } = ack else {
+                panic!("{ack:?}")
+            };
+            let sim = sim(&name, &toml, &dir.join("sim.state"));
+            (fw, sim, watch, mission_id)
+        })
+        .collect();
+    assert_ne!(runs[0].3, runs[1].3);
+    for (_fw, _sim, watch, id) in &runs {
+        let done = expect_status(watch, Duration::from_secs(60), "done", |s| {
+            assert_eq!(s.mission_id, *id, "a status from the other vehicle");
+            s.mode == Mode::Done
+        });
+        assert_eq!(done.uploads_accepted, 1);
+    }
 }

@@ -6,7 +6,7 @@ use std::process::Command as Cmd;
 use std::time::Duration;
 
 use auvplan::link_host::{StatusWatch, request};
-use auvplan_core::link::{Ack, Command, Mode};
+use auvplan_core::link::{Ack, Command, Mode, mission_id};
 use auvplan_core::tables::crc32;
 use auvplan_core::{DecodeErrorKind, Section};
 use e2e_support::*;
@@ -24,7 +24,7 @@ fn e2e_upload_ack_reject_retask_abort() {
     let watch = StatusWatch::new(&l).unwrap();
 
     let ack = request(&l, Command::Upload, &tables, T).unwrap();
-    let id = crc32(&tables);
+    let id = mission_id(&tables);
     assert_eq!(ack, Ack::Accepted { mission_id: id });
     let st = expect_status(&watch, T, "the mission to load", |s| s.mission_id == id);
     assert!(st.mode.is_active(), "{st:?}");
@@ -96,7 +96,7 @@ fn e2e_upload_ack_reject_retask_abort() {
     assert_eq!(
         ack,
         Ack::Accepted {
-            mission_id: crc32(&tables2)
+            mission_id: mission_id(&tables2)
         }
     );
     let out = Cmd::new(bin_dir().join("auvplan"))
