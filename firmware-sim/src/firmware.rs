@@ -644,7 +644,6 @@ impl Firmware {
                             self.failures = 0;
                             self.plan_len = planner.plan().len();
                             self.step_index = 0;
-                            self.last_error = StatusError::None;
                             self.set_mode(Mode::Executing);
                             // A plan that fails at once is followed next message.
                             answer = self.follow_plan(planner.plan(), &nav);
@@ -749,4 +748,320 @@ pub fn cycle<M: MissionModel, P: MissionPlanner + ?Sized>(
     fw.publish_status(io, false);
     fw.save();
     outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::VecDeque;
+
+    use auvplan_core::dfa::DfaParts;
+    use auvplan_core::link::{Ack, NavMsg};
+    use auvplan_core::tables::{CapacityId, emit};
+
+    use super::*;
+
+    /// Tables holding only the DFA of `F a` over one proposition: never satisfied here,
+    /// since a mission without a world labels every position with the empty set.
+    fn f_a_tables() -> Vec<u8> {
+        let parts = DfaParts {
+            initial: 0,
+            names: &["a"],
+            letters: &[0, 1],
+            flags: &[0, auvplan_core::dfa::FLAG_ACCEPTING],
+            distance: &[1, 0],
+            next: &[0, 1, 1, 1],
+        };
+        let mut body = [0u8; 256];
+        let mut s = auvplan_core::le::SliceSink::new(&mut body);
+        parts.emit(&mut s).unwrap();
+        let n = s.len;
+        let mut out = [0u8; 512];
+        let mut s = auvplan_core::le::SliceSink::new(&mut out);
+        emit(
+            &mut s,
+            &[
+                (CapacityId::Props, 1),
+                (CapacityId::DfaStates, 2),
+                (CapacityId::Letters, 2),
+                (CapacityId::DfaTransitions, 4),
+            ],
+            &[(Section::Dfa, &body[..n])],
+        )
+        .unwrap();
+        let len = s.len;
+        out[..len].to_vec()
+    }
+
+    /// A planner that plans a hand-made straight line due east from the start.
+    struct StraightEast {
+        start: Option<VehicleState>,
+        plan: Vec<PlanPoint>,
+        searches: u32,
+    }
+
+    impl MissionPlanner for StraightEast {
+        type Plan = [PlanPoint];
+        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32) {
+            self.start = Some(*start);
+        }
+        fn step(&mut self, _: u32) -> PlanProgress {
+            let Some(s) = self.start.take() else {
+                return PlanProgress::Failed;
+            };
+            self.searches += 1;
+            let east = core::f32::consts::FRAC_PI_2;
+            let helm = Helm {
+                heading_rad: east,
+                speed_mps: 1.5,
+                depth_m: 20.0,
+            };
+            self.plan = (0..400)
+                .map(|i| PlanPoint {
+                    state: VehicleState {
+                        x_m: s.x_m + 1.5 * i as f32,
+                        t_s: s.t_s + i as f32,
+                        ..s
+                    },
+                    helm,
+                    dfa_state: 0,
+                })
+                .collect();
+            PlanProgress::Found
+        }
+        fn plan(&self) -> &[PlanPoint] {
+            &self.plan
+        }
+    }
+
+    #[derive(Default)]
+    struct FakeIo {
+        wall: f64,
+        navs: VecDeque<NavMsg>,
+        helms: Vec<HelmMsg>,
+        statuses: Vec<StatusMsg>,
+        request: Option<(UploadRequest, Vec<u8>)>,
+        acks: Vec<UploadAck>,
+    }
+
+    impl Io for FakeIo {
+        fn wall_s(&self) -> f64 {
+            self.wall
+        }
+        fn recv_nav(&mut self) -> Option<NavMsg> {
+            self.navs.pop_front()
+        }
+        fn serve_request(&mut self, f: &mut dyn FnMut(&UploadRequest, &[u8]) -> UploadAck) {
+            if let Some((r, p)) = self.request.take() {
+                self.acks.push(f(&r, &p));
+            }
+        }
+        fn send_helm(&mut self, m: &HelmMsg) {
+            self.helms.push(*m);
+        }
+        fn send_status(&mut self, m: &StatusMsg) {
+            self.statuses.push(*m);
+        }
+    }
+
+    struct Rig {
+        fw: Firmware,
+        bufs: Buffers,
+        io: FakeIo,
+        planner: StraightEast,
+        vehicle: VehicleState,
+        seq: u64,
+    }
+
+    impl Rig {
+        fn new() -> Rig {
+            let mut rig = Rig {
+                fw: Firmware::new(Settings::default(), None),
+                bufs: Buffers::new(4096),
+                io: FakeIo::default(),
+                planner: StraightEast {
+                    start: None,
+                    plan: Vec::new(),
+                    searches: 0,
+                },
+                vehicle: VehicleState {
+                    x_m: 0.0,
+                    y_m: 0.0,
+                    depth_m: 20.0,
+                    heading_rad: 1.0,
+                    speed_mps: 0.0,
+                    t_s: 0.0,
+                },
+                seq: 0,
+            };
+            let t = f_a_tables();
+            rig.io.request = Some((UploadRequest::new(Command::Upload, &t), t));
+            assert_eq!(rig.cycle(), Cycle::NewMission);
+            rig.bufs.promote();
+            {
+                let m = Mission::decode(rig.bufs.active.bytes()).unwrap();
+                rig.fw.start_mission(&m, mission_id(rig.bufs.active.bytes()));
+            }
+            rig
+        }
+
+        fn cycle(&mut self) -> Cycle {
+            let Buffers { active, staging } = &mut self.bufs;
+            let m = Mission::decode(active.bytes()).ok();
+            cycle(
+                &mut self.fw,
+                m.as_ref(),
+                m.as_ref().map(|_| &mut self.planner),
+                staging,
+                &mut self.io,
+            )
+        }
+
+        /// One navigation message, one cycle, and a kinematic vehicle obeying the helm.
+        fn step(&mut self) -> Option<HelmMsg> {
+            self.seq += 1;
+            self.io
+                .navs
+                .push_back(NavMsg::new(self.seq, &self.vehicle, None));
+            self.io.wall += 0.01;
+            let before = self.io.helms.len();
+            self.cycle();
+            let h = self.io.helms.get(before).copied();
+            let v = &mut self.vehicle;
+            if let Some(h) = h {
+                v.heading_rad = h.heading_rad;
+                v.speed_mps = h.speed_mps;
+            }
+            v.x_m += v.speed_mps * libm::sinf(v.heading_rad);
+            v.y_m += v.speed_mps * libm::cosf(v.heading_rad);
+            v.t_s += 1.0;
+            h
+        }
+
+        fn request(&mut self, cmd: Command, payload: &[u8]) -> Ack {
+            self.io.request = Some((UploadRequest::new(cmd, payload), payload.to_vec()));
+            let c = self.cycle();
+            assert_eq!(c, Cycle::Continue);
+            self.io.acks.pop().unwrap().validate().unwrap()
+        }
+    }
+
+    #[test]
+    fn follows_a_straight_plan_and_replans_when_pushed_off() {
+        let mut r = Rig::new();
+        assert_eq!(r.fw.mode(), Mode::Planning);
+        for _ in 0..30 {
+            let h = r.step().expect("every message is answered");
+            assert_eq!(h.nav_seq, r.seq);
+        }
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        let h = r.io.helms.last().unwrap().validate().unwrap();
+        assert_eq!(h.mode, HelmMode::Mission);
+        assert!((h.helm.heading_rad - core::f32::consts::FRAC_PI_2).abs() < 0.1);
+        assert!(r.vehicle.x_m > 30.0 && r.vehicle.y_m.abs() < 5.0, "{:?}", r.vehicle);
+        assert_eq!(r.planner.searches, 1);
+        // Push the vehicle 100 m north: it re-plans from where it is.
+        r.vehicle.y_m += 100.0;
+        r.step();
+        r.step();
+        assert_eq!(r.fw.replans(), 1);
+        assert_eq!(r.planner.searches, 2);
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        assert!(r.planner.plan[0].state.y_m > 90.0);
+    }
+
+    #[test]
+    fn stale_navigation_goes_safe_and_recovers() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        r.io.wall += 3.0;
+        r.cycle();
+        assert_eq!(r.fw.mode(), Mode::Safe);
+        assert_eq!(r.fw.last_error(), StatusError::StaleNav);
+        let st = r.io.statuses.last().unwrap().validate().unwrap();
+        assert_eq!(st.mode, Mode::Safe);
+        let h = r.step().unwrap().validate().unwrap();
+        assert_eq!(h.mode, HelmMode::Mission, "re-planned at once");
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        assert_eq!(r.fw.replans(), 1);
+    }
+
+    #[test]
+    fn a_jump_in_the_vehicle_clock_replans() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        r.vehicle.t_s += 60.0;
+        r.step();
+        assert_eq!(r.fw.replans(), 1);
+        assert_eq!(r.fw.last_error(), StatusError::StaleNav);
+    }
+
+    #[test]
+    fn busy_bad_and_abort_requests() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        let id = r.fw.mission_id();
+        let t = f_a_tables();
+        assert_eq!(
+            r.request(Command::Upload, &t),
+            Ack::Busy {
+                mode: Mode::Executing
+            }
+        );
+        let mut bad = t.clone();
+        bad[12] ^= 1;
+        assert!(matches!(r.request(Command::Replace, &bad), Ack::Decode(_)));
+        // A header that disagrees with its payload is refused before decoding.
+        r.io.request = Some((UploadRequest::new(Command::Replace, &t), bad.clone()));
+        r.cycle();
+        assert_eq!(
+            r.io.acks.pop().unwrap().validate().unwrap(),
+            Ack::BadRequest
+        );
+        let mut huge = vec![0u8; 5000];
+        huge[..t.len()].copy_from_slice(&t);
+        assert!(matches!(
+            r.request(Command::Replace, &huge),
+            Ack::TooLarge { len: 5000, .. }
+        ));
+        // The running mission was untouched.
+        assert_eq!(r.fw.mission_id(), id);
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        assert!(r.step().unwrap().validate().unwrap().mode == HelmMode::Mission);
+        assert_eq!(r.request(Command::Abort, &[]), Ack::Aborted);
+        assert_eq!(r.fw.mode(), Mode::Aborted);
+        let h = r.step().unwrap().validate().unwrap();
+        assert_eq!((h.mode, h.helm.speed_mps, h.helm.depth_m), (HelmMode::Safe, 0.0, 0.0));
+        let mut bad_cmd = UploadRequest::new(Command::Upload, &t);
+        bad_cmd.command = 77;
+        r.io.request = Some((bad_cmd, t.clone()));
+        r.cycle();
+        assert_eq!(r.io.acks.pop().unwrap().validate().unwrap(), Ack::BadRequest);
+    }
+
+    #[test]
+    fn idle_answers_every_message_with_the_hold() {
+        let mut fw = Firmware::new(Settings::default(), None);
+        let mut bufs = Buffers::new(64);
+        let mut io = FakeIo::default();
+        let s = VehicleState {
+            heading_rad: 2.0,
+            depth_m: 12.0,
+            speed_mps: 1.0,
+            ..Default::default()
+        };
+        io.navs.push_back(NavMsg::new(5, &s, None));
+        cycle::<Mission, StraightEast>(&mut fw, None, None, &mut bufs.staging, &mut io);
+        let h = io.helms[0].validate().unwrap();
+        assert_eq!(h.nav_seq, 5);
+        assert_eq!(h.mode, HelmMode::Safe);
+        assert_eq!((h.helm.heading_rad, h.helm.speed_mps, h.helm.depth_m), (2.0, 0.0, 12.0));
+        assert_eq!(fw.mode(), Mode::Idle);
+    }
 }
