@@ -899,7 +899,8 @@ mod tests {
             rig.bufs.promote();
             {
                 let m = Mission::decode(rig.bufs.active.bytes()).unwrap();
-                rig.fw.start_mission(&m, mission_id(rig.bufs.active.bytes()));
+                rig.fw
+                    .start_mission(&m, mission_id(rig.bufs.active.bytes()));
             }
             rig
         }
@@ -957,7 +958,11 @@ mod tests {
         let h = r.io.helms.last().unwrap().validate().unwrap();
         assert_eq!(h.mode, HelmMode::Mission);
         assert!((h.helm.heading_rad - core::f32::consts::FRAC_PI_2).abs() < 0.1);
-        assert!(r.vehicle.x_m > 30.0 && r.vehicle.y_m.abs() < 5.0, "{:?}", r.vehicle);
+        assert!(
+            r.vehicle.x_m > 30.0 && r.vehicle.y_m.abs() < 5.0,
+            "{:?}",
+            r.vehicle
+        );
         assert_eq!(r.planner.searches, 1);
         // Push the vehicle 100 m north: it re-plans from where it is.
         r.vehicle.y_m += 100.0;
@@ -1037,12 +1042,18 @@ mod tests {
         assert_eq!(r.request(Command::Abort, &[]), Ack::Aborted);
         assert_eq!(r.fw.mode(), Mode::Aborted);
         let h = r.step().unwrap().validate().unwrap();
-        assert_eq!((h.mode, h.helm.speed_mps, h.helm.depth_m), (HelmMode::Safe, 0.0, 0.0));
+        assert_eq!(
+            (h.mode, h.helm.speed_mps, h.helm.depth_m),
+            (HelmMode::Safe, 0.0, 0.0)
+        );
         let mut bad_cmd = UploadRequest::new(Command::Upload, &t);
         bad_cmd.command = 77;
         r.io.request = Some((bad_cmd, t.clone()));
         r.cycle();
-        assert_eq!(r.io.acks.pop().unwrap().validate().unwrap(), Ack::BadRequest);
+        assert_eq!(
+            r.io.acks.pop().unwrap().validate().unwrap(),
+            Ack::BadRequest
+        );
     }
 
     #[test]
@@ -1061,7 +1072,10 @@ mod tests {
         let h = io.helms[0].validate().unwrap();
         assert_eq!(h.nav_seq, 5);
         assert_eq!(h.mode, HelmMode::Safe);
-        assert_eq!((h.helm.heading_rad, h.helm.speed_mps, h.helm.depth_m), (2.0, 0.0, 12.0));
+        assert_eq!(
+            (h.helm.heading_rad, h.helm.speed_mps, h.helm.depth_m),
+            (2.0, 0.0, 12.0)
+        );
         assert_eq!(fw.mode(), Mode::Idle);
     }
 }
