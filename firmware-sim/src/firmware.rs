@@ -25,17 +25,13 @@
 //! back in time: the simulator restarted) also counts as stale navigation: the vehicle
 //! was unobserved, so the plan is dropped and re-planned from the new state.
 
-use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{StateId, UNREACHABLE};
 use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
     UploadRequest, mission_id,
 };
-use auvplan_core::planner::PlannerSettings;
-use auvplan_core::tables::{Tables, crc32};
-use auvplan_core::vehicle::VehicleParams;
+use auvplan_core::tables::{MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Helm, VehicleState};
-use auvplan_core::world::World;
 use auvplan_core::{DecodeError, Section};
 
 use crate::checkpoint::{Checkpoint, Progress};
@@ -72,53 +68,28 @@ pub trait MissionModel {
     fn label(&self, s: &VehicleState) -> u64;
 }
 
-/// A decoded mission: the tables, and the world and vehicle sections when present.
+/// A decoded mission: the tables and, for a full mission, every section the planner
+/// needs, cross-checked by the core ([`MissionTables`]).
 #[derive(Debug, Clone)]
 pub struct Mission<'t> {
     pub tables: Tables<'t>,
-    pub world: Option<World<'t>>,
-    pub vehicle: Option<VehicleParams>,
-    pub decomposition: Option<Decomposition<'t>>,
-    pub planner: Option<PlannerSettings>,
+    /// `None` only for a spec-only file accepted under `Settings::accept_spec_only`.
+    pub full: Option<MissionTables<'t>>,
 }
 
 impl<'t> Mission<'t> {
-    /// Decodes and validates every section the vehicle reads. A mission without a world
-    /// section is a spec alone: every position is outside every area.
-    pub fn decode(bytes: &'t [u8]) -> Result<Self, DecodeError> {
+    /// Decodes and validates every section the vehicle reads. With `accept_spec_only`,
+    /// a file holding only the DFA is accepted too (every position is then outside
+    /// every area, and no plan can be made: for link tests).
+    pub fn decode(bytes: &'t [u8], accept_spec_only: bool) -> Result<Self, DecodeError> {
         let tables = Tables::decode(bytes)?;
-        let world = match tables.container.section(Section::World) {
-            Some(b) => Some(World::decode(b)?),
-            None => None,
+        let spec_only = tables.container.sections().all(|(s, _)| s == Section::Dfa);
+        let full = if accept_spec_only && spec_only {
+            None
+        } else {
+            Some(tables.mission()?)
         };
-        let vehicle = match tables.container.section(Section::Vehicle) {
-            Some(b) => Some(VehicleParams::decode(b)?),
-            None => None,
-        };
-        let decomposition = match tables.container.section(Section::Decomposition) {
-            Some(b) => Some(Decomposition::decode(b)?),
-            None => None,
-        };
-        let planner = match tables.container.section(Section::Planner) {
-            Some(b) => Some(PlannerSettings::decode(b)?),
-            None => None,
-        };
-        if let Some(w) = &world
-            && w.num_areas() != tables.dfa.num_props()
-        {
-            return Err(DecodeError::new(
-                Section::World,
-                "areas",
-                auvplan_core::DecodeErrorKind::Inconsistent,
-            ));
-        }
-        Ok(Mission {
-            tables,
-            world,
-            vehicle,
-            decomposition,
-            planner,
-        })
+        Ok(Mission { tables, full })
     }
 }
 
@@ -127,9 +98,9 @@ impl MissionModel for Mission<'_> {
         &self.tables
     }
     fn label(&self, s: &VehicleState) -> u64 {
-        self.world
+        self.full
             .as_ref()
-            .map_or(0, |w| w.label(s.x_m, s.y_m, s.depth_m))
+            .map_or(0, |m| m.world.label(s.x_m, s.y_m, s.depth_m))
     }
 }
 
@@ -162,6 +133,8 @@ pub struct Settings {
     pub retry_s: f32,
     /// Status publication period, wall s (also published with every helm).
     pub status_period_s: f64,
+    /// Accept tables holding only a DFA (link tests); a vehicle needs a full mission.
+    pub accept_spec_only: bool,
     pub follow: FollowSettings,
 }
 
@@ -175,6 +148,7 @@ impl Default for Settings {
             plan_attempts: 3,
             retry_s: 30.0,
             status_period_s: 0.1,
+            accept_spec_only: false,
             follow: FollowSettings::default(),
         }
     }
@@ -358,7 +332,7 @@ impl Firmware {
         let Some(len) = len else { return Ok(false) };
         active.set_len(len);
         let id = mission_id(active.bytes());
-        let Ok(mission) = Mission::decode(active.bytes()) else {
+        let Ok(mission) = Mission::decode(active.bytes(), self.settings.accept_spec_only) else {
             active.clear();
             return Ok(false);
         };
@@ -510,7 +484,7 @@ impl Firmware {
             self.dirty = true;
             return (UploadAck::bad_request(), false);
         }
-        if let Err(e) = Mission::decode(bytes) {
+        if let Err(e) = Mission::decode(bytes, self.settings.accept_spec_only) {
             self.uploads_rejected = self.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (UploadAck::decode_error(&e), false);
@@ -744,6 +718,9 @@ pub fn cycle<M: MissionModel, P: MissionPlanner + ?Sized>(
     while let Some(m) = io.recv_nav() {
         fw.on_nav(mission, &m, wall);
     }
+    // Persist DFA progress before any status reports it: a crash right after the
+    // report must not lose it.
+    fw.save();
     fw.drive(planner, io);
     fw.publish_status(io, false);
     fw.save();
@@ -875,7 +852,13 @@ mod tests {
     impl Rig {
         fn new() -> Rig {
             let mut rig = Rig {
-                fw: Firmware::new(Settings::default(), None),
+                fw: Firmware::new(
+                    Settings {
+                        accept_spec_only: true,
+                        ..Settings::default()
+                    },
+                    None,
+                ),
                 bufs: Buffers::new(4096),
                 io: FakeIo::default(),
                 planner: StraightEast {
@@ -898,7 +881,7 @@ mod tests {
             assert_eq!(rig.cycle(), Cycle::NewMission);
             rig.bufs.promote();
             {
-                let m = Mission::decode(rig.bufs.active.bytes()).unwrap();
+                let m = Mission::decode(rig.bufs.active.bytes(), true).unwrap();
                 rig.fw
                     .start_mission(&m, mission_id(rig.bufs.active.bytes()));
             }
@@ -907,7 +890,7 @@ mod tests {
 
         fn cycle(&mut self) -> Cycle {
             let Buffers { active, staging } = &mut self.bufs;
-            let m = Mission::decode(active.bytes()).ok();
+            let m = Mission::decode(active.bytes(), true).ok();
             cycle(
                 &mut self.fw,
                 m.as_ref(),
@@ -1054,6 +1037,22 @@ mod tests {
             r.io.acks.pop().unwrap().validate().unwrap(),
             Ack::BadRequest
         );
+    }
+
+    #[test]
+    fn a_vehicle_refuses_a_spec_only_file() {
+        let mut fw = Firmware::new(Settings::default(), None);
+        let mut bufs = Buffers::new(4096);
+        let mut io = FakeIo::default();
+        let t = f_a_tables();
+        io.request = Some((UploadRequest::new(Command::Upload, &t), t));
+        cycle::<Mission, StraightEast>(&mut fw, None, None, &mut bufs.staging, &mut io);
+        let Ack::Decode(e) = io.acks[0].validate().unwrap() else {
+            panic!("{:?}", io.acks[0])
+        };
+        assert_eq!(e.section, Section::World);
+        assert_eq!(e.kind, auvplan_core::DecodeErrorKind::MissingSection);
+        assert_eq!(fw.mode(), Mode::Idle);
     }
 
     #[test]

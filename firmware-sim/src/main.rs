@@ -88,7 +88,7 @@ fn run(args: Args) -> Result<(), String> {
             let mission = if active.is_empty() {
                 None
             } else {
-                Mission::decode(active.bytes()).ok()
+                Mission::decode(active.bytes(), false).ok()
             };
             let mut planner = mission
                 .as_ref()
@@ -125,7 +125,7 @@ fn run(args: Args) -> Result<(), String> {
         }
         buffers.promote();
         let id = mission_id(buffers.active.bytes());
-        match Mission::decode(buffers.active.bytes()) {
+        match Mission::decode(buffers.active.bytes(), false) {
             Ok(m) => {
                 fw.start_mission(&m, id);
                 println!("mission {id:#010x} accepted");

@@ -132,16 +132,17 @@ pub struct VehiclePlanner<'m, 't> {
 impl<'m, 't> VehiclePlanner<'m, 't> {
     /// `None` when the tables lack a section the planner needs.
     pub fn new(mem: &'m mut PlannerMemory, mission: &Mission<'t>) -> Option<Self> {
+        let full = mission.full?;
         Some(VehiclePlanner {
             mem,
             dfa_section: mission
                 .tables
                 .container
                 .section(auvplan_core::Section::Dfa)?,
-            world: mission.world?,
-            dec: mission.decomposition?,
-            params: mission.vehicle?,
-            settings: mission.planner?,
+            world: full.world,
+            dec: full.decomposition,
+            params: full.vehicle,
+            settings: full.planner,
             start: None,
             last_status: None,
         })

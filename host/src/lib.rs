@@ -1,11 +1,13 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod compile;
 pub mod decompose;
 pub mod link_host;
 pub mod ltl;
 pub mod mission;
 pub mod plan;
+pub mod plot;
 pub mod render;
 pub mod sim;
 pub mod svg;

@@ -33,6 +33,15 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         time: f64,
     },
+    /// Compile a mission into the tables file the vehicle receives.
+    Compile {
+        mission: PathBuf,
+        /// Where to write the tables file (.auvt).
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+    },
+    /// Validate a tables file and print its sections and capacity use.
+    Inspect { file: PathBuf },
     /// Run the vehicle simulator: publishes navigation, takes helm set-points.
     Sim(auvplan::sim::SimArgs),
     /// Upload a compiled tables file to the vehicle (--replace re-tasks it).
@@ -80,6 +89,8 @@ fn main() -> ExitCode {
         Command::Upload(a) => auvplan::link_host::main_upload(a),
         Command::Abort(a) => auvplan::link_host::main_abort(a),
         Command::Check { mission } => check(&mission),
+        Command::Compile { mission, out } => compile(&mission, &out),
+        Command::Inspect { file } => inspect(&file),
         Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
         Command::Plan {
             mission,
@@ -173,6 +184,39 @@ fn check(path: &std::path::Path) -> ExitCode {
         }
         Err(e) => {
             eprintln!("{e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn compile(mission: &std::path::Path, out: &std::path::Path) -> ExitCode {
+    match auvplan::compile::compile_to_file(mission, out) {
+        Ok(summary) => {
+            println!("{summary}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code)
+        }
+    }
+}
+
+fn inspect(path: &std::path::Path) -> ExitCode {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {}: {e}", path.display());
+            return ExitCode::from(2);
+        }
+    };
+    match auvplan::compile::inspect_bytes(path, &bytes) {
+        Ok(report) => {
+            print!("{report}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
             ExitCode::from(2)
         }
     }

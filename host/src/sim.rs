@@ -28,7 +28,6 @@ use auvplan_core::world::World;
 use auvplan_firmware_sim::transport::{self, LinkName};
 use auvplan_firmware_sim::wire::Wire;
 
-use crate::mission::Mission;
 use crate::world::{WorldData, vehicle_params};
 
 /// The world bytes and vehicle limits the simulator runs on.
@@ -45,8 +44,8 @@ impl SimWorld {
         let shown = path.display();
         let bytes = std::fs::read(path).map_err(|e| format!("{shown}: {e}"))?;
         if path.extension().is_some_and(|e| e == "toml") {
-            let text = String::from_utf8(bytes).map_err(|_| format!("{shown}: not UTF-8"))?;
-            let m: Mission = toml::from_str(&text).map_err(|e| format!("{shown}: {e}"))?;
+            drop(bytes);
+            let m = crate::mission::load_mission(path).map_err(|e| e.to_string())?;
             let world = WorldData::from_mission(&m)
                 .and_then(|w| w.compile())
                 .map_err(|e| format!("{shown}: {e}"))?;

@@ -72,7 +72,11 @@ fn e2e_two_vehicles_side_by_side() {
     assert_ne!(runs[0].3, runs[1].3);
     for (_fw, _sim, watch, id) in &runs {
         let done = expect_status(watch, Duration::from_secs(60), "done", |s| {
-            assert_eq!(s.mission_id, *id, "a status from the other vehicle");
+            // 0: the idle status from before the upload.
+            assert!(
+                s.mission_id == *id || s.mission_id == 0,
+                "another vehicle's status"
+            );
             s.mode == Mode::Done
         });
         assert_eq!(done.uploads_accepted, 1);

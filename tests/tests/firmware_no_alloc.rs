@@ -143,11 +143,11 @@ fn main_loop_body_allocates_nothing_after_init() {
     ));
     bufs.promote();
     let Buffers { active, staging } = &mut bufs;
-    let mission = Mission::decode(active.bytes()).unwrap();
+    let mission = Mission::decode(active.bytes(), false).unwrap();
     fw.start_mission(&mission, mission_id(active.bytes()));
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("all sections present");
-    let world = mission.world.unwrap();
-    let params = mission.vehicle.unwrap();
+    let full = mission.full.unwrap();
+    let (world, params) = (full.world, full.vehicle);
     let mut state = params.start;
     let mut helm = Helm {
         heading_rad: state.heading_rad,
