@@ -64,10 +64,14 @@ fn run(args: Args) -> Result<(), String> {
         "  tables buffers   2 x {} B (capacity MAX_TABLES_BYTES or --max-tables-bytes)",
         buffers.active.capacity()
     );
+    for (what, n, bytes) in planner_memory.budget() {
+        println!("  {what:<50} {n:>9} x -> {bytes:>10} B");
+    }
     println!("  firmware state   {} B", std::mem::size_of::<Firmware>());
+    let total = buffers.bytes() + planner_memory.bytes() + std::mem::size_of::<Firmware>();
     println!(
-        "  total            {} B",
-        buffers.bytes() + std::mem::size_of::<Firmware>()
+        "  total            {total} B ({:.1} MiB), allocated once at start",
+        total as f64 / (1024.0 * 1024.0)
     );
     if resumed {
         println!(

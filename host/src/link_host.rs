@@ -109,6 +109,24 @@ pub fn request_on(
     })
 }
 
+/// The `auvplan-firmware-sim` executable beside the running one (how `auvplan run`
+/// finds the vehicle computer to start).
+pub fn firmware_exe() -> Result<std::path::PathBuf, String> {
+    let me = std::env::current_exe().map_err(|e| format!("locating this executable: {e}"))?;
+    let dir = me
+        .parent()
+        .ok_or_else(|| format!("{}: no parent directory", me.display()))?;
+    let exe = dir.join(format!("auvplan-firmware-sim{}", std::env::consts::EXE_SUFFIX));
+    if exe.is_file() {
+        Ok(exe)
+    } else {
+        Err(format!(
+            "{} not found: build the workspace (cargo build --workspace)",
+            exe.display()
+        ))
+    }
+}
+
 /// Sends the vehicle to its safe behaviour.
 pub fn abort(link: &LinkName, timeout: Duration) -> Result<Ack, LinkFailure> {
     request(link, Command::Abort, &[], timeout)
