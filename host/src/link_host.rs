@@ -116,7 +116,10 @@ pub fn firmware_exe() -> Result<std::path::PathBuf, String> {
     let dir = me
         .parent()
         .ok_or_else(|| format!("{}: no parent directory", me.display()))?;
-    let exe = dir.join(format!("auvplan-firmware-sim{}", std::env::consts::EXE_SUFFIX));
+    let exe = dir.join(format!(
+        "auvplan-firmware-sim{}",
+        std::env::consts::EXE_SUFFIX
+    ));
     if exe.is_file() {
         Ok(exe)
     } else {

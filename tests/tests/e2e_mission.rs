@@ -82,3 +82,57 @@ fn e2e_two_vehicles_side_by_side() {
         assert_eq!(done.uploads_accepted, 1);
     }
 }
+
+#[test]
+fn e2e_realtime_sim_keeps_wall_clock_pace() {
+    let name = vehicle("realtime");
+    let dir = scratch("realtime");
+    let (toml, _auvt) = mission_files(&dir, "F a1");
+    let _fw = firmware(&name, None);
+    let start = Instant::now();
+    let out = std::process::Command::new(bin_dir().join("auvplan"))
+        .args([
+            "sim",
+            toml.to_str().unwrap(),
+            "--vehicle",
+            &name,
+            "--realtime",
+        ])
+        .args(["--duration", "3", "--seed", "7", "--nav-noise", "0.5"])
+        .output()
+        .unwrap();
+    let wall = start.elapsed().as_secs_f64();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        (2.5..8.0).contains(&wall),
+        "3 simulated seconds took {wall:.2} s"
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("simulated 3.0 s"), "{text}");
+}
+
+#[test]
+fn e2e_sim_rejects_bad_input_with_status_2() {
+    let out = std::process::Command::new(bin_dir().join("auvplan"))
+        .args([
+            "sim",
+            "/nonexistent/mission.toml",
+            "--vehicle",
+            &vehicle("badsim"),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/nonexistent/mission.toml"), "{err}");
+    let out = std::process::Command::new(bin_dir().join("auvplan-firmware-sim"))
+        .args(["--vehicle", "bad name!"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("vehicle name"));
+}
