@@ -441,6 +441,46 @@ mod tests {
     }
 
     #[test]
+    fn true_ocean_is_the_forecast_plus_a_bounded_seeded_error() {
+        let text = r#"
+name = "ocean"
+spec = "F a"
+[world]
+x = [0.0, 1000.0]
+y = [0.0, 1000.0]
+depth = [0.0, 100.0]
+[world.seafloor]
+kind = "flat"
+mean_depth = 80.0
+[world.currents]
+kind = "uniform"
+velocity = [0.4, -0.3]
+[areas]
+a = { min = [100.0, 100.0, 0.0], max = [200.0, 200.0, 100.0] }
+"#;
+        let m: crate::mission::Mission = toml::from_str(text).unwrap();
+        let compiled = WorldData::from_mission(&m).unwrap().compile().unwrap();
+        let w = compiled.world().unwrap();
+        let exact = TrueOcean::new(&w, 1, 0.0);
+        let a = TrueOcean::new(&w, 1, 0.15);
+        let b = TrueOcean::new(&w, 2, 0.15);
+        let mut max_err: f32 = 0.0;
+        let mut seeds_differ = false;
+        for i in 0..40 {
+            let (x, y, t) = (25.0 * i as f32, 1000.0 - 20.0 * i as f32, 90.0 * i as f32);
+            assert_eq!(exact.current_mps(x, y, 10.0, t), [0.4, -0.3]);
+            let [u, v] = a.current_mps(x, y, 10.0, t);
+            let err = ((u - 0.4).powi(2) + (v + 0.3).powi(2)).sqrt();
+            // |relative| <= 0.15 * 0.5 m/s, |additive| <= 0.15 * 0.5 * sqrt(2).
+            assert!(err <= 0.15 * 0.5 * (1.0 + 2f32.sqrt()) + 1e-4, "{err}");
+            max_err = max_err.max(err);
+            seeds_differ |= a.current_mps(x, y, 10.0, t) != b.current_mps(x, y, 10.0, t);
+        }
+        assert!(max_err > 0.01, "the forecast error is there: {max_err}");
+        assert!(seeds_differ);
+    }
+
+    #[test]
     fn state_file_round_trips_and_rejects_garbage() {
         let dir = std::env::temp_dir().join(format!("auvplan-simstate-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
