@@ -1,0 +1,55 @@
+//! GeoJSON (RFC 7946): a FeatureCollection with the path as a LineString of
+//! [lon, lat] positions (no third element: RFC 7946 altitude is height above the
+//! ellipsoid, so depth and time go in the properties, one entry per position), the
+//! waypoints as Points and the areas as Polygons (exterior rings counterclockwise).
+
+use serde_json::{Value, json};
+
+use super::{PlanFile, deg8, legs};
+use crate::geo::LocalFrame;
+
+pub fn to_geojson(plan: &PlanFile, frame: &LocalFrame) -> String {
+    let pos = |x: f64, y: f64| {
+        let (lat, lon) = frame.to_geo(x, y);
+        json!([deg8(lon), deg8(lat)])
+    };
+    let mut features = vec![json!({
+        "type": "Feature",
+        "geometry": {
+            "type": "LineString",
+            "coordinates": plan.states.iter().map(|s| pos(s.x, s.y)).collect::<Vec<_>>(),
+        },
+        "properties": {
+            "kind": "path",
+            "mission": plan.mission,
+            "status": plan.status,
+            "t_s": plan.states.iter().map(|s| s.t).collect::<Vec<_>>(),
+            "depth_m": plan.states.iter().map(|s| s.depth).collect::<Vec<_>>(),
+            "speed_mps": plan.states.iter().map(|s| s.speed).collect::<Vec<_>>(),
+            "heading_deg": plan.states.iter().map(|s| s.heading).collect::<Vec<_>>(),
+        },
+    })];
+    for (i, leg) in legs(plan).iter().enumerate() {
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "Point", "coordinates": pos(leg.x, leg.y) },
+            "properties": { "kind": "waypoint", "index": i + 1, "depth_m": leg.depth, "speed_mps": leg.speed },
+        }));
+    }
+    for a in &plan.areas {
+        let (x0, y0, x1, y1) = (a.min[0], a.min[1], a.max[0], a.max[1]);
+        let ring: Vec<Value> = [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]
+            .iter()
+            .map(|&(x, y)| pos(x, y))
+            .collect();
+        features.push(json!({
+            "type": "Feature",
+            "geometry": { "type": "Polygon", "coordinates": [ring] },
+            "properties": { "kind": "area", "name": a.name, "depth_m": [a.min[2], a.max[2]] },
+        }));
+    }
+    let doc = json!({ "type": "FeatureCollection", "features": features });
+    let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    out.push('\n');
+    out
+}
