@@ -3,13 +3,10 @@
 
 pub mod compile;
 pub mod decompose;
-<<<<<<< HEAD
-pub mod link_host;
-=======
 pub mod export;
 pub mod geo;
 pub mod import;
->>>>>>> main
+pub mod link_host;
 pub mod ltl;
 pub mod mission;
 pub mod plan;

@@ -95,15 +95,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
-<<<<<<< HEAD
         Command::Sim(a) => auvplan::sim::main(a),
         Command::Upload(a) => auvplan::link_host::main_upload(a),
         Command::Abort(a) => auvplan::link_host::main_abort(a),
-=======
         Command::Export { plan, format, out } => {
             auvplan::export::export_command(&plan, format, out.as_deref())
         }
->>>>>>> main
         Command::Check { mission } => check(&mission),
         Command::Compile { mission, out } => compile(&mission, &out),
         Command::Inspect { file } => inspect(&file),
