@@ -12,6 +12,7 @@ pub mod mission;
 pub mod plan;
 pub mod plot;
 pub mod render;
+pub mod run;
 pub mod sim;
 pub mod svg;
 pub mod world;

@@ -54,6 +54,9 @@ enum Command {
     Inspect { file: PathBuf },
     /// Run the vehicle simulator: publishes navigation, takes helm set-points.
     Sim(auvplan::sim::SimArgs),
+    /// The main job: compile, start the vehicle computer and the simulator, upload,
+    /// drive the mission to its end and write summary.json, trace.csv, plan.json, run.svg.
+    Run(auvplan::run::RunArgs),
     /// Upload a compiled tables file to the vehicle (--replace re-tasks it).
     Upload(auvplan::link_host::UploadArgs),
     /// Send the vehicle to its safe behaviour.
@@ -96,6 +99,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
         Command::Sim(a) => auvplan::sim::main(a),
+        Command::Run(a) => auvplan::run::main(a),
         Command::Upload(a) => auvplan::link_host::main_upload(a),
         Command::Abort(a) => auvplan::link_host::main_abort(a),
         Command::Export { plan, format, out } => {

@@ -1,0 +1,427 @@
+//! `auvplan run`: the main job. Compiles a mission, starts the vehicle computer
+//! (`auvplan-firmware-sim`) and the vehicle simulator (`auvplan sim`) as child
+//! processes, uploads the tables over iceoryx2, drives the mission to its end with a
+//! progress bar, and writes what happened.
+//!
+//! Outputs in `--out DIR`: `summary.json` {satisfied, duration_s, distance_m, replans,
+//! min_altitude_m, min_clearance_m, ...}, `trace.csv` (the driven navigation with its
+//! labels and DFA states), `plan.json` (the plan the host computes from the same tables
+//! and seed, which is the vehicle's first plan), `run.svg` (planned against driven path)
+//! and `mission.auvt` (what was uploaded).
+
+use std::io::{BufRead, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command as Proc, ExitCode, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use auvplan_core::link::{Ack, Command, Mode, Status};
+use auvplan_core::tables::MissionTables;
+use auvplan_firmware_sim::transport::LinkName;
+use serde_json::json;
+
+use crate::link_host::{StatusWatch, firmware_exe, request};
+use crate::plan::{PlanError, build_tables, decode_tables, plan_json, plan_overlay, plan_tables};
+
+/// `auvplan run` arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// The mission file (TOML).
+    pub mission: PathBuf,
+    /// Seed of the roadmap, the planner and the simulated forecast error.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Where to write summary.json, trace.csv, plan.json and run.svg.
+    #[arg(long, default_value = "out/run")]
+    pub out: PathBuf,
+    /// Vehicle name on the link (default: unique to this run).
+    #[arg(long)]
+    pub vehicle: Option<String>,
+    /// Forecast error of the simulated ocean, relative (0.15 = 15%).
+    #[arg(long, default_value_t = 0.15)]
+    pub perturbation: f32,
+    /// Navigation position noise, standard deviation in m.
+    #[arg(long, default_value_t = 0.0)]
+    pub nav_noise: f32,
+    /// Run the simulator in real time instead of lock-step.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Give up after this many wall-clock seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub wall_limit: f64,
+}
+
+/// A child process ended with SIGTERM (so it flushes and leaves the link cleanly),
+/// then SIGKILL if it lingers; also on drop, so an error path never leaks one.
+struct ChildGuard {
+    name: &'static str,
+    child: Option<Child>,
+}
+
+impl ChildGuard {
+    fn spawn(name: &'static str, exe: &Path, args: &[String], log: &Path) -> Result<Self, String> {
+        let log = std::fs::File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
+        let child = Proc::new(exe)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(log.try_clone().map_err(|e| e.to_string())?)
+            .stderr(log)
+            .spawn()
+            .map_err(|e| format!("starting {} ({}): {e}", name, exe.display()))?;
+        Ok(ChildGuard { name, child: Some(child) })
+    }
+
+    fn running(&mut self) -> bool {
+        self.child.as_mut().is_some_and(|c| matches!(c.try_wait(), Ok(None)))
+    }
+
+    fn stop(&mut self) {
+        let Some(mut c) = self.child.take() else { return };
+        if matches!(c.try_wait(), Ok(Some(_))) {
+            return;
+        }
+        let _ = Proc::new("kill").args(["-TERM", &c.id().to_string()]).status();
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(3) {
+            if matches!(c.try_wait(), Ok(Some(_))) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = c.kill();
+        let _ = c.wait();
+    }
+}
+
+impl Drop for ChildGuard {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+/// One row of the driven navigation.
+#[derive(Debug, Clone, Copy)]
+struct NavRow {
+    t: f64,
+    x: f64,
+    y: f64,
+    depth: f64,
+    heading: f64,
+    speed: f64,
+}
+
+fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
+    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for (i, line) in std::io::BufReader::new(f).lines().enumerate().skip(1) {
+        let line = line.map_err(|e| e.to_string())?;
+        let v: Vec<f64> = line.split(',').take(6).filter_map(|s| s.parse().ok()).collect();
+        if let [t, x, y, depth, heading, speed] = v[..] {
+            rows.push(NavRow { t, x, y, depth, heading, speed });
+        } else if !line.is_empty() {
+            return Err(format!("{}:{}: expected 6 numbers", path.display(), i + 1));
+        }
+    }
+    Ok(rows)
+}
+
+/// What the driven trace did, judged on the host with the uploaded tables.
+#[derive(Debug)]
+struct Judged {
+    satisfied: bool,
+    accepted_at_s: Option<f64>,
+    distance_m: f64,
+    min_altitude_m: f64,
+    min_clearance_m: f64,
+    csv: String,
+}
+
+fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judged {
+    let dfa = &tables.dfa;
+    let w = &tables.world;
+    let mut z = dfa.initial();
+    let mut accepted_at_s = None;
+    let mut distance_m = 0.0;
+    let mut min_altitude_m = f64::INFINITY;
+    let mut min_clearance_m = f64::INFINITY;
+    let mut band_reached = false;
+    let mut csv = String::from("t,x,y,depth,heading,speed,label,dfa_state,altitude\n");
+    let mut prev: Option<NavRow> = None;
+    for r in rows {
+        let (x, y, d) = (r.x as f32, r.y as f32, r.depth as f32);
+        let label = w.label(x, y, d);
+        // A letter outside the alphabet cannot happen for a label of this world; keep
+        // the state rather than guess if it ever does.
+        z = dfa.step(z, label).unwrap_or(z);
+        if accepted_at_s.is_none() && dfa.is_accepting(z) {
+            accepted_at_s = Some(r.t);
+        }
+        let altitude = f64::from(w.seafloor_depth_m(x, y)) - r.depth;
+        let p = &tables.vehicle;
+        band_reached |= altitude <= f64::from(p.altitude_max_m);
+        // The launch dive from the surface is above the band by design.
+        if band_reached {
+            min_altitude_m = min_altitude_m.min(altitude);
+        }
+        min_clearance_m = min_clearance_m.min(f64::from(w.obstacle_clearance_m(x, y, d)));
+        if let Some(q) = prev {
+            distance_m += ((r.x - q.x).powi(2) + (r.y - q.y).powi(2) + (r.depth - q.depth).powi(2)).sqrt();
+        }
+        prev = Some(*r);
+        let label_names: Vec<&str> = (0..names.len())
+            .filter(|i| label & (1u64 << i) != 0)
+            .map(|i| names[i].as_str())
+            .collect();
+        csv.push_str(&format!(
+            "{:.2},{:.3},{:.3},{:.3},{:.2},{:.3},{},{},{:.2}\n",
+            r.t,
+            r.x,
+            r.y,
+            r.depth,
+            r.heading,
+            r.speed,
+            label_names.join(";"),
+            z,
+            altitude
+        ));
+    }
+    Judged {
+        satisfied: accepted_at_s.is_some(),
+        accepted_at_s,
+        distance_m,
+        min_altitude_m,
+        min_clearance_m,
+        csv,
+    }
+}
+
+fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Idle => "idle",
+        Mode::Planning => "planning",
+        Mode::Executing => "executing",
+        Mode::Safe => "safe",
+        Mode::Done => "done",
+        Mode::Aborted => "aborted",
+    }
+}
+
+fn fail(msg: impl std::fmt::Display, code: u8) -> ExitCode {
+    eprintln!("error: {msg}");
+    ExitCode::from(code)
+}
+
+/// Runs `auvplan run`: exit 0 when the driven trace satisfies the spec, 1 when it does
+/// not (or no plan was found), 2 on bad input.
+pub fn main(a: RunArgs) -> ExitCode {
+    match run(&a) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => fail(&e.message, e.exit_code),
+    }
+}
+
+fn err2(message: impl Into<String>) -> PlanError {
+    PlanError { exit_code: 2, message: message.into() }
+}
+
+fn run(a: &RunArgs) -> Result<bool, PlanError> {
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        // Ctrl-C: stop driving, shut the children down, keep what was recorded.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+    let path = a.mission.to_string_lossy().into_owned();
+    let mission = crate::plan::load_mission(&path)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| err2(format!("{}: {e}", a.out.display())))?;
+    let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, PlanError> {
+        let p = a.out.join(name);
+        std::fs::write(&p, bytes).map_err(|e| err2(format!("{}: {e}", p.display())))?;
+        Ok(p)
+    };
+
+    eprintln!("compiling {path}");
+    let built = build_tables(&mission, a.seed)?;
+    let auvt = write("mission.auvt", &built.bytes)?;
+    let tables = MissionTables::decode(&built.bytes).map_err(|e| err2(format!("tables: {e}")))?;
+    let names: Vec<String> = (0..tables.dfa.num_props())
+        .map(|i| tables.dfa.prop_name(i).unwrap_or("?").to_string())
+        .collect();
+
+    // The vehicle's first plan, computed here from the same tables and seed.
+    let t_plan = Instant::now();
+    let host_plan = plan_tables(&built.bytes, a.seed, mission.planner.time_limit)?;
+    let planning_time_s = t_plan.elapsed().as_secs_f64() + built.build_s;
+    let decoded = decode_tables(&built.bytes)?;
+    let origin = mission.world.as_ref().and_then(|w| w.origin.as_ref()).map(|o| (o.lat, o.lon));
+    let pj = plan_json(&mission.name, origin, &decoded, &host_plan, planning_time_s);
+    write("plan.json", serde_json::to_string_pretty(&pj).unwrap_or_default().as_bytes())?;
+    let planned_s = host_plan.cost.duration_s;
+    eprintln!(
+        "host plan: {} ({:.0} s, {:.0} m) in {:.2} s",
+        crate::plan::status_text(&host_plan),
+        host_plan.cost.duration_s,
+        host_plan.cost.length_m,
+        planning_time_s
+    );
+
+    let vehicle = a.vehicle.clone().unwrap_or_else(|| format!("run{}", std::process::id()));
+    let link = LinkName::new("", &vehicle).map_err(|e| err2(format!("--vehicle {vehicle}: {e}")))?;
+    let fw_exe = firmware_exe().map_err(err2)?;
+    let state_dir = a.out.join("vehicle-state");
+    let _ = std::fs::remove_dir_all(&state_dir);
+    std::fs::create_dir_all(&state_dir).map_err(|e| err2(e.to_string()))?;
+    let mut firmware = ChildGuard::spawn(
+        "firmware",
+        &fw_exe,
+        &["--vehicle".into(), vehicle.clone(), "--state-dir".into(), state_dir.display().to_string()],
+        &a.out.join("firmware.log"),
+    )
+    .map_err(err2)?;
+    let watch = StatusWatch::new(&link).map_err(|e| err2(e.to_string()))?;
+
+    // The firmware needs a moment to open its services: retry the upload until then.
+    let t0 = Instant::now();
+    let mission_id = loop {
+        match request(&link, Command::Upload, &built.bytes, Duration::from_secs(2)) {
+            Ok(Ack::Accepted { mission_id }) | Ok(Ack::AcceptedNotSaved { mission_id }) => {
+                break mission_id;
+            }
+            Ok(other) => return Err(err2(format!("the vehicle refused the upload: {other:?}"))),
+            Err(e) if t0.elapsed() > Duration::from_secs(20) || !firmware.running() => {
+                return Err(err2(format!(
+                    "no answer from the vehicle computer ({e}); see {}",
+                    a.out.join("firmware.log").display()
+                )));
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(100)),
+        }
+    };
+    eprintln!("uploaded {} ({} bytes) to vehicle `{vehicle}`, mission {mission_id:08x}", auvt.display(), built.bytes.len());
+
+    let me = std::env::current_exe().map_err(|e| err2(e.to_string()))?;
+    let sim_trace = a.out.join("sim-trace.csv");
+    let mut sim_args: Vec<String> = vec![
+        "sim".into(),
+        auvt.display().to_string(),
+        "--vehicle".into(),
+        vehicle.clone(),
+        if a.realtime { "--realtime".into() } else { "--lockstep".into() },
+        "--seed".into(),
+        a.seed.unwrap_or(mission.planner.seed).to_string(),
+        "--perturbation".into(),
+        a.perturbation.to_string(),
+        "--nav-noise".into(),
+        a.nav_noise.to_string(),
+        "--trace".into(),
+        sim_trace.display().to_string(),
+    ];
+    if let Some(e) = mission.vehicle.as_ref().and_then(|v| v.endurance) {
+        sim_args.extend(["--duration".into(), e.to_string()]);
+    }
+    let mut sim = ChildGuard::spawn("simulator", &me, &sim_args, &a.out.join("sim.log")).map_err(err2)?;
+
+    let bar = indicatif::ProgressBar::new(u64::from(tables.dfa.distance(tables.dfa.initial()).unwrap_or(1)));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] DFA {pos}/{len} {bar:30} {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let total = bar.length().unwrap_or(1);
+    let wall = Instant::now();
+    let mut last: Option<Status> = None;
+    let outcome = loop {
+        if interrupted.load(Ordering::SeqCst) {
+            break "interrupted";
+        }
+        if let Some(s) = watch.latest() {
+            if s.mission_id == mission_id {
+                bar.set_position(total.saturating_sub(u64::from(s.dfa_distance.min(total as u32))));
+                bar.set_message(format!(
+                    "{} t={:.0} s replans={} cross-track={:.1} m",
+                    mode_name(s.mode),
+                    s.t_s,
+                    s.replans,
+                    s.cross_track_m
+                ));
+                last = Some(s);
+                if s.mode == Mode::Done {
+                    break "done";
+                }
+                if s.mode == Mode::Aborted {
+                    break "aborted";
+                }
+                // Far past the planned duration: the mission is not converging.
+                if planned_s > 0.0 && f64::from(s.t_s) > 4.0 * f64::from(planned_s) + 600.0 {
+                    break "overdue";
+                }
+            }
+        }
+        if !sim.running() {
+            break "simulator stopped";
+        }
+        if !firmware.running() {
+            break "vehicle computer stopped";
+        }
+        if wall.elapsed().as_secs_f64() > a.wall_limit {
+            break "wall-clock limit";
+        }
+        bar.tick();
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    bar.finish_and_clear();
+    let wall_s = wall.elapsed().as_secs_f64();
+    sim.stop();
+    firmware.stop();
+    eprintln!("run ended: {outcome} after {wall_s:.1} s wall");
+
+    let rows = read_sim_trace(&sim_trace).map_err(err2)?;
+    let j = judge(&tables, &names, &rows);
+    write("trace.csv", j.csv.as_bytes())?;
+    let duration_s = rows.last().map_or(0.0, |r| r.t) - rows.first().map_or(0.0, |r| r.t);
+    let replans = last.map_or(0, |s| s.replans);
+    let summary = json!({
+        "mission": mission.name,
+        "satisfied": j.satisfied,
+        "outcome": outcome,
+        "duration_s": duration_s,
+        "accepted_at_s": j.accepted_at_s,
+        "distance_m": j.distance_m,
+        "replans": replans,
+        "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },
+        "min_clearance_m": if j.min_clearance_m.is_finite() { json!(j.min_clearance_m) } else { json!(null) },
+        "planned": { "duration_s": host_plan.cost.duration_s, "length_m": host_plan.cost.length_m },
+        "wall_s": wall_s,
+        "speedup": if wall_s > 0.0 { duration_s / wall_s } else { 0.0 },
+        "vehicle": vehicle,
+        "mission_id": format!("{mission_id:08x}"),
+    });
+    write("summary.json", serde_json::to_string_pretty(&summary).unwrap_or_default().as_bytes())?;
+
+    let mut overlay = plan_overlay(Some(&built.decomposition), &host_plan);
+    overlay.tree.clear();
+    overlay.driven = rows.iter().map(|r| [r.x, r.y]).collect();
+    let title = format!("{}: planned (yellow) and driven (cyan)", mission.name);
+    if let Ok(Some(svg)) = crate::plot::mission_plot(&mission, &title, &overlay) {
+        write("run.svg", svg.as_bytes())?;
+    }
+
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "mission      {} ({outcome})", mission.name);
+    let _ = writeln!(
+        out,
+        "satisfied    {}{}",
+        if j.satisfied { "yes" } else { "NO" },
+        j.accepted_at_s.map_or(String::new(), |t| format!(" (spec held at t = {t:.0} s)"))
+    );
+    let _ = writeln!(out, "time         {duration_s:.0} s simulated (planned {:.0} s), {wall_s:.1} s wall", host_plan.cost.duration_s);
+    let _ = writeln!(out, "distance     {:.0} m (planned {:.0} m)", j.distance_m, host_plan.cost.length_m);
+    let _ = writeln!(out, "replans      {replans}");
+    let _ = writeln!(out, "min altitude {:.1} m (band {:.1}..{:.1} m)", j.min_altitude_m, tables.vehicle.altitude_min_m, tables.vehicle.altitude_max_m);
+    let _ = writeln!(out, "min clearance {:.1} m (required {:.1} m)", j.min_clearance_m, tables.vehicle.clearance_m);
+    let _ = writeln!(out, "outputs      {}/{{summary.json,trace.csv,plan.json,run.svg}}", a.out.display());
+    Ok(j.satisfied && outcome == "done")
+}
