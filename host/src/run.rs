@@ -55,7 +55,6 @@ pub struct RunArgs {
 /// A child process ended with SIGTERM (so it flushes and leaves the link cleanly),
 /// then SIGKILL if it lingers; also on drop, so an error path never leaks one.
 struct ChildGuard {
-    name: &'static str,
     child: Option<Child>,
 }
 
@@ -68,20 +67,26 @@ impl ChildGuard {
             .stdout(log.try_clone().map_err(|e| e.to_string())?)
             .stderr(log)
             .spawn()
-            .map_err(|e| format!("starting {} ({}): {e}", name, exe.display()))?;
-        Ok(ChildGuard { name, child: Some(child) })
+            .map_err(|e| format!("starting the {name} ({}): {e}", exe.display()))?;
+        Ok(ChildGuard { child: Some(child) })
     }
 
     fn running(&mut self) -> bool {
-        self.child.as_mut().is_some_and(|c| matches!(c.try_wait(), Ok(None)))
+        self.child
+            .as_mut()
+            .is_some_and(|c| matches!(c.try_wait(), Ok(None)))
     }
 
     fn stop(&mut self) {
-        let Some(mut c) = self.child.take() else { return };
+        let Some(mut c) = self.child.take() else {
+            return;
+        };
         if matches!(c.try_wait(), Ok(Some(_))) {
             return;
         }
-        let _ = Proc::new("kill").args(["-TERM", &c.id().to_string()]).status();
+        let _ = Proc::new("kill")
+            .args(["-TERM", &c.id().to_string()])
+            .status();
         let t0 = Instant::now();
         while t0.elapsed() < Duration::from_secs(3) {
             if matches!(c.try_wait(), Ok(Some(_))) {
@@ -116,9 +121,20 @@ fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
     let mut rows = Vec::new();
     for (i, line) in std::io::BufReader::new(f).lines().enumerate().skip(1) {
         let line = line.map_err(|e| e.to_string())?;
-        let v: Vec<f64> = line.split(',').take(6).filter_map(|s| s.parse().ok()).collect();
+        let v: Vec<f64> = line
+            .split(',')
+            .take(6)
+            .filter_map(|s| s.parse().ok())
+            .collect();
         if let [t, x, y, depth, heading, speed] = v[..] {
-            rows.push(NavRow { t, x, y, depth, heading, speed });
+            rows.push(NavRow {
+                t,
+                x,
+                y,
+                depth,
+                heading,
+                speed,
+            });
         } else if !line.is_empty() {
             return Err(format!("{}:{}: expected 6 numbers", path.display(), i + 1));
         }
@@ -166,7 +182,8 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
         }
         min_clearance_m = min_clearance_m.min(f64::from(w.obstacle_clearance_m(x, y, d)));
         if let Some(q) = prev {
-            distance_m += ((r.x - q.x).powi(2) + (r.y - q.y).powi(2) + (r.depth - q.depth).powi(2)).sqrt();
+            distance_m +=
+                ((r.x - q.x).powi(2) + (r.y - q.y).powi(2) + (r.depth - q.depth).powi(2)).sqrt();
         }
         prev = Some(*r);
         let label_names: Vec<&str> = (0..names.len())
@@ -223,7 +240,10 @@ pub fn main(a: RunArgs) -> ExitCode {
 }
 
 fn err2(message: impl Into<String>) -> PlanError {
-    PlanError { exit_code: 2, message: message.into() }
+    PlanError {
+        exit_code: 2,
+        message: message.into(),
+    }
 }
 
 fn run(a: &RunArgs) -> Result<bool, PlanError> {
@@ -255,9 +275,18 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let host_plan = plan_tables(&built.bytes, a.seed, mission.planner.time_limit)?;
     let planning_time_s = t_plan.elapsed().as_secs_f64() + built.build_s;
     let decoded = decode_tables(&built.bytes)?;
-    let origin = mission.world.as_ref().and_then(|w| w.origin.as_ref()).map(|o| (o.lat, o.lon));
+    let origin = mission
+        .world
+        .as_ref()
+        .and_then(|w| w.origin.as_ref())
+        .map(|o| (o.lat, o.lon));
     let pj = plan_json(&mission.name, origin, &decoded, &host_plan, planning_time_s);
-    write("plan.json", serde_json::to_string_pretty(&pj).unwrap_or_default().as_bytes())?;
+    write(
+        "plan.json",
+        serde_json::to_string_pretty(&pj)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
     let planned_s = host_plan.cost.duration_s;
     eprintln!(
         "host plan: {} ({:.0} s, {:.0} m) in {:.2} s",
@@ -267,8 +296,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         planning_time_s
     );
 
-    let vehicle = a.vehicle.clone().unwrap_or_else(|| format!("run{}", std::process::id()));
-    let link = LinkName::new("", &vehicle).map_err(|e| err2(format!("--vehicle {vehicle}: {e}")))?;
+    let vehicle = a
+        .vehicle
+        .clone()
+        .unwrap_or_else(|| format!("run{}", std::process::id()));
+    let link =
+        LinkName::new("", &vehicle).map_err(|e| err2(format!("--vehicle {vehicle}: {e}")))?;
     let fw_exe = firmware_exe().map_err(err2)?;
     let state_dir = a.out.join("vehicle-state");
     let _ = std::fs::remove_dir_all(&state_dir);
@@ -276,7 +309,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let mut firmware = ChildGuard::spawn(
         "firmware",
         &fw_exe,
-        &["--vehicle".into(), vehicle.clone(), "--state-dir".into(), state_dir.display().to_string()],
+        &[
+            "--vehicle".into(),
+            vehicle.clone(),
+            "--state-dir".into(),
+            state_dir.display().to_string(),
+        ],
         &a.out.join("firmware.log"),
     )
     .map_err(err2)?;
@@ -299,7 +337,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             Err(_) => std::thread::sleep(Duration::from_millis(100)),
         }
     };
-    eprintln!("uploaded {} ({} bytes) to vehicle `{vehicle}`, mission {mission_id:08x}", auvt.display(), built.bytes.len());
+    eprintln!(
+        "uploaded {} ({} bytes) to vehicle `{vehicle}`, mission {mission_id:08x}",
+        auvt.display(),
+        built.bytes.len()
+    );
 
     let me = std::env::current_exe().map_err(|e| err2(e.to_string()))?;
     let sim_trace = a.out.join("sim-trace.csv");
@@ -308,7 +350,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         auvt.display().to_string(),
         "--vehicle".into(),
         vehicle.clone(),
-        if a.realtime { "--realtime".into() } else { "--lockstep".into() },
+        if a.realtime {
+            "--realtime".into()
+        } else {
+            "--lockstep".into()
+        },
         "--seed".into(),
         a.seed.unwrap_or(mission.planner.seed).to_string(),
         "--perturbation".into(),
@@ -321,9 +367,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     if let Some(e) = mission.vehicle.as_ref().and_then(|v| v.endurance) {
         sim_args.extend(["--duration".into(), e.to_string()]);
     }
-    let mut sim = ChildGuard::spawn("simulator", &me, &sim_args, &a.out.join("sim.log")).map_err(err2)?;
+    let mut sim =
+        ChildGuard::spawn("simulator", &me, &sim_args, &a.out.join("sim.log")).map_err(err2)?;
 
-    let bar = indicatif::ProgressBar::new(u64::from(tables.dfa.distance(tables.dfa.initial()).unwrap_or(1)));
+    let bar = indicatif::ProgressBar::new(u64::from(
+        tables.dfa.distance(tables.dfa.initial()).unwrap_or(1),
+    ));
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] DFA {pos}/{len} {bar:30} {msg}",
@@ -399,7 +448,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "vehicle": vehicle,
         "mission_id": format!("{mission_id:08x}"),
     });
-    write("summary.json", serde_json::to_string_pretty(&summary).unwrap_or_default().as_bytes())?;
+    write(
+        "summary.json",
+        serde_json::to_string_pretty(&summary)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
 
     let mut overlay = plan_overlay(Some(&built.decomposition), &host_plan);
     overlay.tree.clear();
@@ -415,13 +469,34 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         out,
         "satisfied    {}{}",
         if j.satisfied { "yes" } else { "NO" },
-        j.accepted_at_s.map_or(String::new(), |t| format!(" (spec held at t = {t:.0} s)"))
+        j.accepted_at_s
+            .map_or(String::new(), |t| format!(" (spec held at t = {t:.0} s)"))
     );
-    let _ = writeln!(out, "time         {duration_s:.0} s simulated (planned {:.0} s), {wall_s:.1} s wall", host_plan.cost.duration_s);
-    let _ = writeln!(out, "distance     {:.0} m (planned {:.0} m)", j.distance_m, host_plan.cost.length_m);
+    let _ = writeln!(
+        out,
+        "time         {duration_s:.0} s simulated (planned {:.0} s), {wall_s:.1} s wall",
+        host_plan.cost.duration_s
+    );
+    let _ = writeln!(
+        out,
+        "distance     {:.0} m (planned {:.0} m)",
+        j.distance_m, host_plan.cost.length_m
+    );
     let _ = writeln!(out, "replans      {replans}");
-    let _ = writeln!(out, "min altitude {:.1} m (band {:.1}..{:.1} m)", j.min_altitude_m, tables.vehicle.altitude_min_m, tables.vehicle.altitude_max_m);
-    let _ = writeln!(out, "min clearance {:.1} m (required {:.1} m)", j.min_clearance_m, tables.vehicle.clearance_m);
-    let _ = writeln!(out, "outputs      {}/{{summary.json,trace.csv,plan.json,run.svg}}", a.out.display());
+    let _ = writeln!(
+        out,
+        "min altitude {:.1} m (band {:.1}..{:.1} m)",
+        j.min_altitude_m, tables.vehicle.altitude_min_m, tables.vehicle.altitude_max_m
+    );
+    let _ = writeln!(
+        out,
+        "min clearance {:.1} m (required {:.1} m)",
+        j.min_clearance_m, tables.vehicle.clearance_m
+    );
+    let _ = writeln!(
+        out,
+        "outputs      {}/{{summary.json,trace.csv,plan.json,run.svg}}",
+        a.out.display()
+    );
     Ok(j.satisfied && outcome == "done")
 }
