@@ -1,7 +1,8 @@
 //! Planner benchmark: medians over seeds of planning time (tables build, i.e. DFA +
 //! decomposition, plus the core planner), success rate, decomposition time, and
-//! solution cost beside the lower bounds. `PLAN_BENCH_SEEDS` (default 10) and
-//! `PLAN_BENCH_FILTER` (substring of the mission name) narrow a run.
+//! solution cost beside the lower bounds (and the median ratio of length to roadmap
+//! tour). `PLAN_BENCH_SEEDS` (default 10) and `PLAN_BENCH_FILTER` (substring of the
+//! mission name) narrow a run; `PLAN_BENCH_IMPROVE` overrides the improvement budget.
 
 #[path = "../tests/plan_common/mod.rs"]
 mod plan_common;
@@ -27,6 +28,9 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(10);
     let filter = std::env::var("PLAN_BENCH_FILTER").unwrap_or_default();
+    let improve: Option<u32> = std::env::var("PLAN_BENCH_IMPROVE")
+        .ok()
+        .and_then(|s| s.parse().ok());
     let cases: Vec<Case> = vec![
         ("coverage-5", Box::new(|s| paper(Spec::Coverage, 5, s))),
         ("coverage-10", Box::new(|s| paper(Spec::Coverage, 10, s))),
@@ -42,24 +46,38 @@ fn main() {
         ),
     ];
     println!(
-        "| mission | seeds | solved | median total s | median decomposition s | median planner s | median iterations | median duration s | median length m | median roadmap bound m |"
+        "| mission | seeds | solved | median total s | median decomposition s | median planner s | median iterations | median duration s | median length m | median roadmap bound m | median length / bound |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, make) in &cases {
         if !name.contains(filter.as_str()) {
             continue;
         }
-        let (mut total, mut dec, mut pl, mut it, mut dur, mut len, mut lb) =
-            (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+        let (mut total, mut dec, mut pl, mut it, mut dur, mut len, mut lb, mut ratio) = (
+            vec![],
+            vec![],
+            vec![],
+            vec![],
+            vec![],
+            vec![],
+            vec![],
+            vec![],
+        );
         let mut solved = 0;
         for seed in 1..=seeds {
-            let m = make(seed);
+            let mut m = make(seed);
+            if improve.is_some() {
+                m.planner.improve_iterations = improve;
+            }
             let t = build_tables(&m, Some(seed)).expect("tables");
             let run = plan_tables(&t.bytes, Some(seed), 30.0).expect("plan");
             if run.status == PlannerStatus::Solved {
                 solved += 1;
                 dur.push(run.cost.duration_s as f64);
                 len.push(run.cost.length_m as f64);
+                if let Some(b) = run.roadmap_bound_m {
+                    ratio.push(run.cost.length_m as f64 / b as f64);
+                }
             } else if std::env::var("PLAN_BENCH_VERBOSE").is_ok() {
                 eprintln!("{name} seed {seed}: {:?} {:?}", run.status, run.stats);
             }
@@ -70,14 +88,15 @@ fn main() {
             lb.push(run.roadmap_bound_m.unwrap_or(f32::NAN) as f64);
         }
         println!(
-            "| {name} | {seeds} | {solved}/{seeds} | {:.3} | {:.3} | {:.3} | {:.0} | {:.0} | {:.0} | {:.0} |",
+            "| {name} | {seeds} | {solved}/{seeds} | {:.3} | {:.3} | {:.3} | {:.0} | {:.0} | {:.0} | {:.0} | {:.2} |",
             median(&mut total),
             median(&mut dec),
             median(&mut pl),
             median(&mut it),
             median(&mut dur),
             median(&mut len),
-            median(&mut lb)
+            median(&mut lb),
+            median(&mut ratio)
         );
     }
 }

@@ -108,19 +108,61 @@ impl<'s> PlanBuf<'s> {
         start: Cursor,
         n: usize,
     ) -> Result<(), SimError> {
+        let first = self
+            .st
+            .steps
+            .get_mut(0)
+            .ok_or(SimError::Capacity(Capacity::PlanSteps))?;
+        *first = step_of(&start, Helm::default());
+        self.simulate(sim, start, 0, 0, 0.0, n)
+    }
+
+    /// Re-simulates `segments[from..n]` from the recorded step where segment `from`
+    /// starts, keeping the steps before it: simulation is deterministic, so this equals
+    /// a full [`PlanBuf::extract`] when only segments `from..` changed.
+    pub fn extract_from<S: Sim + ?Sized>(
+        &mut self,
+        sim: &S,
+        from: usize,
+        n: usize,
+    ) -> Result<(), SimError> {
+        let k = self
+            .st
+            .segments
+            .get(from)
+            .map_or(0, |s| s.start_step as usize);
+        let start = self.cursor_at(sim, k).ok_or(SimError::NoGoal)?;
+        let steps = self.st.steps.get(..=k).unwrap_or(&[]);
+        let prefix = steps
+            .windows(2)
+            .map(|w| match w {
+                [a, b] => dist(&a.state, &b.state),
+                _ => 0.0,
+            })
+            .sum();
+        self.simulate(sim, start, from, k, prefix, n)
+    }
+
+    /// Simulates `segments[from..n]` from `start`, recorded at step `k` with `length` m
+    /// travelled before it.
+    fn simulate<S: Sim + ?Sized>(
+        &mut self,
+        sim: &S,
+        start: Cursor,
+        from: usize,
+        mut k: usize,
+        mut length: f32,
+        n: usize,
+    ) -> Result<(), SimError> {
         let cap = SimError::Capacity;
         let steps = &mut *self.st.steps;
         let segs = self
             .st
             .segments
-            .get_mut(..n)
+            .get_mut(from..n)
             .ok_or(cap(Capacity::PlanSegments))?;
         let mut cur = start;
-        let mut k = 0usize;
-        let mut length = 0.0f32;
-        let first = steps.get_mut(0).ok_or(cap(Capacity::PlanSteps))?;
-        *first = step_of(&cur, Helm::default());
-        let mut used = 0;
+        let mut used = from;
         let mut goal = sim.is_goal(&cur);
         for seg in segs.iter_mut() {
             if goal {
@@ -206,7 +248,10 @@ impl<'s> PlanBuf<'s> {
         let speed = sim.fast_speed();
         let mut done = 0u16;
         let mut goal = false;
-        while done < max_steps {
+        let mut reached = false;
+        // The rest keeps its step counts, so the gain is what the shortcut saves: one
+        // that does not arrive a step early cannot win and is not replayed.
+        while done + 1 < max_steps {
             if sim.advance(&mut cur, target, speed).is_err() {
                 return Ok(false);
             }
@@ -216,8 +261,12 @@ impl<'s> PlanBuf<'s> {
                 break;
             }
             if sim.reached(&cur, target) {
+                reached = true;
                 break;
             }
+        }
+        if !goal && !reached {
+            return Ok(false);
         }
         if !goal {
             let rest = self.st.segments.get(j + 1..n).unwrap_or(&[]);
@@ -253,7 +302,7 @@ impl<'s> PlanBuf<'s> {
                         target_m: target,
                         speed_mps: speed,
                         steps: done,
-                        start_step: 0,
+                        start_step: seg_i.start_step,
                     }))
                     .chain(segs.get(j + 1..n).unwrap_or(&[]).iter().copied()),
             ) {
@@ -264,10 +313,7 @@ impl<'s> PlanBuf<'s> {
         for (o, s) in segs.iter_mut().zip(scratch.get(..m).unwrap_or(&[])) {
             *o = *s;
         }
-        let Some(first) = self.cursor_at(sim, 0) else {
-            return Ok(false);
-        };
-        self.extract(sim, first, m)?;
+        self.extract_from(sim, i, m)?;
         Ok(true)
     }
 }
