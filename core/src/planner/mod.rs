@@ -47,6 +47,11 @@ pub trait Env {
     /// Depths `[shallow, deep]` the altitude band allows at (x, y), within the
     /// workspace; `None` where there are none.
     fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]>;
+    /// Depth range `[shallow, deep]` of the first area (by index) whose footprint holds
+    /// (x, y) and which is not in `exclude`; `None` when there is none.
+    fn area_depth_range_m(&self, _x_m: f32, _y_m: f32, _exclude: Label) -> Option<[f32; 2]> {
+        None
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).
@@ -110,6 +115,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             target,
             speed_mps,
             self.settings.depth_lookahead_s,
+            c.label,
         );
         let next = self.env.propagate(&c.state, &helm);
         if let Some(e) = self.params.endurance_s

@@ -11,6 +11,9 @@
 //! (plus penalties for failed extensions). Classes nearer the goal are preferred
 //! polynomially; repeated selection of a class that does not make progress lets the
 //! others take over (as Plaku's selection-penalty scheme).
+//!
+//! The weights are summed in a Fenwick tree stored in the classes themselves (`fen`),
+//! so selecting, adding and charging a class cost O(log classes), not a scan of all.
 
 use crate::decomposition::RegionId;
 use crate::dfa::StateId;
@@ -49,6 +52,9 @@ pub struct Class {
     pub sel: u32,
     /// `1 / (1 + h / ell)^greed`, fixed when the class is created.
     pub base_weight: f32,
+    /// Fenwick node (1-based `i` = index + 1): the weights of classes
+    /// `i - lowbit(i) .. i` (0-based, end exclusive).
+    pub fen: f64,
 }
 
 impl Class {
@@ -110,8 +116,10 @@ impl<'s> Tree<'s> {
                 count: 0,
                 sel: 0,
                 base_weight,
+                fen: 0.0,
             };
             *slot = c as u32;
+            self.fen_append(c, base_weight as f64);
             self.num_classes += 1;
             c
         } else {
@@ -153,30 +161,81 @@ impl<'s> Tree<'s> {
     /// Picks a class with probability proportional to its weight; `u` in [0, 1).
     /// `None` when every class has infinite heuristic.
     pub fn select(&self, u: f32) -> Option<usize> {
-        let classes = self.classes.get(..self.num_classes)?;
-        let total: f32 = classes.iter().map(Class::weight).sum();
+        let n = self.num_classes;
+        let fen = |i: usize| self.classes.get(i.wrapping_sub(1)).map_or(0.0, |c| c.fen);
+        let mut total = 0.0f64;
+        let mut i = n;
+        while i > 0 {
+            total += fen(i);
+            i &= i - 1;
+        }
         if total <= 0.0 || !total.is_finite() {
             return None;
         }
-        let mut x = u * total;
-        let mut last = None;
-        for (i, c) in classes.iter().enumerate() {
-            let wi = c.weight();
-            if wi > 0.0 {
-                last = Some(i);
-                if x < wi {
-                    return Some(i);
-                }
-                x -= wi;
+        // Descend: the largest prefix of classes whose weights sum to at most `x`.
+        let mut x = u as f64 * total;
+        let mut pos = 0usize;
+        let mut step = if n == 0 {
+            0
+        } else {
+            1usize << (usize::BITS - 1 - n.leading_zeros())
+        };
+        while step > 0 {
+            let next = pos + step;
+            if next <= n && fen(next) <= x {
+                x -= fen(next);
+                pos = next;
             }
+            step >>= 1;
         }
-        last
+        match self.classes.get(pos) {
+            Some(c) if pos < n && c.weight() > 0.0 => Some(pos),
+            // Rounding at the very end (or a zero weight): the last class with weight.
+            _ => self
+                .classes
+                .get(..n)?
+                .iter()
+                .rposition(|c| c.weight() > 0.0),
+        }
     }
 
     /// Charges class `c` for a selection (`penalty` extra for a failed extension).
     pub fn charge(&mut self, c: usize, penalty: u32) {
-        if let Some(cl) = self.classes.get_mut(c) {
-            cl.sel = cl.sel.saturating_add(1 + penalty);
+        let Some(cl) = self.classes.get_mut(c) else {
+            return;
+        };
+        let before = cl.weight();
+        cl.sel = cl.sel.saturating_add(1 + penalty);
+        let delta = cl.weight() as f64 - before as f64;
+        if delta != 0.0 {
+            self.fen_add(c, delta);
+        }
+    }
+
+    /// Appends class `c` (= the current count) of weight `w` to the Fenwick tree.
+    fn fen_append(&mut self, c: usize, w: f64) {
+        let i = c + 1;
+        let low = i & i.wrapping_neg();
+        let mut sum = w;
+        let mut k = 1;
+        while k < low {
+            sum += self.classes.get(i - k - 1).map_or(0.0, |x| x.fen);
+            k <<= 1;
+        }
+        if let Some(x) = self.classes.get_mut(c) {
+            x.fen = sum;
+        }
+    }
+
+    /// Adds `delta` to class `c`'s weight in the Fenwick tree.
+    fn fen_add(&mut self, c: usize, delta: f64) {
+        let n = self.num_classes;
+        let mut i = c + 1;
+        while i <= n {
+            if let Some(x) = self.classes.get_mut(i - 1) {
+                x.fen += delta;
+            }
+            i += i & i.wrapping_neg();
         }
     }
 
@@ -190,6 +249,8 @@ impl<'s> Tree<'s> {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
+
     use super::*;
     use crate::decomposition::Decomposition;
     use crate::decomposition::tests::strip;
@@ -254,5 +315,66 @@ mod tests {
         }
         assert_eq!(t.add(&mut abs, mk(2.0, 0, 0)), Err(Capacity::TreeVertices));
         assert_eq!(t.classes[0].count, 6);
+    }
+
+    #[test]
+    fn fenwick_selection_matches_a_linear_scan() {
+        let mut db = [0u8; 1024];
+        let n = strip(&mut db, &[0, 1, 0, 0, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut o = Owned::new();
+        let mut abs = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        abs.slot.fill(NONE);
+        let mut vs = [Vertex::default(); 64];
+        let mut cs = [Class::default(); 32];
+        let mut t = Tree::new(&mut vs, &mut cs, 10.0, 2.0);
+        let linear = |t: &Tree<'_>, u: f32| -> Option<usize> {
+            let w: std::vec::Vec<f64> = t.classes[..t.num_classes]
+                .iter()
+                .map(|c| c.weight() as f64)
+                .collect();
+            let total: f64 = w.iter().sum();
+            let mut x = u as f64 * total;
+            for (i, wi) in w.iter().enumerate() {
+                if *wi > 0.0 {
+                    if x < *wi {
+                        return Some(i);
+                    }
+                    x -= wi;
+                }
+            }
+            None
+        };
+        let mut k = 0u32;
+        for z in 0..4u16 {
+            for r in 0..6u16 {
+                t.add(
+                    &mut abs,
+                    Vertex {
+                        z,
+                        region: r,
+                        parent: NONE,
+                        ..Default::default()
+                    },
+                )
+                .unwrap();
+                // Charge a pseudo-random earlier class after every add.
+                k = k.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                t.charge((k >> 8) as usize % t.num_classes, k % 3);
+                for q in 0..50 {
+                    let u = (q as f32 + 0.37) / 50.0;
+                    assert_eq!(
+                        t.select(u),
+                        linear(&t, u),
+                        "{} classes, u {u}",
+                        t.num_classes
+                    );
+                }
+            }
+        }
+        assert_eq!(t.num_classes, 24);
     }
 }

@@ -34,6 +34,20 @@ impl Env for WorldEnv<'_> {
         let (lo, hi) = self.world.band_depth_range_m(self.params, x_m, y_m);
         (lo <= hi).then_some([lo, hi])
     }
+    fn area_depth_range_m(&self, x_m: f32, y_m: f32, exclude: Label) -> Option<[f32; 2]> {
+        self.world
+            .areas()
+            .enumerate()
+            .find(|(i, a)| {
+                *i < 64
+                    && exclude & (1u64 << i) == 0
+                    && x_m >= a.min_m[0]
+                    && x_m <= a.max_m[0]
+                    && y_m >= a.min_m[1]
+                    && y_m <= a.max_m[1]
+            })
+            .map(|(_, a)| [a.min_m[2], a.max_m[2]])
+    }
     #[inline]
     fn in_band(&self, s: &VehicleState) -> bool {
         self.world.in_band(self.params, s)

@@ -103,3 +103,79 @@ fn cell_label(free: &Free<'_>, grid: auvplan_core::decomposition::RegionGrid, p:
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use auvplan_core::decomposition::Decomposition;
+    use auvplan_core::planner::{PlannerStatus, StartProblem};
+
+    use crate::mission::Mission;
+    use crate::plan::{build_tables, decode_tables, plan_tables};
+
+    /// 100 m flat world, 10 m grid cells, an obstacle [42, 60]^2: cell [40, 50]^2 has
+    /// its centre in the obstacle (blocked) but a free corner near (40.5, 40.5).
+    fn mission(start: [f32; 2]) -> Mission {
+        let text = format!(
+            r#"name = "grid-blocked"
+spec = "F a1"
+[world]
+x = [0.0, 100.0]
+y = [0.0, 100.0]
+depth = [0.0, 50.0]
+[world.seafloor]
+kind = "flat"
+mean_depth = 50.0
+[[world.obstacles]]
+min = [42.0, 42.0, 0.0]
+max = [60.0, 60.0, 50.0]
+[areas]
+a1 = {{ min = [80.0, 80.0, 0.0], max = [90.0, 90.0, 50.0] }}
+[vehicle]
+start = {{ x = {}, y = {}, depth = 30.0, heading = 45.0, speed = 0.5 }}
+max_speed = 2.0
+cruise_speed = 1.0
+max_accel = 0.5
+max_decel = 0.5
+max_turn_rate = 28.65
+max_depth_rate = 1.0
+altitude = [5.0, 30.0]
+clearance = 1.0
+dt = 0.5
+[planner]
+decomposition = "grid"
+grid_cells = 10
+"#,
+            start[0], start[1]
+        );
+        toml::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn blocked_cells_map_to_no_region_and_a_start_there_is_reported() {
+        let t = build_tables(&mission([5.0, 5.0]), None).unwrap();
+        let d = decode_tables(&t.bytes).unwrap();
+        let dec: &Decomposition<'_> = &d.dec;
+        assert_eq!(dec.region_at(45.0, 45.0), None);
+        // Free point, blocked cell.
+        assert_eq!(dec.region_at(40.5, 40.5), None);
+        assert!(dec.region_at(35.0, 35.0).is_some());
+        // Outside the workspace.
+        assert_eq!(dec.region_at(-1.0, 5.0), None);
+        assert_eq!(dec.region_at(f32::NAN, 5.0), None);
+        // The planner plans around it, and never files a vertex in a blocked cell.
+        let run = plan_tables(&t.bytes, None, 30.0).unwrap();
+        assert_eq!(run.status, PlannerStatus::Solved);
+        assert!(
+            run.steps
+                .iter()
+                .all(|s| dec.region_at(s.state.x_m, s.state.y_m).is_some())
+        );
+        // A valid start in a blocked cell: the start lies outside the roadmap.
+        let t = build_tables(&mission([40.5, 40.5]), None).unwrap();
+        let run = plan_tables(&t.bytes, None, 30.0).unwrap();
+        assert_eq!(
+            run.status,
+            PlannerStatus::InfeasibleStart(StartProblem::OutsideRoadmap)
+        );
+    }
+}
