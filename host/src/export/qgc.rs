@@ -1,0 +1,103 @@
+//! QGroundControl mission files for ArduSub: the WPL 110 text format and the `.plan`
+//! JSON. Home (item 0 / plannedHomePosition) is the plan's start; each waypoint is a
+//! MAV_CMD_NAV_WAYPOINT (16) in MAV_FRAME_GLOBAL_RELATIVE_ALT (3) with depth as a
+//! negative altitude relative to the surface, PARAM2 the acceptance radius (MAVLink;
+//! ArduSub itself uses its WPNAV_RADIUS).
+
+use std::fmt::Write;
+
+use serde_json::{Value, json};
+
+use super::{PlanFile, deg8, legs};
+use crate::geo::LocalFrame;
+
+const MAV_CMD_NAV_WAYPOINT: u32 = 16;
+const MAV_FRAME_GLOBAL: u32 = 0;
+const MAV_FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
+const MAV_AUTOPILOT_ARDUPILOTMEGA: u32 = 3;
+/// QGC's firmwareType for ArduPilot (MAV_AUTOPILOT_ARDUPILOTMEGA).
+const FIRMWARE_ARDUPILOT: u32 = MAV_AUTOPILOT_ARDUPILOTMEGA;
+const MAV_TYPE_SUBMARINE: u32 = 12;
+
+fn home(plan: &PlanFile, frame: &LocalFrame) -> (f64, f64) {
+    let s = &plan.states[0];
+    frame.to_geo(s.x, s.y)
+}
+
+/// QGC WPL 110: `INDEX CURRENT_WP COORD_FRAME COMMAND PARAM1..4 LAT LON ALT
+/// AUTOCONTINUE`, tab-separated.
+pub fn to_wpl(plan: &PlanFile, frame: &LocalFrame) -> String {
+    let mut s = String::from("QGC WPL 110\n");
+    let (hlat, hlon) = home(plan, frame);
+    let _ = writeln!(
+        s,
+        "0\t1\t{MAV_FRAME_GLOBAL}\t{MAV_CMD_NAV_WAYPOINT}\t0\t0\t0\t0\t{}\t{}\t0\t1",
+        deg8(hlat),
+        deg8(hlon)
+    );
+    for (i, leg) in legs(plan).iter().enumerate() {
+        let (lat, lon) = frame.to_geo(leg.x, leg.y);
+        let _ = writeln!(
+            s,
+            "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t0\t{}\t0\t0\t{}\t{}\t{}\t1",
+            i + 1,
+            leg.capture_radius,
+            deg8(lat),
+            deg8(lon),
+            alt(leg.depth)
+        );
+    }
+    s
+}
+
+/// Depth (positive down) as altitude relative to the surface, to the centimetre.
+fn alt(depth: f64) -> f64 {
+    let a = -(depth * 100.0).round() / 100.0;
+    if a == 0.0 { 0.0 } else { a }
+}
+
+/// QGroundControl `.plan` (fileType "Plan", version 1), ArduPilot submarine.
+pub fn to_plan(plan: &PlanFile, frame: &LocalFrame) -> String {
+    let (hlat, hlon) = home(plan, frame);
+    let legs = legs(plan);
+    let items: Vec<Value> = legs
+        .iter()
+        .enumerate()
+        .map(|(i, leg)| {
+            let (lat, lon) = frame.to_geo(leg.x, leg.y);
+            json!({
+                "autoContinue": true,
+                "command": MAV_CMD_NAV_WAYPOINT,
+                "doJumpId": i + 1,
+                "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                "params": [0, leg.capture_radius, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
+                "type": "SimpleItem",
+            })
+        })
+        .collect();
+    let cruise = if legs.is_empty() {
+        1.0
+    } else {
+        legs.iter().map(|l| l.speed).sum::<f64>() / legs.len() as f64
+    };
+    let cruise = (cruise * 100.0).round() / 100.0;
+    let doc = json!({
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "QGroundControl",
+        "mission": {
+            "version": 2,
+            "firmwareType": FIRMWARE_ARDUPILOT,
+            "vehicleType": MAV_TYPE_SUBMARINE,
+            "cruiseSpeed": cruise,
+            "hoverSpeed": cruise,
+            "plannedHomePosition": [deg8(hlat), deg8(hlon), 0],
+            "items": items,
+        },
+        "geoFence": { "circles": [], "polygons": [], "version": 2 },
+        "rallyPoints": { "points": [], "version": 2 },
+    });
+    let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    out.push('\n');
+    out
+}
