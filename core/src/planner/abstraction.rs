@@ -312,12 +312,15 @@ impl Buckets<'_> {
 
     #[inline]
     fn push_or_decrease(&mut self, a: usize, d: f32) {
-        let Some(&n) = self.next.get(a) else { return };
-        if n == SETTLED {
-            return;
-        }
+        // Key first: most relaxations fail here, and a settled state's key is below any
+        // new `d` (it left a bucket no later than the one being emptied, and every edge
+        // costs at least a bucket width), so settled states fail here too.
         let Some(&k) = self.key.get(a) else { return };
         if d >= k {
+            return;
+        }
+        let Some(&n) = self.next.get(a) else { return };
+        if n == SETTLED {
             return;
         }
         if n != NOT_QUEUED {

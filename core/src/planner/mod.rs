@@ -85,6 +85,11 @@ pub struct Cursor {
     pub band_reached: bool,
     pub label: Label,
     pub letter: u16,
+    /// Steering's area depth range for (`area_for`, `label`): a pure function of
+    /// both, cached because a segment keeps its target for many steps.
+    pub area_for: [f32; 2],
+    pub area_label: Label,
+    pub area_depths_m: Option<[f32; 2]>,
 }
 
 /// Stepping a cursor: what plan extraction and shortcutting need.
@@ -109,13 +114,18 @@ pub struct Ctx<'a, E: Env + ?Sized> {
 impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
     #[inline]
     fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+        if c.area_for != target || c.area_label != c.label {
+            c.area_depths_m = self.env.area_depth_range_m(target[0], target[1], c.label);
+            c.area_for = target;
+            c.area_label = c.label;
+        }
         let helm = steer::steer(
             self.env,
             &c.state,
             target,
             speed_mps,
             self.settings.depth_lookahead_s,
-            c.label,
+            c.area_depths_m,
         );
         let next = self.env.propagate(&c.state, &helm);
         if let Some(e) = self.params.endurance_s
@@ -148,6 +158,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             band_reached: band,
             label,
             letter,
+            ..*c
         };
         Ok(helm)
     }
@@ -172,6 +183,9 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             band_reached,
             label,
             letter: self.dfa.letter_index(label).unwrap_or(0) as u16,
+            area_for: [f32::NAN; 2],
+            area_label: 0,
+            area_depths_m: None,
         }
     }
 

@@ -3,13 +3,12 @@
 //! tracks the seafloor in the middle of the altitude band, or, when the target lies in
 //! an area the vehicle is not in, inside that area's depth range where the band allows.
 
-use crate::dfa::Label;
 use crate::vehicle::{Helm, VehicleState};
 
 use super::Env;
 
-/// The helm set-point that steers from `s` (whose label is `label`) toward `target` at
-/// water speed `speed_mps`.
+/// The helm set-point that steers from `s` toward `target` at water speed `speed_mps`;
+/// `area_depths_m` is [`Env::area_depth_range_m`] at the target for the vehicle's label.
 ///
 /// Heading: with `u` the unit vector to the target, `n` its normal and `c` the current,
 /// the water velocity `w` has `w.n = -c.n` (cancelling the cross current) and
@@ -26,7 +25,7 @@ pub fn steer<E: Env + ?Sized>(
     target: [f32; 2],
     speed_mps: f32,
     lookahead_s: f32,
-    label: Label,
+    area_depths_m: Option<[f32; 2]>,
 ) -> Helm {
     let dx = target[0] - s.x_m;
     let dy = target[1] - s.y_m;
@@ -59,7 +58,7 @@ pub fn steer<E: Env + ?Sized>(
         (Some(a), None) | (None, Some(a)) => a,
         (None, None) => s.depth_m,
     };
-    if let Some([amin, amax]) = env.area_depth_range_m(target[0], target[1], label)
+    if let Some([amin, amax]) = area_depths_m
         && let Some([blo, bhi]) = env.band_depth_range_m(target[0], target[1])
     {
         let (lo, hi) = (amin.max(blo), amax.min(bhi));
@@ -100,6 +99,7 @@ mod tests {
     use super::*;
     use crate::decomposition::Decomposition;
     use crate::dfa::Dfa;
+    use crate::dfa::Label;
     use crate::planner::abstraction::tests::coverage2;
     use crate::planner::tests::{OwnedStorage, TestEnv, grid_decomposition, params};
     use crate::planner::{Planner, PlannerSettings, PlannerStatus, verify};
@@ -167,10 +167,14 @@ mod tests {
             ..Default::default()
         };
         // Toward a: into its depths. Elsewhere, or already inside a: mid-band.
-        let h = steer(&e, &s, [30.0, 70.0], 1.5, 10.0, 0);
-        assert!((A_DEPTHS[0]..=A_DEPTHS[1]).contains(&h.depth_m), "{h:?}");
-        assert_eq!(steer(&e, &s, [10.0, 20.0], 1.5, 10.0, 0).depth_m, 37.5);
-        assert_eq!(steer(&e, &s, [30.0, 70.0], 1.5, 10.0, 1).depth_m, 37.5);
+        let at = |t: [f32; 2], label| {
+            let a = e.area_depth_range_m(t[0], t[1], label);
+            steer(&e, &s, t, 1.5, 10.0, a).depth_m
+        };
+        let d = at([30.0, 70.0], 0);
+        assert!((A_DEPTHS[0]..=A_DEPTHS[1]).contains(&d), "{d}");
+        assert_eq!(at([10.0, 20.0], 0), 37.5);
+        assert_eq!(at([30.0, 70.0], 1), 37.5);
     }
 
     #[test]

@@ -146,12 +146,7 @@ pub fn build(
     );
     let cells_n = grid.nx as usize * grid.ny as usize;
     let cells = (0..cells_n)
-        .map(|c| {
-            let p = grid.cell_center(c);
-            kb.k_nearest(&centers, p, 1)
-                .first()
-                .map_or(0, |x| x.0 as RegionId)
-        })
+        .map(|c| kb.nearest(&centers, grid.cell_center(c)).unwrap_or(0) as RegionId)
         .collect();
     Ok(Decomp {
         kind: DecompositionKind::Prm,
@@ -204,6 +199,47 @@ impl Buckets {
             .floor()
             .clamp(0.0, (self.ny - 1) as f32) as usize;
         (cx, cy)
+    }
+
+    /// The point nearest `q` (ties by index), without allocating: the Voronoi grid
+    /// asks this once per cell.
+    fn nearest(&self, pts: &[[f32; 2]], q: [f32; 2]) -> Option<usize> {
+        let (cx, cy) = self.cell(q);
+        let mut best: Option<(usize, f32)> = None;
+        for ring in 0..=self.nx.max(self.ny) {
+            // Points in ring r are at least (r - 1) * size away.
+            let reach = (ring as f32 - 1.0).max(0.0) * self.size;
+            if let Some((_, d2)) = best
+                && d2 < reach * reach
+            {
+                break;
+            }
+            let r = ring as isize;
+            for dy in -r..=r {
+                let y = cy as isize + dy;
+                if y < 0 || y >= self.ny as isize {
+                    continue;
+                }
+                // Only the ring's border: both ends of inner rows, all of the edge rows.
+                let step = if dy.abs() == r { 1 } else { (2 * r).max(1) };
+                let mut dx = -r;
+                while dx <= r {
+                    let x = cx as isize + dx;
+                    if x >= 0 && x < self.nx as isize {
+                        for &i in &self.cells[y as usize * self.nx + x as usize] {
+                            let p = pts[i as usize];
+                            let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+                            let i = i as usize;
+                            if best.is_none_or(|(bi, bd)| d2 < bd || (d2 == bd && i < bi)) {
+                                best = Some((i, d2));
+                            }
+                        }
+                    }
+                    dx += step;
+                }
+            }
+        }
+        best.map(|b| b.0)
     }
 
     /// The `k` points nearest `q` (index, distance), nearest first; ties by index.
@@ -263,6 +299,16 @@ mod tests {
                 .collect();
             all.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             assert_eq!(got, all[..8].to_vec());
+            assert_eq!(b.nearest(&pts, q), Some(all[0].0));
+        }
+        for _ in 0..300 {
+            let q = [
+                uniform(&mut rng, -5.0, 105.0),
+                uniform(&mut rng, -5.0, 55.0),
+            ];
+            let d2 = |p: &[f32; 2]| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+            let brute = (0..pts.len()).min_by(|&i, &j| d2(&pts[i]).total_cmp(&d2(&pts[j])));
+            assert_eq!(b.nearest(&pts, q), brute);
         }
     }
 }
