@@ -163,10 +163,22 @@ impl<'s> Abstraction<'s> {
             let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
             let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
             let preds = pred.get(ps..pe).unwrap_or(&[]);
-            for (r1, len) in dec.neighbors(r2 as RegionId) {
-                let nd = d + len.max(q);
-                for &z1 in preds {
-                    queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
+            match preds {
+                [] => {}
+                // The common case (a self-loop letter, or one way in): no inner loop.
+                [z1] => {
+                    let base = *z1 as usize * nr;
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+                    }
+                }
+                _ => {
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        let nd = d + len.max(q);
+                        for &z1 in preds {
+                            queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
+                        }
+                    }
                 }
             }
         }

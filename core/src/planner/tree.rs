@@ -5,11 +5,13 @@
 //! vertex of a class is a scan of its (small) list. The abstraction's `slot` array maps
 //! an abstract state to its class index.
 //!
-//! Class selection weight: `w = 1 / ((1 + h / ell)^greed * (1 + sel))`, with `h` the
-//! class's heuristic (metres), `ell` the mean roadmap edge length (so `h / ell` counts
-//! regions to go), `greed` from the settings and `sel` the times the class was selected
+//! Class selection weight: `w = 1 / ((1 + (h - h_min) / ell)^greed * (1 + sel))`, with
+//! `h` the class's heuristic (metres), `h_min` the least over all classes so far, `ell`
+//! the mean roadmap edge length (so `(h - h_min) / ell` counts regions behind the
+//! frontier), `greed` from the settings and `sel` the times the class was selected
 //! (plus penalties for failed extensions). Classes nearer the goal are preferred
-//! polynomially; repeated selection of a class that does not make progress lets the
+//! polynomially, by how far they are behind the frontier (an absolute `h / ell` would
+//! make all classes weigh nearly the same far from the goal); repeated selection of a class that does not make progress lets the
 //! others take over (as Plaku's selection-penalty scheme).
 //!
 //! The weights are summed in a Fenwick tree stored in the classes themselves (`fen`),
@@ -50,8 +52,10 @@ pub struct Class {
     pub count: u32,
     /// Selections plus failure penalties.
     pub sel: u32,
-    /// `1 / (1 + h / ell)^greed`, fixed when the class is created.
+    /// `1 / (1 + (h - h_min) / ell)^greed`, updated when `h_min` drops.
     pub base_weight: f32,
+    /// The class's heuristic.
+    pub h: f32,
     /// Fenwick node (1-based `i` = index + 1): the weights of classes
     /// `i - lowbit(i) .. i` (0-based, end exclusive).
     pub fen: f64,
@@ -74,6 +78,8 @@ pub struct Tree<'s> {
     /// Heuristic unit (mean roadmap edge length) and exponent of the class weight.
     pub ell: f32,
     pub greed: f32,
+    /// Least finite heuristic over the classes.
+    pub h_min: f32,
 }
 
 impl<'s> Tree<'s> {
@@ -85,6 +91,7 @@ impl<'s> Tree<'s> {
             num_classes: 0,
             ell,
             greed,
+            h_min: f32::INFINITY,
         }
     }
 
@@ -100,22 +107,26 @@ impl<'s> Tree<'s> {
         let id = self.len as u32;
         let c = if *slot == NONE {
             let c = self.num_classes;
-            let class = self.classes.get_mut(c).ok_or(Capacity::Classes)?;
+            if c >= self.classes.len() {
+                return Err(Capacity::Classes);
+            }
             if self.len >= self.vertices.len() {
                 return Err(Capacity::TreeVertices);
             }
             let h = abs.h.get(a).copied().unwrap_or(f32::INFINITY);
-            let base_weight = if h.is_finite() {
-                1.0 / libm::powf(1.0 + h / self.ell, self.greed)
-            } else {
-                0.0
-            };
+            if h < self.h_min {
+                self.h_min = h;
+                self.reweigh();
+            }
+            let base_weight = self.base_weight(h);
+            let class = self.classes.get_mut(c).ok_or(Capacity::Classes)?;
             *class = Class {
                 id: a as u32,
                 head: NONE,
                 count: 0,
                 sel: 0,
                 base_weight,
+                h,
                 fen: 0.0,
             };
             *slot = c as u32;
@@ -212,6 +223,50 @@ impl<'s> Tree<'s> {
         }
     }
 
+    /// `1 / (1 + (h - h_min) / ell)^greed`; 0 for an infinite `h`.
+    fn base_weight(&self, h: f32) -> f32 {
+        if !h.is_finite() {
+            return 0.0;
+        }
+        let x = 1.0 + (h - self.h_min).max(0.0) / self.ell;
+        let g = self.greed;
+        // Integer exponents (the default 4) by multiplication: reweighing is O(classes).
+        if g == libm::floorf(g) && (1.0..=16.0).contains(&g) {
+            let mut p = 1.0f32;
+            for _ in 0..g as u32 {
+                p *= x;
+            }
+            1.0 / p
+        } else {
+            1.0 / libm::powf(x, g)
+        }
+    }
+
+    /// Recomputes every class's base weight for a new `h_min` and rebuilds the Fenwick
+    /// tree in O(classes).
+    fn reweigh(&mut self) {
+        let n = self.num_classes;
+        for c in 0..n {
+            let Some(&cl) = self.classes.get(c) else {
+                break;
+            };
+            let base_weight = self.base_weight(cl.h);
+            if let Some(x) = self.classes.get_mut(c) {
+                x.base_weight = base_weight;
+                x.fen = x.weight() as f64;
+            }
+        }
+        for i in 1..=n {
+            let j = i + (i & i.wrapping_neg());
+            let f = self.classes.get(i - 1).map_or(0.0, |x| x.fen);
+            if j <= n
+                && let Some(x) = self.classes.get_mut(j - 1)
+            {
+                x.fen += f;
+            }
+        }
+    }
+
     /// Appends class `c` (= the current count) of weight `w` to the Fenwick tree.
     fn fen_append(&mut self, c: usize, w: f64) {
         let i = c + 1;
@@ -291,12 +346,12 @@ mod tests {
         assert_eq!(t.nearest_in_class(0, [9.0, 5.0]), Some(1));
         assert_eq!(t.nearest_in_class(0, [0.0, 5.0]), Some(0));
         assert_eq!(t.class_state(&abs, 1), Some((1, 1)));
-        // h(<0,0>) = 50, h(<1,1>) = 40: with greed 4 and ell 10 the second weighs
-        // (6/5)^4 = 2.07 times more; u near 1 picks it, u near 0 the first.
+        // h(<0,0>) = 50, h(<1,1>) = 40 = h_min: with greed 4 and ell 10 the second
+        // weighs (1 + 10 / 10)^4 = 16 times more; u near 1 picks it, u near 0 the first.
         assert_eq!(t.select(0.0), Some(0));
         assert_eq!(t.select(0.99), Some(1));
-        let w0 = 1.0 / 6f32.powi(4);
-        let w1 = 1.0 / 5f32.powi(4);
+        let w0 = 1.0 / 2f32.powi(4);
+        let w1 = 1.0;
         let split = w0 / (w0 + w1);
         assert_eq!(t.select(split - 0.01), Some(0));
         assert_eq!(t.select(split + 0.01), Some(1));
