@@ -241,20 +241,35 @@ impl<'s> PlanBuf<'s> {
         let Some(end) = self.st.steps.get(end_step).map(|s| s.state) else {
             return Ok(false);
         };
-        let Some(mut cur) = self.cursor_at(sim, seg_i.start_step as usize) else {
+        let k0 = seg_i.start_step as usize;
+        let Some(mut cur) = self.cursor_at(sim, k0) else {
             return Ok(false);
         };
         let target = [end.x_m, end.y_m];
         let speed = sim.fast_speed();
+        // The candidate's steps are recorded past the plan (when the storage has room),
+        // so a kept shortcut is copied into place instead of simulated again.
+        let base = self.num_steps;
+        let t0 = self.st.steps.first().map_or(0.0, |s| s.state.t_s);
+        let mut rec = Recorder {
+            steps: &mut *self.st.steps,
+            base,
+            len: 0,
+            ok: true,
+            length_m: 0.0,
+        };
+        rec.start(&cur);
         let mut done = 0u16;
         let mut goal = false;
         let mut reached = false;
         // The rest keeps its step counts, so the gain is what the shortcut saves: one
         // that does not arrive a step early cannot win and is not replayed.
         while done + 1 < max_steps {
-            if sim.advance(&mut cur, target, speed).is_err() {
+            let prev = cur.state;
+            let Ok(helm) = sim.advance(&mut cur, target, speed) else {
                 return Ok(false);
-            }
+            };
+            rec.push(&prev, &cur, helm);
             done += 1;
             if sim.is_goal(&cur) {
                 goal = true;
@@ -268,53 +283,130 @@ impl<'s> PlanBuf<'s> {
         if !goal && !reached {
             return Ok(false);
         }
-        if !goal {
-            let rest = self.st.segments.get(j + 1..n).unwrap_or(&[]);
-            'outer: for seg in rest {
+        // Candidate: segments[..i] + shortcut + segments[j + 1..], each with the steps
+        // it actually ran (the one reaching the goal is cut there, later ones dropped).
+        let mut m = i + 1;
+        let shortcut = Segment {
+            target_m: target,
+            speed_mps: speed,
+            steps: done,
+            start_step: seg_i.start_step,
+        };
+        {
+            let (segs, scratch) = (&*self.st.segments, &mut *self.st.scratch);
+            let cap = SimError::Capacity(Capacity::PlanSegments);
+            let out = scratch.get_mut(..i + 1 + (n - j - 1)).ok_or(cap)?;
+            for (o, s) in out.iter_mut().zip(segs.get(..i).unwrap_or(&[])) {
+                *o = *s;
+            }
+            if let Some(o) = out.get_mut(i) {
+                *o = shortcut;
+            }
+            let mut k = k0 + done as usize;
+            let rest = segs.get(j + 1..n).unwrap_or(&[]);
+            for seg in rest {
+                if goal {
+                    break;
+                }
+                let mut ran = 0u16;
                 for _ in 0..seg.steps {
-                    if sim.advance(&mut cur, seg.target_m, seg.speed_mps).is_err() {
+                    let prev = cur.state;
+                    let Ok(helm) = sim.advance(&mut cur, seg.target_m, seg.speed_mps) else {
                         return Ok(false);
-                    }
+                    };
+                    rec.push(&prev, &cur, helm);
+                    ran += 1;
                     if sim.is_goal(&cur) {
                         goal = true;
-                        break 'outer;
+                        break;
                     }
                 }
+                if let Some(o) = out.get_mut(m) {
+                    *o = Segment {
+                        steps: ran,
+                        start_step: k as u32,
+                        ..*seg
+                    };
+                }
+                k += ran as usize;
+                m += 1;
             }
         }
-        let t0 = self.st.steps.first().map_or(0.0, |s| s.state.t_s);
         if !goal || cur.state.t_s - t0 >= self.cost.duration_s {
             return Ok(false);
         }
-        // Candidate: segments[..i] + shortcut + segments[j + 1..].
-        let m = i + 1 + (n - j - 1);
-        {
-            let (segs, scratch) = (&*self.st.segments, &mut *self.st.scratch);
-            let out = scratch
-                .get_mut(..m)
-                .ok_or(SimError::Capacity(Capacity::PlanSegments))?;
-            for (o, s) in out.iter_mut().zip(
-                segs.get(..i)
-                    .unwrap_or(&[])
-                    .iter()
-                    .copied()
-                    .chain(core::iter::once(Segment {
-                        target_m: target,
-                        speed_mps: speed,
-                        steps: done,
-                        start_step: seg_i.start_step,
-                    }))
-                    .chain(segs.get(j + 1..n).unwrap_or(&[]).iter().copied()),
-            ) {
-                *o = s;
-            }
-        }
+        let (recorded, cand_len, cand_length) = (rec.ok, rec.len, rec.length_m);
         let (segs, scratch) = (&mut *self.st.segments, &*self.st.scratch);
         for (o, s) in segs.iter_mut().zip(scratch.get(..m).unwrap_or(&[])) {
             *o = *s;
         }
-        self.extract_from(sim, i, m)?;
+        let fits = base + cand_len <= self.st.steps.len() && k0 + cand_len <= base;
+        if !recorded || !fits {
+            self.extract_from(sim, i, m)?;
+            return Ok(true);
+        }
+        let prefix: f32 = self
+            .st
+            .steps
+            .get(..=k0)
+            .unwrap_or(&[])
+            .windows(2)
+            .map(|w| match w {
+                [a, b] => dist(&a.state, &b.state),
+                _ => 0.0,
+            })
+            .sum();
+        // In bounds and non-overlapping (`fits`): the candidate is shorter than the
+        // plan it replaces.
+        self.st.steps.copy_within(base..base + cand_len, k0);
+        self.num_steps = k0 + cand_len;
+        self.num_segments = m;
+        self.cost = Cost {
+            duration_s: cur.state.t_s - t0,
+            length_m: prefix + cand_length,
+        };
         Ok(true)
+    }
+}
+
+/// Records a candidate's steps at `steps[base..]` while there is room.
+struct Recorder<'r> {
+    steps: &'r mut [PlanStep],
+    base: usize,
+    /// Steps recorded, the start included.
+    len: usize,
+    ok: bool,
+    length_m: f32,
+}
+
+impl Recorder<'_> {
+    fn start(&mut self, c: &Cursor) {
+        self.ok = match self.steps.get_mut(self.base) {
+            Some(p) => {
+                *p = step_of(c, Helm::default());
+                true
+            }
+            None => false,
+        };
+        self.len = 1;
+    }
+
+    fn push(&mut self, prev: &VehicleState, c: &Cursor, helm: Helm) {
+        self.length_m += dist(prev, &c.state);
+        if !self.ok {
+            return;
+        }
+        let k = self.base + self.len;
+        if let Some(p) = self.steps.get_mut(k - 1) {
+            p.helm = helm;
+        }
+        match self.steps.get_mut(k) {
+            Some(p) => {
+                *p = step_of(c, helm);
+                self.len += 1;
+            }
+            None => self.ok = false,
+        }
     }
 }
 
@@ -332,4 +424,66 @@ fn dist(a: &VehicleState, b: &VehicleState) -> f32 {
     let dx = b.x_m - a.x_m;
     let dy = b.y_m - a.y_m;
     libm::sqrtf(dx * dx + dy * dy)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use super::*;
+    use crate::decomposition::Decomposition;
+    use crate::dfa::Dfa;
+    use crate::planner::abstraction::tests::coverage2;
+    use crate::planner::tests::{OwnedStorage, TestEnv, grid_decomposition, params};
+    use crate::planner::{Ctx, Planner, PlannerSettings, PlannerStatus};
+    use std::vec;
+
+    #[test]
+    fn improved_plans_equal_a_fresh_extraction_of_their_segments() {
+        for (seed, current) in [(1, [0.0, 0.0]), (4, [0.3, -0.2])] {
+            let env = TestEnv {
+                p: params(),
+                current,
+            };
+            let db = grid_decomposition(&env, 10.0);
+            let dec = Decomposition::decode(&db).unwrap();
+            let mut fb = [0u8; 256];
+            let m = coverage2(&mut fb);
+            let dfa = Dfa::decode(&fb[..m]).unwrap();
+            let settings = PlannerSettings {
+                seed,
+                max_iterations: 20_000,
+                improve_iterations: 300,
+                ..Default::default()
+            };
+            let mut st = OwnedStorage::new(4096, 20_000, 4000, 4000, 1000);
+            let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+            assert_eq!(p.run(), PlannerStatus::Solved);
+            assert!(p.stats().improvements > 0);
+            let plan = p.plan().unwrap();
+            let ctx = Ctx {
+                env: &env,
+                dfa: &dfa,
+                params: &env.p,
+                settings: &settings,
+            };
+            let mut steps = vec![PlanStep::default(); 4000];
+            let mut segs = plan.segments.to_vec();
+            let mut scratch = segs.clone();
+            let n = segs.len();
+            let mut buf = PlanBuf::new(PlanStorage {
+                steps: &mut steps,
+                segments: &mut segs,
+                scratch: &mut scratch,
+            });
+            let p0 = plan.steps[0];
+            let start = ctx.cursor(p0.state, p0.dfa_state, p0.band_reached, p0.label);
+            buf.extract(&ctx, start, n).unwrap();
+            let fresh = buf.plan();
+            assert_eq!(fresh.steps, plan.steps);
+            assert_eq!(fresh.segments, plan.segments);
+            assert!((fresh.cost.length_m - plan.cost.length_m).abs() < 1.0e-2);
+            assert_eq!(fresh.cost.duration_s, plan.cost.duration_s);
+        }
+    }
 }
