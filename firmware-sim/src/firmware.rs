@@ -1,0 +1,1080 @@
+//! The vehicle computer's mission logic, independent of the transport.
+//!
+//! [`cycle`] is the body of the main loop: serve at most one upload request, read the
+//! navigation, track the DFA, plan or follow the plan, answer with a helm set-point and
+//! publish the status. It works on storage allocated once at start ([`Buffers`]) and
+//! allocates nothing itself, which the `no_alloc` integration test checks.
+//!
+//! Modes (see [`Mode`]):
+//! - `idle`: no mission; every navigation message is answered with the hold set-point.
+//! - `planning`: a mission is loaded and the planner runs from the current navigation
+//!   and DFA state. The answer to the navigation message the search started from is
+//!   held back until the search ends, so a lock-step simulator waits for the plan
+//!   instead of drifting away from its start.
+//! - `executing`: the follower turns the plan into set-points; leaving the plan by more
+//!   than `replan_cross_track_m`, or a DFA state the plan does not expect there, starts
+//!   a re-plan from the current state.
+//! - `safe`: stale navigation (no message for `stale_wall_s` of wall clock while none
+//!   is owed an answer), no plan found, or a dead DFA state. Set-point: hold the
+//!   heading and depth at which safe was entered, zero speed. Navigation coming back
+//!   (or, after "no plan", `retry_s` of vehicle time) re-plans; a dead DFA stays safe.
+//! - `done`: the spec holds; hold heading and depth at zero speed.
+//! - `aborted`: by the operator; zero speed and ascend to the surface (depth 0).
+//!
+//! A jump in the vehicle's clock of more than `stale_nav_s` between two messages (or
+//! back in time: the simulator restarted) also counts as stale navigation: the vehicle
+//! was unobserved, so the plan is dropped and re-planned from the new state.
+
+use auvplan_core::dfa::{StateId, UNREACHABLE};
+use auvplan_core::link::{
+    Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
+    UploadRequest, mission_id,
+};
+use auvplan_core::tables::{MissionTables, Tables, crc32};
+use auvplan_core::vehicle::{Helm, VehicleState};
+use auvplan_core::{DecodeError, Section};
+
+use crate::checkpoint::{Checkpoint, Progress};
+use crate::follow::{FollowSettings, PlanPoint, PlanView, follow};
+
+/// Outcome of one planner call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanProgress {
+    /// More budget needed.
+    Working,
+    /// A plan is ready in `plan()`.
+    Found,
+    /// No plan from this start (the budget or the search is exhausted).
+    Failed,
+}
+
+/// The planner as the firmware drives it: one mission's tables, storage held inside.
+pub trait MissionPlanner {
+    type Plan: PlanView + ?Sized;
+    /// Starts a search from `start`. `dfa_before` is the DFA state before reading the
+    /// label at `start` (the DFA's initial state at the first message); `attempt`
+    /// counts searches this mission, to vary the seed.
+    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32);
+    /// Spends at most `budget` iterations.
+    fn step(&mut self, budget: u32) -> PlanProgress;
+    /// The last plan found (empty before).
+    fn plan(&self) -> &Self::Plan;
+}
+
+/// What the firmware reads from the mission's tables.
+pub trait MissionModel {
+    fn tables(&self) -> &Tables<'_>;
+    /// The areas holding a position.
+    fn label(&self, s: &VehicleState) -> u64;
+}
+
+/// A decoded mission: the tables and, for a full mission, every section the planner
+/// needs, cross-checked by the core ([`MissionTables`]).
+#[derive(Debug, Clone)]
+pub struct Mission<'t> {
+    pub tables: Tables<'t>,
+    /// `None` only for a spec-only file accepted under `Settings::accept_spec_only`.
+    pub full: Option<MissionTables<'t>>,
+}
+
+impl<'t> Mission<'t> {
+    /// Decodes and validates every section the vehicle reads. With `accept_spec_only`,
+    /// a file holding only the DFA is accepted too (every position is then outside
+    /// every area, and no plan can be made: for link tests).
+    pub fn decode(bytes: &'t [u8], accept_spec_only: bool) -> Result<Self, DecodeError> {
+        let tables = Tables::decode(bytes)?;
+        let spec_only = tables.container.sections().all(|(s, _)| s == Section::Dfa);
+        let full = if accept_spec_only && spec_only {
+            None
+        } else {
+            Some(tables.mission()?)
+        };
+        Ok(Mission { tables, full })
+    }
+}
+
+impl MissionModel for Mission<'_> {
+    fn tables(&self) -> &Tables<'_> {
+        &self.tables
+    }
+    fn label(&self, s: &VehicleState) -> u64 {
+        self.full
+            .as_ref()
+            .map_or(0, |m| m.world.label(s.x_m, s.y_m, s.depth_m))
+    }
+}
+
+/// The process's side of the link, as the loop body needs it.
+pub trait Io {
+    /// Seconds of wall clock since start.
+    fn wall_s(&self) -> f64;
+    /// The next navigation message, oldest first.
+    fn recv_nav(&mut self) -> Option<NavMsg>;
+    /// Answers at most one waiting upload request with `f`.
+    fn serve_request(&mut self, f: &mut dyn FnMut(&UploadRequest, &[u8]) -> UploadAck);
+    fn send_helm(&mut self, m: &HelmMsg);
+    fn send_status(&mut self, m: &StatusMsg);
+}
+
+/// Tunables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Largest gap in the vehicle clock between navigation messages, s.
+    pub stale_nav_s: f32,
+    /// Wall-clock silence after which navigation is stale, s.
+    pub stale_wall_s: f64,
+    /// Distance from the plan that triggers a re-plan, m.
+    pub replan_cross_track_m: f32,
+    /// Planner iterations per loop cycle (keeps uploads and aborts served while planning).
+    pub plan_budget: u32,
+    /// Searches per start before giving up to `safe`.
+    pub plan_attempts: u32,
+    /// Vehicle time in `safe` after "no plan" before trying again, s.
+    pub retry_s: f32,
+    /// Status publication period, wall s (also published with every helm).
+    pub status_period_s: f64,
+    /// Accept tables holding only a DFA (link tests); a vehicle needs a full mission.
+    pub accept_spec_only: bool,
+    pub follow: FollowSettings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            stale_nav_s: 5.0,
+            stale_wall_s: 2.0,
+            replan_cross_track_m: 40.0,
+            plan_budget: 200,
+            plan_attempts: 3,
+            retry_s: 30.0,
+            status_period_s: 0.1,
+            accept_spec_only: false,
+            follow: FollowSettings::default(),
+        }
+    }
+}
+
+/// A tables buffer, allocated once at its full capacity.
+#[derive(Debug)]
+pub struct TablesBuf {
+    buf: Box<[u8]>,
+    len: usize,
+}
+
+impl TablesBuf {
+    pub fn new(capacity: usize) -> Self {
+        TablesBuf {
+            buf: vec![0u8; capacity].into_boxed_slice(),
+            len: 0,
+        }
+    }
+    pub fn bytes(&self) -> &[u8] {
+        self.buf.get(..self.len).unwrap_or(&[])
+    }
+    pub fn capacity(&self) -> usize {
+        self.buf.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+    /// Copies `src` in; `false` (and nothing copied) when it does not fit.
+    pub fn fill(&mut self, src: &[u8]) -> bool {
+        match self.buf.get_mut(..src.len()) {
+            Some(d) => {
+                d.copy_from_slice(src);
+                self.len = src.len();
+                true
+            }
+            None => false,
+        }
+    }
+    /// The whole buffer for a reader that reports the length it wrote.
+    pub fn raw_mut(&mut self) -> &mut [u8] {
+        &mut self.buf
+    }
+    pub fn set_len(&mut self, len: usize) {
+        self.len = len.min(self.buf.len());
+    }
+}
+
+/// The two tables buffers: the running mission's, and the one an upload is copied into
+/// and validated in, so a bad upload never touches the running mission.
+#[derive(Debug)]
+pub struct Buffers {
+    pub active: TablesBuf,
+    pub staging: TablesBuf,
+}
+
+impl Buffers {
+    pub fn new(max_tables_bytes: usize) -> Self {
+        Buffers {
+            active: TablesBuf::new(max_tables_bytes),
+            staging: TablesBuf::new(max_tables_bytes),
+        }
+    }
+    /// Makes the validated staging tables the active ones.
+    pub fn promote(&mut self) {
+        core::mem::swap(&mut self.active, &mut self.staging);
+        self.staging.clear();
+    }
+    pub fn bytes(&self) -> usize {
+        self.active.capacity() + self.staging.capacity()
+    }
+}
+
+/// What the outer loop must do after a cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cycle {
+    Continue,
+    /// An upload was accepted into staging: promote it and start the new mission.
+    NewMission,
+}
+
+/// The firmware's state between cycles.
+#[derive(Debug)]
+pub struct Firmware {
+    pub settings: Settings,
+    checkpoint: Option<Checkpoint>,
+    mode: Mode,
+    last_error: StatusError,
+    mission_id: u32,
+    dfa_state: StateId,
+    /// The DFA state before the last label read (what a re-plan roots the DFA at).
+    dfa_before: StateId,
+    dfa_started: bool,
+    dfa_distance: u16,
+    replans: u32,
+    uploads_accepted: u32,
+    uploads_rejected: u32,
+    restarts: u32,
+    nav: Option<Nav>,
+    nav_wall_s: f64,
+    /// Sequence number of the navigation message still owed a helm answer.
+    owed: Option<u64>,
+    searching: bool,
+    attempt: u32,
+    /// Plan search failures since the last success.
+    failures: u32,
+    retry_at_s: f32,
+    step_index: usize,
+    plan_len: usize,
+    cross_track_m: f32,
+    hold: Helm,
+    helm_seq: u64,
+    status_seq: u64,
+    status_wall_s: f64,
+    dirty: bool,
+}
+
+impl Firmware {
+    pub fn new(settings: Settings, checkpoint: Option<Checkpoint>) -> Self {
+        Firmware {
+            settings,
+            checkpoint,
+            mode: Mode::Idle,
+            last_error: StatusError::None,
+            mission_id: 0,
+            dfa_state: 0,
+            dfa_before: 0,
+            dfa_started: false,
+            dfa_distance: UNREACHABLE,
+            replans: 0,
+            uploads_accepted: 0,
+            uploads_rejected: 0,
+            restarts: 0,
+            nav: None,
+            nav_wall_s: 0.0,
+            owed: None,
+            searching: false,
+            attempt: 0,
+            failures: 0,
+            retry_at_s: 0.0,
+            step_index: 0,
+            plan_len: 0,
+            cross_track_m: 0.0,
+            hold: Helm::default(),
+            helm_seq: 0,
+            status_seq: 0,
+            status_wall_s: f64::NEG_INFINITY,
+            dirty: false,
+        }
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+    pub fn last_error(&self) -> StatusError {
+        self.last_error
+    }
+    pub fn dfa_state(&self) -> StateId {
+        self.dfa_state
+    }
+    pub fn replans(&self) -> u32 {
+        self.replans
+    }
+    pub fn mission_id(&self) -> u32 {
+        self.mission_id
+    }
+
+    /// Restores the checkpoint into `storage`; returns whether a mission was resumed.
+    /// Tables that no longer decode (or a progress record of other tables) are ignored.
+    pub fn restore(&mut self, active: &mut TablesBuf) -> Result<bool, String> {
+        let Some(c) = &self.checkpoint else {
+            return Ok(false);
+        };
+        let progress = c.load_progress();
+        let len = c
+            .load_tables(active.raw_mut())
+            .map_err(|e| format!("reading the checkpoint: {e}"))?;
+        let Some(len) = len else { return Ok(false) };
+        active.set_len(len);
+        let id = mission_id(active.bytes());
+        let Ok(mission) = Mission::decode(active.bytes(), self.settings.accept_spec_only) else {
+            active.clear();
+            return Ok(false);
+        };
+        self.mission_id = id;
+        match progress.filter(|p| p.mission_id == id) {
+            Some(p) => {
+                self.mode = match p.mode {
+                    // Resume from wherever the vehicle is now.
+                    Mode::Executing | Mode::Planning | Mode::Safe => Mode::Planning,
+                    m => m,
+                };
+                if p.mode == Mode::Safe && p.last_error == StatusError::SpecViolated {
+                    self.mode = Mode::Safe;
+                }
+                self.last_error = p.last_error;
+                self.dfa_state = p.dfa_state;
+                self.dfa_distance = mission
+                    .tables
+                    .dfa
+                    .distance(p.dfa_state)
+                    .unwrap_or(UNREACHABLE);
+                self.dfa_before = p.dfa_before;
+                self.dfa_started = p.dfa_started;
+                self.replans = p.replans;
+                self.uploads_accepted = p.uploads_accepted;
+                self.uploads_rejected = p.uploads_rejected;
+                self.restarts = p.restarts.saturating_add(1);
+            }
+            None => {
+                self.mode = Mode::Planning;
+                self.restarts = 1;
+            }
+        }
+        self.dirty = true;
+        Ok(true)
+    }
+
+    /// Starts the mission now in `storage.active` (after [`Cycle::NewMission`]).
+    pub fn start_mission<M: MissionModel>(&mut self, mission: &M, mission_id: u32) {
+        self.mission_id = mission_id;
+        self.mode = Mode::Planning;
+        self.last_error = StatusError::None;
+        self.dfa_state = mission.tables().dfa.initial();
+        self.dfa_before = self.dfa_state;
+        self.dfa_started = false;
+        self.dfa_distance = mission
+            .tables()
+            .dfa
+            .distance(self.dfa_state)
+            .unwrap_or(UNREACHABLE);
+        self.replans = 0;
+        self.reset_plan();
+        self.dirty = true;
+    }
+
+    fn reset_plan(&mut self) {
+        self.searching = false;
+        self.attempt = 0;
+        self.failures = 0;
+        self.step_index = 0;
+        self.plan_len = 0;
+        self.cross_track_m = 0.0;
+    }
+
+    fn progress(&self) -> Progress {
+        Progress {
+            mission_id: self.mission_id,
+            mode: self.mode,
+            last_error: self.last_error,
+            dfa_state: self.dfa_state,
+            dfa_before: self.dfa_before,
+            dfa_started: self.dfa_started,
+            replans: self.replans,
+            uploads_accepted: self.uploads_accepted,
+            uploads_rejected: self.uploads_rejected,
+            restarts: self.restarts,
+            last_nav_t_s: self.nav.map_or(0.0, |n| n.state.t_s),
+        }
+    }
+
+    fn set_mode(&mut self, mode: Mode) {
+        if mode != self.mode {
+            if matches!(mode, Mode::Safe | Mode::Done | Mode::Aborted) {
+                self.latch_hold(mode == Mode::Aborted);
+            }
+            self.mode = mode;
+            self.dirty = true;
+        }
+    }
+
+    fn latch_hold(&mut self, surface: bool) {
+        let s = self.nav.map(|n| n.state).unwrap_or_default();
+        self.hold = Helm {
+            heading_rad: s.heading_rad,
+            speed_mps: 0.0,
+            depth_m: if surface { 0.0 } else { s.depth_m.max(0.0) },
+        };
+    }
+
+    fn replan(&mut self, why: StatusError) {
+        if why != StatusError::None {
+            self.last_error = why;
+        }
+        self.replans = self.replans.saturating_add(1);
+        self.reset_plan();
+        self.latch_hold(false);
+        self.set_mode(Mode::Planning);
+        self.dirty = true;
+    }
+
+    /// Handles one upload request against the staging buffer.
+    fn on_request(
+        &mut self,
+        req: &UploadRequest,
+        payload: &[u8],
+        staging: &mut TablesBuf,
+    ) -> (UploadAck, bool) {
+        let cmd = match req.validate() {
+            Ok(c) => c,
+            Err(_) => return (UploadAck::bad_request(), false),
+        };
+        if cmd == Command::Abort {
+            if self.mode != Mode::Idle {
+                self.set_mode(Mode::Aborted);
+                self.latch_hold(true);
+                self.searching = false;
+            }
+            return (UploadAck::aborted(), false);
+        }
+        if cmd == Command::Upload && self.mode.is_active() {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (UploadAck::busy(self.mode), false);
+        }
+        // Copy first, then validate the copy: the client's shared memory could change
+        // under a decode that read it in place.
+        if !staging.fill(payload) {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (
+                UploadAck::too_large(payload.len() as u64, staging.capacity() as u64),
+                false,
+            );
+        }
+        let n = payload.len();
+        let bytes = staging.bytes();
+        if req.payload_len != n as u64 || req.payload_crc != crc32(bytes) {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (UploadAck::bad_request(), false);
+        }
+        if let Err(e) = Mission::decode(bytes, self.settings.accept_spec_only) {
+            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.dirty = true;
+            return (UploadAck::decode_error(&e), false);
+        }
+        self.uploads_accepted = self.uploads_accepted.saturating_add(1);
+        let id = mission_id(bytes);
+        let saved = match &self.checkpoint {
+            Some(c) => c.save_tables(bytes).is_ok(),
+            None => true,
+        };
+        if saved {
+            (UploadAck::accepted(id), true)
+        } else {
+            (UploadAck::accepted_not_saved(id), true)
+        }
+    }
+
+    /// Reads one navigation message: staleness, DFA tracking, done / dead.
+    fn on_nav<M: MissionModel>(&mut self, mission: Option<&M>, msg: &NavMsg, wall_s: f64) {
+        let nav = match msg.validate() {
+            Ok(n) => n,
+            Err(_) => {
+                self.last_error = StatusError::BadNav;
+                return;
+            }
+        };
+        let gap = self.nav.map(|p| nav.state.t_s - p.state.t_s);
+        let was_stale = self.mode == Mode::Safe && self.last_error == StatusError::StaleNav;
+        self.nav = Some(nav);
+        self.nav_wall_s = wall_s;
+        self.owed = Some(nav.seq);
+        let Some(mission) = mission else { return };
+        if matches!(self.mode, Mode::Idle | Mode::Done | Mode::Aborted) {
+            return;
+        }
+        let dfa = &mission.tables().dfa;
+        let label = mission.label(&nav.state);
+        let from = if self.dfa_started {
+            self.dfa_state
+        } else {
+            dfa.initial()
+        };
+        match dfa.step(from, label) {
+            Ok(z) => {
+                if z != self.dfa_state || !self.dfa_started {
+                    self.dirty = true;
+                }
+                self.dfa_before = from;
+                self.dfa_state = z;
+                self.dfa_started = true;
+                self.dfa_distance = dfa.distance(z).unwrap_or(UNREACHABLE);
+            }
+            Err(_) => self.last_error = StatusError::UnknownLabel,
+        }
+        if dfa.is_accepting(self.dfa_state) {
+            self.searching = false;
+            self.set_mode(Mode::Done);
+            return;
+        }
+        if dfa.is_dead(self.dfa_state) {
+            self.searching = false;
+            self.last_error = StatusError::SpecViolated;
+            self.set_mode(Mode::Safe);
+            return;
+        }
+        let jumped = gap.is_some_and(|g| g > self.settings.stale_nav_s || g < 0.0);
+        if was_stale || (jumped && self.mode == Mode::Executing) {
+            self.replan(StatusError::StaleNav);
+        } else if jumped && self.mode == Mode::Planning && !self.searching {
+            self.last_error = StatusError::StaleNav;
+        }
+    }
+
+    /// Follows the plan from `nav`; `None` after starting a re-plan instead.
+    fn follow_plan<P: PlanView + ?Sized>(&mut self, plan: &P, nav: &Nav) -> Option<Helm> {
+        let Some(f) = follow(plan, self.step_index, &nav.state, &self.settings.follow) else {
+            self.replan(StatusError::None);
+            return None;
+        };
+        self.step_index = f.index;
+        self.cross_track_m = f.cross_track_m;
+        // The plan is still valid while it expects the DFA state we are in about here.
+        let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
+            .filter_map(|i| plan.point(i))
+            .any(|p: PlanPoint| p.dfa_state == self.dfa_state);
+        // Running off the end before the spec holds: the actual track missed an area.
+        if f.cross_track_m > self.settings.replan_cross_track_m || !expected || f.at_end {
+            self.replan(StatusError::None);
+            return None;
+        }
+        Some(f.helm)
+    }
+
+    /// Plans, follows and answers the owed navigation message.
+    fn drive<P: MissionPlanner + ?Sized>(&mut self, planner: Option<&mut P>, io: &mut dyn Io) {
+        let wall = io.wall_s();
+        // Stale navigation: silence we are not the cause of.
+        if self.owed.is_none()
+            && matches!(self.mode, Mode::Planning | Mode::Executing)
+            && self.nav.is_some()
+            && wall - self.nav_wall_s > self.settings.stale_wall_s
+        {
+            self.searching = false;
+            self.last_error = StatusError::StaleNav;
+            self.set_mode(Mode::Safe);
+        }
+        let Some(nav) = self.nav else { return };
+        let mut answer: Option<Helm> = None;
+        if let Some(planner) = planner {
+            if self.mode == Mode::Safe
+                && self.last_error == StatusError::NoPlan
+                && self.owed.is_some()
+                && nav.state.t_s >= self.retry_at_s
+            {
+                self.replan(StatusError::None);
+            }
+            if self.mode == Mode::Executing && self.owed.is_some() {
+                answer = self.follow_plan(planner.plan(), &nav);
+            }
+            if self.mode == Mode::Planning {
+                if !self.searching && self.owed.is_some() {
+                    planner.begin(&nav.state, self.dfa_before, self.attempt);
+                    self.attempt = self.attempt.saturating_add(1);
+                    self.searching = true;
+                }
+                if self.searching {
+                    match planner.step(self.settings.plan_budget) {
+                        PlanProgress::Working => return,
+                        PlanProgress::Found => {
+                            self.searching = false;
+                            self.failures = 0;
+                            self.plan_len = planner.plan().len();
+                            self.step_index = 0;
+                            self.set_mode(Mode::Executing);
+                            // A plan that fails at once is followed next message.
+                            answer = self.follow_plan(planner.plan(), &nav);
+                        }
+                        PlanProgress::Failed => {
+                            self.searching = false;
+                            self.failures = self.failures.saturating_add(1);
+                            if self.failures >= self.settings.plan_attempts {
+                                self.last_error = StatusError::NoPlan;
+                                self.retry_at_s = nav.state.t_s + self.settings.retry_s;
+                                self.set_mode(Mode::Safe);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let Some(seq) = self.owed.take() else { return };
+        if self.mode == Mode::Idle {
+            self.latch_hold(false);
+        }
+        let (helm, mode) = match answer {
+            Some(h) => (h, HelmMode::Mission),
+            None => (self.hold, HelmMode::Safe),
+        };
+        self.helm_seq += 1;
+        io.send_helm(&HelmMsg::new(
+            self.helm_seq,
+            seq,
+            nav.state.t_s,
+            &helm,
+            mode,
+        ));
+        self.publish_status(io, true);
+    }
+
+    fn publish_status(&mut self, io: &mut dyn Io, force: bool) {
+        let wall = io.wall_s();
+        if !force && wall - self.status_wall_s < self.settings.status_period_s {
+            return;
+        }
+        self.status_wall_s = wall;
+        self.status_seq += 1;
+        let nav_t = self.nav.map_or(0.0, |n| n.state.t_s);
+        io.send_status(&StatusMsg {
+            seq: self.status_seq,
+            t_s: nav_t,
+            mode: self.mode.code(),
+            dfa_state: u32::from(self.dfa_state),
+            dfa_distance: u32::from(self.dfa_distance),
+            replans: self.replans,
+            plan_steps: self.plan_len as u32,
+            step_index: self.step_index as u32,
+            last_error: self.last_error.code(),
+            mission_id: self.mission_id,
+            uploads_accepted: self.uploads_accepted,
+            uploads_rejected: self.uploads_rejected,
+            restarts: self.restarts,
+            cross_track_m: self.cross_track_m,
+            nav_age_s: (wall - self.nav_wall_s).max(0.0) as f32,
+        });
+    }
+
+    fn save(&mut self) {
+        if !self.dirty {
+            return;
+        }
+        self.dirty = false;
+        if let Some(c) = &self.checkpoint
+            && c.save_progress(&self.progress()).is_err()
+        {
+            self.last_error = StatusError::Storage;
+        }
+    }
+}
+
+/// One pass of the main loop. `mission` and `planner` are absent when idle.
+pub fn cycle<M: MissionModel, P: MissionPlanner + ?Sized>(
+    fw: &mut Firmware,
+    mission: Option<&M>,
+    planner: Option<&mut P>,
+    staging: &mut TablesBuf,
+    io: &mut dyn Io,
+) -> Cycle {
+    let mut outcome = Cycle::Continue;
+    io.serve_request(&mut |req, payload| {
+        let (ack, accepted) = fw.on_request(req, payload, staging);
+        if accepted {
+            outcome = Cycle::NewMission;
+        }
+        ack
+    });
+    if outcome == Cycle::NewMission {
+        fw.save();
+        return outcome;
+    }
+    let wall = io.wall_s();
+    while let Some(m) = io.recv_nav() {
+        fw.on_nav(mission, &m, wall);
+    }
+    // Persist DFA progress before any status reports it: a crash right after the
+    // report must not lose it.
+    fw.save();
+    fw.drive(planner, io);
+    fw.publish_status(io, false);
+    fw.save();
+    outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::VecDeque;
+
+    use auvplan_core::dfa::DfaParts;
+    use auvplan_core::link::{Ack, NavMsg};
+    use auvplan_core::tables::{CapacityId, emit};
+
+    use super::*;
+
+    /// Tables holding only the DFA of `F a` over one proposition: never satisfied here,
+    /// since a mission without a world labels every position with the empty set.
+    fn f_a_tables() -> Vec<u8> {
+        let parts = DfaParts {
+            initial: 0,
+            names: &["a"],
+            letters: &[0, 1],
+            flags: &[0, auvplan_core::dfa::FLAG_ACCEPTING],
+            distance: &[1, 0],
+            next: &[0, 1, 1, 1],
+        };
+        let mut body = [0u8; 256];
+        let mut s = auvplan_core::le::SliceSink::new(&mut body);
+        parts.emit(&mut s).unwrap();
+        let n = s.len;
+        let mut out = [0u8; 512];
+        let mut s = auvplan_core::le::SliceSink::new(&mut out);
+        emit(
+            &mut s,
+            &[
+                (CapacityId::Props, 1),
+                (CapacityId::DfaStates, 2),
+                (CapacityId::Letters, 2),
+                (CapacityId::DfaTransitions, 4),
+            ],
+            &[(Section::Dfa, &body[..n])],
+        )
+        .unwrap();
+        let len = s.len;
+        out[..len].to_vec()
+    }
+
+    /// A planner that plans a hand-made straight line due east from the start.
+    struct StraightEast {
+        start: Option<VehicleState>,
+        plan: Vec<PlanPoint>,
+        searches: u32,
+    }
+
+    impl MissionPlanner for StraightEast {
+        type Plan = [PlanPoint];
+        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32) {
+            self.start = Some(*start);
+        }
+        fn step(&mut self, _: u32) -> PlanProgress {
+            let Some(s) = self.start.take() else {
+                return PlanProgress::Failed;
+            };
+            self.searches += 1;
+            let east = core::f32::consts::FRAC_PI_2;
+            let helm = Helm {
+                heading_rad: east,
+                speed_mps: 1.5,
+                depth_m: 20.0,
+            };
+            self.plan = (0..400)
+                .map(|i| PlanPoint {
+                    state: VehicleState {
+                        x_m: s.x_m + 1.5 * i as f32,
+                        t_s: s.t_s + i as f32,
+                        ..s
+                    },
+                    helm,
+                    dfa_state: 0,
+                })
+                .collect();
+            PlanProgress::Found
+        }
+        fn plan(&self) -> &[PlanPoint] {
+            &self.plan
+        }
+    }
+
+    #[derive(Default)]
+    struct FakeIo {
+        wall: f64,
+        navs: VecDeque<NavMsg>,
+        helms: Vec<HelmMsg>,
+        statuses: Vec<StatusMsg>,
+        request: Option<(UploadRequest, Vec<u8>)>,
+        acks: Vec<UploadAck>,
+    }
+
+    impl Io for FakeIo {
+        fn wall_s(&self) -> f64 {
+            self.wall
+        }
+        fn recv_nav(&mut self) -> Option<NavMsg> {
+            self.navs.pop_front()
+        }
+        fn serve_request(&mut self, f: &mut dyn FnMut(&UploadRequest, &[u8]) -> UploadAck) {
+            if let Some((r, p)) = self.request.take() {
+                self.acks.push(f(&r, &p));
+            }
+        }
+        fn send_helm(&mut self, m: &HelmMsg) {
+            self.helms.push(*m);
+        }
+        fn send_status(&mut self, m: &StatusMsg) {
+            self.statuses.push(*m);
+        }
+    }
+
+    struct Rig {
+        fw: Firmware,
+        bufs: Buffers,
+        io: FakeIo,
+        planner: StraightEast,
+        vehicle: VehicleState,
+        seq: u64,
+    }
+
+    impl Rig {
+        fn new() -> Rig {
+            let mut rig = Rig {
+                fw: Firmware::new(
+                    Settings {
+                        accept_spec_only: true,
+                        ..Settings::default()
+                    },
+                    None,
+                ),
+                bufs: Buffers::new(4096),
+                io: FakeIo::default(),
+                planner: StraightEast {
+                    start: None,
+                    plan: Vec::new(),
+                    searches: 0,
+                },
+                vehicle: VehicleState {
+                    x_m: 0.0,
+                    y_m: 0.0,
+                    depth_m: 20.0,
+                    heading_rad: 1.0,
+                    speed_mps: 0.0,
+                    t_s: 0.0,
+                },
+                seq: 0,
+            };
+            let t = f_a_tables();
+            rig.io.request = Some((UploadRequest::new(Command::Upload, &t), t));
+            assert_eq!(rig.cycle(), Cycle::NewMission);
+            rig.bufs.promote();
+            {
+                let m = Mission::decode(rig.bufs.active.bytes(), true).unwrap();
+                rig.fw
+                    .start_mission(&m, mission_id(rig.bufs.active.bytes()));
+            }
+            rig
+        }
+
+        fn cycle(&mut self) -> Cycle {
+            let Buffers { active, staging } = &mut self.bufs;
+            let m = Mission::decode(active.bytes(), true).ok();
+            cycle(
+                &mut self.fw,
+                m.as_ref(),
+                m.as_ref().map(|_| &mut self.planner),
+                staging,
+                &mut self.io,
+            )
+        }
+
+        /// One navigation message, one cycle, and a kinematic vehicle obeying the helm.
+        fn step(&mut self) -> Option<HelmMsg> {
+            self.seq += 1;
+            self.io
+                .navs
+                .push_back(NavMsg::new(self.seq, &self.vehicle, None));
+            self.io.wall += 0.01;
+            let before = self.io.helms.len();
+            self.cycle();
+            let h = self.io.helms.get(before).copied();
+            let v = &mut self.vehicle;
+            if let Some(h) = h {
+                v.heading_rad = h.heading_rad;
+                v.speed_mps = h.speed_mps;
+            }
+            v.x_m += v.speed_mps * libm::sinf(v.heading_rad);
+            v.y_m += v.speed_mps * libm::cosf(v.heading_rad);
+            v.t_s += 1.0;
+            h
+        }
+
+        fn request(&mut self, cmd: Command, payload: &[u8]) -> Ack {
+            self.io.request = Some((UploadRequest::new(cmd, payload), payload.to_vec()));
+            let c = self.cycle();
+            assert_eq!(c, Cycle::Continue);
+            self.io.acks.pop().unwrap().validate().unwrap()
+        }
+    }
+
+    #[test]
+    fn follows_a_straight_plan_and_replans_when_pushed_off() {
+        let mut r = Rig::new();
+        assert_eq!(r.fw.mode(), Mode::Planning);
+        for _ in 0..30 {
+            let h = r.step().expect("every message is answered");
+            assert_eq!(h.nav_seq, r.seq);
+        }
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        let h = r.io.helms.last().unwrap().validate().unwrap();
+        assert_eq!(h.mode, HelmMode::Mission);
+        assert!((h.helm.heading_rad - core::f32::consts::FRAC_PI_2).abs() < 0.1);
+        assert!(
+            r.vehicle.x_m > 30.0 && r.vehicle.y_m.abs() < 5.0,
+            "{:?}",
+            r.vehicle
+        );
+        assert_eq!(r.planner.searches, 1);
+        // Push the vehicle 100 m north: it re-plans from where it is.
+        r.vehicle.y_m += 100.0;
+        r.step();
+        r.step();
+        assert_eq!(r.fw.replans(), 1);
+        assert_eq!(r.planner.searches, 2);
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        assert!(r.planner.plan[0].state.y_m > 90.0);
+    }
+
+    #[test]
+    fn stale_navigation_goes_safe_and_recovers() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        r.io.wall += 3.0;
+        r.cycle();
+        assert_eq!(r.fw.mode(), Mode::Safe);
+        assert_eq!(r.fw.last_error(), StatusError::StaleNav);
+        let st = r.io.statuses.last().unwrap().validate().unwrap();
+        assert_eq!(st.mode, Mode::Safe);
+        let h = r.step().unwrap().validate().unwrap();
+        assert_eq!(h.mode, HelmMode::Mission, "re-planned at once");
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        assert_eq!(r.fw.replans(), 1);
+    }
+
+    #[test]
+    fn a_jump_in_the_vehicle_clock_replans() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        r.vehicle.t_s += 60.0;
+        r.step();
+        assert_eq!(r.fw.replans(), 1);
+        assert_eq!(r.fw.last_error(), StatusError::StaleNav);
+    }
+
+    #[test]
+    fn busy_bad_and_abort_requests() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        let id = r.fw.mission_id();
+        let t = f_a_tables();
+        assert_eq!(
+            r.request(Command::Upload, &t),
+            Ack::Busy {
+                mode: Mode::Executing
+            }
+        );
+        let mut bad = t.clone();
+        bad[12] ^= 1;
+        assert!(matches!(r.request(Command::Replace, &bad), Ack::Decode(_)));
+        // A header that disagrees with its payload is refused before decoding.
+        r.io.request = Some((UploadRequest::new(Command::Replace, &t), bad.clone()));
+        r.cycle();
+        assert_eq!(
+            r.io.acks.pop().unwrap().validate().unwrap(),
+            Ack::BadRequest
+        );
+        let mut huge = vec![0u8; 5000];
+        huge[..t.len()].copy_from_slice(&t);
+        assert!(matches!(
+            r.request(Command::Replace, &huge),
+            Ack::TooLarge { len: 5000, .. }
+        ));
+        // The running mission was untouched.
+        assert_eq!(r.fw.mission_id(), id);
+        assert_eq!(r.fw.mode(), Mode::Executing);
+        assert!(r.step().unwrap().validate().unwrap().mode == HelmMode::Mission);
+        assert_eq!(r.request(Command::Abort, &[]), Ack::Aborted);
+        assert_eq!(r.fw.mode(), Mode::Aborted);
+        let h = r.step().unwrap().validate().unwrap();
+        assert_eq!(
+            (h.mode, h.helm.speed_mps, h.helm.depth_m),
+            (HelmMode::Safe, 0.0, 0.0)
+        );
+        let mut bad_cmd = UploadRequest::new(Command::Upload, &t);
+        bad_cmd.command = 77;
+        r.io.request = Some((bad_cmd, t.clone()));
+        r.cycle();
+        assert_eq!(
+            r.io.acks.pop().unwrap().validate().unwrap(),
+            Ack::BadRequest
+        );
+    }
+
+    #[test]
+    fn a_vehicle_refuses_a_spec_only_file() {
+        let mut fw = Firmware::new(Settings::default(), None);
+        let mut bufs = Buffers::new(4096);
+        let mut io = FakeIo::default();
+        let t = f_a_tables();
+        io.request = Some((UploadRequest::new(Command::Upload, &t), t));
+        cycle::<Mission, StraightEast>(&mut fw, None, None, &mut bufs.staging, &mut io);
+        let Ack::Decode(e) = io.acks[0].validate().unwrap() else {
+            panic!("{:?}", io.acks[0])
+        };
+        assert_eq!(e.section, Section::World);
+        assert_eq!(e.kind, auvplan_core::DecodeErrorKind::MissingSection);
+        assert_eq!(fw.mode(), Mode::Idle);
+    }
+
+    #[test]
+    fn idle_answers_every_message_with_the_hold() {
+        let mut fw = Firmware::new(Settings::default(), None);
+        let mut bufs = Buffers::new(64);
+        let mut io = FakeIo::default();
+        let s = VehicleState {
+            heading_rad: 2.0,
+            depth_m: 12.0,
+            speed_mps: 1.0,
+            ..Default::default()
+        };
+        io.navs.push_back(NavMsg::new(5, &s, None));
+        cycle::<Mission, StraightEast>(&mut fw, None, None, &mut bufs.staging, &mut io);
+        let h = io.helms[0].validate().unwrap();
+        assert_eq!(h.nav_seq, 5);
+        assert_eq!(h.mode, HelmMode::Safe);
+        assert_eq!(
+            (h.helm.heading_rad, h.helm.speed_mps, h.helm.depth_m),
+            (2.0, 0.0, 12.0)
+        );
+        assert_eq!(fw.mode(), Mode::Idle);
+    }
+}
