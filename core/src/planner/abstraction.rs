@@ -163,10 +163,22 @@ impl<'s> Abstraction<'s> {
             let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
             let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
             let preds = pred.get(ps..pe).unwrap_or(&[]);
-            for (r1, len) in dec.neighbors(r2 as RegionId) {
-                let nd = d + len.max(q);
-                for &z1 in preds {
-                    queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
+            match preds {
+                [] => {}
+                // The common case (a self-loop letter, or one way in): no inner loop.
+                [z1] => {
+                    let base = *z1 as usize * nr;
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+                    }
+                }
+                _ => {
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        let nd = d + len.max(q);
+                        for &z1 in preds {
+                            queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
+                        }
+                    }
                 }
             }
         }
@@ -312,12 +324,15 @@ impl Buckets<'_> {
 
     #[inline]
     fn push_or_decrease(&mut self, a: usize, d: f32) {
-        let Some(&n) = self.next.get(a) else { return };
-        if n == SETTLED {
-            return;
-        }
+        // Key first: most relaxations fail here, and a settled state's key is below any
+        // new `d` (it left a bucket no later than the one being emptied, and every edge
+        // costs at least a bucket width), so settled states fail here too.
         let Some(&k) = self.key.get(a) else { return };
         if d >= k {
+            return;
+        }
+        let Some(&n) = self.next.get(a) else { return };
+        if n == SETTLED {
             return;
         }
         if n != NOT_QUEUED {

@@ -47,6 +47,11 @@ pub trait Env {
     /// Depths `[shallow, deep]` the altitude band allows at (x, y), within the
     /// workspace; `None` where there are none.
     fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]>;
+    /// Depth range `[shallow, deep]` of the first area (by index) whose footprint holds
+    /// (x, y) and which is not in `exclude`; `None` when there is none.
+    fn area_depth_range_m(&self, _x_m: f32, _y_m: f32, _exclude: Label) -> Option<[f32; 2]> {
+        None
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).
@@ -80,6 +85,11 @@ pub struct Cursor {
     pub band_reached: bool,
     pub label: Label,
     pub letter: u16,
+    /// Steering's area depth range for (`area_for`, `label`): a pure function of
+    /// both, cached because a segment keeps its target for many steps.
+    pub area_for: [f32; 2],
+    pub area_label: Label,
+    pub area_depths_m: Option<[f32; 2]>,
 }
 
 /// Stepping a cursor: what plan extraction and shortcutting need.
@@ -104,12 +114,18 @@ pub struct Ctx<'a, E: Env + ?Sized> {
 impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
     #[inline]
     fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+        if c.area_for != target || c.area_label != c.label {
+            c.area_depths_m = self.env.area_depth_range_m(target[0], target[1], c.label);
+            c.area_for = target;
+            c.area_label = c.label;
+        }
         let helm = steer::steer(
             self.env,
             &c.state,
             target,
             speed_mps,
             self.settings.depth_lookahead_s,
+            c.area_depths_m,
         );
         let next = self.env.propagate(&c.state, &helm);
         if let Some(e) = self.params.endurance_s
@@ -142,6 +158,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             band_reached: band,
             label,
             letter,
+            ..*c
         };
         Ok(helm)
     }
@@ -166,6 +183,9 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             band_reached,
             label,
             letter: self.dfa.letter_index(label).unwrap_or(0) as u16,
+            area_for: [f32::NAN; 2],
+            area_label: 0,
+            area_depths_m: None,
         }
     }
 
