@@ -386,27 +386,27 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         if interrupted.load(Ordering::SeqCst) {
             break "interrupted";
         }
-        if let Some(s) = watch.latest() {
-            if s.mission_id == mission_id {
-                bar.set_position(total.saturating_sub(u64::from(s.dfa_distance.min(total as u32))));
-                bar.set_message(format!(
-                    "{} t={:.0} s replans={} cross-track={:.1} m",
-                    mode_name(s.mode),
-                    s.t_s,
-                    s.replans,
-                    s.cross_track_m
-                ));
-                last = Some(s);
-                if s.mode == Mode::Done {
-                    break "done";
-                }
-                if s.mode == Mode::Aborted {
-                    break "aborted";
-                }
-                // Far past the planned duration: the mission is not converging.
-                if planned_s > 0.0 && f64::from(s.t_s) > 4.0 * f64::from(planned_s) + 600.0 {
-                    break "overdue";
-                }
+        if let Some(s) = watch.latest()
+            && s.mission_id == mission_id
+        {
+            bar.set_position(total.saturating_sub(u64::from(s.dfa_distance.min(total as u32))));
+            bar.set_message(format!(
+                "{} t={:.0} s replans={} cross-track={:.1} m",
+                mode_name(s.mode),
+                s.t_s,
+                s.replans,
+                s.cross_track_m
+            ));
+            last = Some(s);
+            if s.mode == Mode::Done {
+                break "done";
+            }
+            if s.mode == Mode::Aborted {
+                break "aborted";
+            }
+            // Far past the planned duration: the mission is not converging.
+            if planned_s > 0.0 && f64::from(s.t_s) > 4.0 * f64::from(planned_s) + 600.0 {
+                break "overdue";
             }
         }
         if !sim.running() {

@@ -1,0 +1,109 @@
+//! The main job, `auvplan run`, end to end with real processes: the driven trace is
+//! checked independently of the run's own summary (the host compiler's DFA over the
+//! trace's labels, and the constraints from the mission file).
+
+mod e2e_support;
+
+use std::process::Command;
+
+use e2e_support::{bin_dir, scratch, vehicle};
+
+const STARTER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/starter.toml");
+
+#[test]
+fn run_drives_the_starter_mission_to_a_satisfied_end() {
+    let out = scratch("run-starter");
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args([
+            "run",
+            STARTER,
+            "--seed",
+            "2",
+            "--vehicle",
+            &vehicle("run"),
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    assert!(
+        st.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "satisfied",
+        "duration_s",
+        "distance_m",
+        "replans",
+        "min_altitude_m",
+        "min_clearance_m",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["satisfied"], true);
+
+    // Independent judgement of trace.csv.
+    let m = auvplan::mission::load_mission(std::path::Path::new(STARTER)).unwrap();
+    let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
+    let f = auvplan::ltl::parse(&m.spec).unwrap();
+    let letters: Vec<u64> = (0..1u64 << names.len()).collect();
+    let dfa = auvplan::ltl::compile_over(&f, &names, &letters, &Default::default()).unwrap();
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("t,x,y,depth,heading,speed,label")
+    );
+    let v = m.vehicle.as_ref().unwrap();
+    let (mut z, mut accepted, mut band, mut n) = (dfa.initial(), false, false, 0);
+    for line in lines {
+        let cols: Vec<&str> = line.split(',').collect();
+        let label = cols[6]
+            .split(';')
+            .filter(|s| !s.is_empty())
+            .map(|a| 1u64 << names.iter().position(|n| n == &a).expect("known area"))
+            .fold(0, |acc, b| acc | b);
+        z = dfa.step(z, label).unwrap();
+        accepted |= dfa.is_accepting(z);
+        let altitude: f64 = cols[8].parse().unwrap();
+        band |= altitude <= v.altitude[1];
+        if band {
+            // Forecast error pushes the vehicle; the band's floor still holds.
+            assert!(
+                altitude >= v.altitude[0] - 0.5,
+                "altitude {altitude} at {line}"
+            );
+        }
+        n += 1;
+    }
+    assert!(n > 100, "trace too short: {n} rows");
+    assert!(accepted, "the driven trace does not satisfy the spec");
+    assert!(out.join("run.svg").is_file() && out.join("plan.json").is_file());
+}
+
+#[test]
+fn run_rejects_a_bad_mission_with_status_2() {
+    let out = scratch("run-bad");
+    let bad = out.join("bad.toml");
+    std::fs::write(&bad, "name = \"x\"\nspec = \"F a &\"\n[areas]\na = { min = [0.0, 0.0, 0.0], max = [1.0, 1.0, 1.0] }\n").unwrap();
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args(["run"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(out.join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        err.contains("bad.toml:2:") && err.contains("expected"),
+        "{err}"
+    );
+}
