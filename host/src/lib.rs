@@ -1,6 +1,7 @@
 //! auvplan on the operator's laptop: mission files, the LTL compiler, table
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
+pub mod bench;
 pub mod compile;
 pub mod decompose;
 pub mod ltl;

@@ -66,6 +66,30 @@ enum Command {
         #[arg(long)]
         svg: Option<String>,
     },
+    /// Reproduce the paper's Fig. 3: coverage and ordered missions, n = 1..10, the new
+    /// approach (PRM + classes) against the prior one (grid + lead); results.csv and
+    /// fig3.svg in --out.
+    Bench {
+        /// A small sweep (n in 1, 3, 5; 2 seeds; 3 s limit) for smoke tests.
+        #[arg(long)]
+        quick: bool,
+        /// Ablations instead: one factor of the new approach changed at a time
+        /// (ablations.csv).
+        #[arg(long)]
+        ablations: bool,
+        /// Output directory.
+        #[arg(long, default_value = "bench-out")]
+        out: PathBuf,
+        /// Seeds per (approach, mission, n) (10 full, 2 quick, 5 ablations).
+        #[arg(long)]
+        seeds: Option<u64>,
+        /// Wall-time limit of one run in seconds (30 full, 3 quick).
+        #[arg(long)]
+        time_limit: Option<f64>,
+        /// Comma-separated numbers of areas to sweep (1..=10).
+        #[arg(long, value_delimiter = ',')]
+        n: Option<Vec<usize>>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -90,6 +114,33 @@ fn main() -> ExitCode {
             out,
             svg,
         } => plan(&mission, seed, time_limit, &out, svg.as_deref()),
+        Command::Bench {
+            quick,
+            ablations,
+            out,
+            seeds,
+            time_limit,
+            n,
+        } => {
+            let args = auvplan::bench::BenchArgs {
+                quick,
+                ablations,
+                out,
+                seeds,
+                time_limit_s: time_limit,
+                ns: n,
+            };
+            match auvplan::bench::bench_command(&args) {
+                Ok(text) => {
+                    println!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(e.exit_code)
+                }
+            }
+        }
     }
 }
 

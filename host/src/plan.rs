@@ -212,6 +212,8 @@ pub struct PlannerBuffers {
     pub steps: Vec<PlanStep>,
     pub segments: Vec<Segment>,
     pub scratch: Vec<Segment>,
+    /// Lead-following storage (empty for the class guide; see `with_lead`).
+    pub lead: Vec<u32>,
 }
 
 impl PlannerBuffers {
@@ -252,7 +254,16 @@ impl PlannerBuffers {
             steps: vec![PlanStep::default(); plan_steps],
             segments: vec![Segment::default(); plan_segments],
             scratch: vec![Segment::default(); plan_segments],
+            lead: Vec::new(),
         }
+    }
+
+    /// Adds the lead-following storage when `settings` ask for that guide.
+    pub fn with_lead(mut self, settings: &PlannerSettings) -> Self {
+        if settings.guide == auvplan_core::planner::GUIDE_LEAD {
+            self.lead = vec![0; auvplan_core::planner::LEAD_WORDS_PER_STATE * self.h.len()];
+        }
+        self
     }
 
     pub fn storage(&mut self) -> PlannerStorage<'_> {
@@ -272,6 +283,7 @@ impl PlannerBuffers {
                 segments: &mut self.segments,
                 scratch: &mut self.scratch,
             },
+            lead: &mut self.lead,
         }
     }
 }
@@ -311,7 +323,7 @@ pub fn plan_tables(
         params: &d.params,
         max_current_mps: settings.max_current_mps,
     };
-    let mut buf = PlannerBuffers::for_tables(&d.dfa, &d.dec);
+    let mut buf = PlannerBuffers::for_tables(&d.dfa, &d.dec).with_lead(&settings);
     let empty = |status| PlanRun {
         status,
         steps: Vec::new(),

@@ -15,6 +15,7 @@
 //! and vehicle (and by small synthetic worlds in tests).
 
 pub mod abstraction;
+pub mod lead;
 pub mod plan;
 pub mod settings;
 pub mod steer;
@@ -30,8 +31,9 @@ use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::{Helm, VehicleParams, VehicleState};
 
 pub use abstraction::{Abstraction, AbstractionError, AbstractionStorage, Capacity};
+pub use lead::{LEAD_WORDS_PER_STATE, Lead};
 pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
-pub use settings::PlannerSettings;
+pub use settings::{GUIDE_CLASSES, GUIDE_LEAD, PlannerSettings};
 pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
@@ -251,6 +253,9 @@ pub struct PlannerStorage<'s> {
     pub vertices: &'s mut [Vertex],
     pub classes: &'s mut [Class],
     pub plan: PlanStorage<'s>,
+    /// Lead following only (`guide = GUIDE_LEAD`): `LEAD_WORDS_PER_STATE` x abstract
+    /// states; may be empty for the class guide.
+    pub lead: &'s mut [u32],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -273,6 +278,8 @@ pub struct Planner<'a, 's, E: Env + ?Sized> {
     stats: Stats,
     /// Mean roadmap edge length: the heuristic's unit in class weights.
     ell: f32,
+    /// The prior work's lead (empty unless `guide = GUIDE_LEAD`).
+    lead: Lead<'s>,
 }
 
 impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
@@ -347,7 +354,14 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         } else {
             1.0
         };
+        let lead_states = if settings.guide == GUIDE_LEAD {
+            abs.num_states * abs.num_regions
+        } else {
+            0
+        };
+        let lead = Lead::new(storage.lead, lead_states).map_err(P::CapacityExhausted)?;
         let mut planner = Planner {
+            lead,
             ctx,
             dec,
             abs,
@@ -402,7 +416,12 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                     }
                     self.stats.iterations += 1;
                     budget -= 1;
-                    match self.iterate() {
+                    let it = if self.ctx.settings.guide == GUIDE_LEAD {
+                        self.iterate_lead()
+                    } else {
+                        self.iterate()
+                    };
+                    match it {
                         Ok(Some(v)) => self.found(v),
                         Ok(None) => {}
                         Err(s) => self.phase = Phase::Done(s),
@@ -452,6 +471,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
 
     pub fn abstraction(&self) -> &Abstraction<'s> {
         &self.abs
+    }
+
+    /// The lead (lead following only; empty otherwise).
+    pub fn lead(&self) -> &Lead<'s> {
+        &self.lead
     }
 
     fn sync_stats(&mut self) {
@@ -898,6 +922,7 @@ pub(crate) mod tests {
         steps: Vec<PlanStep>,
         segs: Vec<Segment>,
         scratch: Vec<Segment>,
+        lead: Vec<u32>,
     }
 
     impl OwnedStorage {
@@ -920,6 +945,7 @@ pub(crate) mod tests {
                 steps: vec![PlanStep::default(); steps],
                 segs: vec![Segment::default(); segs],
                 scratch: vec![Segment::default(); segs],
+                lead: vec![0; LEAD_WORDS_PER_STATE * abstract_states],
             }
         }
         pub(crate) fn storage(&mut self) -> PlannerStorage<'_> {
@@ -939,6 +965,7 @@ pub(crate) mod tests {
                     segments: &mut self.segs,
                     scratch: &mut self.scratch,
                 },
+                lead: &mut self.lead,
             }
         }
     }
@@ -948,6 +975,15 @@ pub(crate) mod tests {
         seed: u64,
         st: &mut OwnedStorage,
     ) -> (PlannerStatus, Vec<PlanStep>, Stats) {
+        solve_guided(env, seed, st, GUIDE_CLASSES)
+    }
+
+    fn solve_guided(
+        env: &TestEnv,
+        seed: u64,
+        st: &mut OwnedStorage,
+        guide: u8,
+    ) -> (PlannerStatus, Vec<PlanStep>, Stats) {
         let db = grid_decomposition(env, 10.0);
         let dec = Decomposition::decode(&db).unwrap();
         let mut fb = [0u8; 256];
@@ -956,6 +992,7 @@ pub(crate) mod tests {
         let settings = PlannerSettings {
             seed,
             max_iterations: 20_000,
+            guide,
             ..Default::default()
         };
         match Planner::new(env, &dfa, &dec, &env.p, &settings, st.storage()) {
@@ -992,6 +1029,36 @@ pub(crate) mod tests {
             assert!(steps.iter().any(|p| p.label & 1 != 0));
             assert!(steps.iter().any(|p| p.label & 2 != 0));
         }
+    }
+
+    #[test]
+    fn lead_following_solves_and_verifies_and_needs_its_storage() {
+        for (seed, current) in [(1, [0.0, 0.0]), (2, [0.3, -0.2])] {
+            let env = TestEnv {
+                p: params(),
+                current,
+            };
+            let (s, steps, stats) = solve_guided(&env, seed, &mut big(), GUIDE_LEAD);
+            assert_eq!(s, PlannerStatus::Solved, "seed {seed}: {stats:?}");
+            let mut fb = [0u8; 256];
+            let m = coverage2(&mut fb);
+            let dfa = Dfa::decode(&fb[..m]).unwrap();
+            verify(&env, &dfa, &env.p, &env.p.start, &steps, 3.0).unwrap();
+            assert!(steps.iter().any(|p| p.label & 1 != 0));
+            assert!(steps.iter().any(|p| p.label & 2 != 0));
+        }
+        let env = TestEnv {
+            p: params(),
+            current: [0.0, 0.0],
+        };
+        let mut st = big();
+        st.lead.truncate(10);
+        assert_eq!(
+            solve_guided(&env, 1, &mut st, GUIDE_LEAD).0,
+            PlannerStatus::CapacityExhausted(Capacity::AbstractStates)
+        );
+        // The class guide does not touch the lead storage.
+        assert_eq!(solve(&env, 1, &mut st).0, PlannerStatus::Solved);
     }
 
     #[test]

@@ -40,7 +40,17 @@ pub struct PlannerSettings {
     /// Largest current speed in the world's forecast (compiled from its grid nodes,
     /// which bound the interpolated field): the endurance lower bound uses it.
     pub max_current_mps: f32,
+    /// How the tree is guided: [`GUIDE_CLASSES`] (equivalence classes, the paper) or
+    /// [`GUIDE_LEAD`] (lead following, the prior work; see `lead`).
+    pub guide: u8,
+    /// Lead following: search iterations between lead recomputations.
+    pub lead_every: u16,
 }
+
+/// `guide`: select equivalence classes by heuristic and selection count.
+pub const GUIDE_CLASSES: u8 = 0;
+/// `guide`: follow a lead recomputed over adaptive abstract-state weights.
+pub const GUIDE_LEAD: u8 = 1;
 
 impl Default for PlannerSettings {
     fn default() -> Self {
@@ -58,6 +68,8 @@ impl Default for PlannerSettings {
             fast_prob: 0.8,
             depth_lookahead_s: 10.0,
             max_current_mps: 0.0,
+            guide: GUIDE_CLASSES,
+            lead_every: 100,
         }
     }
 }
@@ -86,6 +98,12 @@ impl PlannerSettings {
         }
         if self.vertex_every_steps == 0 {
             return e("vertex_every_steps", range(0, 1, u16::MAX as i64));
+        }
+        if self.guide > GUIDE_LEAD {
+            return e("guide", range(self.guide as i64, 0, GUIDE_LEAD as i64));
+        }
+        if self.lead_every == 0 {
+            return e("lead_every", range(0, 1, u16::MAX as i64));
         }
         if self.lookahead_regions == 0 {
             return e("lookahead_regions", range(0, 1, u8::MAX as i64));
@@ -153,5 +171,20 @@ mod tests {
         };
         assert_eq!(bad.validate().unwrap_err().field, "greed");
         assert!(PlannerSettings::decode(&buf[..n - 1]).is_err());
+        let bad = PlannerSettings { guide: 2, ..set };
+        assert_eq!(bad.validate().unwrap_err().field, "guide");
+        let bad = PlannerSettings {
+            lead_every: 0,
+            ..set
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "lead_every");
+        let lead = PlannerSettings {
+            guide: GUIDE_LEAD,
+            ..set
+        };
+        let mut s = SliceSink::new(&mut buf);
+        lead.emit(&mut s).unwrap();
+        let n = s.len;
+        assert_eq!(PlannerSettings::decode(&buf[..n]).unwrap(), lead);
     }
 }
