@@ -33,6 +33,16 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         time: f64,
     },
+    /// Export a plan.json for a vehicle or a chart (stdout by default).
+    Export {
+        /// plan.json, as `auvplan plan` writes it.
+        plan: PathBuf,
+        #[arg(long, value_enum)]
+        format: auvplan::export::Format,
+        /// Write here instead of stdout (MOOS: also FILE.moos with LatOrigin/LongOrigin).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+    },
     /// Compile a mission into the tables file the vehicle receives.
     Compile {
         mission: PathBuf,
@@ -103,6 +113,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Export { plan, format, out } => {
+            auvplan::export::export_command(&plan, format, out.as_deref())
+        }
         Command::Check { mission } => check(&mission),
         Command::Compile { mission, out } => compile(&mission, &out),
         Command::Inspect { file } => inspect(&file),

@@ -1,0 +1,480 @@
+//! Vehicle formats out: plan.json (written by `auvplan plan`) to a MOOS-IvP behaviour
+//! file, QGroundControl WPL and .plan (ArduSub), GeoJSON and CSV. Geographic formats go
+//! through the one local projection ([`crate::geo::LocalFrame`]) about the mission's
+//! origin and need it.
+
+pub mod csv;
+pub mod geojson;
+pub mod moos;
+pub mod qgc;
+
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use serde::Deserialize;
+
+use crate::geo::LocalFrame;
+use crate::mission::Origin;
+
+/// Why an export failed. `exit_code` is the CLI's: 2 bad input (unreadable plan.json,
+/// missing origin), 1 no plan to export.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExportError {
+    pub message: String,
+    pub exit_code: u8,
+}
+
+impl ExportError {
+    pub fn bad_input(message: impl Into<String>) -> Self {
+        ExportError {
+            message: message.into(),
+            exit_code: 2,
+        }
+    }
+}
+
+impl fmt::Display for ExportError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for ExportError {}
+
+/// plan.json as the exports read it; extra fields are ignored.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PlanFile {
+    #[serde(default)]
+    pub mission: String,
+    #[serde(default)]
+    pub origin: Option<PlanOrigin>,
+    #[serde(default)]
+    pub areas: Vec<PlanArea>,
+    #[serde(default)]
+    pub status: String,
+    #[serde(default)]
+    pub cost: Option<PlanCost>,
+    #[serde(default)]
+    pub states: Vec<PlanState>,
+    #[serde(default)]
+    pub helm: Vec<HelmPoint>,
+    #[serde(default)]
+    pub waypoints: Vec<Waypoint>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct PlanOrigin {
+    pub lat: f64,
+    pub lon: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PlanArea {
+    pub name: String,
+    /// [x, y, depth] m.
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct PlanCost {
+    #[serde(default)]
+    pub duration_s: f64,
+    #[serde(default)]
+    pub length_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PlanState {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub depth: f64,
+    /// Degrees, compass.
+    #[serde(default)]
+    pub heading: f64,
+    #[serde(default)]
+    pub speed: f64,
+    #[serde(default)]
+    pub label: Vec<String>,
+    #[serde(default)]
+    pub dfa_state: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct HelmPoint {
+    pub t: f64,
+    #[serde(default)]
+    pub heading: f64,
+    #[serde(default)]
+    pub speed: f64,
+    #[serde(default)]
+    pub depth: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct Waypoint {
+    pub x: f64,
+    pub y: f64,
+    pub depth: f64,
+}
+
+/// Reads plan.json; errors name the file, line and column.
+pub fn read_plan(path: &Path) -> Result<PlanFile, ExportError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ExportError::bad_input(format!("{}: cannot read: {e}", path.display())))?;
+    parse_plan(&text).map_err(|m| ExportError::bad_input(format!("{}: {m}", path.display())))
+}
+
+/// Parses plan.json text.
+pub fn parse_plan(text: &str) -> Result<PlanFile, String> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let plan: PlanFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let inner = e.inner();
+        let path = e.path().to_string();
+        let at = if path == "." {
+            String::new()
+        } else {
+            format!("`{path}`: ")
+        };
+        format!(
+            "line {} column {}: {at}expected a plan.json written by `auvplan plan`: {inner}",
+            inner.line(),
+            inner.column()
+        )
+    })?;
+    for (i, s) in plan.states.iter().enumerate() {
+        if ![s.t, s.x, s.y, s.depth, s.heading, s.speed]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(format!("`states[{i}]`: expected finite numbers"));
+        }
+    }
+    for (i, w) in plan.waypoints.iter().enumerate() {
+        if ![w.x, w.y, w.depth].iter().all(|v| v.is_finite()) {
+            return Err(format!("`waypoints[{i}]`: expected finite numbers"));
+        }
+    }
+    if let Some(o) = plan.origin
+        && !(o.lat.is_finite() && o.lon.is_finite() && o.lat.abs() <= 90.0)
+    {
+        return Err(format!(
+            "`origin`: expected lat in -90..90 and a finite lon, found {o:?}"
+        ));
+    }
+    Ok(plan)
+}
+
+/// The export formats of `auvplan export --format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Moos,
+    QgcWpl,
+    QgcPlan,
+    Geojson,
+    Csv,
+}
+
+impl Format {
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Moos => "moos",
+            Format::QgcWpl => "qgc-wpl",
+            Format::QgcPlan => "qgc-plan",
+            Format::Geojson => "geojson",
+            Format::Csv => "csv",
+        }
+    }
+}
+
+/// What an export produced: the main text and, for MOOS, the `.moos` fragment
+/// (LatOrigin/LongOrigin) that goes with the behaviour file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Exported {
+    pub text: String,
+    pub moos_fragment: Option<String>,
+}
+
+/// Exports `plan` in `format`.
+pub fn export(plan: &PlanFile, format: Format) -> Result<Exported, ExportError> {
+    if plan.states.is_empty() {
+        return Err(ExportError {
+            message: format!(
+                "the plan has no states to export (status: \"{}\")",
+                plan.status
+            ),
+            exit_code: 1,
+        });
+    }
+    let text = match format {
+        Format::Csv => csv::to_csv(plan),
+        Format::Moos => {
+            let frame = frame_of(plan, format)?;
+            let (bhv, fragment) = moos::to_moos(plan, &frame);
+            return Ok(Exported {
+                text: bhv,
+                moos_fragment: Some(fragment),
+            });
+        }
+        Format::QgcWpl => qgc::to_wpl(plan, &frame_of(plan, format)?),
+        Format::QgcPlan => qgc::to_plan(plan, &frame_of(plan, format)?),
+        Format::Geojson => geojson::to_geojson(plan, &frame_of(plan, format)?),
+    };
+    Ok(Exported {
+        text,
+        moos_fragment: None,
+    })
+}
+
+/// `auvplan export PLAN --format F [-o FILE]`: stdout by default; for MOOS with `-o`,
+/// the `.moos` fragment goes beside FILE (FILE with extension `.moos`).
+pub fn export_command(plan_path: &Path, format: Format, out: Option<&Path>) -> ExitCode {
+    let result = read_plan(plan_path).and_then(|p| export(&p, format));
+    let exported = match result {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(e.exit_code);
+        }
+    };
+    let write = |path: &Path, text: &str| {
+        std::fs::write(path, text).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    };
+    let res = match out {
+        None => {
+            // A closed pipe (`| head`) is not an error worth a panic.
+            let _ = std::io::stdout().lock().write_all(exported.text.as_bytes());
+            Ok(())
+        }
+        Some(path) => write(path, &exported.text).and_then(|()| match &exported.moos_fragment {
+            Some(fragment) => {
+                let side = moos_fragment_path(path);
+                write(&side, fragment)
+                    .map(|()| eprintln!("wrote {} and {}", path.display(), side.display()))
+            }
+            None => Ok(()),
+        }),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(m) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Where `-o FILE` puts the MOOS fragment: FILE.moos beside it (FILE.origin.moos
+/// when FILE already ends in .moos).
+pub fn moos_fragment_path(out: &Path) -> PathBuf {
+    let p = out.with_extension("moos");
+    if p == out {
+        out.with_extension("origin.moos")
+    } else {
+        p
+    }
+}
+
+fn frame_of(plan: &PlanFile, format: Format) -> Result<LocalFrame, ExportError> {
+    let o = plan.origin.ok_or_else(|| {
+        ExportError::bad_input(format!(
+            "--format {} is geographic and needs the mission's `origin` {{lat, lon}}, which \
+             this plan.json does not have: add `origin = {{ lat = .., lon = .. }}` to [world] \
+             and plan again",
+            format.name()
+        ))
+    })?;
+    Ok(LocalFrame::new(&Origin {
+        lat: o.lat,
+        lon: o.lon,
+    }))
+}
+
+/// Capture radius of an ordinary leg, m: the leg is done within it.
+pub const CAPTURE_RADIUS_M: f64 = 5.0;
+/// How far past an area visit's deepest-inside state its target may move along the
+/// planned heading, m (the vehicle carries on that way; it cannot stop dead).
+pub const AREA_LOOKAHEAD_M: f64 = 10.0;
+
+/// One leg of the exported route: its end point, depth, commanded speed and capture
+/// radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leg {
+    pub x: f64,
+    pub y: f64,
+    pub depth: f64,
+    pub speed: f64,
+    pub capture_radius: f64,
+    /// The area this leg's end visits, for area targets.
+    pub area: Option<usize>,
+}
+
+/// The legs of the plan, from the first state on: every waypoint of plan.json (the
+/// last state when it lists none), plus one target per area visit.
+///
+/// Why area targets: the plan's states graze areas (a corner clipped for a few
+/// seconds; the plan ends at the first state inside the last area, often centimetres
+/// past its face), and a vehicle that counts a waypoint done within its capture radius
+/// would turn away, or stop, before entering. So for every run of states labelled with
+/// an area, the state deepest inside the area's (x, y) footprint is moved along its
+/// heading by up to [`AREA_LOOKAHEAD_M`] to where it is deepest inside, and that point
+/// is a target whose capture radius is smaller than its margin to the area's faces.
+///
+/// Speeds: the mean helm speed over the leg, else the mean state speed.
+pub fn legs(plan: &PlanFile) -> Vec<Leg> {
+    let states = &plan.states;
+    let mean = |v: &mut dyn Iterator<Item = f64>| {
+        let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+        (n > 0).then(|| s / n as f64)
+    };
+    let overall = mean(&mut plan.helm.iter().map(|h| h.speed).filter(|&s| s > 0.0))
+        .or_else(|| mean(&mut states.iter().map(|s| s.speed).filter(|&s| s > 0.0)))
+        .unwrap_or(1.0);
+
+    // (state index, leg) for the waypoints, found on the states in order.
+    let mut targets: Vec<(usize, Leg)> = Vec::new();
+    let mut k = 0usize;
+    let wps: Vec<Waypoint> = if plan.waypoints.is_empty() {
+        states
+            .last()
+            .map(|s| Waypoint {
+                x: s.x,
+                y: s.y,
+                depth: s.depth,
+            })
+            .into_iter()
+            .collect()
+    } else {
+        plan.waypoints.clone()
+    };
+    for w in &wps {
+        let hit = states[k..]
+            .iter()
+            .position(|s| (s.x - w.x).hypot(s.y - w.y) < 1e-3)
+            .map_or(states.len().saturating_sub(1).max(k), |p| p + k);
+        k = hit;
+        targets.push((
+            hit,
+            Leg {
+                x: w.x,
+                y: w.y,
+                depth: w.depth,
+                speed: overall,
+                capture_radius: CAPTURE_RADIUS_M,
+                area: None,
+            },
+        ));
+    }
+
+    // One target per area visit (a run of states whose label holds the area).
+    for (ai, area) in plan.areas.iter().enumerate() {
+        let inside = |s: &PlanState| s.label.iter().any(|l| l == &area.name);
+        let margin = |x: f64, y: f64| {
+            (x - area.min[0])
+                .min(area.max[0] - x)
+                .min(y - area.min[1])
+                .min(area.max[1] - y)
+        };
+        let mut i = 0;
+        while i < states.len() {
+            if !inside(&states[i]) {
+                i += 1;
+                continue;
+            }
+            let run_end = (i..states.len())
+                .find(|&j| !inside(&states[j]))
+                .unwrap_or(states.len());
+            let best = (i..run_end)
+                .max_by(|&a, &b| {
+                    margin(states[a].x, states[a].y).total_cmp(&margin(states[b].x, states[b].y))
+                })
+                .unwrap_or(i);
+            let s = &states[best];
+            let (sin_h, cos_h) = s.heading.to_radians().sin_cos();
+            let (mut px, mut py, mut m) = (s.x, s.y, margin(s.x, s.y));
+            for step in 1..=(AREA_LOOKAHEAD_M as usize) {
+                let (qx, qy) = (s.x + step as f64 * sin_h, s.y + step as f64 * cos_h);
+                let mq = margin(qx, qy);
+                if mq > m {
+                    (px, py, m) = (qx, qy, mq);
+                }
+            }
+            targets.push((
+                best,
+                Leg {
+                    x: px,
+                    y: py,
+                    depth: s.depth,
+                    speed: overall,
+                    capture_radius: (0.5 * m).clamp(0.5, CAPTURE_RADIUS_M),
+                    area: Some(ai),
+                },
+            ));
+            i = run_end;
+        }
+    }
+    // In plan order; an area target goes after a waypoint at the same state. A
+    // waypoint that the path reaches before it gets as far as an area target's
+    // look-ahead point would send the vehicle back: dropped.
+    targets.sort_by_key(|(i, l)| (*i, l.area.is_some()));
+    let mut arc = Vec::with_capacity(states.len());
+    let mut acc = 0.0;
+    for (i, s) in states.iter().enumerate() {
+        if i > 0 {
+            acc += (s.x - states[i - 1].x).hypot(s.y - states[i - 1].y);
+        }
+        arc.push(acc);
+    }
+    let mut kept: Vec<(usize, Leg)> = Vec::with_capacity(targets.len());
+    for (idx, leg) in targets {
+        let shadowed = leg.area.is_none()
+            && idx + 1 < states.len()
+            && kept
+                .iter()
+                .rev()
+                .find(|(_, l)| l.area.is_some())
+                .is_some_and(|&(ai, al)| {
+                    let ahead = (al.x - states[ai].x).hypot(al.y - states[ai].y);
+                    idx > ai && arc[idx] - arc[ai] < ahead
+                });
+        if !shadowed {
+            kept.push((idx, leg));
+        }
+    }
+    let targets = kept;
+
+    // Speeds per leg, over the states since the previous target.
+    let mut out = Vec::with_capacity(targets.len());
+    let mut from = 0usize;
+    for (idx, mut leg) in targets {
+        let (t0, t1) = (states[from].t, states[idx].t);
+        leg.speed = mean(
+            &mut plan
+                .helm
+                .iter()
+                .filter(|p| p.t >= t0 - 1e-9 && p.t < t1)
+                .map(|p| p.speed)
+                .filter(|&s| s > 0.0),
+        )
+        .or_else(|| {
+            mean(
+                &mut states[from..=idx]
+                    .iter()
+                    .map(|s| s.speed)
+                    .filter(|&s| s > 0.0),
+            )
+        })
+        .unwrap_or(overall);
+        from = idx;
+        out.push(leg);
+    }
+    out
+}
+
+/// Degrees rounded to 1e-8 (about a millimetre), as text.
+pub(crate) fn deg8(v: f64) -> f64 {
+    (v * 1e8).round() / 1e8
+}
