@@ -46,6 +46,8 @@ pub struct Variant {
     pub guide: u8,
     pub currents: bool,
     pub peaks: bool,
+    /// Run OMPL's LTLPlanner (the compiled peer) instead of auvplan's planner.
+    pub ompl: bool,
 }
 
 impl Variant {
@@ -57,6 +59,7 @@ impl Variant {
             guide: GUIDE_CLASSES,
             currents: true,
             peaks: true,
+            ompl: false,
         }
     }
     /// The prior work: uniform grid + lead following.
@@ -65,6 +68,16 @@ impl Variant {
             name: "prior".into(),
             grid: true,
             guide: GUIDE_LEAD,
+            ..Self::new_approach()
+        }
+    }
+    /// OMPL's LTLPlanner on the mission projected to the plane (see bench/ompl_peer.cpp).
+    pub fn ompl() -> Self {
+        Variant {
+            name: "ompl".into(),
+            grid: true,
+            guide: GUIDE_LEAD,
+            ompl: true,
             ..Self::new_approach()
         }
     }
@@ -108,6 +121,8 @@ pub struct Config {
     /// Wall-time limit of one run (tables + planner), seconds.
     pub time_limit_s: f64,
     pub progress: bool,
+    /// The compiled OMPL peer, for `ompl` variants (their runs are skipped without it).
+    pub ompl_exe: Option<PathBuf>,
 }
 
 impl Config {
@@ -120,6 +135,7 @@ impl Config {
             seeds,
             time_limit_s,
             progress: true,
+            ompl_exe: None,
         }
     }
     /// A smoke-test sweep: n in {1, 3, 5}, 2 seeds.
@@ -176,6 +192,86 @@ impl Row {
             self.status.replace(',', ";")
         )
     }
+}
+
+/// Rows of a results CSV written by [`run_to_dir`]; errors name the line and column.
+pub fn parse_csv(text: &str) -> Result<Vec<Row>, String> {
+    let mut lines = text.lines().enumerate();
+    let header: Vec<&str> = match lines.next() {
+        Some((_, h)) => h.split(',').collect(),
+        None => return Err("empty file".into()),
+    };
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|c| *c == name)
+            .ok_or_else(|| format!("line 1: no column {name:?}"))
+    };
+    let idx = [
+        "approach",
+        "mission",
+        "n",
+        "seed",
+        "solved",
+        "time_s",
+        "decomposition_s",
+        "dfa_s",
+        "planner_s",
+        "iterations",
+        "vertices",
+        "cost_s",
+        "length_m",
+        "status",
+    ]
+    .map(col);
+    let mut ix = [0usize; 14];
+    for (i, r) in idx.into_iter().enumerate() {
+        ix[i] = r?;
+    }
+    let mut rows = Vec::new();
+    for (i, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = l.split(',').collect();
+        let get = |k: usize| -> Result<&str, String> {
+            f.get(ix[k])
+                .copied()
+                .ok_or_else(|| format!("line {}: missing column {:?}", i + 1, header[ix[k]]))
+        };
+        let num = |k: usize| -> Result<f64, String> {
+            let v = get(k)?;
+            v.parse().map_err(|_| {
+                format!(
+                    "line {}: {}: expected a number, got {v:?}",
+                    i + 1,
+                    header[ix[k]]
+                )
+            })
+        };
+        let mission = match get(1)? {
+            "coverage" => Kind::Coverage,
+            "ordered" => Kind::Ordered,
+            other => return Err(format!("line {}: mission: unknown {other:?}", i + 1)),
+        };
+        rows.push(Row {
+            approach: get(0)?.to_string(),
+            mission,
+            n: num(2)? as usize,
+            seed: num(3)? as u64,
+            solved: get(4)? == "1",
+            time_s: num(5)?,
+            decomposition_s: num(6)?,
+            dfa_s: num(7)?,
+            planner_s: num(8)?,
+            iterations: num(9)? as u32,
+            vertices: num(10)? as u32,
+            cost_s: num(11)?,
+            length_m: num(12)?,
+            status: get(13)?.to_string(),
+        });
+    }
+    Ok(rows)
 }
 
 /// The generated paper mission `kind`-`n`, changed as `v` says.
@@ -311,9 +407,171 @@ pub fn run_one(
     })
 }
 
+/// The OMPL peer's source, written next to its binary.
+pub const OMPL_PEER_SOURCE: &str = include_str!("../../bench/ompl_peer.cpp");
+
+/// Compiles the OMPL peer into `dir` when `pkg-config` finds OMPL; `Err` says why not.
+pub fn build_ompl_peer(dir: &Path) -> Result<PathBuf, String> {
+    use std::process::Command;
+    let cflags = Command::new("pkg-config")
+        .args(["--cflags", "ompl"])
+        .output()
+        .map_err(|e| format!("pkg-config: {e}"))?;
+    if !cflags.status.success() {
+        return Err("libompl-dev not found by pkg-config (apt-get install libompl-dev)".into());
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let src = dir.join("ompl_peer.cpp");
+    let exe = dir.join("ompl_peer");
+    std::fs::write(&src, OMPL_PEER_SOURCE).map_err(|e| format!("{}: {e}", src.display()))?;
+    // OMPL's .pc names C++14 and boost's unversioned .so files that the runtime
+    // package does not ship; the peer needs only OMPL's headers and libompl.
+    let flags = String::from_utf8_lossy(&cflags.stdout).into_owned();
+    let out = Command::new("g++")
+        .args(["-O2", "-std=c++17", "-o"])
+        .arg(&exe)
+        .arg(&src)
+        .args(flags.split_whitespace().filter(|f| !f.starts_with("-std=")))
+        .args(["-lompl", "-lpthread"])
+        .output()
+        .map_err(|e| format!("g++: {e}"))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(format!(
+            "g++ failed: {}",
+            err.lines().take(5).collect::<Vec<_>>().join("; ")
+        ));
+    }
+    Ok(exe)
+}
+
+/// The peer's input for a mission: the plane projection of world, vehicle and areas.
+pub fn ompl_input(m: &Mission, kind: Kind, seed: u64, time_limit_s: f64, grid: u32) -> String {
+    let mut s = String::new();
+    if let Some(w) = &m.world {
+        let _ = writeln!(s, "bounds {} {} {} {}", w.x[0], w.x[1], w.y[0], w.y[1]);
+        for o in &w.obstacles {
+            match o {
+                crate::mission::ObstacleSpec::Sphere { center, radius } => {
+                    let _ = writeln!(s, "circle {} {} {radius}", center[0], center[1]);
+                }
+                crate::mission::ObstacleSpec::Box { min, max } => {
+                    let _ = writeln!(s, "box {} {} {} {}", min[0], min[1], max[0], max[1]);
+                }
+            }
+        }
+    }
+    if let Some(v) = &m.vehicle {
+        // Compass heading (0 north, clockwise) to a math angle.
+        let yaw = (90.0 - v.start.heading).to_radians();
+        let _ = writeln!(s, "start {} {} {yaw}", v.start.x, v.start.y);
+        let _ = writeln!(s, "speed {} {}", v.cruise_speed, v.max_speed);
+        let _ = writeln!(s, "turn {}", v.max_turn_rate.to_radians());
+        let _ = writeln!(s, "dt {}", v.dt);
+        let _ = writeln!(s, "clearance {}", v.clearance);
+    }
+    for a in m.areas.values() {
+        let _ = writeln!(
+            s,
+            "area {} {} {} {}",
+            a.min[0], a.min[1], a.max[0], a.max[1]
+        );
+    }
+    let spec = match kind {
+        Kind::Coverage => "coverage",
+        Kind::Ordered => "sequence",
+    };
+    let _ = writeln!(
+        s,
+        "grid {grid}\nspec {spec}\ntime_limit {time_limit_s}\nseed {seed}"
+    );
+    s
+}
+
+/// One run of the OMPL peer; killed if it overruns the limit by 10 s.
+pub fn run_ompl(
+    exe: &Path,
+    v: &Variant,
+    kind: Kind,
+    n: usize,
+    seed: u64,
+    time_limit_s: f64,
+) -> Result<Row, PlanError> {
+    use std::process::{Command, Stdio};
+    let m = mission(v, kind, n)?;
+    let grid = m
+        .planner
+        .grid_cells
+        .unwrap_or_else(|| (f64::from(m.planner.samples)).sqrt().ceil() as u32);
+    let input = ompl_input(&m, kind, seed, time_limit_s, grid);
+    let fail = |e: String| PlanError {
+        exit_code: 1,
+        message: format!("ompl peer: {e}"),
+    };
+    let t0 = Instant::now();
+    let mut child = Command::new(exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| fail(e.to_string()))?;
+    if let Some(mut i) = child.stdin.take() {
+        i.write_all(input.as_bytes())
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    let status = loop {
+        if let Some(st) = child.try_wait().map_err(|e| fail(e.to_string()))? {
+            break Some(st);
+        }
+        if t0.elapsed().as_secs_f64() > time_limit_s + 10.0 {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    let wall = t0.elapsed().as_secs_f64();
+    let out = child
+        .wait_with_output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+        .unwrap_or_default();
+    // `solved 0|1 time_s T`
+    let f: Vec<&str> = out.split_whitespace().collect();
+    let (solved, time_s, status) = match (status, f.as_slice()) {
+        (Some(st), ["solved", ok, "time_s", t]) if st.success() => {
+            let solved = *ok == "1";
+            let t = t.parse().unwrap_or(wall);
+            (solved, t, if solved { "solved" } else { "timeout" })
+        }
+        (None, _) => (false, wall, "killed"),
+        _ => (false, wall, "peer-error"),
+    };
+    Ok(Row {
+        approach: v.name.clone(),
+        mission: kind,
+        n,
+        seed,
+        solved,
+        time_s,
+        decomposition_s: 0.0,
+        dfa_s: 0.0,
+        planner_s: time_s,
+        iterations: 0,
+        vertices: 0,
+        cost_s: 0.0,
+        length_m: 0.0,
+        status: status.into(),
+    })
+}
+
 /// Runs the sweep, calling `row` after each run (to stream the CSV).
 pub fn sweep(cfg: &Config, mut row: impl FnMut(&Row)) -> Result<Vec<Row>, PlanError> {
-    let total = (cfg.variants.len() * cfg.kinds.len() * cfg.ns.len()) as u64 * cfg.seeds;
+    let variants: Vec<&Variant> = cfg
+        .variants
+        .iter()
+        .filter(|v| !v.ompl || cfg.ompl_exe.is_some())
+        .collect();
+    let total = (variants.len() * cfg.kinds.len() * cfg.ns.len()) as u64 * cfg.seeds;
     let bar = if cfg.progress {
         indicatif::ProgressBar::new(total)
     } else {
@@ -329,7 +587,7 @@ pub fn sweep(cfg: &Config, mut row: impl FnMut(&Row)) -> Result<Vec<Row>, PlanEr
     // n outermost, so a sweep cut short still covers every approach at small n.
     for &n in &cfg.ns {
         for kind in &cfg.kinds {
-            for v in &cfg.variants {
+            for v in &variants {
                 for seed in 1..=cfg.seeds {
                     bar.set_message(format!(
                         "{} {}-{n} seed {seed} | solved {solved}/{}",
@@ -337,7 +595,10 @@ pub fn sweep(cfg: &Config, mut row: impl FnMut(&Row)) -> Result<Vec<Row>, PlanEr
                         kind.name(),
                         rows.len()
                     ));
-                    let r = run_one(v, *kind, n, seed, cfg.time_limit_s)?;
+                    let r = match (&cfg.ompl_exe, v.ompl) {
+                        (Some(exe), true) => run_ompl(exe, v, *kind, n, seed, cfg.time_limit_s)?,
+                        _ => run_one(v, *kind, n, seed, cfg.time_limit_s)?,
+                    };
                     solved += usize::from(r.solved);
                     row(&r);
                     rows.push(r);
@@ -632,6 +893,7 @@ pub fn fig3_svg(rows: &[Row], time_limit_s: f64) -> String {
         let label = match a.as_str() {
             "new" => format!("new (PRM + classes), {}", k.name()),
             "prior" => format!("prior (grid + lead), {}", k.name()),
+            "ompl" => format!("OMPL LTLPlanner (2-D), {}", k.name()),
             _ => format!("{a}, {}", k.name()),
         };
         svg.text_px(lx + 36.0, ly + 4.0, 11.0, "start", "#111", &label);
@@ -706,6 +968,47 @@ pub fn ablation_table(rows: &[Row], time_limit_s: f64) -> String {
     s
 }
 
+/// Ratios of mean times (solved runs) of `prior` and `ompl` to `new`, per kind and n.
+pub fn ratio_table(rows: &[Row]) -> String {
+    let cs = cells(rows);
+    let mean = |a: &str, k: Kind, n: usize| {
+        cs.iter()
+            .find(|c| c.approach == a && c.kind == k && c.n == n && !c.solved_times.is_empty())
+            .map(|c| mean_sd(&c.solved_times).0)
+    };
+    let others: Vec<&str> = ["prior", "ompl"]
+        .into_iter()
+        .filter(|o| rows.iter().any(|r| r.approach == *o))
+        .collect();
+    if others.is_empty() || !rows.iter().any(|r| r.approach == "new") {
+        return String::new();
+    }
+    let mut s = format!(
+        "\n| mission | n |{}\n|---|---|{}\n",
+        others
+            .iter()
+            .map(|o| format!(" {o} / new |"))
+            .collect::<String>(),
+        "---|".repeat(others.len())
+    );
+    let mut keys: Vec<(Kind, usize)> = cs.iter().map(|c| (c.kind, c.n)).collect();
+    keys.sort();
+    keys.dedup();
+    for (k, n) in keys {
+        let _ = write!(s, "| {} | {n} |", k.name());
+        for o in &others {
+            match (mean(o, k, n), mean("new", k, n)) {
+                (Some(x), Some(y)) if y > 0.0 => {
+                    let _ = write!(s, " {:.2} |", x / y);
+                }
+                _ => s.push_str(" — |"),
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
 /// Runs `cfg`, streaming rows to `dir/csv_name`, then writes fig3.svg (sweeps only).
 pub fn run_to_dir(
     cfg: &Config,
@@ -747,6 +1050,11 @@ pub struct BenchArgs {
     pub time_limit_s: Option<f64>,
     /// Comma-separated n values overriding the sweep's.
     pub ns: Option<Vec<usize>>,
+    /// Approaches to run (`new`, `prior`, `ompl`); default new, prior and (full sweep,
+    /// when libompl-dev is installed) ompl.
+    pub approaches: Option<Vec<String>>,
+    /// Instead of running: redraw fig3.svg (and the tables) from these results files.
+    pub replot: Option<Vec<PathBuf>>,
 }
 
 /// `auvplan bench`: returns the text to print.
@@ -765,6 +1073,35 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
             message: "--seeds: expected at least 1".into(),
         });
     }
+    if let Some(files) = &a.replot {
+        let mut rows = Vec::new();
+        for f in files {
+            let text = std::fs::read_to_string(f).map_err(|e| PlanError {
+                exit_code: 2,
+                message: format!("{}: {e}", f.display()),
+            })?;
+            rows.extend(parse_csv(&text).map_err(|e| PlanError {
+                exit_code: 2,
+                message: format!("{}: {e}", f.display()),
+            })?);
+        }
+        let limit = a.time_limit_s.unwrap_or(30.0);
+        std::fs::create_dir_all(&a.out).map_err(|e| PlanError {
+            exit_code: 2,
+            message: format!("{}: {e}", a.out.display()),
+        })?;
+        let p = a.out.join("fig3.svg");
+        std::fs::write(&p, fig3_svg(&rows, limit)).map_err(|e| PlanError {
+            exit_code: 2,
+            message: format!("{}: {e}", p.display()),
+        })?;
+        return Ok(format!(
+            "{}{}\nwrote {}",
+            table(&rows),
+            ratio_table(&rows),
+            p.display()
+        ));
+    }
     let mut cfg = if a.quick {
         Config::quick(a.time_limit_s.unwrap_or(3.0))
     } else {
@@ -782,6 +1119,40 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
         }
         cfg.ns = ns.clone();
     }
+    let mut notes = String::new();
+    let names = a.approaches.clone().unwrap_or_else(|| {
+        let mut v = vec!["new".to_string(), "prior".to_string()];
+        if !a.quick && !a.ablations {
+            v.push("ompl".into());
+        }
+        v
+    });
+    let mut variants = Vec::new();
+    for name in &names {
+        variants.push(match name.as_str() {
+            "new" => Variant::new_approach(),
+            "prior" => Variant::prior(),
+            "ompl" => Variant::ompl(),
+            other => {
+                return Err(PlanError {
+                    exit_code: 2,
+                    message: format!(
+                        "--approaches: unknown {other:?}, expected new, prior or ompl"
+                    ),
+                });
+            }
+        });
+    }
+    if variants.iter().any(|v| v.ompl) {
+        match build_ompl_peer(&a.out) {
+            Ok(exe) => cfg.ompl_exe = Some(exe),
+            Err(e) => {
+                let _ = writeln!(notes, "OMPL peer skipped: {e}");
+                eprintln!("OMPL peer skipped: {e}");
+            }
+        }
+    }
+    cfg.variants = variants;
     if a.ablations {
         cfg.variants = Variant::ablations();
         if a.seeds.is_none() {
@@ -797,8 +1168,9 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
     }
     let rows = run_to_dir(&cfg, &a.out, "results.csv", true)?;
     Ok(format!(
-        "{}\nwrote {} and {}",
+        "{notes}{}{}\nwrote {} and {}",
         table(&rows),
+        ratio_table(&rows),
         a.out.join("results.csv").display(),
         a.out.join("fig3.svg").display()
     ))
@@ -825,6 +1197,43 @@ mod tests {
             length_m: 0.0,
             status: if solved { "solved" } else { "timeout" }.into(),
         }
+    }
+
+    #[test]
+    fn csv_round_trips_and_errors_name_the_line() {
+        let rows = vec![
+            row("new", Kind::Coverage, 3, true, 0.25),
+            row("ompl", Kind::Ordered, 10, false, 20.0),
+        ];
+        let text: String = std::iter::once(CSV_HEADER.to_string())
+            .chain(rows.iter().map(Row::csv))
+            .map(|l| l + "\n")
+            .collect();
+        assert_eq!(parse_csv(&text).unwrap(), rows);
+        let bad = text.replace("0.2500", "x");
+        assert!(parse_csv(&bad).unwrap_err().starts_with("line 2: time_s"));
+        assert!(parse_csv("a,b\n").unwrap_err().contains("no column"));
+    }
+
+    #[test]
+    fn ompl_input_projects_the_mission_to_the_plane() {
+        let m = mission(&Variant::ompl(), Kind::Ordered, 4).unwrap();
+        let t = ompl_input(&m, Kind::Ordered, 7, 20.0, 25);
+        let count = |k: &str| t.lines().filter(|l| l.starts_with(k)).count();
+        assert_eq!(count("area "), 4);
+        assert_eq!(count("circle "), m.world.as_ref().unwrap().obstacles.len());
+        assert!(t.contains("bounds 0 2000 0 2000\n"));
+        assert!(t.contains("spec sequence\n") && t.contains("seed 7\n"));
+        assert!(t.contains("grid 25\n") && t.contains("time_limit 20\n"));
+        // Heading 45 (north-east) is yaw pi/4.
+        let yaw: f64 = t
+            .lines()
+            .find(|l| l.starts_with("start "))
+            .and_then(|l| l.split(' ').nth(3))
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((yaw - std::f64::consts::FRAC_PI_4).abs() < 1e-9);
     }
 
     #[test]

@@ -99,6 +99,13 @@ enum Command {
         /// Comma-separated numbers of areas to sweep (1..=10).
         #[arg(long, value_delimiter = ',')]
         n: Option<Vec<usize>>,
+        /// Comma-separated approaches: new, prior, ompl (OMPL's LTLPlanner, compiled
+        /// from bench/ompl_peer.cpp when libompl-dev is installed; skipped otherwise).
+        #[arg(long, value_delimiter = ',')]
+        approaches: Option<Vec<String>>,
+        /// Redraw fig3.svg in --out from these results.csv files instead of running.
+        #[arg(long, value_delimiter = ',')]
+        replot: Option<Vec<PathBuf>>,
     },
 }
 
@@ -134,6 +141,8 @@ fn main() -> ExitCode {
             seeds,
             time_limit,
             n,
+            approaches,
+            replot,
         } => {
             let args = auvplan::bench::BenchArgs {
                 quick,
@@ -142,6 +151,8 @@ fn main() -> ExitCode {
                 seeds,
                 time_limit_s: time_limit,
                 ns: n,
+                approaches,
+                replot,
             };
             match auvplan::bench::bench_command(&args) {
                 Ok(text) => {
