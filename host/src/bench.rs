@@ -807,8 +807,16 @@ pub fn fig3_svg(rows: &[Row], time_limit_s: f64) -> String {
         "#1565c0", "#c62828", "#2e7d32", "#ef6c00", "#6a1b9a", "#00838f", "#5d4037", "#455a64",
     ];
     svg.begin_layer("series");
+    let mut approaches: Vec<&str> = Vec::new();
+    for (a, _) in &series {
+        if !approaches.contains(&a.as_str()) {
+            approaches.push(a);
+        }
+    }
     for (i, (a, k)) in series.iter().enumerate() {
-        let colour = colours[i % colours.len()];
+        // One colour per approach; ordered missions dashed.
+        let ai = approaches.iter().position(|x| x == a).unwrap_or(0);
+        let colour = colours[ai % colours.len()];
         let mut st = Style::stroke(colour, 2.0);
         if *k == Kind::Ordered {
             st = st.dashed("6 4");
@@ -893,7 +901,10 @@ pub fn fig3_svg(rows: &[Row], time_limit_s: f64) -> String {
         let label = match a.as_str() {
             "new" => format!("new (PRM + classes), {}", k.name()),
             "prior" => format!("prior (grid + lead), {}", k.name()),
-            "ompl" => format!("OMPL LTLPlanner (2-D), {}", k.name()),
+            "ompl" => match k {
+                Kind::Coverage => "OMPL LTLPlanner (2-D), coverage".to_string(),
+                Kind::Ordered => "OMPL LTLPlanner (2-D), sequence".to_string(),
+            },
             _ => format!("{a}, {}", k.name()),
         };
         svg.text_px(lx + 36.0, ly + 4.0, 11.0, "start", "#111", &label);

@@ -120,6 +120,30 @@ fn tiny_sweep_writes_one_row_per_run_and_a_figure_with_one_path_per_series() {
     ] {
         assert!(svg.contains(s), "figure lacks {s:?}");
     }
+    // Redrawing from the CSV gives the same series (times are rounded in the CSV).
+    let re = dir.join("replot");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_auvplan"))
+        .args(["bench", "--time-limit", "5", "--replot"])
+        .arg(dir.join("results.csv"))
+        .arg("--out")
+        .arg(&re)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let again = std::fs::read_to_string(re.join("fig3.svg")).unwrap();
+    assert!(balanced(&again));
+    let ids = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter_map(|l| l.split("data-series=\"").nth(1))
+            .map(|r| r.split('"').next().unwrap_or("").to_string())
+            .collect()
+    };
+    assert_eq!(ids(&again), ids(&svg));
+    assert_eq!(ids(&svg).len(), series);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -130,6 +154,8 @@ fn bad_options_exit_2() {
         &["bench", "--time-limit=-1"][..],
         &["bench", "--seeds", "0"],
         &["bench", "--n", "11"],
+        &["bench", "--approaches", "new,bogus"],
+        &["bench", "--replot", "/nonexistent/results.csv"],
     ] {
         let out = std::process::Command::new(exe).args(args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");
