@@ -28,6 +28,7 @@ pub mod decomposition;
 pub mod dfa;
 pub mod error;
 pub mod le;
+pub mod link;
 pub mod planner;
 pub mod tables;
 pub mod vehicle;

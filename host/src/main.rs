@@ -52,6 +52,12 @@ enum Command {
     },
     /// Validate a tables file and print its sections and capacity use.
     Inspect { file: PathBuf },
+    /// Run the vehicle simulator: publishes navigation, takes helm set-points.
+    Sim(auvplan::sim::SimArgs),
+    /// Upload a compiled tables file to the vehicle (--replace re-tasks it).
+    Upload(auvplan::link_host::UploadArgs),
+    /// Send the vehicle to its safe behaviour.
+    Abort(auvplan::link_host::AbortArgs),
     /// Compile an LTLf formula to its minimal DFA and print it.
     Dfa {
         /// The formula, in Spot's syntax (e.g. 'F a & F b').
@@ -120,6 +126,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Sim(a) => auvplan::sim::main(a),
+        Command::Upload(a) => auvplan::link_host::main_upload(a),
+        Command::Abort(a) => auvplan::link_host::main_abort(a),
         Command::Export { plan, format, out } => {
             auvplan::export::export_command(&plan, format, out.as_deref())
         }
