@@ -202,6 +202,8 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
                 segments,
                 scratch,
             },
+            // The class guide only: lead-following tables report a capacity error.
+            lead: &mut [],
         };
         let mut p = Planner::new(&env, &rerooted, &self.dec, &params, &settings, storage)?;
         let status = loop {
