@@ -15,5 +15,6 @@ pub mod plot;
 pub mod render;
 pub mod run;
 pub mod sim;
+pub mod sink;
 pub mod svg;
 pub mod world;

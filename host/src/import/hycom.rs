@@ -12,6 +12,7 @@ use super::{
 };
 use crate::geo::LocalFrame;
 use crate::mission::Origin;
+use crate::world::CurrentData;
 
 const DIMS: [&str; 4] = ["time", "depth", "lat", "lon"];
 
@@ -206,16 +207,18 @@ pub fn load_hycom(
     }
     let [u_mps, v_mps] = out;
     Ok(CurrentGrid {
-        nx: nx as u16,
-        ny: ny as u16,
-        x0_m: x_m[0] as f32,
-        y0_m: y_m[0] as f32,
-        dx_m: dx as f32,
-        dy_m: dy as f32,
-        depths_m: depth.iter().map(|&d| d as f32).collect(),
-        times_s: times.iter().map(|&t| t as f32).collect(),
-        u_mps,
-        v_mps,
+        field: CurrentData {
+            nx: nx as u16,
+            ny: ny as u16,
+            x0_m: x_m[0] as f32,
+            y0_m: y_m[0] as f32,
+            dx_m: dx as f32,
+            dy_m: dy as f32,
+            depths_m: depth.iter().map(|&d| d as f32).collect(),
+            times_s: times.iter().map(|&t| t as f32).collect(),
+            u_mps,
+            v_mps,
+        },
         warnings,
     })
 }

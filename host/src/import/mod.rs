@@ -17,6 +17,7 @@ use auvplan_core::world::{CurrentParts, GridParts};
 
 use crate::geo::{LocalFrame, wrap_deg};
 use crate::mission::{CurrentsSpec, Origin, SeafloorSpec, WorldSpec};
+use crate::world::{CurrentData, GridData};
 
 pub use esri::load_esri_ascii;
 pub use gebco::load_gebco;
@@ -58,95 +59,58 @@ impl fmt::Display for ImportError {
 
 impl std::error::Error for ImportError {}
 
-/// Currents on a regular local grid, owned, in the core's [`CurrentParts`] layout:
-/// `u_mps`/`v_mps` (east/north) at `[((t * nz + k) * ny + j) * nx + i]`.
+/// Imported currents: the field in the world builder's layout (the core's
+/// [`CurrentParts`]: `u_mps`/`v_mps` at `[((t * nz + k) * ny + j) * nx + i]`) and what
+/// the operator should know about it. Derefs to the field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurrentGrid {
-    pub nx: u16,
-    pub ny: u16,
-    pub x0_m: f32,
-    pub y0_m: f32,
-    pub dx_m: f32,
-    pub dy_m: f32,
-    pub depths_m: Vec<f32>,
-    pub times_s: Vec<f32>,
-    pub u_mps: Vec<f32>,
-    pub v_mps: Vec<f32>,
-    /// Things the operator should know (land cells, time coverage), one a line.
+    pub field: CurrentData,
+    /// Land cells, time coverage and the like, one a line.
     pub warnings: Vec<String>,
 }
 
 impl CurrentGrid {
     /// The field as the world builder holds it.
-    pub fn into_current_data(self) -> crate::world::CurrentData {
-        crate::world::CurrentData {
-            nx: self.nx,
-            ny: self.ny,
-            x0_m: self.x0_m,
-            y0_m: self.y0_m,
-            dx_m: self.dx_m,
-            dy_m: self.dy_m,
-            depths_m: self.depths_m,
-            times_s: self.times_s,
-            u_mps: self.u_mps,
-            v_mps: self.v_mps,
-        }
+    pub fn into_current_data(self) -> CurrentData {
+        self.field
     }
 
     pub fn parts(&self) -> CurrentParts<'_> {
-        CurrentParts {
-            nx: self.nx,
-            ny: self.ny,
-            x0_m: self.x0_m,
-            y0_m: self.y0_m,
-            dx_m: self.dx_m,
-            dy_m: self.dy_m,
-            depths_m: &self.depths_m,
-            times_s: &self.times_s,
-            u_mps: &self.u_mps,
-            v_mps: &self.v_mps,
-        }
+        self.field.parts()
     }
 }
 
-/// Seafloor depth (positive down, = −elevation) on a regular local grid, owned, in
-/// the core's [`GridParts`] layout: `values[j * nx + i]` at `(x0 + i dx, y0 + j dy)`.
+impl std::ops::Deref for CurrentGrid {
+    type Target = CurrentData;
+    fn deref(&self) -> &CurrentData {
+        &self.field
+    }
+}
+
+/// Imported seafloor depth (positive down, = −elevation) in the world builder's layout
+/// (the core's [`GridParts`]: `values[j * nx + i]` at `(x0 + i dx, y0 + j dy)`), and
+/// what the operator should know about it. Derefs to the grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeafloorGrid {
-    pub nx: u16,
-    pub ny: u16,
-    pub x0_m: f32,
-    pub y0_m: f32,
-    pub dx_m: f32,
-    pub dy_m: f32,
-    pub values: Vec<f32>,
+    pub grid: GridData,
     pub warnings: Vec<String>,
 }
 
 impl SeafloorGrid {
     /// The grid as the world builder holds it.
-    pub fn into_grid_data(self) -> crate::world::GridData {
-        crate::world::GridData {
-            nx: self.nx,
-            ny: self.ny,
-            x0_m: self.x0_m,
-            y0_m: self.y0_m,
-            dx_m: self.dx_m,
-            dy_m: self.dy_m,
-            values: self.values,
-        }
+    pub fn into_grid_data(self) -> GridData {
+        self.grid
     }
 
     pub fn parts(&self) -> GridParts<'_> {
-        GridParts {
-            nx: self.nx,
-            ny: self.ny,
-            x0_m: self.x0_m,
-            y0_m: self.y0_m,
-            dx_m: self.dx_m,
-            dy_m: self.dy_m,
-            values: &self.values,
-        }
+        self.grid.parts()
+    }
+}
+
+impl std::ops::Deref for SeafloorGrid {
+    type Target = GridData;
+    fn deref(&self) -> &GridData {
+        &self.grid
     }
 }
 
@@ -494,13 +458,15 @@ impl GeoRaster {
             ));
         }
         Ok(SeafloorGrid {
-            nx: nx as u16,
-            ny: ny as u16,
-            x0_m: x_m[0] as f32,
-            y0_m: y_m[0] as f32,
-            dx_m: dx as f32,
-            dy_m: dy as f32,
-            values,
+            grid: GridData {
+                nx: nx as u16,
+                ny: ny as u16,
+                x0_m: x_m[0] as f32,
+                y0_m: y_m[0] as f32,
+                dx_m: dx as f32,
+                dy_m: dy as f32,
+                values,
+            },
             warnings,
         })
     }

@@ -8,7 +8,6 @@ use auvplan_core::capacity::{
     MAX_DFA_STATES, MAX_DFA_TRANSITIONS, MAX_LETTERS, MAX_NAME_LEN, MAX_PROPS,
 };
 use auvplan_core::dfa::{DfaParts, FLAG_ACCEPTING, FLAG_DEAD, UNREACHABLE};
-use auvplan_core::le::{Full, Sink};
 
 use super::LtlError;
 use super::bdd::NodeId;
@@ -147,16 +146,7 @@ pub struct DenseDfa {
     next: Vec<u16>,
 }
 
-/// A growable [`Sink`]: never full.
-#[derive(Debug, Default, Clone)]
-pub struct VecSink(pub Vec<u8>);
-
-impl Sink for VecSink {
-    fn put(&mut self, bytes: &[u8]) -> Result<(), Full> {
-        self.0.extend_from_slice(bytes);
-        Ok(())
-    }
-}
+pub use crate::sink::VecSink;
 
 impl DenseDfa {
     pub fn initial(&self) -> u16 {

@@ -383,16 +383,7 @@ pub fn section_error(e: DecodeError) -> WorldError {
     )
 }
 
-/// A `Vec<u8>` as a core [`auvplan_core::le::Sink`].
-#[derive(Debug, Default)]
-pub struct VecSink(pub Vec<u8>);
-
-impl auvplan_core::le::Sink for VecSink {
-    fn put(&mut self, bytes: &[u8]) -> Result<(), auvplan_core::le::Full> {
-        self.0.extend_from_slice(bytes);
-        Ok(())
-    }
-}
+pub use crate::sink::VecSink;
 
 /// A validated world section, for host-side queries through the core's view.
 #[derive(Debug, Clone, PartialEq, Eq)]
