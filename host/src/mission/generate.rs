@@ -162,18 +162,7 @@ fn paper_mission(
             o.c[0], o.c[1], o.c[2], o.r
         );
     }
-    s.push_str("\n[areas]\n");
-    for (i, a) in areas.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "a{} = {{ min = [{:.1}, {:.1}, 0.0], max = [{:.1}, {:.1}, 250.0] }}",
-            i + 1,
-            a[0],
-            a[1],
-            a[2],
-            a[3]
-        );
-    }
+    write_areas(&mut s, areas, 250.0);
     s.push_str(
         "\n[vehicle]\n\
          start = { x = 50.0, y = 50.0, depth = 5.0, heading = 45.0, speed = 0.0 }\n\
@@ -248,18 +237,7 @@ fn ompl_mission(name: &str, about: &str, spec: &str, boxes: &[Rect], areas: &[Re
             b[0], b[1], b[2], b[3]
         );
     }
-    s.push_str("\n[areas]\n");
-    for (i, a) in areas.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "a{} = {{ min = [{:.1}, {:.1}, 0.0], max = [{:.1}, {:.1}, 30.0] }}",
-            i + 1,
-            a[0],
-            a[1],
-            a[2],
-            a[3]
-        );
-    }
+    write_areas(&mut s, areas, 30.0);
     s.push_str(
         "\n[vehicle]\n\
          start = { x = 5.0, y = 5.0, depth = 10.0, heading = 45.0, speed = 0.0 }\n\
@@ -280,6 +258,23 @@ fn ompl_mission(name: &str, about: &str, spec: &str, boxes: &[Rect], areas: &[Re
          time_limit = 10.0\n",
     );
     s
+}
+
+/// The `[areas]` table: `a1..aN`, footprints `[x0, y0, x1, y1]`, depth 0 to `depth_max_m`.
+fn write_areas(s: &mut String, areas: &[Rect], depth_max_m: f64) {
+    s.push_str("\n[areas]\n");
+    for (i, a) in areas.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "a{} = {{ min = [{:.1}, {:.1}, 0.0], max = [{:.1}, {:.1}, {:.1}] }}",
+            i + 1,
+            a[0],
+            a[1],
+            a[2],
+            a[3],
+            depth_max_m
+        );
+    }
 }
 
 /// Every generated mission as (file name, contents).
