@@ -628,7 +628,12 @@ pub fn load_mission(path: &str) -> Result<Mission, PlanError> {
             message: format!("{path}: spec: unsatisfiable over this world: no trace is accepted"),
         });
     }
-    Ok(checked.mission.file.mission)
+    let m = checked.mission.file.mission;
+    // Approximations and import gaps are the operator's to know, not errors.
+    for w in &m.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(m)
 }
 
 /// Everything `auvplan plan` does, returning plan.json and the SVG.

@@ -278,6 +278,30 @@ fn mission_errors_name_file_line_and_field() {
         2,
         &["areas", "at most 64"],
     );
+    add(
+        "chart-area-without-origin",
+        "[areas]",
+        "[areas]\nbank = { lat = [36.86, 36.87], lon = [-75.97, -75.96], depth = [0.0, 50.0] }",
+        "bank = { lat",
+        2,
+        &["areas.bank", "latitude/longitude area needs world.origin"],
+    );
+    add(
+        "chart-area-mixed-forms",
+        "[areas]",
+        "[areas]\nbank = { lat = [36.86, 36.87], min = [0.0, 0.0, 0.0] }",
+        "bank = { lat",
+        2,
+        &["areas.bank", "expected a local box", "or a chart box"],
+    );
+    add(
+        "area-file-without-origin",
+        "[areas]",
+        "[[area_files]]\nfile = \"charts/none.geojson\"\ndepth = [0.0, 50.0]\n[areas]",
+        "[[area_files]]",
+        2,
+        &["area_files[0]", "GeoJSON area file needs world.origin"],
+    );
     // Unsatisfiable is not a location problem: the file and the field suffice.
     let (file, _) = variant(
         &dir,

@@ -200,6 +200,9 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             range(a.min[2], a.max[2])
         );
     }
+    for w in &m.warnings {
+        let _ = writeln!(s, "warning    {w}");
+    }
     if let Some(v) = &m.vehicle {
         let st = &v.start;
         let _ = writeln!(

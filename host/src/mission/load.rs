@@ -298,11 +298,83 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
             .filter(|p| !p.as_os_str().is_empty())
             .map_or_else(|| std::path::PathBuf::from("."), Path::to_path_buf),
     );
-    Ok(MissionFile {
+    let mut file = MissionFile {
         path: path.to_path_buf(),
         mission,
         locations,
-    })
+    };
+    let problems = resolve_chart_areas(&mut file);
+    if !problems.is_empty() {
+        return Err(MissionError::Invalid {
+            path: path.to_path_buf(),
+            problems,
+        });
+    }
+    Ok(file)
+}
+
+/// Maps areas given in latitude/longitude into the local frame and appends the
+/// polygons of `[[area_files]]`, so that everything after the loader sees only local
+/// boxes. Every problem found is returned.
+fn resolve_chart_areas(file: &mut MissionFile) -> Vec<Problem> {
+    let mut problems = Vec::new();
+    let origin = file.mission.world.as_ref().and_then(|w| w.origin.clone());
+    let needs_origin = "needs world.origin = { lat, lon } to be placed in the local frame";
+    let mut resolved = Vec::new();
+    for (name, a) in &file.mission.areas {
+        let Some(g) = a.geo else { continue };
+        let field = format!("areas.{name}");
+        let Some(o) = &origin else {
+            problems
+                .push(file.problem(&field, format!("a latitude/longitude area {needs_origin}")));
+            continue;
+        };
+        match crate::import::geo_box_to_local(o, g.lat_deg, g.lon_deg, g.depth_m) {
+            Ok((min, max)) => resolved.push((name.clone(), min, max)),
+            Err(e) => problems.push(file.problem(&field, e)),
+        }
+    }
+    for (name, min, max) in resolved {
+        if let Some(a) = file.mission.areas.get_mut(&name) {
+            a.min = min;
+            a.max = max;
+        }
+    }
+    let base = file.base_dir();
+    let specs = file.mission.area_files.clone();
+    for (i, spec) in specs.iter().enumerate() {
+        let field = format!("area_files[{i}]");
+        let Some(o) = &origin else {
+            problems.push(file.problem(&field, format!("a GeoJSON area file {needs_origin}")));
+            continue;
+        };
+        let at = base.join(&spec.file);
+        let areas = match crate::import::areas_from_geojson(&at, o, spec.depth) {
+            Ok(a) => a,
+            Err(e) => {
+                problems.push(file.problem(&format!("{field}.file"), e.to_string()));
+                continue;
+            }
+        };
+        for (name, min, max, warnings) in areas {
+            if file.mission.areas.contains_key(&name) {
+                problems.push(file.problem(
+                    &field,
+                    format!(
+                        "{}: area `{name}` is already named earlier in the mission; \
+                         expected unique area names",
+                        at.display()
+                    ),
+                ));
+                continue;
+            }
+            file.mission.warnings.extend(warnings);
+            file.mission
+                .areas
+                .insert(name, crate::mission::AreaSpec::local(min, max));
+        }
+    }
+    problems
 }
 
 fn join(prefix: &str, name: &str) -> String {

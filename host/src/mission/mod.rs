@@ -88,7 +88,7 @@ pub struct CheckedMission {
 
 /// Load, validate and build the world: the mission, or every problem found.
 pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
-    let file = load_mission_file(path)?;
+    let mut file = load_mission_file(path)?;
     let invalid = |mut problems: Vec<Problem>| {
         // In file order, so they read top to bottom alongside the file.
         problems.sort_by_key(|p| p.at);
@@ -113,6 +113,9 @@ pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
     if !problems.is_empty() {
         return Err(invalid(problems));
     }
+    file.mission
+        .warnings
+        .extend(model.data.warnings.iter().cloned());
     Ok(CheckedMission {
         file,
         world: Some(model),

@@ -16,6 +16,9 @@ pub struct Mission {
     /// Area name -> box, in file order: area `i` is proposition `i`.
     #[serde(default)]
     pub areas: IndexMap<String, AreaSpec>,
+    /// GeoJSON files whose polygons are areas too, appended to `areas` by the loader.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub area_files: Vec<AreaFileSpec>,
     #[serde(default)]
     pub vehicle: Option<VehicleSpec>,
     #[serde(default)]
@@ -24,6 +27,10 @@ pub struct Mission {
     /// own folder, set by the loader.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,
+    /// What the loader approximated (polygons taken as their bounding boxes), and what
+    /// the world's imports report, one a line, for the operator.
+    #[serde(skip)]
+    pub warnings: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -222,12 +229,97 @@ impl<'de> Deserialize<'de> for ObstacleSpec {
     }
 }
 
+/// An area of interest: a box in the local frame. Written either as `min`/`max` =
+/// [x, y, depth] in metres, or from the chart as `lat`/`lon` = [min, max] degrees with
+/// `depth` = [min, max] m, which the loader maps into the local frame through
+/// `world.origin` (the bounding box of the projected outline).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "AreaForm")]
 pub struct AreaSpec {
     /// [x, y, depth] m.
     pub min: [f64; 3],
     pub max: [f64; 3],
+    /// The chart box it came from, when given in latitude and longitude; `min`/`max`
+    /// are NaN until the loader resolves it.
+    #[serde(skip)]
+    pub geo: Option<GeoBox>,
+}
+
+impl AreaSpec {
+    pub fn local(min: [f64; 3], max: [f64; 3]) -> Self {
+        AreaSpec {
+            min,
+            max,
+            geo: None,
+        }
+    }
+}
+
+/// A latitude/longitude box with a depth range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeoBox {
+    pub lat_deg: [f64; 2],
+    pub lon_deg: [f64; 2],
+    pub depth_m: [f64; 2],
+}
+
+/// The two written forms of an area, before the loader resolves the chart one.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AreaForm {
+    min: Option<[f64; 3]>,
+    max: Option<[f64; 3]>,
+    lat: Option<[f64; 2]>,
+    lon: Option<[f64; 2]>,
+    depth: Option<[f64; 2]>,
+}
+
+impl TryFrom<AreaForm> for AreaSpec {
+    type Error = String;
+    fn try_from(f: AreaForm) -> Result<Self, String> {
+        match f {
+            AreaForm {
+                min: Some(min),
+                max: Some(max),
+                lat: None,
+                lon: None,
+                depth: None,
+            } => Ok(AreaSpec::local(min, max)),
+            AreaForm {
+                min: None,
+                max: None,
+                lat: Some(lat_deg),
+                lon: Some(lon_deg),
+                depth: Some(depth_m),
+            } => Ok(AreaSpec {
+                min: [f64::NAN; 3],
+                max: [f64::NAN; 3],
+                geo: Some(GeoBox {
+                    lat_deg,
+                    lon_deg,
+                    depth_m,
+                }),
+            }),
+            _ => Err(
+                "expected a local box (`min` and `max` = [x, y, depth] m) or a chart box \
+                 (`lat` and `lon` = [min, max] degrees and `depth` = [min, max] m), not a mix \
+                 or a part of either"
+                    .to_string(),
+            ),
+        }
+    }
+}
+
+/// Areas read from a GeoJSON file of polygons (`[[area_files]]`): each Polygon or
+/// MultiPolygon feature becomes the bounding box of its outline, named by its `name`
+/// property, in file order after the `[areas]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AreaFileSpec {
+    /// Relative to the mission file's folder.
+    pub file: String,
+    /// [min, max] m for features without a `depth` property.
+    pub depth: [f64; 2],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
