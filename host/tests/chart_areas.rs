@@ -202,3 +202,13 @@ fn bad_chart_areas_name_the_field_and_what_was_expected() {
     assert_eq!(p[0].0, "area_files[0]");
     assert!(p[0].2.contains("area `reef` is already named"), "{p:?}");
 }
+
+#[test]
+fn an_area_file_that_is_not_a_small_regular_file_is_refused() {
+    let d = dir("device");
+    let dev = "[[area_files]]\nfile = \"/dev/zero\"\ndepth = [0.0, 1.0]\n";
+    let e = load_mission_file(&write(&d, &mission(dev, true))).unwrap_err();
+    let p = problems(e);
+    assert_eq!(p[0].0, "area_files[0].file");
+    assert!(p[0].2.contains("not a regular file"), "{p:?}");
+}

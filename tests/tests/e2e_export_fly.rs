@@ -140,12 +140,16 @@ fn fly_in_simulator(
             track.last()
         );
         assert!(sim.is_running(), "{test}: the simulator exited");
-        let Some(raw) = transport::drain_latest::<auvplan_firmware_sim::wire::Wire<NavMsg>>(&nav_sub)
+        let Some(raw) =
+            transport::drain_latest::<auvplan_firmware_sim::wire::Wire<NavMsg>>(&nav_sub)
         else {
             std::thread::sleep(Duration::from_micros(50));
             continue;
         };
-        let nav = raw.0.validate().expect("the simulator sends valid navigation");
+        let nav = raw
+            .0
+            .validate()
+            .expect("the simulator sends valid navigation");
         let s = nav.state;
         track.push(s);
         let wp = &wps[next_wp];
@@ -159,12 +163,11 @@ fn fly_in_simulator(
                 match wps.get(next_wp) {
                     Some(w) => {
                         let speed = w.4.unwrap_or(default_speed);
-                        waypoint_helm(&s, w, speed, &mut closest_m, current)
-                            .unwrap_or(Helm {
-                                heading_rad: s.heading_rad,
-                                speed_mps: 0.0,
-                                depth_m: s.depth_m,
-                            })
+                        waypoint_helm(&s, w, speed, &mut closest_m, current).unwrap_or(Helm {
+                            heading_rad: s.heading_rad,
+                            speed_mps: 0.0,
+                            depth_m: s.depth_m,
+                        })
                     }
                     None => break,
                 }

@@ -190,6 +190,23 @@ fn mission_load_seeds() {
         "smoke",
         smoke_world::SMOKE_MISSION.as_bytes(),
     );
+    // Areas from the chart: a lat/lon box and a GeoJSON file (absent under the fuzzer,
+    // so the loader's error path for it is a seed too).
+    let starter = String::from_utf8(std::fs::read(dir.join("starter.toml")).unwrap()).unwrap();
+    let chart = starter
+        .replacen(
+            "[world]\n",
+            "[world]\norigin = { lat = 36.85, lon = -75.98 }\n",
+            1,
+        )
+        .replacen(
+            "[areas]",
+            "[[area_files]]\nfile = \"areas.geojson\"\ndepth = [0.0, 50.0]\n\n[areas]\n\
+             bank = { lat = [36.855, 36.856], lon = [-75.975, -75.974], depth = [0.0, 50.0] }",
+            1,
+        );
+    assert!(chart.contains("origin") && chart.contains("bank = { lat"));
+    seed("mission_load", "chart-areas", chart.as_bytes());
     assert_eq!(n, 4);
 }
 

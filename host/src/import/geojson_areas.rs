@@ -14,6 +14,9 @@ use crate::mission::Origin;
 /// under-cover the box.
 const EDGE_SAMPLES: usize = 16;
 
+/// Largest GeoJSON area file read, bytes.
+const MAX_GEOJSON_BYTES: u64 = 16 << 20;
+
 /// A lat/lon box (degrees) and depth range (m) -> local (`min`, `max`) as
 /// [x, y, depth]: the bounding box of its projected outline.
 pub fn geo_box_to_local(
@@ -67,6 +70,24 @@ pub fn areas_from_geojson(
     origin: &Origin,
     default_depth: [f64; 2],
 ) -> Result<Vec<GeoJsonArea>, ImportError> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| ImportError::new(path, "", format!("cannot read: {e}")))?;
+    // A chart of areas is small; refusing devices and huge files keeps a typo
+    // (`/dev/zero`, a bathymetry grid) from exhausting memory.
+    if !meta.is_file() || meta.len() > MAX_GEOJSON_BYTES {
+        return Err(ImportError::new(
+            path,
+            "",
+            format!(
+                "expected a GeoJSON file of at most {MAX_GEOJSON_BYTES} bytes, found {}",
+                if meta.is_file() {
+                    format!("{} bytes", meta.len())
+                } else {
+                    "something that is not a regular file".to_string()
+                }
+            ),
+        ));
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| ImportError::new(path, "", format!("cannot read: {e}")))?;
     let doc: Value = serde_json::from_str(&text).map_err(|e| {
