@@ -207,22 +207,31 @@ impl<'a> Decomposition<'a> {
                 return Err(err("adj_len_m", k));
             }
         }
-        // Targets in range, no self loops, no duplicates, and every edge has its reverse
-        // with the same length (the heuristic runs Dijkstra backwards over it).
+        // Targets in range, no self loops, each list strictly ascending (so no
+        // duplicates, and the reverse edge is found by bisection: O(E log degree), not
+        // O(E x degree)), and every edge has its reverse with the same length (the
+        // heuristic runs Dijkstra backwards over it).
         for a in 0..n {
             let (s, t) = d.span(a);
+            let mut prev: Option<u16> = None;
             for k in s..t {
-                let b = adj.get(k).ok_or(err("adj", k))? as usize;
+                let b16 = adj.get(k).ok_or(err("adj", k))?;
+                let b = b16 as usize;
                 if b >= n || b == a {
                     return Err(err("adj", k));
                 }
+                if prev.is_some_and(|p| p >= b16) {
+                    return Err(DecodeError::new(
+                        Section::Decomposition,
+                        "adj",
+                        K::NotSorted { index: k as u64 },
+                    ));
+                }
+                prev = Some(b16);
                 let len = adj_len.get(k).ok_or(err("adj_len_m", k))?;
                 let (bs, bt) = d.span(b);
-                let back = (bs..bt).filter(|&q| adj.get(q) == Some(a as u16)).count();
-                let same =
-                    (bs..bt).any(|q| adj.get(q) == Some(a as u16) && adj_len.get(q) == Some(len));
-                let dup = (s..t).filter(|&q| adj.get(q) == Some(b as u16)).count();
-                if back != 1 || !same || dup != 1 {
+                let back = d.find_in(bs, bt, a as u16);
+                if back.and_then(|q| adj_len.get(q)) != Some(len) {
                     return Err(err("adj", k));
                 }
             }
@@ -231,6 +240,20 @@ impl<'a> Decomposition<'a> {
             return Err(err("cells", i));
         }
         Ok(d)
+    }
+
+    /// The index of `target` in the ascending list `adj[s..t]`.
+    fn find_in(&self, s: usize, t: usize, target: u16) -> Option<usize> {
+        let (mut lo, mut hi) = (s, t);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            match self.adj.get(mid)? {
+                v if v < target => lo = mid + 1,
+                v if v > target => hi = mid,
+                _ => return Some(mid),
+            }
+        }
+        None
     }
 
     fn span(&self, r: usize) -> (usize, usize) {

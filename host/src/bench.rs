@@ -488,39 +488,26 @@ pub fn ompl_input(m: &Mission, kind: Kind, seed: u64, time_limit_s: f64, grid: u
     s
 }
 
-/// One run of the OMPL peer; killed if it overruns the limit by 10 s.
-pub fn run_ompl(
+/// One run of the OMPL peer on a prepared input ([`ompl_input`]); killed if it
+/// overruns the limit by 10 s. Returns (solved, time_s, status).
+pub fn run_ompl_input(
     exe: &Path,
-    v: &Variant,
-    kind: Kind,
-    n: usize,
-    seed: u64,
+    input: &str,
     time_limit_s: f64,
-) -> Result<Row, PlanError> {
+) -> Result<(bool, f64, &'static str), String> {
     use std::process::{Command, Stdio};
-    let m = mission(v, kind, n)?;
-    let grid = m
-        .planner
-        .grid_cells
-        .unwrap_or_else(|| (f64::from(m.planner.samples)).sqrt().ceil() as u32);
-    let input = ompl_input(&m, kind, seed, time_limit_s, grid);
-    let fail = |e: String| PlanError {
-        exit_code: 1,
-        message: format!("ompl peer: {e}"),
-    };
     let t0 = Instant::now();
     let mut child = Command::new(exe)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(|e| e.to_string())?;
     if let Some(mut i) = child.stdin.take() {
-        i.write_all(input.as_bytes())
-            .map_err(|e| fail(e.to_string()))?;
+        i.write_all(input.as_bytes()).map_err(|e| e.to_string())?;
     }
     let status = loop {
-        if let Some(st) = child.try_wait().map_err(|e| fail(e.to_string()))? {
+        if let Some(st) = child.try_wait().map_err(|e| e.to_string())? {
             break Some(st);
         }
         if t0.elapsed().as_secs_f64() > time_limit_s + 10.0 {
@@ -537,7 +524,7 @@ pub fn run_ompl(
         .unwrap_or_default();
     // `solved 0|1 time_s T`
     let f: Vec<&str> = out.split_whitespace().collect();
-    let (solved, time_s, status) = match (status, f.as_slice()) {
+    Ok(match (status, f.as_slice()) {
         (Some(st), ["solved", ok, "time_s", t]) if st.success() => {
             let solved = *ok == "1";
             let t = t.parse().unwrap_or(wall);
@@ -545,7 +532,33 @@ pub fn run_ompl(
         }
         (None, _) => (false, wall, "killed"),
         _ => (false, wall, "peer-error"),
-    };
+    })
+}
+
+/// The grid OMPL's decomposition uses for a mission: as many cells as our roadmap
+/// has samples, unless the mission names a grid.
+pub fn ompl_grid(m: &Mission) -> u32 {
+    m.planner
+        .grid_cells
+        .unwrap_or_else(|| (f64::from(m.planner.samples)).sqrt().ceil() as u32)
+}
+
+/// One run of the OMPL peer on a sweep mission.
+pub fn run_ompl(
+    exe: &Path,
+    v: &Variant,
+    kind: Kind,
+    n: usize,
+    seed: u64,
+    time_limit_s: f64,
+) -> Result<Row, PlanError> {
+    let m = mission(v, kind, n)?;
+    let input = ompl_input(&m, kind, seed, time_limit_s, ompl_grid(&m));
+    let (solved, time_s, status) =
+        run_ompl_input(exe, &input, time_limit_s).map_err(|e| PlanError {
+            exit_code: 1,
+            message: format!("ompl peer: {e}"),
+        })?;
     Ok(Row {
         approach: v.name.clone(),
         mission: kind,

@@ -3,8 +3,6 @@
 //! segment is free, the component holding the start; regions are the vertices'
 //! Voronoi cells, looked up through a grid filled by a bucketed nearest-vertex search.
 
-use std::collections::HashSet;
-
 use auvplan_core::decomposition::{DecompositionKind, RegionId};
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -101,14 +99,18 @@ pub fn build(
     // k nearest by bucket rings, then collision checks along each new edge.
     let step = free.check_step_m();
     let mut nbrs: Vec<Vec<(usize, f32)>> = vec![Vec::new(); n];
-    let mut tried: HashSet<(u32, u32)> = HashSet::new();
+    let k = o.neighbors + 1;
+    let mut knn: Vec<Vec<(usize, f32)>> = Vec::with_capacity(n);
+    let mut scratch = Vec::new();
+    for &p in &pts {
+        buckets.k_nearest_into(&pts, p, k, &mut scratch);
+        knn.push(scratch.clone());
+    }
     for i in 0..n {
-        for (j, d) in buckets.k_nearest(&pts, pts[i], o.neighbors + 1) {
-            if j == i {
-                continue;
-            }
-            let key = (i.min(j) as u32, i.max(j) as u32);
-            if !tried.insert(key) {
+        for &(j, d) in &knn[i] {
+            // Each pair is checked once: by the lower index when it lists the other,
+            // else by the higher one.
+            if j == i || (j < i && knn[j].iter().any(|&(q, _)| q == i)) {
                 continue;
             }
             if free.segment(pts[i], pts[j], step) {
@@ -158,6 +160,10 @@ pub fn build(
         adj_len_m,
         cells,
     })
+}
+
+fn by_distance_then_index(a: &(usize, f32), b: &(usize, f32)) -> std::cmp::Ordering {
+    a.1.total_cmp(&b.1).then(a.0.cmp(&b.0))
 }
 
 /// Points bucketed on a square grid for nearest-neighbour queries.
@@ -244,15 +250,30 @@ impl Buckets {
 
     /// The `k` points nearest `q` (index, distance), nearest first; ties by index.
     fn k_nearest(&self, pts: &[[f32; 2]], q: [f32; 2], k: usize) -> Vec<(usize, f32)> {
+        let mut best = Vec::new();
+        self.k_nearest_into(pts, q, k, &mut best);
+        best
+    }
+
+    /// [`Self::k_nearest`] into a caller's buffer (cleared first), for repeated queries.
+    fn k_nearest_into(
+        &self,
+        pts: &[[f32; 2]],
+        q: [f32; 2],
+        k: usize,
+        best: &mut Vec<(usize, f32)>,
+    ) {
         let (cx, cy) = self.cell(q);
-        let mut best: Vec<(usize, f32)> = Vec::new();
+        best.clear();
+        if k == 0 {
+            return;
+        }
+        // Distance of the k-th nearest so far.
+        let mut kth = f32::INFINITY;
         let max_ring = self.nx.max(self.ny);
         for ring in 0..=max_ring {
             // Points in ring r are at least (r - 1) * size away.
-            if best.len() >= k
-                && let Some(w) = best.last()
-                && w.1 < (ring as f32 - 1.0) * self.size
-            {
+            if kth < (ring as f32 - 1.0) * self.size {
                 break;
             }
             let r = ring as isize;
@@ -272,10 +293,17 @@ impl Buckets {
                     }
                 }
             }
-            best.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-            best.truncate(k);
+            // Keep the k best, unordered: the total order (distance, then index) makes
+            // the kept set the one a full sort would keep.
+            if best.len() > k {
+                best.select_nth_unstable_by(k - 1, by_distance_then_index);
+                best.truncate(k);
+            }
+            if best.len() == k {
+                kth = best.iter().map(|x| x.1).fold(0.0, f32::max);
+            }
         }
-        best
+        best.sort_by(by_distance_then_index);
     }
 }
 
