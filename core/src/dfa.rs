@@ -216,6 +216,12 @@ impl<'a> Dfa<'a> {
         self.initial
     }
 
+    /// The same automaton started at `initial` instead (a mid-mission re-plan or its
+    /// check starts from the state the vehicle is in); `None` when not a state.
+    pub fn with_initial(self, initial: StateId) -> Option<Self> {
+        (initial < self.num_states).then_some(Dfa { initial, ..self })
+    }
+
     /// The index of `label` in the compiled alphabet.
     pub fn letter_index(&self, label: Label) -> Option<usize> {
         self.letters.binary_search(label)

@@ -24,18 +24,41 @@
 //! A jump in the vehicle's clock of more than `stale_nav_s` between two messages (or
 //! back in time: the simulator restarted) also counts as stale navigation: the vehicle
 //! was unobserved, so the plan is dropped and re-planned from the new state.
+//!
+//! Rules for a faulty link (tested in `tests/tests/faults.rs`):
+//! - Navigation is used in sequence-number order. A message whose `seq` is not above
+//!   the last one used (a duplicate, or an older message delivered late after a newer
+//!   one) is ignored: it neither steps the DFA nor is answered. Only after
+//!   `stale_wall_s` of wall clock without a usable message is a lower `seq` taken as
+//!   a restarted sender and used.
+//! - Invalid messages are dropped (`last_error` = bad navigation); they never reach
+//!   the DFA or the follower.
+//! - At most `max_nav_per_cycle` messages are read per cycle (the transport's
+//!   subscriber buffer), so a flooding peer cannot stall the loop; only the newest
+//!   usable one is answered.
+//! - A plan is followed only after the firmware has accepted it, whatever
+//!   [`MissionPlanner`] produced it ([`accept_plan`]): it starts at the state the
+//!   search started from, every state and set-point is finite and within the helm
+//!   limits, and it passes the core verifier (`auvplan_core::planner::verify`)
+//!   against the mission's world, vehicle and the DFA re-rooted at the search's DFA
+//!   state. A refused plan counts as a failed search (`plan_attempts`, then `safe`
+//!   with "no plan"). Until a plan is accepted the vehicle holds (zero speed).
+//! - Every helm set-point is clamped to the helm limits before it is sent ([`HelmLimits`]:
+//!   speed in `[0, max_speed]`, depth within the world's depth range, heading finite
+//!   in `[0, 2pi)`), a last line of defence behind the verifier.
 
 use auvplan_core::dfa::{StateId, UNREACHABLE};
 use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
     UploadRequest, mission_id,
 };
+use auvplan_core::planner::{VerifyError, WorldEnv, verify};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
-use auvplan_core::vehicle::{Helm, VehicleState};
+use auvplan_core::vehicle::{Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
 use auvplan_core::{DecodeError, Section};
 
 use crate::checkpoint::{Checkpoint, Progress};
-use crate::follow::{FollowSettings, PlanPoint, PlanView, follow};
+use crate::follow::{FollowSettings, PlanPoint, follow};
 
 /// Outcome of one planner call.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,15 +73,15 @@ pub enum PlanProgress {
 
 /// The planner as the firmware drives it: one mission's tables, storage held inside.
 pub trait MissionPlanner {
-    type Plan: PlanView + ?Sized;
     /// Starts a search from `start`. `dfa_before` is the DFA state before reading the
     /// label at `start` (the DFA's initial state at the first message); `attempt`
     /// counts searches this mission, to vary the seed.
     fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32);
     /// Spends at most `budget` iterations.
     fn step(&mut self, budget: u32) -> PlanProgress;
-    /// The last plan found (empty before).
-    fn plan(&self) -> &Self::Plan;
+    /// The last plan found (empty before). The firmware follows it only after
+    /// [`accept_plan`] accepted it.
+    fn plan(&self) -> &[PlanPoint];
 }
 
 /// What the firmware reads from the mission's tables.
@@ -66,6 +89,98 @@ pub trait MissionModel {
     fn tables(&self) -> &Tables<'_>;
     /// The areas holding a position.
     fn label(&self, s: &VehicleState) -> u64;
+    /// The limits every helm set-point is clamped to; `None` without a vehicle.
+    fn helm_limits(&self) -> Option<HelmLimits>;
+    /// Checks `plan`, searched from `start` with the DFA at `dfa_before`, with the core
+    /// verifier against the mission's world and vehicle.
+    fn verify_plan(
+        &self,
+        plan: &[PlanPoint],
+        start: &VehicleState,
+        dfa_before: StateId,
+    ) -> Result<(), PlanRejected>;
+}
+
+/// The range of set-points the vehicle may be given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HelmLimits {
+    /// `[min, max]`, m/s.
+    pub speed_mps: [f32; 2],
+    /// `[shallow, deep]`, m.
+    pub depth_m: [f32; 2],
+}
+
+impl HelmLimits {
+    /// Any vehicle: no astern, no faster than the core accepts, no deeper than the link.
+    pub const ANY: HelmLimits = HelmLimits {
+        speed_mps: [0.0, MAX_SPEED_LIMIT_MPS],
+        depth_m: [0.0, 12_000.0],
+    };
+
+    pub fn contains(&self, h: &Helm) -> bool {
+        h.heading_rad.is_finite()
+            && (self.speed_mps[0]..=self.speed_mps[1]).contains(&h.speed_mps)
+            && (self.depth_m[0]..=self.depth_m[1]).contains(&h.depth_m)
+    }
+
+    /// `h` brought within the limits; a non-finite field takes `fallback`'s value.
+    /// (`max`/`min` rather than `clamp`: never a panic, even on bad limits.)
+    pub fn clamp(&self, h: &Helm, fallback: &Helm) -> Helm {
+        let pick = |v: f32, f: f32| if v.is_finite() { v } else { f };
+        let heading = pick(h.heading_rad, fallback.heading_rad);
+        let speed = pick(h.speed_mps, 0.0);
+        let depth = pick(h.depth_m, fallback.depth_m);
+        Helm {
+            heading_rad: wrap_heading_rad(heading),
+            speed_mps: speed.max(self.speed_mps[0]).min(self.speed_mps[1]),
+            depth_m: depth.max(self.depth_m[0]).min(self.depth_m[1]),
+        }
+    }
+}
+
+/// Why the firmware refused a plan its planner reported found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanRejected {
+    Empty,
+    /// The plan does not start at the state the search started from.
+    WrongStart,
+    /// A state or set-point is not finite, or a set-point is outside the helm limits.
+    OutOfLimits {
+        step: usize,
+    },
+    /// The search's DFA state is not a state of the mission's DFA.
+    BadDfaState,
+    /// The core verifier refused it.
+    Verify(VerifyError),
+}
+
+fn finite_state(s: &VehicleState) -> bool {
+    [s.t_s, s.x_m, s.y_m, s.depth_m, s.heading_rad, s.speed_mps]
+        .iter()
+        .all(|v| v.is_finite())
+}
+
+/// The firmware's acceptance of a plan from any [`MissionPlanner`]: a plan is followed
+/// only when this holds. The core planner verifies its own plans too; this gate makes
+/// it a property of the firmware, not of one planner.
+pub fn accept_plan<M: MissionModel + ?Sized>(
+    mission: &M,
+    plan: &[PlanPoint],
+    start: &VehicleState,
+    dfa_before: StateId,
+) -> Result<(), PlanRejected> {
+    let first = plan.first().ok_or(PlanRejected::Empty)?;
+    if first.state != *start {
+        return Err(PlanRejected::WrongStart);
+    }
+    let limits = mission.helm_limits().unwrap_or(HelmLimits::ANY);
+    if let Some(step) = plan
+        .iter()
+        .position(|p| !finite_state(&p.state) || !limits.contains(&p.helm))
+    {
+        return Err(PlanRejected::OutOfLimits { step });
+    }
+    mission.verify_plan(plan, start, dfa_before)
 }
 
 /// A decoded mission: the tables and, for a full mission, every section the planner
@@ -102,6 +217,46 @@ impl MissionModel for Mission<'_> {
             .as_ref()
             .map_or(0, |m| m.world.label(s.x_m, s.y_m, s.depth_m))
     }
+    fn helm_limits(&self) -> Option<HelmLimits> {
+        self.full.as_ref().map(|m| HelmLimits {
+            speed_mps: [0.0, m.vehicle.max_speed_mps],
+            depth_m: m.world.bounds().depth_m,
+        })
+    }
+    /// A spec-only file (link tests under `accept_spec_only` only; a vehicle refuses
+    /// it) has no world to verify against: only [`accept_plan`]'s own checks apply.
+    fn verify_plan(
+        &self,
+        plan: &[PlanPoint],
+        start: &VehicleState,
+        dfa_before: StateId,
+    ) -> Result<(), PlanRejected> {
+        let Some(full) = &self.full else {
+            return Ok(());
+        };
+        let dfa = self
+            .tables
+            .dfa
+            .with_initial(dfa_before)
+            .ok_or(PlanRejected::BadDfaState)?;
+        // As the vehicle planner searched: the vehicle's start is the search's start.
+        let mut params = full.vehicle;
+        params.start = *start;
+        let env = WorldEnv {
+            world: &full.world,
+            params: &params,
+            max_current_mps: full.planner.max_current_mps,
+        };
+        verify(
+            &env,
+            &dfa,
+            &params,
+            start,
+            plan,
+            full.planner.reach_radius_m,
+        )
+        .map_err(PlanRejected::Verify)
+    }
 }
 
 /// The process's side of the link, as the loop body needs it.
@@ -135,6 +290,8 @@ pub struct Settings {
     pub status_period_s: f64,
     /// Accept tables holding only a DFA (link tests); a vehicle needs a full mission.
     pub accept_spec_only: bool,
+    /// Navigation messages read per cycle at most (the subscriber buffer's size).
+    pub max_nav_per_cycle: usize,
     pub follow: FollowSettings,
 }
 
@@ -149,6 +306,7 @@ impl Default for Settings {
             retry_s: 30.0,
             status_period_s: 0.1,
             accept_spec_only: false,
+            max_nav_per_cycle: 64,
             follow: FollowSettings::default(),
         }
     }
@@ -255,6 +413,15 @@ pub struct Firmware {
     /// Sequence number of the navigation message still owed a helm answer.
     owed: Option<u64>,
     searching: bool,
+    /// Where and in which DFA state the running search started (what its plan is
+    /// checked against).
+    search_start: VehicleState,
+    search_dfa_before: StateId,
+    /// Plans the planner reported found that [`accept_plan`] refused.
+    plans_rejected: u32,
+    last_rejection: Option<PlanRejected>,
+    /// Navigation messages ignored as duplicated or out of order.
+    navs_ignored: u32,
     attempt: u32,
     /// Plan search failures since the last success.
     failures: u32,
@@ -289,6 +456,11 @@ impl Firmware {
             nav_wall_s: 0.0,
             owed: None,
             searching: false,
+            search_start: VehicleState::default(),
+            search_dfa_before: 0,
+            plans_rejected: 0,
+            last_rejection: None,
+            navs_ignored: 0,
             attempt: 0,
             failures: 0,
             retry_at_s: 0.0,
@@ -317,6 +489,18 @@ impl Firmware {
     }
     pub fn mission_id(&self) -> u32 {
         self.mission_id
+    }
+    /// Plans refused by [`accept_plan`], and the last reason.
+    pub fn plans_rejected(&self) -> (u32, Option<PlanRejected>) {
+        (self.plans_rejected, self.last_rejection)
+    }
+    /// Navigation messages ignored as duplicated or out of order.
+    pub fn navs_ignored(&self) -> u32 {
+        self.navs_ignored
+    }
+    /// Steps of the plan being followed (0 when none is accepted).
+    pub fn plan_len(&self) -> usize {
+        self.plan_len
     }
 
     /// Restores the checkpoint into `storage`; returns whether a mission was resumed.
@@ -511,6 +695,15 @@ impl Firmware {
                 return;
             }
         };
+        // Duplicated, or delivered after a newer one: the newer one already counted.
+        // After a silence, a lower `seq` is a restarted sender and is used.
+        if let Some(p) = self.nav
+            && nav.seq <= p.seq
+            && wall_s - self.nav_wall_s <= self.settings.stale_wall_s
+        {
+            self.navs_ignored = self.navs_ignored.saturating_add(1);
+            return;
+        }
         let gap = self.nav.map(|p| nav.state.t_s - p.state.t_s);
         let was_stale = self.mode == Mode::Safe && self.last_error == StatusError::StaleNav;
         self.nav = Some(nav);
@@ -559,7 +752,7 @@ impl Firmware {
     }
 
     /// Follows the plan from `nav`; `None` after starting a re-plan instead.
-    fn follow_plan<P: PlanView + ?Sized>(&mut self, plan: &P, nav: &Nav) -> Option<Helm> {
+    fn follow_plan(&mut self, plan: &[PlanPoint], nav: &Nav) -> Option<Helm> {
         let Some(f) = follow(plan, self.step_index, &nav.state, &self.settings.follow) else {
             self.replan(StatusError::None);
             return None;
@@ -568,8 +761,8 @@ impl Firmware {
         self.cross_track_m = f.cross_track_m;
         // The plan is still valid while it expects the DFA state we are in about here.
         let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
-            .filter_map(|i| plan.point(i))
-            .any(|p: PlanPoint| p.dfa_state == self.dfa_state);
+            .filter_map(|i| plan.get(i))
+            .any(|p| p.dfa_state == self.dfa_state);
         // Running off the end before the spec holds: the actual track missed an area.
         if f.cross_track_m > self.settings.replan_cross_track_m || !expected || f.at_end {
             self.replan(StatusError::None);
@@ -579,7 +772,12 @@ impl Firmware {
     }
 
     /// Plans, follows and answers the owed navigation message.
-    fn drive<P: MissionPlanner + ?Sized>(&mut self, planner: Option<&mut P>, io: &mut dyn Io) {
+    fn drive<M: MissionModel, P: MissionPlanner + ?Sized>(
+        &mut self,
+        mission: Option<&M>,
+        planner: Option<&mut P>,
+        io: &mut dyn Io,
+    ) {
         let wall = io.wall_s();
         // Stale navigation: silence we are not the cause of.
         if self.owed.is_none()
@@ -607,6 +805,8 @@ impl Firmware {
             if self.mode == Mode::Planning {
                 if !self.searching && self.owed.is_some() {
                     planner.begin(&nav.state, self.dfa_before, self.attempt);
+                    self.search_start = nav.state;
+                    self.search_dfa_before = self.dfa_before;
                     self.attempt = self.attempt.saturating_add(1);
                     self.searching = true;
                 }
@@ -615,21 +815,33 @@ impl Firmware {
                         PlanProgress::Working => return,
                         PlanProgress::Found => {
                             self.searching = false;
-                            self.failures = 0;
-                            self.plan_len = planner.plan().len();
-                            self.step_index = 0;
-                            self.set_mode(Mode::Executing);
-                            // A plan that fails at once is followed next message.
-                            answer = self.follow_plan(planner.plan(), &nav);
+                            let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
+                                accept_plan(
+                                    m,
+                                    planner.plan(),
+                                    &self.search_start,
+                                    self.search_dfa_before,
+                                )
+                            });
+                            match verdict {
+                                Ok(()) => {
+                                    self.failures = 0;
+                                    self.plan_len = planner.plan().len();
+                                    self.step_index = 0;
+                                    self.set_mode(Mode::Executing);
+                                    // A plan that fails at once is followed next message.
+                                    answer = self.follow_plan(planner.plan(), &nav);
+                                }
+                                Err(e) => {
+                                    self.plans_rejected = self.plans_rejected.saturating_add(1);
+                                    self.last_rejection = Some(e);
+                                    self.search_failed(&nav);
+                                }
+                            }
                         }
                         PlanProgress::Failed => {
                             self.searching = false;
-                            self.failures = self.failures.saturating_add(1);
-                            if self.failures >= self.settings.plan_attempts {
-                                self.last_error = StatusError::NoPlan;
-                                self.retry_at_s = nav.state.t_s + self.settings.retry_s;
-                                self.set_mode(Mode::Safe);
-                            }
+                            self.search_failed(&nav);
                         }
                     }
                 }
@@ -643,6 +855,8 @@ impl Firmware {
             Some(h) => (h, HelmMode::Mission),
             None => (self.hold, HelmMode::Safe),
         };
+        let limits = mission.and_then(|m| m.helm_limits());
+        let helm = limits.unwrap_or(HelmLimits::ANY).clamp(&helm, &self.hold);
         self.helm_seq += 1;
         io.send_helm(&HelmMsg::new(
             self.helm_seq,
@@ -652,6 +866,17 @@ impl Firmware {
             mode,
         ));
         self.publish_status(io, true);
+    }
+
+    /// A search ended without a plan to follow.
+    fn search_failed(&mut self, nav: &Nav) {
+        self.plan_len = 0;
+        self.failures = self.failures.saturating_add(1);
+        if self.failures >= self.settings.plan_attempts {
+            self.last_error = StatusError::NoPlan;
+            self.retry_at_s = nav.state.t_s + self.settings.retry_s;
+            self.set_mode(Mode::Safe);
+        }
     }
 
     fn publish_status(&mut self, io: &mut dyn Io, force: bool) {
@@ -715,13 +940,15 @@ pub fn cycle<M: MissionModel, P: MissionPlanner + ?Sized>(
         return outcome;
     }
     let wall = io.wall_s();
-    while let Some(m) = io.recv_nav() {
+    // Bounded: a flooding peer cannot keep the loop from planning and answering.
+    for _ in 0..fw.settings.max_nav_per_cycle {
+        let Some(m) = io.recv_nav() else { break };
         fw.on_nav(mission, &m, wall);
     }
     // Persist DFA progress before any status reports it: a crash right after the
     // report must not lose it.
     fw.save();
-    fw.drive(planner, io);
+    fw.drive(mission, planner, io);
     fw.publish_status(io, false);
     fw.save();
     outcome
@@ -774,10 +1001,11 @@ mod tests {
         start: Option<VehicleState>,
         plan: Vec<PlanPoint>,
         searches: u32,
+        /// Moves the plan north by this much (a bogus plan).
+        shift_m: f32,
     }
 
     impl MissionPlanner for StraightEast {
-        type Plan = [PlanPoint];
         fn begin(&mut self, start: &VehicleState, _: StateId, _: u32) {
             self.start = Some(*start);
         }
@@ -796,11 +1024,12 @@ mod tests {
                 .map(|i| PlanPoint {
                     state: VehicleState {
                         x_m: s.x_m + 1.5 * i as f32,
+                        y_m: s.y_m + self.shift_m,
                         t_s: s.t_s + i as f32,
                         ..s
                     },
                     helm,
-                    dfa_state: 0,
+                    ..PlanPoint::default()
                 })
                 .collect();
             PlanProgress::Found
@@ -865,6 +1094,7 @@ mod tests {
                     start: None,
                     plan: Vec::new(),
                     searches: 0,
+                    shift_m: 0.0,
                 },
                 vehicle: VehicleState {
                     x_m: 0.0,
@@ -1053,6 +1283,79 @@ mod tests {
         assert_eq!(e.section, Section::World);
         assert_eq!(e.kind, auvplan_core::DecodeErrorKind::MissingSection);
         assert_eq!(fw.mode(), Mode::Idle);
+    }
+
+    #[test]
+    fn set_points_are_clamped_to_the_limits() {
+        let l = HelmLimits {
+            speed_mps: [0.0, 2.5],
+            depth_m: [0.0, 200.0],
+        };
+        let hold = Helm {
+            heading_rad: 1.0,
+            speed_mps: 0.0,
+            depth_m: 30.0,
+        };
+        let wild = Helm {
+            heading_rad: -0.5,
+            speed_mps: 9.0,
+            depth_m: 900.0,
+        };
+        let c = l.clamp(&wild, &hold);
+        assert!(l.contains(&c), "{c:?}");
+        assert_eq!((c.speed_mps, c.depth_m), (2.5, 200.0));
+        assert!((c.heading_rad - (core::f32::consts::TAU - 0.5)).abs() < 1e-5);
+        let nan = Helm {
+            heading_rad: f32::NAN,
+            speed_mps: f32::NAN,
+            depth_m: f32::INFINITY,
+        };
+        let c = l.clamp(&nan, &hold);
+        assert_eq!((c.heading_rad, c.speed_mps, c.depth_m), (1.0, 0.0, 30.0));
+        let astern = Helm {
+            speed_mps: -3.0,
+            depth_m: -10.0,
+            ..hold
+        };
+        let c = l.clamp(&astern, &hold);
+        assert_eq!((c.speed_mps, c.depth_m), (0.0, 0.0));
+    }
+
+    #[test]
+    fn duplicated_and_late_navigation_is_ignored() {
+        let mut r = Rig::new();
+        for _ in 0..10 {
+            r.step();
+        }
+        let (dfa, replans, answered) = (r.fw.dfa_state(), r.fw.replans(), r.io.helms.len());
+        let old = NavMsg::new(r.seq - 3, &r.vehicle, None);
+        let dup = NavMsg::new(r.seq, &r.vehicle, None);
+        r.io.navs.extend([old, dup]);
+        r.cycle();
+        assert_eq!(r.io.helms.len(), answered, "neither is answered");
+        assert_eq!((r.fw.dfa_state(), r.fw.replans()), (dfa, replans));
+        assert_eq!(r.fw.navs_ignored(), 2);
+        // After a silence a lower sequence number is a restarted sender.
+        r.io.wall += 3.0;
+        r.cycle();
+        assert_eq!(r.fw.mode(), Mode::Safe);
+        r.io.navs.push_back(NavMsg::new(1, &r.vehicle, None));
+        r.cycle();
+        assert_eq!(r.io.helms.last().unwrap().nav_seq, 1);
+    }
+
+    #[test]
+    fn a_refused_plan_is_never_followed() {
+        let mut r = Rig::new();
+        // Shifted plans no longer start where the search started.
+        r.planner.shift_m = 30.0;
+        for _ in 0..5 {
+            let h = r.step().unwrap().validate().unwrap();
+            assert_eq!(h.mode, HelmMode::Safe);
+        }
+        assert_eq!(r.fw.mode(), Mode::Safe);
+        assert_eq!(r.fw.last_error(), StatusError::NoPlan);
+        assert_eq!(r.fw.plans_rejected(), (3, Some(PlanRejected::WrongStart)));
     }
 
     #[test]

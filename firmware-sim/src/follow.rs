@@ -7,17 +7,12 @@
 //! only moves forward, searched in a window around the last index, so a track that
 //! crosses itself is never mistaken for a later part.
 
-use auvplan_core::dfa::StateId;
 use auvplan_core::vehicle::{Helm, VehicleState};
 
-/// One propagation step of a plan: the state reached and the set-point that led there.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlanPoint {
-    pub state: VehicleState,
-    pub helm: Helm,
-    /// DFA state after this step's label.
-    pub dfa_state: StateId,
-}
+/// One propagation step of a plan: the state reached, the set-point that led there,
+/// its label, DFA state and band flag. It is the core planner's own step type, so the
+/// firmware can hand the plan it follows to the core verifier unchanged.
+pub type PlanPoint = auvplan_core::planner::PlanStep;
 
 /// Read access to a plan, whatever storage the planner keeps it in.
 pub trait PlanView {
@@ -172,7 +167,7 @@ mod tests {
                     speed_mps: 1.5,
                     depth_m: 20.0,
                 },
-                dfa_state: 0,
+                ..PlanPoint::default()
             })
             .collect()
     }

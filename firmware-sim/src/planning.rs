@@ -218,11 +218,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         let found = p.plan().ok_or(status)?;
         let mut len = 0;
         for (d, s) in plan.iter_mut().zip(found.steps) {
-            *d = PlanPoint {
-                state: s.state,
-                helm: s.helm,
-                dfa_state: s.dfa_state,
-            };
+            *d = *s;
             len += 1;
         }
         *plan_len = len;
@@ -231,8 +227,6 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
 }
 
 impl MissionPlanner for VehiclePlanner<'_, '_> {
-    type Plan = [PlanPoint];
-
     fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32) {
         self.start = Some((*start, dfa_before, attempt));
     }
