@@ -1,0 +1,802 @@
+//! Fault injection on the vehicle link, in process and deterministic (seeded): the
+//! firmware's `cycle` with the real `VehiclePlanner` flies the starter mission with a
+//! simulated vehicle (the core vehicle model through the mission's world) behind an
+//! `Io` that drops, duplicates, reorders, delays, teleports, floods and corrupts.
+//!
+//! Every run checks, every cycle:
+//! - the firmware's DFA state is the DFA run over the navigation it should have used
+//!   (valid messages in sequence order, per the rules in the firmware's module docs),
+//!   and its distance to acceptance never grows;
+//! - every helm set-point validates, is within the vehicle's limits (speed in
+//!   `[0, max_speed]`, depth within the world's depth range, heading in `[0, 2pi)`),
+//!   answers a newer navigation message than the one before, and is a mission
+//!   set-point only while executing;
+//! - every true vehicle state is valid in the world (bounds, altitude band after the
+//!   launch dive, obstacles);
+//! - when the firmware reports done, the spec holds on the true flown trace.
+
+use std::collections::VecDeque;
+use std::sync::OnceLock;
+
+use auvplan::mission::Mission as MissionFile;
+use auvplan_core::dfa::{Dfa, StateId};
+use auvplan_core::link::{
+    Ack, Command, HelmMode, HelmMsg, Mode, NavMsg, StatusError, StatusMsg, UploadAck,
+    UploadRequest, mission_id,
+};
+use auvplan_core::planner::{Env, WorldEnv};
+use auvplan_core::tables::crc32;
+use auvplan_core::vehicle::{Helm, VehicleState, propagate};
+use auvplan_firmware_sim::firmware::{
+    Buffers, Cycle, Firmware, Io, Mission, MissionPlanner, PlanProgress, PlanRejected, Settings,
+    cycle,
+};
+use auvplan_firmware_sim::follow::PlanPoint;
+use auvplan_firmware_sim::planning::{PlannerMemory, VehiclePlanner};
+
+const STARTER: &str = include_str!("../../missions/starter.toml");
+/// The transport's subscriber buffer (`transport::SUBSCRIBER_BUFFER`): oldest dropped.
+const QUEUE: usize = 64;
+/// Wall clock per cycle, s (lock-step: far faster than real time).
+const WALL_PER_CYCLE_S: f64 = 0.01;
+const MAX_STEPS: u64 = 6000;
+
+fn build(spec: Option<&str>) -> Vec<u8> {
+    let mut m: MissionFile = toml::from_str(STARTER).unwrap();
+    if let Some(s) = spec {
+        m.spec = s.to_string();
+    }
+    auvplan::plan::build_tables(&m, None).unwrap().bytes
+}
+
+fn starter() -> &'static [u8] {
+    static T: OnceLock<Vec<u8>> = OnceLock::new();
+    T.get_or_init(|| build(None))
+}
+
+/// The starter's world with a shorter spec: a different mission to re-task to.
+fn reef_only() -> &'static [u8] {
+    static T: OnceLock<Vec<u8>> = OnceLock::new();
+    T.get_or_init(|| build(Some("F reef")))
+}
+
+/// xorshift64*: deterministic faults.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn chance(&mut self, p: f64) -> bool {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64 <= p
+    }
+}
+
+/// The link as the firmware sees it, with the faults the test injects.
+struct FaultIo {
+    wall: f64,
+    queue: VecDeque<NavMsg>,
+    cap: usize,
+    /// What `recv_nav` returned this cycle, in order.
+    read: Vec<NavMsg>,
+    helms: Vec<HelmMsg>,
+    statuses: Vec<StatusMsg>,
+    request: Option<(UploadRequest, Vec<u8>)>,
+    acks: Vec<UploadAck>,
+}
+
+impl FaultIo {
+    fn deliver(&mut self, m: NavMsg) {
+        if self.queue.len() >= self.cap {
+            self.queue.pop_front();
+        }
+        self.queue.push_back(m);
+    }
+}
+
+impl Io for FaultIo {
+    fn wall_s(&self) -> f64 {
+        self.wall
+    }
+    fn recv_nav(&mut self) -> Option<NavMsg> {
+        let m = self.queue.pop_front()?;
+        self.read.push(m);
+        Some(m)
+    }
+    fn serve_request(&mut self, f: &mut dyn FnMut(&UploadRequest, &[u8]) -> UploadAck) {
+        if let Some((r, p)) = self.request.take() {
+            self.acks.push(f(&r, &p));
+        }
+    }
+    fn send_helm(&mut self, m: &HelmMsg) {
+        self.helms.push(*m);
+    }
+    fn send_status(&mut self, m: &StatusMsg) {
+        self.statuses.push(*m);
+    }
+}
+
+/// What the fault hook gets every step: the true vehicle, and the link to put
+/// navigation (or anything else) on.
+struct Link<'a> {
+    step: u64,
+    state: &'a mut VehicleState,
+    altitude_m: f32,
+    io: &'a mut FaultIo,
+    rng: &'a mut Rng,
+    fw: &'a Firmware,
+    /// Messages held back by the hook (delays, reordering).
+    held: &'a mut Vec<NavMsg>,
+}
+
+impl Link<'_> {
+    /// The message the vehicle sends now (sequence number = step + 1).
+    fn nav(&self) -> NavMsg {
+        NavMsg::new(self.step + 1, self.state, Some(self.altitude_m))
+    }
+    fn send(&mut self, m: NavMsg) {
+        self.io.deliver(m);
+    }
+    fn send_now(&mut self) {
+        let m = self.nav();
+        self.send(m);
+    }
+}
+
+/// Planner faults, around the real planner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PlannerFault {
+    None,
+    /// Every plan's set-points ask for twice the vehicle's top speed.
+    TooFast,
+    /// Every plan is moved, from step 20, onto a point (inside an obstacle).
+    Through([f32; 3]),
+    /// Searches after the first fail while the vehicle clock is before `until_s`.
+    FailReplans {
+        until_s: f32,
+    },
+}
+
+struct Planner<'m, 't> {
+    inner: VehiclePlanner<'m, 't>,
+    fault: PlannerFault,
+    max_speed_mps: f32,
+    searches: u32,
+    start_t_s: f32,
+    tampered: Vec<PlanPoint>,
+}
+
+impl MissionPlanner for Planner<'_, '_> {
+    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32) {
+        self.start_t_s = start.t_s;
+        self.inner.begin(start, dfa_before, attempt);
+    }
+    fn step(&mut self, budget: u32) -> PlanProgress {
+        self.searches += 1;
+        if let PlannerFault::FailReplans { until_s } = self.fault
+            && self.searches > 1
+            && self.start_t_s < until_s
+        {
+            return PlanProgress::Failed;
+        }
+        let r = self.inner.step(budget);
+        if r == PlanProgress::Found {
+            self.tampered = self.inner.plan().to_vec();
+            match self.fault {
+                PlannerFault::TooFast => {
+                    for p in &mut self.tampered {
+                        p.helm.speed_mps = 2.0 * self.max_speed_mps;
+                    }
+                }
+                PlannerFault::Through([x, y, d]) => {
+                    for p in self.tampered.iter_mut().skip(20) {
+                        (p.state.x_m, p.state.y_m, p.state.depth_m) = (x, y, d);
+                    }
+                }
+                _ => {}
+            }
+        }
+        r
+    }
+    fn plan(&self) -> &[PlanPoint] {
+        match self.fault {
+            PlannerFault::TooFast | PlannerFault::Through(_) => &self.tampered,
+            _ => self.inner.plan(),
+        }
+    }
+}
+
+/// The documented navigation rule, as the test's oracle of the DFA state.
+struct Oracle {
+    last: Option<(u64, f64)>,
+    z: Option<StateId>,
+    stale_wall_s: f64,
+}
+
+impl Oracle {
+    fn read(
+        &mut self,
+        dfa: &Dfa<'_>,
+        world: &auvplan_core::world::World<'_>,
+        m: &NavMsg,
+        wall: f64,
+    ) {
+        let Ok(n) = m.validate() else { return };
+        if let Some((seq, w)) = self.last
+            && n.seq <= seq
+            && wall - w <= self.stale_wall_s
+        {
+            return;
+        }
+        self.last = Some((n.seq, wall));
+        let from = self.z.unwrap_or(dfa.initial());
+        if self.z.is_some_and(|z| dfa.is_accepting(z)) {
+            return;
+        }
+        let s = n.state;
+        self.z = Some(
+            dfa.step(from, world.label(s.x_m, s.y_m, s.depth_m))
+                .unwrap(),
+        );
+    }
+}
+
+#[derive(Debug, Default)]
+struct Outcome {
+    done_at: Option<u64>,
+    mode: Option<Mode>,
+    last_error: Option<StatusError>,
+    replans: u32,
+    plans_rejected: (u32, Option<PlanRejected>),
+    navs_ignored: u32,
+    max_reads: usize,
+    helms: usize,
+    mission_helms: usize,
+    /// The spec holds on the true trace (of the mission running at the end).
+    true_accepting: bool,
+    acks: Vec<(u64, Ack)>,
+    missions: Vec<u32>,
+    /// (step, mode) whenever the mode changed.
+    modes: Vec<(u64, Mode)>,
+    steps: u64,
+}
+
+struct Case {
+    settings: Settings,
+    fault: PlannerFault,
+    steps: u64,
+    cap: usize,
+    seed: u64,
+    /// Stop once the mission is done (and has been done for this many steps).
+    stop_after_done: Option<u64>,
+}
+
+impl Default for Case {
+    fn default() -> Self {
+        Case {
+            settings: Settings::default(),
+            fault: PlannerFault::None,
+            steps: MAX_STEPS,
+            cap: QUEUE,
+            seed: 7,
+            stop_after_done: Some(5),
+        }
+    }
+}
+
+fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
+    let tables = starter();
+    let mut bufs = Buffers::new(tables.len().max(reef_only().len()) + 1024);
+    let mut mem = PlannerMemory::new();
+    let mut fw = Firmware::new(case.settings, None);
+    let mut io = FaultIo {
+        wall: 0.0,
+        queue: VecDeque::new(),
+        cap: case.cap,
+        read: Vec::new(),
+        helms: Vec::new(),
+        statuses: Vec::new(),
+        request: Some((UploadRequest::new(Command::Upload, tables), tables.to_vec())),
+        acks: Vec::new(),
+    };
+    let c = cycle::<Mission, VehiclePlanner>(&mut fw, None, None, &mut bufs.staging, &mut io);
+    assert_eq!(c, Cycle::NewMission);
+    assert!(matches!(
+        io.acks.pop().unwrap().validate(),
+        Ok(Ack::Accepted { .. })
+    ));
+    bufs.promote();
+
+    let mut rng = Rng(case.seed);
+    let mut out = Outcome::default();
+    let mut held = Vec::new();
+    let mut state: Option<VehicleState> = None;
+    let mut helm: Option<Helm> = None;
+    let mut last_answer = 0u64;
+    let mut band = false;
+    let mut step = 0u64;
+    'missions: loop {
+        {
+            let Buffers { active, staging } = &mut bufs;
+            let mission = Mission::decode(active.bytes(), false).unwrap();
+            fw.start_mission(&mission, mission_id(active.bytes()));
+            out.missions.push(fw.mission_id());
+            let full = mission.full.unwrap();
+            let (world, params) = (full.world, full.vehicle);
+            let dfa = mission.tables.dfa;
+            let env = WorldEnv {
+                world: &world,
+                params: &params,
+                max_current_mps: full.planner.max_current_mps,
+            };
+            let depth_range = world.bounds().depth_m;
+            let mut planner = Planner {
+                inner: VehiclePlanner::new(&mut mem, &mission).unwrap(),
+                fault: case.fault,
+                max_speed_mps: params.max_speed_mps,
+                searches: 0,
+                start_t_s: 0.0,
+                tampered: Vec::new(),
+            };
+            let mut oracle = Oracle {
+                last: None,
+                z: None,
+                stale_wall_s: case.settings.stale_wall_s,
+            };
+            // The firmware keeps its last navigation across a re-task.
+            if fw.mode() != Mode::Idle && step > 0 {
+                oracle.last = Some((last_answer, io.wall));
+            }
+            let mut true_z: Option<StateId> = None;
+            let mut best_distance = u16::MAX;
+            let mut s = *state.get_or_insert(params.start);
+            let mut h = *helm.get_or_insert(Helm {
+                heading_rad: s.heading_rad,
+                speed_mps: 0.0,
+                depth_m: s.depth_m,
+            });
+            loop {
+                if step >= case.steps {
+                    break 'missions;
+                }
+                if let (Some(d), Some(k)) = (out.done_at, case.stop_after_done)
+                    && step >= d + k
+                {
+                    break 'missions;
+                }
+                // True trace: validity and the DFA.
+                band = band || env.in_band(&s);
+                assert!(env.valid(&s, band), "step {step}: invalid true state {s:?}");
+                let tz = true_z.unwrap_or(dfa.initial());
+                true_z = Some(dfa.step(tz, world.label(s.x_m, s.y_m, s.depth_m)).unwrap());
+
+                io.wall += WALL_PER_CYCLE_S;
+                let altitude_m = world.seafloor_depth_m(s.x_m, s.y_m) - s.depth_m;
+                let mut link = Link {
+                    step,
+                    state: &mut s,
+                    altitude_m,
+                    io: &mut io,
+                    rng: &mut rng,
+                    fw: &fw,
+                    held: &mut held,
+                };
+                hook(&mut link);
+                io.read.clear();
+                io.helms.clear();
+                let c = cycle(
+                    &mut fw,
+                    Some(&mission),
+                    Some(&mut planner),
+                    staging,
+                    &mut io,
+                );
+                out.max_reads = out.max_reads.max(io.read.len());
+                for a in io.acks.drain(..) {
+                    out.acks.push((step, a.validate().unwrap()));
+                }
+                if c == Cycle::NewMission {
+                    state = Some(s);
+                    helm = Some(h);
+                    step += 1;
+                    break;
+                }
+                for m in &io.read {
+                    oracle.read(&dfa, &world, m, io.wall);
+                }
+                if let Some(z) = oracle.z {
+                    assert_eq!(fw.dfa_state(), z, "step {step}: DFA state");
+                    let d = dfa.distance(z).unwrap_or(u16::MAX);
+                    assert!(d <= best_distance, "step {step}: DFA regressed");
+                    best_distance = d;
+                }
+                for m in &io.helms {
+                    let v = m.validate().expect("helm validates");
+                    let g = v.helm;
+                    assert!(
+                        (0.0..=params.max_speed_mps).contains(&g.speed_mps)
+                            && (depth_range[0]..=depth_range[1]).contains(&g.depth_m)
+                            && (0.0..core::f32::consts::TAU).contains(&g.heading_rad),
+                        "step {step}: helm outside the limits {v:?}"
+                    );
+                    assert!(
+                        v.nav_seq > last_answer,
+                        "step {step}: answered {} after {last_answer}",
+                        v.nav_seq
+                    );
+                    assert!(
+                        io.read.iter().any(|r| r.seq == v.nav_seq),
+                        "answers a message read this cycle"
+                    );
+                    last_answer = v.nav_seq;
+                    if v.mode == HelmMode::Mission {
+                        assert_eq!(fw.mode(), Mode::Executing, "step {step}");
+                        out.mission_helms += 1;
+                    }
+                    out.helms += 1;
+                    h = g;
+                }
+                if out.modes.last().map(|m| m.1) != Some(fw.mode()) {
+                    out.modes.push((step, fw.mode()));
+                }
+                if fw.mode() == Mode::Done && out.done_at.is_none() {
+                    out.done_at = Some(step);
+                    assert!(
+                        true_z.is_some_and(|z| dfa.is_accepting(z)),
+                        "done, but the true trace does not satisfy the spec"
+                    );
+                }
+                let mut next = s;
+                propagate(&params, &world, &s, &h, &mut next);
+                s = next;
+                step += 1;
+                out.true_accepting = true_z.is_some_and(|z| dfa.is_accepting(z));
+            }
+        }
+        bufs.promote();
+    }
+    out.mode = Some(fw.mode());
+    out.last_error = Some(fw.last_error());
+    out.replans = fw.replans();
+    out.plans_rejected = fw.plans_rejected();
+    out.navs_ignored = fw.navs_ignored();
+    out.steps = step;
+    out
+}
+
+/// At `at`, moves the vehicle back to where it was 150 steps before (a valid state,
+/// far behind on the plan), keeping the clock: a navigation fix.
+fn teleport(l: &mut Link, track: &mut Vec<VehicleState>, at: u64) {
+    track.push(*l.state);
+    if l.step == at {
+        let back = track[track.len() - 151];
+        let t_s = l.state.t_s;
+        *l.state = VehicleState { t_s, ..back };
+    }
+}
+
+fn send_now(l: &mut Link) {
+    l.send_now();
+}
+
+/// The fault-free run every other case is compared with.
+#[test]
+fn baseline_completes() {
+    let o = fly(Case::default(), send_now);
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    assert_eq!(o.navs_ignored, 0);
+    assert_eq!(o.plans_rejected.0, 0);
+    assert_eq!(o.max_reads, 1);
+}
+
+#[test]
+fn dropped_navigation_random_and_burst() {
+    // 30% of messages lost at random.
+    let o = fly(Case::default(), |l| {
+        if !l.rng.chance(0.3) {
+            l.send_now();
+        }
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    // A burst: 40 s of vehicle time (and 3 s of wall clock) lost mid-mission.
+    let o = fly(Case::default(), |l| {
+        if (300..340).contains(&l.step) {
+            l.io.wall += 0.075;
+        } else {
+            l.send_now();
+        }
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    assert!(
+        o.modes.iter().any(|&(s, m)| m == Mode::Safe && s >= 300),
+        "the silence made navigation stale: {:?}",
+        o.modes
+    );
+    assert!(o.replans >= 1, "re-planned after the gap");
+}
+
+#[test]
+fn duplicated_navigation_is_used_once() {
+    let o = fly(Case::default(), |l| {
+        let m = l.nav();
+        l.send(m);
+        // Twice in the same cycle, and again a cycle later.
+        if l.rng.chance(0.3) {
+            l.send(m);
+        }
+        if let Some(old) = l.held.pop() {
+            l.send(old);
+        }
+        if l.rng.chance(0.3) {
+            l.held.push(m);
+        }
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.navs_ignored > 100, "{}", o.navs_ignored);
+    assert_eq!(o.replans, 0, "a duplicate is no clock jump");
+}
+
+#[test]
+fn reordered_navigation_older_after_newer_is_ignored() {
+    // Pairs swapped: message n+1 arrives before n, in separate cycles.
+    let o = fly(Case::default(), |l| {
+        let m = l.nav();
+        if let Some(old) = l.held.pop() {
+            l.send(m);
+            l.send(old);
+        } else if l.step % 7 == 3 {
+            l.held.push(m);
+        } else {
+            l.send(m);
+        }
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    assert!(o.navs_ignored > 50, "{}", o.navs_ignored);
+    assert_eq!(o.replans, 0, "an old message is not the clock going back");
+    assert_ne!(o.last_error, Some(StatusError::StaleNav));
+}
+
+#[test]
+fn delayed_navigation() {
+    // Every message 3 cycles late, in order; and a 25 s backlog delivered at once.
+    let o = fly(Case::default(), |l| {
+        let m = l.nav();
+        l.held.insert(0, m);
+        let backlog = (500..525).contains(&l.step);
+        while l.held.len() > if backlog { 30 } else { 3 } {
+            let old = l.held.pop().unwrap();
+            l.send(old);
+        }
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    assert!(
+        o.max_reads >= 20,
+        "the backlog came in one cycle: {}",
+        o.max_reads
+    );
+}
+
+#[test]
+fn a_position_teleport_and_a_clock_jump_replan() {
+    let mut track = Vec::new();
+    let o = fly(Case::default(), |l| {
+        teleport(l, &mut track, 400);
+        l.send_now();
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.replans >= 1, "re-planned after the teleport");
+    let o = fly(Case::default(), |l| {
+        if l.step == 400 {
+            l.state.t_s += 60.0;
+        }
+        l.send_now();
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.replans >= 1, "re-planned after the clock jump");
+}
+
+/// Each cycle: 60 invalid messages, 30 stale copies and the genuine one, into the
+/// transport's bounded buffer; then an unbounded queue, which the firmware drains at
+/// its per-cycle limit.
+#[test]
+fn a_flooding_peer_cannot_stall_the_loop() {
+    let o = fly(Case::default(), |l| {
+        let m = l.nav();
+        for k in 0..90u64 {
+            let mut g = m;
+            if k < 60 {
+                // Garbage: random bits, made invalid for sure by one field.
+                g.seq = l.rng.next();
+                g.x_m = f32::from_bits(l.rng.next() as u32);
+                g.y_m = f32::from_bits(l.rng.next() as u32);
+                g.heading_rad = f32::from_bits(l.rng.next() as u32);
+                match k % 3 {
+                    0 => g.depth_m = f32::NAN,
+                    1 => g.altitude_valid = 2 + (l.rng.next() as u32 >> 1),
+                    _ => g.speed_mps = 1.0e9,
+                }
+            } else {
+                g.seq = m.seq.saturating_sub(1 + k % 7);
+                g.x_m += 50.0;
+            }
+            l.send(g);
+        }
+        l.send(m);
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.max_reads <= QUEUE);
+
+    let limit = Settings::default().max_nav_per_cycle;
+    let o = fly(
+        Case {
+            cap: usize::MAX,
+            steps: 300,
+            stop_after_done: None,
+            ..Case::default()
+        },
+        |l| {
+            let m = l.nav();
+            if (100..120).contains(&l.step) {
+                for _ in 0..100 {
+                    let mut g = m;
+                    g.t_s = f32::NAN;
+                    l.send(g);
+                }
+            }
+            l.send(m);
+        },
+    );
+    assert_eq!(o.max_reads, limit, "bounded work per cycle");
+    assert!(o.helms > 200, "kept cycling: {} helms", o.helms);
+}
+
+/// A valid upload mid-mission is refused as busy; a re-task replaces the mission; a
+/// corrupted re-task is refused naming the section, and the running mission goes on.
+#[test]
+fn uploads_mid_mission() {
+    let tables = starter();
+    let mut corrupt = tables.to_vec();
+    // A byte in the middle changed and the CRC fixed: the structure must catch it.
+    let mut expect = None;
+    for i in (tables.len() / 2..tables.len() - 4).step_by(97) {
+        let mut b = tables.to_vec();
+        b[i] ^= 0x5a;
+        let n = b.len() - 4;
+        let crc = crc32(&b[..n]);
+        b[n..].copy_from_slice(&crc.to_le_bytes());
+        if let Err(e) = Mission::decode(&b, false).map(|_| ()) {
+            corrupt = b;
+            expect = Some(e);
+            break;
+        }
+    }
+    let expect = expect.expect("some corruption is caught");
+    let flipped = {
+        let mut b = tables.to_vec();
+        b[tables.len() / 3] ^= 1;
+        b
+    };
+    let other = reef_only();
+    let o = fly(
+        Case {
+            stop_after_done: Some(1),
+            ..Case::default()
+        },
+        |l| {
+            let req = |c, b: &[u8]| Some((UploadRequest::new(c, b), b.to_vec()));
+            match l.step {
+                200 => l.io.request = req(Command::Upload, tables),
+                210 => l.io.request = req(Command::Replace, &corrupt),
+                220 => l.io.request = req(Command::Replace, &flipped),
+                230 => assert_eq!(l.fw.mode(), Mode::Executing, "untouched"),
+                400 => l.io.request = req(Command::Replace, other),
+                _ => {}
+            }
+            l.send_now();
+        },
+    );
+    let acks: Vec<_> = o.acks.iter().map(|a| a.1.clone()).collect();
+    assert_eq!(
+        acks[0],
+        Ack::Busy {
+            mode: Mode::Executing
+        }
+    );
+    let Ack::Decode(e) = &acks[1] else {
+        panic!("{acks:?}")
+    };
+    assert_eq!(e.section, expect.section, "the ack names the section");
+    assert_eq!(e.field.as_str(), expect.field);
+    assert_eq!(e.kind, expect.kind);
+    let Ack::Decode(e) = &acks[2] else {
+        panic!("{acks:?}")
+    };
+    assert_eq!(e.section, auvplan_core::Section::Header, "CRC mismatch");
+    assert_eq!(
+        acks[3],
+        Ack::Accepted {
+            mission_id: mission_id(other)
+        }
+    );
+    assert_eq!(o.missions, vec![mission_id(tables), mission_id(other)]);
+    assert!(o.done_at.is_some_and(|d| d > 400), "{o:?}");
+    assert!(o.true_accepting, "the re-tasked spec holds");
+}
+
+/// A planner whose plans ask for twice the top speed: refused before the verifier.
+#[test]
+fn a_plan_outside_the_limits_is_never_executed() {
+    let o = fly(
+        Case {
+            fault: PlannerFault::TooFast,
+            steps: 200,
+            ..Case::default()
+        },
+        send_now,
+    );
+    assert_eq!(o.mission_helms, 0, "never a mission set-point");
+    assert!(o.plans_rejected.0 >= 3, "{:?}", o.plans_rejected);
+    assert!(matches!(
+        o.plans_rejected.1,
+        Some(PlanRejected::OutOfLimits { .. })
+    ));
+    assert!(matches!(o.mode, Some(Mode::Safe | Mode::Planning)));
+    assert_eq!(o.last_error, Some(StatusError::NoPlan));
+    assert!(!o.modes.iter().any(|m| m.1 == Mode::Executing));
+}
+
+/// A planner whose plans go through the pinnacle: the core verifier refuses them.
+#[test]
+fn a_plan_through_an_obstacle_is_never_executed() {
+    let o = fly(
+        Case {
+            fault: PlannerFault::Through([500.0, 520.0, 105.0]),
+            steps: 200,
+            ..Case::default()
+        },
+        send_now,
+    );
+    assert_eq!(o.mission_helms, 0);
+    assert!(matches!(o.plans_rejected.1, Some(PlanRejected::Verify(_))));
+    assert!(!o.modes.iter().any(|m| m.1 == Mode::Executing));
+}
+
+/// Re-plans fail for a while mid-mission (after a teleport): the vehicle holds in its
+/// safe behaviour, within the limits, then re-plans and completes.
+#[test]
+fn a_failed_replan_holds_safe_then_recovers() {
+    let mut track = Vec::new();
+    let o = fly(
+        Case {
+            fault: PlannerFault::FailReplans { until_s: 420.0 },
+            ..Case::default()
+        },
+        |l| {
+            teleport(l, &mut track, 300);
+            l.send_now();
+        },
+    );
+    let safe_at = o
+        .modes
+        .iter()
+        .find(|m| m.1 == Mode::Safe)
+        .map(|m| m.0)
+        .expect("went safe");
+    assert!((300..400).contains(&safe_at), "{:?}", o.modes);
+    assert!(
+        o.modes
+            .iter()
+            .any(|&(s, m)| m == Mode::Executing && s > 420),
+        "executing again after the planner recovered: {:?}",
+        o.modes
+    );
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+}
