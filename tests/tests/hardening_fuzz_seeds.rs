@@ -207,3 +207,198 @@ fn planner_seeds() {
     seed("planner", "smoke", &built.bytes);
     seed("tables_decode", "smoke-mission", &built.bytes);
 }
+
+/// Little-endian field-by-field bytes of the link messages, in declaration order: what
+/// the `#[repr(C)]` structs (no padding) hold in memory on the vehicle, and how the
+/// `link_messages` target reads them back.
+mod link_bytes {
+    use auvplan_core::link::{HelmMsg, NavMsg, StatusMsg, UploadAck, UploadRequest};
+
+    #[derive(Default)]
+    pub struct W(pub Vec<u8>);
+    impl W {
+        fn u32(mut self, v: u32) -> Self {
+            self.0.extend(v.to_le_bytes());
+            self
+        }
+        fn u64(mut self, v: u64) -> Self {
+            self.0.extend(v.to_le_bytes());
+            self
+        }
+        fn f32(mut self, v: f32) -> Self {
+            self.0.extend(v.to_le_bytes());
+            self
+        }
+    }
+
+    pub fn nav(m: &NavMsg) -> Vec<u8> {
+        W::default()
+            .u64(m.seq)
+            .f32(m.t_s)
+            .f32(m.x_m)
+            .f32(m.y_m)
+            .f32(m.depth_m)
+            .f32(m.heading_rad)
+            .f32(m.speed_mps)
+            .f32(m.altitude_m)
+            .u32(m.altitude_valid)
+            .0
+    }
+    pub fn helm(m: &HelmMsg) -> Vec<u8> {
+        W::default()
+            .u64(m.seq)
+            .u64(m.nav_seq)
+            .f32(m.t_s)
+            .f32(m.heading_rad)
+            .f32(m.speed_mps)
+            .f32(m.depth_m)
+            .u32(m.mode)
+            .u32(m.reserved)
+            .0
+    }
+    pub fn status(m: &StatusMsg) -> Vec<u8> {
+        let mut w = W::default().u64(m.seq).f32(m.t_s);
+        for v in [
+            m.mode,
+            m.dfa_state,
+            m.dfa_distance,
+            m.replans,
+            m.plan_steps,
+            m.step_index,
+            m.last_error,
+            m.mission_id,
+            m.uploads_accepted,
+            m.uploads_rejected,
+            m.restarts,
+        ] {
+            w = w.u32(v);
+        }
+        w.f32(m.cross_track_m).f32(m.nav_age_s).0
+    }
+    pub fn request(m: &UploadRequest) -> Vec<u8> {
+        W::default()
+            .u32(m.command)
+            .u32(m.payload_crc)
+            .u64(m.payload_len)
+            .0
+    }
+    pub fn ack(m: &UploadAck) -> Vec<u8> {
+        let mut w = W::default();
+        for v in [m.code, m.detail, m.section, m.index, m.kind, m.field_len] {
+            w = w.u32(v);
+        }
+        for v in m.values {
+            w.0.extend(v.to_le_bytes());
+        }
+        w.0.extend(m.field);
+        w.0
+    }
+}
+
+/// Valid messages of every kind, and some invalid ones (NaN, out of range, unknown
+/// codes, a cut field path), as their in-memory bytes.
+#[test]
+fn link_messages_seeds() {
+    use auvplan_core::link::{
+        Command, HelmMode, HelmMsg, Mode, NavMsg, StatusError, StatusMsg, UploadAck, UploadRequest,
+    };
+    use auvplan_core::vehicle::{Helm, VehicleState};
+    use auvplan_core::{DecodeError, DecodeErrorKind, Section};
+    use std::mem::size_of;
+
+    let s = VehicleState {
+        t_s: 120.5,
+        x_m: 410.0,
+        y_m: -35.25,
+        depth_m: 42.0,
+        heading_rad: -0.75,
+        speed_mps: 1.5,
+    };
+    let nav = NavMsg::new(17, &s, Some(18.0));
+    assert!(nav.validate().is_ok());
+    let nav_bad = NavMsg {
+        depth_m: f32::NAN,
+        altitude_valid: 3,
+        ..nav
+    };
+    assert!(nav_bad.validate().is_err());
+    let helm = HelmMsg::new(
+        9,
+        17,
+        120.5,
+        &Helm {
+            heading_rad: 1.25,
+            speed_mps: 1.5,
+            depth_m: 40.0,
+        },
+        HelmMode::Mission,
+    );
+    assert!(helm.validate().is_ok());
+    let status = StatusMsg {
+        seq: 4,
+        t_s: 120.5,
+        mode: Mode::Executing.code(),
+        dfa_state: 2,
+        dfa_distance: 1,
+        replans: 3,
+        plan_steps: 900,
+        step_index: 120,
+        last_error: StatusError::StaleNav.code(),
+        mission_id: 0xdead_beef,
+        uploads_accepted: 1,
+        uploads_rejected: 2,
+        restarts: 1,
+        cross_track_m: 3.5,
+        nav_age_s: 0.01,
+    };
+    assert!(status.validate().is_ok());
+    let request = UploadRequest::new(Command::Replace, b"tables");
+    let decode = UploadAck::decode_error(
+        &DecodeError::new(
+            Section::Dfa,
+            "next",
+            DecodeErrorKind::OutOfRange {
+                value: 9,
+                min: 0,
+                max: 3,
+            },
+        )
+        .at(15),
+    );
+    assert!(decode.validate().is_ok());
+    let mut decode_cut = decode;
+    decode_cut.field_len = 200;
+    assert!(decode_cut.validate().is_err());
+
+    let b = link_bytes::nav(&nav);
+    assert_eq!(b.len(), size_of::<NavMsg>());
+    seed("link_messages", "nav", &b);
+    seed("link_messages", "nav-bad", &link_bytes::nav(&nav_bad));
+    let b = link_bytes::helm(&helm);
+    assert_eq!(b.len(), size_of::<HelmMsg>());
+    seed("link_messages", "helm", &b);
+    let b = link_bytes::status(&status);
+    assert_eq!(b.len(), size_of::<StatusMsg>());
+    seed("link_messages", "status", &b);
+    let b = link_bytes::request(&request);
+    assert_eq!(b.len(), size_of::<UploadRequest>());
+    seed("link_messages", "request-replace", &b);
+    let b = link_bytes::ack(&decode);
+    assert_eq!(b.len(), size_of::<UploadAck>());
+    seed("link_messages", "ack-decode", &b);
+    seed(
+        "link_messages",
+        "ack-decode-cut",
+        &link_bytes::ack(&decode_cut),
+    );
+    seed(
+        "link_messages",
+        "ack-busy",
+        &link_bytes::ack(&UploadAck::busy(Mode::Safe)),
+    );
+    seed(
+        "link_messages",
+        "ack-too-large",
+        &link_bytes::ack(&UploadAck::too_large(1 << 30, 16 << 20)),
+    );
+}
