@@ -17,10 +17,11 @@
 //   bounds X0 X1 Y0 Y1 | start X Y YAW_RAD | speed MIN MAX | turn RATE | dt S
 //   clearance C | grid CELLS | circle CX CY R | box X0 Y0 X1 Y1 | area X0 Y0 X1 Y1
 //   spec coverage|sequence | time_limit S | seed K
-// Output: one line `solved 0|1 time_s T` (wall time: decomposition, product graph and
-// planning).
+// Output: one line `solved 0|1 time_s T length_m L` (wall time: decomposition, product
+// graph and planning; L: the solution's length in the plane, 0 when none).
 
 #include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/control/PathControl.h>
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/control/planners/ltl/Automaton.h>
@@ -259,6 +260,21 @@ int main()
     const ob::PlannerStatus st = planner.ob::Planner::solve(m.time_limit);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const bool solved = st == ob::PlannerStatus::EXACT_SOLUTION;
-    std::cout << "solved " << (solved ? 1 : 0) << " time_s " << secs << "\n";
+    // Path length in the plane: the lower-level path at every propagation step.
+    double length_m = 0.0;
+    if (solved)
+    {
+        if (auto lower = std::dynamic_pointer_cast<oc::PathControl>(pdef->getLowerSolutionPath()))
+        {
+            lower->interpolate();
+            for (std::size_t i = 1; i < lower->getStateCount(); ++i)
+            {
+                const auto *a = lower->getState(i - 1)->as<ob::SE2StateSpace::StateType>();
+                const auto *c = lower->getState(i)->as<ob::SE2StateSpace::StateType>();
+                length_m += std::hypot(c->getX() - a->getX(), c->getY() - a->getY());
+            }
+        }
+    }
+    std::cout << "solved " << (solved ? 1 : 0) << " time_s " << secs << " length_m " << length_m << "\n";
     return 0;
 }

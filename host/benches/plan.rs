@@ -3,6 +3,9 @@
 //! solution cost beside the lower bounds (and the median ratio of length to roadmap
 //! tour). `PLAN_BENCH_SEEDS` (default 10) and `PLAN_BENCH_FILTER` (substring of the
 //! mission name) narrow a run; `PLAN_BENCH_IMPROVE` overrides the improvement budget.
+//! Where libompl-dev is installed, the OMPL-like missions are also run through OMPL's
+//! LTLPlanner (bench/ompl_peer.cpp) on the same seeds, interleaved with ours, so the
+//! speed-up is a ratio measured under the same load (`PLAN_BENCH_NO_OMPL` skips it).
 
 #[path = "../tests/plan_common/mod.rs"]
 mod plan_common;
@@ -45,6 +48,19 @@ fn main() {
             Box::new(|s| ompl(Spec::Sequence, 10, s)),
         ),
     ];
+    let ompl_exe = if std::env::var("PLAN_BENCH_NO_OMPL").is_ok() {
+        None
+    } else {
+        let dir = std::env::temp_dir().join(format!("auvplan-plan-bench-{}", std::process::id()));
+        match auvplan::bench::build_ompl_peer(&dir) {
+            Ok(exe) => Some(exe),
+            Err(e) => {
+                eprintln!("OMPL peer skipped: {e}");
+                None
+            }
+        }
+    };
+    let mut ompl_rows = Vec::new();
     println!(
         "| mission | seeds | solved | median total s | median decomposition s | median planner s | median iterations | median duration s | median length m | median roadmap bound m | median length / bound |"
     );
@@ -64,8 +80,28 @@ fn main() {
             vec![],
         );
         let mut solved = 0;
+        let (mut peer_t, mut peer_solved, mut peer_len) = (vec![], 0, vec![]);
         for seed in 1..=seeds {
             let mut m = make(seed);
+            if let Some(exe) = ompl_exe.as_ref().filter(|_| name.starts_with("ompl-")) {
+                let kind = if name.contains("coverage") {
+                    auvplan::bench::Kind::Coverage
+                } else {
+                    auvplan::bench::Kind::Ordered
+                };
+                let grid = auvplan::bench::ompl_grid(&m);
+                let input = auvplan::bench::ompl_input(&m, kind, seed, 30.0, grid);
+                match auvplan::bench::run_ompl_input(exe, &input, 30.0) {
+                    Ok(r) => {
+                        peer_t.push(r.time_s);
+                        peer_solved += usize::from(r.solved);
+                        if r.solved {
+                            peer_len.push(r.length_m);
+                        }
+                    }
+                    Err(e) => eprintln!("{name} seed {seed}: OMPL peer: {e}"),
+                }
+            }
             if improve.is_some() {
                 m.planner.improve_iterations = improve;
             }
@@ -98,5 +134,26 @@ fn main() {
             median(&mut lb),
             median(&mut ratio)
         );
+        if !peer_t.is_empty() {
+            let ours = median(&mut total);
+            let theirs = median(&mut peer_t);
+            ompl_rows.push(format!(
+                "| {name} | {seeds} | {solved}/{seeds} | {ours:.3} | {peer_solved}/{} | {theirs:.3} | {:.1} | {:.0} | {:.0} |",
+                peer_t.len(),
+                theirs / ours,
+                median(&mut len),
+                median(&mut peer_len),
+            ));
+        }
+    }
+    if !ompl_rows.is_empty() {
+        println!();
+        println!(
+            "| mission | seeds | auvplan solved | auvplan median total s | OMPL solved | OMPL median s | OMPL / auvplan | auvplan median length m | OMPL median length m |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|");
+        for r in ompl_rows {
+            println!("{r}");
+        }
     }
 }

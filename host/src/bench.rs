@@ -489,12 +489,8 @@ pub fn ompl_input(m: &Mission, kind: Kind, seed: u64, time_limit_s: f64, grid: u
 }
 
 /// One run of the OMPL peer on a prepared input ([`ompl_input`]); killed if it
-/// overruns the limit by 10 s. Returns (solved, time_s, status).
-pub fn run_ompl_input(
-    exe: &Path,
-    input: &str,
-    time_limit_s: f64,
-) -> Result<(bool, f64, &'static str), String> {
+/// overruns the limit by 10 s.
+pub fn run_ompl_input(exe: &Path, input: &str, time_limit_s: f64) -> Result<PeerRun, String> {
     use std::process::{Command, Stdio};
     let t0 = Instant::now();
     let mut child = Command::new(exe)
@@ -522,17 +518,34 @@ pub fn run_ompl_input(
         .wait_with_output()
         .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
         .unwrap_or_default();
-    // `solved 0|1 time_s T`
+    // `solved 0|1 time_s T length_m L`
     let f: Vec<&str> = out.split_whitespace().collect();
+    let run = |solved, time_s, length_m, status| PeerRun {
+        solved,
+        time_s,
+        length_m,
+        status,
+    };
     Ok(match (status, f.as_slice()) {
-        (Some(st), ["solved", ok, "time_s", t]) if st.success() => {
+        (Some(st), ["solved", ok, "time_s", t, "length_m", l]) if st.success() => {
             let solved = *ok == "1";
             let t = t.parse().unwrap_or(wall);
-            (solved, t, if solved { "solved" } else { "timeout" })
+            let l = l.parse().unwrap_or(0.0);
+            run(solved, t, l, if solved { "solved" } else { "timeout" })
         }
-        (None, _) => (false, wall, "killed"),
-        _ => (false, wall, "peer-error"),
+        (None, _) => run(false, wall, 0.0, "killed"),
+        _ => run(false, wall, 0.0, "peer-error"),
     })
+}
+
+/// What one OMPL peer run gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeerRun {
+    pub solved: bool,
+    pub time_s: f64,
+    /// Solution length in the plane, m (0 when unsolved).
+    pub length_m: f64,
+    pub status: &'static str,
 }
 
 /// The grid OMPL's decomposition uses for a mission: as many cells as our roadmap
@@ -554,11 +567,15 @@ pub fn run_ompl(
 ) -> Result<Row, PlanError> {
     let m = mission(v, kind, n)?;
     let input = ompl_input(&m, kind, seed, time_limit_s, ompl_grid(&m));
-    let (solved, time_s, status) =
-        run_ompl_input(exe, &input, time_limit_s).map_err(|e| PlanError {
-            exit_code: 1,
-            message: format!("ompl peer: {e}"),
-        })?;
+    let PeerRun {
+        solved,
+        time_s,
+        length_m,
+        status,
+    } = run_ompl_input(exe, &input, time_limit_s).map_err(|e| PlanError {
+        exit_code: 1,
+        message: format!("ompl peer: {e}"),
+    })?;
     Ok(Row {
         approach: v.name.clone(),
         mission: kind,
@@ -572,7 +589,7 @@ pub fn run_ompl(
         iterations: 0,
         vertices: 0,
         cost_s: 0.0,
-        length_m: 0.0,
+        length_m,
         status: status.into(),
     })
 }

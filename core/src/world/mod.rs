@@ -702,7 +702,13 @@ impl<'a> World<'a> {
                     let reach = radius_m + margin_m;
                     reach > 0.0 && dx * dx + dy * dy + dz * dz < reach * reach
                 }
-                Obstacle::Box { .. } => true,
+                // The signed distance is at least the largest per-axis one, so a
+                // point that far from the slab on any axis cannot be within margin.
+                Obstacle::Box { min_m, max_m } => min_m
+                    .into_iter()
+                    .zip(max_m)
+                    .zip(p)
+                    .all(|((lo, hi), v)| (lo - v).max(v - hi) < margin_m),
             };
             let d = if near {
                 o.signed_distance_m(p)
@@ -736,11 +742,21 @@ impl<'a> World<'a> {
     /// The label at (x, y, depth): bit `i` set when area `i`'s closed box holds it.
     #[inline]
     pub fn label(&self, x_m: f32, y_m: f32, depth_m: f32) -> u64 {
+        // Every propagation step asks this: read the boxes straight off their records
+        // rather than through indexed lookups.
         let p = [x_m, y_m, depth_m];
-        self.areas()
-            .enumerate()
-            .filter(|(_, a)| a.contains(p))
-            .fold(0u64, |l, (i, _)| l | (1u64 << i))
+        let mut label = 0u64;
+        for (i, rec) in self.area_values.as_bytes().chunks_exact(24).enumerate() {
+            let mut v = [0.0f32; 6];
+            for (o, b) in v.iter_mut().zip(rec.chunks_exact(4)) {
+                *o = f32::from_le(b).unwrap_or(0.0);
+            }
+            let [x0, y0, d0, x1, y1, d1] = v;
+            if i < 64 && box_contains([x0, y0, d0], [x1, y1, d1], p) {
+                label |= 1u64 << i;
+            }
+        }
+        label
     }
 }
 
