@@ -213,16 +213,11 @@ fn mission_load_seeds() {
 /// A whole mission's tables, small: the smoke world with a 40-sample roadmap.
 #[test]
 fn planner_seeds() {
-    let text = format!(
-        "{}\n[planner]\nsamples = 40\nneighbors = 6\n",
-        smoke_world::SMOKE_MISSION
-    );
-    let m: auvplan::mission::Mission = toml::from_str(&text).unwrap();
-    let built = auvplan::plan::build_tables(&m, None).unwrap();
-    auvplan_core::tables::MissionTables::decode(&built.bytes).unwrap();
-    assert!(built.bytes.len() < 64 * 1024, "{} bytes", built.bytes.len());
-    seed("planner", "smoke", &built.bytes);
-    seed("tables_decode", "smoke-mission", &built.bytes);
+    let bytes = smoke_world::smoke_mission_tables();
+    auvplan_core::tables::MissionTables::decode(&bytes).unwrap();
+    assert!(bytes.len() < 64 * 1024, "{} bytes", bytes.len());
+    seed("planner", "smoke", &bytes);
+    seed("tables_decode", "smoke-mission", &bytes);
 }
 
 /// Little-endian field-by-field bytes of the link messages, in declaration order: what

@@ -6,6 +6,9 @@
 //!   obstacle, areas `a` and `b`), its vehicle and the DFA of `F a & F b` over the
 //!   world's alphabet, all built by the host; the smoke binary drives the vehicle
 //!   model through it and steps the DFA on the labels.
+//! - `mission.auvt`: the same world as a full plannable mission (DFA, world, a
+//!   40-sample roadmap, vehicle, planner settings); the smoke binary plans it with
+//!   the core planner in small static storage and verifies the plan.
 
 use std::path::PathBuf;
 
@@ -16,7 +19,7 @@ use auvplan_core::error::Section;
 use auvplan_core::tables::{Container, Tables};
 use auvplan_core::vehicle::VehicleParams;
 use auvplan_core::world::World;
-use smoke_world::smoke_world_tables;
+use smoke_world::{smoke_mission_tables, smoke_world_tables};
 
 fn golden(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -75,4 +78,66 @@ fn smoke_world_table_matches_the_builder() {
     }
     // Small enough to embed in a vehicle-sized binary.
     assert!(committed.len() < 4096, "{} bytes", committed.len());
+}
+
+/// The smoke binary's planner storage (tests/nostd-smoke/src/main.rs): the host must
+/// solve the mission within it, so the binary's capacities are known to suffice.
+const SMOKE_VERTICES: usize = 2048;
+const SMOKE_CLASSES: usize = 512;
+const SMOKE_PLAN_STEPS: usize = 2048;
+const SMOKE_PLAN_SEGMENTS: usize = 256;
+const SMOKE_ABSTRACT_STATES: usize = 512;
+const SMOKE_REGIONS: usize = 128;
+const SMOKE_DFA_TRANSITIONS: usize = 64;
+
+#[test]
+fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
+    use auvplan::plan::PlannerBuffers;
+    use auvplan_core::planner::{Planner, PlannerStatus, WorldEnv, verify};
+    use auvplan_core::tables::MissionTables;
+
+    let fresh = smoke_mission_tables();
+    let committed = check_golden("mission.auvt", &fresh);
+    let m = MissionTables::decode(&committed).unwrap();
+    let na = m.dfa.num_states() * m.decomposition.num_regions();
+    let nl = m.dfa.num_states() * m.dfa.num_letters();
+    assert!(na <= SMOKE_ABSTRACT_STATES, "{na} abstract states");
+    assert!(m.decomposition.num_regions() <= SMOKE_REGIONS);
+    assert!(nl <= SMOKE_DFA_TRANSITIONS, "{nl} DFA transitions");
+    let mut buf = PlannerBuffers::with(
+        na,
+        m.decomposition.num_regions(),
+        nl,
+        SMOKE_VERTICES,
+        SMOKE_CLASSES,
+        SMOKE_PLAN_STEPS,
+        SMOKE_PLAN_SEGMENTS,
+    );
+    let env = WorldEnv {
+        world: &m.world,
+        params: &m.vehicle,
+        max_current_mps: m.planner.max_current_mps,
+    };
+    let mut p = Planner::new(
+        &env,
+        &m.dfa,
+        &m.decomposition,
+        &m.vehicle,
+        &m.planner,
+        buf.storage(),
+    )
+    .unwrap();
+    assert_eq!(p.run(), PlannerStatus::Solved, "{:?}", p.stats());
+    let plan = p.plan().unwrap();
+    let r = m.planner.reach_radius_m;
+    verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).unwrap();
+    eprintln!(
+        "smoke mission: {} bytes, {} regions, {na} abstract states, {} steps, {} segments, {:?}",
+        committed.len(),
+        m.decomposition.num_regions(),
+        plan.steps.len(),
+        plan.segments.len(),
+        p.stats()
+    );
+    assert!(committed.len() < 8192, "{} bytes", committed.len());
 }

@@ -1,19 +1,27 @@
 //! Proof that auvplan-core is no_std and no-alloc: this binary has no std, no global
 //! allocator and its own panic handler. It links the C runtime only for process entry
-//! and `memcpy`-style symbols. It decodes two embedded tables files, steps the DFA,
+//! and `memcpy`-style symbols. It decodes three embedded tables files, steps the DFA,
 //! queries the world and drives the vehicle model through it for a few hundred steps,
-//! and exits 0 only when every check holds.
+//! then decodes a full mission (`MissionTables::decode`), plans it with the core
+//! planner in small stack storage (budgeted `step` calls until a final status) and
+//! re-checks the plan with the verifier, and exits 0 only when every check holds.
 //!
-//! Every input goes through `core::hint::black_box` (and the argument count), so the
-//! optimiser cannot fold a decode or a query into a constant: with `--features
-//! panic-proof` the link then proves that no panic path of that code survives.
+//! Every input (tables bytes, storage slices, step budgets) goes through
+//! `core::hint::black_box` (and the argument count), so the optimiser cannot fold a
+//! decode, a query or a search into a constant, nor use the storage lengths: with
+//! `--features panic-proof` the link then proves that no panic path of that code
+//! (decode, DFA step, world, vehicle, planner, verifier) survives.
 #![no_std]
 #![no_main]
 
 use core::hint::black_box;
 
 use auvplan_core::Section;
-use auvplan_core::tables::{Container, Tables};
+use auvplan_core::planner::{
+    AbstractionStorage, Class, PlanStep, PlanStorage, Planner, PlannerStatus, PlannerStorage,
+    Segment, VerifyErrorKind, Vertex, WorldEnv, verify,
+};
+use auvplan_core::tables::{Container, MissionTables, Tables};
 use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate};
 use auvplan_core::world::World;
 
@@ -25,6 +33,25 @@ static TABLE: &[u8] = include_bytes!("../coverage2.auvt");
 /// current), its vehicle and `F a & F b` over the world's alphabet, built by the host
 /// (tests/tests/support/smoke_world.rs; kept in sync by tests/tests/nostd_table.rs).
 static WORLD_TABLE: &[u8] = include_bytes!("../world.auvt");
+
+/// The smoke world as a full mission: DFA, world, a 40-sample roadmap, vehicle and
+/// planner settings, built by the host (`smoke_mission_tables` in
+/// tests/tests/support/smoke_world.rs; kept in sync by tests/tests/nostd_table.rs,
+/// which also solves it in the storage below).
+static MISSION_TABLE: &[u8] = include_bytes!("../mission.auvt");
+
+/// Planner storage. The slices' lengths are the capacities; the host test
+/// (tests/tests/nostd_table.rs, `SMOKE_*`) solves the mission within the same ones.
+const VERTICES: usize = 2048;
+const CLASSES: usize = 512;
+const PLAN_STEPS: usize = 2048;
+const PLAN_SEGMENTS: usize = 256;
+const ABSTRACT_STATES: usize = 512;
+const REGIONS: usize = 128;
+const DFA_TRANSITIONS: usize = 64;
+/// Iterations per `step` call, and calls allowed before giving up.
+const STEP_BUDGET: u32 = 16;
+const MAX_STEP_CALLS: usize = 4096;
 
 /// Holding depth while driving, m: inside the band everywhere on the route.
 const CRUISE_DEPTH_M: f32 = 30.0;
@@ -224,6 +251,99 @@ fn world_table_checks(table: &[u8], bias: f32) -> i32 {
     drive(&tables, &w, &p, CRUISE_DEPTH_M + bias)
 }
 
+/// Plans the full mission in stack storage, in budgeted slices, and verifies the plan.
+fn plan_checks(table: &[u8], extra: u64) -> i32 {
+    let Ok(m) = MissionTables::decode(table) else {
+        return 50;
+    };
+    let mut settings = m.planner;
+    // `extra` is 0: the same seed, but not a constant to the optimiser.
+    settings.seed = settings.seed.wrapping_add(extra);
+    let env = WorldEnv {
+        world: &m.world,
+        params: &m.vehicle,
+        max_current_mps: settings.max_current_mps,
+    };
+    let mut h = [0.0f32; ABSTRACT_STATES];
+    let mut slot = [0u32; ABSTRACT_STATES];
+    let mut heap = [0u32; ABSTRACT_STATES];
+    let mut region_letter = [0u16; REGIONS];
+    let mut pred_start = [0u32; DFA_TRANSITIONS + 1];
+    let mut pred = [0u16; DFA_TRANSITIONS];
+    let mut vertices = [Vertex::default(); VERTICES];
+    let mut classes = [Class::default(); CLASSES];
+    let mut steps = [PlanStep::default(); PLAN_STEPS];
+    let mut segments = [Segment::default(); PLAN_SEGMENTS];
+    let mut scratch = [Segment::default(); PLAN_SEGMENTS];
+    // Opaque lengths: the proof must hold for any storage the caller hands in.
+    let storage = PlannerStorage {
+        abstraction: AbstractionStorage {
+            h: black_box(&mut h[..]),
+            slot: black_box(&mut slot[..]),
+            heap: black_box(&mut heap[..]),
+            region_letter: black_box(&mut region_letter[..]),
+            pred_start: black_box(&mut pred_start[..]),
+            pred: black_box(&mut pred[..]),
+        },
+        vertices: black_box(&mut vertices[..]),
+        classes: black_box(&mut classes[..]),
+        plan: PlanStorage {
+            steps: black_box(&mut steps[..]),
+            segments: black_box(&mut segments[..]),
+            scratch: black_box(&mut scratch[..]),
+        },
+        // The class guide: no lead storage.
+        lead: black_box(&mut [][..]),
+    };
+    let mut p = match Planner::new(
+        &env,
+        &m.dfa,
+        &m.decomposition,
+        &m.vehicle,
+        &settings,
+        storage,
+    ) {
+        Ok(p) => p,
+        Err(_) => return 51,
+    };
+    let budget = black_box(STEP_BUDGET);
+    let mut status = PlannerStatus::BudgetExhausted;
+    for _ in 0..MAX_STEP_CALLS {
+        status = p.step(budget);
+        if status.is_final() {
+            break;
+        }
+    }
+    if status != PlannerStatus::Solved {
+        return 52;
+    }
+    let Some(plan) = p.plan() else {
+        return 53;
+    };
+    let r = settings.reach_radius_m;
+    if verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).is_err() {
+        return 54;
+    }
+    // The plan visits both areas and ends accepting.
+    let seen = plan.steps.iter().fold(0u64, |acc, s| acc | s.label);
+    match plan.steps.last() {
+        Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & 3 == 3 => {}
+        _ => return 55,
+    }
+    if plan.segments.is_empty() || !(plan.cost.duration_s > 0.0) {
+        return 56;
+    }
+    // The verifier catches a cut plan.
+    let cut = plan
+        .steps
+        .get(..plan.steps.len().saturating_sub(1))
+        .unwrap_or(&[]);
+    match verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, cut, r) {
+        Err(e) if e.kind == VerifyErrorKind::NotAccepting => 0,
+        _ => 57,
+    }
+}
+
 fn run(argc: i32) -> i32 {
     // With no arguments (as CI runs it), `extra` is 0; the optimiser cannot know.
     let extra = black_box(argc).saturating_sub(1);
@@ -232,7 +352,11 @@ fn run(argc: i32) -> i32 {
         0 => {}
         e => return e,
     }
-    world_table_checks(black_box(WORLD_TABLE), bias)
+    match world_table_checks(black_box(WORLD_TABLE), bias) {
+        0 => {}
+        e => return e,
+    }
+    plan_checks(black_box(MISSION_TABLE), extra as u64)
 }
 
 #[unsafe(no_mangle)]

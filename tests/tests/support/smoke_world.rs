@@ -55,6 +55,19 @@ clearance = 5.0
 dt = 1.0
 "#;
 
+/// The smoke world with a small planner section: a 40-sample roadmap, so the whole
+/// plannable mission stays a few KiB and plans in a few hundred iterations.
+pub fn smoke_mission_text() -> String {
+    format!("{SMOKE_MISSION}\n[planner]\nsamples = 40\nneighbors = 6\n")
+}
+
+/// The smoke mission's full tables (DFA, world, roadmap, vehicle, planner), built as
+/// `auvplan compile` builds them.
+pub fn smoke_mission_tables() -> Vec<u8> {
+    let m: Mission = toml::from_str(&smoke_mission_text()).unwrap();
+    auvplan::plan::build_tables(&m, None).unwrap().bytes
+}
+
 /// The smoke world's sections: (world, vehicle).
 pub fn smoke_world_sections() -> (Vec<u8>, Vec<u8>) {
     let m: Mission = toml::from_str(SMOKE_MISSION).unwrap();
