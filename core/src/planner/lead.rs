@@ -64,10 +64,12 @@ impl<'s> Lead<'s> {
             .checked_mul(LEAD_WORDS_PER_STATE)
             .ok_or(Capacity::AbstractStates)?;
         let st = storage.get_mut(..need).ok_or(Capacity::AbstractStates)?;
-        let (dist, st) = st.split_at_mut(na);
-        let (pred, st) = st.split_at_mut(na);
-        let (heap, st) = st.split_at_mut(na);
-        let (pos, path) = st.split_at_mut(na);
+        // `st` holds 5 x `na`, so these never fail; checked so no panic path is linked.
+        let cap = Capacity::AbstractStates;
+        let (dist, st) = st.split_at_mut_checked(na).ok_or(cap)?;
+        let (pred, st) = st.split_at_mut_checked(na).ok_or(cap)?;
+        let (heap, st) = st.split_at_mut_checked(na).ok_or(cap)?;
+        let (pos, path) = st.split_at_mut_checked(na).ok_or(cap)?;
         Ok(Lead {
             dist,
             pred,
@@ -99,6 +101,10 @@ impl<'s> Lead<'s> {
     }
 
     fn swap(&mut self, i: usize, j: usize) {
+        // Heap positions are always in bounds; the guard keeps `swap`'s panic unlinked.
+        if i.max(j) >= self.heap.len() {
+            return;
+        }
         self.heap.swap(i, j);
         for k in [i, j] {
             if let Some(&a) = self.heap.get(k)

@@ -340,7 +340,10 @@ impl<'s> PlanBuf<'s> {
         for (o, s) in segs.iter_mut().zip(scratch.get(..m).unwrap_or(&[])) {
             *o = *s;
         }
-        let fits = base + cand_len <= self.st.steps.len() && k0 + cand_len <= base;
+        let fits = base
+            .checked_add(cand_len)
+            .is_some_and(|e| e <= self.st.steps.len())
+            && k0.checked_add(cand_len).is_some_and(|e| e <= base);
         if !recorded || !fits {
             self.extract_from(sim, i, m)?;
             return Ok(true);
@@ -357,8 +360,14 @@ impl<'s> PlanBuf<'s> {
             })
             .sum();
         // In bounds and non-overlapping (`fits`): the candidate is shorter than the
-        // plan it replaces.
-        self.st.steps.copy_within(base..base + cand_len, k0);
+        // plan it replaces. Split and zipped rather than `copy_within`, whose range
+        // checks the optimiser cannot drop (the link-time panic proof).
+        if let Some((head, tail)) = self.st.steps.split_at_mut_checked(base) {
+            let dst = head.get_mut(k0..).unwrap_or(&mut []);
+            for (d, s) in dst.iter_mut().zip(tail.get(..cand_len).unwrap_or(&[])) {
+                *d = *s;
+            }
+        }
         self.num_steps = k0 + cand_len;
         self.num_segments = m;
         self.cost = Cost {
