@@ -330,7 +330,8 @@ fn plan_checks(table: &[u8], extra: u64) -> i32 {
         Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & 3 == 3 => {}
         _ => return 55,
     }
-    if plan.segments.is_empty() || !(plan.cost.duration_s > 0.0) {
+    let d = plan.cost.duration_s;
+    if plan.segments.is_empty() || !d.is_finite() || d <= 0.0 {
         return 56;
     }
     // The verifier catches a cut plan.
