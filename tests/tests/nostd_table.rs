@@ -82,18 +82,21 @@ fn smoke_world_table_matches_the_builder() {
 
 /// The smoke binary's planner storage (tests/nostd-smoke/src/main.rs): the host must
 /// solve the mission within it, so the binary's capacities are known to suffice.
-const SMOKE_VERTICES: usize = 2048;
-const SMOKE_CLASSES: usize = 512;
-const SMOKE_PLAN_STEPS: usize = 2048;
-const SMOKE_PLAN_SEGMENTS: usize = 256;
-const SMOKE_ABSTRACT_STATES: usize = 512;
-const SMOKE_REGIONS: usize = 128;
-const SMOKE_DFA_TRANSITIONS: usize = 64;
+const SMOKE_VERTICES: usize = 1024;
+const SMOKE_CLASSES: usize = 256;
+const SMOKE_PLAN_STEPS: usize = 1024;
+const SMOKE_PLAN_SEGMENTS: usize = 128;
+const SMOKE_ABSTRACT_STATES: usize = 256;
+const SMOKE_REGIONS: usize = 64;
+const SMOKE_DFA_TRANSITIONS: usize = 32;
 
 #[test]
 fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     use auvplan::plan::PlannerBuffers;
-    use auvplan_core::planner::{Planner, PlannerStatus, WorldEnv, verify};
+    use auvplan_core::planner::{
+        GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, Planner, PlannerSettings, PlannerStatus,
+        WorldEnv, verify,
+    };
     use auvplan_core::tables::MissionTables;
 
     let fresh = smoke_mission_tables();
@@ -104,40 +107,51 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     assert!(na <= SMOKE_ABSTRACT_STATES, "{na} abstract states");
     assert!(m.decomposition.num_regions() <= SMOKE_REGIONS);
     assert!(nl <= SMOKE_DFA_TRANSITIONS, "{nl} DFA transitions");
-    let mut buf = PlannerBuffers::with(
-        na,
-        m.decomposition.num_regions(),
-        nl,
-        SMOKE_VERTICES,
-        SMOKE_CLASSES,
-        SMOKE_PLAN_STEPS,
-        SMOKE_PLAN_SEGMENTS,
-    );
     let env = WorldEnv {
         world: &m.world,
         params: &m.vehicle,
         max_current_mps: m.planner.max_current_mps,
     };
-    let mut p = Planner::new(
-        &env,
-        &m.dfa,
-        &m.decomposition,
-        &m.vehicle,
-        &m.planner,
-        buf.storage(),
-    )
-    .unwrap();
-    assert_eq!(p.run(), PlannerStatus::Solved, "{:?}", p.stats());
-    let plan = p.plan().unwrap();
-    let r = m.planner.reach_radius_m;
-    verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).unwrap();
-    eprintln!(
-        "smoke mission: {} bytes, {} regions, {na} abstract states, {} steps, {} segments, {:?}",
-        committed.len(),
-        m.decomposition.num_regions(),
-        plan.steps.len(),
-        plan.segments.len(),
-        p.stats()
-    );
+    // The binary plans with both guides.
+    for guide in [GUIDE_CLASSES, GUIDE_LEAD] {
+        let settings = PlannerSettings { guide, ..m.planner };
+        let mut buf = PlannerBuffers::with(
+            na,
+            m.decomposition.num_regions(),
+            nl,
+            SMOKE_VERTICES,
+            SMOKE_CLASSES,
+            SMOKE_PLAN_STEPS,
+            SMOKE_PLAN_SEGMENTS,
+        );
+        buf.lead = vec![0; LEAD_WORDS_PER_STATE * SMOKE_ABSTRACT_STATES];
+        let mut p = Planner::new(
+            &env,
+            &m.dfa,
+            &m.decomposition,
+            &m.vehicle,
+            &settings,
+            buf.storage(),
+        )
+        .unwrap();
+        assert_eq!(
+            p.run(),
+            PlannerStatus::Solved,
+            "guide {guide}: {:?}",
+            p.stats()
+        );
+        let plan = p.plan().unwrap();
+        let r = settings.reach_radius_m;
+        verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).unwrap();
+        eprintln!(
+            "smoke mission, guide {guide}: {} bytes, {} regions, {na} abstract states, \
+             {} steps, {} segments, {:?}",
+            committed.len(),
+            m.decomposition.num_regions(),
+            plan.steps.len(),
+            plan.segments.len(),
+            p.stats()
+        );
+    }
     assert!(committed.len() < 8192, "{} bytes", committed.len());
 }

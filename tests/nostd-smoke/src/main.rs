@@ -3,8 +3,9 @@
 //! and `memcpy`-style symbols. It decodes three embedded tables files, steps the DFA,
 //! queries the world and drives the vehicle model through it for a few hundred steps,
 //! then decodes a full mission (`MissionTables::decode`), plans it with the core
-//! planner in small stack storage (budgeted `step` calls until a final status) and
-//! re-checks the plan with the verifier, and exits 0 only when every check holds.
+//! planner in small stack storage with each guide (budgeted `step` calls until a final
+//! status), re-checks each plan with the verifier, and exits 0 only when every check
+//! holds.
 //!
 //! Every input (tables bytes, storage slices, step budgets) goes through
 //! `core::hint::black_box` (and the argument count), so the optimiser cannot fold a
@@ -18,8 +19,9 @@ use core::hint::black_box;
 
 use auvplan_core::Section;
 use auvplan_core::planner::{
-    AbstractionStorage, Class, PlanStep, PlanStorage, Planner, PlannerStatus, PlannerStorage,
-    Segment, VerifyErrorKind, Vertex, WorldEnv, verify,
+    AbstractionStorage, Class, GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, PlanStep,
+    PlanStorage, Planner, PlannerStatus, PlannerStorage, Segment, VerifyErrorKind, Vertex,
+    WorldEnv, verify,
 };
 use auvplan_core::tables::{Container, MissionTables, Tables};
 use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate};
@@ -42,13 +44,13 @@ static MISSION_TABLE: &[u8] = include_bytes!("../mission.auvt");
 
 /// Planner storage. The slices' lengths are the capacities; the host test
 /// (tests/tests/nostd_table.rs, `SMOKE_*`) solves the mission within the same ones.
-const VERTICES: usize = 2048;
-const CLASSES: usize = 512;
-const PLAN_STEPS: usize = 2048;
-const PLAN_SEGMENTS: usize = 256;
-const ABSTRACT_STATES: usize = 512;
-const REGIONS: usize = 128;
-const DFA_TRANSITIONS: usize = 64;
+const VERTICES: usize = 1024;
+const CLASSES: usize = 256;
+const PLAN_STEPS: usize = 1024;
+const PLAN_SEGMENTS: usize = 128;
+const ABSTRACT_STATES: usize = 256;
+const REGIONS: usize = 64;
+const DFA_TRANSITIONS: usize = 32;
 /// Iterations per `step` call, and calls allowed before giving up.
 const STEP_BUDGET: u32 = 16;
 const MAX_STEP_CALLS: usize = 4096;
@@ -251,14 +253,16 @@ fn world_table_checks(table: &[u8], bias: f32) -> i32 {
     drive(&tables, &w, &p, CRUISE_DEPTH_M + bias)
 }
 
-/// Plans the full mission in stack storage, in budgeted slices, and verifies the plan.
-fn plan_checks(table: &[u8], extra: u64) -> i32 {
+/// Plans the full mission with `guide` in stack storage, in budgeted slices, and
+/// verifies the plan; 0 or the failed check's code.
+fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
     let Ok(m) = MissionTables::decode(table) else {
-        return 50;
+        return 1;
     };
     let mut settings = m.planner;
     // `extra` is 0: the same seed, but not a constant to the optimiser.
     settings.seed = settings.seed.wrapping_add(extra);
+    settings.guide = guide;
     let env = WorldEnv {
         world: &m.world,
         params: &m.vehicle,
@@ -275,6 +279,7 @@ fn plan_checks(table: &[u8], extra: u64) -> i32 {
     let mut steps = [PlanStep::default(); PLAN_STEPS];
     let mut segments = [Segment::default(); PLAN_SEGMENTS];
     let mut scratch = [Segment::default(); PLAN_SEGMENTS];
+    let mut lead = [0u32; LEAD_WORDS_PER_STATE * ABSTRACT_STATES];
     // Opaque lengths: the proof must hold for any storage the caller hands in.
     let storage = PlannerStorage {
         abstraction: AbstractionStorage {
@@ -292,8 +297,8 @@ fn plan_checks(table: &[u8], extra: u64) -> i32 {
             segments: black_box(&mut segments[..]),
             scratch: black_box(&mut scratch[..]),
         },
-        // The class guide: no lead storage.
-        lead: black_box(&mut [][..]),
+        // Used by the lead guide only.
+        lead: black_box(&mut lead[..]),
     };
     let mut p = match Planner::new(
         &env,
@@ -304,7 +309,7 @@ fn plan_checks(table: &[u8], extra: u64) -> i32 {
         storage,
     ) {
         Ok(p) => p,
-        Err(_) => return 51,
+        Err(_) => return 2,
     };
     let budget = black_box(STEP_BUDGET);
     let mut status = PlannerStatus::BudgetExhausted;
@@ -315,24 +320,24 @@ fn plan_checks(table: &[u8], extra: u64) -> i32 {
         }
     }
     if status != PlannerStatus::Solved {
-        return 52;
+        return 3;
     }
     let Some(plan) = p.plan() else {
-        return 53;
+        return 4;
     };
     let r = settings.reach_radius_m;
     if verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).is_err() {
-        return 54;
+        return 5;
     }
     // The plan visits both areas and ends accepting.
     let seen = plan.steps.iter().fold(0u64, |acc, s| acc | s.label);
     match plan.steps.last() {
         Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & 3 == 3 => {}
-        _ => return 55,
+        _ => return 6,
     }
     let d = plan.cost.duration_s;
     if plan.segments.is_empty() || !d.is_finite() || d <= 0.0 {
-        return 56;
+        return 7;
     }
     // The verifier catches a cut plan.
     let cut = plan
@@ -341,7 +346,7 @@ fn plan_checks(table: &[u8], extra: u64) -> i32 {
         .unwrap_or(&[]);
     match verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, cut, r) {
         Err(e) if e.kind == VerifyErrorKind::NotAccepting => 0,
-        _ => 57,
+        _ => 8,
     }
 }
 
@@ -357,7 +362,14 @@ fn run(argc: i32) -> i32 {
         0 => {}
         e => return e,
     }
-    plan_checks(black_box(MISSION_TABLE), extra as u64)
+    // The paper's equivalence classes (codes 51..), then the prior work's lead (61..).
+    for (guide, base) in [(GUIDE_CLASSES, 50), (GUIDE_LEAD, 60)] {
+        match plan_checks(black_box(MISSION_TABLE), extra as u64, black_box(guide)) {
+            0 => {}
+            e => return base + e,
+        }
+    }
+    0
 }
 
 #[unsafe(no_mangle)]
