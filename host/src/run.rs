@@ -488,11 +488,15 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "min altitude {:.1} m (band {:.1}..{:.1} m)",
         j.min_altitude_m, tables.vehicle.altitude_min_m, tables.vehicle.altitude_max_m
     );
-    let _ = writeln!(
-        out,
-        "min clearance {:.1} m (required {:.1} m)",
-        j.min_clearance_m, tables.vehicle.clearance_m
-    );
+    if j.min_clearance_m.is_finite() {
+        let _ = writeln!(
+            out,
+            "min clearance {:.1} m (required {:.1} m)",
+            j.min_clearance_m, tables.vehicle.clearance_m
+        );
+    } else {
+        let _ = writeln!(out, "min clearance none needed: the world has no obstacles");
+    }
     let _ = writeln!(
         out,
         "outputs      {}/{{summary.json,trace.csv,plan.json,run.svg}}",
