@@ -68,6 +68,14 @@ pub fn settings_for(m: &Mission, seed: Option<u64>, max_current_mps: f32) -> Pla
     if let Some(n) = m.planner.improve_iterations {
         s.improve_iterations = n;
     }
+    s.guide = match m.planner.guide {
+        crate::mission::GuideKind::Classes => auvplan_core::planner::GUIDE_CLASSES,
+        crate::mission::GuideKind::Lead => auvplan_core::planner::GUIDE_LEAD,
+    };
+    if let Some(n) = m.planner.lead_every {
+        // Validated to 1..=u16::MAX by the mission checks.
+        s.lead_every = u16::try_from(n).unwrap_or(u16::MAX);
+    }
     s
 }
 

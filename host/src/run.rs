@@ -255,6 +255,14 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     }
     let path = a.mission.to_string_lossy().into_owned();
     let mission = crate::plan::load_mission(&path)?;
+    if mission.planner.guide == crate::mission::GuideKind::Lead {
+        // The vehicle's fixed memory holds the class guide's storage only.
+        return Err(err2(format!(
+            "{path}: planner.guide = \"lead\": the vehicle computer plans with equivalence \
+             classes only; expected guide = \"classes\" (lead-guided runs are for `auvplan plan` \
+             and `auvplan bench`)"
+        )));
+    }
     std::fs::create_dir_all(&a.out).map_err(|e| err2(format!("{}: {e}", a.out.display())))?;
     let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, PlanError> {
         let p = a.out.join(name);

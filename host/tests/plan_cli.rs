@@ -111,3 +111,74 @@ fn bad_input_exits_2_and_unsatisfiable_exits_1() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `[planner] guide = "lead"` plans with the prior work's lead from the CLI; the tables
+/// carry the guide, and the plan still passes the verifier (status "solved").
+#[test]
+fn lead_guide_from_the_mission_file() {
+    let dir = std::env::temp_dir().join(format!("auvplan-plan-lead-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut m = ompl(Spec::Sequence, 4, 2);
+    m.planner.guide = auvplan::mission::GuideKind::Lead;
+    m.planner.lead_every = Some(50);
+    let mission = dir.join("lead.toml");
+    std::fs::write(&mission, toml::to_string(&m).unwrap()).unwrap();
+    let built = auvplan::plan::build_tables(&m, None).unwrap();
+    let d = auvplan::plan::decode_tables(&built.bytes).unwrap();
+    assert_eq!(d.settings.guide, auvplan_core::planner::GUIDE_LEAD);
+    assert_eq!(d.settings.lead_every, 50);
+    let out = dir.join("plan.json");
+    let o = bin()
+        .args([
+            "plan",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["status"], "solved");
+
+    // The vehicle holds the class guide's storage only: `run` refuses before starting.
+    let o = bin()
+        .args([
+            "run",
+            mission.to_str().unwrap(),
+            "--out",
+            dir.join("run").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("planner.guide = \"lead\"") && err.contains("expected guide = \"classes\""),
+        "{err}"
+    );
+
+    // lead_every without the lead guide, and out of range, are mission errors.
+    for (guide, every, want) in [
+        ("classes", 10, "expected guide = \"lead\""),
+        ("lead", 0, "expected 1..=65535"),
+    ] {
+        let text = format!(
+            "{}\n",
+            toml::to_string(&m)
+                .unwrap()
+                .replace("guide = \"lead\"", &format!("guide = \"{guide}\""))
+                .replace("lead_every = 50", &format!("lead_every = {every}"))
+        );
+        let p = dir.join(format!("bad-{guide}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let o = bin().args(["check", p.to_str().unwrap()]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("planner.lead_every") && err.contains(want),
+            "{err}"
+        );
+    }
+}

@@ -396,6 +396,21 @@ pub struct PlannerSpec {
     /// Improvement iterations after the first solution.
     #[serde(default)]
     pub improve_iterations: Option<u32>,
+    /// What guides the motion tree: the paper's equivalence classes, or the prior
+    /// work's lead (for comparison runs).
+    #[serde(default)]
+    pub guide: GuideKind,
+    /// Lead guide only: iterations between lead recomputations.
+    #[serde(default)]
+    pub lead_every: Option<u32>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum GuideKind {
+    #[default]
+    Classes,
+    Lead,
 }
 
 fn default_samples() -> u32 {
@@ -421,6 +436,8 @@ impl Default for PlannerSpec {
             seed: default_seed(),
             time_limit: default_time_limit(),
             improve_iterations: None,
+            guide: GuideKind::default(),
+            lead_every: None,
         }
     }
 }

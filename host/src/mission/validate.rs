@@ -497,6 +497,19 @@ fn check_planner(r: &mut Report<'_>, m: &Mission) {
         r.add("planner.grid_cells", "expected at least one cell per side");
     }
     r.positive("planner.time_limit", p.time_limit);
+    if let Some(n) = p.lead_every {
+        if !(1..=u32::from(u16::MAX)).contains(&n) {
+            r.add(
+                "planner.lead_every",
+                format!("expected 1..={} iterations, found {n}", u16::MAX),
+            );
+        } else if p.guide != super::schema::GuideKind::Lead {
+            r.add(
+                "planner.lead_every",
+                "only the lead guide recomputes a lead; expected guide = \"lead\" with it",
+            );
+        }
+    }
 }
 
 fn inside(p: [f64; 3], w: &WorldSpec) -> bool {
