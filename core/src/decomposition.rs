@@ -230,7 +230,10 @@ impl<'a> Decomposition<'a> {
                 prev = Some(b16);
                 let len = adj_len.get(k).ok_or(err("adj_len_m", k))?;
                 let (bs, bt) = d.span(b);
-                let back = d.find_in(bs, bt, a as u16);
+                let back = adj
+                    .sub(bs, bt)
+                    .and_then(|row| row.binary_search(a as u16))
+                    .map(|q| bs + q);
                 if back.and_then(|q| adj_len.get(q)) != Some(len) {
                     return Err(err("adj", k));
                 }
@@ -240,20 +243,6 @@ impl<'a> Decomposition<'a> {
             return Err(err("cells", i));
         }
         Ok(d)
-    }
-
-    /// The index of `target` in the ascending list `adj[s..t]`.
-    fn find_in(&self, s: usize, t: usize, target: u16) -> Option<usize> {
-        let (mut lo, mut hi) = (s, t);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            match self.adj.get(mid)? {
-                v if v < target => lo = mid + 1,
-                v if v > target => hi = mid,
-                _ => return Some(mid),
-            }
-        }
-        None
     }
 
     fn span(&self, r: usize) -> (usize, usize) {

@@ -96,11 +96,22 @@ impl<'a, T: LeScalar> LeView<'a, T> {
     pub fn as_bytes(&self) -> &'a [u8] {
         self.bytes
     }
+
+    /// The elements `start..end`; `None` when out of range.
+    pub fn sub(&self, start: usize, end: usize) -> Option<Self> {
+        let bytes = self
+            .bytes
+            .get(start.checked_mul(T::SIZE)?..end.checked_mul(T::SIZE)?)?;
+        Some(LeView {
+            bytes,
+            _t: PhantomData,
+        })
+    }
 }
 
-impl LeView<'_, u64> {
+impl<T: LeScalar + PartialOrd> LeView<'_, T> {
     /// Index of `key` in a strictly increasing view, by binary search.
-    pub fn binary_search(&self, key: u64) -> Option<usize> {
+    pub fn binary_search(&self, key: T) -> Option<usize> {
         let (mut lo, mut hi) = (0usize, self.len());
         while lo < hi {
             let mid = lo + (hi - lo) / 2;

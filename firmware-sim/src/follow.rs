@@ -14,24 +14,6 @@ use auvplan_core::vehicle::{Helm, VehicleState};
 /// firmware can hand the plan it follows to the core verifier unchanged.
 pub type PlanPoint = auvplan_core::planner::PlanStep;
 
-/// Read access to a plan, whatever storage the planner keeps it in.
-pub trait PlanView {
-    fn len(&self) -> usize;
-    fn point(&self, i: usize) -> Option<PlanPoint>;
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-impl PlanView for [PlanPoint] {
-    fn len(&self) -> usize {
-        <[PlanPoint]>::len(self)
-    }
-    fn point(&self, i: usize) -> Option<PlanPoint> {
-        self.get(i).copied()
-    }
-}
-
 /// Follower settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FollowSettings {
@@ -89,8 +71,8 @@ fn dist2(a: &VehicleState, x: f32, y: f32) -> f32 {
 }
 
 /// The set-point for `nav` on `plan`, searching for progress from `from_index`.
-pub fn follow<P: PlanView + ?Sized>(
-    plan: &P,
+pub fn follow(
+    plan: &[PlanPoint],
     from_index: usize,
     nav: &VehicleState,
     s: &FollowSettings,
@@ -103,18 +85,18 @@ pub fn follow<P: PlanView + ?Sized>(
     let end = start.saturating_add(s.search_steps).min(n - 1);
     let mut best = (start, f32::INFINITY);
     for i in start..=end {
-        let p = plan.point(i)?;
+        let p = plan.get(i).copied()?;
         let d = dist2(&p.state, nav.x_m, nav.y_m);
         if d < best.1 {
             best = (i, d);
         }
     }
     let (index, d2) = best;
-    let here = plan.point(index)?;
+    let here = plan.get(index).copied()?;
     // The step's set-point is the one that leads to the next state.
-    let sched = plan.point((index + 1).min(n - 1))?;
+    let sched = plan.get((index + 1).min(n - 1)).copied()?;
     let ahead_i = (index + s.lookahead_steps).min(n - 1);
-    let ahead = plan.point(ahead_i)?;
+    let ahead = plan.get(ahead_i).copied()?;
     let mut heading = sched.helm.heading_rad;
     if ahead_i > index {
         let planned = bearing_rad(

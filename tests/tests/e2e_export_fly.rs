@@ -22,6 +22,7 @@ use auvplan::plan::{load_mission, plan_file};
 use auvplan::world::WorldData;
 use auvplan_core::link::{HelmMode, HelmMsg, NavMsg};
 use auvplan_core::vehicle::{Helm, VehicleState};
+use auvplan_core::world::World;
 use auvplan_firmware_sim::transport;
 use e2e_support::*;
 
@@ -101,17 +102,15 @@ fn waypoint_helm(
     })
 }
 
-/// Flies `wps` against a lock-step `auvplan sim` of `mission`; returns the states the
-/// simulator reported, in order.
+/// Flies `wps` against a lock-step `auvplan sim` of `mission` (the follower corrects
+/// for `forecast`'s current); returns the states the simulator reported, in order.
 fn fly_in_simulator(
     test: &str,
     mission: &Path,
+    forecast: &World<'_>,
     wps: &[Wp],
     default_speed: f64,
 ) -> Vec<VehicleState> {
-    let m = load_mission(mission.to_str().unwrap()).unwrap();
-    let compiled = WorldData::from_mission(&m).unwrap().compile().unwrap();
-    let forecast = compiled.world().unwrap();
     let name = vehicle(test);
     let l = link(&name);
     let node = transport::node("export-fly-helm").unwrap();
@@ -225,7 +224,7 @@ fn e2e_exported_waypoints_fly_the_mission_in_the_simulator() {
     ] {
         // Every waypoint, plus one target per area visit.
         assert!(wps.len() >= plan.waypoints.len().min(3), "{name}");
-        let track = fly_in_simulator(name, &mission, &wps, cruise);
+        let track = fly_in_simulator(name, &mission, &world, &wps, cruise);
         let labels: Vec<u64> = track
             .iter()
             .map(|s| world.label(s.x_m, s.y_m, s.depth_m))

@@ -120,6 +120,16 @@ impl Obstacle {
     }
 }
 
+/// Six little-endian f32 of an obstacle or area record (24 bytes).
+#[inline]
+fn record6(rec: &[u8]) -> [f32; 6] {
+    let mut v = [0.0f32; 6];
+    for (o, b) in v.iter_mut().zip(rec.chunks_exact(4)) {
+        *o = f32::from_le(b).unwrap_or(0.0);
+    }
+    v
+}
+
 #[inline]
 fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -655,11 +665,7 @@ impl<'a> World<'a> {
             .iter()
             .zip(self.obstacle_values.as_bytes().chunks_exact(24))
             .map(|(kind, rec)| {
-                let mut v = [0.0f32; 6];
-                for (o, b) in v.iter_mut().zip(rec.chunks_exact(4)) {
-                    *o = f32::from_le(b).unwrap_or(0.0);
-                }
-                let [a, b, c, d, e, f] = v;
+                let [a, b, c, d, e, f] = record6(rec);
                 match kind {
                     OBSTACLE_SPHERE => Obstacle::Sphere {
                         center_m: [a, b, c],
@@ -747,11 +753,7 @@ impl<'a> World<'a> {
         let p = [x_m, y_m, depth_m];
         let mut label = 0u64;
         for (i, rec) in self.area_values.as_bytes().chunks_exact(24).enumerate() {
-            let mut v = [0.0f32; 6];
-            for (o, b) in v.iter_mut().zip(rec.chunks_exact(4)) {
-                *o = f32::from_le(b).unwrap_or(0.0);
-            }
-            let [x0, y0, d0, x1, y1, d1] = v;
+            let [x0, y0, d0, x1, y1, d1] = record6(rec);
             if i < 64 && box_contains([x0, y0, d0], [x1, y1, d1], p) {
                 label |= 1u64 << i;
             }

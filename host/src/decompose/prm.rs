@@ -100,12 +100,7 @@ pub fn build(
     let step = free.check_step_m();
     let mut nbrs: Vec<Vec<(usize, f32)>> = vec![Vec::new(); n];
     let k = o.neighbors + 1;
-    let mut knn: Vec<Vec<(usize, f32)>> = Vec::with_capacity(n);
-    let mut scratch = Vec::new();
-    for &p in &pts {
-        buckets.k_nearest_into(&pts, p, k, &mut scratch);
-        knn.push(scratch.clone());
-    }
+    let knn: Vec<Vec<(usize, f32)>> = pts.iter().map(|&p| buckets.k_nearest(&pts, p, k)).collect();
     for i in 0..n {
         for &(j, d) in &knn[i] {
             // Each pair is checked once: by the lower index when it lists the other,
@@ -250,23 +245,10 @@ impl Buckets {
 
     /// The `k` points nearest `q` (index, distance), nearest first; ties by index.
     fn k_nearest(&self, pts: &[[f32; 2]], q: [f32; 2], k: usize) -> Vec<(usize, f32)> {
-        let mut best = Vec::new();
-        self.k_nearest_into(pts, q, k, &mut best);
-        best
-    }
-
-    /// [`Self::k_nearest`] into a caller's buffer (cleared first), for repeated queries.
-    fn k_nearest_into(
-        &self,
-        pts: &[[f32; 2]],
-        q: [f32; 2],
-        k: usize,
-        best: &mut Vec<(usize, f32)>,
-    ) {
         let (cx, cy) = self.cell(q);
-        best.clear();
+        let mut best = Vec::new();
         if k == 0 {
-            return;
+            return best;
         }
         // Distance of the k-th nearest so far.
         let mut kth = f32::INFINITY;
@@ -304,6 +286,7 @@ impl Buckets {
             }
         }
         best.sort_by(by_distance_then_index);
+        best
     }
 }
 
