@@ -40,18 +40,16 @@ fn check_depths(g: &SeafloorGrid, tol: f64) {
 
 #[test]
 fn gebco_netcdf_depths_at_known_points() {
-    on_nc_thread(|| {
-        let dir = scratch("gebco");
-        for lon_360 in [false, true] {
-            let path = dir.join(format!("gebco{lon_360}.nc"));
-            write_gebco(&path, lon_360);
-            let g = load_bathymetry(BathymetryKind::Gebco, &path, &origin(), X, Y, Some(100.0))
-                .unwrap();
-            assert_eq!((g.nx, g.ny, g.dx_m, g.dy_m), (21, 21, 100.0, 100.0));
-            check_depths(&g, 1e-3);
-            assert!(g.warnings.is_empty(), "{:?}", g.warnings);
-        }
-    });
+    let dir = scratch("gebco");
+    for lon_360 in [false, true] {
+        let path = dir.join(format!("gebco{lon_360}.nc"));
+        put_gebco(&path, lon_360);
+        let g =
+            load_bathymetry(BathymetryKind::Gebco, &path, &origin(), X, Y, Some(100.0)).unwrap();
+        assert_eq!((g.nx, g.ny, g.dx_m, g.dy_m), (21, 21, 100.0, 100.0));
+        check_depths(&g, 1e-3);
+        assert!(g.warnings.is_empty(), "{:?}", g.warnings);
+    }
 }
 
 #[test]
@@ -142,62 +140,58 @@ fn geotiff_wrong_crs_named() {
 
 #[test]
 fn formats_agree_and_coverage_is_checked() {
-    on_nc_thread(|| {
-        let dir = scratch("bathy_agree");
-        let (nc, asc, tif) = (dir.join("b.nc"), dir.join("b.asc"), dir.join("b.tif"));
-        write_gebco(&nc, false);
-        std::fs::write(&asc, esri_text(None)).unwrap();
-        write_geotiff(&tif, 4326);
-        let load =
-            |k, p: &std::path::Path| load_bathymetry(k, p, &origin(), X, Y, Some(400.0)).unwrap();
-        let a = load(BathymetryKind::Gebco, &nc);
-        let b = load(BathymetryKind::EsriAscii, &asc);
-        let c = load(BathymetryKind::Geotiff, &tif);
-        for ((x, y), z) in a.values.iter().zip(&b.values).zip(&c.values) {
-            assert!((x - y).abs() < 1e-3 && (x - z).abs() < 1e-3, "{x} {y} {z}");
-        }
-        let e = load_bathymetry(
-            BathymetryKind::Gebco,
-            &nc,
-            &origin(),
-            [-9000.0, 0.0],
-            Y,
-            None,
-        )
-        .unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("expected the data to cover the workspace"),
-            "{e}"
-        );
-    });
+    let dir = scratch("bathy_agree");
+    let (nc, asc, tif) = (dir.join("b.nc"), dir.join("b.asc"), dir.join("b.tif"));
+    put_gebco(&nc, false);
+    std::fs::write(&asc, esri_text(None)).unwrap();
+    write_geotiff(&tif, 4326);
+    let load =
+        |k, p: &std::path::Path| load_bathymetry(k, p, &origin(), X, Y, Some(400.0)).unwrap();
+    let a = load(BathymetryKind::Gebco, &nc);
+    let b = load(BathymetryKind::EsriAscii, &asc);
+    let c = load(BathymetryKind::Geotiff, &tif);
+    for ((x, y), z) in a.values.iter().zip(&b.values).zip(&c.values) {
+        assert!((x - y).abs() < 1e-3 && (x - z).abs() < 1e-3, "{x} {y} {z}");
+    }
+    let e = load_bathymetry(
+        BathymetryKind::Gebco,
+        &nc,
+        &origin(),
+        [-9000.0, 0.0],
+        Y,
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("expected the data to cover the workspace"),
+        "{e}"
+    );
 }
 
 #[test]
 fn truncated_and_corrupted_files_are_errors_not_panics() {
-    on_nc_thread(|| {
-        let dir = scratch("bathy_corrupt");
-        let (nc, tif) = (dir.join("b.nc"), dir.join("b.tif"));
-        write_gebco(&nc, false);
-        write_geotiff(&tif, 4326);
-        for (kind, src) in [
-            (BathymetryKind::Gebco, &nc),
-            (BathymetryKind::Geotiff, &tif),
-        ] {
-            let bytes = std::fs::read(src).unwrap();
-            let bad = dir.join("bad");
-            for cut in [0, 8, 64, bytes.len() / 3, bytes.len() / 2, bytes.len() - 7] {
-                std::fs::write(&bad, &bytes[..cut]).unwrap();
-                let r = load_bathymetry(kind, &bad, &origin(), X, Y, None);
-                assert!(r.is_err(), "{kind:?} cut at {cut} of {}", bytes.len());
-            }
-            for at in (0..bytes.len()).step_by(97) {
-                let mut b = bytes.clone();
-                b[at] ^= 0x5a;
-                std::fs::write(&bad, &b).unwrap();
-                // Either outcome is fine; it must not panic or crash.
-                let _ = load_bathymetry(kind, &bad, &origin(), X, Y, None);
-            }
+    let dir = scratch("bathy_corrupt");
+    let (nc, tif) = (dir.join("b.nc"), dir.join("b.tif"));
+    put_gebco(&nc, false);
+    write_geotiff(&tif, 4326);
+    for (kind, src) in [
+        (BathymetryKind::Gebco, &nc),
+        (BathymetryKind::Geotiff, &tif),
+    ] {
+        let bytes = std::fs::read(src).unwrap();
+        let bad = dir.join("bad");
+        for cut in [0, 8, 64, bytes.len() / 3, bytes.len() / 2, bytes.len() - 7] {
+            std::fs::write(&bad, &bytes[..cut]).unwrap();
+            let r = load_bathymetry(kind, &bad, &origin(), X, Y, None);
+            assert!(r.is_err(), "{kind:?} cut at {cut} of {}", bytes.len());
         }
-    });
+        for at in (0..bytes.len()).step_by(97) {
+            let mut b = bytes.clone();
+            b[at] ^= 0x5a;
+            std::fs::write(&bad, &b).unwrap();
+            // Either outcome is fine; it must not panic or crash.
+            let _ = load_bathymetry(kind, &bad, &origin(), X, Y, None);
+        }
+    }
 }

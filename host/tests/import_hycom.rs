@@ -1,5 +1,6 @@
-//! HYCOM currents: generated NetCDF-3 and NetCDF-4 subsets read back at known points,
-//! with packing, fill values, 0..360 longitudes and the time mapping checked.
+//! HYCOM currents: reference-written NetCDF-3 (CDF-1, -2, -5) and NetCDF-4 (chunked,
+//! deflated, shuffled) subsets read back at known points, with packing, fill values,
+//! 0..360 longitudes and the time mapping checked.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -21,10 +22,10 @@ fn origin() -> Origin {
     }
 }
 
-fn check_values(netcdf4: bool) {
-    let dir = scratch(if netcdf4 { "hycom4" } else { "hycom3" });
+fn check_values(format: NcFormat) {
+    let dir = scratch(&format!("hycom-{format:?}"));
     let path = dir.join("subset.nc");
-    write_hycom(&path, netcdf4, HycomFlaw::None);
+    put_hycom(&path, format, HycomFlaw::None);
     let g = load_hycom(&path, &origin(), Some(START_TIME), X, Y).unwrap();
     assert_eq!(g.times_s, vec![-10800.0, 0.0, 10800.0]);
     assert_eq!(g.depths_m, vec![0.0, 10.0, 5000.0]);
@@ -83,78 +84,109 @@ fn check_values(netcdf4: bool) {
 }
 
 #[test]
-fn hycom_netcdf3_values_at_known_points() {
-    on_nc_thread(|| {
-        check_values(false);
-    });
+fn hycom_netcdf3_classic_values_at_known_points() {
+    check_values(NcFormat::Cdf1);
 }
 
 #[test]
-fn hycom_netcdf4_values_at_known_points() {
-    on_nc_thread(|| {
-        check_values(true);
-    });
+fn hycom_netcdf3_64bit_offset_and_data_values_at_known_points() {
+    check_values(NcFormat::Cdf2);
+    check_values(NcFormat::Cdf5);
+}
+
+#[test]
+fn hycom_netcdf4_chunked_deflated_values_at_known_points() {
+    check_values(NcFormat::Nc4);
 }
 
 #[test]
 fn hycom_without_start_time_starts_at_first_record() {
-    on_nc_thread(|| {
-        let dir = scratch("hycom_nostart");
-        let path = dir.join("subset.nc");
-        write_hycom(&path, false, HycomFlaw::None);
-        let g = load_hycom(&path, &origin(), None, X, Y).unwrap();
-        assert_eq!(g.times_s, vec![0.0, 10800.0, 21600.0]);
-        assert!(g.warnings.iter().any(|w| w.contains("start_time")));
-        // A start after the forecast: warned, times negative.
-        let g = load_hycom(&path, &origin(), Some("2026-12-15T00:00:00Z"), X, Y).unwrap();
-        assert_eq!(g.times_s[2], -54000.0);
-        assert!(
-            g.warnings
-                .iter()
-                .any(|w| w.contains("does not contain the mission start"))
-        );
-        let e = load_hycom(&path, &origin(), Some("14 Dec 2026"), X, Y).unwrap_err();
-        assert!(e.to_string().contains("world.start_time"), "{e}");
-    });
+    let dir = scratch("hycom_nostart");
+    let path = dir.join("subset.nc");
+    put_hycom(&path, NcFormat::Cdf1, HycomFlaw::None);
+    let g = load_hycom(&path, &origin(), None, X, Y).unwrap();
+    assert_eq!(g.times_s, vec![0.0, 10800.0, 21600.0]);
+    assert!(g.warnings.iter().any(|w| w.contains("start_time")));
+    // A start after the forecast: warned, times negative.
+    let g = load_hycom(&path, &origin(), Some("2026-12-15T00:00:00Z"), X, Y).unwrap();
+    assert_eq!(g.times_s[2], -54000.0);
+    assert!(
+        g.warnings
+            .iter()
+            .any(|w| w.contains("does not contain the mission start"))
+    );
+    let e = load_hycom(&path, &origin(), Some("14 Dec 2026"), X, Y).unwrap_err();
+    assert!(e.to_string().contains("world.start_time"), "{e}");
 }
 
 #[test]
 fn hycom_wrong_dimensions_named() {
-    on_nc_thread(|| {
-        let dir = scratch("hycom_dims");
-        let path = dir.join("subset.nc");
-        write_hycom(&path, false, HycomFlaw::NoDepthDim);
-        let e = load_hycom(&path, &origin(), Some(START_TIME), X, Y).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            format!(
-                "{}: variable `water_u`: expected dimensions (time, depth, lat, lon), found (time, lat, lon)",
-                path.display()
-            )
-        );
-    });
+    let dir = scratch("hycom_dims");
+    let path = dir.join("subset.nc");
+    put_hycom(&path, NcFormat::Cdf1, HycomFlaw::NoDepthDim);
+    let e = load_hycom(&path, &origin(), Some(START_TIME), X, Y).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: variable `water_u`: expected dimensions (time, depth, lat, lon), found (time, lat, lon)",
+            path.display()
+        )
+    );
 }
 
 #[test]
 fn hycom_workspace_outside_subset_is_an_error() {
-    on_nc_thread(|| {
-        let dir = scratch("hycom_outside");
-        let path = dir.join("subset.nc");
-        write_hycom(&path, true, HycomFlaw::None);
-        let e = load_hycom(&path, &origin(), Some(START_TIME), [0.0, 30_000.0], Y).unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("expected the subset to cover the workspace"),
-            "{e}"
-        );
-        let e = load_hycom(&dir.join("missing.nc"), &origin(), None, X, Y).unwrap_err();
-        assert!(e.to_string().contains("missing.nc: file not found"), "{e}");
-        std::fs::write(dir.join("junk.nc"), b"not netcdf").unwrap();
-        let e = load_hycom(&dir.join("junk.nc"), &origin(), None, X, Y).unwrap_err();
-        assert!(
-            e.to_string()
-                .contains("expected a NetCDF-3 or NetCDF-4 file"),
-            "{e}"
-        );
-    });
+    let dir = scratch("hycom_outside");
+    let path = dir.join("subset.nc");
+    put_hycom(&path, NcFormat::Nc4, HycomFlaw::None);
+    let e = load_hycom(&path, &origin(), Some(START_TIME), [0.0, 30_000.0], Y).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("expected the subset to cover the workspace"),
+        "{e}"
+    );
+    let e = load_hycom(&dir.join("missing.nc"), &origin(), None, X, Y).unwrap_err();
+    assert!(e.to_string().contains("missing.nc: file not found"), "{e}");
+    std::fs::write(dir.join("junk.nc"), b"not netcdf").unwrap();
+    let e = load_hycom(&dir.join("junk.nc"), &origin(), None, X, Y).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("expected a NetCDF-3 or NetCDF-4 file"),
+        "{e}"
+    );
+}
+
+#[test]
+fn truncated_and_corrupted_subsets_are_named_errors_not_panics() {
+    let dir = scratch("hycom_corrupt");
+    for format in [NcFormat::Cdf1, NcFormat::Cdf5, NcFormat::Nc4] {
+        let src = dir.join("good.nc");
+        put_hycom(&src, format, HycomFlaw::None);
+        let bytes = std::fs::read(&src).unwrap();
+        let bad = dir.join("bad.nc");
+        for cut in [
+            0,
+            3,
+            8,
+            64,
+            bytes.len() / 3,
+            bytes.len() / 2,
+            bytes.len() - 1,
+        ] {
+            std::fs::write(&bad, &bytes[..cut]).unwrap();
+            let e = load_hycom(&bad, &origin(), Some(START_TIME), X, Y)
+                .expect_err(&format!("{format:?} cut at {cut} of {}", bytes.len()));
+            assert!(
+                e.to_string().starts_with(&bad.display().to_string()),
+                "{format:?} cut at {cut}: {e}"
+            );
+        }
+        for at in (0..bytes.len()).step_by(13) {
+            let mut b = bytes.clone();
+            b[at] ^= 0xa5;
+            std::fs::write(&bad, &b).unwrap();
+            // Either outcome is fine as long as it is a value: no panic, no abort.
+            let _ = load_hycom(&bad, &origin(), Some(START_TIME), X, Y);
+        }
+    }
 }

@@ -7,13 +7,17 @@ use super::{Axis, GeoRaster, ImportError, SeafloorGrid, nc};
 use crate::mission::Origin;
 
 pub(crate) fn read_gebco(path: &Path) -> Result<GeoRaster, ImportError> {
-    let file = nc::open(path)?;
-    let lat = Axis::new(path, "variable `lat`", nc::coordinate(path, &file, "lat")?)?;
-    let lon = Axis::new(path, "variable `lon`", nc::coordinate(path, &file, "lon")?)?;
-    let var = nc::variable(path, &file, "elevation")?;
-    nc::expect_dims(path, &var, &["lat", "lon"])?;
-    let raw = nc::values_f64(path, &var)?;
-    let values = nc::unpack(path, &var, raw)?;
+    gebco_from(&nc::open(path)?)
+}
+
+pub(crate) fn gebco_from(file: &nc::NcSource) -> Result<GeoRaster, ImportError> {
+    let path = file.path();
+    let lat = Axis::new(path, "variable `lat`", file.coordinate("lat")?)?;
+    let lon = Axis::new(path, "variable `lon`", file.coordinate("lon")?)?;
+    let var = file.variable("elevation")?;
+    file.expect_dims(var, &["lat", "lon"])?;
+    let raw = file.values_f64(var)?;
+    let values = file.unpack(var, raw)?;
     Ok(GeoRaster {
         lat,
         lon,

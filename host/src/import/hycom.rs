@@ -27,15 +27,26 @@ pub fn load_hycom(
     y_m: [f64; 2],
 ) -> Result<CurrentGrid, ImportError> {
     check_workspace(path, x_m, y_m)?;
-    let file = nc::open(path)?;
-    let lat = Axis::new(path, "variable `lat`", nc::coordinate(path, &file, "lat")?)?;
-    let lon_raw = nc::coordinate(path, &file, "lon")?;
+    hycom_from(&nc::open(path)?, origin, start_time, x_m, y_m)
+}
+
+/// [`load_hycom`] on an opened file (errors name the file's path).
+pub(crate) fn hycom_from(
+    file: &nc::NcSource,
+    origin: &Origin,
+    start_time: Option<&str>,
+    x_m: [f64; 2],
+    y_m: [f64; 2],
+) -> Result<CurrentGrid, ImportError> {
+    let path = file.path();
+    let lat = Axis::new(path, "variable `lat`", file.coordinate("lat")?)?;
+    let lon_raw = file.coordinate("lon")?;
     let lon = Axis::new(
         path,
         "variable `lon`",
         lon_raw.iter().map(|&l| unwrap_lon(l, origin.lon)).collect(),
     )?;
-    let depth = nc::coordinate(path, &file, "depth")?;
+    let depth = file.coordinate("depth")?;
     if let Some(k) =
         (0..depth.len()).find(|&k| !depth[k].is_finite() || (k > 0 && depth[k] <= depth[k - 1]))
     {
@@ -48,8 +59,8 @@ pub fn load_hycom(
             ),
         ));
     }
-    let time_var = nc::variable(path, &file, "time")?;
-    let units = nc::attr_string(&time_var, "units").ok_or_else(|| {
+    let time_var = file.variable("time")?;
+    let units = nc::NcSource::attr_string(time_var, "units").ok_or_else(|| {
         ImportError::new(
             path,
             "variable `time` attribute `units`",
@@ -58,7 +69,7 @@ pub fn load_hycom(
     })?;
     let (unit_s, ref_epoch_s) = parse_cf_time_units(&units)
         .map_err(|m| ImportError::new(path, "variable `time` attribute `units`", m))?;
-    let time_raw = nc::coordinate(path, &file, "time")?;
+    let time_raw = file.coordinate("time")?;
     let mut warnings = Vec::new();
     let start_epoch_s = match start_time {
         Some(s) => parse_rfc3339(s).map_err(|m| {
@@ -111,8 +122,8 @@ pub fn load_hycom(
     let mut layers = Vec::new();
     let mut fill_cells = vec![false; nz * nlat * nlon];
     for name in ["water_u", "water_v"] {
-        let var = nc::variable(path, &file, name)?;
-        let shape = nc::expect_dims(path, &var, &DIMS)?;
+        let var = file.variable(name)?;
+        let shape = file.expect_dims(var, &DIMS)?;
         if shape != [nt, nz, nlat, nlon] {
             return Err(ImportError::new(
                 path,
@@ -123,8 +134,8 @@ pub fn load_hycom(
                 ),
             ));
         }
-        let raw = nc::values_f64(path, &var)?;
-        let mut vals = nc::unpack(path, &var, raw)?;
+        let raw = file.values_f64(var)?;
+        let mut vals = file.unpack(var, raw)?;
         for (idx, v) in vals.iter_mut().enumerate() {
             if !v.is_finite() {
                 fill_cells[idx % (nz * nlat * nlon)] = true;

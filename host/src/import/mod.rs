@@ -166,6 +166,32 @@ pub fn load_bathymetry(
     src.resample_depth(path, origin, x_m, y_m, resolution_m)
 }
 
+/// The fuzz target's entry point: `bytes` as a NetCDF file, read through both NetCDF
+/// importers (GEBCO and HYCOM) over a 1 km workspace at the fixtures' origin. Every
+/// outcome is a value; the target checks that none is a panic.
+#[doc(hidden)]
+pub fn fuzz_netcdf_bytes(
+    bytes: &[u8],
+) -> (
+    Result<SeafloorGrid, ImportError>,
+    Result<CurrentGrid, ImportError>,
+) {
+    let path = Path::new("<fuzz input>");
+    let origin = Origin {
+        lat: 36.85,
+        lon: -75.98,
+    };
+    let (x_m, y_m) = ([0.0, 1000.0], [0.0, 1000.0]);
+    let src = match nc::NcSource::from_bytes(path, bytes.to_vec()) {
+        Ok(s) => s,
+        Err(e) => return (Err(e.clone()), Err(e)),
+    };
+    let floor =
+        gebco::gebco_from(&src).and_then(|r| r.resample_depth(path, &origin, x_m, y_m, None));
+    let currents = hycom::hycom_from(&src, &origin, Some("2026-12-14T06:00:00Z"), x_m, y_m);
+    (floor, currents)
+}
+
 /// The file-based `[world.seafloor]` of a mission, imported over its workspace; `None`
 /// for the generated kinds. `base_dir` is the mission file's folder (file paths are
 /// relative to it). The world builder's one line:

@@ -1,4 +1,4 @@
-//! Shared pieces of the end-to-end tests: build the binaries, spawn them as real
+//! Shared pieces of the end-to-end tests: find the binaries, spawn them as real
 //! processes with a unique vehicle name, kill them on drop, and build tables files.
 #![allow(dead_code)]
 
@@ -12,7 +12,13 @@ use auvplan::mission::Mission;
 use auvplan_core::link::Status;
 use auvplan_firmware_sim::transport::LinkName;
 
-/// Where the workspace's binaries are, built (once per test binary) if needed.
+/// Where the workspace's binaries are: `target/<profile>`, beside this test's own
+/// `deps/` folder. No test builds them. `cargo test --workspace` already has: Cargo
+/// builds a package's binaries before running its integration tests, and both `auvplan`
+/// (host) and `auvplan-firmware-sim` have integration tests, so both are in
+/// `target/<profile>` before any test runs. Running this package alone
+/// (`cargo test -p auvplan-tests`) needs `cargo build --bins` first; a missing binary
+/// says so.
 pub fn bin_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -23,23 +29,15 @@ pub fn bin_dir() -> &'static Path {
             .and_then(Path::parent)
             .expect("test executable in target/<profile>/deps")
             .to_path_buf();
-        let target = profile_dir.parent().expect("target dir").to_path_buf();
-        let mut cmd = Command::new(env!("CARGO"));
-        cmd.args([
-            "build",
-            "-p",
-            "auvplan",
-            "-p",
-            "auvplan-firmware-sim",
-            "--bins",
-        ])
-        .env("CARGO_TARGET_DIR", &target)
-        .current_dir(env!("CARGO_MANIFEST_DIR"));
-        if profile_dir.file_name().is_some_and(|n| n == "release") {
-            cmd.arg("--release");
+        for bin in ["auvplan", "auvplan-firmware-sim"] {
+            let path = profile_dir.join(format!("{bin}{}", std::env::consts::EXE_SUFFIX));
+            assert!(
+                path.is_file(),
+                "{} is missing: `cargo test --workspace` builds it; with `-p auvplan-tests` \
+                 alone, run `cargo build --bins` (same profile) first",
+                path.display()
+            );
         }
-        let st = cmd.status().expect("running cargo build");
-        assert!(st.success(), "building the binaries failed");
         profile_dir
     })
 }
