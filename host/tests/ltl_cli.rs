@@ -20,15 +20,17 @@ fn hoa_output() {
     assert_eq!(code, 0);
     for line in [
         "HOA: v1",
-        "States: 4",
+        "States: 5",
         "Start: 0",
-        "AP: 2 \"a\" \"b\"",
+        "AP: 3 \"a\" \"b\" \"alive\"",
         "acc-name: Buchi",
         "Acceptance: 1 Inf(0)",
         "--BODY--",
-        "State: 3 {0}",
-        "[0&!1] 2",
-        "[t] 3",
+        "State: 3",
+        "[0&!1&2] 2",
+        "[2] 3",
+        "[!2] 4",
+        "State: 4 {0}",
         "--END--",
     ] {
         assert!(out.lines().any(|l| l == line), "missing {line:?} in\n{out}");
