@@ -35,7 +35,7 @@ fn quote(s: &str) -> String {
 /// The proposition Spot's LTLf encoding adds; suffixed with `_` while it clashes.
 fn alive_name(names: &[String]) -> String {
     let mut alive = "alive".to_string();
-    while names.iter().any(|n| *n == alive) {
+    while names.contains(&alive) {
         alive.push('_');
     }
     alive
