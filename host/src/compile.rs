@@ -111,20 +111,85 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8]) -> Result<String, String> {
             d.num_edges()
         );
         let v = &m.vehicle;
+        let _ = writeln!(s, "\nvehicle:");
         let _ = writeln!(
             s,
-            "vehicle: start ({:.1}, {:.1}, {:.1} m), max speed {:.2} m/s, cruise {:.2} m/s, turn {:.1} deg/s, altitude band {:.1}..{:.1} m, dt {:.2} s",
+            "  start            ({:.1}, {:.1}) m, depth {:.1} m, heading {:.1} deg",
             v.start.x_m,
             v.start.y_m,
             v.start.depth_m,
-            v.max_speed_mps,
-            v.cruise_speed_mps,
-            v.max_turn_rate_rad_s.to_degrees(),
-            v.altitude_min_m,
-            v.altitude_max_m,
-            v.dt_s
+            v.start.heading_rad.to_degrees()
         );
-        let _ = writeln!(s, "planner: {:?}", m.planner);
+        let _ = writeln!(
+            s,
+            "  speed            max {:.2} m/s, cruise {:.2} m/s; accel {:.2} m/s², decel {:.2} m/s²",
+            v.max_speed_mps, v.cruise_speed_mps, v.max_accel_mps2, v.max_decel_mps2
+        );
+        let _ = writeln!(
+            s,
+            "  turn, depth rate {:.1} deg/s, {:.2} m/s",
+            v.max_turn_rate_rad_s.to_degrees(),
+            v.max_depth_rate_mps
+        );
+        let _ = writeln!(
+            s,
+            "  altitude band    {:.1}..{:.1} m above the seafloor; clearance {:.1} m; step dt {:.2} s",
+            v.altitude_min_m, v.altitude_max_m, v.clearance_m, v.dt_s
+        );
+        let _ = writeln!(
+            s,
+            "  endurance        {}",
+            v.endurance_s
+                .map_or("none set".to_string(), |e| format!("{e:.0} s"))
+        );
+        let _ = writeln!(
+            s,
+            "  recovery         {}",
+            v.recovery_m.map_or(
+                "none set (the mission ends where the spec holds)".to_string(),
+                |[x, y]| format!("({x:.1}, {y:.1}) m")
+            )
+        );
+        let p = &m.planner;
+        let _ = writeln!(s, "\nplanner:");
+        let _ = writeln!(
+            s,
+            "  guide            {}",
+            match p.guide {
+                auvplan_core::planner::settings::GUIDE_LEAD => format!(
+                    "lead following (prior work), lead recomputed every {} iterations",
+                    p.lead_every
+                ),
+                _ => "equivalence classes <DFA state, region> (the paper)".to_string(),
+            }
+        );
+        let _ = writeln!(
+            s,
+            "  seed             {}; at most {} iterations, then {} shortcut attempts",
+            p.seed, p.max_iterations, p.improve_iterations
+        );
+        let _ = writeln!(
+            s,
+            "  extension        at most {} steps, a vertex every {} steps, target {} regions ahead (spread {:.2}, explore {:.2})",
+            p.extend_steps,
+            p.vertex_every_steps,
+            p.lookahead_regions,
+            p.target_spread,
+            p.explore_prob
+        );
+        let _ = writeln!(
+            s,
+            "  selection        greed {:.1}; fast extensions {:.0}%; reach radius {:.1} m; depth look-ahead {:.0} s",
+            p.greed,
+            100.0 * p.fast_prob,
+            p.reach_radius_m,
+            p.depth_lookahead_s
+        );
+        let _ = writeln!(
+            s,
+            "  largest current  {:.2} m/s (endurance bound)",
+            p.max_current_mps
+        );
         use auvplan_core::capacity as cap;
         usage.push(("regions", d.num_regions(), cap::MAX_REGIONS));
         usage.push(("obstacles", m.world.num_obstacles(), cap::MAX_OBSTACLES));

@@ -182,3 +182,57 @@ fn lead_guide_from_the_mission_file() {
         );
     }
 }
+
+#[test]
+fn inspect_reads_as_sections_with_endurance_and_recovery() {
+    let dir = std::env::temp_dir().join(format!("auvplan-inspect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let tables = dir.join("starter.auvt");
+    let starter = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/starter.toml"
+    ))
+    .unwrap();
+    let mission = dir.join("starter-endurance.toml");
+    std::fs::write(
+        &mission,
+        starter.replace(
+            "[vehicle]\n",
+            "[vehicle]\nendurance = 3600.0\nrecovery = { x = 150.0, y = 900.0 }\n",
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .args([
+            "compile",
+            mission.to_str().unwrap(),
+            "-o",
+            tables.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = bin()
+        .args(["inspect", tables.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for line in [
+        "vehicle:",
+        "  endurance        3600 s",
+        "  recovery         (150.0, 900.0) m",
+        "planner:",
+        "  guide            equivalence classes <DFA state, region> (the paper)",
+    ] {
+        assert!(
+            text.lines().any(|l| l == line),
+            "missing {line:?} in\n{text}"
+        );
+    }
+    // Human-readable: no Rust debug structs.
+    assert!(
+        !text.contains("Settings {") && !text.contains("Some("),
+        "{text}"
+    );
+}
