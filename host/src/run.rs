@@ -71,6 +71,13 @@ impl ChildGuard {
         Ok(ChildGuard { child: Some(child) })
     }
 
+    /// The exit status once the child has ended by itself.
+    fn exited(&mut self) -> Option<std::process::ExitStatus> {
+        self.child
+            .as_mut()
+            .and_then(|c| c.try_wait().ok().flatten())
+    }
+
     fn running(&mut self) -> bool {
         self.child
             .as_mut()
@@ -102,6 +109,32 @@ impl ChildGuard {
 impl Drop for ChildGuard {
     fn drop(&mut self) {
         self.stop();
+    }
+}
+
+/// A child that stopped by itself, reported with its own words: the last lines of its
+/// log (where its error is), its exit status, and where the whole log is. A child that
+/// failed on bad input (exit 2) makes `run` exit 2 too.
+fn child_failure(name: &str, status: Option<std::process::ExitStatus>, log: &Path) -> PlanError {
+    let text = std::fs::read_to_string(log).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let tail = lines[lines.len().saturating_sub(3)..].join("\n  ");
+    let code = status.and_then(|s| s.code());
+    let how = match code {
+        Some(c) => format!("exit status {c}"),
+        None => "killed by a signal".to_string(),
+    };
+    PlanError {
+        exit_code: if code == Some(2) { 2 } else { 1 },
+        message: format!(
+            "the {name} stopped ({how}): {}\n  (whole log: {})",
+            if tail.is_empty() {
+                "it wrote nothing"
+            } else {
+                &tail
+            },
+            log.display()
+        ),
     }
 }
 
@@ -431,9 +464,30 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     };
     bar.finish_and_clear();
     let wall_s = wall.elapsed().as_secs_f64();
+    // A child that ended by itself before the mission did is the run's error, in its
+    // own words (a missing trace would only be the symptom).
+    let failed = match outcome {
+        "simulator stopped" => Some(child_failure(
+            "simulator",
+            sim.exited(),
+            &a.out.join("sim.log"),
+        )),
+        "vehicle computer stopped" => Some(child_failure(
+            "vehicle computer",
+            firmware.exited(),
+            &a.out.join("firmware.log"),
+        )),
+        _ => None,
+    };
     sim.stop();
     firmware.stop();
     eprintln!("run ended: {outcome} after {wall_s:.1} s wall");
+    if let Some(e) = failed {
+        if !sim_trace.exists() {
+            return Err(e);
+        }
+        eprintln!("warning: {}", e.message);
+    }
 
     let rows = read_sim_trace(&sim_trace).map_err(err2)?;
     let j = judge(&tables, &names, &rows);

@@ -107,3 +107,31 @@ fn run_rejects_a_bad_mission_with_status_2() {
         "{err}"
     );
 }
+
+#[test]
+fn a_child_that_fails_is_reported_in_its_own_words() {
+    // The simulator alone validates its forecast-error range: `run` must pass its
+    // refusal on, not the missing trace it leads to.
+    let out = scratch("run-child-error");
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args([
+            "run",
+            STARTER,
+            "--perturbation",
+            "2",
+            "--vehicle",
+            &vehicle("childerr"),
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("the simulator stopped (exit status 2)")
+            && stderr.contains("--perturbation 2: expected 0..=1"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("No such file"), "{stderr}");
+}
