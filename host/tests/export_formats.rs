@@ -422,3 +422,36 @@ fn area_visits_get_targets_inside_their_area() {
     assert_eq!(last.area, Some(1));
     assert!(last.x > 205.0, "{last:?}");
 }
+
+#[test]
+fn the_starter_mission_exports_in_every_format() {
+    // The starter has a chart origin, so a new user's first plan exports as it is.
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("export_starter");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let plan = d.join("plan.json");
+    let starter = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/starter.toml");
+    let (code, _, err) = cli(&["plan", starter, "--out", plan.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let p = plan.to_str().unwrap();
+    let (code, out, err) = cli(&["export", p, "--format", "qgc-wpl"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.starts_with("QGC WPL 110\n") && out.lines().count() > 2,
+        "{out}"
+    );
+    let (code, out, err) = cli(&["export", p, "--format", "qgc-plan"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["fileType"], "Plan");
+    let (code, out, err) = cli(&["export", p, "--format", "geojson"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert!(!v["features"].as_array().unwrap().is_empty());
+    let (code, out, err) = cli(&["export", p, "--format", "moos"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("LatOrigin = 36.85") && out.contains("BHV_Waypoint"),
+        "{out}"
+    );
+}

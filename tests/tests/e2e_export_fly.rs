@@ -192,19 +192,8 @@ fn satisfies_starter_spec(labels: &[u64]) -> bool {
 
 #[test]
 fn e2e_exported_waypoints_fly_the_mission_in_the_simulator() {
-    let dir = scratch("export-fly");
-    let starter = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/starter.toml"),
-    )
-    .unwrap();
-    let text = starter.replacen(
-        "[world]\n",
-        "[world]\norigin = { lat = 36.85, lon = -75.98 }\n",
-        1,
-    );
-    assert_ne!(text, starter);
-    let mission = dir.join("starter-geo.toml");
-    std::fs::write(&mission, text).unwrap();
+    // The starter carries its chart origin, so it exports as it is.
+    let mission = Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/starter.toml");
     let out = plan_file(mission.to_str().unwrap(), None, None).unwrap();
     let plan = parse_plan(&out.json.to_string()).unwrap();
     assert_eq!(plan.status, "solved");
