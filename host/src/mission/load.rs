@@ -394,9 +394,9 @@ fn backticked_after(message: &str, lead: &str) -> Option<String> {
 /// Say what serde's terse messages mean for someone editing the file.
 fn explain(message: &str) -> String {
     if message.starts_with("missing field ") {
-        format!("{message}: this key is required here")
+        format!("{message}: this key is required here (docs/mission-format.md lists every key)")
     } else if message.starts_with("unknown field ") {
-        format!("{message} (check the spelling; DESIGN lists the keys)")
+        format!("{message} (check the spelling; docs/mission-format.md lists every key)")
     } else {
         message.to_string()
     }

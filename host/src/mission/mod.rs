@@ -1,4 +1,4 @@
-//! Mission files: the TOML an operator writes (see DESIGN, "Mission files").
+//! Mission files: the TOML an operator writes (every key: docs/mission-format.md).
 //!
 //! `schema` is the serde mirror of the file; `load` adds file, line, column and field
 //! path to every error; `validate` checks the world against the vehicle.
