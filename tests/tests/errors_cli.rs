@@ -146,6 +146,13 @@ fn variant(dir: &Path, name: &str, from: &str, to: &str, mark: &str) -> (String,
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../missions/starter.toml"),
     )
     .unwrap();
+    // The cases are written for the starter without its chart origin (some need its
+    // absence); the others do not depend on it.
+    let base: String = base
+        .lines()
+        .filter(|l| !l.starts_with("origin =") && !l.contains("# so plans export"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     assert!(base.contains(from), "starter.toml no longer has {from:?}");
     let text = base.replacen(from, to, 1);
     let line = text
