@@ -1,5 +1,9 @@
-//! The core's compile-time capacities. Every table is checked against these at decode,
-//! and a table compiled for a larger core is rejected with the limit named.
+//! The core's compile-time capacities. The table sizes (propositions to regions and
+//! their edges, grid cells, current samples, tables bytes) are checked at decode, and a
+//! table compiled for a larger core is rejected with the limit named. The rest
+//! (abstract states, tree vertices, classes, plan steps and segments) bound the
+//! planner's working storage, which the caller hands in; the planner reports a full
+//! one as capacity exhausted rather than overrunning it.
 
 /// Propositions (areas of interest) a label can hold: one bit each in a `u64`.
 pub const MAX_PROPS: usize = 64;

@@ -75,14 +75,20 @@ fn grid_decomposition_solves_too() {
 #[test]
 fn missions_directory_solves_under_several_seeds() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        return;
-    };
+    let entries = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}: the example missions are gone", dir.display()));
     let mut files: Vec<_> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
+    // A test that finds nothing to test fails: the starter and the paper's 20.
+    assert!(
+        files.len() >= 20,
+        "only {} missions in {}",
+        files.len(),
+        dir.display()
+    );
     for f in files {
         let m = auvplan::plan::load_mission(f.to_str().unwrap()).unwrap();
         for seed in [1, 2, 3] {

@@ -434,9 +434,9 @@ fn every_section_error_names_its_section() {
 }
 
 /// The densest decomposition the edge capacity allows (a complete graph of 362
-/// regions, 130682 directed edges) decodes. Its validation pairs every edge with its
-/// reverse by scanning neighbour lists, so this is also the decode-time worst case; the
-/// time is printed (`--nocapture`) for the record.
+/// regions, 130682 directed edges) decodes. Its validation finds every edge's reverse by
+/// bisecting the sorted neighbour list of the other end, so this is also the decode-time
+/// worst case; the time is printed (`--nocapture`) for the record.
 #[test]
 fn decomposition_at_edge_capacity_decodes() {
     let n = 362usize;

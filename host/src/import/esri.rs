@@ -166,7 +166,37 @@ mod tests {
     proptest::proptest! {
         #[test]
         fn any_text_is_an_error_or_a_grid(text in "(ncols|nrows|xllcorner|yllcenter|cellsize|NODATA_value|-?[0-9.]{1,6}| |\n){0,40}") {
-            let _ = parse_esri_ascii(Path::new("t.asc"), &text);
+            match parse_esri_ascii(Path::new("t.asc"), &text) {
+                // An error names the file.
+                Err(e) => proptest::prop_assert!(e.to_string().starts_with("t.asc"), "{e}"),
+                // A grid has one value per (lat, lon) node over strictly increasing axes.
+                Ok(g) => {
+                    let (ny, nx) = (g.lat.values.len(), g.lon.values.len());
+                    proptest::prop_assert!(nx >= 1 && ny >= 1);
+                    proptest::prop_assert_eq!(g.values.len(), nx * ny);
+                    for axis in [&g.lat.values, &g.lon.values] {
+                        proptest::prop_assert!(axis.windows(2).all(|w| w[0] < w[1]));
+                    }
+                }
+            }
+        }
+
+        /// Well-formed headers with a random grid: always a grid of that shape.
+        #[test]
+        fn well_formed_text_is_a_grid_of_its_shape(
+            nx in 1usize..6, ny in 1usize..6, vals in proptest::collection::vec(-500.0f64..0.0, 36)
+        ) {
+            let mut text = format!(
+                "ncols {nx}\nnrows {ny}\nxllcorner -76.0\nyllcorner 36.8\ncellsize 0.01\nNODATA_value -9999\n"
+            );
+            for j in 0..ny {
+                let row: Vec<String> = (0..nx).map(|i| format!("{:.2}", vals[j * nx + i])).collect();
+                text.push_str(&row.join(" "));
+                text.push('\n');
+            }
+            let g = parse_esri_ascii(Path::new("t.asc"), &text).unwrap();
+            proptest::prop_assert_eq!((g.lat.values.len(), g.lon.values.len()), (ny, nx));
+            proptest::prop_assert_eq!(g.values.len(), nx * ny);
         }
     }
 }
