@@ -80,6 +80,11 @@ pub fn build(
             got += 1;
         }
     }
+    // Coincident points would make a zero-length edge, which the core rightly refuses
+    // (`adj_len_m` must be positive): a recovery point at the launch point is the
+    // common case. Keep the first of each; the planner finds both through the grid.
+    let mut seen = std::collections::HashSet::with_capacity(pts.len());
+    pts.retain(|p| seen.insert(((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())));
     if pts.is_empty() {
         return Err(DecomposeError(
             "no free point for a vehicle holding its altitude band was found".into(),
