@@ -99,7 +99,7 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             y_m: q.next(yl, yh),
             ..s
         };
-        let _ = w.check_segment(p, &s, &e, false, q.next(0.0, 20.0));
+        let _ = w.check_segment(p, &s, &e, false);
     }
     // Propagation from the validated start: the state stays finite and within limits.
     let mut s = p.start;
@@ -125,7 +125,7 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             "{out:?}"
         );
         reached = w.band_reached_after(p, &out, reached);
-        let _ = w.check_segment(p, &s, &out, reached, 0.0);
+        let _ = w.check_segment(p, &s, &out, reached);
         let _ = w.label(out.x_m, out.y_m, out.depth_m);
         s = out;
     }

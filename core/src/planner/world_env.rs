@@ -59,7 +59,7 @@ impl Env for WorldEnv<'_> {
     #[inline]
     fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool {
         self.world
-            .check_segment(self.params, a, b, band_reached, 0.0)
+            .check_segment(self.params, a, b, band_reached)
             .is_ok()
     }
     #[inline]

@@ -25,9 +25,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod interp;
+pub mod segment;
 mod validity;
 
-pub use validity::{SEGMENT_RESOLUTION_M, Violation};
+pub use validity::Violation;
 
 use serde::{Deserialize, Serialize};
 
@@ -138,7 +139,7 @@ fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
 /// Signed distance to a closed box: Euclidean outside, minus the distance to the
 /// nearest face inside.
 #[inline]
-fn box_signed_distance(min: [f32; 3], max: [f32; 3], p: [f32; 3]) -> f32 {
+pub(crate) fn box_signed_distance(min: [f32; 3], max: [f32; 3], p: [f32; 3]) -> f32 {
     let mut outside = 0.0f32;
     let mut inside = f32::NEG_INFINITY;
     for ((lo, hi), v) in min.into_iter().zip(max).zip(p) {

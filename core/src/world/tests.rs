@@ -343,19 +343,19 @@ fn check_segment_finds_obstacle_between_valid_ends() {
     assert_eq!(w.check_state(&p, &a, false), Ok(()));
     assert_eq!(w.check_state(&p, &e, false), Ok(()));
     assert!(matches!(
-        w.check_segment(&p, &a, &e, false, SEGMENT_RESOLUTION_M),
+        w.check_segment(&p, &a, &e, false),
         Err(Violation::Obstacle { .. })
     ));
-    // A clear segment passes, at the default resolution too.
+    // A clear segment passes.
     let a = at(25.0, 10.0, 90.0);
     let e = at(25.0, 30.0, 95.0);
-    assert_eq!(w.check_segment(&p, &a, &e, true, 0.0), Ok(()));
+    assert_eq!(w.check_segment(&p, &a, &e, true), Ok(()));
     // The band binds from its first point inside it: dive into it then climb out.
     let top = at(25.0, 50.0, 20.0);
     let inside = at(25.0, 50.0, 100.0);
-    assert_eq!(w.check_segment(&p, &top, &inside, false, 1.0), Ok(()));
+    assert_eq!(w.check_segment(&p, &top, &inside, false), Ok(()));
     assert!(matches!(
-        w.check_segment(&p, &inside, &top, false, 1.0),
+        w.check_segment(&p, &inside, &top, false),
         Err(Violation::AltitudeHigh { .. })
     ));
 }

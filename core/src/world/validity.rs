@@ -2,14 +2,8 @@
 //! seafloor (with the launch-dive rule) and obstacle clearance.
 
 use super::World;
+use super::segment::{far_apart, quad_first_at_most, quad_range, segment_obstacle_distance_m};
 use crate::vehicle::{VehicleParams, VehicleState};
-
-/// Default spacing (m) of the points [`World::check_segment`] checks: finer than the
-/// smallest obstacle a mission should hold and than one 1 s step at cruise speed.
-pub const SEGMENT_RESOLUTION_M: f32 = 2.0;
-/// Most points one `check_segment` call checks; longer segments are checked at a
-/// proportionally coarser spacing, so the cost stays bounded.
-pub const MAX_SEGMENT_POINTS: usize = 4096;
 
 /// Why a state is invalid.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,51 +125,179 @@ impl<'a> World<'a> {
         Ok(())
     }
 
-    /// Checks points along the straight segment a -> b (in x, y, depth) every
-    /// `resolution_m` (non-positive or NaN: [`SEGMENT_RESOLUTION_M`]), `b` included and
-    /// `a` not (it was checked when it was reached). `band_reached` is as at `a` and
-    /// is updated along the segment. At most [`MAX_SEGMENT_POINTS`] points. On success
-    /// the path's flag at `b` is `band_reached_after(params, b, band_reached)` (a band
-    /// entered mid-segment and left again fails here).
+    /// Checks the straight segment a -> b (in x, y, depth) exactly, `b` included and
+    /// `a` taken as checked when it was reached: `b` within the workspace (a box, so
+    /// the segment is too), the altitude band over every seafloor grid cell the
+    /// segment crosses (the bilinear seafloor minus a linear depth is quadratic inside
+    /// a cell, so each piece's range is exact), and the obstacle margin by exact
+    /// segment distances. `band_reached` is as at `a`; the band binds from the first
+    /// point of the segment inside it, so a band entered mid-segment and left again
+    /// fails, and on success the path's flag at `b` is
+    /// `band_reached_after(params, b, band_reached)`.
     pub fn check_segment(
         &self,
         params: &VehicleParams,
         a: &VehicleState,
         b: &VehicleState,
         band_reached: bool,
-        resolution_m: f32,
     ) -> Result<(), Violation> {
-        let res = if resolution_m > 0.0 {
-            resolution_m
-        } else {
-            SEGMENT_RESOLUTION_M
-        };
-        let (dx, dy, dd) = (b.x_m - a.x_m, b.y_m - a.y_m, b.depth_m - a.depth_m);
-        let len = libm::sqrtf(dx * dx + dy * dy + dd * dd);
-        if !len.is_finite() {
+        if !(a.x_m.is_finite() && a.y_m.is_finite() && a.depth_m.is_finite()) {
             return Err(Violation::NotFinite);
         }
-        let n = libm::ceilf(len / res);
-        let n = if n >= MAX_SEGMENT_POINTS as f32 {
-            MAX_SEGMENT_POINTS
-        } else {
-            (n as usize).max(1)
-        };
-        let mut reached = band_reached;
-        for i in 1..=n {
-            let f = i as f32 / n as f32;
-            let p = VehicleState {
-                x_m: a.x_m + dx * f,
-                y_m: a.y_m + dy * f,
-                depth_m: a.depth_m + dd * f,
-                heading_rad: b.heading_rad,
-                speed_mps: b.speed_mps,
-                t_s: a.t_s + (b.t_s - a.t_s) * f,
-            };
-            let p = if i == n { *b } else { p };
-            reached = self.band_reached_after(params, &p, reached);
-            self.check_state(params, &p, reached)?;
+        self.check_bounds(b)?;
+        self.band_along(params, a, b, band_reached)?;
+        self.obstacles_along(a, b, params.clearance_m)
+    }
+
+    /// The state checks that do not depend on the path: finite, inside the workspace.
+    fn check_bounds(&self, s: &VehicleState) -> Result<(), Violation> {
+        let (x, y, d) = (s.x_m, s.y_m, s.depth_m);
+        if !(x.is_finite() && y.is_finite() && d.is_finite()) {
+            return Err(Violation::NotFinite);
+        }
+        let b = self.bounds();
+        if x < b.x_m[0] || x > b.x_m[1] || y < b.y_m[0] || y > b.y_m[1] {
+            return Err(Violation::OutOfBounds);
+        }
+        if d < 0.0 {
+            return Err(Violation::AboveSurface);
+        }
+        if d < b.depth_m[0] {
+            return Err(Violation::OutOfBounds);
+        }
+        if d > b.depth_m[1] {
+            return Err(Violation::BelowMaxDepth);
         }
         Ok(())
+    }
+
+    /// The first obstacle the segment comes closer than `margin_m` to, as a violation.
+    pub fn obstacles_along(
+        &self,
+        a: &VehicleState,
+        b: &VehicleState,
+        margin_m: f32,
+    ) -> Result<(), Violation> {
+        let pa = [a.x_m, a.y_m, a.depth_m];
+        let pb = [b.x_m, b.y_m, b.depth_m];
+        for o in self.obstacles() {
+            if far_apart(&o, pa, pb, margin_m) {
+                continue;
+            }
+            let d = segment_obstacle_distance_m(&o, pa, pb);
+            if d < margin_m {
+                return Err(Violation::Obstacle { clearance_m: d });
+            }
+        }
+        Ok(())
+    }
+
+    /// The altitude band along a -> b, cell piece by cell piece.
+    fn band_along(
+        &self,
+        params: &VehicleParams,
+        a: &VehicleState,
+        b: &VehicleState,
+        band_reached: bool,
+    ) -> Result<(), Violation> {
+        let g = &self.seafloor;
+        let (lo_alt, hi_alt) = (self.band_altitude_min_m(params), params.altitude_max_m);
+        let (dx, dy, dd) = (b.x_m - a.x_m, b.y_m - a.y_m, b.depth_m - a.depth_m);
+        let alt_at = |t: f32| {
+            self.seafloor_depth_m(a.x_m + dx * t, a.y_m + dy * t) - (a.depth_m + dd * t)
+        };
+        let mut xs = Lines::new(a.x_m, dx, g.x0_m, g.dx_m, g.nx);
+        let mut ys = Lines::new(a.y_m, dy, g.y0_m, g.dy_m, g.ny);
+        let mut reached = band_reached;
+        let (mut t0, mut h0) = (0.0f32, self.altitude_m(a.x_m, a.y_m, a.depth_m));
+        // Each piece ends at a grid line or at b; the lines are finite in number.
+        let pieces = g.nx as usize + g.ny as usize + 2;
+        for _ in 0..pieces {
+            let (tx, ty) = (xs.peek(), ys.peek());
+            let t1 = tx.min(ty).min(1.0);
+            if tx <= t1 {
+                xs.advance();
+            }
+            if ty <= t1 {
+                ys.advance();
+            }
+            if t1 > t0 {
+                let hm = alt_at(0.5 * (t0 + t1));
+                let h1 = if t1 >= 1.0 {
+                    self.altitude_m(b.x_m, b.y_m, b.depth_m)
+                } else {
+                    alt_at(t1)
+                };
+                let (mn, mx) = quad_range(h0, hm, h1);
+                if mn < lo_alt {
+                    return Err(Violation::AltitudeLow { altitude_m: mn });
+                }
+                if reached {
+                    if mx > hi_alt {
+                        return Err(Violation::AltitudeHigh { altitude_m: mx });
+                    }
+                } else if quad_first_at_most(h0, hm, h1, hi_alt).is_some() {
+                    // Inside the band from the first crossing on: past it, a quadratic
+                    // that went down through the level is above it again at the end
+                    // of the piece only if it left the band.
+                    reached = true;
+                    if h1 > hi_alt {
+                        return Err(Violation::AltitudeHigh { altitude_m: h1 });
+                    }
+                }
+                (t0, h0) = (t1, h1);
+            }
+            if t1 >= 1.0 {
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The parameters, ascending in (0, 1), where `o + v t` crosses the grid lines
+/// `origin + k step`, `k` in `0..n`.
+struct Lines {
+    o: f32,
+    v: f32,
+    origin: f32,
+    step: f32,
+    k: i32,
+    /// Last line index, inclusive (in the direction of travel).
+    end: i32,
+    dir: i32,
+}
+
+impl Lines {
+    fn new(o: f32, v: f32, origin: f32, step: f32, n: u16) -> Lines {
+        let last = i32::from(n.max(1)) - 1;
+        let f = ((o - origin) / step).clamp(-2.0, last as f32 + 2.0);
+        let (k, end, dir) = if v > 0.0 {
+            ((libm::floorf(f) as i32 + 1).max(0), last, 1)
+        } else if v < 0.0 {
+            ((libm::ceilf(f) as i32 - 1).min(last), 0, -1)
+        } else {
+            (0, -1, 1)
+        };
+        Lines {
+            o,
+            v,
+            origin,
+            step,
+            k,
+            end,
+            dir,
+        }
+    }
+
+    fn peek(&self) -> f32 {
+        if (self.dir > 0 && self.k > self.end) || (self.dir < 0 && self.k < self.end) {
+            return f32::INFINITY;
+        }
+        (self.origin + self.k as f32 * self.step - self.o) / self.v
+    }
+
+    fn advance(&mut self) {
+        self.k += self.dir;
     }
 }

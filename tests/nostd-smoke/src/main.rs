@@ -200,7 +200,7 @@ fn drive(tables: &Tables<'_>, w: &World<'_>, p: &VehicleParams, depth_m: f32) ->
         };
         let mut next = VehicleState::default();
         propagate(p, w, &s, &helm, &mut next);
-        if w.check_segment(p, &s, &next, reached, 0.0).is_err() {
+        if w.check_segment(p, &s, &next, reached).is_err() {
             return 34;
         }
         reached = w.band_reached_after(p, &next, reached);

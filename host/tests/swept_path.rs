@@ -1,0 +1,218 @@
+//! The swept path keeps its clearance: every accepted plan's straight segments between
+//! consecutive states stay `clearance` from every obstacle. The check here is written
+//! from geometry in f64, independently of the core's segment tests: the signed distance
+//! to a sphere or a box is convex in the point, so along a segment it is a convex
+//! function of the parameter, minimised by ternary search to far below f32 rounding.
+
+use auvplan::mission::{Mission, ObstacleSpec};
+use auvplan::plan::{build_tables, plan_tables};
+use auvplan_core::planner::{PlanStep, PlannerStatus};
+use proptest::prelude::*;
+
+#[derive(Debug, Clone, Copy)]
+enum Shape {
+    Sphere { c: [f64; 3], r: f64 },
+    Box { lo: [f64; 3], hi: [f64; 3] },
+}
+
+fn signed_distance(s: &Shape, p: [f64; 3]) -> f64 {
+    match *s {
+        Shape::Sphere { c, r } => {
+            ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt() - r
+        }
+        Shape::Box { lo, hi } => {
+            let e: Vec<f64> = (0..3).map(|k| (lo[k] - p[k]).max(p[k] - hi[k])).collect();
+            let out: f64 = e.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
+            if out > 0.0 {
+                out
+            } else {
+                e.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            }
+        }
+    }
+}
+
+/// Least signed distance from the segment a -> b to the shape.
+fn segment_min(s: &Shape, a: [f64; 3], b: [f64; 3]) -> f64 {
+    let at = |t: f64| signed_distance(s, [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * t));
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let m1 = lo + (hi - lo) / 3.0;
+        let m2 = hi - (hi - lo) / 3.0;
+        if at(m1) <= at(m2) {
+            hi = m2;
+        } else {
+            lo = m1;
+        }
+    }
+    at(0.5 * (lo + hi)).min(at(0.0)).min(at(1.0))
+}
+
+fn pos(s: &PlanStep) -> [f64; 3] {
+    [
+        s.state.x_m as f64,
+        s.state.y_m as f64,
+        s.state.depth_m as f64,
+    ]
+}
+
+/// The least clearance of the plan's swept path over `shapes`.
+fn swept_clearance(steps: &[PlanStep], shapes: &[Shape]) -> f64 {
+    steps
+        .windows(2)
+        .flat_map(|w| shapes.iter().map(|o| segment_min(o, pos(&w[0]), pos(&w[1]))))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn shapes_of(m: &Mission) -> Vec<Shape> {
+    m.world
+        .as_ref()
+        .unwrap()
+        .obstacles
+        .iter()
+        .map(|o| match *o {
+            ObstacleSpec::Sphere { center, radius } => Shape::Sphere {
+                c: center,
+                r: radius,
+            },
+            ObstacleSpec::Box { min, max } => Shape::Box { lo: min, hi: max },
+        })
+        .collect()
+}
+
+fn lcg(s: &mut u64) -> f64 {
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*s >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// A random 120 m world: flat seafloor at 40 m, six boxes (some not full depth)
+/// and three spheres, two 10 m areas clear of them, start in the south-west corner.
+fn random_world(seed: u64, clearance: f64) -> (Mission, Vec<Shape>) {
+    let mut s = seed ^ 0x5eed;
+    let mut shapes = Vec::new();
+    let mut obs = String::new();
+    for i in 0..9 {
+        let (x, y) = (20.0 + lcg(&mut s) * 80.0, 20.0 + lcg(&mut s) * 80.0);
+        if i < 6 {
+            let (w, h) = (5.0 + lcg(&mut s) * 20.0, 5.0 + lcg(&mut s) * 20.0);
+            let top = if lcg(&mut s) < 0.5 { 0.0 } else { 10.0 + lcg(&mut s) * 15.0 };
+            let lo = [x, y, top];
+            let hi = [x + w, y + h, 40.0];
+            obs += &format!(
+                "[[world.obstacles]]\nmin = [{:.3}, {:.3}, {:.3}]\nmax = [{:.3}, {:.3}, {:.3}]\n",
+                lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+            );
+        } else {
+            let r = 4.0 + lcg(&mut s) * 10.0;
+            let d = 10.0 + lcg(&mut s) * 20.0;
+            obs += &format!(
+                "[[world.obstacles]]\ncenter = [{x:.3}, {y:.3}, {d:.3}]\nradius = {r:.3}\n"
+            );
+        }
+    }
+    let m0: Mission = toml::from_str(&format!("{}\n{obs}", base(clearance, ""))).unwrap();
+    shapes.extend(shapes_of(&m0));
+    // Areas where a vehicle in the band (20-35 m depth) is clear of every shape.
+    let mut areas = String::from("[areas]\n");
+    let mut placed = 0;
+    let mut tries = 0;
+    while placed < 2 && tries < 10_000 {
+        tries += 1;
+        let (x, y) = (lcg(&mut s) * 110.0, lcg(&mut s) * 110.0);
+        let clear = shapes.iter().all(|o| {
+            // The area's middle far enough that its whole band box is clear (its
+            // half-diagonal is under 12 m).
+            signed_distance(o, [x + 5.0, y + 5.0, 27.5]) > clearance + 12.0
+        });
+        if clear && (x > 15.0 || y > 15.0) {
+            placed += 1;
+            areas += &format!(
+                "a{placed} = {{ min = [{x:.3}, {y:.3}, 0.0], max = [{:.3}, {:.3}, 40.0] }}\n",
+                x + 10.0,
+                y + 10.0
+            );
+        }
+    }
+    let m: Mission =
+        toml::from_str(&format!("{}\n{obs}\n{areas}", base(clearance, "F a1 & F a2"))).unwrap();
+    (m, shapes)
+}
+
+fn base(clearance: f64, spec: &str) -> String {
+    let spec = if spec.is_empty() { "F true" } else { spec };
+    format!(
+        r#"name = "random"
+spec = "{spec}"
+[world]
+x = [0.0, 120.0]
+y = [0.0, 120.0]
+depth = [0.0, 40.0]
+[world.seafloor]
+kind = "flat"
+mean_depth = 40.0
+[world.currents]
+kind = "none"
+[vehicle]
+start = {{ x = 5.0, y = 5.0, depth = 25.0, heading = 45.0, speed = 0.0 }}
+max_speed = 2.0
+cruise_speed = 1.0
+max_accel = 0.5
+max_decel = 0.5
+max_turn_rate = 28.65
+max_depth_rate = 1.0
+altitude = [5.0, 20.0]
+clearance = {clearance}
+dt = 2.0
+[planner]
+samples = 300
+seed = 1
+"#
+    )
+}
+
+/// Plans `m` under `seed`; the swept clearance of a solved plan, `None` otherwise.
+fn solved_clearance(m: &Mission, shapes: &[Shape], seed: u64) -> Option<f64> {
+    let t = build_tables(m, Some(seed)).ok()?;
+    let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
+    (run.status == PlannerStatus::Solved).then(|| swept_clearance(&run.steps, shapes))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, max_shrink_iters: 4, ..ProptestConfig::default() })]
+    #[test]
+    fn accepted_plans_keep_clearance_on_the_swept_path(seed in any::<u64>(), c in 0.0f64..1.5) {
+        let clearance = (c * 10.0).round() / 10.0;
+        let (m, shapes) = random_world(seed, clearance);
+        if m.areas.len() < 2 {
+            return Ok(());
+        }
+        if let Some(got) = solved_clearance(&m, &shapes, seed % 7 + 1) {
+            prop_assert!(got >= clearance - 1e-3, "seed {seed}: swept clearance {got} < {clearance}");
+        }
+    }
+}
+
+/// The issue's cases: with `clearance = 0` on the OMPL comparison worlds, coverage
+/// seed 2 and sequence seeds 1 and 4 had a segment through a box.
+#[test]
+fn ompl_worlds_keep_clearance_on_the_swept_path() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    for name in ["ompl-coverage-10", "ompl-sequence-10"] {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+        for clearance in [0.0, 1.0] {
+            let mut m: Mission = toml::from_str(&text).unwrap();
+            m.vehicle.as_mut().unwrap().clearance = clearance;
+            let shapes = shapes_of(&m);
+            for seed in 1..=5 {
+                let got = solved_clearance(&m, &shapes, seed)
+                    .unwrap_or_else(|| panic!("{name} seed {seed} clearance {clearance}: no plan"));
+                assert!(
+                    got >= clearance - 1e-3,
+                    "{name} seed {seed}: swept clearance {got} < {clearance}"
+                );
+            }
+        }
+    }
+}
