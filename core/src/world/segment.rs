@@ -86,7 +86,10 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
     knots.sort_unstable_by(f32::total_cmp);
     let mut best = f32::INFINITY;
     for w in knots.windows(2) {
-        let (t0, t1) = (w.first().copied().unwrap_or(0.0), w.last().copied().unwrap_or(1.0));
+        let (t0, t1) = (
+            w.first().copied().unwrap_or(0.0),
+            w.last().copied().unwrap_or(1.0),
+        );
         // Which side of each slab the piece is on is fixed inside it: read it at the
         // middle, and minimise the sum of the outside axes' squared excesses.
         let m = along(a, d, 0.5 * (t0 + t1));
@@ -253,7 +256,10 @@ mod tests {
                 let s = sampled(&o, a, b);
                 if s > 0.0 {
                     // Outside: exact is the true minimum, samples can only be above it.
-                    assert!(exact <= s + 1e-3 && exact >= s - 0.02, "{o:?} {a:?} {b:?}: {exact} vs {s}");
+                    assert!(
+                        exact <= s + 1e-3 && exact >= s - 0.02,
+                        "{o:?} {a:?} {b:?}: {exact} vs {s}"
+                    );
                 } else {
                     assert!(exact <= 1e-3, "{o:?} {a:?} {b:?}: {exact} vs {s}");
                 }

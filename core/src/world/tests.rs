@@ -491,3 +491,93 @@ fn arbitrary_bytes_never_panic() {
         }
     }
 }
+
+/// A world with the given seafloor grid (nx x ny nodes `spacing_m` apart from the
+/// origin), no current, obstacles or areas.
+fn floor_world(nx: u16, ny: u16, spacing_m: f32, values: &[f32], buf: &mut [u8]) -> usize {
+    let mut p = parts();
+    p.bounds.x_m = [0.0, spacing_m * f32::from(nx - 1)];
+    p.bounds.y_m = [0.0, spacing_m * f32::from(ny - 1)];
+    p.seafloor = GridParts {
+        nx,
+        ny,
+        x0_m: 0.0,
+        y0_m: 0.0,
+        dx_m: spacing_m,
+        dy_m: spacing_m,
+        values,
+    };
+    p.obstacles = &[];
+    p.areas = &[];
+    emit(&p, buf)
+}
+
+#[test]
+fn check_segment_holds_the_band_over_every_cell_it_crosses() {
+    let p = params();
+    // A ridge at the middle node line x = 1 m: a 1.6 m segment with both ends 10 m
+    // above the seafloor crosses it 2 m above (the band's floor is 5 + 1 m).
+    let mut buf = [0u8; 512];
+    let n = floor_world(
+        3,
+        2,
+        1.0,
+        &[100.0, 90.0, 100.0, 100.0, 90.0, 100.0],
+        &mut buf,
+    );
+    let w = World::decode(&buf[..n]).unwrap();
+    let (a, b) = (at(0.2, 0.5, 88.0), at(1.8, 0.5, 88.0));
+    assert_eq!(w.check_state(&p, &a, true), Ok(()));
+    assert_eq!(w.check_state(&p, &b, true), Ok(()));
+    match w.check_segment(&p, &a, &b, true) {
+        Err(Violation::AltitudeLow { altitude_m }) => {
+            assert!((altitude_m - 2.0).abs() < 1e-3, "{altitude_m}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Inside one cell the bilinear seafloor along a diagonal is quadratic: one
+    // shallow corner node lifts the middle of the other diagonal by 10 m.
+    let n = floor_world(2, 2, 10.0, &[100.0, 100.0, 100.0, 60.0], &mut buf);
+    let w = World::decode(&buf[..n]).unwrap();
+    let (a, b) = (at(0.0, 10.0, 86.0), at(10.0, 0.0, 86.0));
+    match w.check_segment(&p, &a, &b, true) {
+        Err(Violation::AltitudeLow { altitude_m }) => {
+            assert!((altitude_m - 4.0).abs() < 1e-3, "{altitude_m}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Shallower, the same segment is in the band all along. Along the other
+    // diagonal the seafloor is 100 - 40 s^2: a descent from 85 to 45 m stays 15-25 m
+    // above it, one from 75 to 35 m has both ends 25 m above and rises to 35 m (over
+    // the band's 30 m top) in the middle.
+    assert_eq!(
+        w.check_segment(&p, &at(0.0, 10.0, 72.0), &at(10.0, 0.0, 72.0), true),
+        Ok(())
+    );
+    assert_eq!(
+        w.check_segment(&p, &at(0.0, 0.0, 85.0), &at(10.0, 10.0, 45.0), true),
+        Ok(())
+    );
+    match w.check_segment(&p, &at(0.0, 0.0, 75.0), &at(10.0, 10.0, 35.0), true) {
+        Err(Violation::AltitudeHigh { altitude_m }) => {
+            assert!((altitude_m - 35.0).abs() < 1e-3, "{altitude_m}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Starting the segment inside the band binds it from there, even in the launch
+    // dive; diving from above it (85 m above the seafloor at the surface) does not.
+    assert!(matches!(
+        w.check_segment(&p, &at(0.0, 0.0, 75.0), &at(10.0, 10.0, 35.0), false),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+    assert_eq!(
+        w.check_segment(&p, &at(0.0, 0.0, 15.0), &at(10.0, 10.0, 50.0), false),
+        Ok(())
+    );
+    // Entering the band mid-segment and leaving it again fails: at 66 m the ends of
+    // the first diagonal are 34 m above the seafloor, its middle 24 m.
+    assert!(matches!(
+        w.check_segment(&p, &at(0.0, 10.0, 66.0), &at(10.0, 0.0, 66.0), false),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+}

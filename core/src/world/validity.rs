@@ -203,9 +203,8 @@ impl<'a> World<'a> {
         let g = &self.seafloor;
         let (lo_alt, hi_alt) = (self.band_altitude_min_m(params), params.altitude_max_m);
         let (dx, dy, dd) = (b.x_m - a.x_m, b.y_m - a.y_m, b.depth_m - a.depth_m);
-        let alt_at = |t: f32| {
-            self.seafloor_depth_m(a.x_m + dx * t, a.y_m + dy * t) - (a.depth_m + dd * t)
-        };
+        let alt_at =
+            |t: f32| self.seafloor_depth_m(a.x_m + dx * t, a.y_m + dy * t) - (a.depth_m + dd * t);
         let mut xs = Lines::new(a.x_m, dx, g.x0_m, g.dx_m, g.nx);
         let mut ys = Lines::new(a.y_m, dy, g.y0_m, g.dy_m, g.ny);
         let mut reached = band_reached;
@@ -232,14 +231,15 @@ impl<'a> World<'a> {
                 if mn < lo_alt {
                     return Err(Violation::AltitudeLow { altitude_m: mn });
                 }
-                if reached {
+                if reached || h0 <= hi_alt {
+                    reached = true;
                     if mx > hi_alt {
                         return Err(Violation::AltitudeHigh { altitude_m: mx });
                     }
                 } else if quad_first_at_most(h0, hm, h1, hi_alt).is_some() {
-                    // Inside the band from the first crossing on: past it, a quadratic
-                    // that went down through the level is above it again at the end
-                    // of the piece only if it left the band.
+                    // Inside the band from the first crossing s > 0 on: a quadratic
+                    // going down through the level there is above it again later in
+                    // the piece only if it is above it at the piece's end.
                     reached = true;
                     if h1 > hi_alt {
                         return Err(Violation::AltitudeHigh { altitude_m: h1 });
