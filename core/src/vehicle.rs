@@ -59,6 +59,15 @@ pub struct VehicleParams {
     pub altitude_max_m: f32,
     /// Margin kept from every obstacle.
     pub clearance_m: f32,
+    /// Navigation uncertainty (m, horizontal): kept from obstacles on top of
+    /// `clearance_m`, and the depth of the footprint a visit must reach.
+    pub nav_uncertainty_m: f32,
+    /// The areas (bit `i` = area `i`) whose visits take the navigation margin: those
+    /// the spec only asks to reach (no negated occurrence), where counting fewer
+    /// visits can only make a plan more careful. With `nav_uncertainty_m > 0` such an
+    /// area holds at a step only when the step's both ends are that far inside its
+    /// footprint (so, the footprint being convex, the whole step), never at the start.
+    pub visit_areas: u64,
     /// Longest mission the battery allows; `None` for no limit.
     pub endurance_s: Option<f32>,
     /// Where the plan ends after the spec holds.
@@ -101,6 +110,13 @@ impl VehicleParams {
             0.0
         };
         self.max_turn_rate_rad_s * frac
+    }
+
+    /// The margin kept from every obstacle: the clearance plus the navigation
+    /// uncertainty.
+    #[inline]
+    pub fn obstacle_margin_m(&self) -> f32 {
+        self.clearance_m + self.nav_uncertainty_m
     }
 
     /// Writes the `vehicle` section body.
@@ -161,6 +177,12 @@ impl VehicleParams {
             return Err(e("altitude_max_m", K::Inconsistent));
         }
         range("clearance_m", self.clearance_m, 0.0, MAX_COORD_M)?;
+        range(
+            "nav_uncertainty_m",
+            self.nav_uncertainty_m,
+            0.0,
+            MAX_COORD_M,
+        )?;
         if let Some(t) = self.endurance_s {
             range("endurance_s", t, pos, f32::MAX)?;
         }

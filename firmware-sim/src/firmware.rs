@@ -89,6 +89,15 @@ pub trait MissionModel {
     fn tables(&self) -> &Tables<'_>;
     /// The areas holding a position.
     fn label(&self, s: &VehicleState) -> u64;
+    /// The navigation margin of visits: `(nav_uncertainty_m, visit_areas, dt_s)`
+    /// (see `VehicleParams::visit_areas`); `None` without one.
+    fn visit_margin(&self) -> Option<(f32, u64, f32)> {
+        None
+    }
+    /// The areas of `mask` whose footprint shrunk by `inset_m` holds a position.
+    fn label_inset(&self, _s: &VehicleState, _inset_m: f32, _mask: u64) -> u64 {
+        0
+    }
     /// The limits every helm set-point is clamped to; `None` without a vehicle.
     fn helm_limits(&self) -> Option<HelmLimits>;
     /// Checks `plan`, searched from `start` with the DFA at `dfa_before`, with the core
@@ -216,6 +225,19 @@ impl MissionModel for Mission<'_> {
         self.full
             .as_ref()
             .map_or(0, |m| m.world.label(s.x_m, s.y_m, s.depth_m))
+    }
+    fn visit_margin(&self) -> Option<(f32, u64, f32)> {
+        let v = &self.full.as_ref()?.vehicle;
+        (v.nav_uncertainty_m > 0.0 && v.visit_areas != 0).then_some((
+            v.nav_uncertainty_m,
+            v.visit_areas,
+            v.dt_s,
+        ))
+    }
+    fn label_inset(&self, s: &VehicleState, inset_m: f32, mask: u64) -> u64 {
+        self.full.as_ref().map_or(0, |m| {
+            m.world.label_inset(s.x_m, s.y_m, s.depth_m, inset_m, mask)
+        })
     }
     fn helm_limits(&self) -> Option<HelmLimits> {
         self.full.as_ref().map(|m| HelmLimits {
@@ -404,6 +426,10 @@ pub struct Firmware {
     dfa_before: StateId,
     dfa_started: bool,
     dfa_distance: u16,
+    /// Per area, the navigation time since when the vehicle has been the navigation
+    /// margin inside its footprint (NaN when it is not): a visit counts after a full
+    /// step there, as the planner counts it.
+    inside_since_s: [f32; 64],
     replans: u32,
     uploads_accepted: u32,
     uploads_rejected: u32,
@@ -448,6 +474,7 @@ impl Firmware {
             dfa_before: 0,
             dfa_started: false,
             dfa_distance: UNREACHABLE,
+            inside_since_s: [f32::NAN; 64],
             replans: 0,
             uploads_accepted: 0,
             uploads_rejected: 0,
@@ -562,6 +589,7 @@ impl Firmware {
         self.dfa_state = mission.tables().dfa.initial();
         self.dfa_before = self.dfa_state;
         self.dfa_started = false;
+        self.inside_since_s = [f32::NAN; 64];
         self.dfa_distance = mission
             .tables()
             .dfa
@@ -714,7 +742,7 @@ impl Firmware {
             return;
         }
         let dfa = &mission.tables().dfa;
-        let label = mission.label(&nav.state);
+        let label = self.nav_label(mission, &nav.state);
         let from = if self.dfa_started {
             self.dfa_state
         } else {
@@ -749,6 +777,33 @@ impl Firmware {
         } else if jumped && self.mode == Mode::Planning && !self.searching {
             self.last_error = StatusError::StaleNav;
         }
+    }
+
+    /// The label navigation `s` gives the mission's trace: the planner's rule
+    /// (`World::step_label`), with "both ends of a step inside" read as "inside for
+    /// at least one step", as navigation may come faster than the planner's steps.
+    fn nav_label<M: MissionModel + ?Sized>(&mut self, mission: &M, s: &VehicleState) -> u64 {
+        let raw = mission.label(s);
+        let Some((u, mask, dt_s)) = mission.visit_margin() else {
+            return raw;
+        };
+        let inside = mission.label_inset(s, u, mask);
+        let mut sure = 0u64;
+        for (i, since) in self.inside_since_s.iter_mut().enumerate() {
+            let bit = 1u64 << i;
+            if inside & bit == 0 {
+                *since = f32::NAN;
+                continue;
+            }
+            if since.is_nan() || *since > s.t_s {
+                *since = s.t_s;
+            }
+            // A relative tolerance: step times are sums of dt.
+            if s.t_s - *since >= dt_s * (1.0 - 1.0e-4) {
+                sure |= bit;
+            }
+        }
+        (raw & !mask) | (sure & mask)
     }
 
     /// Follows the plan from `nav`; `None` after starting a re-plan instead.

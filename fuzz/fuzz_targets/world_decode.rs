@@ -22,6 +22,8 @@ const FALLBACK: VehicleParams = VehicleParams {
     altitude_min_m: 5.0,
     altitude_max_m: 30.0,
     clearance_m: 5.0,
+    nav_uncertainty_m: 0.0,
+    visit_areas: 0,
     endurance_s: None,
     recovery_m: None,
     start: VehicleState {

@@ -98,7 +98,7 @@ pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanE
         .vehicle
         .as_ref()
         .ok_or_else(|| PlanError::input("missing [vehicle] table"))?;
-    let params = vehicle_params(vspec).map_err(|e| PlanError::input(e.to_string()))?;
+    let mut params = vehicle_params(vspec).map_err(|e| PlanError::input(e.to_string()))?;
     let names: Vec<&str> = world.area_names.iter().map(String::as_str).collect();
     let boxes: Vec<([f64; 3], [f64; 3])> = world
         .areas
@@ -108,6 +108,7 @@ pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanE
     let ltl_err = |e: crate::ltl::LtlError| PlanError::input(format!("spec: {e}"));
     let letters = crate::ltl::world_alphabet(&boxes).map_err(ltl_err)?;
     let formula = crate::ltl::parse(&m.spec).map_err(ltl_err)?;
+    params.visit_areas = crate::ltl::positive_only_areas(&formula, &names).map_err(ltl_err)?;
     let dfa = crate::ltl::compile_over(&formula, &names, &letters, &Default::default())
         .map_err(ltl_err)?;
     let dense = dfa.dense_parts().map_err(ltl_err)?;

@@ -497,11 +497,20 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         j.min_altitude_m, tables.vehicle.altitude_min_m, tables.vehicle.altitude_max_m
     );
     if j.min_clearance_m.is_finite() {
-        let _ = writeln!(
+        let v = &tables.vehicle;
+        let _ = write!(
             out,
-            "min clearance {:.1} m (required {:.1} m)",
-            j.min_clearance_m, tables.vehicle.clearance_m
+            "min clearance {:.1} m (required {:.1} m",
+            j.min_clearance_m, v.clearance_m
         );
+        if v.nav_uncertainty_m > 0.0 {
+            let _ = write!(
+                out,
+                ", planned with {:.1} m for the navigation uncertainty",
+                v.obstacle_margin_m()
+            );
+        }
+        let _ = writeln!(out, ")");
     } else {
         let _ = writeln!(out, "min clearance none needed: the world has no obstacles");
     }

@@ -101,8 +101,21 @@ fn chart_areas_resolve_to_local_boxes_in_file_order() {
     assert_eq!(m.areas["reef"].max[2], 80.0, "the feature's own depth wins");
     assert_eq!(m.areas["wreck"].max[2], 150.0, "the file's default depth");
     // Bounding boxes are an approximation the operator is told about.
-    assert_eq!(m.warnings.len(), 2, "{:?}", m.warnings);
-    assert!(m.warnings[0].contains("area `reef`") && m.warnings[0].contains("bounding box"));
+    let boxes: Vec<&String> = m
+        .warnings
+        .iter()
+        .filter(|w| w.contains("bounding box"))
+        .collect();
+    assert_eq!(boxes.len(), 2, "{:?}", m.warnings);
+    assert!(boxes[0].contains("area `reef`"));
+    // A charted mission without a navigation uncertainty is warned about too.
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("vehicle.nav_uncertainty is 0")),
+        "{:?}",
+        m.warnings
+    );
 
     // `check` shows the warning and the resolved boxes; the spec compiles over them.
     let out = auvplan::mission::check::check_mission(&path).unwrap();

@@ -60,7 +60,11 @@ fn pos(s: &PlanStep) -> [f64; 3] {
 fn swept_clearance(steps: &[PlanStep], shapes: &[Shape]) -> f64 {
     steps
         .windows(2)
-        .flat_map(|w| shapes.iter().map(|o| segment_min(o, pos(&w[0]), pos(&w[1]))))
+        .flat_map(|w| {
+            shapes
+                .iter()
+                .map(|o| segment_min(o, pos(&w[0]), pos(&w[1])))
+        })
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -97,7 +101,11 @@ fn random_world(seed: u64, clearance: f64) -> (Mission, Vec<Shape>) {
         let (x, y) = (20.0 + lcg(&mut s) * 80.0, 20.0 + lcg(&mut s) * 80.0);
         if i < 6 {
             let (w, h) = (5.0 + lcg(&mut s) * 20.0, 5.0 + lcg(&mut s) * 20.0);
-            let top = if lcg(&mut s) < 0.5 { 0.0 } else { 10.0 + lcg(&mut s) * 15.0 };
+            let top = if lcg(&mut s) < 0.5 {
+                0.0
+            } else {
+                10.0 + lcg(&mut s) * 15.0
+            };
             let lo = [x, y, top];
             let hi = [x + w, y + h, 40.0];
             obs += &format!(
@@ -135,8 +143,11 @@ fn random_world(seed: u64, clearance: f64) -> (Mission, Vec<Shape>) {
             );
         }
     }
-    let m: Mission =
-        toml::from_str(&format!("{}\n{obs}\n{areas}", base(clearance, "F a1 & F a2"))).unwrap();
+    let m: Mission = toml::from_str(&format!(
+        "{}\n{obs}\n{areas}",
+        base(clearance, "F a1 & F a2")
+    ))
+    .unwrap();
     (m, shapes)
 }
 

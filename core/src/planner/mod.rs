@@ -54,6 +54,12 @@ pub trait Env {
     fn area_depth_range_m(&self, _x_m: f32, _y_m: f32, _exclude: Label) -> Option<[f32; 2]> {
         None
     }
+    /// The label the trace takes at the step `prev -> next` (`None` at the start):
+    /// by default the areas holding `next`; the world model applies the navigation
+    /// margin here ([`crate::world::World::step_label`]).
+    fn step_label(&self, _prev: Option<&VehicleState>, next: &VehicleState) -> Label {
+        self.label(next.x_m, next.y_m, next.depth_m)
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).
@@ -139,7 +145,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         if !self.env.segment_valid(&c.state, &next, c.band_reached) {
             return Err(StepFail::Invalid);
         }
-        let label = self.env.label(next.x_m, next.y_m, next.depth_m);
+        let label = self.env.step_label(Some(&c.state), &next);
         let letter = if label == c.label {
             c.letter
         } else {
@@ -328,7 +334,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let r0 = dec
             .region_at(start.x_m, start.y_m)
             .ok_or(P::InfeasibleStart(StartProblem::OutsideRoadmap))?;
-        let label = env.label(start.x_m, start.y_m, start.depth_m);
+        let label = env.step_label(None, &start);
         let letter = dfa
             .letter_index(label)
             .ok_or(P::BadTables(TablesProblem::StartLabelNotInAlphabet))?;
@@ -681,7 +687,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             x = vert.parent;
         }
         let p = self.ctx.params.start;
-        let label = self.ctx.env.label(p.x_m, p.y_m, p.depth_m);
+        let label = self.ctx.env.step_label(None, &p);
         let Some(root) = self.tree.vertex(0).copied() else {
             return;
         };
@@ -852,6 +858,8 @@ pub(crate) mod tests {
             altitude_min_m: 5.0,
             altitude_max_m: 20.0,
             clearance_m: 2.0,
+            nav_uncertainty_m: 0.0,
+            visit_areas: 0,
             endurance_s: None,
             recovery_m: None,
             start: VehicleState {

@@ -113,7 +113,11 @@ pub fn verify<E: Env + ?Sized>(
         if p.band_reached != band {
             return fail(k, VerifyErrorKind::WrongBandFlag);
         }
-        let label = env.label(p.state.x_m, p.state.y_m, p.state.depth_m);
+        let prev = k
+            .checked_sub(1)
+            .and_then(|j| steps.get(j))
+            .map(|q| &q.state);
+        let label = env.step_label(prev, &p.state);
         if label != p.label {
             return fail(k, VerifyErrorKind::WrongLabel);
         }

@@ -30,6 +30,10 @@ impl Env for WorldEnv<'_> {
         self.world.label(x_m, y_m, depth_m)
     }
     #[inline]
+    fn step_label(&self, prev: Option<&VehicleState>, next: &VehicleState) -> Label {
+        self.world.step_label(self.params, prev, next)
+    }
+    #[inline]
     fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]> {
         let (lo, hi) = self.world.band_depth_range_m(self.params, x_m, y_m);
         (lo <= hi).then_some([lo, hi])

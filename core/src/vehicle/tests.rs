@@ -15,6 +15,8 @@ fn params() -> VehicleParams {
         altitude_min_m: 5.0,
         altitude_max_m: 30.0,
         clearance_m: 5.0,
+        nav_uncertainty_m: 0.0,
+        visit_areas: 0,
         endurance_s: Some(14400.0),
         recovery_m: Some([60.0, 60.0]),
         start: VehicleState {

@@ -38,6 +38,7 @@ use crate::capacity::{
 };
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, LeScalar, LeView, Reader, Sink, SinkExt};
+use crate::vehicle::{VehicleParams, VehicleState};
 use interp::{bilinear, irregular, lerp, regular};
 
 /// Largest coordinate magnitude (m) a world may use; keeps every distance finite in f32.
@@ -744,6 +745,54 @@ impl<'a> World<'a> {
 
     pub fn areas(&self) -> impl Iterator<Item = AreaBox> + '_ {
         (0..self.num_areas()).filter_map(|i| self.area(i))
+    }
+
+    /// The label at (x, y, depth) with the footprints of the areas in `mask` shrunk by
+    /// `inset_m` in x and y (depth comes from a pressure sensor and takes no margin);
+    /// the other areas are left out.
+    pub fn label_inset(&self, x_m: f32, y_m: f32, depth_m: f32, inset_m: f32, mask: u64) -> u64 {
+        let mut label = 0u64;
+        for (i, rec) in self.area_values.as_bytes().chunks_exact(24).enumerate() {
+            let [x0, y0, d0, x1, y1, d1] = record6(rec);
+            if i < 64
+                && mask & (1u64 << i) != 0
+                && box_contains(
+                    [x0 + inset_m, y0 + inset_m, d0],
+                    [x1 - inset_m, y1 - inset_m, d1],
+                    [x_m, y_m, depth_m],
+                )
+            {
+                label |= 1u64 << i;
+            }
+        }
+        label
+    }
+
+    /// The label of the step `prev -> next` (`prev = None` at the start) under the
+    /// navigation margin of `params` (see [`VehicleParams::visit_areas`]): an area in
+    /// `visit_areas` holds only when both ends are `nav_uncertainty_m` inside its
+    /// footprint, and never at the start; the other areas as [`World::label`] at
+    /// `next`. Without a margin this is `label(next)`.
+    #[inline]
+    pub fn step_label(
+        &self,
+        params: &VehicleParams,
+        prev: Option<&VehicleState>,
+        next: &VehicleState,
+    ) -> u64 {
+        let raw = self.label(next.x_m, next.y_m, next.depth_m);
+        let (u, mask) = (params.nav_uncertainty_m, params.visit_areas);
+        if !(u > 0.0) || mask == 0 {
+            return raw;
+        }
+        let sure = match prev {
+            Some(p) => {
+                self.label_inset(next.x_m, next.y_m, next.depth_m, u, mask)
+                    & self.label_inset(p.x_m, p.y_m, p.depth_m, u, mask)
+            }
+            None => 0,
+        };
+        (raw & !mask) | (sure & mask)
     }
 
     /// The label at (x, y, depth): bit `i` set when area `i`'s closed box holds it.

@@ -103,6 +103,8 @@ fn params() -> VehicleParams {
         altitude_min_m: 5.0,
         altitude_max_m: 30.0,
         clearance_m: 2.0,
+        nav_uncertainty_m: 0.0,
+        visit_areas: 0,
         endurance_s: None,
         recovery_m: None,
         start: VehicleState::default(),
@@ -579,5 +581,40 @@ fn check_segment_holds_the_band_over_every_cell_it_crosses() {
     assert!(matches!(
         w.check_segment(&p, &at(0.0, 10.0, 66.0), &at(10.0, 0.0, 66.0), false),
         Err(Violation::AltitudeHigh { .. })
+    ));
+}
+
+#[test]
+fn step_label_takes_the_navigation_margin_for_visit_areas_only() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let mut p = params();
+    let (edge, mid, both) = (at(1.0, 1.0, 10.0), at(4.0, 4.0, 10.0), at(7.0, 7.0, 10.0));
+    // No margin: the point label.
+    assert_eq!(w.step_label(&p, None, &edge), 0b01);
+    assert_eq!(w.step_label(&p, Some(&mid), &both), 0b11);
+    p.nav_uncertainty_m = 2.0;
+    p.visit_areas = 0b01;
+    // Area 0 ([0, 10] x [0, 10]) counts 2 m inside, at both ends of a step, never at
+    // the start; area 1 is not a visit area and keeps its point label.
+    assert_eq!(w.step_label(&p, Some(&mid), &edge), 0);
+    assert_eq!(w.step_label(&p, Some(&edge), &mid), 0);
+    assert_eq!(w.step_label(&p, None, &mid), 0);
+    assert_eq!(w.step_label(&p, Some(&mid), &mid), 0b01);
+    assert_eq!(w.step_label(&p, Some(&mid), &both), 0b11);
+    assert_eq!(w.step_label(&p, Some(&both), &at(8.5, 8.5, 10.0)), 0b10);
+    // The obstacle margin grows by the uncertainty: 2.5 m from the box obstacle
+    // ([80, 90] x [0, 10]) is clear of 2 m of clearance, not of 2 + 2 m.
+    let near = at(77.5, 5.0, 10.0);
+    p.nav_uncertainty_m = 0.0;
+    assert_eq!(w.check_state(&p, &near, false), Ok(()));
+    p.nav_uncertainty_m = 2.0;
+    assert!(matches!(
+        w.check_state(&p, &near, false),
+        Err(Violation::Obstacle { .. })
+    ));
+    assert!(matches!(
+        w.check_segment(&p, &at(77.5, 20.0, 10.0), &near, false),
+        Err(Violation::Obstacle { .. })
     ));
 }

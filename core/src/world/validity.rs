@@ -20,7 +20,7 @@ pub enum Violation {
     AltitudeLow { altitude_m: f32 },
     /// Higher above the seafloor than `altitude_max` after the band was reached.
     AltitudeHigh { altitude_m: f32 },
-    /// Closer to an obstacle than `clearance_m`.
+    /// Closer to an obstacle than `clearance_m + nav_uncertainty_m`.
     Obstacle { clearance_m: f32 },
 }
 
@@ -119,7 +119,7 @@ impl<'a> World<'a> {
         if band_reached && alt > params.altitude_max_m {
             return Err(Violation::AltitudeHigh { altitude_m: alt });
         }
-        if let Some(c) = self.obstacle_within_m(x, y, d, params.clearance_m) {
+        if let Some(c) = self.obstacle_within_m(x, y, d, params.obstacle_margin_m()) {
             return Err(Violation::Obstacle { clearance_m: c });
         }
         Ok(())
@@ -146,7 +146,7 @@ impl<'a> World<'a> {
         }
         self.check_bounds(b)?;
         self.band_along(params, a, b, band_reached)?;
-        self.obstacles_along(a, b, params.clearance_m)
+        self.obstacles_along(a, b, params.obstacle_margin_m())
     }
 
     /// The state checks that do not depend on the path: finite, inside the workspace.

@@ -5,8 +5,8 @@
 //! Both work in the (x, y) plane for a vehicle holding its altitude band: a point is
 //! free when the band allows some depth there and the middle of that depth range is a
 //! valid state (bounds, seafloor, obstacle clearance). A region lies in an area when
-//! its point is in the area's footprint and the band's depths there meet the area's
-//! depth range.
+//! its point is in the area's footprint (shrunk by the navigation margin for areas
+//! whose visits take it) and the band's depths there meet the area's depth range.
 
 pub mod grid;
 pub mod prm;
@@ -128,12 +128,27 @@ impl Free<'_> {
         };
         let mut l = 0u64;
         for (i, a) in self.world.areas().enumerate() {
-            let inside = x >= a.min_m[0] && x <= a.max_m[0] && y >= a.min_m[1] && y <= a.max_m[1];
+            let m = self.inset_m(i);
+            let inside = x >= a.min_m[0] + m
+                && x <= a.max_m[0] - m
+                && y >= a.min_m[1] + m
+                && y <= a.max_m[1] - m;
             if inside && lo <= a.max_m[2] && hi >= a.min_m[2] && i < 64 {
                 l |= 1 << i;
             }
         }
         self.fit(l)
+    }
+
+    /// How far inside area `i`'s footprint a region point must be to be in it: the
+    /// navigation margin for the areas whose visits take it (as the planner's labels).
+    pub fn inset_m(&self, i: usize) -> f32 {
+        let p = self.params;
+        if i < 64 && p.visit_areas & (1u64 << i) != 0 && p.nav_uncertainty_m > 0.0 {
+            p.nav_uncertainty_m
+        } else {
+            0.0
+        }
     }
 
     /// `l` if it is a letter, else `l` with its highest areas dropped until it is: the

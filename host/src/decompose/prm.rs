@@ -43,10 +43,11 @@ pub fn build(
         .filter(|p| free.point(p[0], p[1]))
         .collect();
     for (i, a) in world.areas().enumerate() {
-        let x0 = a.min_m[0].max(b.x_m[0]);
-        let x1 = a.max_m[0].min(b.x_m[1]);
-        let y0 = a.min_m[1].max(b.y_m[0]);
-        let y1 = a.max_m[1].min(b.y_m[1]);
+        let m = free.inset_m(i);
+        let x0 = (a.min_m[0] + m).max(b.x_m[0]);
+        let x1 = (a.max_m[0] - m).min(b.x_m[1]);
+        let y0 = (a.min_m[1] + m).max(b.y_m[0]);
+        let y1 = (a.max_m[1] - m).min(b.y_m[1]);
         if x0 > x1 || y0 > y1 {
             continue;
         }

@@ -302,3 +302,48 @@ mod tests {
         assert_eq!(compile("X X a").unwrap().num_states(), 5);
     }
 }
+
+/// The areas (bit `i` = `names[i]`) the formula mentions only positively, in negation
+/// normal form: making such an area hold at fewer positions can only falsify the
+/// formula (LTLf is monotone in a positive-only proposition), so the planner may
+/// count its visits conservatively. An area under `!`, on the left of `->` or in
+/// `<->` is not one.
+pub fn positive_only_areas(f: &Formula, names: &[&str]) -> Result<u64, LtlError> {
+    let bits = f.bind(names)?;
+    let (mut pos, mut neg) = (0u64, 0u64);
+    let mut stack = vec![(f.root(), true)];
+    while let Some((id, p)) = stack.pop() {
+        match f.node(id) {
+            Ast::True | Ast::False => {}
+            Ast::Prop(k) => {
+                let b = 1u64 << bits[*k as usize];
+                if p { pos |= b } else { neg |= b }
+            }
+            Ast::Not(a) => stack.push((*a, !p)),
+            Ast::X(a) | Ast::WX(a) | Ast::F(a) | Ast::G(a) => stack.push((*a, p)),
+            Ast::And(v) | Ast::Or(v) => stack.extend(v.iter().map(|a| (*a, p))),
+            Ast::Implies(a, b) => stack.extend([(*a, !p), (*b, p)]),
+            Ast::Equiv(a, b) => stack.extend([(*a, p), (*a, !p), (*b, p), (*b, !p)]),
+            Ast::U(a, b) | Ast::R(a, b) | Ast::W(a, b) | Ast::M(a, b) => {
+                stack.extend([(*a, p), (*b, p)])
+            }
+        }
+    }
+    Ok(pos & !neg)
+}
+
+#[cfg(test)]
+mod polarity_tests {
+    use super::*;
+
+    #[test]
+    fn positive_only_areas_follow_negation() {
+        let names = ["a", "b", "c", "d"];
+        let m = |s: &str| positive_only_areas(&parse(s).unwrap(), &names).unwrap();
+        assert_eq!(m("F a & F (b & F c)"), 0b0111);
+        assert_eq!(m("(!b & !c) U (a & (!c U (b & F c))) & G !d"), 0b0001);
+        assert_eq!(m("a -> F b"), 0b0010);
+        assert_eq!(m("a <-> F b"), 0);
+        assert_eq!(m("!(!a U !b)"), 0b0011);
+    }
+}

@@ -116,6 +116,15 @@ pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
     file.mission
         .warnings
         .extend(model.data.warnings.iter().cloned());
+    if let (Some(w), Some(v)) = (&file.mission.world, &file.mission.vehicle)
+        && w.origin.is_some()
+        && v.nav_uncertainty == 0.0
+    {
+        file.mission.warnings.push(
+            "vehicle.nav_uncertainty is 0 for a mission placed on the chart (world.origin):              a real vehicle's navigation always drifts; set it (m) so that visits and              clearances leave room for it"
+                .into(),
+        );
+    }
     Ok(CheckedMission {
         file,
         world: Some(model),

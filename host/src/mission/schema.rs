@@ -356,6 +356,10 @@ pub struct VehicleSpec {
     pub altitude: [f64; 2],
     #[serde(default)]
     pub clearance: f64,
+    /// Horizontal navigation uncertainty, m: kept from obstacles on top of
+    /// `clearance`, and how far inside an area's footprint a visit must be.
+    #[serde(default)]
+    pub nav_uncertainty: f64,
     #[serde(default)]
     pub endurance: Option<f64>,
     #[serde(default)]

@@ -456,6 +456,9 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
         altitude_min_m: alt_min,
         altitude_max_m: alt_max,
         clearance_m: non_negative(&p("clearance"), v.clearance)?,
+        nav_uncertainty_m: non_negative(&p("nav_uncertainty"), v.nav_uncertainty)?,
+        // Set from the spec where the tables are built.
+        visit_areas: 0,
         endurance_s: v
             .endurance
             .map(|e| positive(&p("endurance"), e))
@@ -503,6 +506,7 @@ fn mission_key(core_field: &str) -> &str {
         "dt_s" => "dt",
         "altitude_min_m" | "altitude_max_m" => "altitude",
         "clearance_m" => "clearance",
+        "nav_uncertainty_m" => "nav_uncertainty",
         "endurance_s" => "endurance",
         "recovery_m" => "recovery",
         "start.x_m" => "start.x",
