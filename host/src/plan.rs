@@ -15,7 +15,7 @@ use auvplan_core::planner::{
     PlannerStatus, PlannerStorage, Segment, Stats, Vertex, WorldEnv,
 };
 use auvplan_core::tables::{self, CapacityId};
-use auvplan_core::vehicle::VehicleParams;
+use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::{AreaBox, Obstacle, World};
 use serde_json::{Value, json};
 
@@ -483,20 +483,22 @@ pub fn plan_json(
         }
     }
     let last_step = run.steps.len().saturating_sub(1);
-    let waypoints: Vec<Value> = run
-        .segments
-        .iter()
-        .enumerate()
-        .filter_map(|(i, _)| {
-            let end = run
-                .segments
+    // Waypoints at the segments' ends, refined below until the route is safe.
+    let mut wp_steps: Vec<usize> = (0..run.segments.len())
+        .map(|i| {
+            run.segments
                 .get(i + 1)
-                .map_or(last_step, |n| n.start_step as usize);
-            run.steps
-                .get(end)
-                .map(|p| json!({"x": p.state.x_m, "y": p.state.y_m, "depth": p.state.depth_m}))
+                .map_or(last_step, |n| n.start_step as usize)
         })
+        .filter(|&e| e < run.steps.len())
         .collect();
+    let waypoints_of = |steps: &[usize]| -> Vec<Value> {
+        steps
+            .iter()
+            .filter_map(|&e| run.steps.get(e))
+            .map(|p| json!({"x": p.state.x_m, "y": p.state.y_m, "depth": p.state.depth_m}))
+            .collect()
+    };
     let best = d.params.max_speed_mps + d.settings.max_current_mps;
     let start = d.params.start;
     let straight = areas
@@ -530,12 +532,91 @@ pub fn plan_json(
         },
         "states": states,
         "helm": helm,
-        "waypoints": waypoints,
+        "waypoints": waypoints_of(&wp_steps),
     });
     if let Some((lat, lon)) = origin {
         v["origin"] = json!({"lat": lat, "lon": lon});
     }
+    if !run.steps.is_empty() {
+        let route = match safe_route(d, &mut wp_steps, |steps| {
+            v["waypoints"] = json!(waypoints_of(steps));
+            crate::export::legs(&serde_json::from_value(v.clone()).unwrap_or_default())
+        }) {
+            Ok(legs) => json!({"safe": true, "legs": legs}),
+            Err(problem) => json!({"safe": false, "problem": problem}),
+        };
+        v["route"] = route;
+    }
     v
+}
+
+/// Most refinement rounds of the exported route (each halves every failing leg).
+const ROUTE_ROUNDS: usize = 64;
+
+/// Makes the exported route safe: the straight legs from the start through the legs
+/// `legs_for(waypoint steps)` gives (what every export format flies) each pass
+/// [`World::check_leg`]. A failing leg gets the plan state halfway between its ends
+/// as a new waypoint, until it is a chord of the plan's own (checked) steps. Returns
+/// the number of legs, or what stays wrong (an area target ahead of the path, say).
+fn safe_route(
+    d: &Decoded<'_>,
+    wp_steps: &mut Vec<usize>,
+    mut legs_for: impl FnMut(&[usize]) -> Vec<crate::export::Leg>,
+) -> Result<usize, String> {
+    let at = |x: f64, y: f64, depth: f64| VehicleState {
+        x_m: x as f32,
+        y_m: y as f32,
+        depth_m: depth as f32,
+        ..Default::default()
+    };
+    for _ in 0..ROUTE_ROUNDS {
+        let legs = legs_for(wp_steps);
+        let mut from = (d.params.start, 0usize);
+        let mut mids = Vec::new();
+        for (k, leg) in legs.iter().enumerate() {
+            let to = at(leg.x, leg.y, leg.depth);
+            if let Err(e) = d.world.check_leg(&d.params, &from.0, &to) {
+                let (i0, i1) = (from.1, leg.state_index);
+                if i1 <= i0 + 1 {
+                    return Err(format!(
+                        "exported leg {} (to {:.1}, {:.1}, depth {:.1} m) is unsafe: {e}",
+                        k + 1,
+                        leg.x,
+                        leg.y,
+                        leg.depth
+                    ));
+                }
+                // Halfway; past waypoints the export dropped (those an area
+                // target's look-ahead already passes), towards the leg's end.
+                let mut m = (i0 + i1) / 2;
+                while m < i1 && wp_steps.binary_search(&m).is_ok() {
+                    m = (m + i1).div_ceil(2);
+                }
+                if m >= i1 {
+                    return Err(format!(
+                        "exported leg {} (to {:.1}, {:.1}, depth {:.1} m) is unsafe: {e}",
+                        k + 1,
+                        leg.x,
+                        leg.y,
+                        leg.depth
+                    ));
+                }
+                mids.push(m);
+            }
+            from = (to, leg.state_index);
+        }
+        if mids.is_empty() {
+            return Ok(legs.len());
+        }
+        for mid in mids {
+            if let Err(at) = wp_steps.binary_search(&mid) {
+                wp_steps.insert(at, mid);
+            }
+        }
+    }
+    Err(format!(
+        "the exported route is not safe after {ROUTE_ROUNDS} refinements"
+    ))
 }
 
 /// A plot of the world (obstacles, areas), the roadmap, the tree and the path.
@@ -693,6 +774,9 @@ pub fn plan_file(
     let planning_time_s = t0.elapsed().as_secs_f64();
     let d = decode_tables(&bytes).map_err(in_file)?;
     let json = plan_json(&name, origin, &d, &run, planning_time_s);
+    if let Some(problem) = json["route"]["problem"].as_str() {
+        eprintln!("warning: {path}: {problem}; exports will refuse this plan");
+    }
     let svg = match &mission {
         Some(m) => plan_world_svg(m, decomp.as_ref(), &run)?,
         None => plan_svg(&d, decomp.as_ref(), &run),

@@ -227,3 +227,67 @@ fn ompl_worlds_keep_clearance_on_the_swept_path() {
         }
     }
 }
+
+/// The exported route (start, then every leg the export formats fly) keeps the
+/// clearance on the OMPL worlds, where plans pass close to the boxes, and stays above
+/// the band's floor (flat seafloor: the depth at the legs' ends bounds it).
+#[test]
+fn exported_route_keeps_clearance_and_the_band_floor() {
+    use auvplan::export::{PlanFile, legs};
+    use auvplan::plan::{decode_tables, plan_json};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    for name in ["ompl-coverage-10", "ompl-sequence-10"] {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+        let m: Mission = toml::from_str(&text).unwrap();
+        let v = m.vehicle.as_ref().unwrap();
+        let floor = 30.0 - v.altitude[0];
+        let shapes = shapes_of(&m);
+        for seed in 1..=5 {
+            let t = build_tables(&m, Some(seed)).unwrap();
+            let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
+            assert_eq!(run.status, PlannerStatus::Solved);
+            let d = decode_tables(&t.bytes).unwrap();
+            let j = plan_json(name, None, &d, &run, 0.0);
+            assert_eq!(
+                j["route"]["safe"], true,
+                "{name} seed {seed}: {}",
+                j["route"]
+            );
+            let plan: PlanFile = serde_json::from_value(j).unwrap();
+            let s0 = &run.steps[0].state;
+            let mut from = [s0.x_m as f64, s0.y_m as f64, s0.depth_m as f64];
+            let mut worst = f64::INFINITY;
+            for leg in legs(&plan) {
+                let to = [leg.x, leg.y, leg.depth];
+                assert!(
+                    to[2] <= floor + 1e-3,
+                    "{name} seed {seed}: leg below the band"
+                );
+                for o in &shapes {
+                    worst = worst.min(segment_min(o, from, to));
+                }
+                from = to;
+            }
+            assert!(
+                worst >= v.clearance - 1e-3,
+                "{name} seed {seed}: exported route within {worst} m of an obstacle"
+            );
+        }
+    }
+}
+
+#[test]
+fn exports_refuse_a_route_that_failed_its_check() {
+    use auvplan::export::{Format, export, parse_plan};
+    let text = r#"{"mission": "m", "status": "solved",
+        "states": [{"t": 0, "x": 0, "y": 0, "depth": 0}],
+        "route": {"safe": false, "problem": "exported leg 3 is unsafe"}}"#;
+    let plan = parse_plan(text).unwrap();
+    let e = export(&plan, Format::Csv).unwrap_err();
+    assert_eq!(e.exit_code, 1);
+    assert!(
+        e.message.contains("exported leg 3 is unsafe"),
+        "{}",
+        e.message
+    );
+}

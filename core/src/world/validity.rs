@@ -145,7 +145,26 @@ impl<'a> World<'a> {
             return Err(Violation::NotFinite);
         }
         self.check_bounds(b)?;
-        self.band_along(params, a, b, band_reached)?;
+        self.band_along(params, a, b, band_reached, true)?;
+        self.obstacles_along(a, b, params.obstacle_margin_m())
+    }
+
+    /// Checks a straight leg of an exported route (a waypoint follower flies the line
+    /// between waypoints): `b` inside the workspace, never below the band's floor over
+    /// every seafloor cell crossed, and the obstacle margin, with the same exact tests
+    /// as [`World::check_segment`]. Above the band is allowed: a follower changes depth
+    /// at its own rate.
+    pub fn check_leg(
+        &self,
+        params: &VehicleParams,
+        a: &VehicleState,
+        b: &VehicleState,
+    ) -> Result<(), Violation> {
+        if !(a.x_m.is_finite() && a.y_m.is_finite() && a.depth_m.is_finite()) {
+            return Err(Violation::NotFinite);
+        }
+        self.check_bounds(b)?;
+        self.band_along(params, a, b, false, false)?;
         self.obstacles_along(a, b, params.obstacle_margin_m())
     }
 
@@ -192,13 +211,15 @@ impl<'a> World<'a> {
         Ok(())
     }
 
-    /// The altitude band along a -> b, cell piece by cell piece.
+    /// The altitude band along a -> b, cell piece by cell piece; its top only when
+    /// `top`.
     fn band_along(
         &self,
         params: &VehicleParams,
         a: &VehicleState,
         b: &VehicleState,
         band_reached: bool,
+        top: bool,
     ) -> Result<(), Violation> {
         let g = &self.seafloor;
         let (lo_alt, hi_alt) = (self.band_altitude_min_m(params), params.altitude_max_m);
@@ -231,7 +252,9 @@ impl<'a> World<'a> {
                 if mn < lo_alt {
                     return Err(Violation::AltitudeLow { altitude_m: mn });
                 }
-                if reached || h0 <= hi_alt {
+                if !top {
+                    // The floor alone.
+                } else if reached || h0 <= hi_alt {
                     reached = true;
                     if mx > hi_alt {
                         return Err(Violation::AltitudeHigh { altitude_m: mx });

@@ -44,7 +44,7 @@ impl fmt::Display for ExportError {
 impl std::error::Error for ExportError {}
 
 /// plan.json as the exports read it; extra fields are ignored.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 pub struct PlanFile {
     #[serde(default)]
     pub mission: String,
@@ -62,6 +62,18 @@ pub struct PlanFile {
     pub helm: Vec<HelmPoint>,
     #[serde(default)]
     pub waypoints: Vec<Waypoint>,
+    /// The planner's check of the exported route (absent in older files).
+    #[serde(default)]
+    pub route: Option<PlanRoute>,
+}
+
+/// Whether every straight leg of the exported route passed the world's exact checks
+/// when the plan was written.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+pub struct PlanRoute {
+    pub safe: bool,
+    #[serde(default)]
+    pub problem: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -209,6 +221,15 @@ pub fn export(plan: &PlanFile, format: Format) -> Result<Exported, ExportError> 
             exit_code: 1,
         });
     }
+    if let Some(r) = plan.route.as_ref().filter(|r| !r.safe) {
+        return Err(ExportError {
+            message: format!(
+                "the plan's route failed its safety check, so it is not exported: {}",
+                r.problem.as_deref().unwrap_or("no reason recorded")
+            ),
+            exit_code: 1,
+        });
+    }
     let text = match format {
         Format::Csv => csv::to_csv(plan),
         Format::Moos => {
@@ -310,6 +331,9 @@ pub struct Leg {
     pub capture_radius: f64,
     /// The area this leg's end visits, for area targets.
     pub area: Option<usize>,
+    /// The plan state the leg's end was placed on (the state it moves ahead of, for
+    /// an area target).
+    pub state_index: usize,
 }
 
 /// The legs of the plan, from the first state on: every waypoint of plan.json (the
@@ -365,6 +389,7 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
                 speed: overall,
                 capture_radius: CAPTURE_RADIUS_M,
                 area: None,
+                state_index: hit,
             },
         ));
     }
@@ -411,6 +436,7 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
                     speed: overall,
                     capture_radius: (0.5 * m).clamp(0.5, CAPTURE_RADIUS_M),
                     area: Some(ai),
+                    state_index: best,
                 },
             ));
             i = run_end;
