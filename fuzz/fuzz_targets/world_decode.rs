@@ -22,6 +22,8 @@ const FALLBACK: VehicleParams = VehicleParams {
     altitude_min_m: 5.0,
     altitude_max_m: 30.0,
     clearance_m: 5.0,
+    nav_uncertainty_m: 0.0,
+    visit_areas: 0,
     endurance_s: None,
     recovery_m: None,
     start: VehicleState {
@@ -99,7 +101,7 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             y_m: q.next(yl, yh),
             ..s
         };
-        let _ = w.check_segment(p, &s, &e, false, q.next(0.0, 20.0));
+        let _ = w.check_segment(p, &s, &e, false);
     }
     // Propagation from the validated start: the state stays finite and within limits.
     let mut s = p.start;
@@ -125,7 +127,7 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             "{out:?}"
         );
         reached = w.band_reached_after(p, &out, reached);
-        let _ = w.check_segment(p, &s, &out, reached, 0.0);
+        let _ = w.check_segment(p, &s, &out, reached);
         let _ = w.label(out.x_m, out.y_m, out.depth_m);
         s = out;
     }

@@ -103,6 +103,8 @@ fn params() -> VehicleParams {
         altitude_min_m: 5.0,
         altitude_max_m: 30.0,
         clearance_m: 2.0,
+        nav_uncertainty_m: 0.0,
+        visit_areas: 0,
         endurance_s: None,
         recovery_m: None,
         start: VehicleState::default(),
@@ -343,19 +345,19 @@ fn check_segment_finds_obstacle_between_valid_ends() {
     assert_eq!(w.check_state(&p, &a, false), Ok(()));
     assert_eq!(w.check_state(&p, &e, false), Ok(()));
     assert!(matches!(
-        w.check_segment(&p, &a, &e, false, SEGMENT_RESOLUTION_M),
+        w.check_segment(&p, &a, &e, false),
         Err(Violation::Obstacle { .. })
     ));
-    // A clear segment passes, at the default resolution too.
+    // A clear segment passes.
     let a = at(25.0, 10.0, 90.0);
     let e = at(25.0, 30.0, 95.0);
-    assert_eq!(w.check_segment(&p, &a, &e, true, 0.0), Ok(()));
+    assert_eq!(w.check_segment(&p, &a, &e, true), Ok(()));
     // The band binds from its first point inside it: dive into it then climb out.
     let top = at(25.0, 50.0, 20.0);
     let inside = at(25.0, 50.0, 100.0);
-    assert_eq!(w.check_segment(&p, &top, &inside, false, 1.0), Ok(()));
+    assert_eq!(w.check_segment(&p, &top, &inside, false), Ok(()));
     assert!(matches!(
-        w.check_segment(&p, &inside, &top, false, 1.0),
+        w.check_segment(&p, &inside, &top, false),
         Err(Violation::AltitudeHigh { .. })
     ));
 }
@@ -490,4 +492,129 @@ fn arbitrary_bytes_never_panic() {
             let _ = w.check_state(&params, &at(f, f, f), false);
         }
     }
+}
+
+/// A world with the given seafloor grid (nx x ny nodes `spacing_m` apart from the
+/// origin), no current, obstacles or areas.
+fn floor_world(nx: u16, ny: u16, spacing_m: f32, values: &[f32], buf: &mut [u8]) -> usize {
+    let mut p = parts();
+    p.bounds.x_m = [0.0, spacing_m * f32::from(nx - 1)];
+    p.bounds.y_m = [0.0, spacing_m * f32::from(ny - 1)];
+    p.seafloor = GridParts {
+        nx,
+        ny,
+        x0_m: 0.0,
+        y0_m: 0.0,
+        dx_m: spacing_m,
+        dy_m: spacing_m,
+        values,
+    };
+    p.obstacles = &[];
+    p.areas = &[];
+    emit(&p, buf)
+}
+
+#[test]
+fn check_segment_holds_the_band_over_every_cell_it_crosses() {
+    let p = params();
+    // A ridge at the middle node line x = 1 m: a 1.6 m segment with both ends 10 m
+    // above the seafloor crosses it 2 m above (the band's floor is 5 + 1 m).
+    let mut buf = [0u8; 512];
+    let n = floor_world(
+        3,
+        2,
+        1.0,
+        &[100.0, 90.0, 100.0, 100.0, 90.0, 100.0],
+        &mut buf,
+    );
+    let w = World::decode(&buf[..n]).unwrap();
+    let (a, b) = (at(0.2, 0.5, 88.0), at(1.8, 0.5, 88.0));
+    assert_eq!(w.check_state(&p, &a, true), Ok(()));
+    assert_eq!(w.check_state(&p, &b, true), Ok(()));
+    match w.check_segment(&p, &a, &b, true) {
+        Err(Violation::AltitudeLow { altitude_m }) => {
+            assert!((altitude_m - 2.0).abs() < 1e-3, "{altitude_m}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Inside one cell the bilinear seafloor along a diagonal is quadratic: one
+    // shallow corner node lifts the middle of the other diagonal by 10 m.
+    let n = floor_world(2, 2, 10.0, &[100.0, 100.0, 100.0, 60.0], &mut buf);
+    let w = World::decode(&buf[..n]).unwrap();
+    let (a, b) = (at(0.0, 10.0, 86.0), at(10.0, 0.0, 86.0));
+    match w.check_segment(&p, &a, &b, true) {
+        Err(Violation::AltitudeLow { altitude_m }) => {
+            assert!((altitude_m - 4.0).abs() < 1e-3, "{altitude_m}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Shallower, the same segment is in the band all along. Along the other
+    // diagonal the seafloor is 100 - 40 s^2: a descent from 85 to 45 m stays 15-25 m
+    // above it, one from 75 to 35 m has both ends 25 m above and rises to 35 m (over
+    // the band's 30 m top) in the middle.
+    assert_eq!(
+        w.check_segment(&p, &at(0.0, 10.0, 72.0), &at(10.0, 0.0, 72.0), true),
+        Ok(())
+    );
+    assert_eq!(
+        w.check_segment(&p, &at(0.0, 0.0, 85.0), &at(10.0, 10.0, 45.0), true),
+        Ok(())
+    );
+    match w.check_segment(&p, &at(0.0, 0.0, 75.0), &at(10.0, 10.0, 35.0), true) {
+        Err(Violation::AltitudeHigh { altitude_m }) => {
+            assert!((altitude_m - 35.0).abs() < 1e-3, "{altitude_m}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Starting the segment inside the band binds it from there, even in the launch
+    // dive; diving from above it (85 m above the seafloor at the surface) does not.
+    assert!(matches!(
+        w.check_segment(&p, &at(0.0, 0.0, 75.0), &at(10.0, 10.0, 35.0), false),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+    assert_eq!(
+        w.check_segment(&p, &at(0.0, 0.0, 15.0), &at(10.0, 10.0, 50.0), false),
+        Ok(())
+    );
+    // Entering the band mid-segment and leaving it again fails: at 66 m the ends of
+    // the first diagonal are 34 m above the seafloor, its middle 24 m.
+    assert!(matches!(
+        w.check_segment(&p, &at(0.0, 10.0, 66.0), &at(10.0, 0.0, 66.0), false),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+}
+
+#[test]
+fn step_label_takes_the_navigation_margin_for_visit_areas_only() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let mut p = params();
+    let (edge, mid, both) = (at(1.0, 1.0, 10.0), at(4.0, 4.0, 10.0), at(7.0, 7.0, 10.0));
+    // No margin: the point label.
+    assert_eq!(w.step_label(&p, None, &edge), 0b01);
+    assert_eq!(w.step_label(&p, Some(&mid), &both), 0b11);
+    p.nav_uncertainty_m = 2.0;
+    p.visit_areas = 0b01;
+    // Area 0 ([0, 10] x [0, 10]) counts 2 m inside, at both ends of a step, never at
+    // the start; area 1 is not a visit area and keeps its point label.
+    assert_eq!(w.step_label(&p, Some(&mid), &edge), 0);
+    assert_eq!(w.step_label(&p, Some(&edge), &mid), 0);
+    assert_eq!(w.step_label(&p, None, &mid), 0);
+    assert_eq!(w.step_label(&p, Some(&mid), &mid), 0b01);
+    assert_eq!(w.step_label(&p, Some(&mid), &both), 0b11);
+    assert_eq!(w.step_label(&p, Some(&both), &at(8.5, 8.5, 10.0)), 0b10);
+    // The obstacle margin grows by the uncertainty: 2.5 m from the box obstacle
+    // ([80, 90] x [0, 10]) is clear of 2 m of clearance, not of 2 + 2 m.
+    let near = at(77.5, 5.0, 10.0);
+    p.nav_uncertainty_m = 0.0;
+    assert_eq!(w.check_state(&p, &near, false), Ok(()));
+    p.nav_uncertainty_m = 2.0;
+    assert!(matches!(
+        w.check_state(&p, &near, false),
+        Err(Violation::Obstacle { .. })
+    ));
+    assert!(matches!(
+        w.check_segment(&p, &at(77.5, 20.0, 10.0), &near, false),
+        Err(Violation::Obstacle { .. })
+    ));
 }

@@ -43,10 +43,11 @@ pub fn build(
         .filter(|p| free.point(p[0], p[1]))
         .collect();
     for (i, a) in world.areas().enumerate() {
-        let x0 = a.min_m[0].max(b.x_m[0]);
-        let x1 = a.max_m[0].min(b.x_m[1]);
-        let y0 = a.min_m[1].max(b.y_m[0]);
-        let y1 = a.max_m[1].min(b.y_m[1]);
+        let m = free.inset_m(i);
+        let x0 = (a.min_m[0] + m).max(b.x_m[0]);
+        let x1 = (a.max_m[0] - m).min(b.x_m[1]);
+        let y0 = (a.min_m[1] + m).max(b.y_m[0]);
+        let y1 = (a.max_m[1] - m).min(b.y_m[1]);
         if x0 > x1 || y0 > y1 {
             continue;
         }
@@ -80,6 +81,11 @@ pub fn build(
             got += 1;
         }
     }
+    // Coincident points would make a zero-length edge, which the core rightly refuses
+    // (`adj_len_m` must be positive): a recovery point at the launch point is the
+    // common case. Keep the first of each; the planner finds both through the grid.
+    let mut seen = std::collections::HashSet::with_capacity(pts.len());
+    pts.retain(|p| seen.insert(((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())));
     if pts.is_empty() {
         return Err(DecomposeError(
             "no free point for a vehicle holding its altitude band was found".into(),
