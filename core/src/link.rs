@@ -394,6 +394,10 @@ pub struct StatusMsg {
     pub cross_track_m: f32,
     /// Simulated seconds since the last navigation message.
     pub nav_age_s: f32,
+    /// Vehicle time at which `mode` was entered, s (`done`: when the mission ended).
+    pub mode_since_t_s: f32,
+    /// Longest main-loop cycle so far in the firmware thread's own CPU time, s.
+    pub cycle_cpu_max_s: f32,
 }
 
 /// A validated status.
@@ -414,6 +418,8 @@ pub struct Status {
     pub restarts: u32,
     pub cross_track_m: f32,
     pub nav_age_s: f32,
+    pub mode_since_t_s: f32,
+    pub cycle_cpu_max_s: f32,
 }
 
 impl StatusMsg {
@@ -442,6 +448,8 @@ impl StatusMsg {
             restarts: self.restarts,
             cross_track_m: in_range("cross_track_m", self.cross_track_m, 0.0, f32::MAX)?,
             nav_age_s: in_range("nav_age_s", self.nav_age_s, 0.0, f32::MAX)?,
+            mode_since_t_s: in_range("mode_since_t_s", self.mode_since_t_s, 0.0, f32::MAX)?,
+            cycle_cpu_max_s: in_range("cycle_cpu_max_s", self.cycle_cpu_max_s, 0.0, f32::MAX)?,
         })
     }
 }
@@ -805,7 +813,7 @@ impl UploadAck {
 // No implicit padding: every byte of a message is a field another process wrote.
 const _: () = assert!(core::mem::size_of::<NavMsg>() == 40);
 const _: () = assert!(core::mem::size_of::<HelmMsg>() == 40);
-const _: () = assert!(core::mem::size_of::<StatusMsg>() == 8 + 14 * 4);
+const _: () = assert!(core::mem::size_of::<StatusMsg>() == 8 + 16 * 4);
 const _: () = assert!(core::mem::size_of::<UploadRequest>() == 16);
 const _: () = assert!(core::mem::size_of::<UploadAck>() == 24 + 24 + FIELD_LEN);
 

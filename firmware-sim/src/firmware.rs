@@ -433,6 +433,10 @@ pub struct Firmware {
     helm_seq: u64,
     status_seq: u64,
     status_wall_s: f64,
+    /// Vehicle time at which `mode` was entered.
+    mode_since_t_s: f32,
+    /// Longest cycle in thread CPU time, s, as the main loop reports it.
+    cycle_cpu_max_s: f32,
     dirty: bool,
 }
 
@@ -471,6 +475,8 @@ impl Firmware {
             helm_seq: 0,
             status_seq: 0,
             status_wall_s: f64::NEG_INFINITY,
+            mode_since_t_s: 0.0,
+            cycle_cpu_max_s: 0.0,
             dirty: false,
         }
     }
@@ -497,6 +503,12 @@ impl Firmware {
     /// Navigation messages ignored as duplicated or out of order.
     pub fn navs_ignored(&self) -> u32 {
         self.navs_ignored
+    }
+    /// The main loop reports each cycle's own CPU time (s); the status carries the most.
+    pub fn record_cycle_cpu(&mut self, cpu_s: f32) {
+        if cpu_s.is_finite() && cpu_s > self.cycle_cpu_max_s {
+            self.cycle_cpu_max_s = cpu_s;
+        }
     }
     /// Steps of the plan being followed (0 when none is accepted).
     pub fn plan_len(&self) -> usize {
@@ -558,6 +570,7 @@ impl Firmware {
     pub fn start_mission<M: MissionModel>(&mut self, mission: &M, mission_id: u32) {
         self.mission_id = mission_id;
         self.mode = Mode::Planning;
+        self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
         self.last_error = StatusError::None;
         self.dfa_state = mission.tables().dfa.initial();
         self.dfa_before = self.dfa_state;
@@ -603,6 +616,7 @@ impl Firmware {
                 self.latch_hold(mode == Mode::Aborted);
             }
             self.mode = mode;
+            self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
             self.dirty = true;
         }
     }
@@ -903,6 +917,8 @@ impl Firmware {
             restarts: self.restarts,
             cross_track_m: self.cross_track_m,
             nav_age_s: (wall - self.nav_wall_s).max(0.0) as f32,
+            mode_since_t_s: self.mode_since_t_s,
+            cycle_cpu_max_s: self.cycle_cpu_max_s,
         });
     }
 

@@ -3,15 +3,15 @@
 //!
 //! Re-planning mid-mission must start from the DFA state the vehicle is in, while the
 //! core planner starts from the DFA's initial state and the label at its start. So the
-//! DFA section is copied into a buffer of its own with `initial` set to the state
-//! before the current label ("re-rooted"); state ids are unchanged, so the plan's DFA
-//! states are the ones the firmware tracks. A search runs to its end inside one call
+//! planner gets the mission's DFA view re-rooted at the state before the current label
+//! (`Dfa::with_initial`: the same table, another initial state, no copy); state ids are
+//! unchanged, so the plan's DFA states are the ones the firmware tracks. A search runs to its end inside one call
 //! (bounded by the tables' `max_iterations`), since the planner borrows storage that
 //! lives in this struct.
 
 use auvplan_core::capacity::{
-    MAX_ABSTRACT_STATES, MAX_CLASSES, MAX_DFA_STATES, MAX_DFA_TRANSITIONS, MAX_LETTERS,
-    MAX_NAME_LEN, MAX_PLAN_SEGMENTS, MAX_PLAN_STEPS, MAX_PROPS, MAX_REGIONS, MAX_TREE_VERTICES,
+    MAX_ABSTRACT_STATES, MAX_CLASSES, MAX_DFA_TRANSITIONS, MAX_PLAN_SEGMENTS, MAX_PLAN_STEPS,
+    MAX_REGIONS, MAX_TREE_VERTICES,
 };
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{Dfa, StateId};
@@ -24,17 +24,6 @@ use auvplan_core::world::World;
 
 use crate::firmware::{Mission, MissionPlanner, PlanProgress};
 use crate::follow::PlanPoint;
-
-/// Byte offset of `initial` in the DFA section (after num_props u8, num_states u16,
-/// num_letters u16).
-const DFA_INITIAL_OFFSET: usize = 5;
-/// The largest DFA section this core decodes.
-pub const MAX_DFA_SECTION_BYTES: usize = 7
-    + MAX_PROPS * (1 + MAX_NAME_LEN)
-    + 8 * MAX_LETTERS
-    + MAX_DFA_STATES
-    + 2 * MAX_DFA_STATES
-    + 2 * MAX_DFA_TRANSITIONS;
 
 /// Every buffer the planner and the follower use, allocated once at start.
 #[derive(Debug)]
@@ -50,7 +39,6 @@ pub struct PlannerMemory {
     steps: Box<[PlanStep]>,
     segments: Box<[Segment]>,
     scratch: Box<[Segment]>,
-    dfa: Box<[u8]>,
     plan: Box<[PlanPoint]>,
     plan_len: usize,
 }
@@ -73,7 +61,6 @@ impl PlannerMemory {
             steps: boxed(PlanStep::default(), MAX_PLAN_STEPS),
             segments: boxed(Segment::default(), MAX_PLAN_SEGMENTS),
             scratch: boxed(Segment::default(), MAX_PLAN_SEGMENTS),
-            dfa: boxed(0, MAX_DFA_SECTION_BYTES),
             plan: boxed(PlanPoint::default(), MAX_PLAN_STEPS),
             plan_len: 0,
         }
@@ -99,7 +86,6 @@ impl PlannerMemory {
             row("plan steps (MAX_PLAN_STEPS)", &self.steps),
             row("plan segments (MAX_PLAN_SEGMENTS)", &self.segments),
             row("plan scratch (MAX_PLAN_SEGMENTS)", &self.scratch),
-            row("re-rooted DFA section (bytes)", &self.dfa),
             row("followed plan (MAX_PLAN_STEPS)", &self.plan),
         ]
     }
@@ -119,7 +105,7 @@ impl Default for PlannerMemory {
 #[derive(Debug)]
 pub struct VehiclePlanner<'m, 't> {
     mem: &'m mut PlannerMemory,
-    dfa_section: &'t [u8],
+    dfa: Dfa<'t>,
     world: World<'t>,
     dec: Decomposition<'t>,
     params: VehicleParams,
@@ -135,10 +121,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         let full = mission.full?;
         Some(VehiclePlanner {
             mem,
-            dfa_section: mission
-                .tables
-                .container
-                .section(auvplan_core::Section::Dfa)?,
+            dfa: mission.tables.dfa,
             world: full.world,
             dec: full.decomposition,
             params: full.vehicle,
@@ -154,7 +137,6 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         };
         let bad =
             PlannerStatus::BadTables(auvplan_core::planner::TablesProblem::StartLabelNotInAlphabet);
-        let n = self.dfa_section.len();
         let PlannerMemory {
             h,
             slot,
@@ -167,16 +149,10 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             steps,
             segments,
             scratch,
-            dfa,
             plan,
             plan_len,
         } = &mut *self.mem;
-        let copy = dfa.get_mut(..n).ok_or(bad)?;
-        copy.copy_from_slice(self.dfa_section);
-        copy.get_mut(DFA_INITIAL_OFFSET..DFA_INITIAL_OFFSET + 2)
-            .ok_or(bad)?
-            .copy_from_slice(&before.to_le_bytes());
-        let rerooted = Dfa::decode(copy).map_err(|_| bad)?;
+        let rerooted = self.dfa.with_initial(before).ok_or(bad)?;
         let mut params = self.params;
         params.start = start;
         let mut settings = self.settings;

@@ -392,6 +392,13 @@ pub fn status_text(run: &PlanRun) -> String {
     if run.timed_out {
         return "time limit reached".into();
     }
+    if run.status == PlannerStatus::EnduranceExceeded && run.stats.endurance_cuts > 0 {
+        return format!(
+            "{} ({} tree extensions stopped where the rest of the mission could not fit in it)",
+            status_message(run.status),
+            run.stats.endurance_cuts
+        );
+    }
     status_message(run.status)
 }
 

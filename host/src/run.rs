@@ -296,6 +296,19 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             .as_bytes(),
     )?;
     let planned_s = host_plan.cost.duration_s;
+    // The vehicle plans from the same tables and seed: a mission the host cannot plan
+    // would only be flown into its safe behaviour. Refuse before anything starts.
+    if host_plan.status != auvplan_core::planner::PlannerStatus::Solved || host_plan.timed_out {
+        return Err(PlanError {
+            exit_code: 1,
+            message: format!(
+                "host plan failed: {} (after {:.2} s); nothing was started. See {}",
+                crate::plan::status_text(&host_plan),
+                planning_time_s,
+                a.out.join("plan.json").display()
+            ),
+        });
+    }
     eprintln!(
         "host plan: {} ({:.0} s, {:.0} m) in {:.2} s",
         crate::plan::status_text(&host_plan),
@@ -390,6 +403,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let total = bar.length().unwrap_or(1);
     let wall = Instant::now();
     let mut last: Option<Status> = None;
+    // Vehicle time at which the firmware entered `done`: where the mission ends.
+    let mut done_at_s: Option<f64> = None;
     let outcome = loop {
         if interrupted.load(Ordering::SeqCst) {
             break "interrupted";
@@ -407,6 +422,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             ));
             last = Some(s);
             if s.mode == Mode::Done {
+                done_at_s = Some(f64::from(s.mode_since_t_s));
                 break "done";
             }
             if s.mode == Mode::Aborted {
@@ -435,7 +451,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     firmware.stop();
     eprintln!("run ended: {outcome} after {wall_s:.1} s wall");
 
-    let rows = read_sim_trace(&sim_trace).map_err(err2)?;
+    let mut rows = read_sim_trace(&sim_trace).map_err(err2)?;
+    // The simulator ran on while `run` noticed `done`: that hold is not the mission.
+    if let Some(t) = done_at_s {
+        rows.retain(|r| r.t <= t + 1.0e-3);
+    }
     let j = judge(&tables, &names, &rows);
     write("trace.csv", j.csv.as_bytes())?;
     let duration_s = rows.last().map_or(0.0, |r| r.t) - rows.first().map_or(0.0, |r| r.t);
@@ -446,6 +466,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "outcome": outcome,
         "duration_s": duration_s,
         "accepted_at_s": j.accepted_at_s,
+        "done_at_s": done_at_s.map(|t| t - rows.first().map_or(0.0, |r| r.t)),
         "distance_m": j.distance_m,
         "replans": replans,
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },

@@ -46,6 +46,12 @@ fn run_drives_the_starter_mission_to_a_satisfied_end() {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(summary["satisfied"], true);
+    // The mission ends when the vehicle enters `done`, not when `run` noticed it.
+    let (dur, done_at) = (
+        summary["duration_s"].as_f64().unwrap(),
+        summary["done_at_s"].as_f64().unwrap(),
+    );
+    assert!((dur - done_at).abs() < 1.0e-6, "{summary}");
 
     // Independent judgement of trace.csv.
     let m = auvplan::mission::load_mission(std::path::Path::new(STARTER)).unwrap();
@@ -106,4 +112,32 @@ fn run_rejects_a_bad_mission_with_status_2() {
         err.contains("bad.toml:2:") && err.contains("expected"),
         "{err}"
     );
+}
+
+/// A mission the host cannot plan (the starter with too little endurance) is refused:
+/// exit 1 with the planner's reason, and no vehicle process is started.
+#[test]
+fn run_refuses_to_fly_without_a_host_plan() {
+    let out = scratch("run-noplan");
+    let text = std::fs::read_to_string(STARTER)
+        .unwrap()
+        .replacen("[vehicle]\n", "[vehicle]\nendurance = 500.0\n", 1);
+    assert!(text.contains("endurance = 500.0"));
+    let mission = out.join("short.toml");
+    std::fs::write(&mission, text).unwrap();
+    let st = Command::new(bin_dir().join("auvplan"))
+        .arg("run")
+        .arg(&mission)
+        .args(["--vehicle", &vehicle("noplan"), "--out"])
+        .arg(out.join("o"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("host plan failed") && err.contains("endurance"),
+        "{err}"
+    );
+    assert!(!out.join("o/firmware.log").exists(), "the firmware was started");
+    assert!(!out.join("o/sim.log").exists(), "the simulator was started");
 }

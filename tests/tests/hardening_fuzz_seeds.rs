@@ -362,6 +362,8 @@ fn link_messages_seeds() {
         restarts: 1,
         cross_track_m: 3.5,
         nav_age_s: 0.01,
+        mode_since_t_s: 100.0,
+        cycle_cpu_max_s: 0.002,
     };
     assert!(status.validate().is_ok());
     let request = UploadRequest::new(Command::Replace, b"tables");

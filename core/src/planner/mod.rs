@@ -444,7 +444,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                     match it {
                         Ok(Some(v)) => self.found(v),
                         Ok(None) => {}
-                        Err(s) => self.phase = Phase::Done(s),
+                        Err(s) => self.phase = Phase::Done(self.name_endurance(s)),
                     }
                 }
                 Phase::Improve => {
@@ -496,6 +496,30 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// The lead (lead following only; empty otherwise).
     pub fn lead(&self) -> &Lead<'s> {
         &self.lead
+    }
+
+    /// A tree that filled up while the endurance cut its extensions failed because of
+    /// the endurance: the vertices it holds are the ones that still fit in it.
+    fn name_endurance(&self, s: PlannerStatus) -> PlannerStatus {
+        match s {
+            PlannerStatus::CapacityExhausted(Capacity::TreeVertices | Capacity::Classes)
+                if self.stats.endurance_cuts > 0 =>
+            {
+                PlannerStatus::EnduranceExceeded
+            }
+            s => s,
+        }
+    }
+
+    /// Whether a vertex at `c` in `region` can still reach the goal within the
+    /// endurance, by the same lower bound as the start's check in [`Planner::new`].
+    fn within_endurance(&self, c: &Cursor, region: RegionId) -> bool {
+        let Some(e) = self.ctx.params.endurance_s else {
+            return true;
+        };
+        let v = self.ctx.params.max_speed_mps + self.ctx.env.max_current_mps();
+        let left_s = 0.5 * self.abs.h(c.z, region) / v.max(1.0e-3);
+        c.state.t_s - self.ctx.params.start.t_s + left_s <= e
     }
 
     fn sync_stats(&mut self) {
@@ -609,6 +633,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             let Some(region) = self.dec.region_at(cur.state.x_m, cur.state.y_m) else {
                 break;
             };
+            // Beyond this point no plan fits in the endurance: grow no tree there.
+            if !self.within_endurance(&cur, region) {
+                self.stats.endurance_cuts += 1;
+                break;
+            }
             let goal = self.ctx.is_goal(&cur);
             let z_changed = cur.z != pz;
             let reached = self.ctx.reached(&cur, target);
@@ -1146,7 +1175,21 @@ pub(crate) mod tests {
         };
         let (s, steps, _) = solve(&env, 1, &mut big());
         assert_eq!(s, PlannerStatus::Solved);
-        assert!(steps.last().unwrap().state.t_s <= 2000.0);
+        let need_s = steps.last().unwrap().state.t_s;
+        assert!(need_s <= 2000.0);
+        // Between the up-front bound and what a plan needs, the search itself fails,
+        // small storage or not, and names the endurance (not the full tree).
+        for mut st in [big(), OwnedStorage::new(4096, 3000, 4000, 4000, 1000)] {
+            let mut p = params();
+            p.endurance_s = Some(0.6 * need_s);
+            let env = TestEnv {
+                p,
+                current: [0.0, 0.0],
+            };
+            let (s, _, stats) = solve(&env, 1, &mut st);
+            assert_eq!(s, PlannerStatus::EnduranceExceeded, "{stats:?}");
+            assert!(stats.endurance_cuts > 0, "{stats:?}");
+        }
     }
 
     #[test]
