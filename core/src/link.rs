@@ -198,7 +198,8 @@ pub struct HelmMsg {
     pub depth_m: f32,
     /// [`HelmMode::code`].
     pub mode: u32,
-    pub reserved: u32,
+    /// [`Mode::code`] of the vehicle computer when it sent this (what a trace records).
+    pub vehicle_mode: u32,
 }
 
 /// A validated helm set-point.
@@ -209,6 +210,7 @@ pub struct HelmCmd {
     pub t_s: f32,
     pub helm: Helm,
     pub mode: HelmMode,
+    pub vehicle_mode: Mode,
 }
 
 impl HelmMsg {
@@ -221,7 +223,15 @@ impl HelmMsg {
             speed_mps: helm.speed_mps,
             depth_m: helm.depth_m,
             mode: mode.code(),
-            reserved: 0,
+            vehicle_mode: Mode::Idle.code(),
+        }
+    }
+
+    /// The same set-point, stamped with the vehicle computer's mode.
+    pub fn with_vehicle_mode(self, m: Mode) -> Self {
+        HelmMsg {
+            vehicle_mode: m.code(),
+            ..self
         }
     }
 
@@ -246,6 +256,10 @@ impl HelmMsg {
                 depth_m: in_range("depth_m", self.depth_m, DEPTH_RANGE_M.0, DEPTH_RANGE_M.1)?,
             },
             mode,
+            vehicle_mode: Mode::from_code(self.vehicle_mode).ok_or(LinkError::UnknownCode {
+                field: "vehicle_mode",
+                value: self.vehicle_mode,
+            })?,
         })
     }
 }
@@ -265,16 +279,19 @@ pub enum Mode {
     Done,
     /// Stopped by an abort command; in the safe behaviour until the next upload.
     Aborted,
+    /// No powered ascent is clear: thrusters stopped, rising on positive buoyancy.
+    Float,
 }
 
 impl Mode {
-    pub const ALL: [Mode; 6] = [
+    pub const ALL: [Mode; 7] = [
         Mode::Idle,
         Mode::Planning,
         Mode::Executing,
         Mode::Safe,
         Mode::Done,
         Mode::Aborted,
+        Mode::Float,
     ];
 
     pub const fn code(self) -> u32 {
@@ -285,6 +302,7 @@ impl Mode {
             Mode::Safe => 3,
             Mode::Done => 4,
             Mode::Aborted => 5,
+            Mode::Float => 6,
         }
     }
 
@@ -300,12 +318,16 @@ impl Mode {
             Mode::Safe => "safe",
             Mode::Done => "done",
             Mode::Aborted => "aborted",
+            Mode::Float => "float",
         }
     }
 
     /// A mission is in progress: a plain upload is refused, a re-task is not.
     pub const fn is_active(self) -> bool {
-        matches!(self, Mode::Planning | Mode::Executing | Mode::Safe)
+        matches!(
+            self,
+            Mode::Planning | Mode::Executing | Mode::Safe | Mode::Float
+        )
     }
 }
 

@@ -15,6 +15,10 @@
 //!    (compass: dx = speed sin h, dy = speed cos h) plus the current at the start
 //!    state's (x, y, depth, t).
 //!
+//! Below `min_control_speed` the fins give no depth authority: step 3 is replaced by a
+//! rise on positive buoyancy at `buoyancy_rate` (as uSimMarine's `buoyancy_rate`),
+//! stopping at the surface. The speed at the start of the step decides, as for turns.
+//!
 //! The `vehicle` section is the postcard encoding of [`VehicleParams`].
 
 use serde::{Deserialize, Serialize};
@@ -64,7 +68,16 @@ pub struct VehicleParams {
     /// Where the plan ends after the spec holds.
     pub recovery_m: Option<[f32; 2]>,
     pub start: VehicleState,
+    /// Speed through the water below which depth cannot be controlled, m/s.
+    pub min_control_speed_mps: f32,
+    /// Rise rate on positive buoyancy without depth control, m/s.
+    pub buoyancy_rate_mps: f32,
 }
+
+/// `[vehicle] min_control_speed` when a mission does not set it, m/s.
+pub const DEFAULT_MIN_CONTROL_SPEED_MPS: f32 = 0.5;
+/// `[vehicle] buoyancy_rate` when a mission does not set it, m/s.
+pub const DEFAULT_BUOYANCY_RATE_MPS: f32 = 0.1;
 
 /// Largest propagation step accepted, s.
 pub const MAX_DT_S: f32 = 10.0;
@@ -168,6 +181,17 @@ impl VehicleParams {
             range("recovery_m", x, -MAX_COORD_M, MAX_COORD_M)?;
             range("recovery_m", y, -MAX_COORD_M, MAX_COORD_M)?;
         }
+        // A cruise below control speed could hold no depth at all.
+        range(
+            "min_control_speed_mps",
+            self.min_control_speed_mps,
+            0.0,
+            self.cruise_speed_mps,
+        )?;
+        if self.min_control_speed_mps >= self.cruise_speed_mps {
+            return Err(e("min_control_speed_mps", K::Inconsistent));
+        }
+        range("buoyancy_rate_mps", self.buoyancy_rate_mps, 0.0, 100.0)?;
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
         range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;
@@ -236,8 +260,13 @@ pub fn propagate_with(
     } else {
         s.depth_m
     };
-    let max_dz = params.max_depth_rate_mps * dt;
-    let depth = s.depth_m + (want_depth - s.depth_m).max(-max_dz).min(max_dz);
+    let depth = if speed0 < params.min_control_speed_mps {
+        // No depth authority: positive buoyancy lifts the vehicle to the surface.
+        (s.depth_m - params.buoyancy_rate_mps.max(0.0) * dt).max(s.depth_m.min(0.0))
+    } else {
+        let max_dz = params.max_depth_rate_mps * dt;
+        s.depth_m + (want_depth - s.depth_m).max(-max_dz).min(max_dz)
+    };
 
     let [cu, cv] = current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
     let v = 0.5 * (speed0 + speed);

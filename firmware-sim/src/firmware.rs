@@ -13,12 +13,23 @@
 //!   instead of drifting away from its start.
 //! - `executing`: the follower turns the plan into set-points; leaving the plan by more
 //!   than `replan_cross_track_m`, or a DFA state the plan does not expect there, starts
-//!   a re-plan from the current state.
+//!   a re-plan from the current state. A re-plan mid-water keeps heading, depth and
+//!   cruise speed until its plan is accepted (never stopped under water). Once the
+//!   spec has held on the navigation and the plan's end (the recovery point, when the
+//!   mission has one) is reached, the final ascent takes over: circling the recovery
+//!   point (or the plan's end) at cruise speed up to the surface
+//!   (`auvplan_core::planner::ascent`).
 //! - `safe`: stale navigation (no message for `stale_wall_s` of wall clock while none
-//!   is owed an answer), no plan found, or a dead DFA state. Set-point: hold the
-//!   heading and depth at which safe was entered, zero speed. Navigation coming back
-//!   (or, after "no plan", `retry_s` of vehicle time) re-plans; a dead DFA stays safe.
-//! - `done`: the spec holds; hold heading and depth at zero speed.
+//!   is owed an answer), no plan found, or a dead DFA state. Set-point: an ascent at
+//!   cruise speed on the heading nearest the current one whose ascent, flown through
+//!   the forecast with the vehicle model, keeps the ascent rule (never deeper, bounds,
+//!   seafloor and obstacle clearance; the band's ceiling exempt); stopped at the
+//!   surface. Navigation coming back (or, after "no plan", `retry_s` of vehicle time)
+//!   re-plans; a dead DFA stays safe.
+//! - `float`: no powered ascent is clear (or no final one): thrusters stopped, the
+//!   vehicle rises on its buoyancy (`[vehicle] buoyancy_rate`).
+//! - `done`: the spec held, the vehicle is at the surface, and at the recovery point
+//!   (within the planner's reach radius plus the final circle) when there is one.
 //! - `aborted`: by the operator; zero speed and ascend to the surface (depth 0).
 //!
 //! A jump in the vehicle's clock of more than `stale_nav_s` between two messages (or
@@ -42,7 +53,8 @@
 //!   limits, and it passes the core verifier (`auvplan_core::planner::verify`)
 //!   against the mission's world, vehicle and the DFA re-rooted at the search's DFA
 //!   state. A refused plan counts as a failed search (`plan_attempts`, then `safe`
-//!   with "no plan"). Until a plan is accepted the vehicle holds (zero speed).
+//!   with "no plan"). Until the first plan is accepted the vehicle waits at its launch
+//!   point.
 //! - Every helm set-point is clamped to the helm limits before it is sent ([`HelmLimits`]:
 //!   speed in `[0, max_speed]`, depth within the world's depth range, heading finite
 //!   in `[0, 2pi)`), a last line of defence behind the verifier.
@@ -52,6 +64,7 @@ use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
     UploadRequest, mission_id,
 };
+use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
 use auvplan_core::planner::{VerifyError, WorldEnv, verify};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
@@ -91,6 +104,12 @@ pub trait MissionModel {
     fn label(&self, s: &VehicleState) -> u64;
     /// The limits every helm set-point is clamped to; `None` without a vehicle.
     fn helm_limits(&self) -> Option<HelmLimits>;
+    /// The world and vehicle (ascents are flown and checked against them); `None` for a
+    /// spec-only file.
+    fn env(&self) -> Option<WorldEnv<'_>>;
+    /// How near the recovery point counts as there, m (the planner's reach radius plus
+    /// the final ascent's circle).
+    fn recovery_radius_m(&self) -> f32;
     /// Checks `plan`, searched from `start` with the DFA at `dfa_before`, with the core
     /// verifier against the mission's world and vehicle.
     fn verify_plan(
@@ -221,6 +240,22 @@ impl MissionModel for Mission<'_> {
         self.full.as_ref().map(|m| HelmLimits {
             speed_mps: [0.0, m.vehicle.max_speed_mps],
             depth_m: m.world.bounds().depth_m,
+        })
+    }
+    fn env(&self) -> Option<WorldEnv<'_>> {
+        self.full.as_ref().map(|m| WorldEnv {
+            world: &m.world,
+            params: &m.vehicle,
+            max_current_mps: m.planner.max_current_mps,
+        })
+    }
+    fn recovery_radius_m(&self) -> f32 {
+        self.full.as_ref().map_or(0.0, |m| {
+            let orbit = match Ascent::orbit(&m.vehicle, [0.0, 0.0]).course {
+                ascent::Course::Orbit { radius_m, .. } => radius_m,
+                ascent::Course::Heading { .. } => 0.0,
+            };
+            m.planner.reach_radius_m + orbit
         })
     }
     /// A spec-only file (link tests under `accept_spec_only` only; a vehicle refuses
@@ -437,6 +472,10 @@ pub struct Firmware {
     mode_since_t_s: f32,
     /// Longest cycle in thread CPU time, s, as the main loop reports it.
     cycle_cpu_max_s: f32,
+    /// The spec has held on the navigated trace: what is left is recovery and surfacing.
+    accepted: bool,
+    /// The ascent being flown: the final one (in `executing`) or the safe one.
+    ascent: Option<Ascent>,
     dirty: bool,
 }
 
@@ -477,6 +516,8 @@ impl Firmware {
             status_wall_s: f64::NEG_INFINITY,
             mode_since_t_s: 0.0,
             cycle_cpu_max_s: 0.0,
+            accepted: false,
+            ascent: None,
             dirty: false,
         }
     }
@@ -509,6 +550,20 @@ impl Firmware {
         if cpu_s.is_finite() && cpu_s > self.cycle_cpu_max_s {
             self.cycle_cpu_max_s = cpu_s;
         }
+    }
+    /// Whether the set-point being flown takes the vehicle up to (or keeps it at) the
+    /// surface: a final or safe ascent, a float, an abort, or stopped at the surface in
+    /// `safe` or `done`. The altitude band does not bind there; the ascent rule does.
+    pub fn ascending(&self) -> bool {
+        self.ascent.is_some()
+            || matches!(
+                self.mode,
+                Mode::Safe | Mode::Float | Mode::Aborted | Mode::Done
+            )
+    }
+    /// Whether the spec has held on the navigated trace.
+    pub fn accepted(&self) -> bool {
+        self.accepted
     }
     /// Steps of the plan being followed (0 when none is accepted).
     pub fn plan_len(&self) -> usize {
@@ -552,6 +607,7 @@ impl Firmware {
                     .unwrap_or(UNREACHABLE);
                 self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
+                self.accepted = p.dfa_started && mission.tables.dfa.is_accepting(p.dfa_state);
                 self.replans = p.replans;
                 self.uploads_accepted = p.uploads_accepted;
                 self.uploads_rejected = p.uploads_rejected;
@@ -581,6 +637,8 @@ impl Firmware {
             .distance(self.dfa_state)
             .unwrap_or(UNREACHABLE);
         self.replans = 0;
+        self.accepted = false;
+        self.ascent = None;
         self.reset_plan();
         self.dirty = true;
     }
@@ -612,9 +670,12 @@ impl Firmware {
 
     fn set_mode(&mut self, mode: Mode) {
         if mode != self.mode {
-            if matches!(mode, Mode::Safe | Mode::Done | Mode::Aborted) {
-                self.latch_hold(mode == Mode::Aborted);
+            if matches!(mode, Mode::Safe | Mode::Done | Mode::Aborted | Mode::Float) {
+                // Done is at the surface; abort and float rise on buoyancy to it.
+                self.latch_hold(mode != Mode::Safe);
             }
+            // An ascent belongs to the mode it was chosen in.
+            self.ascent = None;
             self.mode = mode;
             self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
             self.dirty = true;
@@ -746,12 +807,13 @@ impl Firmware {
             }
             Err(_) => self.last_error = StatusError::UnknownLabel,
         }
-        if dfa.is_accepting(self.dfa_state) {
-            self.searching = false;
-            self.set_mode(Mode::Done);
-            return;
+        // The spec held: the plan goes on to recovery, then the vehicle surfaces, and
+        // only there is it done (see `final_ascent_helm`).
+        if dfa.is_accepting(self.dfa_state) && !self.accepted {
+            self.accepted = true;
+            self.dirty = true;
         }
-        if dfa.is_dead(self.dfa_state) {
+        if !self.accepted && dfa.is_dead(self.dfa_state) {
             self.searching = false;
             self.last_error = StatusError::SpecViolated;
             self.set_mode(Mode::Safe);
@@ -777,6 +839,10 @@ impl Firmware {
         let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
             .filter_map(|i| plan.get(i))
             .any(|p| p.dfa_state == self.dfa_state);
+        // The end of a plan after the spec held: the final ascent takes over.
+        if f.at_end && self.accepted {
+            return None;
+        }
         // Running off the end before the spec holds: the actual track missed an area.
         if f.cross_track_m > self.settings.replan_cross_track_m || !expected || f.at_end {
             self.replan(StatusError::None);
@@ -806,7 +872,7 @@ impl Firmware {
         let Some(nav) = self.nav else { return };
         let mut answer: Option<Helm> = None;
         if let Some(planner) = planner {
-            if self.mode == Mode::Safe
+            if matches!(self.mode, Mode::Safe | Mode::Float)
                 && self.last_error == StatusError::NoPlan
                 && self.owed.is_some()
                 && nav.state.t_s >= self.retry_at_s
@@ -814,7 +880,12 @@ impl Firmware {
                 self.replan(StatusError::None);
             }
             if self.mode == Mode::Executing && self.owed.is_some() {
-                answer = self.follow_plan(planner.plan(), &nav);
+                if self.ascent.is_none() {
+                    answer = self.follow_plan(planner.plan(), &nav);
+                }
+                if self.mode == Mode::Executing && self.accepted && answer.is_none() {
+                    answer = self.final_ascent_helm(mission, &nav);
+                }
             }
             if self.mode == Mode::Planning {
                 if !self.searching && self.owed.is_some() {
@@ -861,25 +932,107 @@ impl Firmware {
                 }
             }
         }
+        if self.owed.is_none() {
+            return;
+        }
+        if self.mode == Mode::Float
+            && self.accepted
+            && nav.state.depth_m <= SURFACE_DEPTH_M
+            && mission.is_some_and(|m| self.near_recovery(m, &nav))
+        {
+            self.set_mode(Mode::Done);
+        }
+        let behaviour = match self.mode {
+            Mode::Safe => self.safe_helm(mission, &nav),
+            // A re-plan mid-water keeps heading, depth and speed: never stop to think.
+            Mode::Planning if nav.state.depth_m > SURFACE_DEPTH_M => {
+                mission.and_then(|m| m.env()).map(|e| Helm {
+                    speed_mps: e.params.cruise_speed_mps,
+                    ..self.hold
+                })
+            }
+            _ => None,
+        };
         let Some(seq) = self.owed.take() else { return };
         if self.mode == Mode::Idle {
             self.latch_hold(false);
         }
         let (helm, mode) = match answer {
             Some(h) => (h, HelmMode::Mission),
-            None => (self.hold, HelmMode::Safe),
+            None => (behaviour.unwrap_or(self.hold), HelmMode::Safe),
         };
         let limits = mission.and_then(|m| m.helm_limits());
         let helm = limits.unwrap_or(HelmLimits::ANY).clamp(&helm, &self.hold);
         self.helm_seq += 1;
-        io.send_helm(&HelmMsg::new(
-            self.helm_seq,
-            seq,
-            nav.state.t_s,
-            &helm,
-            mode,
-        ));
+        io.send_helm(
+            &HelmMsg::new(self.helm_seq, seq, nav.state.t_s, &helm, mode)
+                .with_vehicle_mode(self.mode),
+        );
         self.publish_status(io, true);
+    }
+
+    fn near_recovery<M: MissionModel + ?Sized>(&self, mission: &M, nav: &Nav) -> bool {
+        let Some(r) = mission.env().and_then(|e| e.params.recovery_m) else {
+            return true;
+        };
+        let (dx, dy) = (nav.state.x_m - r[0], nav.state.y_m - r[1]);
+        libm::sqrtf(dx * dx + dy * dy) <= mission.recovery_radius_m()
+    }
+
+    /// After the plan's end with the spec held: circle the recovery point (or where the
+    /// plan ended) up to the surface; `done` there. `None` once done (or floating).
+    fn final_ascent_helm<M: MissionModel>(
+        &mut self,
+        mission: Option<&M>,
+        nav: &Nav,
+    ) -> Option<Helm> {
+        let Some(m) = mission else {
+            self.set_mode(Mode::Done);
+            return None;
+        };
+        if nav.state.depth_m <= SURFACE_DEPTH_M && self.near_recovery(m, nav) {
+            self.set_mode(Mode::Done);
+            return None;
+        }
+        let Some(env) = m.env() else {
+            self.set_mode(Mode::Done);
+            return None;
+        };
+        if self.ascent.is_none() {
+            let center = env
+                .params
+                .recovery_m
+                .unwrap_or([nav.state.x_m, nav.state.y_m]);
+            self.ascent = ascent::final_ascent(&env, env.params, &nav.state, center);
+            if self.ascent.is_none() {
+                self.set_mode(Mode::Float);
+                return None;
+            }
+            self.dirty = true;
+        }
+        self.ascent.map(|a| a.helm(&nav.state))
+    }
+
+    /// The safe behaviour: up to the surface with forward speed on a course clear of
+    /// obstacles, then stopped there; `float` when no such course exists. Without a
+    /// world (spec-only tables) the latched hold.
+    fn safe_helm<M: MissionModel>(&mut self, mission: Option<&M>, nav: &Nav) -> Option<Helm> {
+        if nav.state.depth_m <= SURFACE_DEPTH_M {
+            return Some(Helm {
+                heading_rad: nav.state.heading_rad,
+                speed_mps: 0.0,
+                depth_m: 0.0,
+            });
+        }
+        let env = mission.and_then(|m| m.env())?;
+        if self.ascent.is_none() {
+            self.ascent = ascent::safe_ascent(&env, env.params, &nav.state);
+            if self.ascent.is_none() {
+                self.set_mode(Mode::Float);
+                return None;
+            }
+        }
+        self.ascent.map(|a| a.helm(&nav.state))
     }
 
     /// A search ended without a plan to follow.

@@ -89,7 +89,7 @@ fn helm(data: &[u8]) {
         speed_mps: r.f32(),
         depth_m: r.f32(),
         mode: r.u32(),
-        reserved: r.u32(),
+        vehicle_mode: r.u32(),
     };
     let Ok(h) = m.validate() else { return };
     assert!(h.t_s >= 0.0 && h.t_s.is_finite(), "{h:?}");
@@ -97,7 +97,9 @@ fn helm(data: &[u8]) {
     assert!((0.0..=50.0).contains(&h.helm.speed_mps), "{h:?}");
     assert!((-50.0..=12_000.0).contains(&h.helm.depth_m), "{h:?}");
     assert_eq!(h.mode.code(), m.mode);
-    let again = HelmMsg::new(h.seq, h.nav_seq, h.t_s, &h.helm, h.mode).validate();
+    let again = HelmMsg::new(h.seq, h.nav_seq, h.t_s, &h.helm, h.mode)
+        .with_vehicle_mode(h.vehicle_mode)
+        .validate();
     assert_eq!(again, Ok(h), "re-encoded helm");
 }
 

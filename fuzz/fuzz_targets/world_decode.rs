@@ -32,6 +32,8 @@ const FALLBACK: VehicleParams = VehicleParams {
         speed_mps: 0.0,
         t_s: 0.0,
     },
+    min_control_speed_mps: 0.5,
+    buoyancy_rate_mps: 0.1,
 };
 
 /// Query values: each 4 bytes are either a raw f32 (any bit pattern) or, when the

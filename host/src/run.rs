@@ -114,6 +114,8 @@ struct NavRow {
     depth: f64,
     heading: f64,
     speed: f64,
+    /// The vehicle computer's mode in the set-point applied from this row.
+    mode: Mode,
 }
 
 fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
@@ -126,6 +128,11 @@ fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
             .take(6)
             .filter_map(|s| s.parse().ok())
             .collect();
+        let mode = line
+            .split(',')
+            .nth(8)
+            .and_then(|n| Mode::ALL.into_iter().find(|m| m.name() == n))
+            .unwrap_or(Mode::Idle);
         if let [t, x, y, depth, heading, speed] = v[..] {
             rows.push(NavRow {
                 t,
@@ -134,6 +141,7 @@ fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
                 depth,
                 heading,
                 speed,
+                mode,
             });
         } else if !line.is_empty() {
             return Err(format!("{}:{}: expected 6 numbers", path.display(), i + 1));
@@ -150,8 +158,14 @@ struct Judged {
     distance_m: f64,
     min_altitude_m: f64,
     min_clearance_m: f64,
+    /// Below `min_control_speed` deeper than [`ZERO_SPEED_DEPTH_M`], outside abort and
+    /// float, after the vehicle first reached `min_control_speed` (the launch), s.
+    time_at_zero_speed_s: f64,
     csv: String,
 }
+
+/// Deeper than this, a vehicle below control speed is out of control, m.
+const ZERO_SPEED_DEPTH_M: f64 = 1.0;
 
 fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judged {
     let dfa = &tables.dfa;
@@ -162,9 +176,20 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
     let mut min_altitude_m = f64::INFINITY;
     let mut min_clearance_m = f64::INFINITY;
     let mut band_reached = false;
-    let mut csv = String::from("t,x,y,depth,heading,speed,label,dfa_state,altitude\n");
+    let mut csv = String::from("t,x,y,depth,heading,speed,label,dfa_state,altitude,mode\n");
     let mut prev: Option<NavRow> = None;
-    for r in rows {
+    let min_control = f64::from(tables.vehicle.min_control_speed_mps);
+    let mut under_way = false;
+    let mut time_at_zero_speed_s = 0.0;
+    for (i, r) in rows.iter().enumerate() {
+        under_way |= r.speed >= min_control;
+        if under_way
+            && r.speed < min_control
+            && r.depth > ZERO_SPEED_DEPTH_M
+            && !matches!(r.mode, Mode::Aborted | Mode::Float)
+        {
+            time_at_zero_speed_s += rows.get(i + 1).map_or(0.0, |n| n.t - r.t);
+        }
         let (x, y, d) = (r.x as f32, r.y as f32, r.depth as f32);
         let label = w.label(x, y, d);
         // A letter outside the alphabet cannot happen for a label of this world; keep
@@ -191,7 +216,7 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
             .map(|i| names[i].as_str())
             .collect();
         csv.push_str(&format!(
-            "{:.2},{:.3},{:.3},{:.3},{:.2},{:.3},{},{},{:.2}\n",
+            "{:.2},{:.3},{:.3},{:.3},{:.2},{:.3},{},{},{:.2},{}\n",
             r.t,
             r.x,
             r.y,
@@ -200,7 +225,8 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
             r.speed,
             label_names.join(";"),
             z,
-            altitude
+            altitude,
+            r.mode.name()
         ));
     }
     Judged {
@@ -209,6 +235,7 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
         distance_m,
         min_altitude_m,
         min_clearance_m,
+        time_at_zero_speed_s,
         csv,
     }
 }
@@ -221,6 +248,7 @@ fn mode_name(m: Mode) -> &'static str {
         Mode::Safe => "safe",
         Mode::Done => "done",
         Mode::Aborted => "aborted",
+        Mode::Float => "float",
     }
 }
 
@@ -460,6 +488,18 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     write("trace.csv", j.csv.as_bytes())?;
     let duration_s = rows.last().map_or(0.0, |r| r.t) - rows.first().map_or(0.0, |r| r.t);
     let replans = last.map_or(0, |s| s.replans);
+    let end = rows.last();
+    let recovery = tables.vehicle.recovery_m;
+    let final_state = end.map(|r| {
+        json!({
+            "x": r.x,
+            "y": r.y,
+            "depth": r.depth,
+            "mode": r.mode.name(),
+            "distance_to_recovery_m": recovery
+                .map(|[x, y]| ((r.x - f64::from(x)).powi(2) + (r.y - f64::from(y)).powi(2)).sqrt()),
+        })
+    });
     let summary = json!({
         "mission": mission.name,
         "satisfied": j.satisfied,
@@ -469,6 +509,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "done_at_s": done_at_s.map(|t| t - rows.first().map_or(0.0, |r| r.t)),
         "distance_m": j.distance_m,
         "replans": replans,
+        "time_at_zero_speed_s": j.time_at_zero_speed_s,
+        "final": final_state,
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },
         "min_clearance_m": if j.min_clearance_m.is_finite() { json!(j.min_clearance_m) } else { json!(null) },
         "planned": { "duration_s": host_plan.cost.duration_s, "length_m": host_plan.cost.length_m },
@@ -512,6 +554,24 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         j.distance_m, host_plan.cost.length_m
     );
     let _ = writeln!(out, "replans      {replans}");
+    if let Some(r) = end {
+        let _ = writeln!(
+            out,
+            "final        ({:.0}, {:.0}) m at {:.1} m depth{}",
+            r.x,
+            r.y,
+            r.depth,
+            recovery.map_or(String::new(), |[x, y]| format!(
+                ", {:.1} m from recovery",
+                ((r.x - f64::from(x)).powi(2) + (r.y - f64::from(y)).powi(2)).sqrt()
+            ))
+        );
+    }
+    let _ = writeln!(
+        out,
+        "zero speed   {:.0} s below {:.1} m/s under water",
+        j.time_at_zero_speed_s, tables.vehicle.min_control_speed_mps
+    );
     let _ = writeln!(
         out,
         "min altitude {:.1} m (band {:.1}..{:.1} m)",

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use auvplan_core::Section;
-use auvplan_core::link::{HelmMode, NavMsg};
+use auvplan_core::link::{HelmMode, Mode, NavMsg};
 use auvplan_core::tables::Container;
 use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate_with};
 use auvplan_core::world::World;
@@ -280,8 +280,11 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
             let mut f = std::io::BufWriter::new(
                 std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
             );
-            writeln!(f, "t,x,y,depth,heading,speed,altitude,helm_mode")
-                .map_err(|e| e.to_string())?;
+            writeln!(
+                f,
+                "t,x,y,depth,heading,speed,altitude,helm_mode,vehicle_mode"
+            )
+            .map_err(|e| e.to_string())?;
             Some(f)
         }
         None => None,
@@ -299,6 +302,7 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
         depth_m: state.depth_m,
     };
     let mut helm_mode = HelmMode::Safe;
+    let mut vehicle_mode = Mode::Idle;
     let start = Instant::now();
     let t0 = f64::from(state.t_s);
     let mut steps = 0u64;
@@ -338,6 +342,7 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
                     if let Ok(h) = s.payload().0.validate() {
                         helm = h.helm;
                         helm_mode = h.mode;
+                        vehicle_mode = h.vehicle_mode;
                         got |= h.nav_seq == seq;
                     }
                 }
@@ -362,6 +367,7 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
                 if let Ok(h) = s.payload().0.validate() {
                     helm = h.helm;
                     helm_mode = h.mode;
+                    vehicle_mode = h.vehicle_mode;
                 }
             }
         }
@@ -369,7 +375,7 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
             line.clear();
             let _ = writeln!(
                 line,
-                "{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{}",
                 state.t_s,
                 state.x_m,
                 state.y_m,
@@ -381,7 +387,8 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
                     "mission"
                 } else {
                     "safe"
-                }
+                },
+                vehicle_mode.name()
             );
             f.write_all(line.as_bytes()).map_err(|e| e.to_string())?;
         }

@@ -326,6 +326,28 @@ fn all_problems_are_reported_not_only_the_first() {
 }
 
 #[test]
+fn vehicle_behaviour_keys_are_checked() {
+    let text = starter().replacen(
+        "clearance = 5.0",
+        "clearance = 5.0\nmin_control_speed = 1.5\nbuoyancy_rate = -0.1",
+        1,
+    );
+    let path = write_case("behaviour", &text);
+    let Err(MissionError::Invalid { problems, .. }) = load_valid_mission(&path) else {
+        panic!("expected Invalid");
+    };
+    let fields: Vec<&str> = problems.iter().map(|p| p.field.as_str()).collect();
+    for f in ["vehicle.min_control_speed", "vehicle.buoyancy_rate"] {
+        assert!(fields.contains(&f), "{f} missing from {fields:?}");
+    }
+    let m = problems
+        .iter()
+        .find(|p| p.field == "vehicle.min_control_speed")
+        .unwrap();
+    assert!(m.message.contains("cruise_speed"), "{m:?}");
+}
+
+#[test]
 fn spec_only_file_is_valid() {
     let path = write_case(
         "spec_only",

@@ -52,6 +52,16 @@ fn run_drives_the_starter_mission_to_a_satisfied_end() {
         summary["done_at_s"].as_f64().unwrap(),
     );
     assert!((dur - done_at).abs() < 1.0e-6, "{summary}");
+    // Done at the surface, never stopped under water on the way.
+    assert!(
+        summary["final"]["depth"].as_f64().unwrap() <= 0.5,
+        "{summary}"
+    );
+    assert_eq!(
+        summary["time_at_zero_speed_s"].as_f64(),
+        Some(0.0),
+        "{summary}"
+    );
 
     // Independent judgement of trace.csv.
     let m = auvplan::mission::load_mission(std::path::Path::new(STARTER)).unwrap();
@@ -119,9 +129,11 @@ fn run_rejects_a_bad_mission_with_status_2() {
 #[test]
 fn run_refuses_to_fly_without_a_host_plan() {
     let out = scratch("run-noplan");
-    let text = std::fs::read_to_string(STARTER)
-        .unwrap()
-        .replacen("[vehicle]\n", "[vehicle]\nendurance = 500.0\n", 1);
+    let text = std::fs::read_to_string(STARTER).unwrap().replacen(
+        "[vehicle]\n",
+        "[vehicle]\nendurance = 500.0\n",
+        1,
+    );
     assert!(text.contains("endurance = 500.0"));
     let mission = out.join("short.toml");
     std::fs::write(&mission, text).unwrap();
@@ -138,6 +150,46 @@ fn run_refuses_to_fly_without_a_host_plan() {
         err.contains("host plan failed") && err.contains("endurance"),
         "{err}"
     );
-    assert!(!out.join("o/firmware.log").exists(), "the firmware was started");
+    assert!(
+        !out.join("o/firmware.log").exists(),
+        "the firmware was started"
+    );
     assert!(!out.join("o/sim.log").exists(), "the simulator was started");
+}
+
+/// The real-data mission has a recovery point: after the spec holds, the vehicle flies
+/// there and circles up to the surface, and is done only there.
+#[test]
+fn run_ends_at_the_surface_at_the_recovery_point() {
+    let mission = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/real-data/realistic.toml"
+    );
+    let out = scratch("run-realistic");
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args(["run", mission, "--vehicle", &vehicle("real"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let f = &summary["final"];
+    assert_eq!(f["mode"], "done", "{summary}");
+    assert!(f["depth"].as_f64().unwrap() <= 0.5, "{summary}");
+    assert!(
+        f["distance_to_recovery_m"].as_f64().unwrap() <= 20.0,
+        "{summary}"
+    );
+    assert_eq!(
+        summary["time_at_zero_speed_s"].as_f64(),
+        Some(0.0),
+        "{summary}"
+    );
+    let (dur, accepted) = (
+        summary["duration_s"].as_f64().unwrap(),
+        summary["accepted_at_s"].as_f64().unwrap(),
+    );
+    assert!(dur > accepted, "the way to recovery counts: {summary}");
 }

@@ -12,7 +12,11 @@
 //!   answers a newer navigation message than the one before, and is a mission
 //!   set-point only while executing;
 //! - every true vehicle state is valid in the world (bounds, altitude band after the
-//!   launch dive, obstacles);
+//!   launch dive, obstacles), and while the firmware flies an ascent (final, safe,
+//!   float, abort) every true step keeps the ascent rule instead (never deeper, bounds,
+//!   seafloor and obstacle clearance; the band's ceiling exempt);
+//! - once under way, the vehicle is never below `min_control_speed` deeper than 1 m
+//!   outside an abort or a float;
 //! - when the firmware reports done, the spec holds on the true flown trace.
 
 use std::collections::VecDeque;
@@ -260,6 +264,8 @@ struct Outcome {
     missions: Vec<u32>,
     /// (step, mode) whenever the mode changed.
     modes: Vec<(u64, Mode)>,
+    /// The true state at every step, with the firmware's mode after that step's cycle.
+    track: Vec<(Mode, VehicleState)>,
     steps: u64,
 }
 
@@ -316,6 +322,8 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
     let mut helm: Option<Helm> = None;
     let mut last_answer = 0u64;
     let mut band = false;
+    let mut ascending = false;
+    let mut under_way = false;
     let mut step = 0u64;
     'missions: loop {
         {
@@ -350,6 +358,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                 oracle.last = Some((last_answer, io.wall));
             }
             let mut true_z: Option<StateId> = None;
+            let mut prev_s: Option<VehicleState> = None;
             let mut best_distance = u16::MAX;
             let mut s = *state.get_or_insert(params.start);
             let mut h = *helm.get_or_insert(Helm {
@@ -367,8 +376,29 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     break 'missions;
                 }
                 // True trace: validity and the DFA.
-                band = band || env.in_band(&s);
-                assert!(env.valid(&s, band), "step {step}: invalid true state {s:?}");
+                match prev_s {
+                    Some(p) if ascending => {
+                        assert!(
+                            env.ascent_valid(&p, &s),
+                            "step {step}: invalid ascent step {p:?} -> {s:?}"
+                        );
+                        // A plan from up there starts with the launch-dive rule.
+                        band = false;
+                    }
+                    _ => {
+                        band = band || env.in_band(&s);
+                        assert!(env.valid(&s, band), "step {step}: invalid true state {s:?}");
+                    }
+                }
+                under_way |= s.speed_mps >= params.min_control_speed_mps;
+                assert!(
+                    !under_way
+                        || s.speed_mps >= params.min_control_speed_mps
+                        || s.depth_m <= 1.0
+                        || matches!(fw.mode(), Mode::Aborted | Mode::Float),
+                    "step {step}: below control speed under water in {:?}: {s:?}",
+                    fw.mode()
+                );
                 let tz = true_z.unwrap_or(dfa.initial());
                 true_z = Some(dfa.step(tz, world.label(s.x_m, s.y_m, s.depth_m)).unwrap());
 
@@ -384,6 +414,8 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     held: &mut held,
                 };
                 hook(&mut link);
+                // The step to the next state starts here (after any teleport).
+                prev_s = Some(s);
                 io.read.clear();
                 io.helms.clear();
                 let c = cycle(
@@ -438,6 +470,8 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     out.helms += 1;
                     h = g;
                 }
+                ascending = fw.ascending();
+                out.track.push((fw.mode(), s));
                 if out.modes.last().map(|m| m.1) != Some(fw.mode()) {
                     out.modes.push((step, fw.mode()));
                 }
@@ -487,6 +521,12 @@ fn baseline_completes() {
     let o = fly(Case::default(), send_now);
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.true_accepting);
+    // Done only at the surface, after circling up from the last area.
+    let (d, s) = o.track[o.done_at.unwrap() as usize];
+    assert_eq!(d, Mode::Done);
+    assert!(s.depth_m <= 0.5, "done at {s:?}");
+    let deepest = o.track.iter().map(|t| t.1.depth_m).fold(0.0, f32::max);
+    assert!(deepest > 80.0, "the mission ran deep: {deepest}");
     assert_eq!(o.navs_ignored, 0);
     assert_eq!(o.plans_rejected.0, 0);
     assert_eq!(o.max_reads, 1);
@@ -790,6 +830,20 @@ fn a_failed_replan_holds_safe_then_recovers() {
         .map(|m| m.0)
         .expect("went safe");
     assert!((300..400).contains(&safe_at), "{:?}", o.modes);
+    // Safe ascends with forward speed, and stops only at the surface.
+    let safe: Vec<VehicleState> = o
+        .track
+        .iter()
+        .filter(|t| t.0 == Mode::Safe)
+        .map(|t| t.1)
+        .collect();
+    let (first, last) = (safe[0], safe[safe.len() - 1]);
+    assert!(first.depth_m > 50.0, "{first:?}");
+    assert!(last.depth_m <= 1.0, "safe ended at {last:?}");
+    assert!(
+        safe.iter().all(|s| s.depth_m <= 1.0 || s.speed_mps >= 0.5),
+        "{safe:?}"
+    );
     assert!(
         o.modes
             .iter()

@@ -265,7 +265,7 @@ mod link_bytes {
             .f32(m.speed_mps)
             .f32(m.depth_m)
             .u32(m.mode)
-            .u32(m.reserved)
+            .u32(m.vehicle_mode)
             .0
     }
     pub fn status(m: &StatusMsg) -> Vec<u8> {
@@ -285,7 +285,11 @@ mod link_bytes {
         ] {
             w = w.u32(v);
         }
-        w.f32(m.cross_track_m).f32(m.nav_age_s).0
+        w.f32(m.cross_track_m)
+            .f32(m.nav_age_s)
+            .f32(m.mode_since_t_s)
+            .f32(m.cycle_cpu_max_s)
+            .0
     }
     pub fn request(m: &UploadRequest) -> Vec<u8> {
         W::default()

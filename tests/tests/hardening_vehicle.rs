@@ -30,6 +30,8 @@ fn valid() -> VehicleParams {
             speed_mps: 1.0,
             t_s: 0.0,
         },
+        min_control_speed_mps: 0.5,
+        buoyancy_rate_mps: 0.1,
     }
 }
 

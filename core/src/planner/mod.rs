@@ -15,6 +15,7 @@
 //! and vehicle (and by small synthetic worlds in tests).
 
 pub mod abstraction;
+pub mod ascent;
 pub mod lead;
 pub mod plan;
 pub mod settings;
@@ -64,6 +65,11 @@ pub trait Env {
     fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool;
     /// One propagation step of the vehicle model.
     fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState;
+    /// Whether `a -> b` is a valid ascent step ([`ascent`]): it never deepens and keeps
+    /// the bounds, the seafloor and the obstacle clearance; the band's ceiling is exempt.
+    fn ascent_valid(&self, a: &VehicleState, b: &VehicleState) -> bool {
+        b.depth_m <= a.depth_m && self.valid(b, false)
+    }
 }
 
 /// Why one propagation step was rejected.
@@ -891,6 +897,8 @@ pub(crate) mod tests {
                 speed_mps: 0.0,
                 t_s: 0.0,
             },
+            min_control_speed_mps: 0.5,
+            buoyancy_rate_mps: 0.1,
         }
     }
 

@@ -62,6 +62,9 @@ impl Env for WorldEnv<'_> {
             .check_segment(self.params, a, b, band_reached, 0.0)
             .is_ok()
     }
+    fn ascent_valid(&self, a: &VehicleState, b: &VehicleState) -> bool {
+        self.world.check_ascent_segment(self.params, a, b).is_ok()
+    }
     #[inline]
     fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState {
         let mut out = *s;

@@ -25,6 +25,8 @@ fn params() -> VehicleParams {
             speed_mps: 0.0,
             t_s: 0.0,
         },
+        min_control_speed_mps: 0.5,
+        buoyancy_rate_mps: 0.1,
     }
 }
 
@@ -70,12 +72,13 @@ proptest! {
     #[test]
     fn steady_set_point_converges(
         heading in 0f32..TAU, speed in 0f32..2.5, depth in 0f32..200.0,
-        want_h in 0f32..TAU, want_s in 0.3f32..2.5, want_d in 0f32..200.0,
+        want_h in 0f32..TAU, want_s in 0.5f32..2.5, want_d in 0f32..200.0,
     ) {
         let p = params();
         let mut s = VehicleState { heading_rad: heading, speed_mps: speed, depth_m: depth, ..VehicleState::default() };
         let h = Helm { heading_rad: want_h, speed_mps: want_s, depth_m: want_d };
-        // Slowest: 200 m of depth at 1 m/s; a half turn needs a few tens of seconds.
+        // At control speed or above (below it depth is not held). Slowest: 200 m of depth
+        // at 1 m/s; a half turn needs a few tens of seconds.
         for _ in 0..400 {
             s = step(&p, &s, &h);
         }
@@ -243,7 +246,7 @@ fn vehicle_section_round_trips() {
 #[test]
 fn bad_vehicle_values_are_rejected_by_field() {
     type Case = (&'static str, fn(&mut VehicleParams));
-    let cases: [Case; 11] = [
+    let cases: [Case; 14] = [
         ("max_speed_mps", |p| p.max_speed_mps = 0.0),
         ("cruise_speed_mps", |p| p.cruise_speed_mps = 3.0),
         ("max_accel_mps2", |p| p.max_accel_mps2 = -1.0),
@@ -255,6 +258,9 @@ fn bad_vehicle_values_are_rejected_by_field() {
         ("endurance_s", |p| p.endurance_s = Some(0.0)),
         ("start.x_m", |p| p.start.x_m = f32::INFINITY),
         ("start.speed_mps", |p| p.start.speed_mps = 9.0),
+        ("min_control_speed_mps", |p| p.min_control_speed_mps = 1.5),
+        ("min_control_speed_mps", |p| p.min_control_speed_mps = -0.1),
+        ("buoyancy_rate_mps", |p| p.buoyancy_rate_mps = f32::NAN),
     ];
     for (field, corrupt) in cases {
         let mut p = params();
@@ -278,4 +284,38 @@ fn arbitrary_vehicle_bytes_never_panic() {
         b[(x as usize) % n] = (x >> 8) as u8;
         let _ = VehicleParams::decode(&b[..((x >> 16) as usize) % (n + 1)]);
     }
+}
+
+#[test]
+fn below_control_speed_the_vehicle_rises_on_its_buoyancy() {
+    let p = params();
+    let deep = VehicleState {
+        depth_m: 40.0,
+        speed_mps: 0.3,
+        ..p.start
+    };
+    // Asked to dive, at 0.3 m/s (< 0.5): no depth authority, it rises 0.1 m per second.
+    let dive = Helm {
+        heading_rad: 1.0,
+        speed_mps: 0.3,
+        depth_m: 80.0,
+    };
+    let o = step(&p, &deep, &dive);
+    assert!((o.depth_m - 39.9).abs() < 1e-5, "{o:?}");
+    // At the surface it stays there.
+    let top = VehicleState {
+        depth_m: 0.05,
+        ..deep
+    };
+    assert_eq!(step(&p, &top, &dive).depth_m, 0.0);
+    // At control speed the depth set-point is followed at the depth rate.
+    let fast = VehicleState {
+        speed_mps: 0.5,
+        ..deep
+    };
+    assert!((step(&p, &fast, &dive).depth_m - 41.0).abs() < 1e-5);
+    // Without buoyancy it holds its depth instead.
+    let mut neutral = p;
+    neutral.buoyancy_rate_mps = 0.0;
+    assert_eq!(step(&neutral, &deep, &dive).depth_m, 40.0);
 }

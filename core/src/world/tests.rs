@@ -106,6 +106,8 @@ fn params() -> VehicleParams {
         endurance_s: None,
         recovery_m: None,
         start: VehicleState::default(),
+        min_control_speed_mps: 0.5,
+        buoyancy_rate_mps: 0.1,
     }
 }
 

@@ -28,6 +28,8 @@ pub enum Violation {
     AltitudeHigh { altitude_m: f32 },
     /// Closer to an obstacle than `clearance_m`.
     Obstacle { clearance_m: f32 },
+    /// An ascent step that goes deeper.
+    Deepens,
 }
 
 impl core::fmt::Display for Violation {
@@ -46,6 +48,7 @@ impl core::fmt::Display for Violation {
             Violation::Obstacle { clearance_m } => {
                 write!(f, "obstacle clearance {clearance_m} m is below the margin")
             }
+            Violation::Deepens => f.write_str("an ascent step goes deeper"),
         }
     }
 }
@@ -131,19 +134,28 @@ impl<'a> World<'a> {
         Ok(())
     }
 
-    /// Checks points along the straight segment a -> b (in x, y, depth) every
-    /// `resolution_m` (non-positive or NaN: [`SEGMENT_RESOLUTION_M`]), `b` included and
-    /// `a` not (it was checked when it was reached). `band_reached` is as at `a` and
-    /// is updated along the segment. At most [`MAX_SEGMENT_POINTS`] points. On success
-    /// the path's flag at `b` is `band_reached_after(params, b, band_reached)` (a band
-    /// entered mid-segment and left again fails here).
-    pub fn check_segment(
+    /// Checks an ascent step a -> b: it never deepens, and the points along it keep the
+    /// bounds, the band's floor (the seafloor clearance) and the obstacle clearance; the
+    /// band's ceiling does not bind, as in the launch dive.
+    pub fn check_ascent_segment(
         &self,
         params: &VehicleParams,
         a: &VehicleState,
         b: &VehicleState,
-        band_reached: bool,
+    ) -> Result<(), Violation> {
+        if !(b.depth_m <= a.depth_m) {
+            return Err(Violation::Deepens);
+        }
+        self.segment_points(a, b, 0.0, |p| self.check_state(params, p, false))
+    }
+
+    /// Calls `f` at points along a -> b every `resolution_m`, `b` included and `a` not.
+    fn segment_points(
+        &self,
+        a: &VehicleState,
+        b: &VehicleState,
         resolution_m: f32,
+        mut f: impl FnMut(&VehicleState) -> Result<(), Violation>,
     ) -> Result<(), Violation> {
         let res = if resolution_m > 0.0 {
             resolution_m
@@ -161,21 +173,39 @@ impl<'a> World<'a> {
         } else {
             (n as usize).max(1)
         };
-        let mut reached = band_reached;
         for i in 1..=n {
-            let f = i as f32 / n as f32;
+            let t = i as f32 / n as f32;
             let p = VehicleState {
-                x_m: a.x_m + dx * f,
-                y_m: a.y_m + dy * f,
-                depth_m: a.depth_m + dd * f,
+                x_m: a.x_m + dx * t,
+                y_m: a.y_m + dy * t,
+                depth_m: a.depth_m + dd * t,
                 heading_rad: b.heading_rad,
                 speed_mps: b.speed_mps,
-                t_s: a.t_s + (b.t_s - a.t_s) * f,
+                t_s: a.t_s + (b.t_s - a.t_s) * t,
             };
-            let p = if i == n { *b } else { p };
-            reached = self.band_reached_after(params, &p, reached);
-            self.check_state(params, &p, reached)?;
+            f(if i == n { b } else { &p })?;
         }
         Ok(())
+    }
+
+    /// Checks points along the straight segment a -> b (in x, y, depth) every
+    /// `resolution_m` (non-positive or NaN: [`SEGMENT_RESOLUTION_M`]), `b` included and
+    /// `a` not (it was checked when it was reached). `band_reached` is as at `a` and
+    /// is updated along the segment. At most [`MAX_SEGMENT_POINTS`] points. On success
+    /// the path's flag at `b` is `band_reached_after(params, b, band_reached)` (a band
+    /// entered mid-segment and left again fails here).
+    pub fn check_segment(
+        &self,
+        params: &VehicleParams,
+        a: &VehicleState,
+        b: &VehicleState,
+        band_reached: bool,
+        resolution_m: f32,
+    ) -> Result<(), Violation> {
+        let mut reached = band_reached;
+        self.segment_points(a, b, resolution_m, |p| {
+            reached = self.band_reached_after(params, p, reached);
+            self.check_state(params, p, reached)
+        })
     }
 }

@@ -362,10 +362,24 @@ pub struct VehicleSpec {
     pub recovery: Option<PointSpec>,
     #[serde(default = "default_dt")]
     pub dt: f64,
+    /// m/s: below it the vehicle has no depth control and rises on its buoyancy.
+    #[serde(default = "default_min_control_speed")]
+    pub min_control_speed: f64,
+    /// m/s: the rise on positive buoyancy without depth control.
+    #[serde(default = "default_buoyancy_rate")]
+    pub buoyancy_rate: f64,
 }
 
 fn default_dt() -> f64 {
     1.0
+}
+
+fn default_min_control_speed() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_MIN_CONTROL_SPEED_MPS)
+}
+
+fn default_buoyancy_rate() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_BUOYANCY_RATE_MPS)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

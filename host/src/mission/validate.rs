@@ -463,6 +463,18 @@ fn check_vehicle(r: &mut Report<'_>, v: &VehicleSpec) {
     r.positive("vehicle.max_depth_rate", v.max_depth_rate);
     r.positive("vehicle.dt", v.dt);
     r.non_negative("vehicle.clearance", v.clearance);
+    r.non_negative("vehicle.buoyancy_rate", v.buoyancy_rate);
+    if r.finite("vehicle.min_control_speed", v.min_control_speed)
+        && !(0.0..v.cruise_speed).contains(&v.min_control_speed)
+    {
+        r.add(
+            "vehicle.min_control_speed",
+            format!(
+                "expected a speed in [0, cruise_speed = {}) (no depth control below it), found {}",
+                v.cruise_speed, v.min_control_speed
+            ),
+        );
+    }
     if let Some(e) = v.endurance {
         r.positive("vehicle.endurance", e);
     }

@@ -480,6 +480,8 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
             speed_mps: start_speed,
             t_s: 0.0,
         },
+        min_control_speed_mps: non_negative(&p("min_control_speed"), v.min_control_speed)?,
+        buoyancy_rate_mps: non_negative(&p("buoyancy_rate"), v.buoyancy_rate)?,
     };
     // The core's checks are the last word (limits such as the largest rates).
     params.validate().map_err(|e| {
@@ -505,6 +507,8 @@ fn mission_key(core_field: &str) -> &str {
         "clearance_m" => "clearance",
         "endurance_s" => "endurance",
         "recovery_m" => "recovery",
+        "min_control_speed_mps" => "min_control_speed",
+        "buoyancy_rate_mps" => "buoyancy_rate",
         "start.x_m" => "start.x",
         "start.y_m" => "start.y",
         "start.depth_m" => "start.depth",
