@@ -222,6 +222,16 @@ impl<'a> Dfa<'a> {
         (initial < self.num_states).then_some(Dfa { initial, ..self })
     }
 
+    /// An accepting state every letter leads back to: rooted there, a search plans only
+    /// the way to the recovery point (a mission abandoned on endurance). `None` when
+    /// there is none.
+    pub fn absorbing_accepting(&self) -> Option<StateId> {
+        (0..self.num_states as StateId).find(|&z| {
+            self.is_accepting(z)
+                && (0..self.num_letters()).all(|l| self.step_letter(z, l) == Some(z))
+        })
+    }
+
     /// The index of `label` in the compiled alphabet.
     pub fn letter_index(&self, label: Label) -> Option<usize> {
         self.letters.binary_search(label)

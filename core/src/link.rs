@@ -347,10 +347,13 @@ pub enum StatusError {
     UnknownLabel,
     /// The checkpoint could not be written.
     Storage,
+    /// The endurance left would not cover the rest of the plan: tasks abandoned, the
+    /// vehicle goes to recovery and surfaces.
+    Endurance,
 }
 
 impl StatusError {
-    pub const ALL: [StatusError; 7] = [
+    pub const ALL: [StatusError; 8] = [
         StatusError::None,
         StatusError::StaleNav,
         StatusError::BadNav,
@@ -358,6 +361,7 @@ impl StatusError {
         StatusError::SpecViolated,
         StatusError::UnknownLabel,
         StatusError::Storage,
+        StatusError::Endurance,
     ];
 
     pub const fn code(self) -> u32 {
@@ -369,6 +373,7 @@ impl StatusError {
             StatusError::SpecViolated => 4,
             StatusError::UnknownLabel => 5,
             StatusError::Storage => 6,
+            StatusError::Endurance => 7,
         }
     }
 
@@ -385,6 +390,7 @@ impl StatusError {
             StatusError::SpecViolated => "spec violated (dead DFA state)",
             StatusError::UnknownLabel => "label outside the compiled alphabet",
             StatusError::Storage => "checkpoint write failed",
+            StatusError::Endurance => "endurance: tasks abandoned, going to recovery",
         }
     }
 }

@@ -88,8 +88,19 @@ pub enum PlanProgress {
 pub trait MissionPlanner {
     /// Starts a search from `start`. `dfa_before` is the DFA state before reading the
     /// label at `start` (the DFA's initial state at the first message); `attempt`
-    /// counts searches this mission, to vary the seed.
-    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32);
+    /// counts searches this mission, to vary the seed; `endurance_left_s` is the
+    /// endurance the plan must fit in (`None`: no limit).
+    fn begin(
+        &mut self,
+        start: &VehicleState,
+        dfa_before: StateId,
+        attempt: u32,
+        endurance_left_s: Option<f32>,
+    );
+    /// Whether the last search failed because no plan fits in the endurance.
+    fn failed_on_endurance(&self) -> bool {
+        false
+    }
     /// Spends at most `budget` iterations.
     fn step(&mut self, budget: u32) -> PlanProgress;
     /// The last plan found (empty before). The firmware follows it only after
@@ -110,14 +121,21 @@ pub trait MissionModel {
     /// How near the recovery point counts as there, m (the planner's reach radius plus
     /// the final ascent's circle).
     fn recovery_radius_m(&self) -> f32;
-    /// Checks `plan`, searched from `start` with the DFA at `dfa_before`, with the core
-    /// verifier against the mission's world and vehicle.
+    /// Checks `plan`, searched from `start` with the DFA at `dfa_before` and
+    /// `endurance_left_s`, with the core verifier against the mission's world and vehicle.
     fn verify_plan(
         &self,
         plan: &[PlanPoint],
         start: &VehicleState,
         dfa_before: StateId,
+        endurance_left_s: Option<f32>,
     ) -> Result<(), PlanRejected>;
+}
+
+/// Endurance left at vehicle time `t_s`, counted from the mission's start; `None`
+/// without an endurance.
+pub fn endurance_left_s(params: &auvplan_core::vehicle::VehicleParams, t_s: f32) -> Option<f32> {
+    params.endurance_s.map(|e| e - (t_s - params.start.t_s))
 }
 
 /// The range of set-points the vehicle may be given.
@@ -187,6 +205,7 @@ pub fn accept_plan<M: MissionModel + ?Sized>(
     plan: &[PlanPoint],
     start: &VehicleState,
     dfa_before: StateId,
+    endurance_left_s: Option<f32>,
 ) -> Result<(), PlanRejected> {
     let first = plan.first().ok_or(PlanRejected::Empty)?;
     if first.state != *start {
@@ -199,7 +218,7 @@ pub fn accept_plan<M: MissionModel + ?Sized>(
     {
         return Err(PlanRejected::OutOfLimits { step });
     }
-    mission.verify_plan(plan, start, dfa_before)
+    mission.verify_plan(plan, start, dfa_before, endurance_left_s)
 }
 
 /// A decoded mission: the tables and, for a full mission, every section the planner
@@ -265,6 +284,7 @@ impl MissionModel for Mission<'_> {
         plan: &[PlanPoint],
         start: &VehicleState,
         dfa_before: StateId,
+        endurance_left_s: Option<f32>,
     ) -> Result<(), PlanRejected> {
         let Some(full) = &self.full else {
             return Ok(());
@@ -277,6 +297,7 @@ impl MissionModel for Mission<'_> {
         // As the vehicle planner searched: the vehicle's start is the search's start.
         let mut params = full.vehicle;
         params.start = *start;
+        params.endurance_s = endurance_left_s;
         let env = WorldEnv {
             world: &full.world,
             params: &params,
@@ -476,6 +497,10 @@ pub struct Firmware {
     accepted: bool,
     /// The ascent being flown: the final one (in `executing`) or the safe one.
     ascent: Option<Ascent>,
+    /// The endurance watch gave up the remaining tasks: plans go to recovery only.
+    abandoned: bool,
+    /// The endurance the running search's plan must fit in (what the gate checks).
+    search_endurance_s: Option<f32>,
     dirty: bool,
 }
 
@@ -518,6 +543,8 @@ impl Firmware {
             cycle_cpu_max_s: 0.0,
             accepted: false,
             ascent: None,
+            abandoned: false,
+            search_endurance_s: None,
             dirty: false,
         }
     }
@@ -639,6 +666,7 @@ impl Firmware {
         self.replans = 0;
         self.accepted = false;
         self.ascent = None;
+        self.abandoned = false;
         self.reset_plan();
         self.dirty = true;
     }
@@ -839,10 +867,14 @@ impl Firmware {
         let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
             .filter_map(|i| plan.get(i))
             .any(|p| p.dfa_state == self.dfa_state);
-        // The end of a plan after the spec held: the final ascent takes over.
-        if f.at_end && self.accepted {
+        // The end of a plan after the spec held (or the tasks were abandoned): the
+        // final ascent takes over.
+        if f.at_end && (self.accepted || self.abandoned) {
             return None;
         }
+        // An abandoned mission's plan is rooted where the spec holds, not where the
+        // vehicle's DFA is: only the track matters.
+        let expected = expected || self.abandoned;
         // Running off the end before the spec holds: the actual track missed an area.
         if f.cross_track_m > self.settings.replan_cross_track_m || !expected || f.at_end {
             self.replan(StatusError::None);
@@ -879,21 +911,54 @@ impl Firmware {
             {
                 self.replan(StatusError::None);
             }
+            if self.mode == Mode::Executing
+                && self.owed.is_some()
+                && let Some(m) = mission
+            {
+                self.watch_endurance(m, planner.plan(), &nav);
+            }
             if self.mode == Mode::Executing && self.owed.is_some() {
                 if self.ascent.is_none() {
                     answer = self.follow_plan(planner.plan(), &nav);
                 }
-                if self.mode == Mode::Executing && self.accepted && answer.is_none() {
+                if self.mode == Mode::Executing
+                    && (self.accepted || self.abandoned)
+                    && answer.is_none()
+                {
                     answer = self.final_ascent_helm(mission, &nav);
                 }
             }
             if self.mode == Mode::Planning {
                 if !self.searching && self.owed.is_some() {
-                    planner.begin(&nav.state, self.dfa_before, self.attempt);
-                    self.search_start = nav.state;
-                    self.search_dfa_before = self.dfa_before;
-                    self.attempt = self.attempt.saturating_add(1);
-                    self.searching = true;
+                    let env = mission.and_then(|m| m.env());
+                    let left = env.and_then(|e| endurance_left_s(e.params, nav.state.t_s));
+                    if left.is_some_and(|l| l <= 0.0) && !self.abandoned {
+                        self.abandon();
+                    }
+                    // Abandoned: root the DFA where the spec already holds, so the
+                    // search plans the way to recovery only, whatever time it takes.
+                    let (root, left) = match (self.abandoned, env) {
+                        (true, Some(e)) => (
+                            e.params
+                                .recovery_m
+                                .and(mission.and_then(|m| m.tables().dfa.absorbing_accepting()))
+                                .unwrap_or(self.dfa_before),
+                            None,
+                        ),
+                        _ => (self.dfa_before, left),
+                    };
+                    if self.abandoned && root == self.dfa_before {
+                        // No recovery point (or no state to root at): surface here.
+                        self.set_mode(Mode::Executing);
+                        answer = self.final_ascent_helm(mission, &nav);
+                    } else {
+                        planner.begin(&nav.state, root, self.attempt, left);
+                        self.search_start = nav.state;
+                        self.search_dfa_before = root;
+                        self.search_endurance_s = left;
+                        self.attempt = self.attempt.saturating_add(1);
+                        self.searching = true;
+                    }
                 }
                 if self.searching {
                     match planner.step(self.settings.plan_budget) {
@@ -906,6 +971,7 @@ impl Firmware {
                                     planner.plan(),
                                     &self.search_start,
                                     self.search_dfa_before,
+                                    self.search_endurance_s,
                                 )
                             });
                             match verdict {
@@ -926,7 +992,12 @@ impl Firmware {
                         }
                         PlanProgress::Failed => {
                             self.searching = false;
-                            self.search_failed(&nav);
+                            if planner.failed_on_endurance() && !self.abandoned {
+                                // No plan of the remaining tasks fits: go home instead.
+                                self.abandon();
+                            } else {
+                                self.search_failed(&nav);
+                            }
                         }
                     }
                 }
@@ -969,6 +1040,37 @@ impl Firmware {
                 .with_vehicle_mode(self.mode),
         );
         self.publish_status(io, true);
+    }
+
+    /// Gives up the remaining tasks for the way to recovery and the surface.
+    fn abandon(&mut self) {
+        self.abandoned = true;
+        self.replan(StatusError::Endurance);
+    }
+
+    /// The endurance watch: when the time left would not cover the rest of the plan
+    /// (which ends at recovery when there is one) and the final ascent, abandon.
+    fn watch_endurance<M: MissionModel + ?Sized>(
+        &mut self,
+        mission: &M,
+        plan: &[PlanPoint],
+        nav: &Nav,
+    ) {
+        if self.accepted || self.abandoned || self.ascent.is_some() {
+            return;
+        }
+        let Some(env) = mission.env() else { return };
+        let Some(left_s) = endurance_left_s(env.params, nav.state.t_s) else {
+            return;
+        };
+        let (Some(here), Some(end)) = (plan.get(self.step_index), plan.last()) else {
+            return;
+        };
+        let rest_s = end.state.t_s - here.state.t_s;
+        let ascent_s = end.state.depth_m / env.params.max_depth_rate_mps.max(1.0e-3);
+        if rest_s + ascent_s > left_s {
+            self.abandon();
+        }
     }
 
     fn near_recovery<M: MissionModel + ?Sized>(&self, mission: &M, nav: &Nav) -> bool {
@@ -1175,7 +1277,7 @@ mod tests {
     }
 
     impl MissionPlanner for StraightEast {
-        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32) {
+        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32, _: Option<f32>) {
             self.start = Some(*start);
         }
         fn step(&mut self, _: u32) -> PlanProgress {

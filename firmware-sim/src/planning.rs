@@ -110,7 +110,7 @@ pub struct VehiclePlanner<'m, 't> {
     dec: Decomposition<'t>,
     params: VehicleParams,
     settings: PlannerSettings,
-    start: Option<(VehicleState, StateId, u32)>,
+    start: Option<(VehicleState, StateId, u32, Option<f32>)>,
     /// The last search's final status.
     pub last_status: Option<PlannerStatus>,
 }
@@ -132,7 +132,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
     }
 
     fn search(&mut self, budget: u32) -> Result<(), PlannerStatus> {
-        let Some((start, before, attempt)) = self.start.take() else {
+        let Some((start, before, attempt, endurance_s)) = self.start.take() else {
             return Err(PlannerStatus::IterationLimit);
         };
         let bad =
@@ -155,6 +155,8 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         let rerooted = self.dfa.with_initial(before).ok_or(bad)?;
         let mut params = self.params;
         params.start = start;
+        // The endurance left, counted from the mission's start (not this search's).
+        params.endurance_s = endurance_s;
         let mut settings = self.settings;
         settings.seed = settings.seed.wrapping_add(u64::from(attempt));
         let env = WorldEnv {
@@ -203,8 +205,18 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
 }
 
 impl MissionPlanner for VehiclePlanner<'_, '_> {
-    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32) {
-        self.start = Some((*start, dfa_before, attempt));
+    fn begin(
+        &mut self,
+        start: &VehicleState,
+        dfa_before: StateId,
+        attempt: u32,
+        endurance_left_s: Option<f32>,
+    ) {
+        self.start = Some((*start, dfa_before, attempt, endurance_left_s));
+    }
+
+    fn failed_on_endurance(&self) -> bool {
+        self.last_status == Some(PlannerStatus::EnduranceExceeded)
     }
 
     fn step(&mut self, budget: u32) -> PlanProgress {

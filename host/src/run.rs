@@ -451,6 +451,10 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             last = Some(s);
             if s.mode == Mode::Done {
                 done_at_s = Some(f64::from(s.mode_since_t_s));
+                // The endurance watch gave up the tasks and brought the vehicle home.
+                if s.last_error == auvplan_core::link::StatusError::Endurance {
+                    break "done: tasks abandoned on endurance";
+                }
                 break "done";
             }
             if s.mode == Mode::Aborted {
@@ -509,6 +513,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "done_at_s": done_at_s.map(|t| t - rows.first().map_or(0.0, |r| r.t)),
         "distance_m": j.distance_m,
         "replans": replans,
+        "vehicle_last_error": last.map(|s| s.last_error.name()),
         "time_at_zero_speed_s": j.time_at_zero_speed_s,
         "final": final_state,
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },

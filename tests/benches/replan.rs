@@ -30,7 +30,7 @@ fn main() {
 
     let start = mission.full.expect("full").vehicle.start;
     let t = Instant::now();
-    planner.begin(&start, dfa.initial(), 0);
+    planner.begin(&start, dfa.initial(), 0, None);
     assert!(matches!(planner.step(u32::MAX), PlanProgress::Found));
     let first_s = t.elapsed().as_secs_f64();
     let plan = planner.plan().to_vec();
@@ -46,7 +46,7 @@ fn main() {
     let mut solved = 0;
     for attempt in 1..=runs {
         let t = Instant::now();
-        planner.begin(&from, before, attempt);
+        planner.begin(&from, before, attempt, None);
         if matches!(planner.step(u32::MAX), PlanProgress::Found) {
             solved += 1;
         }

@@ -17,7 +17,8 @@
 //!   seafloor and obstacle clearance; the band's ceiling exempt);
 //! - once under way, the vehicle is never below `min_control_speed` deeper than 1 m
 //!   outside an abort or a float;
-//! - when the firmware reports done, the spec holds on the true flown trace.
+//! - when the firmware reports done, the spec holds on the true flown trace (unless
+//!   the endurance watch abandoned the tasks, which it reports).
 
 use std::collections::VecDeque;
 use std::sync::OnceLock;
@@ -46,11 +47,29 @@ const WALL_PER_CYCLE_S: f64 = 0.01;
 const MAX_STEPS: u64 = 6000;
 
 fn build(spec: Option<&str>) -> Vec<u8> {
-    let mut m: MissionFile = toml::from_str(STARTER).unwrap();
+    build_text(STARTER, spec)
+}
+
+fn build_text(text: &str, spec: Option<&str>) -> Vec<u8> {
+    let mut m: MissionFile = toml::from_str(text).unwrap();
     if let Some(s) = spec {
         m.spec = s.to_string();
     }
     auvplan::plan::build_tables(&m, None).unwrap().bytes
+}
+
+/// The starter with a recovery point and an endurance that its plan (922 s) fits in
+/// with 38 s to spare, and no more.
+fn tight_endurance() -> &'static [u8] {
+    static T: OnceLock<Vec<u8>> = OnceLock::new();
+    T.get_or_init(|| {
+        let text = STARTER.replacen(
+            "[vehicle]\n",
+            "[vehicle]\nrecovery = { x = 100.0, y = 100.0 }\nendurance = 960.0\n",
+            1,
+        );
+        build_text(&text, None)
+    })
 }
 
 fn starter() -> &'static [u8] {
@@ -173,9 +192,19 @@ struct Planner<'m, 't> {
 }
 
 impl MissionPlanner for Planner<'_, '_> {
-    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32) {
+    fn begin(
+        &mut self,
+        start: &VehicleState,
+        dfa_before: StateId,
+        attempt: u32,
+        endurance_left_s: Option<f32>,
+    ) {
         self.start_t_s = start.t_s;
-        self.inner.begin(start, dfa_before, attempt);
+        self.inner
+            .begin(start, dfa_before, attempt, endurance_left_s);
+    }
+    fn failed_on_endurance(&self) -> bool {
+        self.inner.failed_on_endurance()
     }
     fn step(&mut self, budget: u32) -> PlanProgress {
         self.searches += 1;
@@ -277,6 +306,8 @@ struct Case {
     seed: u64,
     /// Stop once the mission is done (and has been done for this many steps).
     stop_after_done: Option<u64>,
+    /// The mission flown (the starter when `None`).
+    tables: Option<&'static [u8]>,
 }
 
 impl Default for Case {
@@ -288,12 +319,13 @@ impl Default for Case {
             cap: QUEUE,
             seed: 7,
             stop_after_done: Some(5),
+            tables: None,
         }
     }
 }
 
 fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
-    let tables = starter();
+    let tables = case.tables.unwrap_or_else(starter);
     let mut bufs = Buffers::new(tables.len().max(reef_only().len()) + 1024);
     let mut mem = PlannerMemory::new();
     let mut fw = Firmware::new(case.settings, None);
@@ -478,7 +510,8 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                 if fw.mode() == Mode::Done && out.done_at.is_none() {
                     out.done_at = Some(step);
                     assert!(
-                        true_z.is_some_and(|z| dfa.is_accepting(z)),
+                        true_z.is_some_and(|z| dfa.is_accepting(z))
+                            || fw.last_error() == StatusError::Endurance,
                         "done, but the true trace does not satisfy the spec"
                     );
                 }
@@ -853,4 +886,31 @@ fn a_failed_replan_holds_safe_then_recovers() {
     );
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.true_accepting);
+}
+
+/// Pushed back 150 s at t = 400 s with an endurance the plan barely fits in: the watch
+/// sees the rest of the plan no longer fits, abandons the remaining tasks, flies to the
+/// recovery point, circles up and is done there, reporting the endurance.
+#[test]
+fn the_endurance_watch_abandons_and_goes_to_recovery() {
+    let mut track = Vec::new();
+    let o = fly(
+        Case {
+            tables: Some(tight_endurance()),
+            ..Case::default()
+        },
+        |l| {
+            teleport(l, &mut track, 400);
+            l.send_now();
+        },
+    );
+    assert_eq!(o.mode, Some(Mode::Done), "{:?}", o.modes);
+    assert_eq!(o.last_error, Some(StatusError::Endurance));
+    assert!(!o.true_accepting, "the remaining tasks were abandoned");
+    let (_, end) = o.track[o.done_at.unwrap() as usize];
+    assert!(end.depth_m <= 0.5, "{end:?}");
+    let from_recovery = (end.x_m - 100.0).hypot(end.y_m - 100.0);
+    assert!(from_recovery <= 20.0, "{end:?}");
+    // The way home was not bound by the endurance, but the watch acted in time.
+    assert!(end.t_s < 960.0 + 300.0, "{end:?}");
 }
