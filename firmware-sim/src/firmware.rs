@@ -501,6 +501,10 @@ pub struct Firmware {
     abandoned: bool,
     /// The endurance the running search's plan must fit in (what the gate checks).
     search_endurance_s: Option<f32>,
+    /// Vehicle time of the navigation that triggered the re-plan in progress.
+    replan_from_t_s: Option<f32>,
+    /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
+    replan_latency_max_s: f32,
     dirty: bool,
 }
 
@@ -545,6 +549,8 @@ impl Firmware {
             ascent: None,
             abandoned: false,
             search_endurance_s: None,
+            replan_from_t_s: None,
+            replan_latency_max_s: 0.0,
             dirty: false,
         }
     }
@@ -587,6 +593,10 @@ impl Firmware {
                 self.mode,
                 Mode::Safe | Mode::Float | Mode::Aborted | Mode::Done
             )
+    }
+    /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
+    pub fn replan_latency_max_s(&self) -> f32 {
+        self.replan_latency_max_s
     }
     /// Whether the spec has held on the navigated trace.
     pub fn accepted(&self) -> bool {
@@ -724,6 +734,9 @@ impl Firmware {
             self.last_error = why;
         }
         self.replans = self.replans.saturating_add(1);
+        if self.replan_from_t_s.is_none() {
+            self.replan_from_t_s = self.nav.map(|n| n.state.t_s);
+        }
         self.reset_plan();
         self.latch_hold(false);
         self.set_mode(Mode::Planning);
@@ -976,6 +989,10 @@ impl Firmware {
                             });
                             match verdict {
                                 Ok(()) => {
+                                    if let Some(t) = self.replan_from_t_s.take() {
+                                        self.replan_latency_max_s =
+                                            self.replan_latency_max_s.max(nav.state.t_s - t);
+                                    }
                                     self.failures = 0;
                                     self.plan_len = planner.plan().len();
                                     self.step_index = 0;

@@ -24,6 +24,8 @@ pub struct FirmwareIo {
     start: Instant,
     /// Something arrived in the last poll: the loop should not sleep.
     pub busy: bool,
+    /// Helm set-points sent so far.
+    pub helms_sent: u64,
 }
 
 impl FirmwareIo {
@@ -39,6 +41,7 @@ impl FirmwareIo {
             upload,
             start: Instant::now(),
             busy: false,
+            helms_sent: 0,
         })
     }
 }
@@ -68,6 +71,7 @@ impl Io for FirmwareIo {
     }
 
     fn send_helm(&mut self, m: &HelmMsg) {
+        self.helms_sent += 1;
         let _ = self.helm.send_copy(Wire(*m));
     }
 

@@ -10,6 +10,7 @@ use auvplan_firmware_sim::checkpoint::Checkpoint;
 use auvplan_firmware_sim::firmware::{Buffers, Cycle, Firmware, Mission, Settings, cycle};
 use auvplan_firmware_sim::ipc::FirmwareIo;
 use auvplan_firmware_sim::planning::{PlannerMemory, VehiclePlanner};
+use auvplan_firmware_sim::timing::{CycleStats, thread_cpu_s};
 use auvplan_firmware_sim::transport::{self, DEFAULT_VEHICLE, LinkName};
 use clap::Parser;
 
@@ -33,6 +34,10 @@ struct Args {
     /// Wall-clock seconds without navigation before the safe behaviour.
     #[arg(long, default_value_t = 2.0)]
     stale_wall_s: f64,
+    /// The simulator runs K times real time: each navigation message is owed its answer
+    /// within dt / K of wall clock (the deadline the cycle statistics count misses of).
+    #[arg(long)]
+    time_scale: Option<f64>,
 }
 
 fn run(args: Args) -> Result<(), String> {
@@ -40,6 +45,12 @@ fn run(args: Args) -> Result<(), String> {
         return Err(format!(
             "--max-tables-bytes {}: expected 1..={MAX_TABLES_BYTES}",
             args.max_tables_bytes
+        ));
+    }
+    if args.time_scale.is_some_and(|k| !(k.is_finite() && k > 0.0)) {
+        return Err(format!(
+            "--time-scale {}: expected a positive factor",
+            args.time_scale.unwrap_or(0.0)
         ));
     }
     let link = LinkName::new(&args.service_prefix, &args.vehicle).map_err(|e| e.to_string())?;
@@ -85,18 +96,55 @@ fn run(args: Args) -> Result<(), String> {
     let mut io = FirmwareIo::new(&node, &link).map_err(|e| e.to_string())?;
     let mut last_cleanup = Instant::now();
     let mut idle_since = Instant::now();
+    let mut stats = CycleStats::new(None);
+    let result = main_loop(
+        &args,
+        &node,
+        &mut io,
+        &mut fw,
+        &mut buffers,
+        &mut planner_memory,
+        &mut stats,
+        &mut last_cleanup,
+        &mut idle_since,
+    );
+    // The statistics of this process's cycles, for `auvplan run` (written on SIGTERM).
+    if let Some(d) = &args.state_dir {
+        let p = d.join("cycle-stats.txt");
+        std::fs::write(&p, stats.report(fw.replan_latency_max_s()))
+            .map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    result
+}
+
+#[allow(clippy::too_many_arguments)]
+fn main_loop(
+    args: &Args,
+    node: &iceoryx2::node::Node<iceoryx2::service::ipc::Service>,
+    io: &mut FirmwareIo,
+    fw: &mut Firmware,
+    buffers: &mut Buffers,
+    planner_memory: &mut PlannerMemory,
+    stats: &mut CycleStats,
+    last_cleanup: &mut Instant,
+    idle_since: &mut Instant,
+) -> Result<(), String> {
     loop {
         // One mission: its decoded view and planner borrow the active buffer.
         {
-            let Buffers { active, staging } = &mut buffers;
+            let Buffers { active, staging } = &mut *buffers;
             let mission = if active.is_empty() {
                 None
             } else {
                 Mission::decode(active.bytes(), false).ok()
             };
+            stats.deadline_s = args.time_scale.and_then(|k| {
+                let dt = mission.as_ref()?.full.as_ref()?.vehicle.dt_s;
+                Some(f64::from(dt) / k)
+            });
             let mut planner = mission
                 .as_ref()
-                .and_then(|m| VehiclePlanner::new(&mut planner_memory, m));
+                .and_then(|m| VehiclePlanner::new(planner_memory, m));
             loop {
                 // Busy: poll again at once; idle: sleep a little (SIGTERM/SIGINT end here).
                 let pause = if idle_since.elapsed() < Duration::from_millis(20) {
@@ -108,19 +156,23 @@ fn run(args: Args) -> Result<(), String> {
                     return Ok(());
                 }
                 if last_cleanup.elapsed() > Duration::from_secs(1) {
-                    transport::cleanup_dead_nodes(&node);
-                    last_cleanup = Instant::now();
+                    transport::cleanup_dead_nodes(node);
+                    *last_cleanup = Instant::now();
                 }
                 io.busy = false;
-                let c = cycle(
-                    &mut fw,
-                    mission.as_ref(),
-                    planner.as_mut(),
-                    staging,
-                    &mut io,
-                );
+                let (helms, wall0, cpu0) = (io.helms_sent, Instant::now(), thread_cpu_s());
+                let c = cycle(fw, mission.as_ref(), planner.as_mut(), staging, io);
+                if io.helms_sent > helms {
+                    let wall_s = wall0.elapsed().as_secs_f64();
+                    let cpu_s = match (cpu0, thread_cpu_s()) {
+                        (Some(a), Some(b)) => b - a,
+                        _ => wall_s,
+                    };
+                    stats.record(wall_s, cpu_s);
+                    fw.record_cycle_cpu(cpu_s as f32);
+                }
                 if io.busy {
-                    idle_since = Instant::now();
+                    *idle_since = Instant::now();
                 }
                 if c == Cycle::NewMission {
                     break;

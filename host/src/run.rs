@@ -47,6 +47,10 @@ pub struct RunArgs {
     /// Run the simulator in real time instead of lock-step.
     #[arg(long)]
     pub realtime: bool,
+    /// With --realtime: K times faster than real time; the vehicle computer owes each
+    /// navigation message its answer within dt / K of wall clock.
+    #[arg(long, default_value_t = 1.0, requires = "realtime")]
+    pub time_scale: f64,
     /// Give up after this many wall-clock seconds.
     #[arg(long, default_value_t = 600.0)]
     pub wall_limit: f64,
@@ -240,6 +244,18 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
     }
 }
 
+/// The firmware's `cycle-stats.txt` (`key value` lines); empty when it wrote none.
+fn read_cycle_stats(path: &Path) -> std::collections::BTreeMap<String, f64> {
+    std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| {
+            let (k, v) = l.split_once(' ')?;
+            Some((k.to_string(), v.trim().parse().ok()?))
+        })
+        .collect()
+}
+
 fn mode_name(m: Mode) -> &'static str {
     match m {
         Mode::Idle => "idle",
@@ -355,18 +371,18 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let state_dir = a.out.join("vehicle-state");
     let _ = std::fs::remove_dir_all(&state_dir);
     std::fs::create_dir_all(&state_dir).map_err(|e| err2(e.to_string()))?;
-    let mut firmware = ChildGuard::spawn(
-        "firmware",
-        &fw_exe,
-        &[
-            "--vehicle".into(),
-            vehicle.clone(),
-            "--state-dir".into(),
-            state_dir.display().to_string(),
-        ],
-        &a.out.join("firmware.log"),
-    )
-    .map_err(err2)?;
+    let mut fw_args = vec![
+        "--vehicle".into(),
+        vehicle.clone(),
+        "--state-dir".into(),
+        state_dir.display().to_string(),
+    ];
+    if a.realtime {
+        fw_args.extend(["--time-scale".into(), a.time_scale.to_string()]);
+    }
+    let mut firmware =
+        ChildGuard::spawn("firmware", &fw_exe, &fw_args, &a.out.join("firmware.log"))
+            .map_err(err2)?;
     let watch = StatusWatch::new(&link).map_err(|e| err2(e.to_string()))?;
 
     // The firmware needs a moment to open its services: retry the upload until then.
@@ -413,6 +429,9 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "--trace".into(),
         sim_trace.display().to_string(),
     ];
+    if a.realtime {
+        sim_args.extend(["--time-scale".into(), a.time_scale.to_string()]);
+    }
     if let Some(e) = mission.vehicle.as_ref().and_then(|v| v.endurance) {
         sim_args.extend(["--duration".into(), e.to_string()]);
     }
@@ -478,11 +497,17 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         std::thread::sleep(Duration::from_millis(20));
     };
     bar.finish_and_clear();
+    if a.realtime && done_at_s.is_some() {
+        // The simulator records a step one tick after it: let it write the last ones.
+        let dt = f64::from(tables.vehicle.dt_s) / a.time_scale;
+        std::thread::sleep(Duration::from_secs_f64((3.0 * dt).clamp(0.05, 5.0)));
+    }
     let wall_s = wall.elapsed().as_secs_f64();
     sim.stop();
     firmware.stop();
     eprintln!("run ended: {outcome} after {wall_s:.1} s wall");
 
+    let cycles = read_cycle_stats(&state_dir.join("cycle-stats.txt"));
     let mut rows = read_sim_trace(&sim_trace).map_err(err2)?;
     // The simulator ran on while `run` noticed `done`: that hold is not the mission.
     if let Some(t) = done_at_s {
@@ -515,6 +540,15 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "replans": replans,
         "vehicle_last_error": last.map(|s| s.last_error.name()),
         "time_at_zero_speed_s": j.time_at_zero_speed_s,
+        "time_scale": if a.realtime { json!(a.time_scale) } else { json!(null) },
+        "answers": cycles.get("answers"),
+        "cycle_cpu_max_s": cycles.get("cycle_cpu_max_s"),
+        "cycle_wall_max_s": cycles.get("cycle_wall_max_s"),
+        "cycle_wall_p99_s": cycles.get("cycle_wall_p99_s"),
+        "deadline_s": if a.realtime { json!(cycles.get("deadline_s")) } else { json!(null) },
+        "deadline_misses": if a.realtime { json!(cycles.get("deadline_misses")) } else { json!(null) },
+        "deadline_misses_cpu": if a.realtime { json!(cycles.get("deadline_misses_cpu")) } else { json!(null) },
+        "replan_latency_max_s": cycles.get("replan_latency_max_s"),
         "final": final_state,
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },
         "min_clearance_m": if j.min_clearance_m.is_finite() { json!(j.min_clearance_m) } else { json!(null) },

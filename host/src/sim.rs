@@ -88,6 +88,8 @@ pub struct SimOptions {
     pub nav_noise_m: f32,
     /// Stop after this much simulated time, s.
     pub duration_s: Option<f64>,
+    /// Real time: one `dt` per `dt / time_scale` of wall clock.
+    pub time_scale: f64,
     /// Lock-step: longest wall-clock wait for a helm answer.
     pub helm_wait: Duration,
     pub state_file: Option<PathBuf>,
@@ -104,6 +106,7 @@ impl SimOptions {
             perturbation: 0.15,
             nav_noise_m: 0.0,
             duration_s: None,
+            time_scale: 1.0,
             helm_wait: Duration::from_secs(30),
             state_file: None,
             trace: None,
@@ -309,7 +312,7 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
     let mut missed = 0u64;
     let mut last_saved_t = f32::NEG_INFINITY;
     let mut last_cleanup = Instant::now();
-    let dt = Duration::from_secs_f32(params.dt_s);
+    let dt = Duration::from_secs_f64(f64::from(params.dt_s) / opts.time_scale);
     let mut next_tick = Instant::now();
     let mut line = String::new();
     loop {
@@ -520,9 +523,12 @@ pub struct SimArgs {
     /// Advance only after the helm answer (default): deterministic, as fast as the CPU.
     #[arg(long, conflicts_with = "realtime")]
     pub lockstep: bool,
-    /// Advance one dt per dt of wall clock.
+    /// Advance one dt per dt of wall clock (divided by --time-scale).
     #[arg(long)]
     pub realtime: bool,
+    /// With --realtime: run K times faster than real time (one dt per dt / K).
+    #[arg(long, default_value_t = 1.0, requires = "realtime")]
+    pub time_scale: f64,
     /// Seed of the forecast error and the navigation noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -558,6 +564,12 @@ pub fn main(a: SimArgs) -> std::process::ExitCode {
     if !(a.nav_noise.is_finite() && a.nav_noise >= 0.0) {
         return fail(format!("--nav-noise {}: expected >= 0", a.nav_noise));
     }
+    if !(a.time_scale.is_finite() && a.time_scale > 0.0 && a.time_scale <= 1.0e4) {
+        return fail(format!(
+            "--time-scale {}: expected 0 < K <= 10000",
+            a.time_scale
+        ));
+    }
     if !(a.helm_wait.is_finite() && a.helm_wait > 0.0) {
         return fail(format!("--helm-wait {}: expected > 0", a.helm_wait));
     }
@@ -575,6 +587,7 @@ pub fn main(a: SimArgs) -> std::process::ExitCode {
         perturbation: a.perturbation,
         nav_noise_m: a.nav_noise,
         duration_s: a.duration,
+        time_scale: a.time_scale,
         helm_wait: Duration::from_secs_f64(a.helm_wait),
         state_file: a.state_file,
         trace: a.trace,

@@ -193,3 +193,41 @@ fn run_ends_at_the_surface_at_the_recovery_point() {
     );
     assert!(dur > accepted, "the way to recovery counts: {summary}");
 }
+
+/// `--realtime --time-scale 50`: one dt per dt / 50 of wall clock; the vehicle computer
+/// times every answering cycle (wall and thread CPU) against that deadline.
+#[test]
+fn run_in_scaled_real_time_reports_cycle_times() {
+    let out = scratch("run-rt50");
+    let t0 = std::time::Instant::now();
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args(["run", STARTER, "--realtime", "--time-scale", "50"])
+        .args(["--vehicle", &vehicle("rt50"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let f = |k: &str| {
+        summary[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k} in {summary}"))
+    };
+    // About 680 s of mission at 50x: 14 s of wall clock, not the lock-step's 0.2 s.
+    let dur = f("duration_s");
+    assert!(wall > 0.8 * dur / 50.0, "{wall} s wall for {dur} s");
+    assert_eq!(f("deadline_s"), 0.02);
+    assert!(f("answers") > 0.9 * dur, "{summary}");
+    let (cpu, wall_max, p99) = (
+        f("cycle_cpu_max_s"),
+        f("cycle_wall_max_s"),
+        f("cycle_wall_p99_s"),
+    );
+    assert!(cpu > 0.0 && p99 > 0.0 && p99 <= wall_max, "{summary}");
+    assert!(f("deadline_misses") <= f("answers"));
+    assert!(f("deadline_misses_cpu") <= f("deadline_misses") + f("answers"));
+    assert_eq!(f("time_at_zero_speed_s"), 0.0);
+}
