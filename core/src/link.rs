@@ -198,7 +198,8 @@ pub struct HelmMsg {
     pub depth_m: f32,
     /// [`HelmMode::code`].
     pub mode: u32,
-    pub reserved: u32,
+    /// [`Mode::code`] of the vehicle computer when it sent this (what a trace records).
+    pub vehicle_mode: u32,
 }
 
 /// A validated helm set-point.
@@ -209,6 +210,7 @@ pub struct HelmCmd {
     pub t_s: f32,
     pub helm: Helm,
     pub mode: HelmMode,
+    pub vehicle_mode: Mode,
 }
 
 impl HelmMsg {
@@ -221,7 +223,15 @@ impl HelmMsg {
             speed_mps: helm.speed_mps,
             depth_m: helm.depth_m,
             mode: mode.code(),
-            reserved: 0,
+            vehicle_mode: Mode::Idle.code(),
+        }
+    }
+
+    /// The same set-point, stamped with the vehicle computer's mode.
+    pub fn with_vehicle_mode(self, m: Mode) -> Self {
+        HelmMsg {
+            vehicle_mode: m.code(),
+            ..self
         }
     }
 
@@ -246,6 +256,10 @@ impl HelmMsg {
                 depth_m: in_range("depth_m", self.depth_m, DEPTH_RANGE_M.0, DEPTH_RANGE_M.1)?,
             },
             mode,
+            vehicle_mode: Mode::from_code(self.vehicle_mode).ok_or(LinkError::UnknownCode {
+                field: "vehicle_mode",
+                value: self.vehicle_mode,
+            })?,
         })
     }
 }
@@ -265,16 +279,19 @@ pub enum Mode {
     Done,
     /// Stopped by an abort command; in the safe behaviour until the next upload.
     Aborted,
+    /// No powered ascent is clear: thrusters stopped, rising on positive buoyancy.
+    Float,
 }
 
 impl Mode {
-    pub const ALL: [Mode; 6] = [
+    pub const ALL: [Mode; 7] = [
         Mode::Idle,
         Mode::Planning,
         Mode::Executing,
         Mode::Safe,
         Mode::Done,
         Mode::Aborted,
+        Mode::Float,
     ];
 
     pub const fn code(self) -> u32 {
@@ -285,6 +302,7 @@ impl Mode {
             Mode::Safe => 3,
             Mode::Done => 4,
             Mode::Aborted => 5,
+            Mode::Float => 6,
         }
     }
 
@@ -300,12 +318,16 @@ impl Mode {
             Mode::Safe => "safe",
             Mode::Done => "done",
             Mode::Aborted => "aborted",
+            Mode::Float => "float",
         }
     }
 
     /// A mission is in progress: a plain upload is refused, a re-task is not.
     pub const fn is_active(self) -> bool {
-        matches!(self, Mode::Planning | Mode::Executing | Mode::Safe)
+        matches!(
+            self,
+            Mode::Planning | Mode::Executing | Mode::Safe | Mode::Float
+        )
     }
 }
 
@@ -325,10 +347,13 @@ pub enum StatusError {
     UnknownLabel,
     /// The checkpoint could not be written.
     Storage,
+    /// The endurance left would not cover the rest of the plan: tasks abandoned, the
+    /// vehicle goes to recovery and surfaces.
+    Endurance,
 }
 
 impl StatusError {
-    pub const ALL: [StatusError; 7] = [
+    pub const ALL: [StatusError; 8] = [
         StatusError::None,
         StatusError::StaleNav,
         StatusError::BadNav,
@@ -336,6 +361,7 @@ impl StatusError {
         StatusError::SpecViolated,
         StatusError::UnknownLabel,
         StatusError::Storage,
+        StatusError::Endurance,
     ];
 
     pub const fn code(self) -> u32 {
@@ -347,6 +373,7 @@ impl StatusError {
             StatusError::SpecViolated => 4,
             StatusError::UnknownLabel => 5,
             StatusError::Storage => 6,
+            StatusError::Endurance => 7,
         }
     }
 
@@ -363,6 +390,7 @@ impl StatusError {
             StatusError::SpecViolated => "spec violated (dead DFA state)",
             StatusError::UnknownLabel => "label outside the compiled alphabet",
             StatusError::Storage => "checkpoint write failed",
+            StatusError::Endurance => "endurance: tasks abandoned, going to recovery",
         }
     }
 }
@@ -394,6 +422,10 @@ pub struct StatusMsg {
     pub cross_track_m: f32,
     /// Simulated seconds since the last navigation message.
     pub nav_age_s: f32,
+    /// Vehicle time at which `mode` was entered, s (`done`: when the mission ended).
+    pub mode_since_t_s: f32,
+    /// Longest main-loop cycle so far in the firmware thread's own CPU time, s.
+    pub cycle_cpu_max_s: f32,
 }
 
 /// A validated status.
@@ -414,6 +446,8 @@ pub struct Status {
     pub restarts: u32,
     pub cross_track_m: f32,
     pub nav_age_s: f32,
+    pub mode_since_t_s: f32,
+    pub cycle_cpu_max_s: f32,
 }
 
 impl StatusMsg {
@@ -442,6 +476,8 @@ impl StatusMsg {
             restarts: self.restarts,
             cross_track_m: in_range("cross_track_m", self.cross_track_m, 0.0, f32::MAX)?,
             nav_age_s: in_range("nav_age_s", self.nav_age_s, 0.0, f32::MAX)?,
+            mode_since_t_s: in_range("mode_since_t_s", self.mode_since_t_s, 0.0, f32::MAX)?,
+            cycle_cpu_max_s: in_range("cycle_cpu_max_s", self.cycle_cpu_max_s, 0.0, f32::MAX)?,
         })
     }
 }
@@ -805,7 +841,7 @@ impl UploadAck {
 // No implicit padding: every byte of a message is a field another process wrote.
 const _: () = assert!(core::mem::size_of::<NavMsg>() == 40);
 const _: () = assert!(core::mem::size_of::<HelmMsg>() == 40);
-const _: () = assert!(core::mem::size_of::<StatusMsg>() == 8 + 14 * 4);
+const _: () = assert!(core::mem::size_of::<StatusMsg>() == 8 + 16 * 4);
 const _: () = assert!(core::mem::size_of::<UploadRequest>() == 16);
 const _: () = assert!(core::mem::size_of::<UploadAck>() == 24 + 24 + FIELD_LEN);
 

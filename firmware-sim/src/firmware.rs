@@ -13,12 +13,23 @@
 //!   instead of drifting away from its start.
 //! - `executing`: the follower turns the plan into set-points; leaving the plan by more
 //!   than `replan_cross_track_m`, or a DFA state the plan does not expect there, starts
-//!   a re-plan from the current state.
+//!   a re-plan from the current state. A re-plan mid-water keeps heading, depth and
+//!   cruise speed until its plan is accepted (never stopped under water). Once the
+//!   spec has held on the navigation and the plan's end (the recovery point, when the
+//!   mission has one) is reached, the final ascent takes over: circling the recovery
+//!   point (or the plan's end) at cruise speed up to the surface
+//!   (`auvplan_core::planner::ascent`).
 //! - `safe`: stale navigation (no message for `stale_wall_s` of wall clock while none
-//!   is owed an answer), no plan found, or a dead DFA state. Set-point: hold the
-//!   heading and depth at which safe was entered, zero speed. Navigation coming back
-//!   (or, after "no plan", `retry_s` of vehicle time) re-plans; a dead DFA stays safe.
-//! - `done`: the spec holds; hold heading and depth at zero speed.
+//!   is owed an answer), no plan found, or a dead DFA state. Set-point: an ascent at
+//!   cruise speed on the heading nearest the current one whose ascent, flown through
+//!   the forecast with the vehicle model, keeps the ascent rule (never deeper, bounds,
+//!   seafloor and obstacle clearance; the band's ceiling exempt); stopped at the
+//!   surface. Navigation coming back (or, after "no plan", `retry_s` of vehicle time)
+//!   re-plans; a dead DFA stays safe.
+//! - `float`: no powered ascent is clear (or no final one): thrusters stopped, the
+//!   vehicle rises on its buoyancy (`[vehicle] buoyancy_rate`).
+//! - `done`: the spec held, the vehicle is at the surface, and at the recovery point
+//!   (within the planner's reach radius plus the final circle) when there is one.
 //! - `aborted`: by the operator; zero speed and ascend to the surface (depth 0).
 //!
 //! A jump in the vehicle's clock of more than `stale_nav_s` between two messages (or
@@ -42,7 +53,8 @@
 //!   limits, and it passes the core verifier (`auvplan_core::planner::verify`)
 //!   against the mission's world, vehicle and the DFA re-rooted at the search's DFA
 //!   state. A refused plan counts as a failed search (`plan_attempts`, then `safe`
-//!   with "no plan"). Until a plan is accepted the vehicle holds (zero speed).
+//!   with "no plan"). Until the first plan is accepted the vehicle waits at its launch
+//!   point.
 //! - Every helm set-point is clamped to the helm limits before it is sent ([`HelmLimits`]:
 //!   speed in `[0, max_speed]`, depth within the world's depth range, heading finite
 //!   in `[0, 2pi)`), a last line of defence behind the verifier.
@@ -52,6 +64,7 @@ use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
     UploadRequest, mission_id,
 };
+use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
 use auvplan_core::planner::{VerifyError, WorldEnv, verify};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
@@ -75,8 +88,19 @@ pub enum PlanProgress {
 pub trait MissionPlanner {
     /// Starts a search from `start`. `dfa_before` is the DFA state before reading the
     /// label at `start` (the DFA's initial state at the first message); `attempt`
-    /// counts searches this mission, to vary the seed.
-    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32);
+    /// counts searches this mission, to vary the seed; `endurance_left_s` is the
+    /// endurance the plan must fit in (`None`: no limit).
+    fn begin(
+        &mut self,
+        start: &VehicleState,
+        dfa_before: StateId,
+        attempt: u32,
+        endurance_left_s: Option<f32>,
+    );
+    /// Whether the last search failed because no plan fits in the endurance.
+    fn failed_on_endurance(&self) -> bool {
+        false
+    }
     /// Spends at most `budget` iterations.
     fn step(&mut self, budget: u32) -> PlanProgress;
     /// The last plan found (empty before). The firmware follows it only after
@@ -100,14 +124,27 @@ pub trait MissionModel {
     }
     /// The limits every helm set-point is clamped to; `None` without a vehicle.
     fn helm_limits(&self) -> Option<HelmLimits>;
-    /// Checks `plan`, searched from `start` with the DFA at `dfa_before`, with the core
-    /// verifier against the mission's world and vehicle.
+    /// The world and vehicle (ascents are flown and checked against them); `None` for a
+    /// spec-only file.
+    fn env(&self) -> Option<WorldEnv<'_>>;
+    /// How near the recovery point counts as there, m (the planner's reach radius plus
+    /// the final ascent's circle).
+    fn recovery_radius_m(&self) -> f32;
+    /// Checks `plan`, searched from `start` with the DFA at `dfa_before` and
+    /// `endurance_left_s`, with the core verifier against the mission's world and vehicle.
     fn verify_plan(
         &self,
         plan: &[PlanPoint],
         start: &VehicleState,
         dfa_before: StateId,
+        endurance_left_s: Option<f32>,
     ) -> Result<(), PlanRejected>;
+}
+
+/// Endurance left at vehicle time `t_s`, counted from the mission's start; `None`
+/// without an endurance.
+pub fn endurance_left_s(params: &auvplan_core::vehicle::VehicleParams, t_s: f32) -> Option<f32> {
+    params.endurance_s.map(|e| e - (t_s - params.start.t_s))
 }
 
 /// The range of set-points the vehicle may be given.
@@ -177,6 +214,7 @@ pub fn accept_plan<M: MissionModel + ?Sized>(
     plan: &[PlanPoint],
     start: &VehicleState,
     dfa_before: StateId,
+    endurance_left_s: Option<f32>,
 ) -> Result<(), PlanRejected> {
     let first = plan.first().ok_or(PlanRejected::Empty)?;
     if first.state != *start {
@@ -189,7 +227,7 @@ pub fn accept_plan<M: MissionModel + ?Sized>(
     {
         return Err(PlanRejected::OutOfLimits { step });
     }
-    mission.verify_plan(plan, start, dfa_before)
+    mission.verify_plan(plan, start, dfa_before, endurance_left_s)
 }
 
 /// A decoded mission: the tables and, for a full mission, every section the planner
@@ -245,6 +283,22 @@ impl MissionModel for Mission<'_> {
             depth_m: m.world.bounds().depth_m,
         })
     }
+    fn env(&self) -> Option<WorldEnv<'_>> {
+        self.full.as_ref().map(|m| WorldEnv {
+            world: &m.world,
+            params: &m.vehicle,
+            max_current_mps: m.planner.max_current_mps,
+        })
+    }
+    fn recovery_radius_m(&self) -> f32 {
+        self.full.as_ref().map_or(0.0, |m| {
+            let orbit = match Ascent::orbit(&m.vehicle, [0.0, 0.0]).course {
+                ascent::Course::Orbit { radius_m, .. } => radius_m,
+                ascent::Course::Heading { .. } => 0.0,
+            };
+            m.planner.reach_radius_m + orbit
+        })
+    }
     /// A spec-only file (link tests under `accept_spec_only` only; a vehicle refuses
     /// it) has no world to verify against: only [`accept_plan`]'s own checks apply.
     fn verify_plan(
@@ -252,6 +306,7 @@ impl MissionModel for Mission<'_> {
         plan: &[PlanPoint],
         start: &VehicleState,
         dfa_before: StateId,
+        endurance_left_s: Option<f32>,
     ) -> Result<(), PlanRejected> {
         let Some(full) = &self.full else {
             return Ok(());
@@ -264,6 +319,7 @@ impl MissionModel for Mission<'_> {
         // As the vehicle planner searched: the vehicle's start is the search's start.
         let mut params = full.vehicle;
         params.start = *start;
+        params.endurance_s = endurance_left_s;
         let env = WorldEnv {
             world: &full.world,
             params: &params,
@@ -459,6 +515,22 @@ pub struct Firmware {
     helm_seq: u64,
     status_seq: u64,
     status_wall_s: f64,
+    /// Vehicle time at which `mode` was entered.
+    mode_since_t_s: f32,
+    /// Longest cycle in thread CPU time, s, as the main loop reports it.
+    cycle_cpu_max_s: f32,
+    /// The spec has held on the navigated trace: what is left is recovery and surfacing.
+    accepted: bool,
+    /// The ascent being flown: the final one (in `executing`) or the safe one.
+    ascent: Option<Ascent>,
+    /// The endurance watch gave up the remaining tasks: plans go to recovery only.
+    abandoned: bool,
+    /// The endurance the running search's plan must fit in (what the gate checks).
+    search_endurance_s: Option<f32>,
+    /// Vehicle time of the navigation that triggered the re-plan in progress.
+    replan_from_t_s: Option<f32>,
+    /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
+    replan_latency_max_s: f32,
     dirty: bool,
 }
 
@@ -498,6 +570,14 @@ impl Firmware {
             helm_seq: 0,
             status_seq: 0,
             status_wall_s: f64::NEG_INFINITY,
+            mode_since_t_s: 0.0,
+            cycle_cpu_max_s: 0.0,
+            accepted: false,
+            ascent: None,
+            abandoned: false,
+            search_endurance_s: None,
+            replan_from_t_s: None,
+            replan_latency_max_s: 0.0,
             dirty: false,
         }
     }
@@ -524,6 +604,30 @@ impl Firmware {
     /// Navigation messages ignored as duplicated or out of order.
     pub fn navs_ignored(&self) -> u32 {
         self.navs_ignored
+    }
+    /// The main loop reports each cycle's own CPU time (s); the status carries the most.
+    pub fn record_cycle_cpu(&mut self, cpu_s: f32) {
+        if cpu_s.is_finite() && cpu_s > self.cycle_cpu_max_s {
+            self.cycle_cpu_max_s = cpu_s;
+        }
+    }
+    /// Whether the set-point being flown takes the vehicle up to (or keeps it at) the
+    /// surface: a final or safe ascent, a float, an abort, or stopped at the surface in
+    /// `safe` or `done`. The altitude band does not bind there; the ascent rule does.
+    pub fn ascending(&self) -> bool {
+        self.ascent.is_some()
+            || matches!(
+                self.mode,
+                Mode::Safe | Mode::Float | Mode::Aborted | Mode::Done
+            )
+    }
+    /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
+    pub fn replan_latency_max_s(&self) -> f32 {
+        self.replan_latency_max_s
+    }
+    /// Whether the spec has held on the navigated trace.
+    pub fn accepted(&self) -> bool {
+        self.accepted
     }
     /// Steps of the plan being followed (0 when none is accepted).
     pub fn plan_len(&self) -> usize {
@@ -567,6 +671,7 @@ impl Firmware {
                     .unwrap_or(UNREACHABLE);
                 self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
+                self.accepted = p.dfa_started && mission.tables.dfa.is_accepting(p.dfa_state);
                 self.replans = p.replans;
                 self.uploads_accepted = p.uploads_accepted;
                 self.uploads_rejected = p.uploads_rejected;
@@ -585,6 +690,7 @@ impl Firmware {
     pub fn start_mission<M: MissionModel>(&mut self, mission: &M, mission_id: u32) {
         self.mission_id = mission_id;
         self.mode = Mode::Planning;
+        self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
         self.last_error = StatusError::None;
         self.dfa_state = mission.tables().dfa.initial();
         self.dfa_before = self.dfa_state;
@@ -596,6 +702,9 @@ impl Firmware {
             .distance(self.dfa_state)
             .unwrap_or(UNREACHABLE);
         self.replans = 0;
+        self.accepted = false;
+        self.ascent = None;
+        self.abandoned = false;
         self.reset_plan();
         self.dirty = true;
     }
@@ -627,10 +736,14 @@ impl Firmware {
 
     fn set_mode(&mut self, mode: Mode) {
         if mode != self.mode {
-            if matches!(mode, Mode::Safe | Mode::Done | Mode::Aborted) {
-                self.latch_hold(mode == Mode::Aborted);
+            if matches!(mode, Mode::Safe | Mode::Done | Mode::Aborted | Mode::Float) {
+                // Done is at the surface; abort and float rise on buoyancy to it.
+                self.latch_hold(mode != Mode::Safe);
             }
+            // An ascent belongs to the mode it was chosen in.
+            self.ascent = None;
             self.mode = mode;
+            self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
             self.dirty = true;
         }
     }
@@ -649,6 +762,9 @@ impl Firmware {
             self.last_error = why;
         }
         self.replans = self.replans.saturating_add(1);
+        if self.replan_from_t_s.is_none() {
+            self.replan_from_t_s = self.nav.map(|n| n.state.t_s);
+        }
         self.reset_plan();
         self.latch_hold(false);
         self.set_mode(Mode::Planning);
@@ -760,12 +876,13 @@ impl Firmware {
             }
             Err(_) => self.last_error = StatusError::UnknownLabel,
         }
-        if dfa.is_accepting(self.dfa_state) {
-            self.searching = false;
-            self.set_mode(Mode::Done);
-            return;
+        // The spec held: the plan goes on to recovery, then the vehicle surfaces, and
+        // only there is it done (see `final_ascent_helm`).
+        if dfa.is_accepting(self.dfa_state) && !self.accepted {
+            self.accepted = true;
+            self.dirty = true;
         }
-        if dfa.is_dead(self.dfa_state) {
+        if !self.accepted && dfa.is_dead(self.dfa_state) {
             self.searching = false;
             self.last_error = StatusError::SpecViolated;
             self.set_mode(Mode::Safe);
@@ -818,6 +935,14 @@ impl Firmware {
         let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
             .filter_map(|i| plan.get(i))
             .any(|p| p.dfa_state == self.dfa_state);
+        // The end of a plan after the spec held (or the tasks were abandoned): the
+        // final ascent takes over.
+        if f.at_end && (self.accepted || self.abandoned) {
+            return None;
+        }
+        // An abandoned mission's plan is rooted where the spec holds, not where the
+        // vehicle's DFA is: only the track matters.
+        let expected = expected || self.abandoned;
         // Running off the end before the spec holds: the actual track missed an area.
         if f.cross_track_m > self.settings.replan_cross_track_m || !expected || f.at_end {
             self.replan(StatusError::None);
@@ -847,23 +972,61 @@ impl Firmware {
         let Some(nav) = self.nav else { return };
         let mut answer: Option<Helm> = None;
         if let Some(planner) = planner {
-            if self.mode == Mode::Safe
+            if matches!(self.mode, Mode::Safe | Mode::Float)
                 && self.last_error == StatusError::NoPlan
                 && self.owed.is_some()
                 && nav.state.t_s >= self.retry_at_s
             {
                 self.replan(StatusError::None);
             }
+            if self.mode == Mode::Executing
+                && self.owed.is_some()
+                && let Some(m) = mission
+            {
+                self.watch_endurance(m, planner.plan(), &nav);
+            }
             if self.mode == Mode::Executing && self.owed.is_some() {
-                answer = self.follow_plan(planner.plan(), &nav);
+                if self.ascent.is_none() {
+                    answer = self.follow_plan(planner.plan(), &nav);
+                }
+                if self.mode == Mode::Executing
+                    && (self.accepted || self.abandoned)
+                    && answer.is_none()
+                {
+                    answer = self.final_ascent_helm(mission, &nav);
+                }
             }
             if self.mode == Mode::Planning {
                 if !self.searching && self.owed.is_some() {
-                    planner.begin(&nav.state, self.dfa_before, self.attempt);
-                    self.search_start = nav.state;
-                    self.search_dfa_before = self.dfa_before;
-                    self.attempt = self.attempt.saturating_add(1);
-                    self.searching = true;
+                    let env = mission.and_then(|m| m.env());
+                    let left = env.and_then(|e| endurance_left_s(e.params, nav.state.t_s));
+                    if left.is_some_and(|l| l <= 0.0) && !self.abandoned {
+                        self.abandon();
+                    }
+                    // Abandoned: root the DFA where the spec already holds, so the
+                    // search plans the way to recovery only, whatever time it takes.
+                    let (root, left) = match (self.abandoned, env) {
+                        (true, Some(e)) => (
+                            e.params
+                                .recovery_m
+                                .and(mission.and_then(|m| m.tables().dfa.absorbing_accepting()))
+                                .unwrap_or(self.dfa_before),
+                            None,
+                        ),
+                        _ => (self.dfa_before, left),
+                    };
+                    if self.abandoned && root == self.dfa_before {
+                        // No recovery point (or no state to root at): surface here.
+                        self.set_mode(Mode::Executing);
+                        answer = self.final_ascent_helm(mission, &nav);
+                    } else {
+                        planner.begin(&nav.state, root, self.attempt, left);
+                        self.search_start = nav.state;
+                        self.search_dfa_before = root;
+                        self.search_endurance_s = left;
+                        self.attempt = self.attempt.saturating_add(1);
+                        self.searching = true;
+                    }
                 }
                 if self.searching {
                     match planner.step(self.settings.plan_budget) {
@@ -876,10 +1039,15 @@ impl Firmware {
                                     planner.plan(),
                                     &self.search_start,
                                     self.search_dfa_before,
+                                    self.search_endurance_s,
                                 )
                             });
                             match verdict {
                                 Ok(()) => {
+                                    if let Some(t) = self.replan_from_t_s.take() {
+                                        self.replan_latency_max_s =
+                                            self.replan_latency_max_s.max(nav.state.t_s - t);
+                                    }
                                     self.failures = 0;
                                     self.plan_len = planner.plan().len();
                                     self.step_index = 0;
@@ -896,31 +1064,149 @@ impl Firmware {
                         }
                         PlanProgress::Failed => {
                             self.searching = false;
-                            self.search_failed(&nav);
+                            if planner.failed_on_endurance() && !self.abandoned {
+                                // No plan of the remaining tasks fits: go home instead.
+                                self.abandon();
+                            } else {
+                                self.search_failed(&nav);
+                            }
                         }
                     }
                 }
             }
         }
+        if self.owed.is_none() {
+            return;
+        }
+        if self.mode == Mode::Float
+            && self.accepted
+            && nav.state.depth_m <= SURFACE_DEPTH_M
+            && mission.is_some_and(|m| self.near_recovery(m, &nav))
+        {
+            self.set_mode(Mode::Done);
+        }
+        let behaviour = match self.mode {
+            Mode::Safe => self.safe_helm(mission, &nav),
+            // A re-plan mid-water keeps heading, depth and speed: never stop to think.
+            Mode::Planning if nav.state.depth_m > SURFACE_DEPTH_M => {
+                mission.and_then(|m| m.env()).map(|e| Helm {
+                    speed_mps: e.params.cruise_speed_mps,
+                    ..self.hold
+                })
+            }
+            _ => None,
+        };
         let Some(seq) = self.owed.take() else { return };
         if self.mode == Mode::Idle {
             self.latch_hold(false);
         }
         let (helm, mode) = match answer {
             Some(h) => (h, HelmMode::Mission),
-            None => (self.hold, HelmMode::Safe),
+            None => (behaviour.unwrap_or(self.hold), HelmMode::Safe),
         };
         let limits = mission.and_then(|m| m.helm_limits());
         let helm = limits.unwrap_or(HelmLimits::ANY).clamp(&helm, &self.hold);
         self.helm_seq += 1;
-        io.send_helm(&HelmMsg::new(
-            self.helm_seq,
-            seq,
-            nav.state.t_s,
-            &helm,
-            mode,
-        ));
+        io.send_helm(
+            &HelmMsg::new(self.helm_seq, seq, nav.state.t_s, &helm, mode)
+                .with_vehicle_mode(self.mode),
+        );
         self.publish_status(io, true);
+    }
+
+    /// Gives up the remaining tasks for the way to recovery and the surface.
+    fn abandon(&mut self) {
+        self.abandoned = true;
+        self.replan(StatusError::Endurance);
+    }
+
+    /// The endurance watch: when the time left would not cover the rest of the plan
+    /// (which ends at recovery when there is one) and the final ascent, abandon.
+    fn watch_endurance<M: MissionModel + ?Sized>(
+        &mut self,
+        mission: &M,
+        plan: &[PlanPoint],
+        nav: &Nav,
+    ) {
+        if self.accepted || self.abandoned || self.ascent.is_some() {
+            return;
+        }
+        let Some(env) = mission.env() else { return };
+        let Some(left_s) = endurance_left_s(env.params, nav.state.t_s) else {
+            return;
+        };
+        let (Some(here), Some(end)) = (plan.get(self.step_index), plan.last()) else {
+            return;
+        };
+        let rest_s = end.state.t_s - here.state.t_s;
+        let ascent_s = end.state.depth_m / env.params.max_depth_rate_mps.max(1.0e-3);
+        if rest_s + ascent_s > left_s {
+            self.abandon();
+        }
+    }
+
+    fn near_recovery<M: MissionModel + ?Sized>(&self, mission: &M, nav: &Nav) -> bool {
+        let Some(r) = mission.env().and_then(|e| e.params.recovery_m) else {
+            return true;
+        };
+        let (dx, dy) = (nav.state.x_m - r[0], nav.state.y_m - r[1]);
+        libm::sqrtf(dx * dx + dy * dy) <= mission.recovery_radius_m()
+    }
+
+    /// After the plan's end with the spec held: circle the recovery point (or where the
+    /// plan ended) up to the surface; `done` there. `None` once done (or floating).
+    fn final_ascent_helm<M: MissionModel>(
+        &mut self,
+        mission: Option<&M>,
+        nav: &Nav,
+    ) -> Option<Helm> {
+        let Some(m) = mission else {
+            self.set_mode(Mode::Done);
+            return None;
+        };
+        if nav.state.depth_m <= SURFACE_DEPTH_M && self.near_recovery(m, nav) {
+            self.set_mode(Mode::Done);
+            return None;
+        }
+        let Some(env) = m.env() else {
+            self.set_mode(Mode::Done);
+            return None;
+        };
+        if self.ascent.is_none() {
+            let center = env
+                .params
+                .recovery_m
+                .unwrap_or([nav.state.x_m, nav.state.y_m]);
+            self.ascent = ascent::final_ascent(&env, env.params, &nav.state, center);
+            if self.ascent.is_none() {
+                self.set_mode(Mode::Float);
+                return None;
+            }
+            self.dirty = true;
+        }
+        self.ascent.map(|a| a.helm(&nav.state))
+    }
+
+    /// The safe behaviour: up to the surface with forward speed on a course clear of
+    /// obstacles, then stopped there; `float` when no such course exists. Without a
+    /// world (spec-only tables) the latched hold.
+    fn safe_helm<M: MissionModel>(&mut self, mission: Option<&M>, nav: &Nav) -> Option<Helm> {
+        if nav.state.depth_m <= SURFACE_DEPTH_M {
+            return Some(Helm {
+                heading_rad: nav.state.heading_rad,
+                speed_mps: 0.0,
+                depth_m: 0.0,
+            });
+        }
+        let env = mission.and_then(|m| m.env())?;
+        if self.ascent.is_none() {
+            self.ascent = ascent::safe_ascent(&env, env.params, &nav.state);
+            if self.ascent.is_none() {
+                self.set_mode(Mode::Float);
+                return None;
+            }
+        }
+        self.ascent.map(|a| a.helm(&nav.state))
     }
 
     /// A search ended without a plan to follow.
@@ -958,6 +1244,8 @@ impl Firmware {
             restarts: self.restarts,
             cross_track_m: self.cross_track_m,
             nav_age_s: (wall - self.nav_wall_s).max(0.0) as f32,
+            mode_since_t_s: self.mode_since_t_s,
+            cycle_cpu_max_s: self.cycle_cpu_max_s,
         });
     }
 
@@ -1061,7 +1349,7 @@ mod tests {
     }
 
     impl MissionPlanner for StraightEast {
-        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32) {
+        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32, _: Option<f32>) {
             self.start = Some(*start);
         }
         fn step(&mut self, _: u32) -> PlanProgress {

@@ -47,6 +47,10 @@ pub struct RunArgs {
     /// Run the simulator in real time instead of lock-step.
     #[arg(long)]
     pub realtime: bool,
+    /// With --realtime: K times faster than real time; the vehicle computer owes each
+    /// navigation message its answer within dt / K of wall clock.
+    #[arg(long, default_value_t = 1.0, requires = "realtime")]
+    pub time_scale: f64,
     /// Give up after this many wall-clock seconds.
     #[arg(long, default_value_t = 600.0)]
     pub wall_limit: f64,
@@ -147,6 +151,8 @@ struct NavRow {
     depth: f64,
     heading: f64,
     speed: f64,
+    /// The vehicle computer's mode in the set-point applied from this row.
+    mode: Mode,
 }
 
 fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
@@ -159,6 +165,11 @@ fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
             .take(6)
             .filter_map(|s| s.parse().ok())
             .collect();
+        let mode = line
+            .split(',')
+            .nth(8)
+            .and_then(|n| Mode::ALL.into_iter().find(|m| m.name() == n))
+            .unwrap_or(Mode::Idle);
         if let [t, x, y, depth, heading, speed] = v[..] {
             rows.push(NavRow {
                 t,
@@ -167,6 +178,7 @@ fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
                 depth,
                 heading,
                 speed,
+                mode,
             });
         } else if !line.is_empty() {
             return Err(format!("{}:{}: expected 6 numbers", path.display(), i + 1));
@@ -183,8 +195,14 @@ struct Judged {
     distance_m: f64,
     min_altitude_m: f64,
     min_clearance_m: f64,
+    /// Below `min_control_speed` deeper than [`ZERO_SPEED_DEPTH_M`], outside abort and
+    /// float, after the vehicle first reached `min_control_speed` (the launch), s.
+    time_at_zero_speed_s: f64,
     csv: String,
 }
+
+/// Deeper than this, a vehicle below control speed is out of control, m.
+const ZERO_SPEED_DEPTH_M: f64 = 1.0;
 
 fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judged {
     let dfa = &tables.dfa;
@@ -195,9 +213,20 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
     let mut min_altitude_m = f64::INFINITY;
     let mut min_clearance_m = f64::INFINITY;
     let mut band_reached = false;
-    let mut csv = String::from("t,x,y,depth,heading,speed,label,dfa_state,altitude\n");
+    let mut csv = String::from("t,x,y,depth,heading,speed,label,dfa_state,altitude,mode\n");
     let mut prev: Option<NavRow> = None;
-    for r in rows {
+    let min_control = f64::from(tables.vehicle.min_control_speed_mps);
+    let mut under_way = false;
+    let mut time_at_zero_speed_s = 0.0;
+    for (i, r) in rows.iter().enumerate() {
+        under_way |= r.speed >= min_control;
+        if under_way
+            && r.speed < min_control
+            && r.depth > ZERO_SPEED_DEPTH_M
+            && !matches!(r.mode, Mode::Aborted | Mode::Float)
+        {
+            time_at_zero_speed_s += rows.get(i + 1).map_or(0.0, |n| n.t - r.t);
+        }
         let (x, y, d) = (r.x as f32, r.y as f32, r.depth as f32);
         let label = w.label(x, y, d);
         // A letter outside the alphabet cannot happen for a label of this world; keep
@@ -224,7 +253,7 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
             .map(|i| names[i].as_str())
             .collect();
         csv.push_str(&format!(
-            "{:.2},{:.3},{:.3},{:.3},{:.2},{:.3},{},{},{:.2}\n",
+            "{:.2},{:.3},{:.3},{:.3},{:.2},{:.3},{},{},{:.2},{}\n",
             r.t,
             r.x,
             r.y,
@@ -233,7 +262,8 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
             r.speed,
             label_names.join(";"),
             z,
-            altitude
+            altitude,
+            r.mode.name()
         ));
     }
     Judged {
@@ -242,8 +272,21 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
         distance_m,
         min_altitude_m,
         min_clearance_m,
+        time_at_zero_speed_s,
         csv,
     }
+}
+
+/// The firmware's `cycle-stats.txt` (`key value` lines); empty when it wrote none.
+fn read_cycle_stats(path: &Path) -> std::collections::BTreeMap<String, f64> {
+    std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| {
+            let (k, v) = l.split_once(' ')?;
+            Some((k.to_string(), v.trim().parse().ok()?))
+        })
+        .collect()
 }
 
 fn mode_name(m: Mode) -> &'static str {
@@ -254,6 +297,7 @@ fn mode_name(m: Mode) -> &'static str {
         Mode::Safe => "safe",
         Mode::Done => "done",
         Mode::Aborted => "aborted",
+        Mode::Float => "float",
     }
 }
 
@@ -329,6 +373,19 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             .as_bytes(),
     )?;
     let planned_s = host_plan.cost.duration_s;
+    // The vehicle plans from the same tables and seed: a mission the host cannot plan
+    // would only be flown into its safe behaviour. Refuse before anything starts.
+    if host_plan.status != auvplan_core::planner::PlannerStatus::Solved || host_plan.timed_out {
+        return Err(PlanError {
+            exit_code: 1,
+            message: format!(
+                "host plan failed: {} (after {:.2} s); nothing was started. See {}",
+                crate::plan::status_text(&host_plan),
+                planning_time_s,
+                a.out.join("plan.json").display()
+            ),
+        });
+    }
     eprintln!(
         "host plan: {} ({:.0} s, {:.0} m) in {:.2} s",
         crate::plan::status_text(&host_plan),
@@ -347,18 +404,18 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let state_dir = a.out.join("vehicle-state");
     let _ = std::fs::remove_dir_all(&state_dir);
     std::fs::create_dir_all(&state_dir).map_err(|e| err2(e.to_string()))?;
-    let mut firmware = ChildGuard::spawn(
-        "firmware",
-        &fw_exe,
-        &[
-            "--vehicle".into(),
-            vehicle.clone(),
-            "--state-dir".into(),
-            state_dir.display().to_string(),
-        ],
-        &a.out.join("firmware.log"),
-    )
-    .map_err(err2)?;
+    let mut fw_args = vec![
+        "--vehicle".into(),
+        vehicle.clone(),
+        "--state-dir".into(),
+        state_dir.display().to_string(),
+    ];
+    if a.realtime {
+        fw_args.extend(["--time-scale".into(), a.time_scale.to_string()]);
+    }
+    let mut firmware =
+        ChildGuard::spawn("firmware", &fw_exe, &fw_args, &a.out.join("firmware.log"))
+            .map_err(err2)?;
     let watch = StatusWatch::new(&link).map_err(|e| err2(e.to_string()))?;
 
     // The firmware needs a moment to open its services: retry the upload until then.
@@ -405,6 +462,9 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "--trace".into(),
         sim_trace.display().to_string(),
     ];
+    if a.realtime {
+        sim_args.extend(["--time-scale".into(), a.time_scale.to_string()]);
+    }
     if let Some(e) = mission.vehicle.as_ref().and_then(|v| v.endurance) {
         sim_args.extend(["--duration".into(), e.to_string()]);
     }
@@ -423,6 +483,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let total = bar.length().unwrap_or(1);
     let wall = Instant::now();
     let mut last: Option<Status> = None;
+    // Vehicle time at which the firmware entered `done`: where the mission ends.
+    let mut done_at_s: Option<f64> = None;
     let outcome = loop {
         if interrupted.load(Ordering::SeqCst) {
             break "interrupted";
@@ -440,6 +502,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             ));
             last = Some(s);
             if s.mode == Mode::Done {
+                done_at_s = Some(f64::from(s.mode_since_t_s));
+                // The endurance watch gave up the tasks and brought the vehicle home.
+                if s.last_error == auvplan_core::link::StatusError::Endurance {
+                    break "done: tasks abandoned on endurance";
+                }
                 break "done";
             }
             if s.mode == Mode::Aborted {
@@ -463,6 +530,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         std::thread::sleep(Duration::from_millis(20));
     };
     bar.finish_and_clear();
+    if a.realtime && done_at_s.is_some() {
+        // The simulator records a step one tick after it: let it write the last ones.
+        let dt = f64::from(tables.vehicle.dt_s) / a.time_scale;
+        std::thread::sleep(Duration::from_secs_f64((3.0 * dt).clamp(0.05, 5.0)));
+    }
     let wall_s = wall.elapsed().as_secs_f64();
     // A child that ended by itself before the mission did is the run's error, in its
     // own words (a missing trace would only be the symptom).
@@ -489,19 +561,49 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         eprintln!("warning: {}", e.message);
     }
 
-    let rows = read_sim_trace(&sim_trace).map_err(err2)?;
+    let cycles = read_cycle_stats(&state_dir.join("cycle-stats.txt"));
+    let mut rows = read_sim_trace(&sim_trace).map_err(err2)?;
+    // The simulator ran on while `run` noticed `done`: that hold is not the mission.
+    if let Some(t) = done_at_s {
+        rows.retain(|r| r.t <= t + 1.0e-3);
+    }
     let j = judge(&tables, &names, &rows);
     write("trace.csv", j.csv.as_bytes())?;
     let duration_s = rows.last().map_or(0.0, |r| r.t) - rows.first().map_or(0.0, |r| r.t);
     let replans = last.map_or(0, |s| s.replans);
+    let end = rows.last();
+    let recovery = tables.vehicle.recovery_m;
+    let final_state = end.map(|r| {
+        json!({
+            "x": r.x,
+            "y": r.y,
+            "depth": r.depth,
+            "mode": r.mode.name(),
+            "distance_to_recovery_m": recovery
+                .map(|[x, y]| ((r.x - f64::from(x)).powi(2) + (r.y - f64::from(y)).powi(2)).sqrt()),
+        })
+    });
     let summary = json!({
         "mission": mission.name,
         "satisfied": j.satisfied,
         "outcome": outcome,
         "duration_s": duration_s,
         "accepted_at_s": j.accepted_at_s,
+        "done_at_s": done_at_s.map(|t| t - rows.first().map_or(0.0, |r| r.t)),
         "distance_m": j.distance_m,
         "replans": replans,
+        "vehicle_last_error": last.map(|s| s.last_error.name()),
+        "time_at_zero_speed_s": j.time_at_zero_speed_s,
+        "time_scale": if a.realtime { json!(a.time_scale) } else { json!(null) },
+        "answers": cycles.get("answers"),
+        "cycle_cpu_max_s": cycles.get("cycle_cpu_max_s"),
+        "cycle_wall_max_s": cycles.get("cycle_wall_max_s"),
+        "cycle_wall_p99_s": cycles.get("cycle_wall_p99_s"),
+        "deadline_s": if a.realtime { json!(cycles.get("deadline_s")) } else { json!(null) },
+        "deadline_misses": if a.realtime { json!(cycles.get("deadline_misses")) } else { json!(null) },
+        "deadline_misses_cpu": if a.realtime { json!(cycles.get("deadline_misses_cpu")) } else { json!(null) },
+        "replan_latency_max_s": cycles.get("replan_latency_max_s"),
+        "final": final_state,
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },
         "min_clearance_m": if j.min_clearance_m.is_finite() { json!(j.min_clearance_m) } else { json!(null) },
         "planned": { "duration_s": host_plan.cost.duration_s, "length_m": host_plan.cost.length_m },
@@ -545,6 +647,24 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         j.distance_m, host_plan.cost.length_m
     );
     let _ = writeln!(out, "replans      {replans}");
+    if let Some(r) = end {
+        let _ = writeln!(
+            out,
+            "final        ({:.0}, {:.0}) m at {:.1} m depth{}",
+            r.x,
+            r.y,
+            r.depth,
+            recovery.map_or(String::new(), |[x, y]| format!(
+                ", {:.1} m from recovery",
+                ((r.x - f64::from(x)).powi(2) + (r.y - f64::from(y)).powi(2)).sqrt()
+            ))
+        );
+    }
+    let _ = writeln!(
+        out,
+        "zero speed   {:.0} s below {:.1} m/s under water",
+        j.time_at_zero_speed_s, tables.vehicle.min_control_speed_mps
+    );
     let _ = writeln!(
         out,
         "min altitude {:.1} m (band {:.1}..{:.1} m)",

@@ -46,6 +46,22 @@ fn run_drives_the_starter_mission_to_a_satisfied_end() {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(summary["satisfied"], true);
+    // The mission ends when the vehicle enters `done`, not when `run` noticed it.
+    let (dur, done_at) = (
+        summary["duration_s"].as_f64().unwrap(),
+        summary["done_at_s"].as_f64().unwrap(),
+    );
+    assert!((dur - done_at).abs() < 1.0e-6, "{summary}");
+    // Done at the surface, never stopped under water on the way.
+    assert!(
+        summary["final"]["depth"].as_f64().unwrap() <= 0.5,
+        "{summary}"
+    );
+    assert_eq!(
+        summary["time_at_zero_speed_s"].as_f64(),
+        Some(0.0),
+        "{summary}"
+    );
 
     // Independent judgement of trace.csv.
     let m = auvplan::mission::load_mission(std::path::Path::new(STARTER)).unwrap();
@@ -134,4 +150,112 @@ fn a_child_that_fails_is_reported_in_its_own_words() {
         "{stderr}"
     );
     assert!(!stderr.contains("No such file"), "{stderr}");
+}
+
+/// A mission the host cannot plan (the starter with too little endurance) is refused:
+/// exit 1 with the planner's reason, and no vehicle process is started.
+#[test]
+fn run_refuses_to_fly_without_a_host_plan() {
+    let out = scratch("run-noplan");
+    let text = std::fs::read_to_string(STARTER).unwrap().replacen(
+        "[vehicle]\n",
+        "[vehicle]\nendurance = 500.0\n",
+        1,
+    );
+    assert!(text.contains("endurance = 500.0"));
+    let mission = out.join("short.toml");
+    std::fs::write(&mission, text).unwrap();
+    let st = Command::new(bin_dir().join("auvplan"))
+        .arg("run")
+        .arg(&mission)
+        .args(["--vehicle", &vehicle("noplan"), "--out"])
+        .arg(out.join("o"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("host plan failed") && err.contains("endurance"),
+        "{err}"
+    );
+    assert!(
+        !out.join("o/firmware.log").exists(),
+        "the firmware was started"
+    );
+    assert!(!out.join("o/sim.log").exists(), "the simulator was started");
+}
+
+/// The real-data mission has a recovery point: after the spec holds, the vehicle flies
+/// there and circles up to the surface, and is done only there.
+#[test]
+fn run_ends_at_the_surface_at_the_recovery_point() {
+    let mission = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/real-data/realistic.toml"
+    );
+    let out = scratch("run-realistic");
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args(["run", mission, "--vehicle", &vehicle("real"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let f = &summary["final"];
+    assert_eq!(f["mode"], "done", "{summary}");
+    assert!(f["depth"].as_f64().unwrap() <= 0.5, "{summary}");
+    assert!(
+        f["distance_to_recovery_m"].as_f64().unwrap() <= 20.0,
+        "{summary}"
+    );
+    assert_eq!(
+        summary["time_at_zero_speed_s"].as_f64(),
+        Some(0.0),
+        "{summary}"
+    );
+    let (dur, accepted) = (
+        summary["duration_s"].as_f64().unwrap(),
+        summary["accepted_at_s"].as_f64().unwrap(),
+    );
+    assert!(dur > accepted, "the way to recovery counts: {summary}");
+}
+
+/// `--realtime --time-scale 50`: one dt per dt / 50 of wall clock; the vehicle computer
+/// times every answering cycle (wall and thread CPU) against that deadline.
+#[test]
+fn run_in_scaled_real_time_reports_cycle_times() {
+    let out = scratch("run-rt50");
+    let t0 = std::time::Instant::now();
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args(["run", STARTER, "--realtime", "--time-scale", "50"])
+        .args(["--vehicle", &vehicle("rt50"), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(st.status.success(), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let f = |k: &str| {
+        summary[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{k} in {summary}"))
+    };
+    // About 680 s of mission at 50x: 14 s of wall clock, not the lock-step's 0.2 s.
+    let dur = f("duration_s");
+    assert!(wall > 0.8 * dur / 50.0, "{wall} s wall for {dur} s");
+    assert_eq!(f("deadline_s"), 0.02);
+    assert!(f("answers") > 0.9 * dur, "{summary}");
+    let (cpu, wall_max, p99) = (
+        f("cycle_cpu_max_s"),
+        f("cycle_wall_max_s"),
+        f("cycle_wall_p99_s"),
+    );
+    assert!(cpu > 0.0 && p99 > 0.0 && p99 <= wall_max, "{summary}");
+    assert!(f("deadline_misses") <= f("answers"));
+    assert!(f("deadline_misses_cpu") <= f("deadline_misses") + f("answers"));
+    assert_eq!(f("time_at_zero_speed_s"), 0.0);
 }

@@ -12,8 +12,13 @@
 //!   answers a newer navigation message than the one before, and is a mission
 //!   set-point only while executing;
 //! - every true vehicle state is valid in the world (bounds, altitude band after the
-//!   launch dive, obstacles);
-//! - when the firmware reports done, the spec holds on the true flown trace.
+//!   launch dive, obstacles), and while the firmware flies an ascent (final, safe,
+//!   float, abort) every true step keeps the ascent rule instead (never deeper, bounds,
+//!   seafloor and obstacle clearance; the band's ceiling exempt);
+//! - once under way, the vehicle is never below `min_control_speed` deeper than 1 m
+//!   outside an abort or a float;
+//! - when the firmware reports done, the spec holds on the true flown trace (unless
+//!   the endurance watch abandoned the tasks, which it reports).
 
 use std::collections::VecDeque;
 use std::sync::OnceLock;
@@ -42,11 +47,29 @@ const WALL_PER_CYCLE_S: f64 = 0.01;
 const MAX_STEPS: u64 = 6000;
 
 fn build(spec: Option<&str>) -> Vec<u8> {
-    let mut m: MissionFile = toml::from_str(STARTER).unwrap();
+    build_text(STARTER, spec)
+}
+
+fn build_text(text: &str, spec: Option<&str>) -> Vec<u8> {
+    let mut m: MissionFile = toml::from_str(text).unwrap();
     if let Some(s) = spec {
         m.spec = s.to_string();
     }
     auvplan::plan::build_tables(&m, None).unwrap().bytes
+}
+
+/// The starter with a recovery point and an endurance that its plan (922 s) fits in
+/// with 38 s to spare, and no more.
+fn tight_endurance() -> &'static [u8] {
+    static T: OnceLock<Vec<u8>> = OnceLock::new();
+    T.get_or_init(|| {
+        let text = STARTER.replacen(
+            "[vehicle]\n",
+            "[vehicle]\nrecovery = { x = 100.0, y = 100.0 }\nendurance = 960.0\n",
+            1,
+        );
+        build_text(&text, None)
+    })
 }
 
 fn starter() -> &'static [u8] {
@@ -169,9 +192,19 @@ struct Planner<'m, 't> {
 }
 
 impl MissionPlanner for Planner<'_, '_> {
-    fn begin(&mut self, start: &VehicleState, dfa_before: StateId, attempt: u32) {
+    fn begin(
+        &mut self,
+        start: &VehicleState,
+        dfa_before: StateId,
+        attempt: u32,
+        endurance_left_s: Option<f32>,
+    ) {
         self.start_t_s = start.t_s;
-        self.inner.begin(start, dfa_before, attempt);
+        self.inner
+            .begin(start, dfa_before, attempt, endurance_left_s);
+    }
+    fn failed_on_endurance(&self) -> bool {
+        self.inner.failed_on_endurance()
     }
     fn step(&mut self, budget: u32) -> PlanProgress {
         self.searches += 1;
@@ -260,6 +293,8 @@ struct Outcome {
     missions: Vec<u32>,
     /// (step, mode) whenever the mode changed.
     modes: Vec<(u64, Mode)>,
+    /// The true state at every step, with the firmware's mode after that step's cycle.
+    track: Vec<(Mode, VehicleState)>,
     steps: u64,
 }
 
@@ -271,6 +306,8 @@ struct Case {
     seed: u64,
     /// Stop once the mission is done (and has been done for this many steps).
     stop_after_done: Option<u64>,
+    /// The mission flown (the starter when `None`).
+    tables: Option<&'static [u8]>,
 }
 
 impl Default for Case {
@@ -282,12 +319,13 @@ impl Default for Case {
             cap: QUEUE,
             seed: 7,
             stop_after_done: Some(5),
+            tables: None,
         }
     }
 }
 
 fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
-    let tables = starter();
+    let tables = case.tables.unwrap_or_else(starter);
     let mut bufs = Buffers::new(tables.len().max(reef_only().len()) + 1024);
     let mut mem = PlannerMemory::new();
     let mut fw = Firmware::new(case.settings, None);
@@ -316,6 +354,8 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
     let mut helm: Option<Helm> = None;
     let mut last_answer = 0u64;
     let mut band = false;
+    let mut ascending = false;
+    let mut under_way = false;
     let mut step = 0u64;
     'missions: loop {
         {
@@ -350,6 +390,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                 oracle.last = Some((last_answer, io.wall));
             }
             let mut true_z: Option<StateId> = None;
+            let mut prev_s: Option<VehicleState> = None;
             let mut best_distance = u16::MAX;
             let mut s = *state.get_or_insert(params.start);
             let mut h = *helm.get_or_insert(Helm {
@@ -367,8 +408,29 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     break 'missions;
                 }
                 // True trace: validity and the DFA.
-                band = band || env.in_band(&s);
-                assert!(env.valid(&s, band), "step {step}: invalid true state {s:?}");
+                match prev_s {
+                    Some(p) if ascending => {
+                        assert!(
+                            env.ascent_valid(&p, &s),
+                            "step {step}: invalid ascent step {p:?} -> {s:?}"
+                        );
+                        // A plan from up there starts with the launch-dive rule.
+                        band = false;
+                    }
+                    _ => {
+                        band = band || env.in_band(&s);
+                        assert!(env.valid(&s, band), "step {step}: invalid true state {s:?}");
+                    }
+                }
+                under_way |= s.speed_mps >= params.min_control_speed_mps;
+                assert!(
+                    !under_way
+                        || s.speed_mps >= params.min_control_speed_mps
+                        || s.depth_m <= 1.0
+                        || matches!(fw.mode(), Mode::Aborted | Mode::Float),
+                    "step {step}: below control speed under water in {:?}: {s:?}",
+                    fw.mode()
+                );
                 let tz = true_z.unwrap_or(dfa.initial());
                 true_z = Some(dfa.step(tz, world.label(s.x_m, s.y_m, s.depth_m)).unwrap());
 
@@ -384,6 +446,8 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     held: &mut held,
                 };
                 hook(&mut link);
+                // The step to the next state starts here (after any teleport).
+                prev_s = Some(s);
                 io.read.clear();
                 io.helms.clear();
                 let c = cycle(
@@ -438,13 +502,16 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     out.helms += 1;
                     h = g;
                 }
+                ascending = fw.ascending();
+                out.track.push((fw.mode(), s));
                 if out.modes.last().map(|m| m.1) != Some(fw.mode()) {
                     out.modes.push((step, fw.mode()));
                 }
                 if fw.mode() == Mode::Done && out.done_at.is_none() {
                     out.done_at = Some(step);
                     assert!(
-                        true_z.is_some_and(|z| dfa.is_accepting(z)),
+                        true_z.is_some_and(|z| dfa.is_accepting(z))
+                            || fw.last_error() == StatusError::Endurance,
                         "done, but the true trace does not satisfy the spec"
                     );
                 }
@@ -487,6 +554,12 @@ fn baseline_completes() {
     let o = fly(Case::default(), send_now);
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.true_accepting);
+    // Done only at the surface, after circling up from the last area.
+    let (d, s) = o.track[o.done_at.unwrap() as usize];
+    assert_eq!(d, Mode::Done);
+    assert!(s.depth_m <= 0.5, "done at {s:?}");
+    let deepest = o.track.iter().map(|t| t.1.depth_m).fold(0.0, f32::max);
+    assert!(deepest > 80.0, "the mission ran deep: {deepest}");
     assert_eq!(o.navs_ignored, 0);
     assert_eq!(o.plans_rejected.0, 0);
     assert_eq!(o.max_reads, 1);
@@ -790,6 +863,20 @@ fn a_failed_replan_holds_safe_then_recovers() {
         .map(|m| m.0)
         .expect("went safe");
     assert!((300..400).contains(&safe_at), "{:?}", o.modes);
+    // Safe ascends with forward speed, and stops only at the surface.
+    let safe: Vec<VehicleState> = o
+        .track
+        .iter()
+        .filter(|t| t.0 == Mode::Safe)
+        .map(|t| t.1)
+        .collect();
+    let (first, last) = (safe[0], safe[safe.len() - 1]);
+    assert!(first.depth_m > 50.0, "{first:?}");
+    assert!(last.depth_m <= 1.0, "safe ended at {last:?}");
+    assert!(
+        safe.iter().all(|s| s.depth_m <= 1.0 || s.speed_mps >= 0.5),
+        "{safe:?}"
+    );
     assert!(
         o.modes
             .iter()
@@ -799,4 +886,31 @@ fn a_failed_replan_holds_safe_then_recovers() {
     );
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.true_accepting);
+}
+
+/// Pushed back 150 s at t = 400 s with an endurance the plan barely fits in: the watch
+/// sees the rest of the plan no longer fits, abandons the remaining tasks, flies to the
+/// recovery point, circles up and is done there, reporting the endurance.
+#[test]
+fn the_endurance_watch_abandons_and_goes_to_recovery() {
+    let mut track = Vec::new();
+    let o = fly(
+        Case {
+            tables: Some(tight_endurance()),
+            ..Case::default()
+        },
+        |l| {
+            teleport(l, &mut track, 400);
+            l.send_now();
+        },
+    );
+    assert_eq!(o.mode, Some(Mode::Done), "{:?}", o.modes);
+    assert_eq!(o.last_error, Some(StatusError::Endurance));
+    assert!(!o.true_accepting, "the remaining tasks were abandoned");
+    let (_, end) = o.track[o.done_at.unwrap() as usize];
+    assert!(end.depth_m <= 0.5, "{end:?}");
+    let from_recovery = (end.x_m - 100.0).hypot(end.y_m - 100.0);
+    assert!(from_recovery <= 20.0, "{end:?}");
+    // The way home was not bound by the endurance, but the watch acted in time.
+    assert!(end.t_s < 960.0 + 300.0, "{end:?}");
 }

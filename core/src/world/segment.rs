@@ -106,7 +106,8 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
             cs += c * s;
         }
         let t = if ss > 0.0 {
-            (-cs / ss).clamp(t0, t1)
+            // Not `clamp`: it panics on reversed or NaN bounds, which no caller proves.
+            (-cs / ss).max(t0).min(t1)
         } else {
             t0
         };

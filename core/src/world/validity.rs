@@ -22,6 +22,8 @@ pub enum Violation {
     AltitudeHigh { altitude_m: f32 },
     /// Closer to an obstacle than `clearance_m + nav_uncertainty_m`.
     Obstacle { clearance_m: f32 },
+    /// An ascent step that goes deeper.
+    Deepens,
 }
 
 impl core::fmt::Display for Violation {
@@ -40,6 +42,7 @@ impl core::fmt::Display for Violation {
             Violation::Obstacle { clearance_m } => {
                 write!(f, "obstacle clearance {clearance_m} m is below the margin")
             }
+            Violation::Deepens => f.write_str("an ascent step goes deeper"),
         }
     }
 }
@@ -275,6 +278,23 @@ impl<'a> World<'a> {
             }
         }
         Ok(())
+    }
+
+    /// Checks an ascent step a -> b exactly: it never deepens, `b` is inside the
+    /// workspace, the band's floor (the seafloor clearance) holds over every seafloor
+    /// cell crossed and the obstacle margin by exact segment distances; the band's
+    /// ceiling does not bind, as in the launch dive. The same leg test as
+    /// [`World::check_leg`].
+    pub fn check_ascent_segment(
+        &self,
+        params: &VehicleParams,
+        a: &VehicleState,
+        b: &VehicleState,
+    ) -> Result<(), Violation> {
+        if !(b.depth_m <= a.depth_m) {
+            return Err(Violation::Deepens);
+        }
+        self.check_leg(params, a, b)
     }
 }
 
