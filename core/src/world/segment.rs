@@ -83,7 +83,7 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
     }
     push(1.0);
     let knots = knots.get_mut(..n).unwrap_or(&mut []);
-    knots.sort_unstable_by(f32::total_cmp);
+    sort_small(knots);
     let mut best = f32::INFINITY;
     for w in knots.windows(2) {
         let (t0, t1) = (
@@ -106,7 +106,8 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
             cs += c * s;
         }
         let t = if ss > 0.0 {
-            (-cs / ss).clamp(t0, t1)
+            // max/min, not clamp: no panic path for the link-time proof.
+            (-cs / ss).max(t0).min(t1)
         } else {
             t0
         };
@@ -116,6 +117,21 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
             .min(box_distance2(min, max, along(a, d, t1)));
     }
     libm::sqrtf(best)
+}
+
+/// Insertion sort of a few values (NaN last), written with slice patterns so that no
+/// bounds check or comparator panic is left for the link-time panic proof.
+fn sort_small(v: &mut [f32]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 {
+            match v.get_mut(j - 1..=j) {
+                Some([a, b]) if a.total_cmp(b).is_gt() => core::mem::swap(a, b),
+                _ => break,
+            }
+            j -= 1;
+        }
+    }
 }
 
 /// Smallest signed distance from the segment `a -> b` to the obstacle's surface
@@ -129,7 +145,7 @@ pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f3
             let ac = [center_m[0] - a[0], center_m[1] - a[1], center_m[2] - a[2]];
             let dd = dot(d, d);
             let t = if dd > 0.0 {
-                (dot(ac, d) / dd).clamp(0.0, 1.0)
+                (dot(ac, d) / dd).max(0.0).min(1.0)
             } else {
                 0.0
             };

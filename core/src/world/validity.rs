@@ -294,7 +294,8 @@ struct Lines {
 impl Lines {
     fn new(o: f32, v: f32, origin: f32, step: f32, n: u16) -> Lines {
         let last = i32::from(n.max(1)) - 1;
-        let f = ((o - origin) / step).clamp(-2.0, last as f32 + 2.0);
+        // max/min, not clamp: no panic path for the link-time proof.
+        let f = ((o - origin) / step).max(-2.0).min(last as f32 + 2.0);
         let (k, end, dir) = if v > 0.0 {
             ((libm::floorf(f) as i32 + 1).max(0), last, 1)
         } else if v < 0.0 {
