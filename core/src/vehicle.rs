@@ -68,6 +68,11 @@ pub struct VehicleParams {
     /// area holds at a step only when the step's both ends are that far inside its
     /// footprint (so, the footprint being convex, the whole step), never at the start.
     pub visit_areas: u64,
+    /// The keep-out areas (bit `i` = area `i`): entering one leaves the spec no way
+    /// to hold. A step counts as entering one when it passes closer than the
+    /// obstacle margin (`clearance_m + nav_uncertainty_m`) to its box, as for an
+    /// obstacle.
+    pub avoid_areas: u64,
     /// Longest mission the battery allows; `None` for no limit.
     pub endurance_s: Option<f32>,
     /// Where the plan ends after the spec holds.

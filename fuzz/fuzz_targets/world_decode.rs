@@ -24,6 +24,7 @@ const FALLBACK: VehicleParams = VehicleParams {
     clearance_m: 5.0,
     nav_uncertainty_m: 0.0,
     visit_areas: 0,
+    avoid_areas: 0,
     endurance_s: None,
     recovery_m: None,
     start: VehicleState {

@@ -111,6 +111,7 @@ pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanE
     params.visit_areas = crate::ltl::positive_only_areas(&formula, &names).map_err(ltl_err)?;
     let dfa = crate::ltl::compile_over(&formula, &names, &letters, &Default::default())
         .map_err(ltl_err)?;
+    params.avoid_areas = crate::ltl::keep_out_areas(&dfa, names.len());
     let dense = dfa.dense_parts().map_err(ltl_err)?;
     let dfa_section = dense.emit_section();
 

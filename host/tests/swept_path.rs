@@ -291,3 +291,50 @@ fn exports_refuse_a_route_that_failed_its_check() {
         e.message
     );
 }
+
+/// The keep-out corridor (`G !cable`, until-guards on `b` and `c`) solves on seeds
+/// 1-5 within 3x the iterations of its twin with the corridor as an obstacle, and
+/// its swept path keeps the clearance from the corridor as from an obstacle.
+#[test]
+fn keep_out_corridor_plans_as_its_obstacle_twin() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/keepout-corridor.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let m: Mission = toml::from_str(&text).unwrap();
+    let cable = m.areas["cable"].clone();
+    let twin_text = text.replace(" & G !cable\"", "\"").replace(
+        "[vehicle]",
+        "[[world.obstacles]]\nmin = [600.0, 0.0, 0.0]\nmax = [700.0, 1500.0, 100.0]\n[vehicle]",
+    );
+    let mut twin: Mission = toml::from_str(&twin_text).unwrap();
+    twin.areas.shift_remove("cable");
+    assert_eq!(twin.spec, "(!b & !c) U (a & (!c U (b & F c)))");
+    let clearance = m.vehicle.as_ref().unwrap().clearance;
+    let keep_out = [Shape::Box {
+        lo: cable.min,
+        hi: cable.max,
+    }];
+    let (mut ours, mut theirs) = (0u64, 0u64);
+    for seed in 1..=5 {
+        for (mission, sum) in [(&m, &mut ours), (&twin, &mut theirs)] {
+            let t = build_tables(mission, Some(seed)).unwrap();
+            let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
+            assert_eq!(
+                run.status,
+                PlannerStatus::Solved,
+                "{} seed {seed}",
+                mission.name
+            );
+            *sum += u64::from(run.stats.iterations);
+            let got = swept_clearance(&run.steps, &keep_out);
+            assert!(
+                got >= clearance - 1e-3,
+                "seed {seed}: {got} m from the corridor"
+            );
+        }
+    }
+    assert!(
+        ours <= 3 * theirs,
+        "{ours} iterations against the twin's {theirs}"
+    );
+}

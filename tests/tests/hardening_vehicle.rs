@@ -22,6 +22,7 @@ fn valid() -> VehicleParams {
         clearance_m: 5.0,
         nav_uncertainty_m: 0.0,
         visit_areas: 0,
+        avoid_areas: 0,
         endurance_s: None,
         recovery_m: None,
         start: VehicleState {

@@ -860,6 +860,7 @@ pub(crate) mod tests {
             clearance_m: 2.0,
             nav_uncertainty_m: 0.0,
             visit_areas: 0,
+            avoid_areas: 0,
             endurance_s: None,
             recovery_m: None,
             start: VehicleState {

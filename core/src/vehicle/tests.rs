@@ -17,6 +17,7 @@ fn params() -> VehicleParams {
         clearance_m: 5.0,
         nav_uncertainty_m: 0.0,
         visit_areas: 0,
+        avoid_areas: 0,
         endurance_s: Some(14400.0),
         recovery_m: Some([60.0, 60.0]),
         start: VehicleState {

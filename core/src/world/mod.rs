@@ -769,10 +769,11 @@ impl<'a> World<'a> {
     }
 
     /// The label of the step `prev -> next` (`prev = None` at the start) under the
-    /// navigation margin of `params` (see [`VehicleParams::visit_areas`]): an area in
-    /// `visit_areas` holds only when both ends are `nav_uncertainty_m` inside its
-    /// footprint, and never at the start; the other areas as [`World::label`] at
-    /// `next`. Without a margin this is `label(next)`.
+    /// margins of `params`: an area in `visit_areas` holds only when both ends are
+    /// `nav_uncertainty_m` inside its footprint, and never at the start (see
+    /// [`VehicleParams::visit_areas`]); an area in `avoid_areas` holds when the step
+    /// passes within the obstacle margin of its box; the others as [`World::label`]
+    /// at `next`. Without margins or such areas this is `label(next)`.
     #[inline]
     pub fn step_label(
         &self,
@@ -780,19 +781,54 @@ impl<'a> World<'a> {
         prev: Option<&VehicleState>,
         next: &VehicleState,
     ) -> u64 {
-        let raw = self.label(next.x_m, next.y_m, next.depth_m);
+        let mut label = self.label(next.x_m, next.y_m, next.depth_m);
         let (u, mask) = (params.nav_uncertainty_m, params.visit_areas);
-        if !(u > 0.0) || mask == 0 {
-            return raw;
+        if u > 0.0 && mask != 0 {
+            let sure = match prev {
+                Some(p) => {
+                    self.label_inset(next.x_m, next.y_m, next.depth_m, u, mask)
+                        & self.label_inset(p.x_m, p.y_m, p.depth_m, u, mask)
+                }
+                None => 0,
+            };
+            label = (label & !mask) | (sure & mask);
         }
-        let sure = match prev {
-            Some(p) => {
-                self.label_inset(next.x_m, next.y_m, next.depth_m, u, mask)
-                    & self.label_inset(p.x_m, p.y_m, p.depth_m, u, mask)
+        if params.avoid_areas != 0 {
+            label |= self.areas_near(
+                prev.unwrap_or(next),
+                next,
+                params.obstacle_margin_m(),
+                params.avoid_areas,
+            );
+        }
+        label
+    }
+
+    /// The areas of `mask` the segment `a -> b` passes closer than `margin_m` to (or
+    /// into), by the exact segment-box distance.
+    pub fn areas_near(&self, a: &VehicleState, b: &VehicleState, margin_m: f32, mask: u64) -> u64 {
+        let (pa, pb) = ([a.x_m, a.y_m, a.depth_m], [b.x_m, b.y_m, b.depth_m]);
+        let mut label = 0u64;
+        for (i, rec) in self.area_values.as_bytes().chunks_exact(24).enumerate() {
+            if i >= 64 || mask & (1u64 << i) == 0 {
+                continue;
             }
-            None => 0,
-        };
-        (raw & !mask) | (sure & mask)
+            let [x0, y0, d0, x1, y1, d1] = record6(rec);
+            let o = Obstacle::Box {
+                min_m: [x0, y0, d0],
+                max_m: [x1, y1, d1],
+            };
+            let near = if segment::far_apart(&o, pa, pb, margin_m) {
+                false
+            } else {
+                let d = segment::segment_box_distance_m([x0, y0, d0], [x1, y1, d1], pa, pb);
+                d < margin_m || (margin_m <= 0.0 && d <= 0.0)
+            };
+            if near {
+                label |= 1u64 << i;
+            }
+        }
+        label
     }
 
     /// The label at (x, y, depth): bit `i` set when area `i`'s closed box holds it.

@@ -105,6 +105,7 @@ fn params() -> VehicleParams {
         clearance_m: 2.0,
         nav_uncertainty_m: 0.0,
         visit_areas: 0,
+        avoid_areas: 0,
         endurance_s: None,
         recovery_m: None,
         start: VehicleState::default(),
@@ -617,4 +618,25 @@ fn step_label_takes_the_navigation_margin_for_visit_areas_only() {
         w.check_segment(&p, &at(77.5, 20.0, 10.0), &near, false),
         Err(Violation::Obstacle { .. })
     ));
+}
+
+#[test]
+fn keep_out_areas_hold_within_the_margin_of_a_step() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let mut p = params();
+    p.avoid_areas = 0b10;
+    // Area 1 is [5, 20] x [5, 20] x [0, 50]; clearance 2 m. A step passing 1 m south
+    // of its corner at (20, 5) holds it, though neither end is inside.
+    let (a, e) = (at(22.0, 3.0, 10.0), at(20.0, 4.0, 10.0));
+    assert_eq!(w.label(e.x_m, e.y_m, e.depth_m), 0);
+    assert_eq!(w.step_label(&p, Some(&a), &e), 0b10);
+    assert_eq!(
+        w.step_label(&p, Some(&at(30.0, 0.0, 10.0)), &at(25.0, 0.0, 10.0)),
+        0
+    );
+    // At the start, the point alone.
+    assert_eq!(w.step_label(&p, None, &e), 0b10);
+    p.avoid_areas = 0;
+    assert_eq!(w.step_label(&p, Some(&a), &e), 0);
 }

@@ -95,7 +95,8 @@ impl Free<'_> {
         (lo <= hi).then_some((lo, hi))
     }
 
-    /// Whether a vehicle in the middle of its band at (x, y) is valid.
+    /// Whether a vehicle in the middle of its band at (x, y) is valid, and clear of
+    /// the keep-out areas by the obstacle margin.
     pub fn point(&self, x: f32, y: f32) -> bool {
         let Some((lo, hi)) = self.band(x, y) else {
             return false;
@@ -106,7 +107,21 @@ impl Free<'_> {
             depth_m: 0.5 * (lo + hi),
             ..Default::default()
         };
+        let m = self.params.obstacle_margin_m();
         self.world.check_state(self.params, &s, true).is_ok()
+            && (self.params.avoid_areas == 0
+                || self.world.areas().enumerate().all(|(i, a)| {
+                    // A keep-out area is kept as an obstacle: at the margin, wherever
+                    // the band's depths meet its depth range.
+                    i >= 64
+                        || self.params.avoid_areas & (1u64 << i) == 0
+                        || x < a.min_m[0] - m
+                        || x > a.max_m[0] + m
+                        || y < a.min_m[1] - m
+                        || y > a.max_m[1] + m
+                        || hi < a.min_m[2] - m
+                        || lo > a.max_m[2] + m
+                }))
     }
 
     /// Whether every point of the segment (every `step_m`) is free.

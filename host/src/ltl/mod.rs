@@ -332,6 +332,33 @@ pub fn positive_only_areas(f: &Formula, names: &[&str]) -> Result<u64, LtlError>
     Ok(pos & !neg)
 }
 
+/// The keep-out areas of a compiled spec (bit `i` = area `i`): those whose entry
+/// leaves no way to satisfy it from any live state, on the automaton itself (not the
+/// formula's text): `G !p`, and an area guarded `!p` until something that itself
+/// needs `p` gone. The planner keeps them at the obstacle margin.
+pub fn keep_out_areas(dfa: &AlphabetDfa, num_areas: usize) -> u64 {
+    let mut mask = 0u64;
+    for i in 0..num_areas.min(64) {
+        let bit = 1u64 << i;
+        let with: Vec<u64> = dfa
+            .letters()
+            .iter()
+            .copied()
+            .filter(|l| l & bit != 0)
+            .collect();
+        let all_dead = (0..dfa.num_states() as u32)
+            .filter(|&z| !dfa.is_dead(z))
+            .all(|z| {
+                with.iter()
+                    .all(|&l| dfa.step(z, l).is_none_or(|n| dfa.is_dead(n)))
+            });
+        if !with.is_empty() && all_dead {
+            mask |= bit;
+        }
+    }
+    mask
+}
+
 #[cfg(test)]
 mod polarity_tests {
     use super::*;
@@ -345,5 +372,19 @@ mod polarity_tests {
         assert_eq!(m("a -> F b"), 0b0010);
         assert_eq!(m("a <-> F b"), 0);
         assert_eq!(m("!(!a U !b)"), 0b0011);
+    }
+
+    #[test]
+    fn keep_outs_are_read_off_the_automaton() {
+        let names = ["a", "b", "c", "cable"];
+        let letters: Vec<u64> = (0..16).collect();
+        let k = |s: &str| {
+            let d = compile_over(&parse(s).unwrap(), &names, &letters, &Limits::default());
+            keep_out_areas(&d.unwrap(), names.len())
+        };
+        assert_eq!(k("(!b & !c) U (a & (!c U (b & F c))) & G !cable"), 0b1000);
+        // A guard that lapses once `a` is reached is not a keep-out.
+        assert_eq!(k("!b U a & F b"), 0);
+        assert_eq!(k("F a & G !b & G !c"), 0b0110);
     }
 }

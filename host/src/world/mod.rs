@@ -459,6 +459,7 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
         nav_uncertainty_m: non_negative(&p("nav_uncertainty"), v.nav_uncertainty)?,
         // Set from the spec where the tables are built.
         visit_areas: 0,
+        avoid_areas: 0,
         endurance_s: v
             .endurance
             .map(|e| positive(&p("endurance"), e))
