@@ -145,7 +145,7 @@ pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f3
             let ac = [center_m[0] - a[0], center_m[1] - a[1], center_m[2] - a[2]];
             let dd = dot(d, d);
             let t = if dd > 0.0 {
-                (dot(ac, d) / dd).max(0.0).min(1.0)
+                (dot(ac, d) / dd).clamp(0.0, 1.0)
             } else {
                 0.0
             };
