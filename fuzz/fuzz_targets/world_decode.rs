@@ -103,6 +103,8 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             ..s
         };
         let _ = w.check_segment(p, &s, &e, false);
+        let _ = w.check_leg(p, &s, &e);
+        let _ = w.step_label(p, Some(&s), &e);
     }
     // Propagation from the validated start: the state stays finite and within limits.
     let mut s = p.start;
