@@ -24,6 +24,7 @@ const FALLBACK: VehicleParams = VehicleParams {
     clearance_m: 5.0,
     nav_uncertainty_m: 0.0,
     visit_areas: 0,
+    avoid_areas: 0,
     endurance_s: None,
     recovery_m: None,
     start: VehicleState {
@@ -104,6 +105,8 @@ fn exercise(w: &World<'_>, p: &VehicleParams, q: &mut Queries<'_>) {
             ..s
         };
         let _ = w.check_segment(p, &s, &e, false);
+        let _ = w.check_leg(p, &s, &e);
+        let _ = w.step_label(p, Some(&s), &e);
     }
     // Propagation from the validated start: the state stays finite and within limits.
     let mut s = p.start;
