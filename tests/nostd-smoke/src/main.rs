@@ -21,7 +21,7 @@ use auvplan_core::Section;
 use auvplan_core::planner::{
     AbstractionStorage, Class, GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, PlanStep,
     PlanStorage, Planner, PlannerStatus, PlannerStorage, Segment, VerifyErrorKind, Vertex,
-    WorldEnv, verify,
+    WorldEnv, ascent, verify,
 };
 use auvplan_core::tables::{Container, MissionTables, Tables};
 use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate};
@@ -345,8 +345,22 @@ fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
         .get(..plan.steps.len().saturating_sub(1))
         .unwrap_or(&[]);
     match verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, cut, r) {
-        Err(e) if e.kind == VerifyErrorKind::NotAccepting => 0,
-        _ => 8,
+        Err(e) if e.kind == VerifyErrorKind::NotAccepting => {}
+        _ => return 8,
+    }
+    // The firmware's final and safe ascents from the plan's end, checked by the ascent
+    // rule: in the panic proof too.
+    let end = plan.steps.last().map_or(m.vehicle.start, |s| s.state);
+    let up = ascent::final_ascent(&env, &m.vehicle, &end, [end.x_m, end.y_m]);
+    let safe = ascent::safe_ascent(&env, &m.vehicle, &end);
+    match (up, safe) {
+        (Some(a), Some(b))
+            if ascent::check_ascent(&env, &m.vehicle, &end, &a).is_ok()
+                && ascent::check_ascent(&env, &m.vehicle, &end, &b).is_ok() =>
+        {
+            0
+        }
+        _ => 9,
     }
 }
 
