@@ -5,9 +5,11 @@
 //! core planner starts from the DFA's initial state and the label at its start. So the
 //! planner gets the mission's DFA view re-rooted at the state before the current label
 //! (`Dfa::with_initial`: the same table, another initial state, no copy); state ids are
-//! unchanged, so the plan's DFA states are the ones the firmware tracks. A search runs to its end inside one call
-//! (bounded by the tables' `max_iterations`), since the planner borrows storage that
-//! lives in this struct.
+//! unchanged, so the plan's DFA states are the ones the firmware tracks. The
+//! abstraction and heuristic the first search builds are reused by every re-plan of the
+//! mission (`Planner::new_reusing`): they do not depend on the start. A search runs to
+//! its end inside one call (bounded by the tables' `max_iterations`), since the planner
+//! borrows storage that lives in this struct.
 
 use auvplan_core::capacity::{
     MAX_ABSTRACT_STATES, MAX_CLASSES, MAX_DFA_TRANSITIONS, MAX_PLAN_SEGMENTS, MAX_PLAN_STEPS,
@@ -113,6 +115,9 @@ pub struct VehiclePlanner<'m, 't> {
     start: Option<(VehicleState, StateId, u32, Option<f32>)>,
     /// The last search's final status.
     pub last_status: Option<PlannerStatus>,
+    /// A search of this mission built the abstraction into the storage: re-plans reuse
+    /// it (it does not depend on the start or the DFA's initial state).
+    abstraction_built: bool,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -128,6 +133,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             settings: full.planner,
             start: None,
             last_status: None,
+            abstraction_built: false,
         })
     }
 
@@ -183,7 +189,17 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             // The class guide only: lead-following tables report a capacity error.
             lead: &mut [],
         };
-        let mut p = Planner::new(&env, &rerooted, &self.dec, &params, &settings, storage)?;
+        let reuse = self.abstraction_built;
+        let mut p = Planner::new_reusing(
+            &env,
+            &rerooted,
+            &self.dec,
+            &params,
+            &settings,
+            storage,
+            reuse,
+        )?;
+        self.abstraction_built = true;
         let status = loop {
             let s = p.step(budget.max(1));
             if s.is_final() {

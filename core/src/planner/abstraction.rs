@@ -67,6 +67,35 @@ pub struct Abstraction<'s> {
 }
 
 impl<'s> Abstraction<'s> {
+    /// The abstraction a previous [`Abstraction::build`] left in `st`, without
+    /// rebuilding it. The heuristic runs backwards from the accepting states, so it does
+    /// not depend on the DFA's initial state: every re-plan of one mission (same DFA
+    /// table, decomposition and recovery region) can reuse it. The caller promises that
+    /// `st` holds such a build; a broken promise gives a poor heuristic, never an
+    /// unverified plan (the verifier does not read it).
+    pub fn reuse(
+        dfa: &Dfa<'_>,
+        dec: &Decomposition<'_>,
+        st: AbstractionStorage<'s>,
+    ) -> Result<Self, AbstractionError> {
+        let nz = dfa.num_states();
+        let nr = dec.num_regions();
+        let na = nz
+            .checked_mul(nr)
+            .ok_or(AbstractionError::Capacity(Capacity::AbstractStates))?;
+        let cap = |c| AbstractionError::Capacity(c);
+        Ok(Abstraction {
+            num_states: nz,
+            num_regions: nr,
+            h: st.h.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?,
+            slot: st.slot.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?,
+            region_letter: st
+                .region_letter
+                .get_mut(..nr)
+                .ok_or(cap(Capacity::Regions))?,
+        })
+    }
+
     /// Builds the abstraction and runs the backward Dijkstra. `goal_region` limits the
     /// goal states to one region (the recovery point's).
     pub fn build(

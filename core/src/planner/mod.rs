@@ -319,6 +319,21 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         settings: &'a PlannerSettings,
         storage: PlannerStorage<'s>,
     ) -> Result<Self, PlannerStatus> {
+        Self::new_reusing(env, dfa, dec, params, settings, storage, false)
+    }
+
+    /// [`Planner::new`]; with `reuse_abstraction`, the abstraction and heuristic a
+    /// previous search of the same mission left in `storage` are used as they are
+    /// ([`Abstraction::reuse`]): a re-plan then skips the largest part of its work.
+    pub fn new_reusing(
+        env: &'a E,
+        dfa: &'a Dfa<'a>,
+        dec: &'a Decomposition<'a>,
+        params: &'a VehicleParams,
+        settings: &'a PlannerSettings,
+        storage: PlannerStorage<'s>,
+        reuse_abstraction: bool,
+    ) -> Result<Self, PlannerStatus> {
         use PlannerStatus as P;
         let ctx = Ctx {
             env,
@@ -351,15 +366,17 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             ),
             None => None,
         };
-        let abs =
-            Abstraction::build(dfa, dec, goal_region, storage.abstraction).map_err(
-                |e| match e {
-                    AbstractionError::Capacity(c) => P::CapacityExhausted(c),
-                    AbstractionError::LabelNotInAlphabet(r) => {
-                        P::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
-                    }
-                },
-            )?;
+        let abs = if reuse_abstraction {
+            Abstraction::reuse(dfa, dec, storage.abstraction)
+        } else {
+            Abstraction::build(dfa, dec, goal_region, storage.abstraction)
+        }
+        .map_err(|e| match e {
+            AbstractionError::Capacity(c) => P::CapacityExhausted(c),
+            AbstractionError::LabelNotInAlphabet(r) => {
+                P::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
+            }
+        })?;
         abs.slot.fill(NONE);
         let h0 = abs.h(z0, r0);
         if !h0.is_finite() {
@@ -1149,6 +1166,39 @@ pub(crate) mod tests {
                 .kind,
             VerifyErrorKind::NotAccepting
         );
+    }
+
+    #[test]
+    fn a_reused_abstraction_gives_the_same_plan() {
+        let env = TestEnv {
+            p: params(),
+            current: [0.2, 0.1],
+        };
+        let db = grid_decomposition(&env, 10.0);
+        let dec = Decomposition::decode(&db).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let settings = PlannerSettings::default();
+        let mut st = big();
+        let mut plan = |reuse: bool, st: &mut OwnedStorage| {
+            let mut p =
+                Planner::new_reusing(&env, &dfa, &dec, &env.p, &settings, st.storage(), reuse)
+                    .unwrap();
+            assert_eq!(p.run(), PlannerStatus::Solved);
+            p.plan().unwrap().steps.to_vec()
+        };
+        let fresh = plan(false, &mut st);
+        // The tree and plan storage were used in between; only the heuristic is kept.
+        assert_eq!(plan(true, &mut st), fresh);
+        // A clobbered heuristic misguides the search, but whatever it finds verifies.
+        st.h.iter_mut().for_each(|h| *h = 0.0);
+        let mut p =
+            Planner::new_reusing(&env, &dfa, &dec, &env.p, &settings, st.storage(), true).unwrap();
+        if p.run() == PlannerStatus::Solved {
+            let steps = p.plan().unwrap().steps;
+            verify(&env, &dfa, &env.p, &env.p.start, steps, 3.0).unwrap();
+        }
     }
 
     #[test]
