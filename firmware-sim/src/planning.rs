@@ -191,13 +191,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         };
         let reuse = self.abstraction_built;
         let mut p = Planner::new_reusing(
-            &env,
-            &rerooted,
-            &self.dec,
-            &params,
-            &settings,
-            storage,
-            reuse,
+            &env, &rerooted, &self.dec, &params, &settings, storage, reuse,
         )?;
         self.abstraction_built = true;
         let status = loop {

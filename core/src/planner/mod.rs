@@ -1181,7 +1181,7 @@ pub(crate) mod tests {
         let dfa = Dfa::decode(&fb[..m]).unwrap();
         let settings = PlannerSettings::default();
         let mut st = big();
-        let mut plan = |reuse: bool, st: &mut OwnedStorage| {
+        let plan = |reuse: bool, st: &mut OwnedStorage| {
             let mut p =
                 Planner::new_reusing(&env, &dfa, &dec, &env.p, &settings, st.storage(), reuse)
                     .unwrap();
