@@ -585,14 +585,17 @@ fn safe_route(
             let to = at(leg.x, leg.y, leg.depth);
             if let Err(e) = d.world.check_leg(&d.params, &from.0, &to) {
                 let (i0, i1) = (from.1, leg.state_index);
-                if i1 <= i0 + 1 {
-                    return Err(format!(
+                let unsafe_leg = || {
+                    format!(
                         "exported leg {} (to {:.1}, {:.1}, depth {:.1} m) is unsafe: {e}",
                         k + 1,
                         leg.x,
                         leg.y,
                         leg.depth
-                    ));
+                    )
+                };
+                if i1 <= i0 + 1 {
+                    return Err(unsafe_leg());
                 }
                 // Halfway; past waypoints the export dropped (those an area
                 // target's look-ahead already passes), towards the leg's end.
@@ -601,13 +604,7 @@ fn safe_route(
                     m = (m + i1).div_ceil(2);
                 }
                 if m >= i1 {
-                    return Err(format!(
-                        "exported leg {} (to {:.1}, {:.1}, depth {:.1} m) is unsafe: {e}",
-                        k + 1,
-                        leg.x,
-                        leg.y,
-                        leg.depth
-                    ));
+                    return Err(unsafe_leg());
                 }
                 mids.push(m);
             }

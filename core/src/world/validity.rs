@@ -98,23 +98,8 @@ impl<'a> World<'a> {
         s: &VehicleState,
         band_reached: bool,
     ) -> Result<(), Violation> {
+        self.check_bounds(s)?;
         let (x, y, d) = (s.x_m, s.y_m, s.depth_m);
-        if !(x.is_finite() && y.is_finite() && d.is_finite()) {
-            return Err(Violation::NotFinite);
-        }
-        let b = self.bounds();
-        if x < b.x_m[0] || x > b.x_m[1] || y < b.y_m[0] || y > b.y_m[1] {
-            return Err(Violation::OutOfBounds);
-        }
-        if d < 0.0 {
-            return Err(Violation::AboveSurface);
-        }
-        if d < b.depth_m[0] {
-            return Err(Violation::OutOfBounds);
-        }
-        if d > b.depth_m[1] {
-            return Err(Violation::BelowMaxDepth);
-        }
         let alt = self.altitude_m(x, y, d);
         if alt < self.band_altitude_min_m(params) {
             return Err(Violation::AltitudeLow { altitude_m: alt });
