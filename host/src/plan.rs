@@ -583,7 +583,26 @@ fn safe_route(
         let mut mids = Vec::new();
         for (k, leg) in legs.iter().enumerate() {
             let to = at(leg.x, leg.y, leg.depth);
-            if let Err(e) = d.world.check_leg(&d.params, &from.0, &to) {
+            // Keep-out areas (the spec's `G !p`) are held off like obstacles.
+            let keep_out = d.world.areas_near(
+                &from.0,
+                &to,
+                d.params.obstacle_margin_m(),
+                d.params.avoid_areas,
+            );
+            let checked = d
+                .world
+                .check_leg(&d.params, &from.0, &to)
+                .map_err(|e| e.to_string());
+            let checked = checked.and_then(|()| match keep_out.trailing_zeros() {
+                64 => Ok(()),
+                i => Err(format!(
+                    "it passes within {:.1} m of keep-out area `{}`",
+                    d.params.obstacle_margin_m(),
+                    d.dfa.prop_name(i as usize).unwrap_or("?")
+                )),
+            });
+            if let Err(e) = checked {
                 let (i0, i1) = (from.1, leg.state_index);
                 let unsafe_leg = || {
                     format!(

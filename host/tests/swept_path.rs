@@ -338,3 +338,49 @@ fn keep_out_corridor_plans_as_its_obstacle_twin() {
         "{ours} iterations against the twin's {theirs}"
     );
 }
+
+/// The exported route of the missions with a keep-out area (start, then every leg the
+/// export formats fly) keeps the clearance and the navigation margin from it, measured
+/// by this file's own geometry, as it keeps them from obstacles.
+#[test]
+fn exported_route_keeps_out_of_keep_out_areas() {
+    use auvplan::export::{PlanFile, legs};
+    use auvplan::plan::{decode_tables, plan_json};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    for name in ["keepout-corridor", "pier-inspection"] {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+        let m: Mission = toml::from_str(&text).unwrap();
+        let cable = &m.areas["cable"];
+        let keep_out = Shape::Box {
+            lo: cable.min,
+            hi: cable.max,
+        };
+        let v = m.vehicle.as_ref().unwrap();
+        let margin = v.clearance + v.nav_uncertainty;
+        for seed in 1..=5 {
+            let t = build_tables(&m, Some(seed)).unwrap();
+            let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
+            assert_eq!(run.status, PlannerStatus::Solved, "{name} seed {seed}");
+            let d = decode_tables(&t.bytes).unwrap();
+            let j = plan_json(&m.name, None, &d, &run, 0.0);
+            assert_eq!(
+                j["route"]["safe"], true,
+                "{name} seed {seed}: {}",
+                j["route"]
+            );
+            let plan: PlanFile = serde_json::from_value(j).unwrap();
+            let s0 = &run.steps[0].state;
+            let mut from = [s0.x_m as f64, s0.y_m as f64, s0.depth_m as f64];
+            let mut worst = f64::INFINITY;
+            for leg in legs(&plan) {
+                let to = [leg.x, leg.y, leg.depth];
+                worst = worst.min(segment_min(&keep_out, from, to));
+                from = to;
+            }
+            assert!(
+                worst >= margin - 1e-3,
+                "{name} seed {seed}: an exported leg passes {worst} m from the keep-out"
+            );
+        }
+    }
+}
