@@ -228,46 +228,57 @@ fn ompl_worlds_keep_clearance_on_the_swept_path() {
     }
 }
 
+/// Plans `missions/<name>.toml` with `seed` and returns the mission and its exported
+/// route: the start, then the end of every leg the export formats fly. The route must
+/// have passed its own check (`route.safe`).
+fn exported_route(name: &str, seed: u64) -> (Mission, Vec<[f64; 3]>) {
+    use auvplan::export::{PlanFile, legs};
+    use auvplan::plan::{decode_tables, plan_json};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+    let m: Mission = toml::from_str(&text).unwrap();
+    let t = build_tables(&m, Some(seed)).unwrap();
+    let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
+    assert_eq!(run.status, PlannerStatus::Solved, "{name} seed {seed}");
+    let d = decode_tables(&t.bytes).unwrap();
+    let j = plan_json(&m.name, None, &d, &run, 0.0);
+    assert_eq!(
+        j["route"]["safe"], true,
+        "{name} seed {seed}: {}",
+        j["route"]
+    );
+    let plan: PlanFile = serde_json::from_value(j).unwrap();
+    let s0 = &run.steps[0].state;
+    let mut route = vec![[s0.x_m as f64, s0.y_m as f64, s0.depth_m as f64]];
+    route.extend(legs(&plan).iter().map(|l| [l.x, l.y, l.depth]));
+    (m, route)
+}
+
+/// The least distance from the route's legs to any of `shapes`.
+fn route_clearance(route: &[[f64; 3]], shapes: &[Shape]) -> f64 {
+    route
+        .windows(2)
+        .flat_map(|w| shapes.iter().map(move |o| segment_min(o, w[0], w[1])))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The exported route (start, then every leg the export formats fly) keeps the
 /// clearance on the OMPL worlds, where plans pass close to the boxes, and stays above
 /// the band's floor (flat seafloor: the depth at the legs' ends bounds it).
 #[test]
 fn exported_route_keeps_clearance_and_the_band_floor() {
-    use auvplan::export::{PlanFile, legs};
-    use auvplan::plan::{decode_tables, plan_json};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
     for name in ["ompl-coverage-10", "ompl-sequence-10"] {
-        let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
-        let m: Mission = toml::from_str(&text).unwrap();
-        let v = m.vehicle.as_ref().unwrap();
-        let floor = 30.0 - v.altitude[0];
-        let shapes = shapes_of(&m);
         for seed in 1..=5 {
-            let t = build_tables(&m, Some(seed)).unwrap();
-            let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
-            assert_eq!(run.status, PlannerStatus::Solved);
-            let d = decode_tables(&t.bytes).unwrap();
-            let j = plan_json(name, None, &d, &run, 0.0);
-            assert_eq!(
-                j["route"]["safe"], true,
-                "{name} seed {seed}: {}",
-                j["route"]
-            );
-            let plan: PlanFile = serde_json::from_value(j).unwrap();
-            let s0 = &run.steps[0].state;
-            let mut from = [s0.x_m as f64, s0.y_m as f64, s0.depth_m as f64];
-            let mut worst = f64::INFINITY;
-            for leg in legs(&plan) {
-                let to = [leg.x, leg.y, leg.depth];
+            let (m, route) = exported_route(name, seed);
+            let v = m.vehicle.as_ref().unwrap();
+            let floor = 30.0 - v.altitude[0];
+            for to in &route[1..] {
                 assert!(
                     to[2] <= floor + 1e-3,
                     "{name} seed {seed}: leg below the band"
                 );
-                for o in &shapes {
-                    worst = worst.min(segment_min(o, from, to));
-                }
-                from = to;
             }
+            let worst = route_clearance(&route, &shapes_of(&m));
             assert!(
                 worst >= v.clearance - 1e-3,
                 "{name} seed {seed}: exported route within {worst} m of an obstacle"
@@ -344,41 +355,18 @@ fn keep_out_corridor_plans_as_its_obstacle_twin() {
 /// by this file's own geometry, as it keeps them from obstacles.
 #[test]
 fn exported_route_keeps_out_of_keep_out_areas() {
-    use auvplan::export::{PlanFile, legs};
-    use auvplan::plan::{decode_tables, plan_json};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
     for name in ["keepout-corridor", "pier-inspection"] {
-        let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
-        let m: Mission = toml::from_str(&text).unwrap();
-        let cable = &m.areas["cable"];
-        let keep_out = Shape::Box {
-            lo: cable.min,
-            hi: cable.max,
-        };
-        let v = m.vehicle.as_ref().unwrap();
-        let margin = v.clearance + v.nav_uncertainty;
         for seed in 1..=5 {
-            let t = build_tables(&m, Some(seed)).unwrap();
-            let run = plan_tables(&t.bytes, Some(seed), 30.0).unwrap();
-            assert_eq!(run.status, PlannerStatus::Solved, "{name} seed {seed}");
-            let d = decode_tables(&t.bytes).unwrap();
-            let j = plan_json(&m.name, None, &d, &run, 0.0);
-            assert_eq!(
-                j["route"]["safe"], true,
-                "{name} seed {seed}: {}",
-                j["route"]
-            );
-            let plan: PlanFile = serde_json::from_value(j).unwrap();
-            let s0 = &run.steps[0].state;
-            let mut from = [s0.x_m as f64, s0.y_m as f64, s0.depth_m as f64];
-            let mut worst = f64::INFINITY;
-            for leg in legs(&plan) {
-                let to = [leg.x, leg.y, leg.depth];
-                worst = worst.min(segment_min(&keep_out, from, to));
-                from = to;
-            }
+            let (m, route) = exported_route(name, seed);
+            let cable = &m.areas["cable"];
+            let keep_out = Shape::Box {
+                lo: cable.min,
+                hi: cable.max,
+            };
+            let v = m.vehicle.as_ref().unwrap();
+            let worst = route_clearance(&route, &[keep_out]);
             assert!(
-                worst >= margin - 1e-3,
+                worst >= v.clearance + v.nav_uncertainty - 1e-3,
                 "{name} seed {seed}: an exported leg passes {worst} m from the keep-out"
             );
         }

@@ -6,9 +6,7 @@
 
 mod e2e_support;
 
-use std::process::Command;
-
-use e2e_support::{bin_dir, scratch, vehicle};
+use e2e_support::{run_ok, scratch, vehicle};
 
 const STARTER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/starter.toml");
 
@@ -33,30 +31,18 @@ fn truth_satisfies_the_spec_under_navigation_noise() {
 
     for seed in 1..=10 {
         let out = dir.join(format!("seed{seed}"));
-        let st = Command::new(bin_dir().join("auvplan"))
-            .args(["run"])
-            .arg(&mission)
-            .args([
-                "--seed",
-                &seed.to_string(),
-                "--nav-noise",
-                "1",
-                "--vehicle",
-                &vehicle("navm"),
-                "--out",
-            ])
-            .arg(&out)
-            .output()
-            .unwrap();
-        let stdout = String::from_utf8_lossy(&st.stdout);
-        assert!(
-            st.status.success(),
-            "seed {seed}:\n{stdout}\n{}",
-            String::from_utf8_lossy(&st.stderr)
-        );
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        let seed_s = seed.to_string();
+        let mission_s = mission.display().to_string();
+        let args = [
+            mission_s.as_str(),
+            "--seed",
+            &seed_s,
+            "--nav-noise",
+            "1",
+            "--vehicle",
+            &vehicle("navm"),
+        ];
+        let (summary, stdout) = run_ok(&args, &out);
         assert_eq!(summary["satisfied"], true, "seed {seed}: {stdout}");
 
         // The truth's own labels from its positions.

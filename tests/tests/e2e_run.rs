@@ -6,35 +6,17 @@ mod e2e_support;
 
 use std::process::Command;
 
-use e2e_support::{bin_dir, scratch, vehicle};
+use e2e_support::{bin_dir, run_ok, scratch, vehicle};
 
 const STARTER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/starter.toml");
 
 #[test]
 fn run_drives_the_starter_mission_to_a_satisfied_end() {
     let out = scratch("run-starter");
-    let st = Command::new(bin_dir().join("auvplan"))
-        .args([
-            "run",
-            STARTER,
-            "--seed",
-            "2",
-            "--vehicle",
-            &vehicle("run"),
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&st.stdout);
-    assert!(
-        st.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&st.stderr)
+    let (summary, _) = run_ok(
+        &[STARTER, "--seed", "2", "--vehicle", &vehicle("run")],
+        &out,
     );
-
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in [
         "satisfied",
         "duration_s",
@@ -194,15 +176,7 @@ fn run_ends_at_the_surface_at_the_recovery_point() {
         "/../missions/real-data/realistic.toml"
     );
     let out = scratch("run-realistic");
-    let st = Command::new(bin_dir().join("auvplan"))
-        .args(["run", mission, "--vehicle", &vehicle("real"), "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&st.stderr);
-    assert!(st.status.success(), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (summary, _) = run_ok(&[mission, "--vehicle", &vehicle("real")], &out);
     let f = &summary["final"];
     assert_eq!(f["mode"], "done", "{summary}");
     assert!(f["depth"].as_f64().unwrap() <= 0.5, "{summary}");
@@ -228,17 +202,18 @@ fn run_ends_at_the_surface_at_the_recovery_point() {
 fn run_in_scaled_real_time_reports_cycle_times() {
     let out = scratch("run-rt50");
     let t0 = std::time::Instant::now();
-    let st = Command::new(bin_dir().join("auvplan"))
-        .args(["run", STARTER, "--realtime", "--time-scale", "50"])
-        .args(["--vehicle", &vehicle("rt50"), "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let (summary, _) = run_ok(
+        &[
+            STARTER,
+            "--realtime",
+            "--time-scale",
+            "50",
+            "--vehicle",
+            &vehicle("rt50"),
+        ],
+        &out,
+    );
     let wall = t0.elapsed().as_secs_f64();
-    let err = String::from_utf8_lossy(&st.stderr);
-    assert!(st.status.success(), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let f = |k: &str| {
         summary[k]
             .as_f64()

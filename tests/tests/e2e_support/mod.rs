@@ -42,6 +42,30 @@ pub fn bin_dir() -> &'static Path {
     })
 }
 
+/// Runs `auvplan run ARGS --out OUT`, asserts it succeeded (showing its output when
+/// not), and returns `summary.json` and what it printed.
+pub fn run_ok(args: &[&str], out: &Path) -> (serde_json::Value, String) {
+    let st = Command::new(bin_dir().join("auvplan"))
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("running auvplan run");
+    let stdout = String::from_utf8_lossy(&st.stdout).into_owned();
+    assert!(
+        st.status.success(),
+        "auvplan run {}:\n{stdout}\n{}",
+        args.join(" "),
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");
+    (
+        serde_json::from_str(&text).expect("summary.json is JSON"),
+        stdout,
+    )
+}
+
 /// A child process killed (SIGKILL) and reaped when dropped, also on panic.
 #[derive(Debug)]
 pub struct Proc {
