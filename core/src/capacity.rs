@@ -1,9 +1,17 @@
-//! The core's compile-time capacities. The table sizes (propositions to regions and
-//! their edges, grid cells, current samples, tables bytes) are checked at decode, and a
-//! table compiled for a larger core is rejected with the limit named. The rest
-//! (abstract states, tree vertices, classes, plan steps and segments) bound the
-//! planner's working storage, which the caller hands in; the planner reports a full
-//! one as capacity exhausted rather than overrunning it.
+//! The core's capacities: one vocabulary ([`Capacity`]) and the profiles that size a
+//! vehicle computer ([`Profile`]).
+//!
+//! The `MAX_*` constants are the ceilings the wire types allow (ids are `u16`, labels
+//! `u64`); section decoders check the tables against them, and a table compiled for a
+//! larger core is rejected with the limit named. A [`Profile`] is one named set of
+//! capacities at or below the ceilings: the vehicle is built or started for one, its
+//! storage is sized from it, and an upload that needs more than it holds is refused
+//! naming the capacity ([`Profile::check`]). Profiles are `const` values, so a
+//! freestanding build can size statics with them (`[u8; SMALL.tables_bytes]`): a trait
+//! with associated consts cannot size an array in generic code on stable Rust, and
+//! const generics would put a dozen parameters on every storage type.
+
+use core::fmt;
 
 /// Propositions (areas of interest) a label can hold: one bit each in a `u64`.
 pub const MAX_PROPS: usize = 64;
@@ -21,7 +29,7 @@ pub const MAX_SECTIONS: usize = 16;
 pub const MAX_TABLES_BYTES: usize = 16 << 20;
 /// Samples of the seafloor grid (nx * ny): 256 x 256, 256 KiB of f32.
 pub const MAX_GRID_CELLS: usize = 1 << 16;
-/// Samples of each current component (nx * ny * depths * times): 1 MiB of f32 each.
+/// Samples of each current component (nx * ny * depths * times).
 pub const MAX_CURRENT_SAMPLES: usize = 1 << 18;
 /// Depth levels of the current field.
 pub const MAX_CURRENT_DEPTHS: usize = 64;
@@ -41,9 +49,363 @@ pub const MAX_REGION_GRID_CELLS: usize = 1 << 20;
 pub const MAX_ABSTRACT_STATES: usize = 1 << 21;
 /// Motion-tree vertices.
 pub const MAX_TREE_VERTICES: usize = 1 << 16;
-/// Non-empty equivalence classes of the motion tree.
+/// Non-empty equivalence classes of the motion tree (class ids fit a `u16` slot).
 pub const MAX_CLASSES: usize = 1 << 15;
 /// Propagation steps of one plan.
 pub const MAX_PLAN_STEPS: usize = 1 << 16;
 /// Steering segments (tree edges) of one plan.
 pub const MAX_PLAN_SEGMENTS: usize = 4096;
+
+/// A capacity: of the tables (checked at upload) or of the planner's working storage
+/// (reported as exhausted when full). Wire ids are stable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Capacity {
+    Props,
+    DfaStates,
+    Letters,
+    /// DFA states x letters: the dense table and the predecessor lists.
+    DfaTransitions,
+    Regions,
+    RegionEdges,
+    RegionGridCells,
+    SeafloorCells,
+    CurrentSamples,
+    Obstacles,
+    Areas,
+    /// DFA states x regions.
+    AbstractStates,
+    /// Abstract states of the largest strongly connected part of the DFA, times
+    /// regions: the heuristic's queue works one such layer at a time.
+    LayerStates,
+    TreeVertices,
+    Classes,
+    PlanSteps,
+    PlanSegments,
+    TablesBytes,
+}
+
+impl Capacity {
+    /// Every capacity, in report order.
+    pub const ALL: [Capacity; 18] = [
+        Capacity::Props,
+        Capacity::DfaStates,
+        Capacity::Letters,
+        Capacity::DfaTransitions,
+        Capacity::Regions,
+        Capacity::RegionEdges,
+        Capacity::RegionGridCells,
+        Capacity::SeafloorCells,
+        Capacity::CurrentSamples,
+        Capacity::Obstacles,
+        Capacity::Areas,
+        Capacity::AbstractStates,
+        Capacity::LayerStates,
+        Capacity::TreeVertices,
+        Capacity::Classes,
+        Capacity::PlanSteps,
+        Capacity::PlanSegments,
+        Capacity::TablesBytes,
+    ];
+
+    /// The capacities a tables header declares (its `needs`).
+    pub const HEADER: [Capacity; 4] = [
+        Capacity::Props,
+        Capacity::DfaStates,
+        Capacity::Letters,
+        Capacity::DfaTransitions,
+    ];
+
+    /// Id on the wire (header needs, status messages).
+    pub const fn id(self) -> u8 {
+        match self {
+            Capacity::Props => 1,
+            Capacity::DfaStates => 2,
+            Capacity::Letters => 3,
+            Capacity::DfaTransitions => 4,
+            Capacity::Regions => 5,
+            Capacity::RegionEdges => 6,
+            Capacity::RegionGridCells => 7,
+            Capacity::SeafloorCells => 8,
+            Capacity::CurrentSamples => 9,
+            Capacity::Obstacles => 10,
+            Capacity::Areas => 11,
+            Capacity::AbstractStates => 12,
+            Capacity::LayerStates => 13,
+            Capacity::TreeVertices => 14,
+            Capacity::Classes => 15,
+            Capacity::PlanSteps => 16,
+            Capacity::PlanSegments => 17,
+            Capacity::TablesBytes => 18,
+        }
+    }
+
+    pub fn from_id(id: u8) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.id() == id)
+    }
+
+    /// Lower-case name, as printed in errors, by `inspect` and in profile tables.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Capacity::Props => "propositions",
+            Capacity::DfaStates => "dfa_states",
+            Capacity::Letters => "letters",
+            Capacity::DfaTransitions => "dfa_transitions",
+            Capacity::Regions => "regions",
+            Capacity::RegionEdges => "region_edges",
+            Capacity::RegionGridCells => "region_grid_cells",
+            Capacity::SeafloorCells => "seafloor_cells",
+            Capacity::CurrentSamples => "current_samples",
+            Capacity::Obstacles => "obstacles",
+            Capacity::Areas => "areas",
+            Capacity::AbstractStates => "abstract_states",
+            Capacity::LayerStates => "layer_states",
+            Capacity::TreeVertices => "tree_vertices",
+            Capacity::Classes => "classes",
+            Capacity::PlanSteps => "plan_steps",
+            Capacity::PlanSegments => "plan_segments",
+            Capacity::TablesBytes => "tables_bytes",
+        }
+    }
+
+    /// Whether the need is known from the tables alone (checked before upload); the
+    /// others bound the search and are reported as exhausted by the planner.
+    pub const fn of_tables(self) -> bool {
+        !matches!(
+            self,
+            Capacity::TreeVertices
+                | Capacity::Classes
+                | Capacity::PlanSteps
+                | Capacity::PlanSegments
+        )
+    }
+}
+
+impl fmt::Display for Capacity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One named set of capacities: what a vehicle computer is built or started for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Profile {
+    pub name: &'static str,
+    pub props: usize,
+    pub dfa_states: usize,
+    pub letters: usize,
+    pub dfa_transitions: usize,
+    pub regions: usize,
+    pub region_edges: usize,
+    pub region_grid_cells: usize,
+    pub seafloor_cells: usize,
+    pub current_samples: usize,
+    pub obstacles: usize,
+    pub areas: usize,
+    pub abstract_states: usize,
+    pub layer_states: usize,
+    pub tree_vertices: usize,
+    pub classes: usize,
+    pub plan_steps: usize,
+    pub plan_segments: usize,
+    /// Bytes of one tables buffer.
+    pub tables_bytes: usize,
+    /// Tables buffers: 2 lets an upload be validated beside the mission it would
+    /// replace; 1 refuses uploads while a mission is loaded and active (as every
+    /// profile does) and validates in place otherwise.
+    pub tables_buffers: usize,
+}
+
+/// Today's ceilings: every limit at its `MAX_*`.
+pub const LARGE: Profile = Profile {
+    name: "large",
+    props: MAX_PROPS,
+    dfa_states: MAX_DFA_STATES,
+    letters: MAX_LETTERS,
+    dfa_transitions: MAX_DFA_TRANSITIONS,
+    regions: MAX_REGIONS,
+    region_edges: MAX_REGION_EDGES,
+    region_grid_cells: MAX_REGION_GRID_CELLS,
+    seafloor_cells: MAX_GRID_CELLS,
+    current_samples: MAX_CURRENT_SAMPLES,
+    obstacles: MAX_OBSTACLES,
+    areas: MAX_AREAS,
+    abstract_states: MAX_ABSTRACT_STATES,
+    layer_states: MAX_ABSTRACT_STATES,
+    tree_vertices: MAX_TREE_VERTICES,
+    classes: MAX_CLASSES,
+    plan_steps: MAX_PLAN_STEPS,
+    plan_segments: MAX_PLAN_SEGMENTS,
+    tables_bytes: MAX_TABLES_BYTES,
+    tables_buffers: 2,
+};
+
+/// A Linux single-board computer's share, at most 8 MiB in all: a 10-area coverage
+/// mission (1,024 DFA states x about 640 regions).
+pub const MEDIUM: Profile = Profile {
+    name: "medium",
+    props: 16,
+    dfa_states: 2048,
+    letters: 256,
+    dfa_transitions: 1 << 15,
+    regions: 1024,
+    region_edges: 1 << 14,
+    region_grid_cells: 1 << 16,
+    seafloor_cells: 1 << 15,
+    current_samples: 1 << 15,
+    obstacles: MAX_OBSTACLES,
+    areas: 16,
+    abstract_states: 720_896,
+    layer_states: 1 << 14,
+    tree_vertices: 8192,
+    classes: 4096,
+    plan_steps: 8192,
+    plan_segments: 1024,
+    tables_bytes: 256 << 10,
+    tables_buffers: 2,
+};
+
+/// An STM32H743-class computer, at most 1 MiB in all: up to 5 areas.
+pub const SMALL: Profile = Profile {
+    name: "small",
+    props: 8,
+    dfa_states: 64,
+    letters: 64,
+    dfa_transitions: 1024,
+    regions: 768,
+    region_edges: 1 << 13,
+    region_grid_cells: 1 << 15,
+    seafloor_cells: 1 << 14,
+    current_samples: 1 << 13,
+    obstacles: 16,
+    areas: 8,
+    abstract_states: 24_576,
+    layer_states: 2048,
+    tree_vertices: 2048,
+    classes: 1024,
+    plan_steps: 4096,
+    plan_segments: 256,
+    tables_bytes: 128 << 10,
+    tables_buffers: 2,
+};
+
+/// The shipped profiles, smallest first.
+pub const PROFILES: [Profile; 3] = [SMALL, MEDIUM, LARGE];
+
+/// A capacity the tables need more of than a profile holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Exceeded {
+    pub capacity: Capacity,
+    pub need: usize,
+    pub limit: usize,
+}
+
+impl fmt::Display for Exceeded {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} {} exceeds the profile's {}",
+            self.capacity, self.need, self.limit
+        )
+    }
+}
+
+impl Profile {
+    /// The shipped profile called `name`.
+    pub fn by_name(name: &str) -> Option<&'static Profile> {
+        PROFILES.iter().find(|p| p.name == name)
+    }
+
+    /// The profile's limit for `c`.
+    pub const fn limit(&self, c: Capacity) -> usize {
+        match c {
+            Capacity::Props => self.props,
+            Capacity::DfaStates => self.dfa_states,
+            Capacity::Letters => self.letters,
+            Capacity::DfaTransitions => self.dfa_transitions,
+            Capacity::Regions => self.regions,
+            Capacity::RegionEdges => self.region_edges,
+            Capacity::RegionGridCells => self.region_grid_cells,
+            Capacity::SeafloorCells => self.seafloor_cells,
+            Capacity::CurrentSamples => self.current_samples,
+            Capacity::Obstacles => self.obstacles,
+            Capacity::Areas => self.areas,
+            Capacity::AbstractStates => self.abstract_states,
+            Capacity::LayerStates => self.layer_states,
+            Capacity::TreeVertices => self.tree_vertices,
+            Capacity::Classes => self.classes,
+            Capacity::PlanSteps => self.plan_steps,
+            Capacity::PlanSegments => self.plan_segments,
+            Capacity::TablesBytes => self.tables_bytes,
+        }
+    }
+
+    /// Every capacity of `needs` (capacity, need) the profile is too small for.
+    pub fn exceeded<I>(&self, needs: I) -> impl Iterator<Item = Exceeded> + '_
+    where
+        I: IntoIterator<Item = (Capacity, usize)>,
+        I::IntoIter: 'static,
+    {
+        needs.into_iter().filter_map(move |(capacity, need)| {
+            let limit = self.limit(capacity);
+            (need > limit).then_some(Exceeded {
+                capacity,
+                need,
+                limit,
+            })
+        })
+    }
+
+    /// The first capacity of `needs` the profile is too small for.
+    pub fn check<I>(&self, needs: I) -> Result<(), Exceeded>
+    where
+        I: IntoIterator<Item = (Capacity, usize)>,
+        I::IntoIter: 'static,
+    {
+        match self.exceeded(needs).next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profiles_are_within_the_ceilings_and_ordered() {
+        for c in Capacity::ALL {
+            assert!(LARGE.limit(c) >= MEDIUM.limit(c), "{c}");
+            assert!(MEDIUM.limit(c) >= SMALL.limit(c), "{c}");
+        }
+        for p in PROFILES {
+            assert!(p.classes <= MAX_CLASSES && p.layer_states <= p.abstract_states);
+            assert!((1..=2).contains(&p.tables_buffers));
+            assert_eq!(Profile::by_name(p.name).map(|q| q.name), Some(p.name));
+        }
+        assert!(Profile::by_name("huge").is_none());
+    }
+
+    #[test]
+    fn ids_are_unique_and_round_trip() {
+        for c in Capacity::ALL {
+            assert_eq!(Capacity::from_id(c.id()), Some(c));
+            assert_eq!(Capacity::ALL.iter().filter(|d| d.id() == c.id()).count(), 1);
+        }
+        assert_eq!(Capacity::from_id(0), None);
+    }
+
+    #[test]
+    fn check_names_the_first_exceeded() {
+        let needs = [(Capacity::Regions, 10), (Capacity::DfaStates, 100)];
+        assert_eq!(
+            SMALL.check(needs),
+            Err(Exceeded {
+                capacity: Capacity::DfaStates,
+                need: 100,
+                limit: 64
+            })
+        );
+        assert_eq!(MEDIUM.check(needs), Ok(()));
+    }
+}

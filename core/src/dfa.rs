@@ -330,9 +330,165 @@ impl DfaParts<'_> {
     }
 }
 
+/// Storage for [`Components::compute`], handed in by the caller: `>=` DFA states each.
+#[derive(Debug)]
+pub struct ComponentStorage<'s> {
+    /// Component id per state.
+    pub component: &'s mut [u16],
+    /// States grouped by component, components in id order.
+    pub order: &'s mut [u16],
+    /// Offset of each component's first state in `order` (`>=` states + 1).
+    pub start: &'s mut [u16],
+    /// Tarjan's scratch: the visit index and low link per state, then the DFS stack.
+    pub scratch: &'s mut [u32],
+}
+
+/// The DFA's strongly connected components, numbered in reverse topological order:
+/// every transition goes to the same component or to one with a smaller id. The
+/// heuristic is computed one component at a time in id order, each over its states x
+/// regions only.
+#[derive(Debug)]
+pub struct Components<'s> {
+    component: &'s [u16],
+    order: &'s [u16],
+    start: &'s [u16],
+    count: usize,
+}
+
+/// Marks a state Tarjan's search has not visited.
+const UNVISITED: u32 = u32::MAX;
+
+impl<'s> Components<'s> {
+    /// Tarjan's algorithm without recursion. `Err` when the storage is short of the
+    /// DFA's states.
+    pub fn compute(dfa: &Dfa<'_>, st: ComponentStorage<'s>) -> Result<Self, ()> {
+        let n = dfa.num_states();
+        let nl = dfa.num_letters();
+        let ComponentStorage {
+            component,
+            order,
+            start,
+            scratch,
+        } = st;
+        let component = component.get_mut(..n).ok_or(())?;
+        let order = order.get_mut(..n).ok_or(())?;
+        let start = start.get_mut(..n + 1).ok_or(())?;
+        // index | low | stack of Tarjan | DFS frames (state, next letter): 2 words each.
+        let scratch = scratch.get_mut(..5 * n).ok_or(())?;
+        let (index, rest) = scratch.split_at_mut(n);
+        let (low, rest) = rest.split_at_mut(n);
+        let (stack, frames) = rest.split_at_mut(n);
+        index.fill(UNVISITED);
+        component.fill(u16::MAX);
+        let (mut next_index, mut sp, mut count, mut placed) = (0u32, 0usize, 0usize, 0usize);
+        for root in 0..n {
+            if get(index, root) != UNVISITED {
+                continue;
+            }
+            // Push `root`: the first frame.
+            set(index, root, next_index);
+            set(low, root, next_index);
+            next_index += 1;
+            set(stack, sp, root as u32);
+            sp += 1;
+            set(frames, 0, root as u32);
+            set(frames, 1, 0);
+            let mut fp = 1usize;
+            while fp > 0 {
+                let v = get(frames, 2 * (fp - 1)) as usize;
+                let l = get(frames, 2 * (fp - 1) + 1) as usize;
+                if l < nl {
+                    set(frames, 2 * (fp - 1) + 1, (l + 1) as u32);
+                    let Some(w) = dfa.step_letter(v as StateId, l).map(usize::from) else {
+                        continue;
+                    };
+                    if get(index, w) == UNVISITED {
+                        set(index, w, next_index);
+                        set(low, w, next_index);
+                        next_index += 1;
+                        set(stack, sp, w as u32);
+                        sp += 1;
+                        set(frames, 2 * fp, w as u32);
+                        set(frames, 2 * fp + 1, 0);
+                        fp += 1;
+                    } else if component.get(w).copied() == Some(u16::MAX) {
+                        // Still on the stack: w's index bounds v's low link.
+                        set(low, v, get(low, v).min(get(index, w)));
+                    }
+                    continue;
+                }
+                fp -= 1;
+                if fp > 0 {
+                    let u = get(frames, 2 * (fp - 1)) as usize;
+                    set(low, u, get(low, u).min(get(low, v)));
+                }
+                if get(low, v) == get(index, v) {
+                    set16(start, count, placed as u16);
+                    while sp > 0 {
+                        sp -= 1;
+                        let w = get(stack, sp) as usize;
+                        set16(component, w, count as u16);
+                        set16(order, placed, w as u16);
+                        placed += 1;
+                        if w == v {
+                            break;
+                        }
+                    }
+                    count += 1;
+                }
+            }
+        }
+        set16(start, count, placed as u16);
+        Ok(Components {
+            component,
+            order,
+            start,
+            count,
+        })
+    }
+
+    /// Number of components.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The component holding `z`.
+    pub fn of(&self, z: StateId) -> usize {
+        self.component.get(z as usize).copied().unwrap_or(0) as usize
+    }
+
+    /// The states of component `c`.
+    pub fn states(&self, c: usize) -> &[u16] {
+        let a = self.start.get(c).copied().unwrap_or(0) as usize;
+        let b = self.start.get(c + 1).copied().unwrap_or(0) as usize;
+        self.order.get(a..b).unwrap_or(&[])
+    }
+
+    /// The most states of one component.
+    pub fn largest(&self) -> usize {
+        (0..self.count).map(|c| self.states(c).len()).max().unwrap_or(0)
+    }
+}
+
+fn get(a: &[u32], i: usize) -> u32 {
+    a.get(i).copied().unwrap_or(0)
+}
+fn set(a: &mut [u32], i: usize, v: u32) {
+    if let Some(x) = a.get_mut(i) {
+        *x = v;
+    }
+}
+fn set16(a: &mut [u16], i: usize, v: u16) {
+    if let Some(x) = a.get_mut(i) {
+        *x = v;
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
+    use std::vec;
     use crate::le::SliceSink;
 
     /// `F a & F b` over the full alphabet of {a, b}: states 0 (none), 1 (a), 2 (b), 3 (acc).
@@ -410,6 +566,124 @@ mod tests {
             b[i] = (x >> 8) as u8;
             let cut = ((x >> 16) as usize) % (n + 1);
             let _ = Dfa::decode(&b[..cut]);
+        }
+    }
+
+    /// A random DFA table with consistent distances and flags.
+    fn random_dfa(seed: u64, n: usize, nl: usize, buf: &mut [u8]) -> usize {
+        let mut x = seed | 1;
+        let mut rnd = |m: usize| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % m as u64) as usize
+        };
+        // Mostly forward edges with some back edges, so components of several sizes.
+        let next: std::vec::Vec<u16> = (0..n * nl)
+            .map(|k| {
+                let s = k / nl;
+                if rnd(4) == 0 { rnd(n) } else { (s + rnd(3)).min(n - 1) }
+            } as u16)
+            .collect();
+        let accepting: std::vec::Vec<bool> = (0..n).map(|s| s == n - 1 || rnd(8) == 0).collect();
+        let mut dist = vec![UNREACHABLE; n];
+        for s in 0..n {
+            if accepting[s] {
+                dist[s] = 0;
+            }
+        }
+        loop {
+            let mut changed = false;
+            for s in 0..n {
+                if accepting[s] {
+                    continue;
+                }
+                let best = (0..nl)
+                    .map(|l| dist[next[s * nl + l] as usize].saturating_add(1))
+                    .min()
+                    .unwrap();
+                if best < dist[s] {
+                    dist[s] = best;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let flags: std::vec::Vec<u8> = (0..n)
+            .map(|s| {
+                (if accepting[s] { FLAG_ACCEPTING } else { 0 })
+                    | (if dist[s] == UNREACHABLE { FLAG_DEAD } else { 0 })
+            })
+            .collect();
+        let letters: std::vec::Vec<u64> = (0..nl as u64).collect();
+        let parts = DfaParts {
+            initial: 0,
+            names: &["a", "b", "c", "d"],
+            letters: &letters,
+            flags: &flags,
+            distance: &dist,
+            next: &next,
+        };
+        let mut sink = SliceSink::new(buf);
+        parts.emit(&mut sink).unwrap();
+        sink.len
+    }
+
+    #[test]
+    fn components_match_mutual_reachability_and_come_in_reverse_topological_order() {
+        let mut buf = vec![0u8; 1 << 16];
+        for seed in 1..200u64 {
+            let n = 1 + (seed as usize * 7) % 40;
+            let nl = 1 + (seed as usize) % 5;
+            let len = random_dfa(seed, n, nl, &mut buf);
+            let dfa = Dfa::decode(&buf[..len]).unwrap();
+            let (mut c, mut o, mut st) = (vec![0u16; n], vec![0u16; n], vec![0u16; n + 1]);
+            let mut scratch = vec![0u32; 5 * n];
+            let comps = Components::compute(
+                &dfa,
+                ComponentStorage {
+                    component: &mut c,
+                    order: &mut o,
+                    start: &mut st,
+                    scratch: &mut scratch,
+                },
+            )
+            .unwrap();
+            // Reachability closure, independently.
+            let mut reach = vec![vec![false; n]; n];
+            for s in 0..n {
+                let mut todo = vec![s];
+                reach[s][s] = true;
+                while let Some(u) = todo.pop() {
+                    for l in 0..nl {
+                        let w = dfa.step_letter(u as u16, l).unwrap() as usize;
+                        if !reach[s][w] {
+                            reach[s][w] = true;
+                            todo.push(w);
+                        }
+                    }
+                }
+            }
+            let mut seen = vec![0usize; n];
+            for k in 0..comps.count() {
+                for &z in comps.states(k) {
+                    assert_eq!(comps.of(z), k);
+                    seen[z as usize] += 1;
+                }
+            }
+            assert!(seen.iter().all(|&k| k == 1), "seed {seed}: every state once");
+            for a in 0..n {
+                for b in 0..n {
+                    let same = reach[a][b] && reach[b][a];
+                    assert_eq!(same, comps.of(a as u16) == comps.of(b as u16), "seed {seed}");
+                }
+                for l in 0..nl {
+                    let w = dfa.step_letter(a as u16, l).unwrap();
+                    assert!(comps.of(w) <= comps.of(a as u16), "seed {seed}: edge goes up");
+                }
+            }
         }
     }
 }

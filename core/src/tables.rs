@@ -17,7 +17,7 @@
 use heapless::Vec;
 use serde::{Deserialize, Serialize};
 
-use crate::capacity::{MAX_SECTIONS, MAX_TABLES_BYTES};
+use crate::capacity::{Capacity, LARGE, MAX_SECTIONS, MAX_TABLES_BYTES};
 use crate::decomposition::Decomposition;
 use crate::dfa::Dfa;
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
@@ -37,57 +37,6 @@ const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 /// CRC-32 (ISO-HDLC, as zlib) of `bytes`.
 pub fn crc32(bytes: &[u8]) -> u32 {
     CRC32.checksum(bytes)
-}
-
-/// A capacity a table can need; ids are stable on the wire.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CapacityId {
-    Props,
-    DfaStates,
-    Letters,
-    DfaTransitions,
-}
-
-impl CapacityId {
-    pub const ALL: [CapacityId; 4] = [
-        CapacityId::Props,
-        CapacityId::DfaStates,
-        CapacityId::Letters,
-        CapacityId::DfaTransitions,
-    ];
-
-    pub const fn id(self) -> u8 {
-        match self {
-            CapacityId::Props => 1,
-            CapacityId::DfaStates => 2,
-            CapacityId::Letters => 3,
-            CapacityId::DfaTransitions => 4,
-        }
-    }
-
-    pub fn from_id(id: u8) -> Option<Self> {
-        Self::ALL.into_iter().find(|c| c.id() == id)
-    }
-
-    pub const fn name(self) -> &'static str {
-        match self {
-            CapacityId::Props => "propositions",
-            CapacityId::DfaStates => "dfa_states",
-            CapacityId::Letters => "letters",
-            CapacityId::DfaTransitions => "dfa_transitions",
-        }
-    }
-
-    /// What this core holds.
-    pub const fn limit(self) -> usize {
-        use crate::capacity::*;
-        match self {
-            CapacityId::Props => MAX_PROPS,
-            CapacityId::DfaStates => MAX_DFA_STATES,
-            CapacityId::Letters => MAX_LETTERS,
-            CapacityId::DfaTransitions => MAX_DFA_TRANSITIONS,
-        }
-    }
 }
 
 /// One capacity the tables need, as declared in the header.
@@ -204,7 +153,7 @@ impl<'a> Container<'a> {
         let body = r.bytes("body", body_len)?;
 
         for (i, need) in header.needs.iter().enumerate() {
-            let cap = CapacityId::from_id(need.id).ok_or(
+            let cap = Capacity::from_id(need.id).filter(|c| Capacity::HEADER.contains(c)).ok_or(
                 h(
                     "needs.id",
                     K::OutOfRange {
@@ -215,12 +164,12 @@ impl<'a> Container<'a> {
                 )
                 .at(i),
             )?;
-            if need.value as usize > cap.limit() {
+            if need.value as usize > LARGE.limit(cap) {
                 return Err(h(
                     cap.name(),
                     K::ExceedsCapacity {
                         value: need.value as u64,
-                        capacity: cap.limit() as u64,
+                        capacity: LARGE.limit(cap) as u64,
                     },
                 ));
             }
@@ -302,10 +251,10 @@ impl<'a> Container<'a> {
     }
 
     /// The capacities the tables declare they need.
-    pub fn needs(&self) -> impl Iterator<Item = (CapacityId, u32)> + '_ {
+    pub fn needs(&self) -> impl Iterator<Item = (Capacity, u32)> + '_ {
         self.needs
             .iter()
-            .filter_map(|n| CapacityId::from_id(n.id).map(|c| (c, n.value)))
+            .filter_map(|n| Capacity::from_id(n.id).map(|c| (c, n.value)))
     }
 
     pub fn total_len(&self) -> usize {
@@ -315,7 +264,7 @@ impl<'a> Container<'a> {
     /// Checks that a decoded count agrees with the header's declared need.
     pub fn check_need(
         &self,
-        cap: CapacityId,
+        cap: Capacity,
         actual: usize,
         section: Section,
     ) -> Result<(), DecodeError> {
@@ -344,11 +293,11 @@ impl<'a> Tables<'a> {
     pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
         let container = Container::decode(bytes)?;
         let dfa = Dfa::decode(container.require(Section::Dfa)?)?;
-        container.check_need(CapacityId::DfaStates, dfa.num_states(), Section::Dfa)?;
-        container.check_need(CapacityId::Letters, dfa.num_letters(), Section::Dfa)?;
-        container.check_need(CapacityId::Props, dfa.num_props(), Section::Dfa)?;
+        container.check_need(Capacity::DfaStates, dfa.num_states(), Section::Dfa)?;
+        container.check_need(Capacity::Letters, dfa.num_letters(), Section::Dfa)?;
+        container.check_need(Capacity::Props, dfa.num_props(), Section::Dfa)?;
         container.check_need(
-            CapacityId::DfaTransitions,
+            Capacity::DfaTransitions,
             dfa.num_states() * dfa.num_letters(),
             Section::Dfa,
         )?;
@@ -404,6 +353,38 @@ impl<'a> MissionTables<'a> {
     pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
         Tables::decode(bytes)?.mission()
     }
+
+    /// What these tables need of each capacity known from the tables alone
+    /// (`tables_len`: the file's length), in [`Capacity::ALL`] order. The layer states
+    /// need the DFA's components, which the planner measures when it builds the
+    /// heuristic (and the host before upload).
+    pub fn needs(&self, tables_len: usize) -> [(Capacity, usize); 13] {
+        let (d, w) = (&self.dfa, &self.world);
+        let dec = &self.decomposition;
+        let (nx, ny, ..) = w.seafloor_grid();
+        let g = dec.grid();
+        [
+            (Capacity::Props, d.num_props()),
+            (Capacity::DfaStates, d.num_states()),
+            (Capacity::Letters, d.num_letters()),
+            (
+                Capacity::DfaTransitions,
+                d.num_states().saturating_mul(d.num_letters()),
+            ),
+            (Capacity::Regions, dec.num_regions()),
+            (Capacity::RegionEdges, dec.num_edges()),
+            (Capacity::RegionGridCells, g.nx as usize * g.ny as usize),
+            (Capacity::SeafloorCells, nx as usize * ny as usize),
+            (Capacity::CurrentSamples, w.current_samples()),
+            (Capacity::Obstacles, w.num_obstacles()),
+            (Capacity::Areas, w.num_areas()),
+            (
+                Capacity::AbstractStates,
+                d.num_states().saturating_mul(dec.num_regions()),
+            ),
+            (Capacity::TablesBytes, tables_len),
+        ]
+    }
 }
 
 /// A sink that feeds the CRC as bytes pass through.
@@ -422,7 +403,7 @@ impl<S: Sink + ?Sized> Sink for CrcSink<'_, S> {
 /// Writes a tables file: `needs` declared in the header, then `sections` in order.
 pub fn emit<S: Sink + ?Sized>(
     sink: &mut S,
-    needs: &[(CapacityId, u32)],
+    needs: &[(Capacity, u32)],
     sections: &[(Section, &[u8])],
 ) -> Result<(), Full> {
     let mut header = Header {
@@ -479,7 +460,7 @@ mod tests {
         let mut s = SliceSink::new(&mut buf);
         emit(
             &mut s,
-            &[(CapacityId::Props, 1)],
+            &[(Capacity::Props, 1)],
             &[(Section::World, b"abc"), (Section::Vehicle, b"de")],
         )
         .unwrap();

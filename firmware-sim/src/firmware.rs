@@ -1303,7 +1303,8 @@ mod tests {
 
     use auvplan_core::dfa::DfaParts;
     use auvplan_core::link::{Ack, NavMsg};
-    use auvplan_core::tables::{CapacityId, emit};
+    use auvplan_core::capacity::Capacity;
+    use auvplan_core::tables::emit;
 
     use super::*;
 
@@ -1327,10 +1328,10 @@ mod tests {
         emit(
             &mut s,
             &[
-                (CapacityId::Props, 1),
-                (CapacityId::DfaStates, 2),
-                (CapacityId::Letters, 2),
-                (CapacityId::DfaTransitions, 4),
+                (Capacity::Props, 1),
+                (Capacity::DfaStates, 2),
+                (Capacity::Letters, 2),
+                (Capacity::DfaTransitions, 4),
             ],
             &[(Section::Dfa, &body[..n])],
         )

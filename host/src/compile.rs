@@ -4,12 +4,18 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use auvplan_core::Section;
+use auvplan_core::capacity::{Capacity, Profile};
 use auvplan_core::tables::{Container, MissionTables, Tables};
 
 use crate::plan::{PlanError, build_tables};
 
 /// Compiles a mission file into a tables file at `out`; returns a one-line summary.
-pub fn compile_to_file(mission: &Path, out: &Path) -> Result<String, PlanError> {
+/// With a `profile`, tables that do not fit it are refused (nothing is written).
+pub fn compile_to_file(
+    mission: &Path,
+    out: &Path,
+    profile: &Profile,
+) -> Result<String, PlanError> {
     let m = crate::plan::load_mission(&mission.to_string_lossy())?;
     let built = build_tables(&m, None)?;
     // Decode what we are about to hand the vehicle, exactly as it will.
@@ -17,6 +23,7 @@ pub fn compile_to_file(mission: &Path, out: &Path) -> Result<String, PlanError> 
         exit_code: 2,
         message: format!("compiled tables do not validate (a compiler bug): {e}"),
     })?;
+    crate::profile::check_fit(&mission.display().to_string(), &built.bytes, profile)?;
     std::fs::write(out, &built.bytes).map_err(|e| PlanError {
         exit_code: 2,
         message: format!("{}: {e}", out.display()),
@@ -40,8 +47,8 @@ fn pct(used: usize, cap: usize) -> String {
 }
 
 /// Validates a tables file and describes each section, its size and how much of each
-/// core capacity it uses. Errors name the section and field.
-pub fn inspect_bytes(path: &Path, bytes: &[u8]) -> Result<String, String> {
+/// of `profile`'s capacities it uses. Errors name the section and field.
+pub fn inspect_bytes(path: &Path, bytes: &[u8], profile: &Profile) -> Result<String, String> {
     let at = |e: auvplan_core::DecodeError| format!("{}: {e}", path.display());
     let container = Container::decode(bytes).map_err(at)?;
     let tables = Tables::decode(bytes).map_err(at)?;
@@ -80,10 +87,11 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8]) -> Result<String, String> {
             .map_or("unreachable (spec unsatisfiable)".into(), |d| d.to_string())
     );
 
-    let mut usage: Vec<(&str, usize, usize)> = Vec::new();
-    for (cap, need) in container.needs() {
-        usage.push((cap.name(), need as usize, cap.limit()));
-    }
+    let mut usage: Vec<(Capacity, usize)> = container
+        .needs()
+        .map(|(c, n)| (c, n as usize))
+        .chain([(Capacity::TablesBytes, container.total_len())])
+        .collect();
     if container.section(Section::World).is_some() {
         let m = tables.mission().map_err(at)?;
         let b = m.world.bounds();
@@ -190,32 +198,30 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8]) -> Result<String, String> {
             "  largest current  {:.2} m/s (endurance bound)",
             p.max_current_mps
         );
-        use auvplan_core::capacity as cap;
-        usage.push(("regions", d.num_regions(), cap::MAX_REGIONS));
-        usage.push(("obstacles", m.world.num_obstacles(), cap::MAX_OBSTACLES));
-        usage.push(("areas", m.world.num_areas(), cap::MAX_AREAS));
-        usage.push((
-            "seafloor_cells",
-            nx as usize * ny as usize,
-            cap::MAX_GRID_CELLS,
-        ));
-        usage.push((
-            "abstract_states",
-            d.num_regions() * dfa.num_states(),
-            cap::MAX_ABSTRACT_STATES,
-        ));
+        usage = crate::profile::needs(&m, container.total_len());
     }
-    usage.push((
-        "tables_bytes",
-        container.total_len(),
-        auvplan_core::capacity::MAX_TABLES_BYTES,
-    ));
-    let _ = writeln!(s, "\ncore capacity use:");
-    for (name, used, cap) in usage {
+    let _ = writeln!(s, "\ncapacity use against the {} profile:", profile.name);
+    let mut over = 0;
+    for (c, used) in usage {
+        let cap = profile.limit(c);
+        let mark = if used > cap {
+            over += 1;
+            "  exceeds"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "  {name:<16} {used:>10} / {cap:<10} {:>7}",
+            "  {:<18} {used:>10} / {cap:<10} {:>7}{mark}",
+            c.name(),
             pct(used, cap)
+        );
+    }
+    if over > 0 {
+        let _ = writeln!(
+            s,
+            "  {over} capacities exceed the {} profile: the vehicle would refuse these tables",
+            profile.name
         );
     }
     Ok(s)

@@ -12,6 +12,7 @@ pub mod ltl;
 pub mod mission;
 pub mod plan;
 pub mod plot;
+pub mod profile;
 pub mod render;
 pub mod run;
 pub mod sim;

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::path::PathBuf;
 
 use auvplan::{ltl, mission, render};
+use auvplan_core::capacity::Profile;
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Debug, Parser)]
@@ -49,9 +50,17 @@ enum Command {
         /// Where to write the tables file (.auvt).
         #[arg(short = 'o', long = "out")]
         out: PathBuf,
+        /// Refuse tables that do not fit this vehicle profile (small, medium, large).
+        #[arg(long, default_value = "large", value_parser = auvplan::profile::parse)]
+        profile: &'static Profile,
     },
     /// Validate a tables file and print its sections and capacity use.
-    Inspect { file: PathBuf },
+    Inspect {
+        file: PathBuf,
+        /// Show the use against this vehicle profile (small, medium, large).
+        #[arg(long, default_value = "large", value_parser = auvplan::profile::parse)]
+        profile: &'static Profile,
+    },
     /// Run the vehicle simulator: publishes navigation, takes helm set-points.
     Sim(auvplan::sim::SimArgs),
     /// The main job: compile, start the vehicle computer and the simulator, upload,
@@ -84,6 +93,10 @@ enum Command {
         /// Also plot the world, roadmap, tree and path.
         #[arg(long)]
         svg: Option<String>,
+        /// Plan within this vehicle profile's capacities (small, medium, large), as
+        /// the vehicle will; tables that do not fit it are refused.
+        #[arg(long, default_value = "large", value_parser = auvplan::profile::parse)]
+        profile: &'static Profile,
     },
     /// Reproduce the paper's Fig. 3: coverage and ordered missions, n = 1..10, the new
     /// approach (PRM + classes) against the prior one (grid + lead); results.csv and
@@ -137,8 +150,12 @@ fn main() -> ExitCode {
             auvplan::export::export_command(&plan, format, out.as_deref())
         }
         Command::Check { mission } => check(&mission),
-        Command::Compile { mission, out } => compile(&mission, &out),
-        Command::Inspect { file } => inspect(&file),
+        Command::Compile {
+            mission,
+            out,
+            profile,
+        } => compile(&mission, &out, profile),
+        Command::Inspect { file, profile } => inspect(&file, profile),
         Command::Render { mission, svg, time } => render::render_command(&mission, &svg, time),
         Command::Plan {
             mission,
@@ -146,7 +163,8 @@ fn main() -> ExitCode {
             time_limit,
             out,
             svg,
-        } => plan(&mission, seed, time_limit, &out, svg.as_deref()),
+            profile,
+        } => plan(&mission, seed, time_limit, &out, svg.as_deref(), profile),
         Command::Bench {
             quick,
             ablations,
@@ -187,8 +205,9 @@ fn plan(
     time_limit: Option<f64>,
     out: &str,
     svg: Option<&str>,
+    profile: &'static Profile,
 ) -> ExitCode {
-    let o = match auvplan::plan::plan_file(mission, seed, time_limit) {
+    let o = match auvplan::plan::plan_file_in(mission, seed, time_limit, profile) {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: {e}");
@@ -268,8 +287,8 @@ fn check(path: &std::path::Path) -> ExitCode {
     }
 }
 
-fn compile(mission: &std::path::Path, out: &std::path::Path) -> ExitCode {
-    match auvplan::compile::compile_to_file(mission, out) {
+fn compile(mission: &std::path::Path, out: &std::path::Path, profile: &Profile) -> ExitCode {
+    match auvplan::compile::compile_to_file(mission, out, profile) {
         Ok(summary) => {
             println!("{summary}");
             ExitCode::SUCCESS
@@ -281,7 +300,7 @@ fn compile(mission: &std::path::Path, out: &std::path::Path) -> ExitCode {
     }
 }
 
-fn inspect(path: &std::path::Path) -> ExitCode {
+fn inspect(path: &std::path::Path, profile: &Profile) -> ExitCode {
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) => {
@@ -289,7 +308,7 @@ fn inspect(path: &std::path::Path) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match auvplan::compile::inspect_bytes(path, &bytes) {
+    match auvplan::compile::inspect_bytes(path, &bytes, profile) {
         Ok(report) => {
             print!("{report}");
             ExitCode::SUCCESS

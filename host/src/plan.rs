@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use auvplan_core::capacity::{MAX_CLASSES, MAX_PLAN_SEGMENTS, MAX_PLAN_STEPS, MAX_TREE_VERTICES};
+use auvplan_core::capacity::{LARGE, Profile};
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::Dfa;
 use auvplan_core::error::Section;
@@ -14,7 +14,8 @@ use auvplan_core::planner::{
     AbstractionStorage, Class, Cost, PlanStep, PlanStorage, Planner, PlannerSettings,
     PlannerStatus, PlannerStorage, Segment, Stats, Vertex, WorldEnv,
 };
-use auvplan_core::tables::{self, CapacityId};
+use auvplan_core::capacity::Capacity;
+use auvplan_core::tables;
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::{AreaBox, Obstacle, World};
 use serde_json::{Value, json};
@@ -31,7 +32,7 @@ pub struct PlanError {
 }
 
 impl PlanError {
-    fn input(message: impl Into<String>) -> Self {
+    pub fn input(message: impl Into<String>) -> Self {
         PlanError {
             exit_code: 2,
             message: message.into(),
@@ -161,10 +162,10 @@ pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanE
         .emit(&mut planner_section)
         .map_err(|_| PlanError::input("planner section too large"))?;
     let needs = [
-        (CapacityId::Props, names.len() as u32),
-        (CapacityId::DfaStates, dfa.num_states() as u32),
-        (CapacityId::Letters, dense.letters().len() as u32),
-        (CapacityId::DfaTransitions, dense.next().len() as u32),
+        (Capacity::Props, names.len() as u32),
+        (Capacity::DfaStates, dfa.num_states() as u32),
+        (Capacity::Letters, dense.letters().len() as u32),
+        (Capacity::DfaTransitions, dense.next().len() as u32),
     ];
     let sections = [
         (Section::Dfa, dfa_section),
@@ -227,18 +228,25 @@ pub struct PlannerBuffers {
 }
 
 impl PlannerBuffers {
-    /// Buffers for `dfa` x `dec`.
+    /// Buffers for `dfa` x `dec`: the abstraction exactly, the search's storage at
+    /// the largest profile's capacities.
     pub fn for_tables(dfa: &Dfa<'_>, dec: &Decomposition<'_>) -> Self {
+        Self::for_profile(dfa, dec, &LARGE)
+    }
+
+    /// Buffers for `dfa` x `dec` on a vehicle of `profile`: the abstraction exactly
+    /// (the fit is checked before), the search's storage at the profile's capacities.
+    pub fn for_profile(dfa: &Dfa<'_>, dec: &Decomposition<'_>, profile: &Profile) -> Self {
         let na = dfa.num_states() * dec.num_regions();
         let nl = dfa.num_states() * dfa.num_letters();
         Self::with(
             na,
             dec.num_regions(),
             nl,
-            MAX_TREE_VERTICES,
-            MAX_CLASSES,
-            MAX_PLAN_STEPS,
-            MAX_PLAN_SEGMENTS,
+            profile.tree_vertices,
+            profile.classes,
+            profile.plan_steps,
+            profile.plan_segments,
         )
     }
 
@@ -322,6 +330,16 @@ pub fn plan_tables(
     seed: Option<u64>,
     time_limit_s: f64,
 ) -> Result<PlanRun, PlanError> {
+    plan_tables_in(bytes, seed, time_limit_s, &LARGE)
+}
+
+/// [`plan_tables`] in the storage a vehicle of `profile` has.
+pub fn plan_tables_in(
+    bytes: &[u8],
+    seed: Option<u64>,
+    time_limit_s: f64,
+    profile: &Profile,
+) -> Result<PlanRun, PlanError> {
     let d = decode_tables(bytes)?;
     let mut settings = d.settings;
     if let Some(s) = seed {
@@ -333,7 +351,7 @@ pub fn plan_tables(
         params: &d.params,
         max_current_mps: settings.max_current_mps,
     };
-    let mut buf = PlannerBuffers::for_tables(&d.dfa, &d.dec).with_lead(&settings);
+    let mut buf = PlannerBuffers::for_profile(&d.dfa, &d.dec, profile).with_lead(&settings);
     let empty = |status| PlanRun {
         status,
         steps: Vec::new(),
@@ -429,7 +447,7 @@ pub fn status_message(status: PlannerStatus) -> String {
             "unsatisfiable on this roadmap: no accepting abstract state is reachable from the start".into()
         }
         PlannerStatus::EnduranceExceeded => "no plan within the vehicle's endurance".into(),
-        PlannerStatus::CapacityExhausted(c) => format!("capacity exhausted: {c:?}"),
+        PlannerStatus::CapacityExhausted(c) => format!("capacity exhausted: {c}"),
         PlannerStatus::BadTables(p) => format!("tables do not fit together: {p:?}"),
         PlannerStatus::VerifyFailed(e) => {
             format!("the verifier rejected the plan (a planner bug, please report): {e:?}")
@@ -765,6 +783,17 @@ pub fn plan_file(
     seed: Option<u64>,
     time_limit_s: Option<f64>,
 ) -> Result<PlanOutput, PlanError> {
+    plan_file_in(path, seed, time_limit_s, &LARGE)
+}
+
+/// [`plan_file`] within a vehicle profile's capacities: tables that do not fit it are
+/// refused (exit 2), and the planner's storage is the profile's.
+pub fn plan_file_in(
+    path: &str,
+    seed: Option<u64>,
+    time_limit_s: Option<f64>,
+    profile: &Profile,
+) -> Result<PlanOutput, PlanError> {
     let t0 = Instant::now();
     let mut mission = None;
     let (bytes, name, origin, decomp, limit) = if path.ends_with(".auvt") {
@@ -794,7 +823,8 @@ pub fn plan_file(
         exit_code: e.exit_code,
         message: format!("{path}: {}", e.message),
     };
-    let run = plan_tables(&bytes, seed, limit).map_err(in_file)?;
+    crate::profile::check_fit(path, &bytes, profile)?;
+    let run = plan_tables_in(&bytes, seed, limit, profile).map_err(in_file)?;
     let planning_time_s = t0.elapsed().as_secs_f64();
     let d = decode_tables(&bytes).map_err(in_file)?;
     let json = plan_json(&name, origin, &d, &run, planning_time_s);

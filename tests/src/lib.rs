@@ -2,7 +2,8 @@
 
 use auvplan::ltl::{self, Limits, VecSink};
 use auvplan_core::error::Section;
-use auvplan_core::tables::{self, CapacityId};
+use auvplan_core::capacity::Capacity;
+use auvplan_core::tables;
 
 /// A tables file holding only the minimal DFA of `spec` over every letter of `props`.
 pub fn dfa_only_tables(spec: &str, props: &[&str]) -> Vec<u8> {
@@ -16,10 +17,10 @@ pub fn dfa_only_tables(spec: &str, props: &[&str]) -> Vec<u8> {
     tables::emit(
         &mut out,
         &[
-            (CapacityId::Props, props.len() as u32),
-            (CapacityId::DfaStates, states),
-            (CapacityId::Letters, letters.len() as u32),
-            (CapacityId::DfaTransitions, states * letters.len() as u32),
+            (Capacity::Props, props.len() as u32),
+            (Capacity::DfaStates, states),
+            (Capacity::Letters, letters.len() as u32),
+            (Capacity::DfaTransitions, states * letters.len() as u32),
         ],
         &[(Section::Dfa, &body)],
     )

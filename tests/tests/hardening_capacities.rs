@@ -13,7 +13,8 @@ use auvplan_core::decomposition::{
 };
 use auvplan_core::dfa::{Dfa, DfaParts};
 use auvplan_core::error::{DecodeError, Section};
-use auvplan_core::tables::{self, CapacityId, Container, MAGIC, Tables, crc32};
+use auvplan_core::capacity::Capacity;
+use auvplan_core::tables::{self, Container, MAGIC, Tables, crc32};
 use auvplan_core::world::{AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts};
 
 /// Asserts `e` is about `field` and that its Display names `limit`.
@@ -52,7 +53,7 @@ fn dfa_body(names: &[&str], states: usize, letters: usize) -> Vec<u8> {
 }
 
 /// A tables file with one DFA section and the given needs.
-fn tables_file(needs: &[(CapacityId, u32)], dfa: &[u8]) -> Vec<u8> {
+fn tables_file(needs: &[(Capacity, u32)], dfa: &[u8]) -> Vec<u8> {
     let mut out = VecSink::default();
     tables::emit(&mut out, needs, &[(Section::Dfa, dfa)]).unwrap();
     out.0
@@ -60,12 +61,12 @@ fn tables_file(needs: &[(CapacityId, u32)], dfa: &[u8]) -> Vec<u8> {
 
 const NAMES: [&str; 2] = ["a", "b"];
 
-fn honest_needs(props: u32, states: u32, letters: u32) -> Vec<(CapacityId, u32)> {
+fn honest_needs(props: u32, states: u32, letters: u32) -> Vec<(Capacity, u32)> {
     vec![
-        (CapacityId::Props, props),
-        (CapacityId::DfaStates, states),
-        (CapacityId::Letters, letters),
-        (CapacityId::DfaTransitions, states * letters),
+        (Capacity::Props, props),
+        (Capacity::DfaStates, states),
+        (Capacity::Letters, letters),
+        (Capacity::DfaTransitions, states * letters),
     ]
 }
 
@@ -88,15 +89,15 @@ fn tables_file_size() {
 
 #[test]
 fn header_needs_name_every_capacity() {
-    for cap in CapacityId::ALL {
+    for cap in Capacity::HEADER {
         let mut needs = honest_needs(2, 3, 4);
         for n in &mut needs {
             if n.0 == cap {
-                n.1 = cap.limit() as u32 + 1;
+                n.1 = auvplan_core::capacity::LARGE.limit(cap) as u32 + 1;
             }
         }
         let f = tables_file(&needs, &dfa_body(&NAMES, 3, 4));
-        names_limit(Tables::decode(&f).unwrap_err(), cap.name(), cap.limit());
+        names_limit(Tables::decode(&f).unwrap_err(), cap.name(), auvplan_core::capacity::LARGE.limit(cap));
     }
 }
 

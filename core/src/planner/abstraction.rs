@@ -7,6 +7,7 @@
 //! the recovery point's region when the mission has one). Abstract state ids are
 //! `z * num_regions + r`.
 
+pub use crate::capacity::Capacity;
 use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{Dfa, StateId};
 
@@ -14,21 +15,6 @@ use crate::dfa::{Dfa, StateId};
 const NOT_QUEUED: u32 = u32::MAX;
 /// Marker of a settled state.
 const SETTLED: u32 = u32::MAX - 1;
-
-/// Which storage was too small.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Capacity {
-    /// `h`/`slot`/`heap` (DFA states x regions).
-    AbstractStates,
-    /// Per-region letter cache.
-    Regions,
-    /// DFA predecessor lists (DFA states x letters).
-    Predecessors,
-    TreeVertices,
-    Classes,
-    PlanSteps,
-    PlanSegments,
-}
 
 /// Storage the heuristic needs, all handed in by the caller.
 #[derive(Debug)]
@@ -132,8 +118,8 @@ impl<'s> Abstraction<'s> {
         let npl = nz * nl;
         let pred_start = pred_start
             .get_mut(..npl + 1)
-            .ok_or(cap(Capacity::Predecessors))?;
-        let pred = pred.get_mut(..npl).ok_or(cap(Capacity::Predecessors))?;
+            .ok_or(cap(Capacity::DfaTransitions))?;
+        let pred = pred.get_mut(..npl).ok_or(cap(Capacity::DfaTransitions))?;
 
         for (r, l) in rl.iter_mut().enumerate() {
             let label = dec.label(r as RegionId).unwrap_or(0);
@@ -543,7 +529,7 @@ pub(crate) mod tests {
         };
         assert_eq!(
             Abstraction::build(&dfa, &dec, None, st).unwrap_err(),
-            AbstractionError::Capacity(Capacity::Predecessors)
+            AbstractionError::Capacity(Capacity::DfaTransitions)
         );
     }
 

@@ -645,6 +645,12 @@ impl<'a> World<'a> {
         self.obstacle_kinds.len()
     }
 
+    /// Samples of each current component (nx * ny * depths * times).
+    pub fn current_samples(&self) -> usize {
+        let c = &self.currents;
+        c.nx as usize * c.ny as usize * c.depths_m.len() * c.times_s.len()
+    }
+
     /// Obstacle `i`.
     pub fn obstacle(&self, i: usize) -> Option<Obstacle> {
         let kind = self.obstacle_kinds.get(i)?;

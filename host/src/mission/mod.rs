@@ -121,7 +121,7 @@ pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
         && v.nav_uncertainty == 0.0
     {
         file.mission.warnings.push(
-            "vehicle.nav_uncertainty is 0 for a mission placed on the chart (world.origin):              a real vehicle's navigation always drifts; set it (m) so that visits and              clearances leave room for it"
+            "vehicle.nav_uncertainty is 0 for a mission placed on the chart (world.origin): a real vehicle's navigation always drifts; set it (m) so that visits and clearances leave room for it"
                 .into(),
         );
     }

@@ -5,7 +5,8 @@ use auvplan::ltl::{self, Limits, VecSink};
 use auvplan::mission::Mission;
 use auvplan::world::{WorldData, vehicle_params, vehicle_section};
 use auvplan_core::error::Section;
-use auvplan_core::tables::{self, CapacityId};
+use auvplan_core::capacity::Capacity;
+use auvplan_core::tables;
 
 /// The smoke world's mission. The binary drives start -> a -> b at cruise speed and
 /// 30 m depth, so the legs must stay clear of the obstacles and inside the band
@@ -101,10 +102,10 @@ pub fn smoke_world_tables() -> Vec<u8> {
     tables::emit(
         &mut out,
         &[
-            (CapacityId::Props, names.len() as u32),
-            (CapacityId::DfaStates, states),
-            (CapacityId::Letters, letters.len() as u32),
-            (CapacityId::DfaTransitions, states * letters.len() as u32),
+            (Capacity::Props, names.len() as u32),
+            (Capacity::DfaStates, states),
+            (Capacity::Letters, letters.len() as u32),
+            (Capacity::DfaTransitions, states * letters.len() as u32),
         ],
         &[
             (Section::Dfa, &dfa),

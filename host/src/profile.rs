@@ -1,0 +1,86 @@
+//! Capacity profiles on the host: the `--profile NAME` argument, and the fit of a tables
+//! file to a profile, checked before anything is uploaded.
+
+use auvplan_core::capacity::{Capacity, Exceeded, LARGE, PROFILES, Profile};
+use auvplan_core::dfa::{ComponentStorage, Components, Dfa};
+use auvplan_core::tables::MissionTables;
+
+use crate::plan::PlanError;
+
+/// Parses a profile name (clap's `value_parser`).
+pub fn parse(name: &str) -> Result<&'static Profile, String> {
+    Profile::by_name(name).ok_or_else(|| {
+        let names: Vec<&str> = PROFILES.iter().map(|p| p.name).collect();
+        format!("unknown profile {name:?}: expected one of {}", names.join(", "))
+    })
+}
+
+/// The largest strongly connected part of the DFA, in states.
+pub fn largest_component(dfa: &Dfa<'_>) -> usize {
+    let n = dfa.num_states();
+    let (mut c, mut o, mut s) = (vec![0u16; n], vec![0u16; n], vec![0u16; n + 1]);
+    let mut scratch = vec![0u32; 5 * n];
+    Components::compute(
+        dfa,
+        ComponentStorage {
+            component: &mut c,
+            order: &mut o,
+            start: &mut s,
+            scratch: &mut scratch,
+        },
+    )
+    .map_or(n, |k| k.largest())
+}
+
+/// What the tables need of every capacity known before planning, in
+/// [`Capacity::ALL`] order.
+pub fn needs(m: &MissionTables<'_>, tables_len: usize) -> Vec<(Capacity, usize)> {
+    let mut v: Vec<(Capacity, usize)> = m.needs(tables_len).to_vec();
+    let layer = largest_component(&m.dfa) * m.decomposition.num_regions();
+    v.push((Capacity::LayerStates, layer));
+    v.sort_by_key(|(c, _)| Capacity::ALL.iter().position(|d| d == c));
+    v
+}
+
+/// Every capacity the tables need more of than `profile` holds.
+pub fn exceeded(m: &MissionTables<'_>, tables_len: usize, profile: &Profile) -> Vec<Exceeded> {
+    needs(m, tables_len)
+        .into_iter()
+        .filter_map(|(capacity, need)| {
+            let limit = profile.limit(capacity);
+            (need > limit).then_some(Exceeded {
+                capacity,
+                need,
+                limit,
+            })
+        })
+        .collect()
+}
+
+/// `Ok` when the tables fit `profile`; else exit 2, naming each capacity exceeded with
+/// the mission's need and the profile's limit. `what` names the tables (a file).
+pub fn check_fit(what: &str, bytes: &[u8], profile: &Profile) -> Result<(), PlanError> {
+    if profile == &LARGE {
+        return Ok(());
+    }
+    let m = MissionTables::decode(bytes).map_err(|e| PlanError::input(format!("{what}: {e}")))?;
+    let over = exceeded(&m, bytes.len(), profile);
+    if over.is_empty() {
+        return Ok(());
+    }
+    let mut msg = format!(
+        "{what}: the tables do not fit the {} profile ({} of its capacities exceeded):",
+        profile.name,
+        over.len()
+    );
+    for e in &over {
+        msg.push_str(&format!(
+            "\n  {:<18} the mission needs {:>9}, the profile holds {:>9}",
+            e.capacity.name(),
+            e.need,
+            e.limit
+        ));
+    }
+    msg.push_str("\n(a larger profile: --profile medium or large; `auvplan inspect FILE --profile NAME` shows the use)");
+    Err(PlanError::input(msg))
+}
