@@ -13,6 +13,8 @@
 
 use core::fmt;
 
+use crate::error::Section;
+
 /// Propositions (areas of interest) a label can hold: one bit each in a `u64`.
 pub const MAX_PROPS: usize = 64;
 /// Longest proposition name, in bytes.
@@ -167,6 +169,22 @@ impl Capacity {
         }
     }
 
+    /// The tables section whose contents need this capacity.
+    pub const fn section(self) -> Section {
+        match self {
+            Capacity::Props
+            | Capacity::DfaStates
+            | Capacity::Letters
+            | Capacity::DfaTransitions => Section::Dfa,
+            Capacity::SeafloorCells
+            | Capacity::CurrentSamples
+            | Capacity::Obstacles
+            | Capacity::Areas => Section::World,
+            Capacity::TablesBytes => Section::Header,
+            _ => Section::Decomposition,
+        }
+    }
+
     /// Whether the need is known from the tables alone (checked before upload); the
     /// others bound the search and are reported as exhausted by the planner.
     pub const fn of_tables(self) -> bool {
@@ -207,12 +225,10 @@ pub struct Profile {
     pub classes: usize,
     pub plan_steps: usize,
     pub plan_segments: usize,
-    /// Bytes of one tables buffer.
+    /// Bytes of one tables buffer. The vehicle has two on every profile: an upload is
+    /// copied into and validated in the second, so it never touches the mission in
+    /// the first until it is accepted.
     pub tables_bytes: usize,
-    /// Tables buffers: 2 lets an upload be validated beside the mission it would
-    /// replace; 1 refuses uploads while a mission is loaded and active (as every
-    /// profile does) and validates in place otherwise.
-    pub tables_buffers: usize,
 }
 
 /// Today's ceilings: every limit at its `MAX_*`.
@@ -236,7 +252,6 @@ pub const LARGE: Profile = Profile {
     plan_steps: MAX_PLAN_STEPS,
     plan_segments: MAX_PLAN_SEGMENTS,
     tables_bytes: MAX_TABLES_BYTES,
-    tables_buffers: 2,
 };
 
 /// A Linux single-board computer's share, at most 8 MiB in all: a 10-area coverage
@@ -261,7 +276,6 @@ pub const MEDIUM: Profile = Profile {
     plan_steps: 8192,
     plan_segments: 1024,
     tables_bytes: 256 << 10,
-    tables_buffers: 2,
 };
 
 /// An STM32H743-class computer, at most 1 MiB in all: up to 5 areas.
@@ -285,7 +299,6 @@ pub const SMALL: Profile = Profile {
     plan_steps: 4096,
     plan_segments: 256,
     tables_bytes: 128 << 10,
-    tables_buffers: 2,
 };
 
 /// The shipped profiles, smallest first.
@@ -380,7 +393,6 @@ mod tests {
         }
         for p in PROFILES {
             assert!(p.classes <= MAX_CLASSES && p.layer_states <= p.abstract_states);
-            assert!((1..=2).contains(&p.tables_buffers));
             assert_eq!(Profile::by_name(p.name).map(|q| q.name), Some(p.name));
         }
         assert!(Profile::by_name("huge").is_none());

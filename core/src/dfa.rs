@@ -466,7 +466,10 @@ impl<'s> Components<'s> {
 
     /// The most states of one component.
     pub fn largest(&self) -> usize {
-        (0..self.count).map(|c| self.states(c).len()).max().unwrap_or(0)
+        (0..self.count)
+            .map(|c| self.states(c).len())
+            .max()
+            .unwrap_or(0)
     }
 }
 
@@ -488,8 +491,8 @@ fn set16(a: &mut [u16], i: usize, v: u16) {
 mod tests {
     extern crate std;
     use super::*;
-    use std::vec;
     use crate::le::SliceSink;
+    use std::vec;
 
     /// `F a & F b` over the full alphabet of {a, b}: states 0 (none), 1 (a), 2 (b), 3 (acc).
     fn coverage2(buf: &mut [u8]) -> usize {
@@ -582,7 +585,11 @@ mod tests {
         let next: std::vec::Vec<u16> = (0..n * nl)
             .map(|k| {
                 let s = k / nl;
-                if rnd(4) == 0 { rnd(n) } else { (s + rnd(3)).min(n - 1) }
+                if rnd(4) == 0 {
+                    rnd(n)
+                } else {
+                    (s + rnd(3)).min(n - 1)
+                }
             } as u16)
             .collect();
         let accepting: std::vec::Vec<bool> = (0..n).map(|s| s == n - 1 || rnd(8) == 0).collect();
@@ -673,15 +680,25 @@ mod tests {
                     seen[z as usize] += 1;
                 }
             }
-            assert!(seen.iter().all(|&k| k == 1), "seed {seed}: every state once");
+            assert!(
+                seen.iter().all(|&k| k == 1),
+                "seed {seed}: every state once"
+            );
             for a in 0..n {
                 for b in 0..n {
                     let same = reach[a][b] && reach[b][a];
-                    assert_eq!(same, comps.of(a as u16) == comps.of(b as u16), "seed {seed}");
+                    assert_eq!(
+                        same,
+                        comps.of(a as u16) == comps.of(b as u16),
+                        "seed {seed}"
+                    );
                 }
                 for l in 0..nl {
                     let w = dfa.step_letter(a as u16, l).unwrap();
-                    assert!(comps.of(w) <= comps.of(a as u16), "seed {seed}: edge goes up");
+                    assert!(
+                        comps.of(w) <= comps.of(a as u16),
+                        "seed {seed}: edge goes up"
+                    );
                 }
             }
         }

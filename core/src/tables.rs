@@ -17,7 +17,7 @@
 use heapless::Vec;
 use serde::{Deserialize, Serialize};
 
-use crate::capacity::{Capacity, LARGE, MAX_SECTIONS, MAX_TABLES_BYTES};
+use crate::capacity::{Capacity, LARGE, MAX_SECTIONS, MAX_TABLES_BYTES, Profile};
 use crate::decomposition::Decomposition;
 use crate::dfa::Dfa;
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
@@ -153,17 +153,19 @@ impl<'a> Container<'a> {
         let body = r.bytes("body", body_len)?;
 
         for (i, need) in header.needs.iter().enumerate() {
-            let cap = Capacity::from_id(need.id).filter(|c| Capacity::HEADER.contains(c)).ok_or(
-                h(
-                    "needs.id",
-                    K::OutOfRange {
-                        value: need.id as i64,
-                        min: 1,
-                        max: 4,
-                    },
-                )
-                .at(i),
-            )?;
+            let cap = Capacity::from_id(need.id)
+                .filter(|c| Capacity::HEADER.contains(c))
+                .ok_or(
+                    h(
+                        "needs.id",
+                        K::OutOfRange {
+                            value: need.id as i64,
+                            min: 1,
+                            max: 4,
+                        },
+                    )
+                    .at(i),
+                )?;
             if need.value as usize > LARGE.limit(cap) {
                 return Err(h(
                     cap.name(),
@@ -384,6 +386,23 @@ impl<'a> MissionTables<'a> {
             ),
             (Capacity::TablesBytes, tables_len),
         ]
+    }
+
+    /// `Err` naming the first capacity these tables (`tables_len` bytes) need more of
+    /// than `profile` holds, with the profile's limit: what the vehicle answers an
+    /// upload that does not fit it.
+    pub fn check_profile(&self, tables_len: usize, profile: &Profile) -> Result<(), DecodeError> {
+        match profile.check(self.needs(tables_len)) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(DecodeError::new(
+                e.capacity.section(),
+                e.capacity.name(),
+                K::ExceedsCapacity {
+                    value: e.need as u64,
+                    capacity: e.limit as u64,
+                },
+            )),
+        }
     }
 }
 

@@ -59,6 +59,7 @@
 //!   speed in `[0, max_speed]`, depth within the world's depth range, heading finite
 //!   in `[0, 2pi)`), a last line of defence behind the verifier.
 
+use auvplan_core::capacity::{LARGE, Profile};
 use auvplan_core::dfa::{StateId, UNREACHABLE};
 use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
@@ -371,6 +372,9 @@ pub struct Settings {
     /// Navigation messages read per cycle at most (the subscriber buffer's size).
     pub max_nav_per_cycle: usize,
     pub follow: FollowSettings,
+    /// The capacities this vehicle computer was started for: uploads needing more are
+    /// refused, naming the capacity and the limit.
+    pub profile: &'static Profile,
 }
 
 impl Default for Settings {
@@ -386,6 +390,7 @@ impl Default for Settings {
             accept_spec_only: false,
             max_nav_per_cycle: 64,
             follow: FollowSettings::default(),
+            profile: &LARGE,
         }
     }
 }
@@ -812,7 +817,12 @@ impl Firmware {
             self.dirty = true;
             return (UploadAck::bad_request(), false);
         }
-        if let Err(e) = Mission::decode(bytes, self.settings.accept_spec_only) {
+        let fit =
+            Mission::decode(bytes, self.settings.accept_spec_only).and_then(|m| match m.full {
+                Some(full) => full.check_profile(n, self.settings.profile),
+                None => Ok(()),
+            });
+        if let Err(e) = fit {
             self.uploads_rejected = self.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (UploadAck::decode_error(&e), false);
@@ -1301,9 +1311,9 @@ pub fn cycle<M: MissionModel, P: MissionPlanner + ?Sized>(
 mod tests {
     use std::collections::VecDeque;
 
+    use auvplan_core::capacity::Capacity;
     use auvplan_core::dfa::DfaParts;
     use auvplan_core::link::{Ack, NavMsg};
-    use auvplan_core::capacity::Capacity;
     use auvplan_core::tables::emit;
 
     use super::*;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use auvplan_core::capacity::MAX_TABLES_BYTES;
+use auvplan_core::capacity::{PROFILES, Profile};
 use auvplan_core::link::mission_id;
 use auvplan_firmware_sim::checkpoint::Checkpoint;
 use auvplan_firmware_sim::firmware::{Buffers, Cycle, Firmware, Mission, Settings, cycle};
@@ -28,9 +28,13 @@ struct Args {
     /// Emulated non-volatile storage: the checkpoint to resume a mission from.
     #[arg(long)]
     state_dir: Option<PathBuf>,
-    /// Size of each tables buffer, bytes.
-    #[arg(long, default_value_t = MAX_TABLES_BYTES)]
-    max_tables_bytes: usize,
+    /// The capacity profile this vehicle computer is started for (small, medium,
+    /// large): every buffer is sized from it, and uploads needing more are refused.
+    #[arg(long, default_value = "large", value_parser = parse_profile)]
+    profile: &'static Profile,
+    /// Size of each tables buffer, bytes (at most the profile's `tables_bytes`).
+    #[arg(long)]
+    max_tables_bytes: Option<usize>,
     /// Wall-clock seconds without navigation before the safe behaviour.
     #[arg(long, default_value_t = 2.0)]
     stale_wall_s: f64,
@@ -40,11 +44,23 @@ struct Args {
     time_scale: Option<f64>,
 }
 
+fn parse_profile(name: &str) -> Result<&'static Profile, String> {
+    Profile::by_name(name).ok_or_else(|| {
+        let names: Vec<&str> = PROFILES.iter().map(|p| p.name).collect();
+        format!(
+            "unknown profile {name:?}: expected one of {}",
+            names.join(", ")
+        )
+    })
+}
+
 fn run(args: Args) -> Result<(), String> {
-    if args.max_tables_bytes == 0 || args.max_tables_bytes > MAX_TABLES_BYTES {
+    let profile = args.profile;
+    let tables_bytes = args.max_tables_bytes.unwrap_or(profile.tables_bytes);
+    if tables_bytes == 0 || tables_bytes > profile.tables_bytes {
         return Err(format!(
-            "--max-tables-bytes {}: expected 1..={MAX_TABLES_BYTES}",
-            args.max_tables_bytes
+            "--max-tables-bytes {tables_bytes}: expected 1..={} (profile {})",
+            profile.tables_bytes, profile.name
         ));
     }
     if args.time_scale.is_some_and(|k| !(k.is_finite() && k > 0.0)) {
@@ -61,29 +77,35 @@ fn run(args: Args) -> Result<(), String> {
         None => None,
     };
     // Everything the loop uses is allocated here, once.
-    let mut buffers = Buffers::new(args.max_tables_bytes);
-    let mut planner_memory = PlannerMemory::new();
+    let mut buffers = Buffers::new(tables_bytes);
+    let mut planner_memory = PlannerMemory::new(profile);
     let settings = Settings {
         stale_wall_s: args.stale_wall_s,
+        profile,
         ..Settings::default()
     };
     let mut fw = Firmware::new(settings, checkpoint);
     let resumed = fw.restore(&mut buffers.active)?;
     println!("auvplan-firmware-sim: vehicle {}", link.vehicle);
-    println!("static memory budget:");
-    println!(
-        "  tables buffers   2 x {} B (capacity MAX_TABLES_BYTES or --max-tables-bytes)",
-        buffers.active.capacity()
-    );
-    for (what, n, bytes) in planner_memory.budget() {
+    let budget = auvplan_firmware_sim::planning::static_budget(&buffers, &planner_memory);
+    println!("static memory budget, profile {}:", profile.name);
+    for (what, n, bytes) in &budget {
         println!("  {what:<50} {n:>9} x -> {bytes:>10} B");
     }
-    println!("  firmware state   {} B", std::mem::size_of::<Firmware>());
-    let total = buffers.bytes() + planner_memory.bytes() + std::mem::size_of::<Firmware>();
+    let total: usize = budget.iter().map(|r| r.2).sum();
     println!(
-        "  total            {total} B ({:.1} MiB), allocated once at start",
+        "  total {total} B ({:.2} MiB), allocated once at start",
         total as f64 / (1024.0 * 1024.0)
     );
+    // For `auvplan run`'s summary.json.
+    if let Some(d) = &args.state_dir {
+        let p = d.join("static-budget.txt");
+        std::fs::write(
+            &p,
+            format!("profile {}\nstatic_bytes {total}\n", profile.name),
+        )
+        .map_err(|e| format!("{}: {e}", p.display()))?;
+    }
     if resumed {
         println!(
             "resumed mission {:#010x} from the checkpoint: mode {}, DFA state {}",

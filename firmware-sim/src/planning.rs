@@ -11,10 +11,7 @@
 //! its end inside one call (bounded by the tables' `max_iterations`), since the planner
 //! borrows storage that lives in this struct.
 
-use auvplan_core::capacity::{
-    MAX_ABSTRACT_STATES, MAX_CLASSES, MAX_DFA_TRANSITIONS, MAX_PLAN_SEGMENTS, MAX_PLAN_STEPS,
-    MAX_REGIONS, MAX_TREE_VERTICES,
-};
+use auvplan_core::capacity::Profile;
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{Dfa, StateId};
 use auvplan_core::planner::{
@@ -27,7 +24,8 @@ use auvplan_core::world::World;
 use crate::firmware::{Mission, MissionPlanner, PlanProgress};
 use crate::follow::PlanPoint;
 
-/// Every buffer the planner and the follower use, allocated once at start.
+/// Every buffer the planner and the follower use, allocated once at start at the
+/// vehicle profile's capacities.
 #[derive(Debug)]
 pub struct PlannerMemory {
     h: Box<[f32]>,
@@ -50,20 +48,20 @@ fn boxed<T: Clone>(v: T, n: usize) -> Box<[T]> {
 }
 
 impl PlannerMemory {
-    pub fn new() -> Self {
+    pub fn new(p: &Profile) -> Self {
         PlannerMemory {
-            h: boxed(0.0, MAX_ABSTRACT_STATES),
-            slot: boxed(0, MAX_ABSTRACT_STATES),
-            heap: boxed(0, MAX_ABSTRACT_STATES),
-            region_letter: boxed(0, MAX_REGIONS),
-            pred_start: boxed(0, MAX_DFA_TRANSITIONS + 1),
-            pred: boxed(0, MAX_DFA_TRANSITIONS),
-            vertices: boxed(Vertex::default(), MAX_TREE_VERTICES),
-            classes: boxed(Class::default(), MAX_CLASSES),
-            steps: boxed(PlanStep::default(), MAX_PLAN_STEPS),
-            segments: boxed(Segment::default(), MAX_PLAN_SEGMENTS),
-            scratch: boxed(Segment::default(), MAX_PLAN_SEGMENTS),
-            plan: boxed(PlanPoint::default(), MAX_PLAN_STEPS),
+            h: boxed(0.0, p.abstract_states),
+            slot: boxed(0, p.abstract_states),
+            heap: boxed(0, p.abstract_states),
+            region_letter: boxed(0, p.regions),
+            pred_start: boxed(0, p.dfa_transitions + 1),
+            pred: boxed(0, p.dfa_transitions),
+            vertices: boxed(Vertex::default(), p.tree_vertices),
+            classes: boxed(Class::default(), p.classes),
+            steps: boxed(PlanStep::default(), p.plan_steps),
+            segments: boxed(Segment::default(), p.plan_segments),
+            scratch: boxed(Segment::default(), p.plan_segments),
+            plan: boxed(PlanPoint::default(), p.plan_steps),
             plan_len: 0,
         }
     }
@@ -74,21 +72,21 @@ impl PlannerMemory {
             (name, b.len(), std::mem::size_of_val(b))
         }
         vec![
-            row("abstraction h (MAX_ABSTRACT_STATES)", &self.h),
-            row("abstraction slot (MAX_ABSTRACT_STATES)", &self.slot),
-            row("abstraction heap (MAX_ABSTRACT_STATES)", &self.heap),
-            row("region letters (MAX_REGIONS)", &self.region_letter),
+            row("abstraction h (abstract_states)", &self.h),
+            row("abstraction slot (abstract_states)", &self.slot),
+            row("abstraction heap (abstract_states)", &self.heap),
+            row("region letters (regions)", &self.region_letter),
             row(
-                "DFA predecessor offsets (MAX_DFA_TRANSITIONS+1)",
+                "DFA predecessor offsets (dfa_transitions+1)",
                 &self.pred_start,
             ),
-            row("DFA predecessors (MAX_DFA_TRANSITIONS)", &self.pred),
-            row("tree vertices (MAX_TREE_VERTICES)", &self.vertices),
-            row("tree classes (MAX_CLASSES)", &self.classes),
-            row("plan steps (MAX_PLAN_STEPS)", &self.steps),
-            row("plan segments (MAX_PLAN_SEGMENTS)", &self.segments),
-            row("plan scratch (MAX_PLAN_SEGMENTS)", &self.scratch),
-            row("followed plan (MAX_PLAN_STEPS)", &self.plan),
+            row("DFA predecessors (dfa_transitions)", &self.pred),
+            row("tree vertices (tree_vertices)", &self.vertices),
+            row("tree classes (classes)", &self.classes),
+            row("plan steps (plan_steps)", &self.steps),
+            row("plan segments (plan_segments)", &self.segments),
+            row("plan scratch (plan_segments)", &self.scratch),
+            row("followed plan (plan_steps)", &self.plan),
         ]
     }
 
@@ -97,10 +95,28 @@ impl PlannerMemory {
     }
 }
 
-impl Default for PlannerMemory {
-    fn default() -> Self {
-        Self::new()
-    }
+/// (what, count, bytes) of everything the vehicle computer holds for a mission: the
+/// two tables buffers, the planner's and follower's buffers, and the firmware state.
+pub fn static_budget(
+    buffers: &crate::firmware::Buffers,
+    mem: &PlannerMemory,
+) -> Vec<(&'static str, usize, usize)> {
+    let mut rows = vec![
+        (
+            "tables buffer, running mission (tables_bytes)",
+            buffers.active.capacity(),
+            buffers.active.capacity(),
+        ),
+        (
+            "tables buffer, upload being validated (tables_bytes)",
+            buffers.staging.capacity(),
+            buffers.staging.capacity(),
+        ),
+    ];
+    rows.extend(mem.budget());
+    let fw = std::mem::size_of::<crate::firmware::Firmware>();
+    rows.push(("firmware state", 1, fw));
+    rows
 }
 
 /// One mission's planner.

@@ -11,11 +11,7 @@ use crate::plan::{PlanError, build_tables};
 
 /// Compiles a mission file into a tables file at `out`; returns a one-line summary.
 /// With a `profile`, tables that do not fit it are refused (nothing is written).
-pub fn compile_to_file(
-    mission: &Path,
-    out: &Path,
-    profile: &Profile,
-) -> Result<String, PlanError> {
+pub fn compile_to_file(mission: &Path, out: &Path, profile: &Profile) -> Result<String, PlanError> {
     let m = crate::plan::load_mission(&mission.to_string_lossy())?;
     let built = build_tables(&m, None)?;
     // Decode what we are about to hand the vehicle, exactly as it will.

@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
+use auvplan_core::capacity::Capacity;
 use auvplan_core::capacity::{LARGE, Profile};
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::Dfa;
@@ -14,7 +15,6 @@ use auvplan_core::planner::{
     AbstractionStorage, Class, Cost, PlanStep, PlanStorage, Planner, PlannerSettings,
     PlannerStatus, PlannerStorage, Segment, Stats, Vertex, WorldEnv,
 };
-use auvplan_core::capacity::Capacity;
 use auvplan_core::tables;
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::{AreaBox, Obstacle, World};

@@ -11,7 +11,10 @@ use crate::plan::PlanError;
 pub fn parse(name: &str) -> Result<&'static Profile, String> {
     Profile::by_name(name).ok_or_else(|| {
         let names: Vec<&str> = PROFILES.iter().map(|p| p.name).collect();
-        format!("unknown profile {name:?}: expected one of {}", names.join(", "))
+        format!(
+            "unknown profile {name:?}: expected one of {}",
+            names.join(", ")
+        )
     })
 }
 

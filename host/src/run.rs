@@ -22,7 +22,9 @@ use auvplan_firmware_sim::transport::LinkName;
 use serde_json::json;
 
 use crate::link_host::{StatusWatch, firmware_exe, request};
-use crate::plan::{PlanError, build_tables, decode_tables, plan_json, plan_overlay, plan_tables};
+use crate::plan::{
+    PlanError, build_tables, decode_tables, plan_json, plan_overlay, plan_tables_in,
+};
 
 /// `auvplan run` arguments.
 #[derive(Debug, Clone, clap::Args)]
@@ -54,6 +56,10 @@ pub struct RunArgs {
     /// Give up after this many wall-clock seconds.
     #[arg(long, default_value_t = 600.0)]
     pub wall_limit: f64,
+    /// The vehicle computer's capacity profile (small, medium, large): the fit is
+    /// checked and the host plans within it before any process starts.
+    #[arg(long, default_value = "large", value_parser = crate::profile::parse)]
+    pub profile: &'static auvplan_core::capacity::Profile,
 }
 
 /// A child process ended with SIGTERM (so it flushes and leaves the link cleanly),
@@ -349,6 +355,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
 
     eprintln!("compiling {path}");
     let built = build_tables(&mission, a.seed)?;
+    crate::profile::check_fit(&path, &built.bytes, a.profile)?;
     let auvt = write("mission.auvt", &built.bytes)?;
     let tables = MissionTables::decode(&built.bytes).map_err(|e| err2(format!("tables: {e}")))?;
     let names: Vec<String> = (0..tables.dfa.num_props())
@@ -357,7 +364,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
 
     // The vehicle's first plan, computed here from the same tables and seed.
     let t_plan = Instant::now();
-    let host_plan = plan_tables(&built.bytes, a.seed, mission.planner.time_limit)?;
+    let host_plan = plan_tables_in(&built.bytes, a.seed, mission.planner.time_limit, a.profile)?;
     let planning_time_s = t_plan.elapsed().as_secs_f64() + built.build_s;
     let decoded = decode_tables(&built.bytes)?;
     let origin = mission
@@ -409,6 +416,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         vehicle.clone(),
         "--state-dir".into(),
         state_dir.display().to_string(),
+        "--profile".into(),
+        a.profile.name.into(),
     ];
     if a.realtime {
         fw_args.extend(["--time-scale".into(), a.time_scale.to_string()]);
@@ -562,6 +571,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     }
 
     let cycles = read_cycle_stats(&state_dir.join("cycle-stats.txt"));
+    let budget = read_cycle_stats(&state_dir.join("static-budget.txt"));
     let mut rows = read_sim_trace(&sim_trace).map_err(err2)?;
     // The simulator ran on while `run` noticed `done`: that hold is not the mission.
     if let Some(t) = done_at_s {
@@ -595,6 +605,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "vehicle_last_error": last.map(|s| s.last_error.name()),
         "time_at_zero_speed_s": j.time_at_zero_speed_s,
         "time_scale": if a.realtime { json!(a.time_scale) } else { json!(null) },
+        "firmware_profile": a.profile.name,
+        "firmware_static_bytes": budget.get("static_bytes").map(|b| *b as u64),
         "answers": cycles.get("answers"),
         "cycle_cpu_max_s": cycles.get("cycle_cpu_max_s"),
         "cycle_wall_max_s": cycles.get("cycle_wall_max_s"),

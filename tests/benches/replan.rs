@@ -25,7 +25,7 @@ fn main() {
     let built = auvplan::plan::build_tables(&m, None).expect("tables");
     let mission = Mission::decode(&built.bytes, false).expect("decodes");
     let dfa = mission.tables.dfa;
-    let mut mem = PlannerMemory::new();
+    let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
 
     let start = mission.full.expect("full").vehicle.start;

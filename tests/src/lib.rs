@@ -1,8 +1,8 @@
 //! Shared helpers for auvplan's cross-crate tests.
 
 use auvplan::ltl::{self, Limits, VecSink};
-use auvplan_core::error::Section;
 use auvplan_core::capacity::Capacity;
+use auvplan_core::error::Section;
 use auvplan_core::tables;
 
 /// A tables file holding only the minimal DFA of `spec` over every letter of `props`.

@@ -327,7 +327,7 @@ impl Default for Case {
 fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
     let tables = case.tables.unwrap_or_else(starter);
     let mut bufs = Buffers::new(tables.len().max(reef_only().len()) + 1024);
-    let mut mem = PlannerMemory::new();
+    let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut fw = Firmware::new(case.settings, None);
     let mut io = FaultIo {
         wall: 0.0,

@@ -124,7 +124,7 @@ fn main_loop_body_allocates_nothing_after_init() {
     let _ = std::fs::remove_dir_all(&dir);
     let ckpt = Checkpoint::open(&dir).unwrap();
     let mut bufs = Buffers::new(tables.len() + 1024);
-    let mut mem = PlannerMemory::new();
+    let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut fw = Firmware::new(Settings::default(), Some(ckpt));
     let mut io = FixedIo {
         wall: 0.0,

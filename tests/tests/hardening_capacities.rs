@@ -7,13 +7,13 @@
 //! storage at run time.
 
 use auvplan::world::VecSink;
+use auvplan_core::capacity::Capacity;
 use auvplan_core::capacity::*;
 use auvplan_core::decomposition::{
     Decomposition, DecompositionKind, DecompositionParts, RegionGrid,
 };
 use auvplan_core::dfa::{Dfa, DfaParts};
 use auvplan_core::error::{DecodeError, Section};
-use auvplan_core::capacity::Capacity;
 use auvplan_core::tables::{self, Container, MAGIC, Tables, crc32};
 use auvplan_core::world::{AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts};
 
@@ -97,7 +97,11 @@ fn header_needs_name_every_capacity() {
             }
         }
         let f = tables_file(&needs, &dfa_body(&NAMES, 3, 4));
-        names_limit(Tables::decode(&f).unwrap_err(), cap.name(), auvplan_core::capacity::LARGE.limit(cap));
+        names_limit(
+            Tables::decode(&f).unwrap_err(),
+            cap.name(),
+            auvplan_core::capacity::LARGE.limit(cap),
+        );
     }
 }
 

@@ -4,8 +4,8 @@
 use auvplan::ltl::{self, Limits, VecSink};
 use auvplan::mission::Mission;
 use auvplan::world::{WorldData, vehicle_params, vehicle_section};
-use auvplan_core::error::Section;
 use auvplan_core::capacity::Capacity;
+use auvplan_core::error::Section;
 use auvplan_core::tables;
 
 /// The smoke world's mission. The binary drives start -> a -> b at cruise speed and
