@@ -488,7 +488,7 @@ fn set16(a: &mut [u16], i: usize, v: u16) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     extern crate std;
     use super::*;
     use crate::le::SliceSink;
@@ -573,7 +573,7 @@ mod tests {
     }
 
     /// A random DFA table with consistent distances and flags.
-    fn random_dfa(seed: u64, n: usize, nl: usize, buf: &mut [u8]) -> usize {
+    pub(crate) fn random_dfa(seed: u64, n: usize, nl: usize, buf: &mut [u8]) -> usize {
         let mut x = seed | 1;
         let mut rnd = |m: usize| {
             x ^= x << 13;

@@ -15,8 +15,7 @@ use auvplan_core::capacity::Profile;
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{Dfa, StateId};
 use auvplan_core::planner::{
-    AbstractionStorage, Class, PlanStep, PlanStorage, Planner, PlannerSettings, PlannerStatus,
-    PlannerStorage, Segment, Vertex, world_env::WorldEnv,
+    OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes, world_env::WorldEnv,
 };
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::World;
@@ -25,69 +24,38 @@ use crate::firmware::{Mission, MissionPlanner, PlanProgress};
 use crate::follow::PlanPoint;
 
 /// Every buffer the planner and the follower use, allocated once at start at the
-/// vehicle profile's capacities.
+/// vehicle profile's capacities: the core's planner storage and the followed plan.
 #[derive(Debug)]
 pub struct PlannerMemory {
-    h: Box<[f32]>,
-    slot: Box<[u32]>,
-    heap: Box<[u32]>,
-    region_letter: Box<[u16]>,
-    pred_start: Box<[u32]>,
-    pred: Box<[u16]>,
-    vertices: Box<[Vertex]>,
-    classes: Box<[Class]>,
-    steps: Box<[PlanStep]>,
-    segments: Box<[Segment]>,
-    scratch: Box<[Segment]>,
+    planner: OwnedPlannerStorage,
     plan: Box<[PlanPoint]>,
     plan_len: usize,
-}
-
-fn boxed<T: Clone>(v: T, n: usize) -> Box<[T]> {
-    vec![v; n].into_boxed_slice()
 }
 
 impl PlannerMemory {
     pub fn new(p: &Profile) -> Self {
         PlannerMemory {
-            h: boxed(0.0, p.abstract_states),
-            slot: boxed(0, p.abstract_states),
-            heap: boxed(0, p.abstract_states),
-            region_letter: boxed(0, p.regions),
-            pred_start: boxed(0, p.dfa_transitions + 1),
-            pred: boxed(0, p.dfa_transitions),
-            vertices: boxed(Vertex::default(), p.tree_vertices),
-            classes: boxed(Class::default(), p.classes),
-            steps: boxed(PlanStep::default(), p.plan_steps),
-            segments: boxed(Segment::default(), p.plan_segments),
-            scratch: boxed(Segment::default(), p.plan_segments),
-            plan: boxed(PlanPoint::default(), p.plan_steps),
+            planner: OwnedPlannerStorage::new(Sizes::of(p)),
+            plan: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
             plan_len: 0,
         }
     }
 
     /// (what, capacity, bytes) of every buffer, for the memory budget.
     pub fn budget(&self) -> Vec<(&'static str, usize, usize)> {
-        fn row<T>(name: &'static str, b: &[T]) -> (&'static str, usize, usize) {
-            (name, b.len(), std::mem::size_of_val(b))
-        }
-        vec![
-            row("abstraction h (abstract_states)", &self.h),
-            row("abstraction slot (abstract_states)", &self.slot),
-            row("abstraction heap (abstract_states)", &self.heap),
-            row("region letters (regions)", &self.region_letter),
-            row(
-                "DFA predecessor offsets (dfa_transitions+1)",
-                &self.pred_start,
-            ),
-            row("DFA predecessors (dfa_transitions)", &self.pred),
-            row("tree vertices (tree_vertices)", &self.vertices),
-            row("tree classes (classes)", &self.classes),
-            row("plan steps (plan_steps)", &self.steps),
-            row("plan segments (plan_segments)", &self.segments),
-            row("plan scratch (plan_segments)", &self.scratch),
-            row("followed plan (plan_steps)", &self.plan),
-        ]
+        let mut rows: Vec<_> = self
+            .planner
+            .sizes
+            .rows()
+            .into_iter()
+            .filter(|r| r.1 > 0)
+            .collect();
+        rows.push((
+            "followed plan (plan_steps)",
+            self.plan.len(),
+            std::mem::size_of_val(&self.plan[..]),
+        ));
+        rows
     }
 
     pub fn bytes(&self) -> usize {
@@ -159,21 +127,6 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         };
         let bad =
             PlannerStatus::BadTables(auvplan_core::planner::TablesProblem::StartLabelNotInAlphabet);
-        let PlannerMemory {
-            h,
-            slot,
-            heap,
-            region_letter,
-            pred_start,
-            pred,
-            vertices,
-            classes,
-            steps,
-            segments,
-            scratch,
-            plan,
-            plan_len,
-        } = &mut *self.mem;
         let rerooted = self.dfa.with_initial(before).ok_or(bad)?;
         let mut params = self.params;
         params.start = start;
@@ -186,25 +139,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             params: &params,
             max_current_mps: settings.max_current_mps,
         };
-        let storage = PlannerStorage {
-            abstraction: AbstractionStorage {
-                h,
-                slot,
-                heap,
-                region_letter,
-                pred_start,
-                pred,
-            },
-            vertices,
-            classes,
-            plan: PlanStorage {
-                steps,
-                segments,
-                scratch,
-            },
-            // The class guide only: lead-following tables report a capacity error.
-            lead: &mut [],
-        };
+        let storage = self.mem.planner.storage();
         let reuse = self.abstraction_built;
         let mut p = Planner::new_reusing(
             &env, &rerooted, &self.dec, &params, &settings, storage, reuse,
@@ -221,11 +156,11 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         }
         let found = p.plan().ok_or(status)?;
         let mut len = 0;
-        for (d, s) in plan.iter_mut().zip(found.steps) {
+        for (d, s) in self.mem.plan.iter_mut().zip(found.steps) {
             *d = *s;
             len += 1;
         }
-        *plan_len = len;
+        self.mem.plan_len = len;
         Ok(())
     }
 }

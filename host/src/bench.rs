@@ -19,7 +19,7 @@ use std::time::Instant;
 use auvplan_core::planner::{GUIDE_CLASSES, GUIDE_LEAD, Planner, PlannerStatus, Stats, WorldEnv};
 
 use crate::mission::Mission;
-use crate::plan::{PlanError, PlannerBuffers, build_tables, decode_tables};
+use crate::plan::{PlanError, build_tables, decode_tables};
 use crate::svg::{Frame, Marker, Style, Svg, nice_step};
 
 /// The paper's two mission kinds.
@@ -363,7 +363,8 @@ pub fn run_one(
         max_current_mps: settings.max_current_mps,
     };
     let tp = Instant::now();
-    let mut buf = PlannerBuffers::for_tables(&d.dfa, &d.dec).with_lead(&settings);
+    let mut buf =
+        crate::plan::planner_buffers(&d.dfa, &d.dec, &auvplan_core::capacity::LARGE, &settings);
     let (status, stats, cost) =
         match Planner::new(&env, &d.dfa, &d.dec, &d.params, &settings, buf.storage()) {
             Err(s) => (format!("{s:?}"), Stats::default(), None),

@@ -12,8 +12,7 @@ use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::Dfa;
 use auvplan_core::error::Section;
 use auvplan_core::planner::{
-    AbstractionStorage, Class, Cost, PlanStep, PlanStorage, Planner, PlannerSettings,
-    PlannerStatus, PlannerStorage, Segment, Stats, Vertex, WorldEnv,
+    Cost, PlanStep, Planner, PlannerSettings, PlannerStatus, Segment, Sizes, Stats, WorldEnv,
 };
 use auvplan_core::tables;
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
@@ -208,102 +207,24 @@ pub fn decode_tables(bytes: &[u8]) -> Result<Decoded<'_>, PlanError> {
     })
 }
 
-/// Planner storage in host memory, sized for the given tables (abstraction exactly,
-/// tree and plan at the core's capacities).
-#[derive(Debug)]
-pub struct PlannerBuffers {
-    pub h: Vec<f32>,
-    pub slot: Vec<u32>,
-    pub heap: Vec<u32>,
-    pub region_letter: Vec<u16>,
-    pub pred_start: Vec<u32>,
-    pub pred: Vec<u16>,
-    pub vertices: Vec<Vertex>,
-    pub classes: Vec<Class>,
-    pub steps: Vec<PlanStep>,
-    pub segments: Vec<Segment>,
-    pub scratch: Vec<Segment>,
-    /// Lead-following storage (empty for the class guide; see `with_lead`).
-    pub lead: Vec<u32>,
-}
+/// Planner storage in host memory: the core's one owner of planner buffers.
+pub type PlannerBuffers = auvplan_core::planner::OwnedPlannerStorage;
 
-impl PlannerBuffers {
-    /// Buffers for `dfa` x `dec`: the abstraction exactly, the search's storage at
-    /// the largest profile's capacities.
-    pub fn for_tables(dfa: &Dfa<'_>, dec: &Decomposition<'_>) -> Self {
-        Self::for_profile(dfa, dec, &LARGE)
-    }
-
-    /// Buffers for `dfa` x `dec` on a vehicle of `profile`: the abstraction exactly
-    /// (the fit is checked before), the search's storage at the profile's capacities.
-    pub fn for_profile(dfa: &Dfa<'_>, dec: &Decomposition<'_>, profile: &Profile) -> Self {
-        let na = dfa.num_states() * dec.num_regions();
-        let nl = dfa.num_states() * dfa.num_letters();
-        Self::with(
-            na,
-            dec.num_regions(),
-            nl,
-            profile.tree_vertices,
-            profile.classes,
-            profile.plan_steps,
-            profile.plan_segments,
-        )
-    }
-
-    /// Buffers of explicit capacities.
-    pub fn with(
-        abstract_states: usize,
-        regions: usize,
-        dfa_transitions: usize,
-        vertices: usize,
-        classes: usize,
-        plan_steps: usize,
-        plan_segments: usize,
-    ) -> Self {
-        PlannerBuffers {
-            h: vec![0.0; abstract_states],
-            slot: vec![0; abstract_states],
-            heap: vec![0; abstract_states],
-            region_letter: vec![0; regions],
-            pred_start: vec![0; dfa_transitions + 1],
-            pred: vec![0; dfa_transitions],
-            vertices: vec![Vertex::default(); vertices],
-            classes: vec![Class::default(); classes],
-            steps: vec![PlanStep::default(); plan_steps],
-            segments: vec![Segment::default(); plan_segments],
-            scratch: vec![Segment::default(); plan_segments],
-            lead: Vec::new(),
-        }
-    }
-
-    /// Adds the lead-following storage when `settings` ask for that guide.
-    pub fn with_lead(mut self, settings: &PlannerSettings) -> Self {
-        if settings.guide == auvplan_core::planner::GUIDE_LEAD {
-            self.lead = vec![0; auvplan_core::planner::LEAD_WORDS_PER_STATE * self.h.len()];
-        }
-        self
-    }
-
-    pub fn storage(&mut self) -> PlannerStorage<'_> {
-        PlannerStorage {
-            abstraction: AbstractionStorage {
-                h: &mut self.h,
-                slot: &mut self.slot,
-                heap: &mut self.heap,
-                region_letter: &mut self.region_letter,
-                pred_start: &mut self.pred_start,
-                pred: &mut self.pred,
-            },
-            vertices: &mut self.vertices,
-            classes: &mut self.classes,
-            plan: PlanStorage {
-                steps: &mut self.steps,
-                segments: &mut self.segments,
-                scratch: &mut self.scratch,
-            },
-            lead: &mut self.lead,
-        }
-    }
+/// Buffers for `dfa` x `dec` on a vehicle of `profile`: the abstraction exactly (the
+/// fit is checked before), the search at the profile's capacities, and the lead
+/// storage when `settings` ask for that guide.
+pub fn planner_buffers(
+    dfa: &Dfa<'_>,
+    dec: &Decomposition<'_>,
+    profile: &Profile,
+    settings: &PlannerSettings,
+) -> PlannerBuffers {
+    let sizes = Sizes::for_tables(dfa, dec, profile);
+    PlannerBuffers::new(if settings.guide == auvplan_core::planner::GUIDE_LEAD {
+        sizes.with_lead()
+    } else {
+        sizes
+    })
 }
 
 /// What a planning run produced.
@@ -351,7 +272,7 @@ pub fn plan_tables_in(
         params: &d.params,
         max_current_mps: settings.max_current_mps,
     };
-    let mut buf = PlannerBuffers::for_profile(&d.dfa, &d.dec, profile).with_lead(&settings);
+    let mut buf = planner_buffers(&d.dfa, &d.dec, profile, &settings);
     let empty = |status| PlanRun {
         status,
         steps: Vec::new(),

@@ -94,8 +94,7 @@ const SMOKE_DFA_TRANSITIONS: usize = 32;
 fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     use auvplan::plan::PlannerBuffers;
     use auvplan_core::planner::{
-        GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, Planner, PlannerSettings, PlannerStatus,
-        WorldEnv, verify,
+        GUIDE_CLASSES, GUIDE_LEAD, Planner, PlannerSettings, PlannerStatus, WorldEnv, verify,
     };
     use auvplan_core::tables::MissionTables;
 
@@ -115,16 +114,21 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     // The binary plans with both guides.
     for guide in [GUIDE_CLASSES, GUIDE_LEAD] {
         let settings = PlannerSettings { guide, ..m.planner };
-        let mut buf = PlannerBuffers::with(
-            na,
-            m.decomposition.num_regions(),
-            nl,
-            SMOKE_VERTICES,
-            SMOKE_CLASSES,
-            SMOKE_PLAN_STEPS,
-            SMOKE_PLAN_SEGMENTS,
+        let mut buf = PlannerBuffers::new(
+            auvplan_core::planner::Sizes {
+                abstract_states: na,
+                layer_states: na,
+                regions: m.decomposition.num_regions(),
+                dfa_states: m.dfa.num_states(),
+                dfa_transitions: nl,
+                tree_vertices: SMOKE_VERTICES,
+                classes: SMOKE_CLASSES,
+                plan_steps: SMOKE_PLAN_STEPS,
+                plan_segments: SMOKE_PLAN_SEGMENTS,
+                lead_words: 0,
+            }
+            .with_lead(),
         );
-        buf.lead = vec![0; LEAD_WORDS_PER_STATE * SMOKE_ABSTRACT_STATES];
         let mut p = Planner::new(
             &env,
             &m.dfa,

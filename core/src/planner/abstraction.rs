@@ -1,6 +1,12 @@
 //! The discrete abstraction <z, r> (DFA state, region) and its heuristic: h(<z, r>) is
-//! the shortest roadmap distance from <z, r> to a goal abstract state, by one Dijkstra
-//! run backwards from all of them, in caller storage.
+//! the shortest roadmap distance from <z, r> to a goal abstract state, by Dijkstra run
+//! backwards from all of them, in caller storage.
+//!
+//! The search goes one strongly connected component of the DFA at a time, sinks first
+//! ([`Components`]): every edge leaving a component reaches states already final, so
+//! each layer (its states x regions) seeds its queue from them and runs alone. The
+//! queue then needs only the largest layer's states, not every abstract state: for a
+//! coverage mission (every component one state) that is the region count.
 //!
 //! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, label(r')), at the cost
 //! of the edge length. Goal states are <z, r> with z accepting (for every r, or only
@@ -9,7 +15,7 @@
 
 pub use crate::capacity::Capacity;
 use crate::decomposition::{Decomposition, RegionId};
-use crate::dfa::{Dfa, StateId};
+use crate::dfa::{ComponentStorage, Components, Dfa, StateId};
 
 /// Heap slot of a state not in the heap.
 const NOT_QUEUED: u32 = u32::MAX;
@@ -24,8 +30,10 @@ pub struct AbstractionStorage<'s> {
     /// Heap position per abstract state during Dijkstra; the tree reuses it afterwards
     /// as the abstract state's class slot.
     pub slot: &'s mut [u32],
-    /// The binary heap (>= DFA states x regions).
+    /// The binary heap of one layer (>= the largest DFA component's states x regions).
     pub heap: &'s mut [u32],
+    /// The DFA's components (>= DFA states each).
+    pub components: ComponentStorage<'s>,
     /// Letter index of each region's label (>= regions).
     pub region_letter: &'s mut [u16],
     /// CSR offsets of the DFA predecessor lists per (state, letter) (>= states x letters + 1).
@@ -104,13 +112,13 @@ impl<'s> Abstraction<'s> {
             region_letter,
             pred_start,
             pred,
+            components,
         } = st;
         let h = h.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
         let slot_all = slot;
         let slot = slot_all
             .get_mut(..na)
             .ok_or(cap(Capacity::AbstractStates))?;
-        let heap = heap.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
         let region_letter_all = region_letter;
         let rl = region_letter_all
             .get_mut(..nr)
@@ -129,11 +137,15 @@ impl<'s> Abstraction<'s> {
             *l = li as u16;
         }
         build_predecessors(dfa, pred_start, pred);
+        let comps = Components::compute(dfa, components).map_err(|()| cap(Capacity::DfaStates))?;
+        let layer = comps
+            .largest()
+            .checked_mul(nr)
+            .ok_or(cap(Capacity::LayerStates))?;
+        let heap = heap.get_mut(..layer).ok_or(cap(Capacity::LayerStates))?;
 
-        // Dial's bucket queue: with bucket width `q` no larger than any edge cost, the
-        // states of one bucket cannot improve each other, so popping them in any order
-        // is exact. Edges shorter than `q` cost `q` (a harmless rounding up of very
-        // short roadmap edges that keeps the bucket ring small).
+        // Edges shorter than `q` cost `q`, as they always have here: a harmless rounding
+        // up of very short roadmap edges (kept so the heuristic's values do not change).
         let (mut min_len, mut max_len) = (f32::INFINITY, 0.0f32);
         for r in 0..nr {
             for (_, l) in dec.neighbors(r as RegionId) {
@@ -148,57 +160,57 @@ impl<'s> Abstraction<'s> {
         };
         h.fill(f32::INFINITY);
         slot.fill(NOT_QUEUED);
-        heap.fill(NOT_QUEUED);
-        let mut queue = Buckets {
-            next: heap,
-            prev: slot,
-            key: h,
-            heads: [END; BUCKETS],
-            q,
-            cur: 0,
+        let mut queue = Heap {
+            heap,
             len: 0,
+            pos: slot,
+            key: h,
         };
-        for z in 0..nz {
-            if !dfa.is_accepting(z as StateId) {
-                continue;
-            }
-            for r in 0..nr {
-                if goal_region.is_some_and(|g| g as usize != r) {
-                    continue;
+        let letter_of = |r: usize| rl.get(r).copied().unwrap_or(0) as usize;
+        for c in 0..comps.count() {
+            let states = comps.states(c);
+            // Seeds: goals, and every edge out of the layer (its far end is final).
+            for &z in states {
+                let goal = dfa.is_accepting(z);
+                for r in 0..nr {
+                    let mut best = f32::INFINITY;
+                    if goal && goal_region.is_none_or(|g| g as usize == r) {
+                        best = 0.0;
+                    }
+                    for (r2, len) in dec.neighbors(r as RegionId) {
+                        let Some(z2) = dfa.step_letter(z, letter_of(r2 as usize)) else {
+                            continue;
+                        };
+                        if comps.of(z2) != c {
+                            let far = queue.key(z2 as usize * nr + r2 as usize);
+                            best = best.min(far + len.max(q));
+                        }
+                    }
+                    if best.is_finite() {
+                        queue.push_or_decrease(z as usize * nr + r, best);
+                    }
                 }
-                queue.push_or_decrease(z * nr + r, 0.0);
             }
-        }
-        while let Some(a) = queue.pop() {
-            let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
-            let z2 = a / nr;
-            let r2 = a % nr;
-            let letter = rl.get(r2).copied().unwrap_or(0) as usize;
-            let pl = z2 * nl + letter;
-            let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
-            let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
-            let preds = pred.get(ps..pe).unwrap_or(&[]);
-            match preds {
-                [] => {}
-                // The common case (a self-loop letter, or one way in): no inner loop.
-                [z1] => {
-                    let base = *z1 as usize * nr;
+            while let Some(a) = queue.pop() {
+                let d = queue.key(a);
+                let z2 = a / nr;
+                let r2 = a % nr;
+                let pl = z2 * nl + letter_of(r2);
+                let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
+                let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
+                for &z1 in pred.get(ps..pe).unwrap_or(&[]) {
+                    if comps.of(z1) != c {
+                        continue;
+                    }
+                    let base = z1 as usize * nr;
                     for (r1, len) in dec.neighbors(r2 as RegionId) {
                         queue.push_or_decrease(base + r1 as usize, d + len.max(q));
                     }
                 }
-                _ => {
-                    for (r1, len) in dec.neighbors(r2 as RegionId) {
-                        let nd = d + len.max(q);
-                        for &z1 in preds {
-                            queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
-                        }
-                    }
-                }
             }
         }
-        let Buckets {
-            key: h, prev: slot, ..
+        let Heap {
+            key: h, pos: slot, ..
         } = queue;
         Ok(Abstraction {
             num_states: nz,
@@ -295,106 +307,121 @@ fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
     }
 }
 
-/// Buckets in Dial's ring.
+/// Ring size of the old bucket queue: only its edge-cost rounding (`q`) is kept.
 const BUCKETS: usize = 64;
-/// End of a bucket list.
-const END: u32 = u32::MAX - 2;
 
-/// Dial's bucket queue over abstract states keyed by `key`: bucket lists are doubly
-/// linked through `next`/`prev` (`next` is `NOT_QUEUED` or `SETTLED` off the lists).
-struct Buckets<'h> {
-    next: &'h mut [u32],
-    prev: &'h mut [u32],
-    key: &'h mut [f32],
-    heads: [u32; BUCKETS],
-    q: f32,
-    /// Absolute index of the bucket being emptied.
-    cur: usize,
+/// A binary min-heap of abstract states keyed by `key`, with each state's heap index
+/// (or `NOT_QUEUED` / `SETTLED`) in `pos`: a settled state is never queued again, so
+/// the heap holds at most one layer's states.
+struct Heap<'h> {
+    heap: &'h mut [u32],
     len: usize,
+    pos: &'h mut [u32],
+    key: &'h mut [f32],
 }
 
-impl Buckets<'_> {
+impl Heap<'_> {
     #[inline]
-    fn bucket(&self, d: f32) -> usize {
-        ((d / self.q) as usize) % BUCKETS
+    fn key(&self, a: usize) -> f32 {
+        self.key.get(a).copied().unwrap_or(f32::INFINITY)
     }
 
-    fn unlink(&mut self, a: usize, b: usize) {
-        let n = self.next.get(a).copied().unwrap_or(END);
-        let p = self.prev.get(a).copied().unwrap_or(END);
-        if p == END {
-            if let Some(h) = self.heads.get_mut(b) {
-                *h = n;
+    #[inline]
+    fn at(&self, i: usize) -> usize {
+        self.heap.get(i).copied().unwrap_or(0) as usize
+    }
+
+    #[inline]
+    fn place(&mut self, i: usize, a: usize) {
+        if let Some(x) = self.heap.get_mut(i) {
+            *x = a as u32;
+        }
+        if let Some(p) = self.pos.get_mut(a) {
+            *p = i as u32;
+        }
+    }
+
+    fn sift_up(&mut self, mut i: usize, a: usize) {
+        let k = self.key(a);
+        while i > 0 {
+            let parent = (i - 1) / 2;
+            let b = self.at(parent);
+            if self.key(b) <= k {
+                break;
             }
-        } else if let Some(x) = self.next.get_mut(p as usize) {
-            *x = n;
+            self.place(i, b);
+            i = parent;
         }
-        if n != END
-            && let Some(x) = self.prev.get_mut(n as usize)
-        {
-            *x = p;
+        self.place(i, a);
+    }
+
+    fn sift_down(&mut self, mut i: usize, a: usize) {
+        let k = self.key(a);
+        loop {
+            let l = 2 * i + 1;
+            if l >= self.len {
+                break;
+            }
+            let r = l + 1;
+            let c = if r < self.len && self.key(self.at(r)) < self.key(self.at(l)) {
+                r
+            } else {
+                l
+            };
+            let b = self.at(c);
+            if self.key(b) >= k {
+                break;
+            }
+            self.place(i, b);
+            i = c;
         }
-        self.len -= 1;
+        self.place(i, a);
     }
 
     #[inline]
     fn push_or_decrease(&mut self, a: usize, d: f32) {
-        // Key first: most relaxations fail here, and a settled state's key is below any
-        // new `d` (it left a bucket no later than the one being emptied, and every edge
-        // costs at least a bucket width), so settled states fail here too.
+        // Key first: most relaxations fail here, settled states included (their key is
+        // final and no larger than any key still to come).
         let Some(&k) = self.key.get(a) else { return };
         if d >= k {
             return;
         }
-        let Some(&n) = self.next.get(a) else { return };
-        if n == SETTLED {
+        let Some(&p) = self.pos.get(a) else { return };
+        if p == SETTLED {
             return;
         }
-        if n != NOT_QUEUED {
-            let b = self.bucket(k);
-            self.unlink(a, b);
+        if p == NOT_QUEUED {
+            // Full: cannot happen (the heap holds a layer, the caller checked its size).
+            if self.len >= self.heap.len() {
+                return;
+            }
+            self.len += 1;
+            if let Some(k) = self.key.get_mut(a) {
+                *k = d;
+            }
+            self.sift_up(self.len - 1, a);
+        } else {
+            if let Some(k) = self.key.get_mut(a) {
+                *k = d;
+            }
+            self.sift_up(p as usize, a);
         }
-        if let Some(k) = self.key.get_mut(a) {
-            *k = d;
-        }
-        let b = self.bucket(d);
-        let head = self.heads.get(b).copied().unwrap_or(END);
-        if let Some(x) = self.next.get_mut(a) {
-            *x = head;
-        }
-        if let Some(x) = self.prev.get_mut(a) {
-            *x = END;
-        }
-        if head != END
-            && let Some(x) = self.prev.get_mut(head as usize)
-        {
-            *x = a as u32;
-        }
-        if let Some(h) = self.heads.get_mut(b) {
-            *h = a as u32;
-        }
-        self.len += 1;
     }
 
     fn pop(&mut self) -> Option<usize> {
         if self.len == 0 {
             return None;
         }
-        // Queued keys span less than the ring, so a non-empty bucket is near.
-        for _ in 0..=BUCKETS {
-            let b = self.cur % BUCKETS;
-            let head = self.heads.get(b).copied().unwrap_or(END);
-            if head != END {
-                let a = head as usize;
-                self.unlink(a, b);
-                if let Some(x) = self.next.get_mut(a) {
-                    *x = SETTLED;
-                }
-                return Some(a);
-            }
-            self.cur += 1;
+        let top = self.at(0);
+        self.len -= 1;
+        if self.len > 0 {
+            let last = self.at(self.len);
+            self.sift_down(0, last);
         }
-        None
+        if let Some(p) = self.pos.get_mut(top) {
+            *p = SETTLED;
+        }
+        Some(top)
     }
 }
 
@@ -428,8 +455,12 @@ pub(crate) mod tests {
         pub slot: [u32; 256],
         pub heap: [u32; 256],
         pub rl: [u16; 16],
-        pub ps: [u32; 17],
-        pub pred: [u16; 16],
+        pub ps: [u32; 65],
+        pub pred: [u16; 64],
+        pub comp: [u16; 16],
+        pub order: [u16; 16],
+        pub start: [u16; 17],
+        pub scratch: [u32; 80],
     }
     impl Owned {
         pub(crate) fn new() -> Self {
@@ -438,8 +469,12 @@ pub(crate) mod tests {
                 slot: [0; 256],
                 heap: [0; 256],
                 rl: [0; 16],
-                ps: [0; 17],
-                pred: [0; 16],
+                ps: [0; 65],
+                pred: [0; 64],
+                comp: [0; 16],
+                order: [0; 16],
+                start: [0; 17],
+                scratch: [0; 80],
             }
         }
         pub(crate) fn storage(&mut self) -> AbstractionStorage<'_> {
@@ -447,6 +482,12 @@ pub(crate) mod tests {
                 h: &mut self.h,
                 slot: &mut self.slot,
                 heap: &mut self.heap,
+                components: ComponentStorage {
+                    component: &mut self.comp,
+                    order: &mut self.order,
+                    start: &mut self.start,
+                    scratch: &mut self.scratch,
+                },
                 region_letter: &mut self.rl,
                 pred_start: &mut self.ps,
                 pred: &mut self.pred,
@@ -501,6 +542,67 @@ pub(crate) mod tests {
         // a at 1, b at 3, then back to region 0: 10 + 20 + 30.
         assert_eq!(a.h(0, 0), 60.0);
         assert_eq!(a.h(3, 3), 30.0);
+    }
+
+    #[test]
+    fn layered_heuristic_equals_a_fixed_point_on_cyclic_automata() {
+        extern crate std;
+        use std::vec;
+        let mut fb = vec![0u8; 1 << 16];
+        let mut db = [0u8; 1024];
+        for seed in 1..150u64 {
+            let nz = 1 + (seed as usize * 5) % 15;
+            let nl = 1 + (seed as usize) % 4;
+            let m = crate::dfa::tests::random_dfa(seed, nz, nl, &mut fb);
+            let dfa = Dfa::decode(&fb[..m]).unwrap();
+            let nr = 2 + (seed as usize) % 14;
+            let labels: vec::Vec<u64> = (0..nr)
+                .map(|r| ((r * 7 + seed as usize) % nl) as u64)
+                .collect();
+            let n = strip(&mut db, &labels);
+            let dec = Decomposition::decode(&db[..n]).unwrap();
+            let mut o = Owned::new();
+            let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+            // Value iteration to the fixed point, independently of any queue.
+            let mut h = vec![f32::INFINITY; nz * nr];
+            for z in 0..nz {
+                if dfa.is_accepting(z as u16) {
+                    for r in 0..nr {
+                        h[z * nr + r] = 0.0;
+                    }
+                }
+            }
+            loop {
+                let mut changed = false;
+                for z in 0..nz {
+                    for r in 0..nr {
+                        for r2 in [r.wrapping_sub(1), r + 1] {
+                            if r2 >= nr {
+                                continue;
+                            }
+                            let z2 = dfa.step(z as u16, labels[r2]).unwrap() as usize;
+                            let c = 10.0 + h[z2 * nr + r2];
+                            if c < h[z * nr + r] {
+                                h[z * nr + r] = c;
+                                changed = true;
+                            }
+                        }
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            for z in 0..nz {
+                for r in 0..nr {
+                    assert_eq!(
+                        a.h(z as u16, r as u16),
+                        h[z * nr + r],
+                        "seed {seed} <{z}, {r}>"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

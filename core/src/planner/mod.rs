@@ -20,6 +20,7 @@ pub mod lead;
 pub mod plan;
 pub mod settings;
 pub mod steer;
+pub mod storage;
 pub mod tree;
 pub mod verify;
 pub mod world_env;
@@ -35,6 +36,9 @@ pub use abstraction::{Abstraction, AbstractionError, AbstractionStorage, Capacit
 pub use lead::{LEAD_WORDS_PER_STATE, Lead};
 pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
 pub use settings::{GUIDE_CLASSES, GUIDE_LEAD, PlannerSettings};
+#[cfg(any(test, feature = "alloc"))]
+pub use storage::OwnedStorage as OwnedPlannerStorage;
+pub use storage::Sizes;
 pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
@@ -993,64 +997,29 @@ pub(crate) mod tests {
         buf
     }
 
-    pub(crate) struct OwnedStorage {
-        h: Vec<f32>,
-        slot: Vec<u32>,
-        heap: Vec<u32>,
-        rl: Vec<u16>,
-        ps: Vec<u32>,
-        pred: Vec<u16>,
-        vertices: Vec<Vertex>,
-        classes: Vec<Class>,
-        steps: Vec<PlanStep>,
-        segs: Vec<Segment>,
-        scratch: Vec<Segment>,
-        lead: Vec<u32>,
-    }
+    pub(crate) type OwnedStorage = super::storage::OwnedStorage;
 
-    impl OwnedStorage {
-        pub(crate) fn new(
-            abstract_states: usize,
-            vertices: usize,
-            classes: usize,
-            steps: usize,
-            segs: usize,
-        ) -> Self {
-            OwnedStorage {
-                h: vec![0.0; abstract_states],
-                slot: vec![0; abstract_states],
-                heap: vec![0; abstract_states],
-                rl: vec![0; 1024],
-                ps: vec![0; 1024],
-                pred: vec![0; 1024],
-                vertices: vec![Vertex::default(); vertices],
-                classes: vec![Class::default(); classes],
-                steps: vec![PlanStep::default(); steps],
-                segs: vec![Segment::default(); segs],
-                scratch: vec![Segment::default(); segs],
-                lead: vec![0; LEAD_WORDS_PER_STATE * abstract_states],
-            }
-        }
-        pub(crate) fn storage(&mut self) -> PlannerStorage<'_> {
-            PlannerStorage {
-                abstraction: AbstractionStorage {
-                    h: &mut self.h,
-                    slot: &mut self.slot,
-                    heap: &mut self.heap,
-                    region_letter: &mut self.rl,
-                    pred_start: &mut self.ps,
-                    pred: &mut self.pred,
-                },
-                vertices: &mut self.vertices,
-                classes: &mut self.classes,
-                plan: PlanStorage {
-                    steps: &mut self.steps,
-                    segments: &mut self.segs,
-                    scratch: &mut self.scratch,
-                },
-                lead: &mut self.lead,
-            }
-        }
+    /// Storage for the test worlds: the abstraction and the search at the sizes given,
+    /// the DFA's arrays roomy.
+    pub(crate) fn owned(
+        abstract_states: usize,
+        vertices: usize,
+        classes: usize,
+        steps: usize,
+        segs: usize,
+    ) -> OwnedStorage {
+        OwnedStorage::new(super::Sizes {
+            abstract_states,
+            layer_states: abstract_states,
+            regions: 1024,
+            dfa_states: 1024,
+            dfa_transitions: 1023,
+            tree_vertices: vertices,
+            classes,
+            plan_steps: steps,
+            plan_segments: segs,
+            lead_words: LEAD_WORDS_PER_STATE * abstract_states,
+        })
     }
 
     fn solve(
@@ -1089,7 +1058,7 @@ pub(crate) mod tests {
     }
 
     fn big() -> OwnedStorage {
-        OwnedStorage::new(4096, 20_000, 4000, 4000, 1000)
+        owned(4096, 20_000, 4000, 4000, 1000)
     }
 
     #[test]
@@ -1246,7 +1215,7 @@ pub(crate) mod tests {
         assert!(need_s <= 2000.0);
         // Between the up-front bound and what a plan needs, the search itself fails,
         // small storage or not, and names the endurance (not the full tree).
-        for mut st in [big(), OwnedStorage::new(4096, 3000, 4000, 4000, 1000)] {
+        for mut st in [big(), owned(4096, 3000, 4000, 4000, 1000)] {
             let mut p = params();
             p.endurance_s = Some(0.6 * need_s);
             let env = TestEnv {
@@ -1292,25 +1261,13 @@ pub(crate) mod tests {
         };
         let cases = [
             (
-                OwnedStorage::new(100, 20_000, 4000, 4000, 1000),
+                owned(100, 20_000, 4000, 4000, 1000),
                 Capacity::AbstractStates,
             ),
-            (
-                OwnedStorage::new(4096, 30, 4000, 4000, 1000),
-                Capacity::TreeVertices,
-            ),
-            (
-                OwnedStorage::new(4096, 20_000, 5, 4000, 1000),
-                Capacity::Classes,
-            ),
-            (
-                OwnedStorage::new(4096, 20_000, 4000, 20, 1000),
-                Capacity::PlanSteps,
-            ),
-            (
-                OwnedStorage::new(4096, 20_000, 4000, 4000, 2),
-                Capacity::PlanSegments,
-            ),
+            (owned(4096, 30, 4000, 4000, 1000), Capacity::TreeVertices),
+            (owned(4096, 20_000, 5, 4000, 1000), Capacity::Classes),
+            (owned(4096, 20_000, 4000, 20, 1000), Capacity::PlanSteps),
+            (owned(4096, 20_000, 4000, 4000, 2), Capacity::PlanSegments),
         ];
         for (mut st, cap) in cases {
             assert_eq!(
@@ -1318,7 +1275,7 @@ pub(crate) mod tests {
                 PlannerStatus::CapacityExhausted(cap)
             );
         }
-        let mut st = OwnedStorage::new(4096, 20_000, 4000, 4000, 1000);
+        let mut st = owned(4096, 20_000, 4000, 4000, 1000);
         st.vertices.clear();
         assert_eq!(
             solve(&env, 1, &mut st).0,

@@ -443,7 +443,7 @@ mod tests {
     use crate::decomposition::Decomposition;
     use crate::dfa::Dfa;
     use crate::planner::abstraction::tests::coverage2;
-    use crate::planner::tests::{OwnedStorage, TestEnv, grid_decomposition, params};
+    use crate::planner::tests::{TestEnv, grid_decomposition, owned, params};
     use crate::planner::{Ctx, Planner, PlannerSettings, PlannerStatus};
     use std::vec;
 
@@ -465,7 +465,7 @@ mod tests {
                 improve_iterations: 300,
                 ..Default::default()
             };
-            let mut st = OwnedStorage::new(4096, 20_000, 4000, 4000, 1000);
+            let mut st = owned(4096, 20_000, 4000, 4000, 1000);
             let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
             assert_eq!(p.run(), PlannerStatus::Solved);
             assert!(p.stats().improvements > 0);

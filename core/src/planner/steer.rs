@@ -101,7 +101,7 @@ mod tests {
     use crate::dfa::Dfa;
     use crate::dfa::Label;
     use crate::planner::abstraction::tests::coverage2;
-    use crate::planner::tests::{OwnedStorage, TestEnv, grid_decomposition, params};
+    use crate::planner::tests::{TestEnv, grid_decomposition, owned, params};
     use crate::planner::{Planner, PlannerSettings, PlannerStatus, verify};
     use std::vec::Vec;
 
@@ -190,7 +190,7 @@ mod tests {
             max_iterations: 20_000,
             ..Default::default()
         };
-        let mut st = OwnedStorage::new(4096, 20_000, 4000, 4000, 1000);
+        let mut st = owned(4096, 20_000, 4000, 4000, 1000);
         let mut p = Planner::new(&e, &dfa, &dec, &e.0.p, &settings, st.storage()).unwrap();
         assert_eq!(p.run(), PlannerStatus::Solved, "{:?}", p.stats());
         let steps: Vec<_> = p.plan().unwrap().steps.to_vec();

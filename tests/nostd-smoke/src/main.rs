@@ -18,6 +18,7 @@
 use core::hint::black_box;
 
 use auvplan_core::Section;
+use auvplan_core::dfa::ComponentStorage;
 use auvplan_core::planner::{
     AbstractionStorage, Class, GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, PlanStep,
     PlanStorage, Planner, PlannerStatus, PlannerStorage, Segment, VerifyErrorKind, Vertex,
@@ -51,6 +52,7 @@ const PLAN_SEGMENTS: usize = 128;
 const ABSTRACT_STATES: usize = 256;
 const REGIONS: usize = 64;
 const DFA_TRANSITIONS: usize = 32;
+const DFA_STATES: usize = 16;
 /// Iterations per `step` call, and calls allowed before giving up.
 const STEP_BUDGET: u32 = 16;
 const MAX_STEP_CALLS: usize = 4096;
@@ -274,6 +276,10 @@ fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
     let mut region_letter = [0u16; REGIONS];
     let mut pred_start = [0u32; DFA_TRANSITIONS + 1];
     let mut pred = [0u16; DFA_TRANSITIONS];
+    let mut component = [0u16; DFA_STATES];
+    let mut order = [0u16; DFA_STATES];
+    let mut start = [0u16; DFA_STATES + 1];
+    let mut component_scratch = [0u32; 5 * DFA_STATES];
     let mut vertices = [Vertex::default(); VERTICES];
     let mut classes = [Class::default(); CLASSES];
     let mut steps = [PlanStep::default(); PLAN_STEPS];
@@ -286,6 +292,12 @@ fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
             h: black_box(&mut h[..]),
             slot: black_box(&mut slot[..]),
             heap: black_box(&mut heap[..]),
+            components: ComponentStorage {
+                component: black_box(&mut component[..]),
+                order: black_box(&mut order[..]),
+                start: black_box(&mut start[..]),
+                scratch: black_box(&mut component_scratch[..]),
+            },
             region_letter: black_box(&mut region_letter[..]),
             pred_start: black_box(&mut pred_start[..]),
             pred: black_box(&mut pred[..]),
