@@ -39,12 +39,33 @@ pub struct VehicleState {
     pub t_s: f32,
 }
 
+impl VehicleState {
+    /// All zeros (the `Default`), usable in a `static`.
+    pub const ZERO: VehicleState = VehicleState {
+        x_m: 0.0,
+        y_m: 0.0,
+        depth_m: 0.0,
+        heading_rad: 0.0,
+        speed_mps: 0.0,
+        t_s: 0.0,
+    };
+}
+
 /// A helm set-point.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Helm {
     pub heading_rad: f32,
     pub speed_mps: f32,
     pub depth_m: f32,
+}
+
+impl Helm {
+    /// All zeros (the `Default`), usable in a `static`.
+    pub const ZERO: Helm = Helm {
+        heading_rad: 0.0,
+        speed_mps: 0.0,
+        depth_m: 0.0,
+    };
 }
 
 /// Vehicle limits and mission constraints: the `vehicle` section.

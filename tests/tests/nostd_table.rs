@@ -159,3 +159,25 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     }
     assert!(committed.len() < 8192, "{} bytes", committed.len());
 }
+
+/// `coverage-5.auvt`: `missions/coverage-5.toml` as compiled today; the smoke binary
+/// copies it into the `small` profile's static tables buffer and plans it there. Here
+/// it must fit that profile, and plan within the profile's capacities on the host too.
+#[test]
+fn smoke_coverage5_matches_the_compiler_and_fits_small() {
+    use auvplan_core::capacity::SMALL;
+    use auvplan_core::tables::MissionTables;
+
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../missions/coverage-5.toml");
+    let m = auvplan::plan::load_mission(&path.to_string_lossy()).unwrap();
+    let fresh = auvplan::plan::build_tables(&m, None).unwrap().bytes;
+    let committed = check_golden("coverage-5.auvt", &fresh);
+    let t = MissionTables::decode(&committed).unwrap();
+    assert_eq!(t.check_profile(committed.len(), &SMALL), Ok(()));
+    let run = auvplan::plan::plan_tables_in(&committed, None, 60.0, &SMALL).unwrap();
+    assert_eq!(
+        run.status,
+        auvplan_core::planner::PlannerStatus::Solved,
+        "coverage-5 on the small profile"
+    );
+}

@@ -17,6 +17,16 @@ pub struct Segment {
     pub start_step: u32,
 }
 
+impl Segment {
+    /// All zeros (the `Default`), usable in a `static`.
+    pub const ZERO: Segment = Segment {
+        target_m: [0.0; 2],
+        speed_mps: 0.0,
+        steps: 0,
+        start_step: 0,
+    };
+}
+
 /// One propagation step of a plan: the state, the helm set-point applied from it to
 /// the next state (the last step repeats the one before), the state's label and the
 /// DFA state after reading it.
@@ -27,6 +37,17 @@ pub struct PlanStep {
     pub label: Label,
     pub dfa_state: StateId,
     pub band_reached: bool,
+}
+
+impl PlanStep {
+    /// All zeros (the `Default`), usable in a `static`.
+    pub const ZERO: PlanStep = PlanStep {
+        state: VehicleState::ZERO,
+        helm: Helm::ZERO,
+        label: 0,
+        dfa_state: 0,
+        band_reached: false,
+    };
 }
 
 /// Plan cost.

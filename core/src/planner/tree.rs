@@ -43,6 +43,21 @@ pub struct Vertex {
     pub band_reached: bool,
 }
 
+impl Vertex {
+    /// All zeros (the `Default`), usable in a `static`.
+    pub const ZERO: Vertex = Vertex {
+        state: VehicleState::ZERO,
+        target_m: [0.0; 2],
+        speed_mps: 0.0,
+        parent: 0,
+        next_in_class: 0,
+        steps: 0,
+        z: 0,
+        region: 0,
+        band_reached: false,
+    };
+}
+
 /// An equivalence class: the vertices with the same <z, r>.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Class {
@@ -59,6 +74,19 @@ pub struct Class {
     /// Fenwick node (1-based `i` = index + 1): the weights of classes
     /// `i - lowbit(i) .. i` (0-based, end exclusive).
     pub fen: f64,
+}
+
+impl Class {
+    /// All zeros (the `Default`), usable in a `static`.
+    pub const ZERO: Class = Class {
+        id: 0,
+        head: 0,
+        count: 0,
+        sel: 0,
+        base_weight: 0.0,
+        h: 0.0,
+        fen: 0.0,
+    };
 }
 
 impl Class {

@@ -14,10 +14,13 @@
 //! (decode, DFA step, world, vehicle, planner, verifier) survives.
 #![no_std]
 #![no_main]
+// One `static mut` arena, borrowed once (see `small_profile_checks`).
+#![allow(unsafe_code, static_mut_refs)]
 
 use core::hint::black_box;
 
 use auvplan_core::Section;
+use auvplan_core::capacity::SMALL;
 use auvplan_core::dfa::ComponentStorage;
 use auvplan_core::planner::{
     AbstractionStorage, Class, GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, PlanStep,
@@ -376,6 +379,158 @@ fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
     }
 }
 
+/// `missions/coverage-5.toml` compiled by the host (kept in sync with the compiler by
+/// tests/tests/nostd_table.rs).
+static COVERAGE5_TABLE: &[u8] = include_bytes!("../coverage-5.auvt");
+
+/// The `small` profile's storage, in statics sized at compile time from the profile:
+/// the vehicle's two tables buffers and every planner buffer. All zeros, so it is
+/// `.bss`; CI checks `.bss + .data` against the profile's 1 MiB.
+struct SmallArena {
+    tables: [[u8; SMALL.tables_bytes]; 2],
+    h: [f32; SMALL.abstract_states],
+    slot: [u32; SMALL.abstract_states],
+    heap: [u32; SMALL.layer_states],
+    region_letter: [u16; SMALL.regions],
+    component: [u16; SMALL.dfa_states],
+    order: [u16; SMALL.dfa_states],
+    start: [u16; SMALL.dfa_states + 1],
+    component_scratch: [u32; 5 * SMALL.dfa_states],
+    pred_start: [u32; SMALL.dfa_transitions + 1],
+    pred: [u16; SMALL.dfa_transitions],
+    vertices: [Vertex; SMALL.tree_vertices],
+    classes: [Class; SMALL.classes],
+    steps: [PlanStep; SMALL.plan_steps],
+    segments: [Segment; SMALL.plan_segments],
+    scratch: [Segment; SMALL.plan_segments],
+}
+
+static mut SMALL_ARENA: SmallArena = SmallArena {
+    tables: [[0; SMALL.tables_bytes]; 2],
+    h: [0.0; SMALL.abstract_states],
+    slot: [0; SMALL.abstract_states],
+    heap: [0; SMALL.layer_states],
+    region_letter: [0; SMALL.regions],
+    component: [0; SMALL.dfa_states],
+    order: [0; SMALL.dfa_states],
+    start: [0; SMALL.dfa_states + 1],
+    component_scratch: [0; 5 * SMALL.dfa_states],
+    pred_start: [0; SMALL.dfa_transitions + 1],
+    pred: [0; SMALL.dfa_transitions],
+    vertices: [Vertex::ZERO; SMALL.tree_vertices],
+    classes: [Class::ZERO; SMALL.classes],
+    steps: [PlanStep::ZERO; SMALL.plan_steps],
+    segments: [Segment::ZERO; SMALL.plan_segments],
+    scratch: [Segment::ZERO; SMALL.plan_segments],
+};
+
+/// coverage-5 on the `small` profile: the tables are copied into the static upload
+/// buffer as an upload would put them, checked against the profile, promoted, then
+/// planned in the static storage and verified; 0 or the failed check's code.
+fn small_profile_checks(upload: &[u8], extra: u64) -> i32 {
+    // SAFETY: the only reference to the arena, taken once on this single thread.
+    let arena = unsafe { &mut *core::ptr::addr_of_mut!(SMALL_ARENA) };
+    let SmallArena {
+        tables,
+        h,
+        slot,
+        heap,
+        region_letter,
+        component,
+        order,
+        start,
+        component_scratch,
+        pred_start,
+        pred,
+        vertices,
+        classes,
+        steps,
+        segments,
+        scratch,
+    } = arena;
+    let [active, staging] = tables;
+    let Some(dst) = staging.get_mut(..upload.len()) else {
+        return 1;
+    };
+    dst.copy_from_slice(upload);
+    let n = upload.len();
+    // Validated where it landed, against the profile, before it replaces anything.
+    match MissionTables::decode(staging.get(..n).unwrap_or(&[])) {
+        Ok(m) if m.check_profile(n, &SMALL).is_ok() => {}
+        _ => return 2,
+    }
+    core::mem::swap(active, staging);
+    let Ok(m) = MissionTables::decode(active.get(..n).unwrap_or(&[])) else {
+        return 3;
+    };
+    let mut settings = m.planner;
+    settings.seed = settings.seed.wrapping_add(extra);
+    let env = WorldEnv {
+        world: &m.world,
+        params: &m.vehicle,
+        max_current_mps: settings.max_current_mps,
+    };
+    let storage = PlannerStorage {
+        abstraction: AbstractionStorage {
+            h: black_box(&mut h[..]),
+            slot: black_box(&mut slot[..]),
+            heap: black_box(&mut heap[..]),
+            components: ComponentStorage {
+                component: black_box(&mut component[..]),
+                order: black_box(&mut order[..]),
+                start: black_box(&mut start[..]),
+                scratch: black_box(&mut component_scratch[..]),
+            },
+            region_letter: black_box(&mut region_letter[..]),
+            pred_start: black_box(&mut pred_start[..]),
+            pred: black_box(&mut pred[..]),
+        },
+        vertices: black_box(&mut vertices[..]),
+        classes: black_box(&mut classes[..]),
+        plan: PlanStorage {
+            steps: black_box(&mut steps[..]),
+            segments: black_box(&mut segments[..]),
+            scratch: black_box(&mut scratch[..]),
+        },
+        lead: &mut [],
+    };
+    let mut p = match Planner::new(
+        &env,
+        &m.dfa,
+        &m.decomposition,
+        &m.vehicle,
+        &settings,
+        storage,
+    ) {
+        Ok(p) => p,
+        Err(_) => return 4,
+    };
+    let budget = black_box(STEP_BUDGET);
+    let mut status = PlannerStatus::BudgetExhausted;
+    for _ in 0..MAX_STEP_CALLS * 4 {
+        status = p.step(budget);
+        if status.is_final() {
+            break;
+        }
+    }
+    if status != PlannerStatus::Solved {
+        return 5;
+    }
+    let Some(plan) = p.plan() else {
+        return 6;
+    };
+    let r = settings.reach_radius_m;
+    if verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).is_err() {
+        return 7;
+    }
+    // Every one of the five areas visited, the spec accepted at the end.
+    let seen = plan.steps.iter().fold(0u64, |acc, s| acc | s.label);
+    match plan.steps.last() {
+        Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & 0x1f == 0x1f => 0,
+        _ => 8,
+    }
+}
+
 fn run(argc: i32) -> i32 {
     // With no arguments (as CI runs it), `extra` is 0; the optimiser cannot know.
     let extra = black_box(argc).saturating_sub(1);
@@ -394,6 +549,11 @@ fn run(argc: i32) -> i32 {
             0 => {}
             e => return base + e,
         }
+    }
+    // The `small` profile's static storage plans coverage-5 (codes 71..).
+    match small_profile_checks(black_box(COVERAGE5_TABLE), extra as u64) {
+        0 => {}
+        e => return 70 + e,
     }
     0
 }
