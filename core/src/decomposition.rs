@@ -5,7 +5,9 @@
 //! Section layout (little-endian): `kind: u8` (0 PRM, 1 grid), `num_regions: u16`,
 //! `num_edges: u32` (directed adjacency entries), grid `nx: u16`, `ny: u16`,
 //! `x0_m, y0_m, dx_m, dy_m: f32`, then `region_x_m: [f32]`, `region_y_m: [f32]`,
-//! `labels: [u64]` per region, `adj_start: [u32]` (num_regions + 1, CSR offsets),
+//! `labels: [u64]` per region (the areas holding its point), `reach: [u64]` per region
+//! (every area some point of the region's grid cells can be in; a superset of the
+//! label), `adj_start: [u32]` (num_regions + 1, CSR offsets),
 //! `adj: [u16]`, `adj_len_m: [f32]` per entry, `cells: [u16]` (nx * ny, row-major,
 //! `NO_REGION` where no region is reachable). Cell `(i, j)` covers
 //! `[x0 + i dx, x0 + (i + 1) dx) x [y0 + j dy, y0 + (j + 1) dy)`.
@@ -91,6 +93,7 @@ pub struct Decomposition<'a> {
     x: LeView<'a, f32>,
     y: LeView<'a, f32>,
     labels: LeView<'a, u64>,
+    reach: LeView<'a, u64>,
     adj_start: LeView<'a, u32>,
     adj: LeView<'a, u16>,
     adj_len: LeView<'a, f32>,
@@ -158,6 +161,7 @@ impl<'a> Decomposition<'a> {
         let x = r.f32_array("region_x_m", n, MAX_REGIONS)?;
         let y = r.f32_array("region_y_m", n, MAX_REGIONS)?;
         let labels = r.array::<u64>("labels", n, MAX_REGIONS)?;
+        let reach = r.array::<u64>("reach", n, MAX_REGIONS)?;
         let adj_start = r.array::<u32>("adj_start", n + 1, MAX_REGIONS + 1)?;
         let adj = r.array::<u16>("adj", e, MAX_REGION_EDGES)?;
         let adj_len = r.f32_array("adj_len_m", e, MAX_REGION_EDGES)?;
@@ -167,6 +171,14 @@ impl<'a> Decomposition<'a> {
         let err = |field, i: usize| {
             DecodeError::new(Section::Decomposition, field, K::Inconsistent).at(i)
         };
+        // The region's point is in the region, so its label is among what it can reach.
+        if let Some(i) = labels
+            .iter()
+            .zip(reach.iter())
+            .position(|(l, m)| l & !m != 0)
+        {
+            return Err(err("reach", i));
+        }
         if adj_start.get(0) != Some(0) {
             return Err(err("adj_start", 0));
         }
@@ -197,6 +209,7 @@ impl<'a> Decomposition<'a> {
             x,
             y,
             labels,
+            reach,
             adj_start,
             adj,
             adj_len,
@@ -276,6 +289,13 @@ impl<'a> Decomposition<'a> {
         self.labels.get(r as usize)
     }
 
+    /// Every area some point of the region can be in (a superset of [`Self::label`]):
+    /// a path through the region can produce any letter that is a subset of it.
+    #[inline]
+    pub fn reach(&self, r: RegionId) -> Option<Label> {
+        self.reach.get(r as usize)
+    }
+
     /// The region's neighbours with the edge lengths.
     #[inline]
     pub fn neighbors(&self, r: RegionId) -> impl Iterator<Item = (RegionId, f32)> + '_ {
@@ -303,6 +323,7 @@ pub struct DecompositionParts<'p> {
     pub grid: RegionGrid,
     pub centers: &'p [[f32; 2]],
     pub labels: &'p [Label],
+    pub reach: &'p [Label],
     pub adj_start: &'p [u32],
     pub adj: &'p [RegionId],
     pub adj_len_m: &'p [f32],
@@ -326,6 +347,7 @@ impl DecompositionParts<'_> {
         sink.array(self.centers.iter().map(|c| c[0]))?;
         sink.array(self.centers.iter().map(|c| c[1]))?;
         sink.array(self.labels.iter().copied())?;
+        sink.array(self.reach.iter().copied())?;
         sink.array(self.adj_start.iter().copied())?;
         sink.array(self.adj.iter().copied())?;
         sink.array(self.adj_len_m.iter().copied())?;
@@ -339,8 +361,13 @@ pub(crate) mod tests {
     use crate::le::SliceSink;
 
     /// A 1 x `n` strip of 10 m cells, regions in a chain, with `labels`.
-    #[allow(clippy::needless_range_loop)]
     pub(crate) fn strip(buf: &mut [u8], labels: &[Label]) -> usize {
+        strip_reach(buf, labels, labels)
+    }
+
+    /// [`strip`] with each region's `reach`.
+    #[allow(clippy::needless_range_loop)]
+    pub(crate) fn strip_reach(buf: &mut [u8], labels: &[Label], reach: &[Label]) -> usize {
         let n = labels.len();
         let centers: [[f32; 2]; 16] = core::array::from_fn(|i| [5.0 + 10.0 * i as f32, 5.0]);
         let mut adj_start = [0u32; 17];
@@ -372,6 +399,7 @@ pub(crate) mod tests {
             },
             centers: &centers[..n],
             labels,
+            reach,
             adj_start: &adj_start[..=n],
             adj: &adj[..e],
             adj_len_m: &lens[..e],
@@ -403,12 +431,24 @@ pub(crate) mod tests {
     fn asymmetric_edge_is_rejected() {
         let mut buf = [0u8; 1024];
         let n = strip(&mut buf, &[0, 0, 0]);
-        // adj entries start after header (1+2+4+2+2+16), x, y, labels, adj_start.
-        let adj_at = 27 + 12 + 12 + 24 + 16;
+        // adj entries start after header (1+2+4+2+2+16), x, y, labels, reach, adj_start.
+        let adj_at = 27 + 12 + 12 + 24 + 24 + 16;
         // Region 0's only neighbour 1 -> 2: 2 is then not symmetric.
         buf[adj_at] = 2;
         let e = Decomposition::decode(&buf[..n]).unwrap_err();
         assert_eq!(e.field, "adj");
+    }
+
+    #[test]
+    fn a_label_outside_its_reach_is_rejected() {
+        let mut buf = [0u8; 1024];
+        let n = strip_reach(&mut buf, &[0, 1, 2], &[0, 3, 2]);
+        let d = Decomposition::decode(&buf[..n]).unwrap();
+        assert_eq!(d.reach(1), Some(3));
+        assert_eq!(d.label(1), Some(1));
+        let n = strip_reach(&mut buf, &[0, 1, 2], &[0, 3, 1]);
+        let e = Decomposition::decode(&buf[..n]).unwrap_err();
+        assert_eq!((e.field, e.index), ("reach", Some(2)));
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! the shortest roadmap distance from <z, r> to a goal abstract state, by one Dijkstra
 //! run backwards from all of them, in caller storage.
 //!
-//! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, label(r')), at the cost
-//! of the edge length. Goal states are <z, r> with z accepting (for every r, or only
+//! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, L) for a letter L that
+//! a path through r' can produce (every letter within r''s reach, see [`letters`]), at
+//! the cost of the edge length. Goal states are <z, r> with z accepting (for every r, or only
 //! the recovery point's region when the mission has one). Abstract state ids are
 //! `z * num_regions + r`.
 
@@ -187,25 +188,31 @@ impl<'s> Abstraction<'s> {
             let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
             let z2 = a / nr;
             let r2 = a % nr;
-            let letter = rl.get(r2).copied().unwrap_or(0) as usize;
-            let pl = z2 * nl + letter;
-            let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
-            let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
-            let preds = pred.get(ps..pe).unwrap_or(&[]);
-            match preds {
-                [] => {}
-                // The common case (a self-loop letter, or one way in): no inner loop.
-                [z1] => {
-                    let base = *z1 as usize * nr;
-                    for (r1, len) in dec.neighbors(r2 as RegionId) {
-                        queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+            // Every letter a path into r2 can produce, not only its point's label: the
+            // abstraction then over-approximates what paths can do where a region
+            // straddles an area's faces, so h stays a lower bound. Each letter costs the
+            // edge length: a penalty on the letters off the point's label would make h
+            // exceed the length of a real path that produces one (not admissible).
+            for letter in letters(dfa, dec, r2 as RegionId) {
+                let pl = z2 * nl + letter;
+                let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
+                let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
+                let preds = pred.get(ps..pe).unwrap_or(&[]);
+                match preds {
+                    [] => {}
+                    // The common case (a self-loop letter, or one way in): no inner loop.
+                    [z1] => {
+                        let base = *z1 as usize * nr;
+                        for (r1, len) in dec.neighbors(r2 as RegionId) {
+                            queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+                        }
                     }
-                }
-                _ => {
-                    for (r1, len) in dec.neighbors(r2 as RegionId) {
-                        let nd = d + len.max(q);
-                        for &z1 in preds {
-                            queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
+                    _ => {
+                        for (r1, len) in dec.neighbors(r2 as RegionId) {
+                            let nd = d + len.max(q);
+                            for &z1 in preds {
+                                queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
+                            }
                         }
                     }
                 }
@@ -250,16 +257,34 @@ impl<'s> Abstraction<'s> {
     ) -> Option<(StateId, RegionId, f32)> {
         let mut best: Option<(StateId, RegionId, f32)> = None;
         for (r2, len) in dec.neighbors(r) {
-            let Some(z2) = dfa.step_letter(z, self.region_letter(r2)) else {
-                continue;
-            };
-            let c = len + self.h(z2, r2);
-            if c.is_finite() && best.is_none_or(|b| c < b.2) {
-                best = Some((z2, r2, c));
+            for l in letters(dfa, dec, r2) {
+                let Some(z2) = dfa.step_letter(z, l) else {
+                    continue;
+                };
+                let c = len + self.h(z2, r2);
+                if c.is_finite() && best.is_none_or(|b| c < b.2) {
+                    best = Some((z2, r2, c));
+                }
             }
         }
         best
     }
+}
+
+/// The letter indices a path through region `r` can produce: every letter of the
+/// alphabet within the region's reach (its point's label among them).
+pub fn letters<'d>(
+    dfa: &Dfa<'d>,
+    dec: &Decomposition<'_>,
+    r: RegionId,
+) -> impl Iterator<Item = usize> + 'd {
+    let dfa = *dfa;
+    let reach = dec.reach(r).unwrap_or(0);
+    // The alphabet is sorted, and a subset of `reach` is at most `reach`.
+    (0..dfa.num_letters())
+        .map_while(move |l| dfa.letter(l).filter(|&x| x <= reach).map(|x| (l, x)))
+        .filter(move |&(_, x)| x & !reach == 0)
+        .map(|(l, _)| l)
 }
 
 /// Fills the CSR predecessor lists: `pred[pred_start[z' * nl + l]..]` holds every z
@@ -415,7 +440,7 @@ impl Buckets<'_> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::decomposition::tests::strip;
+    use crate::decomposition::tests::{strip, strip_reach};
     use crate::dfa::{DfaParts, FLAG_ACCEPTING};
     use crate::le::SliceSink;
 
@@ -515,6 +540,33 @@ pub(crate) mod tests {
         // a at 1, b at 3, then back to region 0: 10 + 20 + 30.
         assert_eq!(a.h(0, 0), 60.0);
         assert_eq!(a.h(3, 3), 30.0);
+    }
+
+    #[test]
+    fn a_region_partly_in_an_area_can_produce_its_letter() {
+        // a lies partly inside region 2, whose point is outside it; b holds region 3.
+        let mut db = [0u8; 1024];
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        // Point labels alone: no region produces a, so no goal is reachable.
+        let n = strip(&mut db, &[0, 0, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert!(a.h(0, 0).is_infinite());
+        // With region 2's reach {a}: into 2 (20 m, a), then 3 (10 m, b).
+        let n = strip_reach(&mut db, &[0, 0, 0, 2], &[0, 0, 1, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert_eq!(a.h(0, 0), 30.0);
+        // Region 2 can also produce nothing: with a seen, b is 10 m from it either way.
+        assert_eq!(a.h(1, 1), 20.0);
+        assert_eq!(a.h(0, 3), 10.0 + 10.0);
+        let l: heapless::Vec<usize, 4> = letters(&dfa, &dec, 2).collect();
+        assert_eq!(&l[..], &[0, 1]);
+        assert_eq!(a.next_on_path(&dfa, &dec, 0, 1), Some((1, 2, 20.0)));
     }
 
     #[test]

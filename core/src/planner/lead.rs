@@ -27,7 +27,7 @@ use rand_core::Rng;
 use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{Dfa, StateId};
 
-use super::abstraction::{Abstraction, Capacity};
+use super::abstraction::{Abstraction, Capacity, letters};
 use super::tree::{NONE, Tree};
 use super::{Env, Planner, PlannerStatus};
 
@@ -194,8 +194,12 @@ impl<'s> Lead<'s> {
                 break;
             }
             let da = self.d(a);
-            for (r2, len) in dec.neighbors(r) {
-                let Some(z2) = dfa.step_letter(z, abs.region_letter(r2)) else {
+            // Every letter a path into r2 can produce, as in the heuristic.
+            for (r2, len, l) in dec
+                .neighbors(r)
+                .flat_map(|(r2, len)| letters(dfa, dec, r2).map(move |l| (r2, len, l)))
+            {
+                let Some(z2) = dfa.step_letter(z, l) else {
                     continue;
                 };
                 if dfa.is_dead(z2) {

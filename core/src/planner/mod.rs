@@ -980,6 +980,7 @@ pub(crate) mod tests {
             },
             centers: &centers,
             labels: &labels,
+            reach: &labels,
             adj_start: &adj_start,
             adj: &adj,
             adj_len_m: &lens,

@@ -69,15 +69,17 @@ pub fn build(
         cells[c] = r as RegionId;
     }
     let centers: Vec<[f32; 2]> = keep.iter().map(|&c| centre(c)).collect();
-    let labels = centers
+    let labels: Vec<u64> = centers
         .iter()
         .map(|p| free.fit(cell_label(free, grid, p)))
         .collect();
+    let reach = free.region_reach(&grid, &cells, &labels);
     Ok(Decomp {
         kind: DecompositionKind::Grid,
         grid,
         centers,
         labels,
+        reach,
         adj_start,
         adj,
         adj_len_m,

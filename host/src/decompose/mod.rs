@@ -7,6 +7,13 @@
 //! valid state (bounds, seafloor, obstacle clearance). A region lies in an area when
 //! its point is in the area's footprint (shrunk by the navigation margin for areas
 //! whose visits take it) and the band's depths there meet the area's depth range.
+//!
+//! A region's `reach` is every area some point of its grid cells can be in, by the same
+//! rules over each cell's whole rectangle: the abstraction lets a path through the
+//! region produce any letter within it, so regions straddling an area's faces are
+//! labelled with every letter they can produce (an over-approximation: the heuristic
+//! stays a lower bound). Splitting Voronoi cells at the faces would change the paper's
+//! roadmap; the tree and the verifier label real states either way.
 
 pub mod grid;
 pub mod prm;
@@ -25,6 +32,8 @@ pub struct Decomp {
     pub grid: RegionGrid,
     pub centers: Vec<[f32; 2]>,
     pub labels: Vec<u64>,
+    /// Per region: the areas any point of its cells can be in (a superset of `labels`).
+    pub reach: Vec<u64>,
     pub adj_start: Vec<u32>,
     pub adj: Vec<RegionId>,
     pub adj_len_m: Vec<f32>,
@@ -53,6 +62,7 @@ impl Decomp {
             grid: self.grid,
             centers: &self.centers,
             labels: &self.labels,
+            reach: &self.reach,
             adj_start: &self.adj_start,
             adj: &self.adj,
             adj_len_m: &self.adj_len_m,
@@ -153,6 +163,82 @@ impl Free<'_> {
             }
         }
         self.fit(l)
+    }
+
+    /// The areas some point of the rectangle `[x0, x1] x [y0, y1]` can be in, by the
+    /// rules of [`Free::label`]: it meets the (shrunk) footprint, and the band's depths
+    /// somewhere in that overlap meet the area's depth range. Exact up to a 1 mm
+    /// widening (the point-to-cell lookup rounds): the seafloor is bilinear between its
+    /// nodes, so its extremes over the overlap are at the overlap's corners and where it
+    /// crosses grid lines. Not reduced to a letter: it is a mask of areas.
+    pub fn rect_reach(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> u64 {
+        const WIDEN_M: f32 = 1.0e-3;
+        let (x0, x1, y0, y1) = (x0 - WIDEN_M, x1 + WIDEN_M, y0 - WIDEN_M, y1 + WIDEN_M);
+        let mut l = 0u64;
+        for (i, a) in self.world.areas().enumerate().take(64) {
+            let m = self.inset_m(i);
+            let (ox0, ox1) = (x0.max(a.min_m[0] + m), x1.min(a.max_m[0] - m));
+            let (oy0, oy1) = (y0.max(a.min_m[1] + m), y1.min(a.max_m[1] - m));
+            if ox0 > ox1 || oy0 > oy1 {
+                continue;
+            }
+            let (lo, hi) = self.band_over(ox0, ox1, oy0, oy1);
+            if lo <= hi && lo <= a.max_m[2] && hi >= a.min_m[2] {
+                l |= 1 << i;
+            }
+        }
+        l
+    }
+
+    /// An interval holding the band's depth ranges over a rectangle (empty when lo > hi).
+    fn band_over(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> (f32, f32) {
+        let (_, _, gx0, gy0, gdx, gdy) = self.world.seafloor_grid();
+        let lines = |a: f32, b: f32, o: f32, d: f32| {
+            let mut v = vec![a, b];
+            if d > 0.0 {
+                let mut k = ((a - o) / d).ceil();
+                while o + k * d < b && v.len() < 4096 {
+                    v.push(o + k * d);
+                    k += 1.0;
+                }
+            }
+            v
+        };
+        let (xs, ys) = (lines(x0, x1, gx0, gdx), lines(y0, y1, gy0, gdy));
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for &x in &xs {
+            for &y in &ys {
+                // Both ends grow with the seafloor depth, so over the rectangle they
+                // are least and greatest where it is: at one of these points.
+                let (l, h) = self.world.band_depth_range_m(self.params, x, y);
+                lo = lo.min(l);
+                hi = hi.max(h);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The reach of grid cell `c` of `g` (its whole rectangle).
+    pub fn cell_reach(&self, g: &RegionGrid, c: usize) -> u64 {
+        let nx = (g.nx as usize).max(1);
+        let (i, j) = ((c % nx) as f32, (c / nx) as f32);
+        self.rect_reach(
+            g.x0_m + i * g.dx_m,
+            g.x0_m + (i + 1.0) * g.dx_m,
+            g.y0_m + j * g.dy_m,
+            g.y0_m + (j + 1.0) * g.dy_m,
+        )
+    }
+
+    /// Per region, the union of its cells' reach and its label.
+    pub fn region_reach(&self, g: &RegionGrid, cells: &[RegionId], labels: &[u64]) -> Vec<u64> {
+        let mut reach = labels.to_vec();
+        for (c, &r) in cells.iter().enumerate() {
+            if let Some(m) = reach.get_mut(r as usize) {
+                *m |= self.cell_reach(g, c);
+            }
+        }
+        reach
     }
 
     /// How far inside area `i`'s footprint a region point must be to be in it: the

@@ -133,7 +133,7 @@ pub fn build(
         )));
     }
     let centers: Vec<[f32; 2]> = keep.iter().map(|&v| pts[v]).collect();
-    let labels = centers.iter().map(|p| free.label(p[0], p[1])).collect();
+    let labels: Vec<u64> = centers.iter().map(|p| free.label(p[0], p[1])).collect();
 
     // Voronoi point-to-region grid over the kept vertices.
     let kept_spacing = (area / centers.len() as f32).sqrt();
@@ -148,14 +148,16 @@ pub fn build(
         b.y_m[1],
     );
     let cells_n = grid.nx as usize * grid.ny as usize;
-    let cells = (0..cells_n)
+    let cells: Vec<RegionId> = (0..cells_n)
         .map(|c| kb.nearest(&centers, grid.cell_center(c)).unwrap_or(0) as RegionId)
         .collect();
+    let reach = free.region_reach(&grid, &cells, &labels);
     Ok(Decomp {
         kind: DecompositionKind::Prm,
         grid,
         centers,
         labels,
+        reach,
         adj_start,
         adj,
         adj_len_m,
