@@ -4,7 +4,8 @@
 //!
 //! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, L) for a letter L that
 //! a path through r' can produce (every letter within r''s reach, see [`letters`]), at
-//! the cost of the edge length. Goal states are <z, r> with z accepting (for every r, or only
+//! the cost of the edge length (times [`OFF_LABEL_FACTOR`] for a letter other than r''s
+//! point's label). Goal states are <z, r> with z accepting (for every r, or only
 //! the recovery point's region when the mission has one). Abstract state ids are
 //! `z * num_regions + r`.
 
@@ -157,7 +158,7 @@ impl<'s> Abstraction<'s> {
             }
         }
         let q = if max_len > 0.0 {
-            min_len.max(max_len / (BUCKETS as f32 - 2.0))
+            min_len.max(max_len / EDGE_SPAN)
         } else {
             1.0
         };
@@ -188,12 +189,13 @@ impl<'s> Abstraction<'s> {
             let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
             let z2 = a / nr;
             let r2 = a % nr;
-            // Every letter a path into r2 can produce, not only its point's label: the
-            // abstraction then over-approximates what paths can do where a region
-            // straddles an area's faces, so h stays a lower bound. Each letter costs the
-            // edge length: a penalty on the letters off the point's label would make h
-            // exceed the length of a real path that produces one (not admissible).
+            // Every letter a path into r2 can produce, not only its point's label, so
+            // a region straddling an area's faces lets the abstraction reach what a
+            // path there can (h is never above the point labels' h). Letters off the
+            // point's label cost OFF_LABEL_FACTOR x the edge: see its comment.
+            let own = rl.get(r2).copied().unwrap_or(0) as usize;
             for letter in letters(dfa, dec, r2 as RegionId) {
+                let f = if letter == own { 1.0 } else { OFF_LABEL_FACTOR };
                 let pl = z2 * nl + letter;
                 let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
                 let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
@@ -204,12 +206,12 @@ impl<'s> Abstraction<'s> {
                     [z1] => {
                         let base = *z1 as usize * nr;
                         for (r1, len) in dec.neighbors(r2 as RegionId) {
-                            queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+                            queue.push_or_decrease(base + r1 as usize, d + f * len.max(q));
                         }
                     }
                     _ => {
                         for (r1, len) in dec.neighbors(r2 as RegionId) {
-                            let nd = d + len.max(q);
+                            let nd = d + f * len.max(q);
                             for &z1 in preds {
                                 queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
                             }
@@ -246,6 +248,16 @@ impl<'s> Abstraction<'s> {
         self.region_letter.get(r as usize).copied().unwrap_or(0) as usize
     }
 
+    /// The cost of entering `r` over an edge of `len` producing letter `l`.
+    #[inline]
+    pub fn letter_cost(&self, r: RegionId, l: usize, len: f32) -> f32 {
+        if l == self.region_letter(r) {
+            len
+        } else {
+            OFF_LABEL_FACTOR * len
+        }
+    }
+
     /// The successor of <z, r> on its shortest abstract path: the neighbour minimising
     /// edge length + h, with that sum. `None` at a goal or where no goal is reachable.
     pub fn next_on_path(
@@ -261,7 +273,7 @@ impl<'s> Abstraction<'s> {
                 let Some(z2) = dfa.step_letter(z, l) else {
                     continue;
                 };
-                let c = len + self.h(z2, r2);
+                let c = self.letter_cost(r2, l, len) + self.h(z2, r2);
                 if c.is_finite() && best.is_none_or(|b| c < b.2) {
                     best = Some((z2, r2, c));
                 }
@@ -334,8 +346,19 @@ fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
     }
 }
 
-/// Buckets in Dial's ring.
-const BUCKETS: usize = 64;
+/// What entering a region costs, per metre of edge, when it produces a letter other
+/// than its point's label (one only part of the region can produce). At 1 (the edge
+/// length for every letter, the strictly admissible choice) the heuristic and the
+/// targets it sets led to straddled faces, not into the areas: the bench missions took
+/// 2-4x the iterations. At 4 the regions' points lead wherever they reach the goal,
+/// and the rest of each region still counts where they cannot (h stays finite and no
+/// larger than with point labels).
+pub const OFF_LABEL_FACTOR: f32 = 4.0;
+/// Bucket widths an edge of the longest length spans at most.
+const EDGE_SPAN: f32 = 62.0;
+/// Buckets in Dial's ring: more than the longest edge cost spans (OFF_LABEL_FACTOR x
+/// EDGE_SPAN), so queued keys always fit in it.
+const BUCKETS: usize = 256;
 /// End of a bucket list.
 const END: u32 = u32::MAX - 2;
 
@@ -555,18 +578,26 @@ pub(crate) mod tests {
         let mut o = Owned::new();
         let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
         assert!(a.h(0, 0).is_infinite());
-        // With region 2's reach {a}: into 2 (20 m, a), then 3 (10 m, b).
+        // With region 2's reach {a}: 10 m to 1, into 2 producing a (off its point's
+        // label: 4 x 10 m), then 10 m into 3 (b).
         let n = strip_reach(&mut db, &[0, 0, 0, 2], &[0, 0, 1, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
         let mut o = Owned::new();
         let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
-        assert_eq!(a.h(0, 0), 30.0);
-        // Region 2 can also produce nothing: with a seen, b is 10 m from it either way.
+        assert_eq!(a.h(0, 0), 10.0 + 40.0 + 10.0);
+        // Region 2 still produces its own label at the edge length.
         assert_eq!(a.h(1, 1), 20.0);
-        assert_eq!(a.h(0, 3), 10.0 + 10.0);
+        assert_eq!(a.h(0, 3), 40.0 + 10.0);
         let l: heapless::Vec<usize, 4> = letters(&dfa, &dec, 2).collect();
         assert_eq!(&l[..], &[0, 1]);
-        assert_eq!(a.next_on_path(&dfa, &dec, 0, 1), Some((1, 2, 20.0)));
+        assert_eq!(a.next_on_path(&dfa, &dec, 0, 1), Some((1, 2, 50.0)));
+        // No larger than with point labels anywhere, where those reach the goal.
+        let n = strip_reach(&mut db, &[0, 1, 0, 2], &[1, 1, 1, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let b = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert_eq!(b.h(0, 0), 30.0);
+        assert_eq!(b.h(0, 3), 40.0);
     }
 
     #[test]

@@ -210,7 +210,7 @@ impl<'s> Lead<'s> {
                 if pb == SETTLED {
                     continue;
                 }
-                let nd = da + len / ell * weight(abs, tree, b);
+                let nd = da + abs.letter_cost(r2, l, len) / ell * weight(abs, tree, b);
                 if nd >= self.d(b) {
                     continue;
                 }
