@@ -349,16 +349,17 @@ fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
 /// What entering a region costs, per metre of edge, when it produces a letter other
 /// than its point's label (one only part of the region can produce). At 1 (the edge
 /// length for every letter, the strictly admissible choice) the heuristic and the
-/// targets it sets led to straddled faces, not into the areas: the bench missions took
-/// 2-4x the iterations. At 4 the regions' points lead wherever they reach the goal,
-/// and the rest of each region still counts where they cannot (h stays finite and no
-/// larger than with point labels).
-pub const OFF_LABEL_FACTOR: f32 = 4.0;
+/// targets it sets (region points) led to straddled faces, not into the areas: the
+/// bench missions took 2-4x the iterations (ordered-10 still +47% at 4). At 8 the
+/// regions' points lead wherever they reach the goal, as before, and the rest of each
+/// region still counts where they cannot: h stays finite there, and nowhere above the
+/// point labels' h (the planner's endurance cut still reads it as a lower bound).
+pub const OFF_LABEL_FACTOR: f32 = 8.0;
 /// Bucket widths an edge of the longest length spans at most.
 const EDGE_SPAN: f32 = 62.0;
 /// Buckets in Dial's ring: more than the longest edge cost spans (OFF_LABEL_FACTOR x
 /// EDGE_SPAN), so queued keys always fit in it.
-const BUCKETS: usize = 256;
+const BUCKETS: usize = 512;
 /// End of a bucket list.
 const END: u32 = u32::MAX - 2;
 
@@ -579,18 +580,18 @@ pub(crate) mod tests {
         let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
         assert!(a.h(0, 0).is_infinite());
         // With region 2's reach {a}: 10 m to 1, into 2 producing a (off its point's
-        // label: 4 x 10 m), then 10 m into 3 (b).
+        // label: 8 x 10 m), then 10 m into 3 (b).
         let n = strip_reach(&mut db, &[0, 0, 0, 2], &[0, 0, 1, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
         let mut o = Owned::new();
         let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
-        assert_eq!(a.h(0, 0), 10.0 + 40.0 + 10.0);
+        assert_eq!(a.h(0, 0), 10.0 + 80.0 + 10.0);
         // Region 2 still produces its own label at the edge length.
         assert_eq!(a.h(1, 1), 20.0);
-        assert_eq!(a.h(0, 3), 40.0 + 10.0);
+        assert_eq!(a.h(0, 3), 80.0 + 10.0);
         let l: heapless::Vec<usize, 4> = letters(&dfa, &dec, 2).collect();
         assert_eq!(&l[..], &[0, 1]);
-        assert_eq!(a.next_on_path(&dfa, &dec, 0, 1), Some((1, 2, 50.0)));
+        assert_eq!(a.next_on_path(&dfa, &dec, 0, 1), Some((1, 2, 90.0)));
         // No larger than with point labels anywhere, where those reach the goal.
         let n = strip_reach(&mut db, &[0, 1, 0, 2], &[1, 1, 1, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
