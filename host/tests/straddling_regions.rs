@@ -7,7 +7,14 @@ use auvplan::plan::{build_tables, decode_tables, plan_tables};
 use auvplan_core::decomposition::NO_REGION;
 use auvplan_core::planner::PlannerStatus;
 
-fn mission(name: &str, spec: &str, areas: &str, seafloor: &str, planner: &str, nav: f64) -> Mission {
+fn mission(
+    name: &str,
+    spec: &str,
+    areas: &str,
+    seafloor: &str,
+    planner: &str,
+    nav: f64,
+) -> Mission {
     let text = format!(
         r#"name = "{name}"
 spec = "{spec}"
@@ -58,8 +65,14 @@ fn reach_holds_every_area_a_cell_meets() {
     for case in 0..12 {
         let mut areas = String::new();
         for i in 0..3 {
-            let (x, y) = (20.0 + 320.0 * xorshift(&mut rng), 20.0 + 320.0 * xorshift(&mut rng));
-            let (w, h) = (8.0 + 50.0 * xorshift(&mut rng), 8.0 + 50.0 * xorshift(&mut rng));
+            let (x, y) = (
+                20.0 + 320.0 * xorshift(&mut rng),
+                20.0 + 320.0 * xorshift(&mut rng),
+            );
+            let (w, h) = (
+                8.0 + 50.0 * xorshift(&mut rng),
+                8.0 + 50.0 * xorshift(&mut rng),
+            );
             let d = 20.0 + 50.0 * xorshift(&mut rng);
             areas += &format!(
                 "a{i} = {{ min = [{x}, {y}, {d}], max = [{}, {}, {}] }}\n",
@@ -77,7 +90,14 @@ fn reach_holds_every_area_a_cell_meets() {
             format!("decomposition = \"grid\"\ngrid_cells = {}", 6 + case)
         };
         let nav = if case % 3 == 0 { 0.0 } else { 3.0 };
-        let m = mission("reach", "F a0 & F a1 & F a2", &areas, &seafloor, &planner, nav);
+        let m = mission(
+            "reach",
+            "F a0 & F a1 & F a2",
+            &areas,
+            &seafloor,
+            &planner,
+            nav,
+        );
         let t = build_tables(&m, Some(case)).unwrap();
         let d = decode_tables(&t.bytes).unwrap();
         let (dec, world, p) = (&d.dec, &d.world, &d.params);
@@ -91,7 +111,10 @@ fn reach_holds_every_area_a_cell_meets() {
                 continue;
             }
             let (i, j) = ((c % g.nx as usize) as f64, (c / g.nx as usize) as f64);
-            let (x0, y0) = (g.x0_m as f64 + i * g.dx_m as f64, g.y0_m as f64 + j * g.dy_m as f64);
+            let (x0, y0) = (
+                g.x0_m as f64 + i * g.dx_m as f64,
+                g.y0_m as f64 + j * g.dy_m as f64,
+            );
             let (x1, y1) = (x0 + g.dx_m as f64, y0 + g.dy_m as f64);
             for (k, a) in world.areas().enumerate() {
                 let m = if p.visit_areas & (1 << k) != 0 {
@@ -116,7 +139,11 @@ fn reach_holds_every_area_a_cell_meets() {
                 });
                 if meets {
                     let reach = dec.reach(r).unwrap();
-                    assert_ne!(reach & (1 << k), 0, "case {case} cell {c} region {r} area {k}");
+                    assert_ne!(
+                        reach & (1 << k),
+                        0,
+                        "case {case} cell {c} region {r} area {k}"
+                    );
                     if dec.label(r).unwrap() & (1 << k) == 0 {
                         straddling += 1;
                     }
