@@ -189,33 +189,51 @@ impl<'s> Abstraction<'s> {
             let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
             let z2 = a / nr;
             let r2 = a % nr;
-            // Every letter a path into r2 can produce, not only its point's label, so
-            // a region straddling an area's faces lets the abstraction reach what a
-            // path there can (h is never above the point labels' h). Letters off the
-            // point's label cost OFF_LABEL_FACTOR x the edge: see its comment.
-            let own = rl.get(r2).copied().unwrap_or(0) as usize;
-            for letter in letters(dfa, dec, r2 as RegionId) {
-                let f = if letter == own { 1.0 } else { OFF_LABEL_FACTOR };
-                let pl = z2 * nl + letter;
+            let preds_of = |l: usize| {
+                let pl = z2 * nl + l;
                 let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
                 let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
-                let preds = pred.get(ps..pe).unwrap_or(&[]);
-                match preds {
-                    [] => {}
-                    // The common case (a self-loop letter, or one way in): no inner loop.
-                    [z1] => {
-                        let base = *z1 as usize * nr;
-                        for (r1, len) in dec.neighbors(r2 as RegionId) {
-                            queue.push_or_decrease(base + r1 as usize, d + f * len.max(q));
+                pred.get(ps..pe).unwrap_or(&[])
+            };
+            let own = rl.get(r2).copied().unwrap_or(0) as usize;
+            let own_preds = preds_of(own);
+            match own_preds {
+                [] => {}
+                // The common case (a self-loop letter, or one way in): no inner loop.
+                [z1] => {
+                    let base = *z1 as usize * nr;
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+                    }
+                }
+                _ => {
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        let nd = d + len.max(q);
+                        for &z1 in own_preds {
+                            queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
                         }
                     }
-                    _ => {
-                        for (r1, len) in dec.neighbors(r2 as RegionId) {
-                            let nd = d + f * len.max(q);
-                            for &z1 in preds {
-                                queue.push_or_decrease(z1 as usize * nr + r1 as usize, nd);
-                            }
-                        }
+                }
+            }
+            // Every other letter a path into r2 can produce, so a region straddling an
+            // area's faces lets the abstraction reach what a path there can (h is never
+            // above the point labels' h), at OFF_LABEL_FACTOR x the edge (see there).
+            if dec.reach(r2 as RegionId).unwrap_or(0) == 0 {
+                continue;
+            }
+            for letter in letters(dfa, dec, r2 as RegionId) {
+                if letter == own {
+                    continue;
+                }
+                for &z1 in preds_of(letter) {
+                    // Already relaxed at the edge length through the point's label.
+                    if own_preds.contains(&z1) {
+                        continue;
+                    }
+                    let base = z1 as usize * nr;
+                    for (r1, len) in dec.neighbors(r2 as RegionId) {
+                        let nd = d + OFF_LABEL_FACTOR * len.max(q);
+                        queue.push_or_decrease(base + r1 as usize, nd);
                     }
                 }
             }
