@@ -8,8 +8,10 @@
 //! queue then needs only the largest layer's states, not every abstract state: for a
 //! coverage mission (every component one state) that is the region count.
 //!
-//! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, label(r')), at the cost
-//! of the edge length. Goal states are <z, r> with z accepting (for every r, or only
+//! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, L) for a letter L that
+//! a path through r' can produce (every letter within r''s reach, see [`letters`]), at
+//! the cost of the edge length (times [`OFF_LABEL_FACTOR`] for a letter other than r''s
+//! point's label). Goal states are <z, r> with z accepting (for every r, or only
 //! the recovery point's region when the mission has one). Abstract state ids are
 //! `z * num_regions + r`.
 
@@ -178,12 +180,16 @@ impl<'s> Abstraction<'s> {
                         best = 0.0;
                     }
                     for (r2, len) in dec.neighbors(r as RegionId) {
-                        let Some(z2) = dfa.step_letter(z, letter_of(r2 as usize)) else {
-                            continue;
-                        };
-                        if comps.of(z2) != c {
-                            let far = queue.key(z2 as usize * nr + r2 as usize);
-                            best = best.min(far + len.max(q));
+                        let own = letter_of(r2 as usize);
+                        for l in letters(dfa, dec, r2) {
+                            let Some(z2) = dfa.step_letter(z, l) else {
+                                continue;
+                            };
+                            if comps.of(z2) != c {
+                                let far = queue.key(z2 as usize * nr + r2 as usize);
+                                let k = if l == own { 1.0 } else { OFF_LABEL_FACTOR };
+                                best = best.min(far + k * len.max(q));
+                            }
                         }
                     }
                     if best.is_finite() {
@@ -195,16 +201,43 @@ impl<'s> Abstraction<'s> {
                 let d = queue.key(a);
                 let z2 = a / nr;
                 let r2 = a % nr;
-                let pl = z2 * nl + letter_of(r2);
-                let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
-                let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
-                for &z1 in pred.get(ps..pe).unwrap_or(&[]) {
+                let preds_of = |l: usize| {
+                    let pl = z2 * nl + l;
+                    let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
+                    let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
+                    pred.get(ps..pe).unwrap_or(&[])
+                };
+                let own = letter_of(r2);
+                let own_preds = preds_of(own);
+                for &z1 in own_preds {
                     if comps.of(z1) != c {
                         continue;
                     }
                     let base = z1 as usize * nr;
                     for (r1, len) in dec.neighbors(r2 as RegionId) {
                         queue.push_or_decrease(base + r1 as usize, d + len.max(q));
+                    }
+                }
+                // Every other letter a path into r2 can produce, so a region straddling
+                // an area's faces lets the abstraction reach what a path there can (h is
+                // never above the point labels' h), at OFF_LABEL_FACTOR x the edge.
+                if dec.reach(r2 as RegionId).unwrap_or(0) == 0 {
+                    continue;
+                }
+                for l in letters(dfa, dec, r2 as RegionId) {
+                    if l == own {
+                        continue;
+                    }
+                    for &z1 in preds_of(l) {
+                        // Already relaxed at the edge length through the point's label.
+                        if comps.of(z1) != c || own_preds.contains(&z1) {
+                            continue;
+                        }
+                        let base = z1 as usize * nr;
+                        for (r1, len) in dec.neighbors(r2 as RegionId) {
+                            let nd = d + OFF_LABEL_FACTOR * len.max(q);
+                            queue.push_or_decrease(base + r1 as usize, nd);
+                        }
                     }
                 }
             }
@@ -237,6 +270,16 @@ impl<'s> Abstraction<'s> {
         self.region_letter.get(r as usize).copied().unwrap_or(0) as usize
     }
 
+    /// The cost of entering `r` over an edge of `len` producing letter `l`.
+    #[inline]
+    pub fn letter_cost(&self, r: RegionId, l: usize, len: f32) -> f32 {
+        if l == self.region_letter(r) {
+            len
+        } else {
+            OFF_LABEL_FACTOR * len
+        }
+    }
+
     /// The successor of <z, r> on its shortest abstract path: the neighbour minimising
     /// edge length + h, with that sum. `None` at a goal or where no goal is reachable.
     pub fn next_on_path(
@@ -248,16 +291,34 @@ impl<'s> Abstraction<'s> {
     ) -> Option<(StateId, RegionId, f32)> {
         let mut best: Option<(StateId, RegionId, f32)> = None;
         for (r2, len) in dec.neighbors(r) {
-            let Some(z2) = dfa.step_letter(z, self.region_letter(r2)) else {
-                continue;
-            };
-            let c = len + self.h(z2, r2);
-            if c.is_finite() && best.is_none_or(|b| c < b.2) {
-                best = Some((z2, r2, c));
+            for l in letters(dfa, dec, r2) {
+                let Some(z2) = dfa.step_letter(z, l) else {
+                    continue;
+                };
+                let c = self.letter_cost(r2, l, len) + self.h(z2, r2);
+                if c.is_finite() && best.is_none_or(|b| c < b.2) {
+                    best = Some((z2, r2, c));
+                }
             }
         }
         best
     }
+}
+
+/// The letter indices a path through region `r` can produce: every letter of the
+/// alphabet within the region's reach (its point's label among them).
+pub fn letters<'d>(
+    dfa: &Dfa<'d>,
+    dec: &Decomposition<'_>,
+    r: RegionId,
+) -> impl Iterator<Item = usize> + 'd {
+    let dfa = *dfa;
+    let reach = dec.reach(r).unwrap_or(0);
+    // The alphabet is sorted, and a subset of `reach` is at most `reach`.
+    (0..dfa.num_letters())
+        .map_while(move |l| dfa.letter(l).filter(|&x| x <= reach).map(|x| (l, x)))
+        .filter(move |&(_, x)| x & !reach == 0)
+        .map(|(l, _)| l)
 }
 
 /// Fills the CSR predecessor lists: `pred[pred_start[z' * nl + l]..]` holds every z
@@ -307,6 +368,15 @@ fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
     }
 }
 
+/// What entering a region costs, per metre of edge, when it produces a letter other
+/// than its point's label (one only part of the region can produce). At 1 (the edge
+/// length for every letter, the strictly admissible choice) the heuristic and the
+/// targets it sets (region points) led to straddled faces, not into the areas: the
+/// bench missions took 2-4x the iterations (ordered-10 still +47% at 4). At 8 the
+/// regions' points lead wherever they reach the goal, as before, and the rest of each
+/// region still counts where they cannot: h stays finite there, and nowhere above the
+/// point labels' h (the planner's endurance cut still reads it as a lower bound).
+pub const OFF_LABEL_FACTOR: f32 = 8.0;
 /// Ring size of the old bucket queue: only its edge-cost rounding (`q`) is kept.
 const BUCKETS: usize = 64;
 
@@ -428,7 +498,7 @@ impl Heap<'_> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::decomposition::tests::strip;
+    use crate::decomposition::tests::{strip, strip_reach};
     use crate::dfa::{DfaParts, FLAG_ACCEPTING};
     use crate::le::SliceSink;
 
@@ -559,7 +629,11 @@ pub(crate) mod tests {
             let labels: vec::Vec<u64> = (0..nr)
                 .map(|r| ((r * 7 + seed as usize) % nl) as u64)
                 .collect();
-            let n = strip(&mut db, &labels);
+            // Some regions reach more than their point's label.
+            let reach: vec::Vec<u64> = (0..nr)
+                .map(|r| labels[r] | ((r * 3 + seed as usize) % nl) as u64)
+                .collect();
+            let n = strip_reach(&mut db, &labels, &reach);
             let dec = Decomposition::decode(&db[..n]).unwrap();
             let mut o = Owned::new();
             let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
@@ -580,11 +654,15 @@ pub(crate) mod tests {
                             if r2 >= nr {
                                 continue;
                             }
-                            let z2 = dfa.step(z as u16, labels[r2]).unwrap() as usize;
-                            let c = 10.0 + h[z2 * nr + r2];
-                            if c < h[z * nr + r] {
-                                h[z * nr + r] = c;
-                                changed = true;
+                            let reach = dec.reach(r2 as u16).unwrap();
+                            for l in (0..nl as u64).filter(|l| l & !reach == 0) {
+                                let z2 = dfa.step(z as u16, l).unwrap() as usize;
+                                let k = if l == labels[r2] { 10.0 } else { 80.0 };
+                                let c = k + h[z2 * nr + r2];
+                                if c < h[z * nr + r] {
+                                    h[z * nr + r] = c;
+                                    changed = true;
+                                }
                             }
                         }
                     }
@@ -603,6 +681,41 @@ pub(crate) mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_region_partly_in_an_area_can_produce_its_letter() {
+        // a lies partly inside region 2, whose point is outside it; b holds region 3.
+        let mut db = [0u8; 1024];
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        // Point labels alone: no region produces a, so no goal is reachable.
+        let n = strip(&mut db, &[0, 0, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert!(a.h(0, 0).is_infinite());
+        // With region 2's reach {a}: 10 m to 1, into 2 producing a (off its point's
+        // label: 8 x 10 m), then 10 m into 3 (b).
+        let n = strip_reach(&mut db, &[0, 0, 0, 2], &[0, 0, 1, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert_eq!(a.h(0, 0), 10.0 + 80.0 + 10.0);
+        // Region 2 still produces its own label at the edge length.
+        assert_eq!(a.h(1, 1), 20.0);
+        assert_eq!(a.h(0, 3), 80.0 + 10.0);
+        let l: heapless::Vec<usize, 4> = letters(&dfa, &dec, 2).collect();
+        assert_eq!(&l[..], &[0, 1]);
+        assert_eq!(a.next_on_path(&dfa, &dec, 0, 1), Some((1, 2, 90.0)));
+        // No larger than with point labels anywhere, where those reach the goal.
+        let n = strip_reach(&mut db, &[0, 1, 0, 2], &[1, 1, 1, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut o = Owned::new();
+        let b = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        assert_eq!(b.h(0, 0), 30.0);
+        assert_eq!(b.h(0, 3), 40.0);
     }
 
     #[test]
