@@ -35,7 +35,7 @@ macro_rules! le_scalar {
         }
     )*};
 }
-le_scalar!(u8, u16, u32, u64, i32, f32);
+le_scalar!(u8, u16, u32, u64, i16, i32, f32);
 
 /// A borrowed array of `T` stored little-endian; length checked at construction.
 #[derive(Clone, Copy)]

@@ -81,12 +81,7 @@ pub fn settings_for(m: &Mission, seed: Option<u64>, max_current_mps: f32) -> Pla
 
 /// Largest node magnitude of the current grid: it bounds the interpolated field.
 fn max_current(w: &WorldData) -> f32 {
-    w.currents
-        .u_mps
-        .iter()
-        .zip(&w.currents.v_mps)
-        .map(|(u, v)| (u * u + v * v).sqrt())
-        .fold(0.0f32, f32::max)
+    w.currents.max_node_speed_mps()
 }
 
 /// Builds every section of `m`'s tables through `auvplan_core::tables::emit`. `seed`

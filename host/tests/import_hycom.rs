@@ -31,8 +31,11 @@ fn check_values(format: NcFormat) {
     assert_eq!(g.depths_m, vec![0.0, 10.0, 5000.0]);
     let (nx, ny, nz) = (g.nx as usize, g.ny as usize, g.depths_m.len());
     assert!(nx >= 2 && ny >= 2);
-    assert_eq!(g.u_mps.len(), 3 * nz * nx * ny);
-    assert_eq!(g.v_mps.len(), g.u_mps.len());
+    assert_eq!(g.u_raw.len(), 3 * nz * nx * ny);
+    assert_eq!(g.v_raw.len(), g.u_raw.len());
+    // Stored as HYCOM ships them: 0.001 m/s steps.
+    assert_eq!(g.scale_mps, 0.001);
+    let (gu, gv) = (g.u_mps(), g.v_mps());
     assert_eq!((g.x0_m, g.y0_m), (0.0, 0.0));
     assert!((g.x0_m + (nx - 1) as f32 * g.dx_m - 2000.0).abs() < 1e-3);
     assert!((g.y0_m + (ny - 1) as f32 * g.dy_m - 2000.0).abs() < 1e-3);
@@ -48,17 +51,18 @@ fn check_values(format: NcFormat) {
                     let (lat, lon) = frame.to_geo(x, y);
                     let lon360 = lon + 360.0;
                     let idx = ((t * nz + k) * ny + j) * nx + i;
-                    let (u, v) = (f64::from(g.u_mps[idx]), f64::from(g.v_mps[idx]));
+                    let (u, v) = (f64::from(gu[idx]), f64::from(gv[idx]));
                     let (eu, ev) = (
                         hycom_u(lat, lon360, H_DEPTH[k], t),
                         hycom_v(lat, lon360, H_DEPTH[k], t),
                     );
+                    // The resampling's tolerance plus half a quantum.
                     assert!(
-                        (u - eu).abs() < 1.5e-3,
+                        (u - eu).abs() < 2.0e-3,
                         "u at t{t} k{k} ({x},{y}): {u} vs {eu}"
                     );
                     assert!(
-                        (v - ev).abs() < 2.5e-3,
+                        (v - ev).abs() < 3.0e-3,
                         "v at t{t} k{k} ({x},{y}): {v} vs {ev}"
                     );
                 }
@@ -68,7 +72,7 @@ fn check_values(format: NcFormat) {
         for j in 0..ny {
             for i in 0..nx {
                 let idx = ((t * nz + 2) * ny + j) * nx + i;
-                assert_eq!((g.u_mps[idx], g.v_mps[idx]), (0.0, 0.0));
+                assert_eq!((g.u_raw[idx], g.v_raw[idx]), (0, 0));
             }
         }
     }

@@ -81,12 +81,7 @@ fn realistic_mission_data_imports_over_its_workspace() {
         "{:?}",
         cur.warnings
     );
-    let fastest = cur
-        .u_mps
-        .iter()
-        .zip(&cur.v_mps)
-        .map(|(u, v)| u.hypot(*v))
-        .fold(0.0f32, f32::max);
+    let fastest = cur.max_node_speed_mps();
     assert!(fastest > 0.2 && fastest < 0.4, "{fastest}");
 }
 

@@ -95,7 +95,7 @@ proptest! {
 fn at_rest_the_vehicle_drifts_exactly_with_the_current() {
     let p = params();
     let (u, v) = (0.3f32, -0.2f32);
-    // A uniform current through a real world section.
+    // A uniform current through a real world section (mm/s at the default scale).
     let parts = WorldParts {
         bounds: Bounds {
             x_m: [0.0, 100.0],
@@ -113,8 +113,8 @@ fn at_rest_the_vehicle_drifts_exactly_with_the_current() {
         },
         seafloor_uncertainty_m: 0.0,
         currents: CurrentParts {
-            u_mps: &[u],
-            v_mps: &[v],
+            u_raw: &[300],
+            v_raw: &[-200],
             ..CurrentParts::NONE
         },
         obstacles: &[],

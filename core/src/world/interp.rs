@@ -3,7 +3,7 @@
 //! Every lookup clamps: a coordinate before the first sample reads the first, past the
 //! last reads the last, and NaN reads the first, so queries are total.
 
-use crate::le::LeView;
+use crate::le::{LeScalar, LeView};
 
 /// Two neighbouring sample indices and the weight of the upper one, in `[0, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,24 +77,66 @@ pub(crate) fn irregular(v: f32, axis: &LeView<'_, f32>) -> Bracket {
     Bracket { lo, hi, w }
 }
 
+/// A stored grid sample: f32 (seafloor) or a raw i16 current component.
+pub(crate) trait Sample: LeScalar {
+    fn to_f32(self) -> f32;
+    /// Two consecutive little-endian samples.
+    fn pair_from(bytes: &[u8]) -> Option<(f32, f32)>;
+}
+
+impl Sample for f32 {
+    #[inline]
+    fn to_f32(self) -> f32 {
+        self
+    }
+    #[inline]
+    fn pair_from(bytes: &[u8]) -> Option<(f32, f32)> {
+        match *bytes {
+            [a0, a1, a2, a3, b0, b1, b2, b3] => Some((
+                f32::from_le_bytes([a0, a1, a2, a3]),
+                f32::from_le_bytes([b0, b1, b2, b3]),
+            )),
+            _ => None,
+        }
+    }
+}
+
+impl Sample for i16 {
+    #[inline]
+    fn to_f32(self) -> f32 {
+        self as f32
+    }
+    #[inline]
+    fn pair_from(bytes: &[u8]) -> Option<(f32, f32)> {
+        match *bytes {
+            [a0, a1, b0, b1] => Some((
+                i16::from_le_bytes([a0, a1]) as f32,
+                i16::from_le_bytes([b0, b1]) as f32,
+            )),
+            _ => None,
+        }
+    }
+}
+
 /// Samples `idx` and `idx + 1` of a view in one bounds check (0 past the end; decode
 /// guarantees every index used here exists).
 #[inline]
-fn pair(values: &LeView<'_, f32>, idx: usize) -> (f32, f32) {
-    let off = idx.wrapping_mul(4);
-    match values.as_bytes().get(off..off.wrapping_add(8)) {
-        Some(&[a0, a1, a2, a3, b0, b1, b2, b3]) => (
-            f32::from_le_bytes([a0, a1, a2, a3]),
-            f32::from_le_bytes([b0, b1, b2, b3]),
-        ),
-        _ => (values.get(idx).unwrap_or(0.0), 0.0),
+fn pair<T: Sample>(values: &LeView<'_, T>, idx: usize) -> (f32, f32) {
+    let off = idx.wrapping_mul(T::SIZE);
+    match values
+        .as_bytes()
+        .get(off..off.wrapping_add(2 * T::SIZE))
+        .and_then(T::pair_from)
+    {
+        Some(p) => p,
+        None => (values.get(idx).map_or(0.0, T::to_f32), 0.0),
     }
 }
 
 /// Bilinear interpolation of the `nx`-wide row-major plane starting at `base`.
 #[inline]
-pub(crate) fn bilinear(
-    values: &LeView<'_, f32>,
+pub(crate) fn bilinear<T: Sample>(
+    values: &LeView<'_, T>,
     base: usize,
     nx: usize,
     bx: Bracket,
@@ -103,7 +145,7 @@ pub(crate) fn bilinear(
     let row = |j: usize| {
         let idx = base + j * nx + bx.lo;
         if bx.w == 0.0 {
-            values.get(idx).unwrap_or(0.0)
+            values.get(idx).map_or(0.0, T::to_f32)
         } else {
             // bx.hi == bx.lo + 1 whenever the weight is non-zero.
             let (a, b) = pair(values, idx);

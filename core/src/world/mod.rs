@@ -7,8 +7,13 @@
 //! Section layout (little-endian):
 //! - `bounds`: 6 x f32 (x min/max, y min/max, depth min/max), `seafloor_uncertainty_m: f32`
 //! - seafloor: `nx: u16, ny: u16, x0_m, y0_m, dx_m, dy_m: f32`, `values: [f32; nx*ny]`
-//! - currents: `nx, ny, nz, nt: u16, x0_m, y0_m, dx_m, dy_m: f32`, `depths_m: [f32; nz]`,
-//!   `times_s: [f32; nt]`, `u_mps`, `v_mps: [f32; nx*ny*nz*nt]`
+//! - currents: `nx, ny, nz, nt: u16, x0_m, y0_m, dx_m, dy_m, scale_mps: f32`,
+//!   `depths_m: [f32; nz]`, `times_s: [f32; nt]`, `u_mps`, `v_mps: [i16; nx*ny*nz*nt]`.
+//!   Components are quantised as HYCOM ships them (`short` with a `scale_factor`): a
+//!   component is `raw as f32 * scale_mps` m/s, `scale_mps` finite and in
+//!   `(0, MAX_CURRENT_MPS]`, every decoded component within `MAX_CURRENT_MPS`. The host
+//!   picks [`current_scale_mps`] (0.001 m/s, HYCOM's own, whenever the largest
+//!   component fits in an `i16` at that step) and rounds with [`quantise_current`].
 //! - obstacles: `count: u16`, `kinds: [u8; count]` (0 sphere, 1 box),
 //!   `values: [f32; 6*count]` (sphere: centre, radius, 0, 0; box: min, max)
 //! - areas: `count: u8`, `values: [f32; 6*count]` (min, max)
@@ -45,6 +50,38 @@ use interp::{bilinear, irregular, lerp, regular};
 pub const MAX_COORD_M: f32 = 1.0e7;
 /// Largest current component (m/s) accepted; anything faster is a units mistake.
 pub const MAX_CURRENT_MPS: f32 = 20.0;
+/// The preferred quantum of a stored current component (m/s): HYCOM's `scale_factor`.
+pub const CURRENT_QUANTUM_MPS: f32 = 0.001;
+
+/// The scale (m/s per raw unit) for a field whose largest component magnitude is
+/// `max_abs_mps`: [`CURRENT_QUANTUM_MPS`], or coarser when the largest component would
+/// not fit an `i16` at that step (`max_abs_mps / 32767`, rounded up so it does).
+/// Every field the core accepts (components within `MAX_CURRENT_MPS`) gets 0.001.
+/// Never panics; a non-finite input is taken as `MAX_CURRENT_MPS`.
+pub fn current_scale_mps(max_abs_mps: f32) -> f32 {
+    let limit = i16::MAX as f32;
+    let m = if max_abs_mps.is_finite() {
+        max_abs_mps.abs().min(1.0e5)
+    } else {
+        MAX_CURRENT_MPS
+    };
+    if m <= CURRENT_QUANTUM_MPS * limit {
+        return CURRENT_QUANTUM_MPS;
+    }
+    // One ulp up, so `m / scale` rounds to at most 32767.
+    let s = m / limit;
+    f32::from_bits(s.to_bits() + 1)
+}
+
+/// `v` m/s as a raw component at `scale_mps`: nearest, saturating at the `i16` range
+/// (NaN gives 0).
+pub fn quantise_current(v_mps: f32, scale_mps: f32) -> i16 {
+    let q = libm::roundf(v_mps / scale_mps);
+    if q.is_nan() {
+        return 0;
+    }
+    q.max(i16::MIN as f32).min(i16::MAX as f32) as i16
+}
 
 /// Axis-aligned workspace extent.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -68,9 +105,9 @@ pub struct GridParts<'p> {
     pub values: &'p [f32],
 }
 
-/// Time-varying currents: `u_mps`/`v_mps` (east/north) indexed
-/// `[((t * nz + k) * ny + j) * nx + i]` over the grid's (x, y), `depths_m[k]` and
-/// `times_s[t]` (both strictly increasing).
+/// Time-varying currents: raw components `u_raw`/`v_raw` (east/north; m/s =
+/// `raw * scale_mps`) indexed `[((t * nz + k) * ny + j) * nx + i]` over the grid's
+/// (x, y), `depths_m[k]` and `times_s[t]` (both strictly increasing).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CurrentParts<'p> {
     pub nx: u16,
@@ -79,10 +116,12 @@ pub struct CurrentParts<'p> {
     pub y0_m: f32,
     pub dx_m: f32,
     pub dy_m: f32,
+    /// m/s per raw unit (see [`current_scale_mps`]).
+    pub scale_mps: f32,
     pub depths_m: &'p [f32],
     pub times_s: &'p [f32],
-    pub u_mps: &'p [f32],
-    pub v_mps: &'p [f32],
+    pub u_raw: &'p [i16],
+    pub v_raw: &'p [i16],
 }
 
 impl CurrentParts<'static> {
@@ -94,10 +133,11 @@ impl CurrentParts<'static> {
         y0_m: 0.0,
         dx_m: 1.0,
         dy_m: 1.0,
+        scale_mps: CURRENT_QUANTUM_MPS,
         depths_m: &[0.0],
         times_s: &[0.0],
-        u_mps: &[0.0],
-        v_mps: &[0.0],
+        u_raw: &[0],
+        v_raw: &[0],
     };
 }
 
@@ -220,11 +260,11 @@ impl WorldParts<'_> {
         let nz = u16::try_from(c.depths_m.len()).map_err(|_| Full)?;
         let nt = u16::try_from(c.times_s.len()).map_err(|_| Full)?;
         sink.array([c.nx, c.ny, nz, nt])?;
-        sink.array([c.x0_m, c.y0_m, c.dx_m, c.dy_m])?;
+        sink.array([c.x0_m, c.y0_m, c.dx_m, c.dy_m, c.scale_mps])?;
         sink.array(c.depths_m.iter().copied())?;
         sink.array(c.times_s.iter().copied())?;
-        sink.array(c.u_mps.iter().copied())?;
-        sink.array(c.v_mps.iter().copied())?;
+        sink.array(c.u_raw.iter().copied())?;
+        sink.array(c.v_raw.iter().copied())?;
         let no = u16::try_from(self.obstacles.len()).map_err(|_| Full)?;
         sink.scalar(no)?;
         for o in self.obstacles {
@@ -276,10 +316,11 @@ struct CurrentView<'a> {
     y0_m: f32,
     dx_m: f32,
     dy_m: f32,
+    scale_mps: f32,
     depths_m: LeView<'a, f32>,
     times_s: LeView<'a, f32>,
-    u_mps: LeView<'a, f32>,
-    v_mps: LeView<'a, f32>,
+    u_raw: LeView<'a, i16>,
+    v_raw: LeView<'a, i16>,
 }
 
 /// A validated world view over a `world` section body.
@@ -464,21 +505,32 @@ impl<'a> World<'a> {
         let y0_m = coord(&mut r, "currents.y0_m")?;
         let dx_m = spacing(&mut r, "currents.dx_m")?;
         let dy_m = spacing(&mut r, "currents.dy_m")?;
+        let scale_mps = r.f32("currents.scale_mps")?;
+        if !(scale_mps > 0.0 && scale_mps <= MAX_CURRENT_MPS) {
+            return Err(range_err(
+                &r,
+                "currents.scale_mps",
+                scale_mps,
+                0.0,
+                MAX_CURRENT_MPS,
+            ));
+        }
         let depths_m = coord_array(&mut r, "currents.depths_m", nz as usize, MAX_CURRENT_DEPTHS)?;
         strictly_increasing(&r, "currents.depths_m", &depths_m)?;
         // Times up to ~ 300 years; the cap only keeps arithmetic finite.
         let times_s = coord_array(&mut r, "currents.times_s", nt as usize, MAX_CURRENT_TIMES)?;
         strictly_increasing(&r, "currents.times_s", &times_s)?;
-        let mut component = |field| -> Result<LeView<'a, f32>, DecodeError> {
-            let v = r.f32_array(field, samples, MAX_CURRENT_SAMPLES)?;
-            if let Some(i) = v.iter().position(|x| x.abs() > MAX_CURRENT_MPS) {
-                let x = v.get(i).unwrap_or(0.0);
+        let mut component = |field| -> Result<LeView<'a, i16>, DecodeError> {
+            let v: LeView<'a, i16> = r.array(field, samples, MAX_CURRENT_SAMPLES)?;
+            let decoded = |raw: i16| raw as f32 * scale_mps;
+            if let Some(i) = v.iter().position(|x| decoded(x).abs() > MAX_CURRENT_MPS) {
+                let x = decoded(v.get(i).unwrap_or(0));
                 return Err(range_err(&r, field, x, -MAX_CURRENT_MPS, MAX_CURRENT_MPS).at(i));
             }
             Ok(v)
         };
-        let u_mps = component("currents.u_mps")?;
-        let v_mps = component("currents.v_mps")?;
+        let u_raw = component("currents.u_mps")?;
+        let v_raw = component("currents.v_mps")?;
         let currents = CurrentView {
             nx,
             ny,
@@ -486,10 +538,11 @@ impl<'a> World<'a> {
             y0_m,
             dx_m,
             dy_m,
+            scale_mps,
             depths_m,
             times_s,
-            u_mps,
-            v_mps,
+            u_raw,
+            v_raw,
         };
 
         let no: u16 = r.scalar("obstacles.count")?;
@@ -596,7 +649,9 @@ impl<'a> World<'a> {
     /// Current (east, north) m/s at (x, y, depth, t). Bilinear in (x, y), linear in
     /// depth between levels and in time between slices; clamped outside the grid and
     /// the depth levels, held at the first / last slice before / after the tabulated
-    /// times.
+    /// times. The interpolation runs on the raw components and is scaled once at the
+    /// end (interpolation is linear, so this is `raw * scale_mps` interpolated, up to
+    /// f32 rounding).
     #[inline]
     pub fn current_mps(&self, x_m: f32, y_m: f32, depth_m: f32, t_s: f32) -> [f32; 2] {
         let c = &self.currents;
@@ -610,8 +665,8 @@ impl<'a> World<'a> {
         let at_level = |t: usize, k: usize| {
             let base = (t * nz + k) * plane;
             [
-                bilinear(&c.u_mps, base, nx, bx, by),
-                bilinear(&c.v_mps, base, nx, bx, by),
+                bilinear(&c.u_raw, base, nx, bx, by),
+                bilinear(&c.v_raw, base, nx, bx, by),
             ]
         };
         let at_time = |t: usize| {
@@ -624,12 +679,13 @@ impl<'a> World<'a> {
             }
         };
         let a = at_time(bt.lo);
-        if bt.w == 0.0 {
+        let raw = if bt.w == 0.0 {
             a
         } else {
             let b = at_time(bt.hi);
             [lerp(a[0], b[0], bt.w), lerp(a[1], b[1], bt.w)]
-        }
+        };
+        [raw[0] * c.scale_mps, raw[1] * c.scale_mps]
     }
 
     /// Tabulated current times `(first, last)`; outside them the field is held.

@@ -3,13 +3,11 @@ use crate::le::SliceSink;
 use crate::vehicle::{VehicleParams, VehicleState};
 
 const SEAFLOOR: [f32; 6] = [100.0, 110.0, 120.0, 130.0, 140.0, 150.0];
-// u = t + 0.5 k + 0.1 i, v = 0.2 j, at [((t * 2 + k) * 2 + j) * 2 + i].
-const U: [f32; 16] = [
-    0.0, 0.1, 0.0, 0.1, 0.5, 0.6, 0.5, 0.6, 1.0, 1.1, 1.0, 1.1, 1.5, 1.6, 1.5, 1.6,
+// u = t + 0.5 k + 0.1 i, v = 0.2 j, at [((t * 2 + k) * 2 + j) * 2 + i], in mm/s.
+const U: [i16; 16] = [
+    0, 100, 0, 100, 500, 600, 500, 600, 1000, 1100, 1000, 1100, 1500, 1600, 1500, 1600,
 ];
-const V: [f32; 16] = [
-    0.0, 0.0, 0.2, 0.2, 0.0, 0.0, 0.2, 0.2, 0.0, 0.0, 0.2, 0.2, 0.0, 0.0, 0.2, 0.2,
-];
+const V: [i16; 16] = [0, 0, 200, 200, 0, 0, 200, 200, 0, 0, 200, 200, 0, 0, 200, 200];
 const OBSTACLES: [Obstacle; 2] = [
     Obstacle::Sphere {
         center_m: [50.0, 50.0, 50.0],
@@ -55,10 +53,11 @@ fn parts() -> WorldParts<'static> {
             y0_m: 0.0,
             dx_m: 100.0,
             dy_m: 100.0,
+            scale_mps: 0.001,
             depths_m: &[0.0, 100.0],
             times_s: &[0.0, 10.0],
-            u_mps: &U,
-            v_mps: &V,
+            u_raw: &U,
+            v_raw: &V,
         },
         obstacles: &OBSTACLES,
         areas: &AREAS,
@@ -71,13 +70,14 @@ const OFF_SEAFLOOR_NX: usize = 28;
 const OFF_SEAFLOOR_DX: usize = 40;
 const OFF_SEAFLOOR_VALUES: usize = 48;
 const OFF_CUR_NZ: usize = 76;
-const OFF_CUR_DEPTHS: usize = 96;
-const OFF_CUR_TIMES: usize = 104;
-const OFF_CUR_U: usize = 112;
-const OFF_OBST_KINDS: usize = 242;
-const OFF_OBST_VALUES: usize = 244;
-const OFF_AREA_VALUES: usize = 293;
-const TOTAL: usize = 341;
+const OFF_CUR_SCALE: usize = 96;
+const OFF_CUR_DEPTHS: usize = 100;
+const OFF_CUR_TIMES: usize = 108;
+const OFF_CUR_U: usize = 116;
+const OFF_OBST_KINDS: usize = 182;
+const OFF_OBST_VALUES: usize = 184;
+const OFF_AREA_VALUES: usize = 233;
+const TOTAL: usize = 281;
 
 fn emit(p: &WorldParts<'_>, buf: &mut [u8]) -> usize {
     let mut s = SliceSink::new(buf);
@@ -188,6 +188,31 @@ fn currents_clamped_in_space_and_depth_and_held_in_time() {
     assert!(close(w.current_mps(0.0, 0.0, 0.0, -100.0)[0], 0.0));
     assert!(close(w.current_mps(0.0, 0.0, 0.0, 1e6)[0], 1.0));
     assert_eq!(w.current_time_range_s(), (0.0, 10.0));
+}
+
+#[test]
+fn current_scale_and_quantisation() {
+    assert_eq!(current_scale_mps(0.0), CURRENT_QUANTUM_MPS);
+    assert_eq!(current_scale_mps(2.5), CURRENT_QUANTUM_MPS);
+    assert_eq!(current_scale_mps(-32.0), CURRENT_QUANTUM_MPS);
+    assert_eq!(current_scale_mps(MAX_CURRENT_MPS), CURRENT_QUANTUM_MPS);
+    assert_eq!(current_scale_mps(f32::NAN), CURRENT_QUANTUM_MPS);
+    for m in [40.0f32, 1000.0, 1e9] {
+        let s = current_scale_mps(m);
+        let m = m.min(1e5);
+        assert!(s > m / 32767.0 && s < m / 32766.0, "{m} {s}");
+        assert_eq!(quantise_current(m, s), i16::MAX);
+    }
+    assert_eq!(quantise_current(0.1234, 0.001), 123);
+    assert_eq!(quantise_current(-0.1236, 0.001), -124);
+    assert_eq!(quantise_current(f32::NAN, 0.001), 0);
+    assert_eq!(quantise_current(1e9, 0.001), i16::MAX);
+    assert_eq!(quantise_current(-1e9, 0.001), i16::MIN);
+    // HYCOM's shorts at its 0.001 survive the round trip exactly.
+    for raw in [-32767i16, -1234, -1, 0, 1, 999, 20000] {
+        let v = (f64::from(raw) * 0.001) as f32;
+        assert_eq!(quantise_current(v, CURRENT_QUANTUM_MPS), raw);
+    }
 }
 
 #[test]
@@ -393,7 +418,7 @@ fn decode_err(b: &[u8]) -> DecodeError {
 #[test]
 fn corruptions_are_rejected_naming_the_field() {
     type Case = (&'static str, fn(&mut [u8]));
-    let cases: [Case; 12] = [
+    let cases: [Case; 14] = [
         ("bounds.x_m", |b| put_f32(b, OFF_BOUNDS_X1, f32::NAN)),
         ("bounds.x_m", |b| put_f32(b, OFF_BOUNDS_X1, -1.0)),
         ("seafloor.dx_m", |b| put_f32(b, OFF_SEAFLOOR_DX, 0.0)),
@@ -405,8 +430,12 @@ fn corruptions_are_rejected_naming_the_field() {
         }),
         ("currents.depths_m", |b| put_f32(b, OFF_CUR_DEPTHS + 4, 0.0)),
         ("currents.times_s", |b| put_f32(b, OFF_CUR_TIMES, 20.0)),
-        ("currents.u_mps", |b| put_f32(b, OFF_CUR_U + 4, f32::NAN)),
-        ("currents.u_mps", |b| put_f32(b, OFF_CUR_U, 100.0)),
+        ("currents.scale_mps", |b| put_f32(b, OFF_CUR_SCALE, f32::NAN)),
+        ("currents.scale_mps", |b| put_f32(b, OFF_CUR_SCALE, 0.0)),
+        ("currents.scale_mps", |b| put_f32(b, OFF_CUR_SCALE, -0.001)),
+        ("currents.u_mps", |b| {
+            b[OFF_CUR_U + 2..OFF_CUR_U + 4].copy_from_slice(&i16::MIN.to_le_bytes())
+        }),
         ("obstacles.radius_m", |b| {
             put_f32(b, OFF_OBST_VALUES + 12, 0.0)
         }),
@@ -420,6 +449,17 @@ fn corruptions_are_rejected_naming_the_field() {
         assert_eq!(e.section, Section::World);
         assert_eq!(e.field, field, "{e}");
     }
+    let mut b = bytes();
+    b[OFF_CUR_U + 2..OFF_CUR_U + 4].copy_from_slice(&i16::MIN.to_le_bytes());
+    assert_eq!(decode_err(&b).index, Some(1));
+    // A coarser scale decodes the same raw values faster: 1,600 mm/s x 0.0125 = 20 m/s
+    // is the largest accepted, one more unit is not.
+    let mut b = bytes();
+    put_f32(&mut b, OFF_CUR_SCALE, 0.0125);
+    assert!(World::decode(&b).is_ok());
+    b[OFF_CUR_U + 30..OFF_CUR_U + 32].copy_from_slice(&1601i16.to_le_bytes());
+    assert_eq!(decode_err(&b).field, "currents.u_mps");
+    assert_eq!(decode_err(&b).index, Some(15));
     let mut b = bytes();
     put_f32(&mut b, OFF_OBST_VALUES + 24 + 12, 70.0); // box max x < min x
     assert_eq!(decode_err(&b).field, "obstacles.max_m");

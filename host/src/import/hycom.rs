@@ -217,19 +217,16 @@ pub(crate) fn hycom_from(
         }
     }
     let [u_mps, v_mps] = out;
+    // Quantised as HYCOM ships them: 0.001 m/s steps (its own `scale_factor`).
     Ok(CurrentGrid {
-        field: CurrentData {
-            nx: nx as u16,
-            ny: ny as u16,
-            x0_m: x_m[0] as f32,
-            y0_m: y_m[0] as f32,
-            dx_m: dx as f32,
-            dy_m: dy as f32,
-            depths_m: depth.iter().map(|&d| d as f32).collect(),
-            times_s: times.iter().map(|&t| t as f32).collect(),
-            u_mps,
-            v_mps,
-        },
+        field: CurrentData::quantised(
+            [nx as u16, ny as u16],
+            [x_m[0] as f32, y_m[0] as f32, dx as f32, dy as f32],
+            depth.iter().map(|&d| d as f32).collect(),
+            times.iter().map(|&t| t as f32).collect(),
+            &u_mps,
+            &v_mps,
+        ),
         warnings,
     })
 }

@@ -34,13 +34,7 @@ impl WorldModel {
     pub fn build(m: &Mission) -> Result<Self, WorldError> {
         let data = WorldData::from_mission(m)?;
         let compiled = data.compile()?;
-        let c = &data.currents;
-        let max_current_mps = c
-            .u_mps
-            .iter()
-            .zip(&c.v_mps)
-            .map(|(u, v)| f64::from(u.hypot(*v)))
-            .fold(0.0, f64::max);
+        let max_current_mps = f64::from(data.currents.max_node_speed_mps());
         Ok(WorldModel {
             data,
             compiled,

@@ -14,12 +14,17 @@ use std::fmt;
 
 use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
 use auvplan_core::vehicle::{VehicleParams, VehicleState, wrap_heading_rad};
-use auvplan_core::world::{AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts};
+use auvplan_core::world::{
+    AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts, current_scale_mps,
+    quantise_current,
+};
 use auvplan_core::{DecodeError, Section};
 
 use crate::mission::{AreaSpec, Mission, ObstacleSpec, VehicleSpec, WorldSpec};
 
-pub use currents::{GyreField, gyres_eddies};
+pub use currents::{
+    GYRE_GRID, GYRE_GRID_SPEED_MPS, GyreField, GyreGrid, gyre_tabulation, gyres_eddies,
+};
 
 /// A bad mission value: the field path (`world.currents.max_speed`) and what was
 /// expected.
@@ -72,7 +77,9 @@ impl GridData {
     }
 }
 
-/// An owned current field; see [`CurrentParts`] for the layout.
+/// An owned current field; see [`CurrentParts`] for the layout. Components are stored
+/// as the tables carry them: raw `i16` at `scale_mps` m/s per unit
+/// ([`CurrentData::quantised`] picks the scale and rounds).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurrentData {
     pub nx: u16,
@@ -83,25 +90,81 @@ pub struct CurrentData {
     pub dy_m: f32,
     pub depths_m: Vec<f32>,
     pub times_s: Vec<f32>,
-    pub u_mps: Vec<f32>,
-    pub v_mps: Vec<f32>,
+    /// m/s per raw unit: [`current_scale_mps`] of the largest component.
+    pub scale_mps: f32,
+    pub u_raw: Vec<i16>,
+    pub v_raw: Vec<i16>,
 }
 
 impl CurrentData {
     /// One sample of (u, v) everywhere and always.
     pub fn uniform(u_mps: f32, v_mps: f32) -> Self {
+        Self::quantised(
+            [1, 1],
+            [0.0, 0.0, 1.0, 1.0],
+            vec![0.0],
+            vec![0.0],
+            &[u_mps],
+            &[v_mps],
+        )
+    }
+
+    /// A field from its components in m/s: the scale is [`current_scale_mps`] of the
+    /// largest component magnitude (0.001 m/s for every field the core accepts), each
+    /// component rounded to the nearest step. `origin_step` is `[x0, y0, dx, dy]` m.
+    pub fn quantised(
+        [nx, ny]: [u16; 2],
+        [x0_m, y0_m, dx_m, dy_m]: [f32; 4],
+        depths_m: Vec<f32>,
+        times_s: Vec<f32>,
+        u_mps: &[f32],
+        v_mps: &[f32],
+    ) -> Self {
+        let max_abs = u_mps
+            .iter()
+            .chain(v_mps)
+            .map(|x| x.abs())
+            .fold(0.0f32, f32::max);
+        let scale_mps = current_scale_mps(max_abs);
+        let q = |v: &[f32]| v.iter().map(|&x| quantise_current(x, scale_mps)).collect();
         CurrentData {
-            nx: 1,
-            ny: 1,
-            x0_m: 0.0,
-            y0_m: 0.0,
-            dx_m: 1.0,
-            dy_m: 1.0,
-            depths_m: vec![0.0],
-            times_s: vec![0.0],
-            u_mps: vec![u_mps],
-            v_mps: vec![v_mps],
+            nx,
+            ny,
+            x0_m,
+            y0_m,
+            dx_m,
+            dy_m,
+            depths_m,
+            times_s,
+            scale_mps,
+            u_raw: q(u_mps),
+            v_raw: q(v_mps),
         }
+    }
+
+    /// The east components in m/s, as the core decodes them.
+    pub fn u_mps(&self) -> Vec<f32> {
+        self.u_raw
+            .iter()
+            .map(|&r| f32::from(r) * self.scale_mps)
+            .collect()
+    }
+
+    /// The north components in m/s, as the core decodes them.
+    pub fn v_mps(&self) -> Vec<f32> {
+        self.v_raw
+            .iter()
+            .map(|&r| f32::from(r) * self.scale_mps)
+            .collect()
+    }
+
+    /// Largest node speed (m/s): it bounds the interpolated field.
+    pub fn max_node_speed_mps(&self) -> f32 {
+        self.u_raw
+            .iter()
+            .zip(&self.v_raw)
+            .map(|(&u, &v)| (f32::from(u) * self.scale_mps).hypot(f32::from(v) * self.scale_mps))
+            .fold(0.0f32, f32::max)
     }
 
     pub fn parts(&self) -> CurrentParts<'_> {
@@ -112,10 +175,11 @@ impl CurrentData {
             y0_m: self.y0_m,
             dx_m: self.dx_m,
             dy_m: self.dy_m,
+            scale_mps: self.scale_mps,
             depths_m: &self.depths_m,
             times_s: &self.times_s,
-            u_mps: &self.u_mps,
-            v_mps: &self.v_mps,
+            u_raw: &self.u_raw,
+            v_raw: &self.v_raw,
         }
     }
 }

@@ -147,14 +147,13 @@ fn gyres_are_divergence_free() {
     let w = build(&mission());
     let c = &w.currents;
     let (nx, ny) = (c.nx as usize, c.ny as usize);
+    let (cu, cv) = (c.u_mps(), c.v_mps());
     let at = |a: &[f32], i: usize, j: usize| a[j * nx + i];
     let (mut div, mut grad) = (0.0f64, 0.0f64);
     for j in 1..ny - 1 {
         for i in 1..nx - 1 {
-            let dudx = f64::from(at(&c.u_mps, i + 1, j) - at(&c.u_mps, i - 1, j))
-                / (2.0 * f64::from(c.dx_m));
-            let dvdy = f64::from(at(&c.v_mps, i, j + 1) - at(&c.v_mps, i, j - 1))
-                / (2.0 * f64::from(c.dy_m));
+            let dudx = f64::from(at(&cu, i + 1, j) - at(&cu, i - 1, j)) / (2.0 * f64::from(c.dx_m));
+            let dvdy = f64::from(at(&cv, i, j + 1) - at(&cv, i, j - 1)) / (2.0 * f64::from(c.dy_m));
             div += (dudx + dvdy).abs();
             grad += dudx.abs() + dvdy.abs();
         }
@@ -166,16 +165,15 @@ fn gyres_are_divergence_free() {
 fn gyres_respect_max_speed_vary_in_time_and_decay_with_depth() {
     let w = build(&mission());
     let c = &w.currents;
-    assert_eq!(c.depths_m.len(), 4);
-    assert_eq!(c.times_s.len(), 13);
+    // max_speed 0.5: the grid rule's reference speed.
+    assert_eq!(c.depths_m.len(), GYRE_GRID.depth_levels);
+    assert_eq!(c.times_s.len(), GYRE_GRID.slices_per_period + 1);
     assert_eq!(*c.times_s.last().unwrap(), 12.0 * 3600.0);
-    let fastest = c
-        .u_mps
-        .iter()
-        .zip(&c.v_mps)
-        .map(|(u, v)| u.hypot(*v))
-        .fold(0.0f32, f32::max);
-    assert!(fastest <= 0.5 && fastest > 0.4999, "fastest {fastest}");
+    assert_eq!(c.scale_mps, 0.001);
+    // The nodes are fitted to the interpolation (see `tabulate`): near the fastest
+    // point they sit a little above the field, by under the interpolation error.
+    let fastest = c.max_node_speed_mps();
+    assert!(fastest <= 0.52 && fastest > 0.49, "fastest {fastest}");
     let cw = w.compile().unwrap();
     let v = cw.world().unwrap();
     let mut x: u64 = 1;
@@ -191,7 +189,7 @@ fn gyres_respect_max_speed_vary_in_time_and_decay_with_depth() {
         let s = v.current_mps(px, py, 10.0, pt);
         let d = v.current_mps(px, py, 240.0, pt);
         let later = v.current_mps(px, py, 10.0, pt + 10800.0);
-        assert!(s[0].hypot(s[1]) <= 0.5 + 1e-6);
+        assert!(s[0].hypot(s[1]) <= 0.52);
         surface += s[0].hypot(s[1]);
         deep += d[0].hypot(d[1]);
         changed += (s[0] - later[0]).hypot(s[1] - later[1]);
@@ -232,20 +230,27 @@ fn round_trip_gives_the_same_queries() {
     assert_eq!(w.area_names, ["a1", "a2", "a3"]);
     let c = &w.currents;
     let plane = c.nx as usize * c.ny as usize;
+    let (nx, ny, nz, nt) = (
+        c.nx as usize,
+        c.ny as usize,
+        c.depths_m.len(),
+        c.times_s.len(),
+    );
+    let (cu, cv) = (c.u_mps(), c.v_mps());
     for (t, k, j, i) in [
         (0usize, 0usize, 0usize, 0usize),
-        (5, 2, 17, 33),
-        (12, 3, 40, 40),
+        (nt / 2, nz / 2, ny / 3, nx / 2),
+        (nt - 1, nz - 1, ny - 1, nx - 1),
     ] {
-        let idx = (t * 4 + k) * plane + j * c.nx as usize + i;
+        let idx = (t * nz + k) * plane + j * c.nx as usize + i;
         let got = v.current_mps(
             i as f32 * c.dx_m,
             j as f32 * c.dy_m,
             c.depths_m[k],
             c.times_s[t],
         );
-        assert!((got[0] - c.u_mps[idx]).abs() < 1e-6);
-        assert!((got[1] - c.v_mps[idx]).abs() < 1e-6);
+        assert!((got[0] - cu[idx]).abs() < 1e-6);
+        assert!((got[1] - cv[idx]).abs() < 1e-6);
     }
     // Labels: the host's closed-box test agrees with the core's label bits.
     for p in [
@@ -388,4 +393,157 @@ fn two_km_peaks_gyres_section_fits_the_core() {
     let bytes = w.world_section();
     assert!(bytes.len() < auvplan_core::capacity::MAX_TABLES_BYTES);
     assert!(w.compile().is_ok());
+}
+
+/// Largest |tabulated - analytic| current (m/s, vector difference) of the `gyres`
+/// spec of `w` tabulated on `grid`, over `n` seeded random (x, y, depth, t) points of
+/// the workspace and the tabulated times. The tabulated side is the core's
+/// `World::current_mps` on the emitted, quantised section.
+fn gyre_tabulation_error(
+    w: &WorldData,
+    spec: &CurrentsSpec,
+    grid: Option<&GyreGrid>,
+    n: usize,
+    seed: u64,
+) -> f64 {
+    use rand_core::SeedableRng;
+    let (field, data) = gyre_tabulation(&w.bounds, spec, grid).unwrap();
+    let t_end = f64::from(*data.times_s.last().unwrap());
+    let mut w = w.clone();
+    w.currents = data;
+    let cw = w.compile().unwrap();
+    let v = cw.world().unwrap();
+    let b = w.bounds;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut unit = || super::seafloor::unit(&mut rng);
+    let lerp = |r: [f32; 2], u: f64| f64::from(r[0]) + (f64::from(r[1]) - f64::from(r[0])) * u;
+    let mut worst = 0.0f64;
+    for _ in 0..n {
+        let (x, y) = (lerp(b.x_m, unit()), lerp(b.y_m, unit()));
+        let (d, t) = (lerp(b.depth_m, unit()), t_end * unit());
+        let want = field.velocity(x, y, d, t);
+        let got = v.current_mps(x as f32, y as f32, d as f32, t as f32);
+        let e = (f64::from(got[0]) - want[0]).hypot(f64::from(got[1]) - want[1]);
+        worst = worst.max(e);
+    }
+    worst
+}
+
+fn gyre_missions() -> Vec<(String, Mission)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    [
+        "starter",
+        "coverage-5",
+        "coverage-10",
+        "ordered-10",
+        "coverage-1",
+    ]
+    .iter()
+    .map(|n| {
+        let m = crate::mission::load_mission(&dir.join(format!("{n}.toml"))).unwrap();
+        (n.to_string(), m)
+    })
+    .collect()
+}
+
+#[test]
+fn gyres_tabulation_error_is_within_2_cm_s() {
+    let mut cases: Vec<(String, WorldData, CurrentsSpec)> = gyre_missions()
+        .into_iter()
+        .map(|(n, m)| {
+            let spec = m.world.as_ref().unwrap().currents.clone();
+            (n, build(&m), spec)
+        })
+        .collect();
+    // And random seeds, bounds, speeds and periods.
+    for s in 0..4u64 {
+        let mut m = mission();
+        let w = m.world.as_mut().unwrap();
+        let side = [600.0, 2000.0, 5000.0, 1200.0][s as usize];
+        w.x = [-100.0, -100.0 + side];
+        w.y = [50.0, 50.0 + side * [1.0, 0.6, 1.3, 2.0][s as usize]];
+        w.depth = [0.0, [100.0, 250.0, 400.0, 60.0][s as usize]];
+        w.currents = CurrentsSpec::Gyres {
+            seed: 100 + s,
+            max_speed: [0.5, 1.0, 0.3, 0.8][s as usize],
+            period_h: [12.0, 6.0, 24.0, 12.4][s as usize],
+            count: Some([4, 6, 3, 8][s as usize]),
+            duration_h: Some([12.0, 9.0, 24.0, 30.0][s as usize]),
+        };
+        let spec = w.currents.clone();
+        cases.push((format!("random-{s}"), build(&m), spec));
+    }
+    for (name, w, spec) in &cases {
+        let e = gyre_tabulation_error(w, spec, None, 4000, 7);
+        let c = &w.currents;
+        eprintln!(
+            "{name}: {} x {} x {} x {} nodes, max error {e:.4} m/s",
+            c.nx,
+            c.ny,
+            c.depths_m.len(),
+            c.times_s.len()
+        );
+        assert!(e <= 0.02, "{name}: {e} m/s");
+    }
+}
+
+/// The error of candidate grids, for choosing [`GYRE_GRID`]:
+/// `cargo test -p auvplan --lib gyre_grid_candidates -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn gyre_grid_candidates() {
+    let reference = GyreGrid {
+        nodes_per_sigma: 0.0,
+        depth_levels: 4,
+        slices_per_period: 12,
+    };
+    for (name, m) in gyre_missions() {
+        let w = build(&m);
+        let spec = m.world.as_ref().unwrap().currents.clone();
+        for (nps, nz, sl) in [
+            (2.0, 4, 12),
+            (2.0, 4, 8),
+            (2.0, 4, 10),
+            (2.0, 3, 12),
+            (1.75, 4, 12),
+            (2.5, 4, 8),
+            (2.5, 3, 8),
+            (3.0, 3, 8),
+            (3.0, 4, 6),
+        ] {
+            let g = if nps == 0.0 {
+                // The old, capacity-filling grid: about the reference's spacing.
+                GyreGrid {
+                    nodes_per_sigma: w.currents.nx as f64,
+                    ..reference
+                }
+            } else {
+                GyreGrid {
+                    nodes_per_sigma: nps,
+                    depth_levels: nz,
+                    slices_per_period: sl,
+                }
+            };
+            let g = if nps == 0.0 {
+                let (f, _) = gyre_tabulation(&w.bounds, &spec, None).unwrap();
+                let ext = f64::from(w.bounds.x_m[1] - w.bounds.x_m[0]);
+                GyreGrid {
+                    nodes_per_sigma: f.sigma_min_m() / (ext / 70.0),
+                    ..g
+                }
+            } else {
+                g
+            };
+            let (_, d) = gyre_tabulation(&w.bounds, &spec, Some(&g)).unwrap();
+            let e = gyre_tabulation_error(&w, &spec, Some(&g), 4000, 7);
+            eprintln!(
+                "{name} {nps} {nz} {sl}: {} x {} x {} x {} = {} samples, max error {e:.4}",
+                d.nx,
+                d.ny,
+                d.depths_m.len(),
+                d.times_s.len(),
+                d.u_raw.len()
+            );
+        }
+    }
 }
