@@ -21,9 +21,9 @@ fuzz_target!(|data: &[u8]| {
     match currents {
         Ok(c) => {
             let n = usize::from(c.nx) * usize::from(c.ny) * c.depths_m.len() * c.times_s.len();
-            assert_eq!(c.u_mps.len(), n);
-            assert_eq!(c.v_mps.len(), n);
-            assert!(c.u_mps.iter().chain(&c.v_mps).all(|v| v.is_finite()));
+            assert_eq!(c.u_raw.len(), n);
+            assert_eq!(c.v_raw.len(), n);
+            assert!(c.scale_mps.is_finite() && c.scale_mps > 0.0);
         }
         Err(e) => assert!(e.to_string().starts_with("<fuzz input>"), "{e}"),
     }

@@ -108,6 +108,12 @@ fn main() {
             let t = build_tables(&m, Some(seed)).expect("tables");
             let run = plan_tables(&t.bytes, Some(seed), 30.0).expect("plan");
             if run.status == PlannerStatus::Solved {
+                if std::env::var("PLAN_BENCH_VERBOSE").is_ok() {
+                    eprintln!(
+                        "{name} seed {seed}: duration {:.1} s, length {:.1} m",
+                        run.cost.duration_s, run.cost.length_m
+                    );
+                }
                 solved += 1;
                 dur.push(run.cost.duration_s as f64);
                 len.push(run.cost.length_m as f64);

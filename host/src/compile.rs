@@ -101,7 +101,11 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8]) -> Result<String, String> {
             m.world.num_areas()
         );
         let (t0, t1) = m.world.current_time_range_s();
-        let _ = writeln!(s, "  currents tabulated from t = {t0:.0} s to {t1:.0} s");
+        let (cx, cy, cz, ct, cdx, cdy, scale) = m.world.current_grid();
+        let _ = writeln!(
+            s,
+            "  currents tabulated from t = {t0:.0} s to {t1:.0} s: {cx} x {cy} nodes at {cdx:.1} x {cdy:.1} m, {cz} depth levels, {ct} slices; i16 components at {scale} m/s"
+        );
         let d = &m.decomposition;
         let _ = writeln!(
             s,

@@ -207,7 +207,7 @@ fn world_body(s: &WorldSpec) -> Vec<u8> {
     let floor = vec![50.0f32; s.floor.0 as usize * s.floor.1 as usize];
     let (cx, cy, cz, ct) = s.currents;
     let samples = cx as usize * cy as usize * cz * ct;
-    let zero = vec![0.0f32; samples];
+    let zero = vec![0i16; samples];
     let depths: Vec<f32> = (0..cz).map(|k| k as f32).collect();
     let times: Vec<f32> = (0..ct).map(|k| k as f32).collect();
     let obstacles = vec![
@@ -247,10 +247,11 @@ fn world_body(s: &WorldSpec) -> Vec<u8> {
             y0_m: 0.0,
             dx_m: 1.0,
             dy_m: 1.0,
+            scale_mps: 0.001,
             depths_m: &depths,
             times_s: &times,
-            u_mps: &zero,
-            v_mps: &zero,
+            u_raw: &zero,
+            v_raw: &zero,
         },
         obstacles: &obstacles,
         areas: &areas,

@@ -42,8 +42,9 @@ fn seed(target: &str, name: &str, bytes: &[u8]) {
 fn gridded_world() -> Vec<u8> {
     let floor: Vec<f32> = (0..9).map(|i| 40.0 + 3.0 * i as f32).collect();
     let n = 3 * 2 * 2 * 3;
-    let u: Vec<f32> = (0..n).map(|i| 0.05 * (i % 7) as f32 - 0.1).collect();
-    let v: Vec<f32> = (0..n).map(|i| -0.04 * (i % 5) as f32 + 0.08).collect();
+    // mm/s at the 0.001 m/s scale.
+    let u: Vec<i16> = (0..n).map(|i| 50 * (i % 7) as i16 - 100).collect();
+    let v: Vec<i16> = (0..n).map(|i| -40 * (i % 5) as i16 + 80).collect();
     let parts = WorldParts {
         bounds: Bounds {
             x_m: [-100.0, 100.0],
@@ -67,10 +68,11 @@ fn gridded_world() -> Vec<u8> {
             y0_m: 0.0,
             dx_m: 100.0,
             dy_m: 300.0,
+            scale_mps: 0.001,
             depths_m: &[0.0, 60.0],
             times_s: &[0.0, 600.0, 3600.0],
-            u_mps: &u,
-            v_mps: &v,
+            u_raw: &u,
+            v_raw: &v,
         },
         obstacles: &[
             Obstacle::Sphere {

@@ -688,6 +688,20 @@ impl<'a> World<'a> {
         [raw[0] * c.scale_mps, raw[1] * c.scale_mps]
     }
 
+    /// Current grid shape `(nx, ny, nz, nt, dx_m, dy_m, scale_mps)`, for reports.
+    pub fn current_grid(&self) -> (u16, u16, usize, usize, f32, f32, f32) {
+        let c = &self.currents;
+        (
+            c.nx,
+            c.ny,
+            c.depths_m.len(),
+            c.times_s.len(),
+            c.dx_m,
+            c.dy_m,
+            c.scale_mps,
+        )
+    }
+
     /// Tabulated current times `(first, last)`; outside them the field is held.
     pub fn current_time_range_s(&self) -> (f32, f32) {
         let t = &self.currents.times_s;

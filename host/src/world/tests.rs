@@ -406,8 +406,13 @@ fn gyre_tabulation_error(
     n: usize,
     seed: u64,
 ) -> f64 {
-    use rand_core::SeedableRng;
     let (field, data) = gyre_tabulation(&w.bounds, spec, grid).unwrap();
+    field_error(w, &field, data, n, seed)
+}
+
+/// Largest |`data` interpolated by the core - `field`| over `n` seeded random points.
+fn field_error(w: &WorldData, field: &GyreField, data: CurrentData, n: usize, seed: u64) -> f64 {
+    use rand_core::SeedableRng;
     let t_end = f64::from(*data.times_s.last().unwrap());
     let mut w = w.clone();
     w.currents = data;
@@ -427,6 +432,47 @@ fn gyre_tabulation_error(
         worst = worst.max(e);
     }
     worst
+}
+
+/// The tabulation before quantised, compact currents (format 1): the field sampled at
+/// the nodes of about 40 a side (2 km: 41 x 41 at 50 m), 4 evenly spaced depth levels,
+/// 12 slices a period, stored here at 2e-5 m/s so that only its interpolation errs.
+fn old_tabulation(w: &WorldData, field: &GyreField) -> CurrentData {
+    use auvplan_core::capacity::MAX_CURRENT_SAMPLES;
+    let b = &w.bounds;
+    let nt = 13;
+    let ex = f64::from(b.x_m[1] - b.x_m[0]).max(f64::from(b.y_m[1] - b.y_m[0]));
+    let (nx, ny, dx, dy) = super::seafloor::cover(b, ex / 40.0, MAX_CURRENT_SAMPLES / (4 * nt));
+    let (d0, d1) = (f64::from(b.depth_m[0]), f64::from(b.depth_m[1]));
+    let depths: Vec<f64> = (0..4).map(|k| d0 + (d1 - d0) * k as f64 / 3.0).collect();
+    let times: Vec<f64> = (0..nt).map(|t| t as f64 * 3600.0).collect();
+    let (mut u, mut v) = (vec![], vec![]);
+    for &t in &times {
+        for &z in &depths {
+            for j in 0..ny as usize {
+                for i in 0..nx as usize {
+                    let x = f64::from(b.x_m[0]) + i as f64 * dx;
+                    let y = f64::from(b.y_m[0]) + j as f64 * dy;
+                    let [a, c] = field.velocity(x, y, z, t);
+                    u.push((a / 2e-5).round() as i16);
+                    v.push((c / 2e-5).round() as i16);
+                }
+            }
+        }
+    }
+    CurrentData {
+        nx,
+        ny,
+        x0_m: b.x_m[0],
+        y0_m: b.y_m[0],
+        dx_m: dx as f32,
+        dy_m: dy as f32,
+        depths_m: depths.iter().map(|&d| d as f32).collect(),
+        times_s: times.iter().map(|&t| t as f32).collect(),
+        scale_mps: 2e-5,
+        u_raw: u,
+        v_raw: v,
+    }
 }
 
 fn gyre_missions() -> Vec<(String, Mission)> {
@@ -476,13 +522,22 @@ fn gyres_tabulation_error_is_within_2_cm_s() {
     for (name, w, spec) in &cases {
         let e = gyre_tabulation_error(w, spec, None, 4000, 7);
         let c = &w.currents;
-        eprintln!(
+        let mut line = format!(
             "{name}: {} x {} x {} x {} nodes, max error {e:.4} m/s",
             c.nx,
             c.ny,
             c.depths_m.len(),
             c.times_s.len()
         );
+        if !name.starts_with("random") {
+            // For comparison, the format-1 grid (12 h periods only).
+            let (field, _) = gyre_tabulation(&w.bounds, spec, None).unwrap();
+            let old = old_tabulation(w, &field);
+            let dims = (old.nx, old.ny);
+            let e_old = field_error(w, &field, old, 4000, 7);
+            line += &format!("; old {} x {} x 4 x 13: {e_old:.4} m/s", dims.0, dims.1);
+        }
+        eprintln!("{line}");
         assert!(e <= 0.02, "{name}: {e} m/s");
     }
 }
