@@ -7,7 +7,9 @@ const SEAFLOOR: [f32; 6] = [100.0, 110.0, 120.0, 130.0, 140.0, 150.0];
 const U: [i16; 16] = [
     0, 100, 0, 100, 500, 600, 500, 600, 1000, 1100, 1000, 1100, 1500, 1600, 1500, 1600,
 ];
-const V: [i16; 16] = [0, 0, 200, 200, 0, 0, 200, 200, 0, 0, 200, 200, 0, 0, 200, 200];
+const V: [i16; 16] = [
+    0, 0, 200, 200, 0, 0, 200, 200, 0, 0, 200, 200, 0, 0, 200, 200,
+];
 const OBSTACLES: [Obstacle; 2] = [
     Obstacle::Sphere {
         center_m: [50.0, 50.0, 50.0],
@@ -430,7 +432,9 @@ fn corruptions_are_rejected_naming_the_field() {
         }),
         ("currents.depths_m", |b| put_f32(b, OFF_CUR_DEPTHS + 4, 0.0)),
         ("currents.times_s", |b| put_f32(b, OFF_CUR_TIMES, 20.0)),
-        ("currents.scale_mps", |b| put_f32(b, OFF_CUR_SCALE, f32::NAN)),
+        ("currents.scale_mps", |b| {
+            put_f32(b, OFF_CUR_SCALE, f32::NAN)
+        }),
         ("currents.scale_mps", |b| put_f32(b, OFF_CUR_SCALE, 0.0)),
         ("currents.scale_mps", |b| put_f32(b, OFF_CUR_SCALE, -0.001)),
         ("currents.u_mps", |b| {
