@@ -443,7 +443,11 @@ fn corrupted_tables_files() {
             "version",
             s(&["inspect", "version.auvt"]),
             2,
-            s(&["version.auvt", "format version 9", "reads version 1"]),
+            vec![
+                "version.auvt".to_string(),
+                "format version 9".to_string(),
+                format!("reads version {}", auvplan_core::tables::FORMAT_VERSION),
+            ],
         ),
         (
             "NaN in world",

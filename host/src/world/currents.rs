@@ -2,7 +2,11 @@
 //! Fig. 1): a stream function psi that is a sum of Gaussian eddies whose centres drift
 //! on small circles and whose strengths oscillate with `period_h`; u = -dpsi/dy,
 //! v = dpsi/dx (analytic, so every depth level is exactly divergence-free), times a
-//! factor decaying with depth, scaled so the fastest tabulated sample is `max_speed`.
+//! factor decaying with depth, scaled so the fastest node of a reference sampling
+//! (about 40 nodes a side, 12 slices a period) is `max_speed`. It is stored on the
+//! coarser [`GyreGrid`] the field needs, with node values fitted to the interpolation
+//! (so the fastest stored node may exceed `max_speed` by under the interpolation error,
+//! about 1 cm/s), quantised to `i16` at 0.001 m/s.
 
 use auvplan_core::capacity::{MAX_CURRENT_DEPTHS, MAX_CURRENT_SAMPLES, MAX_CURRENT_TIMES};
 use auvplan_core::world::{Bounds, MAX_CURRENT_MPS};
