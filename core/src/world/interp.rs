@@ -120,7 +120,7 @@ impl Sample for i16 {
 
 /// Samples `idx` and `idx + 1` of a view in one bounds check (0 past the end; decode
 /// guarantees every index used here exists).
-#[inline]
+#[inline(always)]
 fn pair<T: Sample>(values: &LeView<'_, T>, idx: usize) -> (f32, f32) {
     let off = idx.wrapping_mul(T::SIZE);
     match values
@@ -134,7 +134,7 @@ fn pair<T: Sample>(values: &LeView<'_, T>, idx: usize) -> (f32, f32) {
 }
 
 /// Bilinear interpolation of the `nx`-wide row-major plane starting at `base`.
-#[inline]
+#[inline(always)]
 pub(crate) fn bilinear<T: Sample>(
     values: &LeView<'_, T>,
     base: usize,
@@ -158,6 +158,24 @@ pub(crate) fn bilinear<T: Sample>(
     } else {
         r0 + (row(by.hi) - r0) * by.w
     }
+}
+
+/// [`bilinear`] for raw current components, without branches: a weight of 0 times a
+/// finite neighbour (every `i16` is) adds exactly 0, so both rows and both columns are
+/// always read (a neighbour past the end reads 0 and is weighted 0).
+#[inline(always)]
+pub(crate) fn bilinear_raw(
+    values: &LeView<'_, i16>,
+    base: usize,
+    nx: usize,
+    bx: Bracket,
+    by: Bracket,
+) -> f32 {
+    let (a, b) = pair(values, base + by.lo * nx + bx.lo);
+    let (c, d) = pair(values, base + by.hi * nx + bx.lo);
+    let r0 = a + (b - a) * bx.w;
+    let r1 = c + (d - c) * bx.w;
+    r0 + (r1 - r0) * by.w
 }
 
 #[inline]

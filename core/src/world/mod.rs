@@ -44,7 +44,7 @@ use crate::capacity::{
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, LeScalar, LeView, Reader, Sink, SinkExt};
 use crate::vehicle::{VehicleParams, VehicleState};
-use interp::{bilinear, irregular, lerp, regular};
+use interp::{bilinear, bilinear_raw, irregular, lerp, regular};
 
 /// Largest coordinate magnitude (m) a world may use; keeps every distance finite in f32.
 pub const MAX_COORD_M: f32 = 1.0e7;
@@ -665,8 +665,8 @@ impl<'a> World<'a> {
         let at_level = |t: usize, k: usize| {
             let base = (t * nz + k) * plane;
             [
-                bilinear(&c.u_raw, base, nx, bx, by),
-                bilinear(&c.v_raw, base, nx, bx, by),
+                bilinear_raw(&c.u_raw, base, nx, bx, by),
+                bilinear_raw(&c.v_raw, base, nx, bx, by),
             ]
         };
         let at_time = |t: usize| {
