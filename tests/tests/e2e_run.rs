@@ -234,3 +234,41 @@ fn run_in_scaled_real_time_reports_cycle_times() {
     assert!(f("deadline_misses_cpu") <= f("deadline_misses") + f("answers"));
     assert_eq!(f("time_at_zero_speed_s"), 0.0);
 }
+
+/// `run --profile small`: the starter flies on a vehicle computer started for the small
+/// profile, and summary.json reports the profile and the static bytes the firmware
+/// allocated at start (the figure `firmware_budget` checks against a counting
+/// allocator), within the profile's 1 MiB.
+#[test]
+fn run_on_the_small_profile_reports_its_static_budget() {
+    use auvplan_core::capacity::SMALL;
+    use auvplan_firmware_sim::firmware::Buffers;
+    use auvplan_firmware_sim::planning::{PlannerMemory, static_budget};
+
+    let out = scratch("run-small");
+    let (summary, _) = run_ok(
+        &[
+            STARTER,
+            "--profile",
+            "small",
+            "--vehicle",
+            &vehicle("small"),
+        ],
+        &out,
+    );
+    assert_eq!(summary["satisfied"], true, "{summary}");
+    assert_eq!(summary["firmware_profile"], "small");
+    let expected: usize = static_budget(
+        &Buffers::new(SMALL.tables_bytes),
+        &PlannerMemory::new(&SMALL),
+    )
+    .iter()
+    .map(|r| r.2)
+    .sum();
+    assert_eq!(
+        summary["firmware_static_bytes"].as_u64(),
+        Some(expected as u64),
+        "{summary}"
+    );
+    assert!(expected <= 1 << 20);
+}
