@@ -162,6 +162,18 @@ impl<'s> Abstraction<'s> {
         };
         h.fill(f32::INFINITY);
         slot.fill(NOT_QUEUED);
+        for z in 0..nz {
+            if !dfa.is_accepting(z as StateId) {
+                continue;
+            }
+            for r in 0..nr {
+                if goal_region.is_none_or(|g| g as usize == r)
+                    && let Some(k) = h.get_mut(z * nr + r)
+                {
+                    *k = 0.0;
+                }
+            }
+        }
         let mut queue = Heap {
             heap,
             len: 0,
@@ -170,30 +182,13 @@ impl<'s> Abstraction<'s> {
         };
         let letter_of = |r: usize| rl.get(r).copied().unwrap_or(0) as usize;
         for c in 0..comps.count() {
-            let states = comps.states(c);
-            // Seeds: goals, and every edge out of the layer (its far end is final).
-            for &z in states {
-                let goal = dfa.is_accepting(z);
+            // The layer's keys are final from every earlier layer's relaxations (edges
+            // only lead to earlier layers or stay): queue the finite ones.
+            for &z in comps.states(c) {
                 for r in 0..nr {
-                    let mut best = f32::INFINITY;
-                    if goal && goal_region.is_none_or(|g| g as usize == r) {
-                        best = 0.0;
-                    }
-                    for (r2, len) in dec.neighbors(r as RegionId) {
-                        let own = letter_of(r2 as usize);
-                        for l in letters(dfa, dec, r2) {
-                            let Some(z2) = dfa.step_letter(z, l) else {
-                                continue;
-                            };
-                            if comps.of(z2) != c {
-                                let far = queue.key(z2 as usize * nr + r2 as usize);
-                                let k = if l == own { 1.0 } else { OFF_LABEL_FACTOR };
-                                best = best.min(far + k * len.max(q));
-                            }
-                        }
-                    }
-                    if best.is_finite() {
-                        queue.push_or_decrease(z as usize * nr + r, best);
+                    let a = z as usize * nr + r;
+                    if queue.key(a).is_finite() {
+                        queue.insert(a);
                     }
                 }
             }
@@ -210,13 +205,7 @@ impl<'s> Abstraction<'s> {
                 let own = letter_of(r2);
                 let own_preds = preds_of(own);
                 for &z1 in own_preds {
-                    if comps.of(z1) != c {
-                        continue;
-                    }
-                    let base = z1 as usize * nr;
-                    for (r1, len) in dec.neighbors(r2 as RegionId) {
-                        queue.push_or_decrease(base + r1 as usize, d + len.max(q));
-                    }
+                    queue.relax_from(c, comps.of(z1), z1 as usize * nr, dec, r2, d, 1.0, q);
                 }
                 // Every other letter a path into r2 can produce, so a region straddling
                 // an area's faces lets the abstraction reach what a path there can (h is
@@ -230,14 +219,11 @@ impl<'s> Abstraction<'s> {
                     }
                     for &z1 in preds_of(l) {
                         // Already relaxed at the edge length through the point's label.
-                        if comps.of(z1) != c || own_preds.contains(&z1) {
+                        if own_preds.contains(&z1) {
                             continue;
                         }
                         let base = z1 as usize * nr;
-                        for (r1, len) in dec.neighbors(r2 as RegionId) {
-                            let nd = d + OFF_LABEL_FACTOR * len.max(q);
-                            queue.push_or_decrease(base + r1 as usize, nd);
-                        }
+                        queue.relax_from(c, comps.of(z1), base, dec, r2, d, OFF_LABEL_FACTOR, q);
                     }
                 }
             }
@@ -475,6 +461,47 @@ impl Heap<'_> {
                 *k = d;
             }
             self.sift_up(p as usize, a);
+        }
+    }
+
+    /// Queues `a` at its current key (not yet queued nor settled).
+    fn insert(&mut self, a: usize) {
+        if self.pos.get(a).copied() != Some(NOT_QUEUED) || self.len >= self.heap.len() {
+            return;
+        }
+        self.len += 1;
+        self.sift_up(self.len - 1, a);
+    }
+
+    /// Relaxes <z1, r1> for every neighbour r1 of `r2` from `d` at `factor` x the edge:
+    /// in the heap when z1 is in the layer `c` being searched, else (a later layer's
+    /// state, `c1 > c`) only its key, which that layer queues when its turn comes.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn relax_from(
+        &mut self,
+        c: usize,
+        c1: usize,
+        base: usize,
+        dec: &Decomposition<'_>,
+        r2: usize,
+        d: f32,
+        factor: f32,
+        q: f32,
+    ) {
+        if c1 == c {
+            for (r1, len) in dec.neighbors(r2 as RegionId) {
+                self.push_or_decrease(base + r1 as usize, d + factor * len.max(q));
+            }
+        } else {
+            for (r1, len) in dec.neighbors(r2 as RegionId) {
+                let nd = d + factor * len.max(q);
+                if let Some(k) = self.key.get_mut(base + r1 as usize)
+                    && nd < *k
+                {
+                    *k = nd;
+                }
+            }
         }
     }
 
