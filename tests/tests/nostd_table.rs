@@ -82,13 +82,9 @@ fn smoke_world_table_matches_the_builder() {
 
 /// The smoke binary's planner storage (tests/nostd-smoke/src/main.rs): the host must
 /// solve the mission within it, so the binary's capacities are known to suffice.
-const SMOKE_VERTICES: usize = 1024;
-const SMOKE_CLASSES: usize = 256;
-const SMOKE_PLAN_STEPS: usize = 1024;
-const SMOKE_PLAN_SEGMENTS: usize = 128;
+/// The smoke binary plans in the `small` profile's arrays, with the lead guide's words
+/// sized from this many abstract states (its `SMOKE_ABSTRACT_STATES`).
 const SMOKE_ABSTRACT_STATES: usize = 256;
-const SMOKE_REGIONS: usize = 64;
-const SMOKE_DFA_TRANSITIONS: usize = 32;
 
 #[test]
 fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
@@ -102,10 +98,11 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     let committed = check_golden("mission.auvt", &fresh);
     let m = MissionTables::decode(&committed).unwrap();
     let na = m.dfa.num_states() * m.decomposition.num_regions();
-    let nl = m.dfa.num_states() * m.dfa.num_letters();
     assert!(na <= SMOKE_ABSTRACT_STATES, "{na} abstract states");
-    assert!(m.decomposition.num_regions() <= SMOKE_REGIONS);
-    assert!(nl <= SMOKE_DFA_TRANSITIONS, "{nl} DFA transitions");
+    assert_eq!(
+        m.check_profile(committed.len(), &auvplan_core::capacity::SMALL),
+        Ok(())
+    );
     let env = WorldEnv {
         world: &m.world,
         params: &m.vehicle,
@@ -114,21 +111,10 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     // The binary plans with both guides.
     for guide in [GUIDE_CLASSES, GUIDE_LEAD] {
         let settings = PlannerSettings { guide, ..m.planner };
-        let mut buf = PlannerBuffers::new(
-            auvplan_core::planner::Sizes {
-                abstract_states: na,
-                layer_states: na,
-                regions: m.decomposition.num_regions(),
-                dfa_states: m.dfa.num_states(),
-                dfa_transitions: nl,
-                tree_vertices: SMOKE_VERTICES,
-                classes: SMOKE_CLASSES,
-                plan_steps: SMOKE_PLAN_STEPS,
-                plan_segments: SMOKE_PLAN_SEGMENTS,
-                lead_words: 0,
-            }
-            .with_lead(),
-        );
+        let mut buf = PlannerBuffers::new(auvplan_core::planner::Sizes {
+            lead_words: auvplan_core::planner::LEAD_WORDS_PER_STATE * SMOKE_ABSTRACT_STATES,
+            ..auvplan_core::planner::Sizes::of(&auvplan_core::capacity::SMALL)
+        });
         let mut p = Planner::new(
             &env,
             &m.dfa,

@@ -3,9 +3,11 @@
 //! and `memcpy`-style symbols. It decodes three embedded tables files, steps the DFA,
 //! queries the world and drives the vehicle model through it for a few hundred steps,
 //! then decodes a full mission (`MissionTables::decode`), plans it with the core
-//! planner in small stack storage with each guide (budgeted `step` calls until a final
-//! status), re-checks each plan with the verifier, and exits 0 only when every check
-//! holds.
+//! planner with each guide (budgeted `step` calls until a final status) in the `small`
+//! capacity profile's storage, held in statics sized from the profile, and re-checks
+//! each plan with the verifier. Last it takes `missions/coverage-5.toml`'s tables as an
+//! upload into the profile's static tables buffer, checks them against the profile,
+//! plans and verifies them there. It exits 0 only when every check holds.
 //!
 //! Every input (tables bytes, storage slices, step budgets) goes through
 //! `core::hint::black_box` (and the argument count), so the optimiser cannot fold a
@@ -24,8 +26,8 @@ use auvplan_core::capacity::SMALL;
 use auvplan_core::dfa::ComponentStorage;
 use auvplan_core::planner::{
     AbstractionStorage, Class, GUIDE_CLASSES, GUIDE_LEAD, LEAD_WORDS_PER_STATE, PlanStep,
-    PlanStorage, Planner, PlannerStatus, PlannerStorage, Segment, VerifyErrorKind, Vertex,
-    WorldEnv, ascent, verify,
+    PlanStorage, Planner, PlannerSettings, PlannerStatus, PlannerStorage, Segment, VerifyErrorKind,
+    Vertex, WorldEnv, ascent, verify,
 };
 use auvplan_core::tables::{Container, MissionTables, Tables};
 use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate};
@@ -46,16 +48,9 @@ static WORLD_TABLE: &[u8] = include_bytes!("../world.auvt");
 /// which also solves it in the storage below).
 static MISSION_TABLE: &[u8] = include_bytes!("../mission.auvt");
 
-/// Planner storage. The slices' lengths are the capacities; the host test
-/// (tests/tests/nostd_table.rs, `SMOKE_*`) solves the mission within the same ones.
-const VERTICES: usize = 1024;
-const CLASSES: usize = 256;
-const PLAN_STEPS: usize = 1024;
-const PLAN_SEGMENTS: usize = 128;
-const ABSTRACT_STATES: usize = 256;
-const REGIONS: usize = 64;
-const DFA_TRANSITIONS: usize = 32;
-const DFA_STATES: usize = 16;
+/// Abstract states of the smoke mission at most: its lead guide's words are sized
+/// from it (tests/tests/nostd_table.rs checks the mission against it and `SMALL`).
+const SMOKE_ABSTRACT_STATES: usize = 256;
 /// Iterations per `step` call, and calls allowed before giving up.
 const STEP_BUDGET: u32 = 16;
 const MAX_STEP_CALLS: usize = 4096;
@@ -258,62 +253,21 @@ fn world_table_checks(table: &[u8], bias: f32) -> i32 {
     drive(&tables, &w, &p, CRUISE_DEPTH_M + bias)
 }
 
-/// Plans the full mission with `guide` in stack storage, in budgeted slices, and
-/// verifies the plan; 0 or the failed check's code.
-fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
-    let Ok(m) = MissionTables::decode(table) else {
-        return 1;
-    };
-    let mut settings = m.planner;
-    // `extra` is 0: the same seed, but not a constant to the optimiser.
-    settings.seed = settings.seed.wrapping_add(extra);
-    settings.guide = guide;
+/// Plans `m` with `settings` in `storage`, in budgeted slices, and checks the plan:
+/// the verifier accepts it, it visits every area of `areas` and ends accepting, a cut
+/// copy is refused, and the firmware's ascents from its end pass the ascent rule; 0 or
+/// the failed check's code.
+fn plan_checks(
+    m: &MissionTables<'_>,
+    settings: &PlannerSettings,
+    storage: PlannerStorage<'_>,
+    areas: u64,
+) -> i32 {
+    let settings = *settings;
     let env = WorldEnv {
         world: &m.world,
         params: &m.vehicle,
         max_current_mps: settings.max_current_mps,
-    };
-    let mut h = [0.0f32; ABSTRACT_STATES];
-    let mut slot = [0u32; ABSTRACT_STATES];
-    let mut heap = [0u32; ABSTRACT_STATES];
-    let mut region_letter = [0u16; REGIONS];
-    let mut pred_start = [0u32; DFA_TRANSITIONS + 1];
-    let mut pred = [0u16; DFA_TRANSITIONS];
-    let mut component = [0u16; DFA_STATES];
-    let mut order = [0u16; DFA_STATES];
-    let mut start = [0u16; DFA_STATES + 1];
-    let mut component_scratch = [0u32; 5 * DFA_STATES];
-    let mut vertices = [Vertex::default(); VERTICES];
-    let mut classes = [Class::default(); CLASSES];
-    let mut steps = [PlanStep::default(); PLAN_STEPS];
-    let mut segments = [Segment::default(); PLAN_SEGMENTS];
-    let mut scratch = [Segment::default(); PLAN_SEGMENTS];
-    let mut lead = [0u32; LEAD_WORDS_PER_STATE * ABSTRACT_STATES];
-    // Opaque lengths: the proof must hold for any storage the caller hands in.
-    let storage = PlannerStorage {
-        abstraction: AbstractionStorage {
-            h: black_box(&mut h[..]),
-            slot: black_box(&mut slot[..]),
-            heap: black_box(&mut heap[..]),
-            components: ComponentStorage {
-                component: black_box(&mut component[..]),
-                order: black_box(&mut order[..]),
-                start: black_box(&mut start[..]),
-                scratch: black_box(&mut component_scratch[..]),
-            },
-            region_letter: black_box(&mut region_letter[..]),
-            pred_start: black_box(&mut pred_start[..]),
-            pred: black_box(&mut pred[..]),
-        },
-        vertices: black_box(&mut vertices[..]),
-        classes: black_box(&mut classes[..]),
-        plan: PlanStorage {
-            steps: black_box(&mut steps[..]),
-            segments: black_box(&mut segments[..]),
-            scratch: black_box(&mut scratch[..]),
-        },
-        // Used by the lead guide only.
-        lead: black_box(&mut lead[..]),
     };
     let mut p = match Planner::new(
         &env,
@@ -347,7 +301,7 @@ fn plan_checks(table: &[u8], extra: u64, guide: u8) -> i32 {
     // The plan visits both areas and ends accepting.
     let seen = plan.steps.iter().fold(0u64, |acc, s| acc | s.label);
     match plan.steps.last() {
-        Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & 3 == 3 => {}
+        Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & areas == areas => {}
         _ => return 6,
     }
     let d = plan.cost.duration_s;
@@ -388,6 +342,12 @@ static COVERAGE5_TABLE: &[u8] = include_bytes!("../coverage-5.auvt");
 /// `.bss`; CI checks `.bss + .data` against the profile's 1 MiB.
 struct SmallArena {
     tables: [[u8; SMALL.tables_bytes]; 2],
+    planner: PlannerArrays,
+}
+
+/// Every planner buffer at the `small` profile's capacities (the class guide's; the
+/// lead guide's extra words are handed in beside it).
+struct PlannerArrays {
     h: [f32; SMALL.abstract_states],
     slot: [u32; SMALL.abstract_states],
     heap: [u32; SMALL.layer_states],
@@ -407,47 +367,65 @@ struct SmallArena {
 
 static mut SMALL_ARENA: SmallArena = SmallArena {
     tables: [[0; SMALL.tables_bytes]; 2],
-    h: [0.0; SMALL.abstract_states],
-    slot: [0; SMALL.abstract_states],
-    heap: [0; SMALL.layer_states],
-    region_letter: [0; SMALL.regions],
-    component: [0; SMALL.dfa_states],
-    order: [0; SMALL.dfa_states],
-    start: [0; SMALL.dfa_states + 1],
-    component_scratch: [0; 5 * SMALL.dfa_states],
-    pred_start: [0; SMALL.dfa_transitions + 1],
-    pred: [0; SMALL.dfa_transitions],
-    vertices: [Vertex::ZERO; SMALL.tree_vertices],
-    classes: [Class::ZERO; SMALL.classes],
-    steps: [PlanStep::ZERO; SMALL.plan_steps],
-    segments: [Segment::ZERO; SMALL.plan_segments],
-    scratch: [Segment::ZERO; SMALL.plan_segments],
+    planner: PlannerArrays {
+        h: [0.0; SMALL.abstract_states],
+        slot: [0; SMALL.abstract_states],
+        heap: [0; SMALL.layer_states],
+        region_letter: [0; SMALL.regions],
+        component: [0; SMALL.dfa_states],
+        order: [0; SMALL.dfa_states],
+        start: [0; SMALL.dfa_states + 1],
+        component_scratch: [0; 5 * SMALL.dfa_states],
+        pred_start: [0; SMALL.dfa_transitions + 1],
+        pred: [0; SMALL.dfa_transitions],
+        vertices: [Vertex::ZERO; SMALL.tree_vertices],
+        classes: [Class::ZERO; SMALL.classes],
+        steps: [PlanStep::ZERO; SMALL.plan_steps],
+        segments: [Segment::ZERO; SMALL.plan_segments],
+        scratch: [Segment::ZERO; SMALL.plan_segments],
+    },
 };
+
+/// The arena, borrowed once per check on this single thread.
+fn small_arena() -> &'static mut SmallArena {
+    // SAFETY: one thread, and each check's borrow ends before the next is taken.
+    unsafe { &mut *core::ptr::addr_of_mut!(SMALL_ARENA) }
+}
+
+/// The planner's storage over `a`, with `lead` for the lead guide. Opaque lengths: the
+/// panic proof must hold for any storage the caller hands in.
+fn storage<'s>(a: &'s mut PlannerArrays, lead: &'s mut [u32]) -> PlannerStorage<'s> {
+    PlannerStorage {
+        abstraction: AbstractionStorage {
+            h: black_box(&mut a.h[..]),
+            slot: black_box(&mut a.slot[..]),
+            heap: black_box(&mut a.heap[..]),
+            components: ComponentStorage {
+                component: black_box(&mut a.component[..]),
+                order: black_box(&mut a.order[..]),
+                start: black_box(&mut a.start[..]),
+                scratch: black_box(&mut a.component_scratch[..]),
+            },
+            region_letter: black_box(&mut a.region_letter[..]),
+            pred_start: black_box(&mut a.pred_start[..]),
+            pred: black_box(&mut a.pred[..]),
+        },
+        vertices: black_box(&mut a.vertices[..]),
+        classes: black_box(&mut a.classes[..]),
+        plan: PlanStorage {
+            steps: black_box(&mut a.steps[..]),
+            segments: black_box(&mut a.segments[..]),
+            scratch: black_box(&mut a.scratch[..]),
+        },
+        lead: black_box(lead),
+    }
+}
 
 /// coverage-5 on the `small` profile: the tables are copied into the static upload
 /// buffer as an upload would put them, checked against the profile, promoted, then
 /// planned in the static storage and verified; 0 or the failed check's code.
 fn small_profile_checks(upload: &[u8], extra: u64) -> i32 {
-    // SAFETY: the only reference to the arena, taken once on this single thread.
-    let arena = unsafe { &mut *core::ptr::addr_of_mut!(SMALL_ARENA) };
-    let SmallArena {
-        tables,
-        h,
-        slot,
-        heap,
-        region_letter,
-        component,
-        order,
-        start,
-        component_scratch,
-        pred_start,
-        pred,
-        vertices,
-        classes,
-        steps,
-        segments,
-        scratch,
-    } = arena;
+    let SmallArena { tables, planner } = small_arena();
     let [active, staging] = tables;
     let Some(dst) = staging.get_mut(..upload.len()) else {
         return 1;
@@ -465,69 +443,10 @@ fn small_profile_checks(upload: &[u8], extra: u64) -> i32 {
     };
     let mut settings = m.planner;
     settings.seed = settings.seed.wrapping_add(extra);
-    let env = WorldEnv {
-        world: &m.world,
-        params: &m.vehicle,
-        max_current_mps: settings.max_current_mps,
-    };
-    let storage = PlannerStorage {
-        abstraction: AbstractionStorage {
-            h: black_box(&mut h[..]),
-            slot: black_box(&mut slot[..]),
-            heap: black_box(&mut heap[..]),
-            components: ComponentStorage {
-                component: black_box(&mut component[..]),
-                order: black_box(&mut order[..]),
-                start: black_box(&mut start[..]),
-                scratch: black_box(&mut component_scratch[..]),
-            },
-            region_letter: black_box(&mut region_letter[..]),
-            pred_start: black_box(&mut pred_start[..]),
-            pred: black_box(&mut pred[..]),
-        },
-        vertices: black_box(&mut vertices[..]),
-        classes: black_box(&mut classes[..]),
-        plan: PlanStorage {
-            steps: black_box(&mut steps[..]),
-            segments: black_box(&mut segments[..]),
-            scratch: black_box(&mut scratch[..]),
-        },
-        lead: &mut [],
-    };
-    let mut p = match Planner::new(
-        &env,
-        &m.dfa,
-        &m.decomposition,
-        &m.vehicle,
-        &settings,
-        storage,
-    ) {
-        Ok(p) => p,
-        Err(_) => return 4,
-    };
-    let budget = black_box(STEP_BUDGET);
-    let mut status = PlannerStatus::BudgetExhausted;
-    for _ in 0..MAX_STEP_CALLS * 4 {
-        status = p.step(budget);
-        if status.is_final() {
-            break;
-        }
-    }
-    if status != PlannerStatus::Solved {
-        return 5;
-    }
-    let Some(plan) = p.plan() else {
-        return 6;
-    };
-    let r = settings.reach_radius_m;
-    if verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).is_err() {
-        return 7;
-    }
-    // Every one of the five areas visited, the spec accepted at the end.
-    let seen = plan.steps.iter().fold(0u64, |acc, s| acc | s.label);
-    match plan.steps.last() {
-        Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & 0x1f == 0x1f => 0,
-        _ => 8,
+    // Every one of the five areas.
+    match plan_checks(&m, &settings, storage(planner, &mut []), 0x1f) {
+        0 => 0,
+        e => 10 + e,
     }
 }
 
@@ -544,16 +463,26 @@ fn run(argc: i32) -> i32 {
         e => return e,
     }
     // The paper's equivalence classes (codes 51..), then the prior work's lead (61..).
+    let Ok(m) = MissionTables::decode(black_box(MISSION_TABLE)) else {
+        return 50;
+    };
     for (guide, base) in [(GUIDE_CLASSES, 50), (GUIDE_LEAD, 60)] {
-        match plan_checks(black_box(MISSION_TABLE), extra as u64, black_box(guide)) {
+        let mut settings = m.planner;
+        // `extra` is 0: the same seed, but not a constant to the optimiser.
+        settings.seed = settings.seed.wrapping_add(extra as u64);
+        settings.guide = black_box(guide);
+        // The lead guide's words beside the small profile's arrays.
+        let mut lead = [0u32; LEAD_WORDS_PER_STATE * SMOKE_ABSTRACT_STATES];
+        let st = storage(&mut small_arena().planner, &mut lead);
+        match plan_checks(&m, &settings, st, 0b11) {
             0 => {}
             e => return base + e,
         }
     }
-    // The `small` profile's static storage plans coverage-5 (codes 71..).
+    // The `small` profile's static storage plans coverage-5 (codes 101..).
     match small_profile_checks(black_box(COVERAGE5_TABLE), extra as u64) {
         0 => {}
-        e => return 70 + e,
+        e => return 100 + e,
     }
     0
 }
