@@ -7,7 +7,9 @@
 //! (bit 0 accepting, bit 1 dead), `distance: [u16]` per state (transitions to
 //! acceptance, `u16::MAX` when unreachable), `next: [u16]` row-major by state.
 
-use crate::capacity::{MAX_DFA_STATES, MAX_DFA_TRANSITIONS, MAX_LETTERS, MAX_NAME_LEN, MAX_PROPS};
+use crate::capacity::{
+    Capacity, MAX_DFA_STATES, MAX_DFA_TRANSITIONS, MAX_LETTERS, MAX_NAME_LEN, MAX_PROPS,
+};
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, LeView, Reader, Sink, SinkExt};
 
@@ -359,9 +361,9 @@ pub struct Components<'s> {
 const UNVISITED: u32 = u32::MAX;
 
 impl<'s> Components<'s> {
-    /// Tarjan's algorithm without recursion. `Err` when the storage is short of the
-    /// DFA's states.
-    pub fn compute(dfa: &Dfa<'_>, st: ComponentStorage<'s>) -> Result<Self, ()> {
+    /// Tarjan's algorithm without recursion. `Err(DfaStates)` when the storage is short
+    /// of the DFA's states.
+    pub fn compute(dfa: &Dfa<'_>, st: ComponentStorage<'s>) -> Result<Self, Capacity> {
         let n = dfa.num_states();
         let nl = dfa.num_letters();
         let ComponentStorage {
@@ -370,11 +372,12 @@ impl<'s> Components<'s> {
             start,
             scratch,
         } = st;
-        let component = component.get_mut(..n).ok_or(())?;
-        let order = order.get_mut(..n).ok_or(())?;
-        let start = start.get_mut(..n + 1).ok_or(())?;
+        let short = Capacity::DfaStates;
+        let component = component.get_mut(..n).ok_or(short)?;
+        let order = order.get_mut(..n).ok_or(short)?;
+        let start = start.get_mut(..n + 1).ok_or(short)?;
         // index | low | stack of Tarjan | DFS frames (state, next letter): 2 words each.
-        let scratch = scratch.get_mut(..5 * n).ok_or(())?;
+        let scratch = scratch.get_mut(..5 * n).ok_or(short)?;
         let (index, rest) = scratch.split_at_mut(n);
         let (low, rest) = rest.split_at_mut(n);
         let (stack, frames) = rest.split_at_mut(n);
@@ -488,6 +491,7 @@ fn set16(a: &mut [u16], i: usize, v: u16) {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 pub(crate) mod tests {
     extern crate std;
     use super::*;

@@ -139,7 +139,7 @@ impl<'s> Abstraction<'s> {
             *l = li as u16;
         }
         build_predecessors(dfa, pred_start, pred);
-        let comps = Components::compute(dfa, components).map_err(|()| cap(Capacity::DfaStates))?;
+        let comps = Components::compute(dfa, components).map_err(cap)?;
         let layer = comps
             .largest()
             .checked_mul(nr)

@@ -147,15 +147,8 @@ impl Sizes {
     }
 
     /// Total bytes.
-    pub const fn bytes(&self) -> usize {
-        let rows = self.rows();
-        let mut total = 0;
-        let mut i = 0;
-        while i < rows.len() {
-            total += rows[i].2;
-            i += 1;
-        }
-        total
+    pub fn bytes(&self) -> usize {
+        self.rows().iter().map(|r| r.2).sum()
     }
 }
 
