@@ -126,7 +126,14 @@ impl fmt::Display for DecodeError {
             write!(f, "[{i}]")?;
         }
         f.write_str(": ")?;
-        match self.kind {
+        self.kind.fmt(f)
+    }
+}
+
+/// The problem in words, the same on the vehicle and (from its ack) on the host.
+impl fmt::Display for DecodeErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
             DecodeErrorKind::Truncated { needed, available } => {
                 write!(f, "truncated: needs {needed} bytes, {available} available")
             }

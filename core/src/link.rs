@@ -619,29 +619,7 @@ impl fmt::Display for RemoteDecodeError {
             write!(f, "[{i}]")?;
         }
         f.write_str(": ")?;
-        // Reuse the core's wording for the kind: render a DecodeError with an empty field
-        // and drop its fixed prefix.
-        let e = DecodeError::new(self.section, "", self.kind);
-        let skip = self.section.name().len() + " section, field ``: ".len();
-        let mut w = SkipWriter { f, skip };
-        fmt::write(&mut w, format_args!("{e}"))
-    }
-}
-
-struct SkipWriter<'a, 'b> {
-    f: &'a mut fmt::Formatter<'b>,
-    skip: usize,
-}
-
-impl fmt::Write for SkipWriter<'_, '_> {
-    fn write_str(&mut self, s: &str) -> fmt::Result {
-        let n = self.skip.min(s.len());
-        self.skip -= n;
-        match s.get(n..) {
-            Some(rest) => self.f.write_str(rest),
-            // The prefix is ASCII, so `n` is always a char boundary.
-            None => Err(fmt::Error),
-        }
+        self.kind.fmt(f)
     }
 }
 
