@@ -280,16 +280,12 @@ pub fn mission(v: &Variant, kind: Kind, n: usize) -> Result<Mission, PlanError> 
     let (_, mut text) = crate::mission::generate::generated_missions()
         .into_iter()
         .find(|(f, _)| *f == file)
-        .ok_or_else(|| PlanError {
-            exit_code: 2,
-            message: format!("no generated mission {file}"),
-        })?;
+        .ok_or_else(|| PlanError::input(format!("no generated mission {file}")))?;
     let mut swap = |from: &str, to: &str| {
         if !text.contains(from) {
-            return Err(PlanError {
-                exit_code: 2,
-                message: format!("{file}: generated text lacks {from:?}"),
-            });
+            return Err(PlanError::input(format!(
+                "{file}: generated text lacks {from:?}"
+            )));
         }
         text = text.replace(from, to);
         Ok(())
@@ -309,19 +305,13 @@ pub fn mission(v: &Variant, kind: Kind, n: usize) -> Result<Mission, PlanError> 
             "kind = \"flat\"\nmean_depth = 150.0\n",
         )?;
     }
-    toml::from_str(&text).map_err(|e| PlanError {
-        exit_code: 2,
-        message: format!("{file}: {e}"),
-    })
+    toml::from_str(&text).map_err(|e| PlanError::input(format!("{file}: {e}")))
 }
 
 /// Seconds to compile the mission's spec to its DFA over the world's alphabet (the
 /// part of `build_tables` the paper reports separately).
 fn dfa_seconds(m: &Mission) -> Result<f64, PlanError> {
-    let input = |e: String| PlanError {
-        exit_code: 2,
-        message: e,
-    };
+    let input = |e: String| PlanError::input(e);
     let world = crate::world::WorldData::from_mission(m).map_err(|e| input(e.to_string()))?;
     let t = Instant::now();
     let names: Vec<&str> = world.area_names.iter().map(String::as_str).collect();
@@ -573,10 +563,8 @@ pub fn run_ompl(
         time_s,
         length_m,
         status,
-    } = run_ompl_input(exe, &input, time_limit_s).map_err(|e| PlanError {
-        exit_code: 1,
-        message: format!("ompl peer: {e}"),
-    })?;
+    } = run_ompl_input(exe, &input, time_limit_s)
+        .map_err(|e| PlanError::no_plan(format!("ompl peer: {e}")))?;
     Ok(Row {
         approach: v.name.clone(),
         mission: kind,
@@ -1058,10 +1046,7 @@ pub fn run_to_dir(
     csv_name: &str,
     figure: bool,
 ) -> Result<Vec<Row>, PlanError> {
-    let io = |p: &Path, e: std::io::Error| PlanError {
-        exit_code: 2,
-        message: format!("{}: {e}", p.display()),
-    };
+    let io = |p: &Path, e: std::io::Error| PlanError::input(format!("{}: {e}", p.display()));
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let csv_path = dir.join(csv_name);
     let mut f = std::fs::File::create(&csv_path).map_err(|e| io(&csv_path, e))?;
@@ -1104,39 +1089,28 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
     if let Some(t) = a.time_limit_s
         && !(t.is_finite() && t > 0.0)
     {
-        return Err(PlanError {
-            exit_code: 2,
-            message: format!("--time-limit: expected a positive number of seconds, got {t}"),
-        });
+        return Err(PlanError::input(format!(
+            "--time-limit: expected a positive number of seconds, got {t}"
+        )));
     }
     if a.seeds == Some(0) {
-        return Err(PlanError {
-            exit_code: 2,
-            message: "--seeds: expected at least 1".into(),
-        });
+        return Err(PlanError::input("--seeds: expected at least 1"));
     }
     if let Some(files) = &a.replot {
         let mut rows = Vec::new();
         for f in files {
-            let text = std::fs::read_to_string(f).map_err(|e| PlanError {
-                exit_code: 2,
-                message: format!("{}: {e}", f.display()),
-            })?;
-            rows.extend(parse_csv(&text).map_err(|e| PlanError {
-                exit_code: 2,
-                message: format!("{}: {e}", f.display()),
-            })?);
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| PlanError::input(format!("{}: {e}", f.display())))?;
+            rows.extend(
+                parse_csv(&text).map_err(|e| PlanError::input(format!("{}: {e}", f.display())))?,
+            );
         }
         let limit = a.time_limit_s.unwrap_or(30.0);
-        std::fs::create_dir_all(&a.out).map_err(|e| PlanError {
-            exit_code: 2,
-            message: format!("{}: {e}", a.out.display()),
-        })?;
+        std::fs::create_dir_all(&a.out)
+            .map_err(|e| PlanError::input(format!("{}: {e}", a.out.display())))?;
         let p = a.out.join("fig3.svg");
-        std::fs::write(&p, fig3_svg(&rows, limit)).map_err(|e| PlanError {
-            exit_code: 2,
-            message: format!("{}: {e}", p.display()),
-        })?;
+        std::fs::write(&p, fig3_svg(&rows, limit))
+            .map_err(|e| PlanError::input(format!("{}: {e}", p.display())))?;
         return Ok(format!(
             "{}{}\nwrote {}",
             table(&rows),
@@ -1154,10 +1128,7 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
     }
     if let Some(ns) = &a.ns {
         if ns.iter().any(|&n| !(1..=10).contains(&n)) || ns.is_empty() {
-            return Err(PlanError {
-                exit_code: 2,
-                message: "--n: expected values in 1..=10".into(),
-            });
+            return Err(PlanError::input("--n: expected values in 1..=10"));
         }
         cfg.ns = ns.clone();
     }
@@ -1176,12 +1147,9 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
             "prior" => Variant::prior(),
             "ompl" => Variant::ompl(),
             other => {
-                return Err(PlanError {
-                    exit_code: 2,
-                    message: format!(
-                        "--approaches: unknown {other:?}, expected new, prior or ompl"
-                    ),
-                });
+                return Err(PlanError::input(format!(
+                    "--approaches: unknown {other:?}, expected new, prior or ompl"
+                )));
             }
         });
     }

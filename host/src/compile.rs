@@ -15,15 +15,14 @@ pub fn compile_to_file(mission: &Path, out: &Path, profile: &Profile) -> Result<
     let m = crate::plan::load_mission(&mission.to_string_lossy())?;
     let built = build_tables(&m, None)?;
     // Decode what we are about to hand the vehicle, exactly as it will.
-    MissionTables::decode(&built.bytes).map_err(|e| PlanError {
-        exit_code: 2,
-        message: format!("compiled tables do not validate (a compiler bug): {e}"),
+    MissionTables::decode(&built.bytes).map_err(|e| {
+        PlanError::input(format!(
+            "compiled tables do not validate (a compiler bug): {e}"
+        ))
     })?;
     crate::profile::check_fit(&mission.display().to_string(), &built.bytes, profile)?;
-    std::fs::write(out, &built.bytes).map_err(|e| PlanError {
-        exit_code: 2,
-        message: format!("{}: {e}", out.display()),
-    })?;
+    std::fs::write(out, &built.bytes)
+        .map_err(|e| PlanError::input(format!("{}: {e}", out.display())))?;
     Ok(format!(
         "{} -> {}: {} bytes, CRC-32 {:08x}; built in {:.3} s (decomposition {:.3} s)",
         mission.display(),

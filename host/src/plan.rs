@@ -31,9 +31,18 @@ pub struct PlanError {
 }
 
 impl PlanError {
+    /// Bad input (a mission, tables, arguments): exit 2.
     pub fn input(message: impl Into<String>) -> Self {
         PlanError {
             exit_code: 2,
+            message: message.into(),
+        }
+    }
+
+    /// No plan (the spec or the search failed, not the input): exit 1.
+    pub fn no_plan(message: impl Into<String>) -> Self {
+        PlanError {
+            exit_code: 1,
             message: message.into(),
         }
     }
@@ -671,10 +680,9 @@ pub fn load_mission(path: &str) -> Result<Mission, PlanError> {
     let checked = crate::mission::check::check_mission(std::path::Path::new(path))
         .map_err(|e| PlanError::input(e.to_string()))?;
     if !checked.satisfiable() {
-        return Err(PlanError {
-            exit_code: 1,
-            message: format!("{path}: spec: unsatisfiable over this world: no trace is accepted"),
-        });
+        return Err(PlanError::no_plan(format!(
+            "{path}: spec: unsatisfiable over this world: no trace is accepted"
+        )));
     }
     let m = checked.mission.file.mission;
     // Approximations and import gaps are the operator's to know, not errors.

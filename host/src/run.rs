@@ -323,10 +323,7 @@ pub fn main(a: RunArgs) -> ExitCode {
 }
 
 fn err2(message: impl Into<String>) -> PlanError {
-    PlanError {
-        exit_code: 2,
-        message: message.into(),
-    }
+    PlanError::input(message.into())
 }
 
 fn run(a: &RunArgs) -> Result<bool, PlanError> {
@@ -383,15 +380,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     // The vehicle plans from the same tables and seed: a mission the host cannot plan
     // would only be flown into its safe behaviour. Refuse before anything starts.
     if host_plan.status != auvplan_core::planner::PlannerStatus::Solved || host_plan.timed_out {
-        return Err(PlanError {
-            exit_code: 1,
-            message: format!(
-                "host plan failed: {} (after {:.2} s); nothing was started. See {}",
-                crate::plan::status_text(&host_plan),
-                planning_time_s,
-                a.out.join("plan.json").display()
-            ),
-        });
+        return Err(PlanError::no_plan(format!(
+            "host plan failed: {} (after {:.2} s); nothing was started. See {}",
+            crate::plan::status_text(&host_plan),
+            planning_time_s,
+            a.out.join("plan.json").display()
+        )));
     }
     eprintln!(
         "host plan: {} ({:.0} s, {:.0} m) in {:.2} s",
