@@ -2,11 +2,14 @@
 //! the shortest roadmap distance from <z, r> to a goal abstract state, by Dijkstra run
 //! backwards from all of them, in caller storage.
 //!
-//! The search goes one strongly connected component of the DFA at a time, sinks first
-//! ([`Components`]): every edge leaving a component reaches states already final, so
-//! each layer (its states x regions) seeds its queue from them and runs alone. The
-//! queue then needs only the largest layer's states, not every abstract state: for a
-//! coverage mission (every component one state) that is the region count.
+//! With room for a queue over every abstract state (`heap` at least DFA states x
+//! regions: the host, the large profile) the search is one Dijkstra with Dial's bucket
+//! ring. With less (the small and medium profiles) it goes one strongly connected
+//! component of the DFA at a time, sinks first ([`Components`]): every edge leaving a
+//! component reaches states already final, whose relaxations leave the layer's keys
+//! final from outside, so each layer (its states x regions) runs alone in a binary
+//! heap of the largest layer's size: for a coverage mission (every component one
+//! state) that is the region count. Both give the same values.
 //!
 //! <z, r> -> <z', r'> when r, r' are adjacent and z' = delta(z, L) for a letter L that
 //! a path through r' can produce (every letter within r''s reach, see [`letters`]), at
@@ -32,7 +35,8 @@ pub struct AbstractionStorage<'s> {
     /// Heap position per abstract state during Dijkstra; the tree reuses it afterwards
     /// as the abstract state's class slot.
     pub slot: &'s mut [u32],
-    /// The binary heap of one layer (>= the largest DFA component's states x regions).
+    /// The queue: >= DFA states x regions for the bucket ring, else >= the largest DFA
+    /// component's states x regions for the one-layer heap.
     pub heap: &'s mut [u32],
     /// The DFA's components (>= DFA states each).
     pub components: ComponentStorage<'s>,
@@ -139,12 +143,6 @@ impl<'s> Abstraction<'s> {
             *l = li as u16;
         }
         build_predecessors(dfa, pred_start, pred);
-        let comps = Components::compute(dfa, components).map_err(cap)?;
-        let layer = comps
-            .largest()
-            .checked_mul(nr)
-            .ok_or(cap(Capacity::LayerStates))?;
-        let heap = heap.get_mut(..layer).ok_or(cap(Capacity::LayerStates))?;
 
         // Edges shorter than `q` cost `q`, as they always have here: a harmless rounding
         // up of very short roadmap edges (kept so the heuristic's values do not change).
@@ -156,12 +154,59 @@ impl<'s> Abstraction<'s> {
             }
         }
         let q = if max_len > 0.0 {
-            min_len.max(max_len / (BUCKETS as f32 - 2.0))
+            min_len.max(max_len / EDGE_SPAN)
         } else {
             1.0
         };
         h.fill(f32::INFINITY);
         slot.fill(NOT_QUEUED);
+        if heap.len() >= na {
+            // Room for a queue over every abstract state (the host, the large profile):
+            // Dial's bucket ring, the fastest; it gives the same values as the layers.
+            let next = heap.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+            next.fill(NOT_QUEUED);
+            let mut queue = Buckets {
+                next,
+                prev: &mut *slot,
+                key: &mut *h,
+                heads: [END; BUCKETS],
+                q,
+                cur: 0,
+                len: 0,
+            };
+            for z in 0..nz {
+                if !dfa.is_accepting(z as StateId) {
+                    continue;
+                }
+                for r in 0..nr {
+                    if goal_region.is_none_or(|g| g as usize == r) {
+                        queue.push_or_decrease(z * nr + r, 0.0);
+                    }
+                }
+            }
+            while let Some(a) = queue.pop() {
+                let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
+                relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
+                    let base = z1 as usize * nr;
+                    for (r1, len) in dec.neighbors(r2) {
+                        queue.push_or_decrease(base + r1 as usize, d + k * len.max(q));
+                    }
+                });
+            }
+            return Ok(Abstraction {
+                num_states: nz,
+                num_regions: nr,
+                h,
+                slot,
+                region_letter: rl,
+            });
+        }
+        let comps = Components::compute(dfa, components).map_err(cap)?;
+        let layer = comps
+            .largest()
+            .checked_mul(nr)
+            .ok_or(cap(Capacity::LayerStates))?;
+        let heap = heap.get_mut(..layer).ok_or(cap(Capacity::LayerStates))?;
         for z in 0..nz {
             if !dfa.is_accepting(z as StateId) {
                 continue;
@@ -180,7 +225,6 @@ impl<'s> Abstraction<'s> {
             pos: slot,
             key: h,
         };
-        let letter_of = |r: usize| rl.get(r).copied().unwrap_or(0) as usize;
         for c in 0..comps.count() {
             // The layer's keys are final from every earlier layer's relaxations (edges
             // only lead to earlier layers or stay): queue the finite ones.
@@ -194,38 +238,10 @@ impl<'s> Abstraction<'s> {
             }
             while let Some(a) = queue.pop() {
                 let d = queue.key(a);
-                let z2 = a / nr;
-                let r2 = a % nr;
-                let preds_of = |l: usize| {
-                    let pl = z2 * nl + l;
-                    let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
-                    let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
-                    pred.get(ps..pe).unwrap_or(&[])
-                };
-                let own = letter_of(r2);
-                let own_preds = preds_of(own);
-                for &z1 in own_preds {
-                    queue.relax_from(c, comps.of(z1), z1 as usize * nr, dec, r2, d, 1.0, q);
-                }
-                // Every other letter a path into r2 can produce, so a region straddling
-                // an area's faces lets the abstraction reach what a path there can (h is
-                // never above the point labels' h), at OFF_LABEL_FACTOR x the edge.
-                if dec.reach(r2 as RegionId).unwrap_or(0) == 0 {
-                    continue;
-                }
-                for l in letters(dfa, dec, r2 as RegionId) {
-                    if l == own {
-                        continue;
-                    }
-                    for &z1 in preds_of(l) {
-                        // Already relaxed at the edge length through the point's label.
-                        if own_preds.contains(&z1) {
-                            continue;
-                        }
-                        let base = z1 as usize * nr;
-                        queue.relax_from(c, comps.of(z1), base, dec, r2, d, OFF_LABEL_FACTOR, q);
-                    }
-                }
+                relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
+                    let base = z1 as usize * nr;
+                    queue.relax_from(c, comps.of(z1), base, dec, r2 as usize, d, k, q);
+                });
             }
         }
         let Heap {
@@ -307,6 +323,51 @@ pub fn letters<'d>(
         .map(|(l, _)| l)
 }
 
+/// Calls `f(z1, factor, r2)` for each DFA predecessor z1 through which the popped
+/// abstract state `a` = <z2, r2> is reached: those on r2's point label at factor 1, then
+/// those on every other letter within r2's reach (so a region straddling an area's
+/// faces lets the abstraction reach what a path there can; h is never above the point
+/// labels' h) at [`OFF_LABEL_FACTOR`], skipping ones the point label already gave.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn relax_preds(
+    dfa: &Dfa<'_>,
+    dec: &Decomposition<'_>,
+    rl: &[u16],
+    pred_start: &[u32],
+    pred: &[u16],
+    a: usize,
+    nr: usize,
+    mut f: impl FnMut(u16, f32, RegionId),
+) {
+    let nl = dfa.num_letters();
+    let (z2, r2) = (a / nr.max(1), a % nr.max(1));
+    let preds_of = |l: usize| {
+        let pl = z2 * nl + l;
+        let ps = pred_start.get(pl).copied().unwrap_or(0) as usize;
+        let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
+        pred.get(ps..pe).unwrap_or(&[])
+    };
+    let own = rl.get(r2).copied().unwrap_or(0) as usize;
+    let own_preds = preds_of(own);
+    for &z1 in own_preds {
+        f(z1, 1.0, r2 as RegionId);
+    }
+    if dec.reach(r2 as RegionId).unwrap_or(0) == 0 {
+        return;
+    }
+    for l in letters(dfa, dec, r2 as RegionId) {
+        if l == own {
+            continue;
+        }
+        for &z1 in preds_of(l) {
+            if !own_preds.contains(&z1) {
+                f(z1, OFF_LABEL_FACTOR, r2 as RegionId);
+            }
+        }
+    }
+}
+
 /// Fills the CSR predecessor lists: `pred[pred_start[z' * nl + l]..]` holds every z
 /// with delta(z, l) = z'.
 fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
@@ -363,8 +424,111 @@ fn build_predecessors(dfa: &Dfa<'_>, start: &mut [u32], pred: &mut [u16]) {
 /// region still counts where they cannot: h stays finite there, and nowhere above the
 /// point labels' h (the planner's endurance cut still reads it as a lower bound).
 pub const OFF_LABEL_FACTOR: f32 = 8.0;
-/// Ring size of the old bucket queue: only its edge-cost rounding (`q`) is kept.
-const BUCKETS: usize = 64;
+/// Bucket widths an edge of the longest length spans at most.
+const EDGE_SPAN: f32 = 62.0;
+/// Buckets in Dial's ring: more than the longest edge cost spans (OFF_LABEL_FACTOR x
+/// EDGE_SPAN), so queued keys always fit in it.
+const BUCKETS: usize = 512;
+/// End of a bucket list.
+const END: u32 = u32::MAX - 2;
+
+/// Dial's bucket queue over abstract states keyed by `key`: bucket lists are doubly
+/// linked through `next`/`prev` (`next` is `NOT_QUEUED` or `SETTLED` off the lists).
+struct Buckets<'h> {
+    next: &'h mut [u32],
+    prev: &'h mut [u32],
+    key: &'h mut [f32],
+    heads: [u32; BUCKETS],
+    q: f32,
+    /// Absolute index of the bucket being emptied.
+    cur: usize,
+    len: usize,
+}
+
+impl Buckets<'_> {
+    #[inline]
+    fn bucket(&self, d: f32) -> usize {
+        ((d / self.q) as usize) % BUCKETS
+    }
+
+    fn unlink(&mut self, a: usize, b: usize) {
+        let n = self.next.get(a).copied().unwrap_or(END);
+        let p = self.prev.get(a).copied().unwrap_or(END);
+        if p == END {
+            if let Some(h) = self.heads.get_mut(b) {
+                *h = n;
+            }
+        } else if let Some(x) = self.next.get_mut(p as usize) {
+            *x = n;
+        }
+        if n != END
+            && let Some(x) = self.prev.get_mut(n as usize)
+        {
+            *x = p;
+        }
+        self.len -= 1;
+    }
+
+    #[inline]
+    fn push_or_decrease(&mut self, a: usize, d: f32) {
+        // Key first: most relaxations fail here, and a settled state's key is below any
+        // new `d` (it left a bucket no later than the one being emptied, and every edge
+        // costs at least a bucket width), so settled states fail here too.
+        let Some(&k) = self.key.get(a) else { return };
+        if d >= k {
+            return;
+        }
+        let Some(&n) = self.next.get(a) else { return };
+        if n == SETTLED {
+            return;
+        }
+        if n != NOT_QUEUED {
+            let b = self.bucket(k);
+            self.unlink(a, b);
+        }
+        if let Some(k) = self.key.get_mut(a) {
+            *k = d;
+        }
+        let b = self.bucket(d);
+        let head = self.heads.get(b).copied().unwrap_or(END);
+        if let Some(x) = self.next.get_mut(a) {
+            *x = head;
+        }
+        if let Some(x) = self.prev.get_mut(a) {
+            *x = END;
+        }
+        if head != END
+            && let Some(x) = self.prev.get_mut(head as usize)
+        {
+            *x = a as u32;
+        }
+        if let Some(h) = self.heads.get_mut(b) {
+            *h = a as u32;
+        }
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<usize> {
+        if self.len == 0 {
+            return None;
+        }
+        // Queued keys span less than the ring, so a non-empty bucket is near.
+        for _ in 0..=BUCKETS {
+            let b = self.cur % BUCKETS;
+            let head = self.heads.get(b).copied().unwrap_or(END);
+            if head != END {
+                let a = head as usize;
+                self.unlink(a, b);
+                if let Some(x) = self.next.get_mut(a) {
+                    *x = SETTLED;
+                }
+                return Some(a);
+            }
+            self.cur += 1;
+        }
+        None
+    }
+}
 
 /// A binary min-heap of abstract states keyed by `key`, with each state's heap index
 /// (or `NOT_QUEUED` / `SETTLED`) in `pos`: a settled state is never queued again, so
@@ -647,6 +811,7 @@ pub(crate) mod tests {
         use std::vec;
         let mut fb = vec![0u8; 1 << 16];
         let mut db = [0u8; 1024];
+        let mut layered_runs = 0;
         for seed in 1..150u64 {
             let nz = 1 + (seed as usize * 5) % 15;
             let nl = 1 + (seed as usize) % 4;
@@ -662,8 +827,25 @@ pub(crate) mod tests {
                 .collect();
             let n = strip_reach(&mut db, &labels, &reach);
             let dec = Decomposition::decode(&db[..n]).unwrap();
+            // The queue over every abstract state (Dial's ring), and the one-layer queue
+            // when the storage is too short for that (a heap of the largest layer).
             let mut o = Owned::new();
             let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+            let mut ol = Owned::new();
+            let layer = {
+                let st = ol.storage();
+                let c = Components::compute(&dfa, st.components).unwrap();
+                c.largest() * nr
+            };
+            let layered = (layer < nz * nr).then(|| {
+                let st = ol.storage();
+                let st = AbstractionStorage {
+                    heap: &mut st.heap[..layer],
+                    ..st
+                };
+                let b = Abstraction::build(&dfa, &dec, None, st).unwrap();
+                (0..nz * nr).map(|i| b.h[i]).collect::<vec::Vec<f32>>()
+            });
             // Value iteration to the fixed point, independently of any queue.
             let mut h = vec![f32::INFINITY; nz * nr];
             for z in 0..nz {
@@ -705,9 +887,17 @@ pub(crate) mod tests {
                         h[z * nr + r],
                         "seed {seed} <{z}, {r}>"
                     );
+                    if let Some(l) = &layered {
+                        assert_eq!(l[z * nr + r], h[z * nr + r], "layered, seed {seed}");
+                    }
                 }
             }
+            layered_runs += usize::from(layered.is_some());
         }
+        assert!(
+            layered_runs > 50,
+            "{layered_runs} automata with several components"
+        );
     }
 
     #[test]

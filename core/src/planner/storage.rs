@@ -51,7 +51,9 @@ impl Sizes {
         let na = dfa.num_states().saturating_mul(dec.num_regions());
         Sizes {
             abstract_states: na,
-            layer_states: na,
+            // The vehicle's queue: over every abstract state where the profile has room
+            // (Dial's ring), else one layer at a time; the host takes the same path.
+            layer_states: na.min(p.layer_states),
             regions: dec.num_regions(),
             dfa_states: dfa.num_states(),
             dfa_transitions: dfa.num_states().saturating_mul(dfa.num_letters()),
