@@ -297,7 +297,7 @@ pub const SMALL: Profile = Profile {
     tree_vertices: 1536,
     classes: 1024,
     plan_steps: 2560,
-    plan_segments: 256,
+    plan_segments: 512,
     tables_bytes: 180 << 10,
 };
 
