@@ -126,10 +126,19 @@ fn status(data: &[u8]) {
     };
     let Ok(s) = m.validate() else { return };
     assert!(s.t_s >= 0.0 && s.t_s.is_finite(), "{s:?}");
-    assert!(s.cross_track_m >= 0.0 && s.cross_track_m.is_finite(), "{s:?}");
+    assert!(
+        s.cross_track_m >= 0.0 && s.cross_track_m.is_finite(),
+        "{s:?}"
+    );
     assert!(s.nav_age_s >= 0.0 && s.nav_age_s.is_finite(), "{s:?}");
-    assert!(s.mode_since_t_s >= 0.0 && s.mode_since_t_s.is_finite(), "{s:?}");
-    assert!(s.cycle_cpu_max_s >= 0.0 && s.cycle_cpu_max_s.is_finite(), "{s:?}");
+    assert!(
+        s.mode_since_t_s >= 0.0 && s.mode_since_t_s.is_finite(),
+        "{s:?}"
+    );
+    assert!(
+        s.cycle_cpu_max_s >= 0.0 && s.cycle_cpu_max_s.is_finite(),
+        "{s:?}"
+    );
     assert_eq!(Mode::from_code(s.mode.code()), Some(s.mode));
     assert!(!s.mode.name().is_empty() && !s.last_error.name().is_empty());
     // No constructor: the status is published field by field, so re-encode that way.

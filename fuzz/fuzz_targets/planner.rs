@@ -10,7 +10,7 @@
 use auvplan::plan::{PlannerBuffers, decode_tables};
 use auvplan_core::planner::verify::verify;
 use auvplan_core::planner::world_env::WorldEnv;
-use auvplan_core::planner::{Planner, PlannerStatus};
+use auvplan_core::planner::{Planner, PlannerStatus, Sizes};
 use auvplan_core::tables::crc32;
 use libfuzzer_sys::fuzz_target;
 
@@ -30,15 +30,27 @@ fn exercise(bytes: &[u8]) {
     if na > MAX_ABSTRACT || nl > MAX_ABSTRACT {
         return;
     }
-    let mut buf = PlannerBuffers::with(
-        na,
-        d.dec.num_regions(),
-        nl,
-        VERTICES,
-        CLASSES,
-        STEPS,
-        SEGMENTS,
-    );
+    // Both heuristic queues: over every abstract state (Dial's ring), and one DFA
+    // component's layer at a time (a heap of half the abstract states: inputs whose
+    // largest layer needs more get a capacity status, never a panic).
+    for layer_states in [na, (na / 2).max(1)] {
+        run(&d, na, nl, layer_states);
+    }
+}
+
+fn run(d: &auvplan::plan::Decoded<'_>, na: usize, nl: usize, layer_states: usize) {
+    let mut buf = PlannerBuffers::new(Sizes {
+        abstract_states: na,
+        layer_states,
+        regions: d.dec.num_regions(),
+        dfa_states: d.dfa.num_states(),
+        dfa_transitions: nl,
+        tree_vertices: VERTICES,
+        classes: CLASSES,
+        plan_steps: STEPS,
+        plan_segments: SEGMENTS,
+        lead_words: 0,
+    });
     let env = WorldEnv {
         world: &d.world,
         params: &d.params,
