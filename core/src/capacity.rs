@@ -184,18 +184,6 @@ impl Capacity {
             _ => Section::Decomposition,
         }
     }
-
-    /// Whether the need is known from the tables alone (checked before upload); the
-    /// others bound the search and are reported as exhausted by the planner.
-    pub const fn of_tables(self) -> bool {
-        !matches!(
-            self,
-            Capacity::TreeVertices
-                | Capacity::Classes
-                | Capacity::PlanSteps
-                | Capacity::PlanSegments
-        )
-    }
 }
 
 impl fmt::Display for Capacity {
@@ -322,10 +310,32 @@ impl fmt::Display for Exceeded {
     }
 }
 
+/// A profile name that is not one of [`PROFILES`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnknownProfile<'a>(pub &'a str);
+
+impl fmt::Display for UnknownProfile<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown profile {:?}: expected one of ", self.0)?;
+        for (i, p) in PROFILES.iter().enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            f.write_str(p.name)?;
+        }
+        Ok(())
+    }
+}
+
 impl Profile {
     /// The shipped profile called `name`.
     pub fn by_name(name: &str) -> Option<&'static Profile> {
         PROFILES.iter().find(|p| p.name == name)
+    }
+
+    /// [`Profile::by_name`] for a command-line argument: the error names the choices.
+    pub fn parse(name: &str) -> Result<&'static Profile, UnknownProfile<'_>> {
+        Profile::by_name(name).ok_or(UnknownProfile(name))
     }
 
     /// The profile's limit for `c`.
@@ -353,10 +363,10 @@ impl Profile {
     }
 
     /// Every capacity of `needs` (capacity, need) the profile is too small for.
-    pub fn exceeded<I>(&self, needs: I) -> impl Iterator<Item = Exceeded> + '_
+    pub fn exceeded<'p, I>(&'p self, needs: I) -> impl Iterator<Item = Exceeded> + 'p
     where
         I: IntoIterator<Item = (Capacity, usize)>,
-        I::IntoIter: 'static,
+        I::IntoIter: 'p,
     {
         needs.into_iter().filter_map(move |(capacity, need)| {
             let limit = self.limit(capacity);
@@ -372,7 +382,6 @@ impl Profile {
     pub fn check<I>(&self, needs: I) -> Result<(), Exceeded>
     where
         I: IntoIterator<Item = (Capacity, usize)>,
-        I::IntoIter: 'static,
     {
         match self.exceeded(needs).next() {
             Some(e) => Err(e),

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use auvplan_core::capacity::{PROFILES, Profile};
+use auvplan_core::capacity::Profile;
 use auvplan_core::link::mission_id;
 use auvplan_firmware_sim::checkpoint::Checkpoint;
 use auvplan_firmware_sim::firmware::{Buffers, Cycle, Firmware, Mission, Settings, cycle};
@@ -45,13 +45,7 @@ struct Args {
 }
 
 fn parse_profile(name: &str) -> Result<&'static Profile, String> {
-    Profile::by_name(name).ok_or_else(|| {
-        let names: Vec<&str> = PROFILES.iter().map(|p| p.name).collect();
-        format!(
-            "unknown profile {name:?}: expected one of {}",
-            names.join(", ")
-        )
-    })
+    Profile::parse(name).map_err(|e| e.to_string())
 }
 
 fn run(args: Args) -> Result<(), String> {

@@ -1,7 +1,7 @@
 //! Capacity profiles on the host: the `--profile NAME` argument, and the fit of a tables
 //! file to a profile, checked before anything is uploaded.
 
-use auvplan_core::capacity::{Capacity, Exceeded, LARGE, PROFILES, Profile};
+use auvplan_core::capacity::{Capacity, Exceeded, LARGE, Profile};
 use auvplan_core::dfa::{ComponentStorage, Components, Dfa};
 use auvplan_core::tables::MissionTables;
 
@@ -9,13 +9,7 @@ use crate::plan::PlanError;
 
 /// Parses a profile name (clap's `value_parser`).
 pub fn parse(name: &str) -> Result<&'static Profile, String> {
-    Profile::by_name(name).ok_or_else(|| {
-        let names: Vec<&str> = PROFILES.iter().map(|p| p.name).collect();
-        format!(
-            "unknown profile {name:?}: expected one of {}",
-            names.join(", ")
-        )
-    })
+    Profile::parse(name).map_err(|e| e.to_string())
 }
 
 /// The largest strongly connected part of the DFA, in states.
@@ -45,21 +39,6 @@ pub fn needs(m: &MissionTables<'_>, tables_len: usize) -> Vec<(Capacity, usize)>
     v
 }
 
-/// Every capacity the tables need more of than `profile` holds.
-pub fn exceeded(m: &MissionTables<'_>, tables_len: usize, profile: &Profile) -> Vec<Exceeded> {
-    needs(m, tables_len)
-        .into_iter()
-        .filter_map(|(capacity, need)| {
-            let limit = profile.limit(capacity);
-            (need > limit).then_some(Exceeded {
-                capacity,
-                need,
-                limit,
-            })
-        })
-        .collect()
-}
-
 /// `Ok` when the tables fit `profile`; else exit 2, naming each capacity exceeded with
 /// the mission's need and the profile's limit. `what` names the tables (a file).
 pub fn check_fit(what: &str, bytes: &[u8], profile: &Profile) -> Result<(), PlanError> {
@@ -67,7 +46,7 @@ pub fn check_fit(what: &str, bytes: &[u8], profile: &Profile) -> Result<(), Plan
         return Ok(());
     }
     let m = MissionTables::decode(bytes).map_err(|e| PlanError::input(format!("{what}: {e}")))?;
-    let over = exceeded(&m, bytes.len(), profile);
+    let over: Vec<Exceeded> = profile.exceeded(needs(&m, bytes.len())).collect();
     if over.is_empty() {
         return Ok(());
     }
