@@ -279,6 +279,20 @@ pub fn propagate_with(
     helm: &Helm,
     out: &mut VehicleState,
 ) {
+    let c = current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
+    propagate_in(params, c, s, helm, out);
+}
+
+/// One `dt_s` step in the current `current_mps` (east, north) at `s`, for a caller that
+/// already looked it up (the planner's steering reads the same current).
+#[inline]
+pub fn propagate_in(
+    params: &VehicleParams,
+    current_mps: [f32; 2],
+    s: &VehicleState,
+    helm: &Helm,
+    out: &mut VehicleState,
+) {
     let dt = params.dt_s;
 
     let want_speed = helm.speed_mps.max(0.0).min(params.max_speed_mps);
@@ -316,7 +330,7 @@ pub fn propagate_with(
         s.depth_m + (want_depth - s.depth_m).max(-max_dz).min(max_dz)
     };
 
-    let [cu, cv] = current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
+    let [cu, cv] = current_mps;
     let v = 0.5 * (speed0 + speed);
     let (sin_h, cos_h) = libm::sincosf(heading);
     *out = VehicleState {

@@ -110,8 +110,11 @@ fn main() {
             if run.status == PlannerStatus::Solved {
                 if std::env::var("PLAN_BENCH_VERBOSE").is_ok() {
                     eprintln!(
-                        "{name} seed {seed}: duration {:.1} s, length {:.1} m",
-                        run.cost.duration_s, run.cost.length_m
+                        "{name} seed {seed}: duration {:.1} s, length {:.1} m, iterations {}, improvements {}",
+                        run.cost.duration_s,
+                        run.cost.length_m,
+                        run.stats.iterations,
+                        run.stats.improvements
                     );
                 }
                 solved += 1;

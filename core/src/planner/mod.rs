@@ -73,8 +73,19 @@ pub trait Env {
     /// included; `band_reached` is as at `a` (the step into the band is still part of
     /// the launch dive).
     fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool;
+    /// [`Env::segment_valid`] and, when valid, the band flag at `b`
+    /// (`band_reached || in_band(b)`), for an env that can read both off one check.
+    fn segment_step(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> Option<bool> {
+        self.segment_valid(a, b, band_reached)
+            .then(|| band_reached || self.in_band(b))
+    }
     /// One propagation step of the vehicle model.
     fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState;
+    /// [`Env::propagate`] for a caller that holds `current_mps`, this env's current at
+    /// `s`; an env that can use it saves a lookup (the default looks it up again).
+    fn propagate_in(&self, s: &VehicleState, helm: &Helm, _current_mps: [f32; 2]) -> VehicleState {
+        self.propagate(s, helm)
+    }
     /// Whether `a -> b` is a valid ascent step ([`ascent`]): it never deepens and keeps
     /// the bounds, the seafloor and the obstacle clearance; the band's ceiling is exempt.
     fn ascent_valid(&self, a: &VehicleState, b: &VehicleState) -> bool {
@@ -137,6 +148,9 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             c.area_for = target;
             c.area_label = c.label;
         }
+        // One lookup serves the steering and the step: both read the current at the state.
+        let s = &c.state;
+        let current = self.env.current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
         let helm = steer::steer(
             self.env,
             &c.state,
@@ -144,17 +158,18 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             speed_mps,
             self.settings.depth_lookahead_s,
             c.area_depths_m,
+            current,
         );
-        let next = self.env.propagate(&c.state, &helm);
+        let next = self.env.propagate_in(&c.state, &helm, current);
         if let Some(e) = self.params.endurance_s
             && next.t_s - self.params.start.t_s > e
         {
             return Err(StepFail::Endurance);
         }
-        let band = c.band_reached || self.env.in_band(&next);
-        if !self.env.segment_valid(&c.state, &next, c.band_reached) {
-            return Err(StepFail::Invalid);
-        }
+        let band = self
+            .env
+            .segment_step(&c.state, &next, c.band_reached)
+            .ok_or(StepFail::Invalid)?;
         let label = self.env.step_label(Some(&c.state), &next);
         let letter = if label == c.label {
             c.letter

@@ -259,7 +259,8 @@ impl<'s> PlanBuf<'s> {
             .segments
             .get(j + 1)
             .map_or(self.num_steps.saturating_sub(1), |s| s.start_step as usize);
-        let Some(end) = self.st.steps.get(end_step).map(|s| s.state) else {
+        let Some((end, joined)) = self.st.steps.get(end_step).map(|s| (s.state, s.dfa_state))
+        else {
             return Ok(false);
         };
         let k0 = seg_i.start_step as usize;
@@ -304,6 +305,11 @@ impl<'s> PlanBuf<'s> {
         if !goal && !reached {
             return Ok(false);
         }
+        // A shortcut joins the plan at a product state: it must arrive in the DFA state
+        // the plan had there, or it skipped (or added) a visit the rest does not make up.
+        if !goal && joined != cur.z {
+            return Ok(false);
+        }
         // Candidate: segments[..i] + shortcut + segments[j + 1..], each with the steps
         // it actually ran (the one reaching the goal is cut there, later ones dropped).
         let mut m = i + 1;
@@ -325,12 +331,23 @@ impl<'s> PlanBuf<'s> {
             }
             let mut k = k0 + done as usize;
             let rest = segs.get(j + 1..n).unwrap_or(&[]);
-            for seg in rest {
+            let old_last = self.num_steps.saturating_sub(1);
+            let mut lag = Lag::default();
+            for (r, seg) in rest.iter().enumerate() {
                 if goal {
                     break;
                 }
+                // The last segment may run on while the candidate is still faster: an
+                // approach shifted by the shortcut that misses the goal by a hair at
+                // its old step count reaches it a few steps later.
+                let steps = if r + 1 == rest.len() {
+                    let left = old_last.saturating_sub(k + 1);
+                    seg.steps.max(u16::try_from(left).unwrap_or(u16::MAX))
+                } else {
+                    seg.steps
+                };
                 let mut ran = 0u16;
-                for _ in 0..seg.steps {
+                for _ in 0..steps {
                     let prev = cur.state;
                     let Ok(helm) = sim.advance(&mut cur, seg.target_m, seg.speed_mps) else {
                         return Ok(false);
@@ -341,6 +358,11 @@ impl<'s> PlanBuf<'s> {
                         goal = true;
                         break;
                     }
+                }
+                let z_at = |k: usize| rec.steps.get(k).map(|s| s.dfa_state);
+                let start = seg.start_step as usize;
+                if !goal && lag.behind(cur.z, z_at(start), z_at(start + seg.steps as usize)) {
+                    return Ok(false);
                 }
                 if let Some(o) = out.get_mut(m) {
                     *o = Segment {
@@ -396,6 +418,41 @@ impl<'s> PlanBuf<'s> {
             length_m: prefix + cand_length,
         };
         Ok(true)
+    }
+}
+
+/// Whether a candidate replaying the rest of a plan has fallen behind it for good: its
+/// DFA state at two segment ends in a row is one the plan had already left, so it
+/// missed a visit the plan makes and the rest, steering for the plan's targets, will
+/// not make it up. The check is what keeps a failing candidate from being replayed to
+/// the end (most failed shortcuts fail that way).
+#[derive(Debug, Default)]
+struct Lag {
+    /// Segment ends the candidate has been behind at, in a row.
+    ends: u8,
+    /// The state it is stuck in.
+    z: StateId,
+}
+
+impl Lag {
+    /// At a segment end: the candidate's state `z`, the plan's at the segment's start
+    /// and end (original indices). True when it has been behind at two ends.
+    fn behind(
+        &mut self,
+        z: StateId,
+        plan_start: Option<StateId>,
+        plan_end: Option<StateId>,
+    ) -> bool {
+        if plan_end == Some(z) {
+            self.ends = 0;
+        } else if self.ends > 0 && self.z == z {
+            self.ends = self.ends.saturating_add(1);
+        } else if plan_start == Some(z) && plan_start != plan_end {
+            (self.ends, self.z) = (1, z);
+        } else {
+            self.ends = 0;
+        }
+        self.ends >= 2
     }
 }
 

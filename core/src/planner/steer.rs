@@ -8,7 +8,8 @@ use crate::vehicle::{Helm, VehicleState};
 use super::Env;
 
 /// The helm set-point that steers from `s` toward `target` at water speed `speed_mps`;
-/// `area_depths_m` is [`Env::area_depth_range_m`] at the target for the vehicle's label.
+/// `area_depths_m` is [`Env::area_depth_range_m`] at the target for the vehicle's label,
+/// `current_mps` the env's current at `s`.
 ///
 /// Heading: with `u` the unit vector to the target, `n` its normal and `c` the current,
 /// the water velocity `w` has `w.n = -c.n` (cancelling the cross current) and
@@ -26,11 +27,12 @@ pub fn steer<E: Env + ?Sized>(
     speed_mps: f32,
     lookahead_s: f32,
     area_depths_m: Option<[f32; 2]>,
+    current_mps: [f32; 2],
 ) -> Helm {
     let dx = target[0] - s.x_m;
     let dy = target[1] - s.y_m;
     let dist = libm::sqrtf(dx * dx + dy * dy);
-    let c = env.current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
+    let c = current_mps;
     let (heading_rad, ground_mps, ux, uy) = if dist > 1.0e-3 {
         let (ux, uy) = (dx / dist, dy / dist);
         // n = u rotated +90 degrees (counter-clockwise in x-east, y-north).
@@ -169,7 +171,16 @@ mod tests {
         // Toward a: into its depths. Elsewhere, or already inside a: mid-band.
         let at = |t: [f32; 2], label| {
             let a = e.area_depth_range_m(t[0], t[1], label);
-            steer(&e, &s, t, 1.5, 10.0, a).depth_m
+            steer(
+                &e,
+                &s,
+                t,
+                1.5,
+                10.0,
+                a,
+                e.current_mps(s.x_m, s.y_m, s.depth_m, s.t_s),
+            )
+            .depth_m
         };
         let d = at([30.0, 70.0], 0);
         assert!((A_DEPTHS[0]..=A_DEPTHS[1]).contains(&d), "{d}");

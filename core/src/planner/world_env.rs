@@ -2,7 +2,7 @@
 //! vehicle and on the host.
 
 use crate::dfa::Label;
-use crate::vehicle::{Helm, VehicleParams, VehicleState, propagate};
+use crate::vehicle::{Helm, VehicleParams, VehicleState, propagate, propagate_in};
 use crate::world::World;
 
 use super::Env;
@@ -66,6 +66,12 @@ impl Env for WorldEnv<'_> {
             .check_segment(self.params, a, b, band_reached)
             .is_ok()
     }
+    #[inline]
+    fn segment_step(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> Option<bool> {
+        self.world
+            .check_segment_band(self.params, a, b, band_reached)
+            .ok()
+    }
     fn ascent_valid(&self, a: &VehicleState, b: &VehicleState) -> bool {
         self.world.check_ascent_segment(self.params, a, b).is_ok()
     }
@@ -73,6 +79,12 @@ impl Env for WorldEnv<'_> {
     fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState {
         let mut out = *s;
         propagate(self.params, self.world, s, helm, &mut out);
+        out
+    }
+    #[inline]
+    fn propagate_in(&self, s: &VehicleState, helm: &Helm, current_mps: [f32; 2]) -> VehicleState {
+        let mut out = *s;
+        propagate_in(self.params, current_mps, s, helm, &mut out);
         out
     }
 }

@@ -129,12 +129,29 @@ impl<'a> World<'a> {
         b: &VehicleState,
         band_reached: bool,
     ) -> Result<(), Violation> {
+        self.check_segment_band(params, a, b, band_reached)
+            .map(|_| ())
+    }
+
+    /// [`World::check_segment`] that also returns the path's band flag at `b`,
+    /// `band_reached_after(params, b, band_reached)`, from the altitude at `b` the
+    /// check has already read.
+    #[inline]
+    pub fn check_segment_band(
+        &self,
+        params: &VehicleParams,
+        a: &VehicleState,
+        b: &VehicleState,
+        band_reached: bool,
+    ) -> Result<bool, Violation> {
         if !(a.x_m.is_finite() && a.y_m.is_finite() && a.depth_m.is_finite()) {
             return Err(Violation::NotFinite);
         }
         self.check_bounds(b)?;
-        self.band_along(params, a, b, band_reached, true)?;
-        self.obstacles_along(a, b, params.obstacle_margin_m())
+        let alt_b = self.band_along(params, a, b, band_reached, true)?;
+        self.obstacles_along(a, b, params.obstacle_margin_m())?;
+        let in_band = alt_b >= self.band_altitude_min_m(params) && alt_b <= params.altitude_max_m;
+        Ok(band_reached || in_band)
     }
 
     /// Checks a straight leg of an exported route (a waypoint follower flies the line
@@ -200,7 +217,7 @@ impl<'a> World<'a> {
     }
 
     /// The altitude band along a -> b, cell piece by cell piece; its top only when
-    /// `top`.
+    /// `top`. Returns the altitude at `b`.
     fn band_along(
         &self,
         params: &VehicleParams,
@@ -208,7 +225,7 @@ impl<'a> World<'a> {
         b: &VehicleState,
         band_reached: bool,
         top: bool,
-    ) -> Result<(), Violation> {
+    ) -> Result<f32, Violation> {
         let g = &self.seafloor;
         let (lo_alt, hi_alt) = (self.band_altitude_min_m(params), params.altitude_max_m);
         let (dx, dy, dd) = (b.x_m - a.x_m, b.y_m - a.y_m, b.depth_m - a.depth_m);
@@ -262,7 +279,12 @@ impl<'a> World<'a> {
                 break;
             }
         }
-        Ok(())
+        // The last piece ends at b (t = 1) and read its altitude there.
+        Ok(if t0 >= 1.0 {
+            h0
+        } else {
+            self.altitude_m(b.x_m, b.y_m, b.depth_m)
+        })
     }
 
     /// Checks an ascent step a -> b exactly: it never deepens, `b` is inside the
