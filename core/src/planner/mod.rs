@@ -131,6 +131,11 @@ pub trait Sim {
     fn fast_speed(&self) -> f32;
 }
 
+/// Most segments one shortcut replaces (32 segments of 8 steps are a few hundred metres
+/// at cruise). Spans drawn over the whole plan mostly skip a visit and fail where they
+/// join it; on the bench missions this bound gave shorter plans for the same attempts.
+pub const SHORTCUT_MAX_SEGMENTS: u64 = 32;
+
 /// The planner's view of world, DFA, vehicle and settings.
 #[derive(Debug, Clone, Copy)]
 pub struct Ctx<'a, E: Env + ?Sized> {
@@ -770,7 +775,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         };
     }
 
-    /// One shortcut attempt on the current best plan.
+    /// One shortcut attempt on the current best plan: up to [`SHORTCUT_MAX_SEGMENTS`]
+    /// segments from a random one.
     fn improve_once(&mut self) {
         let n = self.plan.num_segments;
         if n < 2 {
@@ -779,11 +785,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         }
         let i = (self.rng.next_u64() % (n as u64 - 1)) as usize;
         let room = (n - 1 - i) as u64;
-        let span = if self.rng.next_u64() & 1 == 0 {
-            1 + self.rng.next_u64() % room.min(4)
-        } else {
-            1 + self.rng.next_u64() % room
-        };
+        let span = 1 + self.rng.next_u64() % room.min(SHORTCUT_MAX_SEGMENTS);
         let j = i + span as usize;
         let max_steps: u32 = self
             .plan
@@ -1233,7 +1235,7 @@ pub(crate) mod tests {
         // small storage or not, and names the endurance (not the full tree).
         for mut st in [big(), owned(4096, 3000, 4000, 4000, 1000)] {
             let mut p = params();
-            p.endurance_s = Some(0.6 * need_s);
+            p.endurance_s = Some(0.75 * need_s);
             let env = TestEnv {
                 p,
                 current: [0.0, 0.0],

@@ -573,4 +573,66 @@ mod tests {
             assert_eq!(fresh.cost.duration_s, plan.cost.duration_s);
         }
     }
+
+    #[test]
+    fn a_candidate_is_behind_only_after_two_segment_ends_in_a_state_the_plan_left() {
+        // The plan goes 0 -> 1 in one segment and 1 -> 2 in a later one.
+        let mut lag = Lag::default();
+        // In step with the plan.
+        assert!(!lag.behind(0, Some(0), Some(0)));
+        // The plan reached 1 in this segment, the candidate did not: one end behind.
+        assert!(!lag.behind(0, Some(0), Some(1)));
+        // Still in 0 while the plan stays in 1: two ends behind, dropped.
+        assert!(lag.behind(0, Some(1), Some(1)));
+
+        // A visit made one segment late catches up: never dropped.
+        let mut lag = Lag::default();
+        assert!(!lag.behind(0, Some(0), Some(1)));
+        assert!(!lag.behind(1, Some(1), Some(1)));
+        assert!(!lag.behind(1, Some(1), Some(2)));
+        assert!(!lag.behind(2, Some(2), Some(2)));
+
+        // Ahead of the plan (a visit a segment early) is not behind.
+        let mut lag = Lag::default();
+        assert!(!lag.behind(1, Some(0), Some(0)));
+        assert!(!lag.behind(1, Some(0), Some(1)));
+    }
+
+    #[test]
+    fn improvement_never_lengthens_and_its_plans_verify() {
+        let env = TestEnv {
+            p: params(),
+            current: [0.2, 0.1],
+        };
+        let db = grid_decomposition(&env, 10.0);
+        let dec = Decomposition::decode(&db).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut improved = 0;
+        for seed in 1..=6 {
+            let mut durations = std::vec::Vec::new();
+            for improve_iterations in [0, 50, 200] {
+                let settings = PlannerSettings {
+                    seed,
+                    max_iterations: 20_000,
+                    improve_iterations,
+                    ..Default::default()
+                };
+                let mut st = owned(4096, 20_000, 4000, 4000, 1000);
+                let mut p =
+                    Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+                // Solved means the verifier re-simulated the improved plan and accepted it.
+                assert_eq!(p.run(), PlannerStatus::Solved, "seed {seed}");
+                durations.push(p.plan().unwrap().cost.duration_s);
+            }
+            // The same search, then more shortcut attempts: never slower.
+            assert!(
+                durations.windows(2).all(|w| w[1] <= w[0]),
+                "seed {seed}: {durations:?}"
+            );
+            improved += usize::from(durations[2] < durations[0]);
+        }
+        assert!(improved >= 3, "{improved} of 6 seeds improved");
+    }
 }
