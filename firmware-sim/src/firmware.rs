@@ -1040,7 +1040,8 @@ impl Firmware {
                 }
                 if self.searching {
                     match planner.step(self.settings.plan_budget) {
-                        PlanProgress::Working => return,
+                        // One slice a cycle; the owed message is still answered below.
+                        PlanProgress::Working => {}
                         PlanProgress::Found => {
                             self.searching = false;
                             let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {

@@ -7,15 +7,21 @@
 //! (`Dfa::with_initial`: the same table, another initial state, no copy); state ids are
 //! unchanged, so the plan's DFA states are the ones the firmware tracks. The
 //! abstraction and heuristic the first search builds are reused by every re-plan of the
-//! mission (`Planner::new_reusing`): they do not depend on the start. A search runs to
-//! its end inside one call (bounded by the tables' `max_iterations`), since the planner
-//! borrows storage that lives in this struct.
+//! mission (`Planner::new_reusing`): they do not depend on the start.
+//!
+//! A search runs in slices of at most `budget` iterations (search or improvement), one
+//! slice a cycle: the core planner borrows storage this struct owns, so it cannot live
+//! between cycles; after each slice it is suspended (`Planner::suspend`, its scalars)
+//! and the next cycle resumes it over the same storage (`Planner::resume`), which
+//! continues the search exactly. The first search of a mission also builds the
+//! abstraction and heuristic inside its first slice; re-plans reuse them.
 
 use auvplan_core::capacity::Profile;
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{Dfa, StateId};
 use auvplan_core::planner::{
-    OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes, world_env::WorldEnv,
+    OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes, Suspended,
+    world_env::WorldEnv,
 };
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::World;
@@ -87,6 +93,17 @@ pub fn static_budget(
     rows
 }
 
+/// A search between two slices: its inputs, held by value so every slice plans with
+/// the same ones, and the planner's state once it has run a slice.
+#[derive(Debug)]
+struct Job {
+    params: VehicleParams,
+    settings: PlannerSettings,
+    /// The DFA state the search is rooted at.
+    root: StateId,
+    held: Option<Suspended>,
+}
+
 /// One mission's planner.
 #[derive(Debug)]
 pub struct VehiclePlanner<'m, 't> {
@@ -96,7 +113,8 @@ pub struct VehiclePlanner<'m, 't> {
     dec: Decomposition<'t>,
     params: VehicleParams,
     settings: PlannerSettings,
-    start: Option<(VehicleState, StateId, u32, Option<f32>)>,
+    /// The search in progress, between its slices.
+    job: Option<Job>,
     /// The last search's final status.
     pub last_status: Option<PlannerStatus>,
     /// A search of this mission built the abstraction into the storage: re-plans reuse
@@ -115,42 +133,46 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             dec: full.decomposition,
             params: full.vehicle,
             settings: full.planner,
-            start: None,
+            job: None,
             last_status: None,
             abstraction_built: false,
         })
     }
 
-    fn search(&mut self, budget: u32) -> Result<(), PlannerStatus> {
-        let Some((start, before, attempt, endurance_s)) = self.start.take() else {
+    /// One slice of the search: `Ok(false)` while it goes on, `Ok(true)` when the plan
+    /// is in `self.mem.plan`, the final status otherwise.
+    fn slice(&mut self, budget: u32) -> Result<bool, PlannerStatus> {
+        let Some(job) = self.job.as_mut() else {
             return Err(PlannerStatus::IterationLimit);
         };
         let bad =
             PlannerStatus::BadTables(auvplan_core::planner::TablesProblem::StartLabelNotInAlphabet);
-        let rerooted = self.dfa.with_initial(before).ok_or(bad)?;
-        let mut params = self.params;
-        params.start = start;
-        // The endurance left, counted from the mission's start (not this search's).
-        params.endurance_s = endurance_s;
-        let mut settings = self.settings;
-        settings.seed = settings.seed.wrapping_add(u64::from(attempt));
+        let rerooted = self.dfa.with_initial(job.root).ok_or(bad)?;
         let env = WorldEnv {
             world: &self.world,
-            params: &params,
-            max_current_mps: settings.max_current_mps,
+            params: &job.params,
+            max_current_mps: job.settings.max_current_mps,
         };
         let storage = self.mem.planner.storage();
-        let reuse = self.abstraction_built;
-        let mut p = Planner::new_reusing(
-            &env, &rerooted, &self.dec, &params, &settings, storage, reuse,
-        )?;
-        self.abstraction_built = true;
-        let status = loop {
-            let s = p.step(budget.max(1));
-            if s.is_final() {
-                break s;
+        let (params, settings) = (&job.params, &job.settings);
+        let mut p = match &job.held {
+            Some(held) => {
+                Planner::resume(&env, &rerooted, &self.dec, params, settings, storage, held)?
+            }
+            None => {
+                let reuse = self.abstraction_built;
+                let p = Planner::new_reusing(
+                    &env, &rerooted, &self.dec, params, settings, storage, reuse,
+                )?;
+                self.abstraction_built = true;
+                p
             }
         };
+        let status = p.step(budget.max(1));
+        if !status.is_final() {
+            job.held = Some(p.suspend());
+            return Ok(false);
+        }
         if status != PlannerStatus::Solved {
             return Err(status);
         }
@@ -161,7 +183,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             len += 1;
         }
         self.mem.plan_len = len;
-        Ok(())
+        Ok(true)
     }
 }
 
@@ -173,7 +195,18 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         attempt: u32,
         endurance_left_s: Option<f32>,
     ) {
-        self.start = Some((*start, dfa_before, attempt, endurance_left_s));
+        let mut params = self.params;
+        params.start = *start;
+        // The endurance left, counted from the mission's start (not this search's).
+        params.endurance_s = endurance_left_s;
+        let mut settings = self.settings;
+        settings.seed = settings.seed.wrapping_add(u64::from(attempt));
+        self.job = Some(Job {
+            params,
+            settings,
+            root: dfa_before,
+            held: None,
+        });
     }
 
     fn failed_on_endurance(&self) -> bool {
@@ -181,10 +214,14 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     }
 
     fn step(&mut self, budget: u32) -> PlanProgress {
-        let r = self.search(budget);
+        let r = self.slice(budget);
+        if r == Ok(false) {
+            return PlanProgress::Working;
+        }
+        self.job = None;
         self.last_status = Some(r.err().unwrap_or(PlannerStatus::Solved));
         match r {
-            Ok(()) => PlanProgress::Found,
+            Ok(_) => PlanProgress::Found,
             Err(_) => {
                 self.mem.plan_len = 0;
                 PlanProgress::Failed

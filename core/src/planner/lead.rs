@@ -83,6 +83,23 @@ impl<'s> Lead<'s> {
         })
     }
 
+    /// The counters of a lead between two slices ([`Lead::resume`]).
+    pub(crate) fn counters(&self) -> [u32; 4] {
+        [self.len as u32, self.age, self.fails, self.computed]
+    }
+
+    /// [`Lead::new`] over arrays a suspended planner's lead left in `storage`, with its
+    /// counters; a length beyond the arrays is a capacity error, never a panic.
+    pub(crate) fn resume(storage: &'s mut [u32], na: usize, c: [u32; 4]) -> Result<Self, Capacity> {
+        let mut lead = Lead::new(storage, na)?;
+        let [len, age, fails, computed] = c;
+        if len as usize > lead.path.len() {
+            return Err(Capacity::AbstractStates);
+        }
+        (lead.len, lead.age, lead.fails, lead.computed) = (len as usize, age, fails, computed);
+        Ok(lead)
+    }
+
     /// The lead's abstract state ids, from its start to the goal.
     pub fn states(&self) -> &[u32] {
         self.path.get(..self.len).unwrap_or(&[])

@@ -314,6 +314,31 @@ pub struct PlannerStorage<'s> {
     pub lead: &'s mut [u32],
 }
 
+/// The planner's status for an abstraction that cannot be built or reused.
+fn abstraction_status(e: AbstractionError) -> PlannerStatus {
+    match e {
+        AbstractionError::Capacity(c) => PlannerStatus::CapacityExhausted(c),
+        AbstractionError::LabelNotInAlphabet(r) => {
+            PlannerStatus::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
+        }
+    }
+}
+
+/// A planner between two slices: every scalar of its state; its arrays stay in the
+/// caller's storage. [`Planner::suspend`] takes it, [`Planner::resume`] continues from
+/// it, so a caller that cannot keep a `Planner` alive across its loop's cycles (it
+/// borrows storage the caller owns) still searches in slices.
+#[derive(Debug, Clone)]
+pub struct Suspended {
+    rng: Xoshiro256PlusPlus,
+    phase: Phase,
+    stats: Stats,
+    ell: f32,
+    tree: (usize, usize, f32),
+    plan: (usize, usize, plan::Cost),
+    lead: [u32; 4],
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
     Search,
@@ -401,12 +426,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         } else {
             Abstraction::build(dfa, dec, goal_region, storage.abstraction)
         }
-        .map_err(|e| match e {
-            AbstractionError::Capacity(c) => P::CapacityExhausted(c),
-            AbstractionError::LabelNotInAlphabet(r) => {
-                P::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
-            }
-        })?;
+        .map_err(abstraction_status)?;
         abs.slot.fill(NONE);
         let h0 = abs.h(z0, r0);
         if !h0.is_finite() {
@@ -466,6 +486,79 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         }
         planner.sync_stats();
         Ok(planner)
+    }
+
+    /// The planner's state between two slices (see [`Suspended`]).
+    pub fn suspend(&self) -> Suspended {
+        Suspended {
+            rng: self.rng.clone(),
+            phase: self.phase,
+            stats: self.stats,
+            ell: self.ell,
+            tree: (self.tree.len, self.tree.num_classes, self.tree.h_min),
+            plan: (self.plan.num_steps, self.plan.num_segments, self.plan.cost),
+            lead: self.lead.counters(),
+        }
+    }
+
+    /// Continues a suspended planner: the same inputs (`params`, the start in it,
+    /// `settings`, the DFA and its initial state) and the storage it left its arrays in,
+    /// untouched since. [`Planner::step`] then goes on exactly as the planner would
+    /// have without the pause. The caller promises the storage is that planner's; a
+    /// broken promise gives a poor or failed search, never an unverified plan, and
+    /// counts beyond the storage are a capacity status.
+    pub fn resume(
+        env: &'a E,
+        dfa: &'a Dfa<'a>,
+        dec: &'a Decomposition<'a>,
+        params: &'a VehicleParams,
+        settings: &'a PlannerSettings,
+        storage: PlannerStorage<'s>,
+        s: &Suspended,
+    ) -> Result<Self, PlannerStatus> {
+        use PlannerStatus as P;
+        let abs = Abstraction::reuse(dfa, dec, storage.abstraction).map_err(abstraction_status)?;
+        let lead_states = if settings.guide == GUIDE_LEAD {
+            abs.num_states * abs.num_regions
+        } else {
+            0
+        };
+        let lead = Lead::resume(storage.lead, lead_states, s.lead).map_err(P::CapacityExhausted)?;
+        let (len, num_classes, h_min) = s.tree;
+        if len > storage.vertices.len() {
+            return Err(P::CapacityExhausted(Capacity::TreeVertices));
+        }
+        if num_classes > storage.classes.len() {
+            return Err(P::CapacityExhausted(Capacity::Classes));
+        }
+        let (num_steps, num_segments, cost) = s.plan;
+        if num_steps > storage.plan.steps.len() {
+            return Err(P::CapacityExhausted(Capacity::PlanSteps));
+        }
+        if num_segments > storage.plan.segments.len() {
+            return Err(P::CapacityExhausted(Capacity::PlanSegments));
+        }
+        let mut tree = Tree::new(storage.vertices, storage.classes, s.ell, settings.greed);
+        (tree.len, tree.num_classes, tree.h_min) = (len, num_classes, h_min);
+        let mut plan = PlanBuf::new(storage.plan);
+        (plan.num_steps, plan.num_segments, plan.cost) = (num_steps, num_segments, cost);
+        Ok(Planner {
+            ctx: Ctx {
+                env,
+                dfa,
+                params,
+                settings,
+            },
+            dec,
+            abs,
+            tree,
+            plan,
+            rng: s.rng.clone(),
+            phase: s.phase,
+            stats: s.stats,
+            ell: s.ell,
+            lead,
+        })
     }
 
     /// Runs up to `iterations` iterations (search or improvement) and reports.
@@ -1019,6 +1112,32 @@ pub(crate) mod tests {
 
     /// Storage for the test worlds: the abstraction and the search at the sizes given,
     /// the DFA's arrays roomy.
+    /// The test world's 10 m grid decomposition and the two-area coverage DFA, as
+    /// table bytes the views borrow.
+    pub(crate) struct Fixture {
+        db: Vec<u8>,
+        fb: [u8; 256],
+        m: usize,
+    }
+
+    impl Fixture {
+        pub(crate) fn new(env: &TestEnv) -> Fixture {
+            let mut fb = [0u8; 256];
+            let m = coverage2(&mut fb);
+            Fixture {
+                db: grid_decomposition(env, 10.0),
+                fb,
+                m,
+            }
+        }
+        pub(crate) fn dec(&self) -> Decomposition<'_> {
+            Decomposition::decode(&self.db).unwrap()
+        }
+        pub(crate) fn dfa(&self) -> Dfa<'_> {
+            Dfa::decode(&self.fb[..self.m]).unwrap()
+        }
+    }
+
     pub(crate) fn owned(
         abstract_states: usize,
         vertices: usize,
@@ -1054,11 +1173,8 @@ pub(crate) mod tests {
         st: &mut OwnedStorage,
         guide: u8,
     ) -> (PlannerStatus, Vec<PlanStep>, Stats) {
-        let db = grid_decomposition(env, 10.0);
-        let dec = Decomposition::decode(&db).unwrap();
-        let mut fb = [0u8; 256];
-        let m = coverage2(&mut fb);
-        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let fx = Fixture::new(env);
+        let (dec, dfa) = (fx.dec(), fx.dfa());
         let settings = PlannerSettings {
             seed,
             max_iterations: 20_000,
@@ -1170,11 +1286,8 @@ pub(crate) mod tests {
             p: params(),
             current: [0.2, 0.1],
         };
-        let db = grid_decomposition(&env, 10.0);
-        let dec = Decomposition::decode(&db).unwrap();
-        let mut fb = [0u8; 256];
-        let m = coverage2(&mut fb);
-        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let fx = Fixture::new(&env);
+        let (dec, dfa) = (fx.dec(), fx.dfa());
         let settings = PlannerSettings::default();
         let mut st = big();
         let plan = |reuse: bool, st: &mut OwnedStorage| {
@@ -1307,11 +1420,8 @@ pub(crate) mod tests {
             p: params(),
             current: [0.0, 0.0],
         };
-        let db = grid_decomposition(&env, 10.0);
-        let dec = Decomposition::decode(&db).unwrap();
-        let mut fb = [0u8; 256];
-        let m = coverage2(&mut fb);
-        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let fx = Fixture::new(&env);
+        let (dec, dfa) = (fx.dec(), fx.dfa());
         let settings = PlannerSettings::default();
         let mut st = big();
         let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
@@ -1332,5 +1442,75 @@ pub(crate) mod tests {
         let plan = p.plan().unwrap();
         assert!(plan.waypoints().count() == plan.segments.len());
         assert!(plan.cost.duration_s > 0.0 && plan.cost.length_m > 0.0);
+    }
+
+    #[test]
+    fn a_suspended_planner_resumes_to_the_same_plan() {
+        let fx = Fixture::new(&TestEnv {
+            p: params(),
+            current: [0.0; 2],
+        });
+        let (dec, dfa) = (fx.dec(), fx.dfa());
+        for (seed, current, guide) in [
+            (1, [0.0, 0.0], GUIDE_CLASSES),
+            (3, [0.3, -0.2], GUIDE_CLASSES),
+            (2, [0.1, 0.1], GUIDE_LEAD),
+        ] {
+            let env = TestEnv {
+                p: params(),
+                current,
+            };
+            let settings = PlannerSettings {
+                seed,
+                max_iterations: 20_000,
+                guide,
+                ..Default::default()
+            };
+            let mut st = big();
+            let mut whole =
+                Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+            assert_eq!(whole.run(), PlannerStatus::Solved);
+            let (want, want_stats) = (whole.plan().unwrap().steps.to_vec(), whole.stats());
+
+            // The same search a few iterations per slice, the planner dropped between
+            // slices (as the vehicle's loop does) and resumed from its scalars.
+            let mut st = big();
+            let p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+            let mut held = p.suspend();
+            let mut slices = 0;
+            let got = loop {
+                let mut p =
+                    Planner::resume(&env, &dfa, &dec, &env.p, &settings, st.storage(), &held)
+                        .unwrap();
+                let s = p.step(3);
+                slices += 1;
+                if s.is_final() {
+                    assert_eq!(s, PlannerStatus::Solved);
+                    assert_eq!(p.stats(), want_stats);
+                    break p.plan().unwrap().steps.to_vec();
+                }
+                held = p.suspend();
+            };
+            assert!(slices > 10, "{slices}");
+            assert_eq!(got, want, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn a_resume_beyond_its_storage_is_a_capacity_status() {
+        let env = TestEnv {
+            p: params(),
+            current: [0.0; 2],
+        };
+        let fx = Fixture::new(&env);
+        let (dec, dfa) = (fx.dec(), fx.dfa());
+        let settings = PlannerSettings::default();
+        let mut st = big();
+        let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+        p.step(50);
+        let held = p.suspend();
+        let mut small = owned(4096, 4, 4000, 4000, 1000);
+        let r = Planner::resume(&env, &dfa, &dec, &env.p, &settings, small.storage(), &held);
+        assert!(matches!(r, Err(PlannerStatus::CapacityExhausted(_))));
     }
 }

@@ -518,10 +518,7 @@ mod tests {
     extern crate std;
 
     use super::*;
-    use crate::decomposition::Decomposition;
-    use crate::dfa::Dfa;
-    use crate::planner::abstraction::tests::coverage2;
-    use crate::planner::tests::{TestEnv, grid_decomposition, owned, params};
+    use crate::planner::tests::{Fixture, TestEnv, owned, params};
     use crate::planner::{Ctx, Planner, PlannerSettings, PlannerStatus};
     use std::vec;
 
@@ -532,11 +529,8 @@ mod tests {
                 p: params(),
                 current,
             };
-            let db = grid_decomposition(&env, 10.0);
-            let dec = Decomposition::decode(&db).unwrap();
-            let mut fb = [0u8; 256];
-            let m = coverage2(&mut fb);
-            let dfa = Dfa::decode(&fb[..m]).unwrap();
+            let fx = Fixture::new(&env);
+            let (dec, dfa) = (fx.dec(), fx.dfa());
             let settings = PlannerSettings {
                 seed,
                 max_iterations: 20_000,
@@ -604,11 +598,8 @@ mod tests {
             p: params(),
             current: [0.2, 0.1],
         };
-        let db = grid_decomposition(&env, 10.0);
-        let dec = Decomposition::decode(&db).unwrap();
-        let mut fb = [0u8; 256];
-        let m = coverage2(&mut fb);
-        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let fx = Fixture::new(&env);
+        let (dec, dfa) = (fx.dec(), fx.dfa());
         let mut improved = 0;
         for seed in 1..=6 {
             let mut durations = std::vec::Vec::new();
