@@ -11,7 +11,15 @@
 //! The series are Krüger's to sixth order in n (Karney 2011), accurate to better than
 //! a millimetre within 1000 km of the central meridian, far beyond any mission here.
 
-use crate::mission::Origin;
+use serde::{Deserialize, Serialize};
+
+/// A mission's origin on the chart: latitude and longitude, degrees (WGS-84).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Origin {
+    pub lat: f64,
+    pub lon: f64,
+}
 
 const WGS84_A: f64 = 6_378_137.0;
 const WGS84_F: f64 = 1.0 / 298.257_223_563;

@@ -4,8 +4,10 @@
 pub mod bench;
 pub mod compile;
 pub mod decompose;
+pub mod error;
 pub mod export;
 pub mod geo;
+pub mod grid;
 pub mod import;
 pub mod link_host;
 pub mod ltl;
@@ -15,6 +17,7 @@ pub mod plot;
 pub mod profile;
 pub mod render;
 pub mod run;
+pub mod schema;
 pub mod sim;
 pub mod sink;
 pub mod svg;

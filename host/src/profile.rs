@@ -5,7 +5,7 @@ use auvplan_core::capacity::{Capacity, Exceeded, LARGE, Profile};
 use auvplan_core::dfa::{ComponentStorage, Components, Dfa};
 use auvplan_core::tables::MissionTables;
 
-use crate::plan::PlanError;
+use crate::error::PlanError;
 
 /// Parses a profile name (clap's `value_parser`).
 pub fn parse(name: &str) -> Result<&'static Profile, String> {

@@ -55,7 +55,7 @@ impl std::error::Error for DecomposeError {}
 impl Decomp {
     /// The section body.
     pub fn section(&self) -> Vec<u8> {
-        let mut sink = crate::world::VecSink(Vec::new());
+        let mut sink = crate::sink::VecSink(Vec::new());
         // A Vec sink never fills; counts are within u16/u32 by construction.
         let _ = DecompositionParts {
             kind: self.kind,

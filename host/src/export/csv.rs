@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use super::{PlanFile, deg8};
 use crate::geo::LocalFrame;
-use crate::mission::Origin;
+use crate::geo::Origin;
 
 pub fn to_csv(plan: &PlanFile) -> String {
     let frame = plan.origin.map(|o| {

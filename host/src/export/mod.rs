@@ -16,7 +16,7 @@ use std::process::ExitCode;
 use serde::Deserialize;
 
 use crate::geo::LocalFrame;
-use crate::mission::Origin;
+use crate::geo::Origin;
 
 /// Why an export failed. `exit_code` is the CLI's: 2 bad input (unreadable plan.json,
 /// missing origin), 1 no plan to export.

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use super::{Axis, GeoRaster, ImportError, SeafloorGrid};
-use crate::mission::Origin;
+use crate::geo::Origin;
 
 pub(crate) fn read_esri_ascii(path: &Path) -> Result<GeoRaster, ImportError> {
     let text = std::fs::read_to_string(path)

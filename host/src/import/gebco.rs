@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::{Axis, GeoRaster, ImportError, SeafloorGrid, nc};
-use crate::mission::Origin;
+use crate::geo::Origin;
 
 pub(crate) fn read_gebco(path: &Path) -> Result<GeoRaster, ImportError> {
     gebco_from(&nc::open(path)?)

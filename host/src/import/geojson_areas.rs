@@ -7,7 +7,7 @@ use serde_json::Value;
 
 use super::{ImportError, unwrap_lon};
 use crate::geo::LocalFrame;
-use crate::mission::Origin;
+use crate::geo::Origin;
 
 /// Points sampled along each edge of a lat/lon box: parallels are curves in the local
 /// frame (sagitta ~ x² tan(lat) / 2R, 2 m over ±5 km at 45°), so corners alone would

@@ -10,7 +10,7 @@ use tiff::decoder::{Decoder, DecodingResult};
 use tiff::tags::Tag;
 
 use super::{Axis, GeoRaster, ImportError, SeafloorGrid};
-use crate::mission::Origin;
+use crate::geo::Origin;
 
 const GT_MODEL_TYPE: u16 = 1024;
 const GT_RASTER_TYPE: u16 = 1025;

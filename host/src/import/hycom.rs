@@ -11,8 +11,8 @@ use super::{
     Axis, CurrentGrid, ImportError, check_workspace, grid_axis, nc, source_spacing_m, unwrap_lon,
 };
 use crate::geo::LocalFrame;
-use crate::mission::Origin;
-use crate::world::CurrentData;
+use crate::geo::Origin;
+use crate::grid::CurrentData;
 
 const DIMS: [&str; 4] = ["time", "depth", "lat", "lon"];
 

@@ -16,8 +16,8 @@ use std::path::Path;
 use auvplan_core::world::{CurrentParts, GridParts};
 
 use crate::geo::{LocalFrame, wrap_deg};
-use crate::mission::{CurrentsSpec, Origin, SeafloorSpec, WorldSpec};
-use crate::world::{CurrentData, GridData};
+use crate::grid::{CurrentData, GridData};
+use crate::schema::{CurrentsSpec, Origin, SeafloorSpec, WorldSpec};
 
 pub use esri::load_esri_ascii;
 pub use gebco::load_gebco;

@@ -4,9 +4,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::load::MissionError;
-use super::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec};
 use super::{CheckedMission, WorldModel, load_valid_mission};
 use crate::ltl::{self, LtlError, SpecReport};
+use crate::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec};
 
 /// What `check` found.
 #[derive(Debug)]

@@ -6,14 +6,15 @@
 pub mod check;
 pub mod generate;
 pub mod load;
-pub mod schema;
 pub mod validate;
 
+pub use crate::schema;
+
+pub use crate::schema::*;
 pub use load::{
     LineCol, Locations, MissionError, MissionFile, Problem, load_mission, load_mission_file,
     parse_mission,
 };
-pub use schema::*;
 pub use validate::{WorldQuery, validate, validate_world};
 
 use std::path::Path;

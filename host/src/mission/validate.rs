@@ -5,7 +5,7 @@
 //! [`WorldQuery`], which the built world implements.
 
 use super::load::{MissionFile, Problem};
-use super::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec, VehicleSpec, WorldSpec};
+use crate::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec, VehicleSpec, WorldSpec};
 
 /// What validation and plots need to know of a built world (host units, f64).
 pub trait WorldQuery {
@@ -515,7 +515,7 @@ fn check_planner(r: &mut Report<'_>, m: &Mission) {
                 "planner.lead_every",
                 format!("expected 1..={} iterations, found {n}", u16::MAX),
             );
-        } else if p.guide != super::schema::GuideKind::Lead {
+        } else if p.guide != crate::schema::GuideKind::Lead {
             r.add(
                 "planner.lead_every",
                 "only the lead guide recomputes a lead; expected guide = \"lead\" with it",

@@ -15,7 +15,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::seafloor::{cover, unit};
 use super::{CurrentData, WorldError, finite, positive};
-use crate::mission::CurrentsSpec;
+use crate::schema::CurrentsSpec;
 
 /// Default eddy count.
 pub const DEFAULT_GYRES: u32 = 4;

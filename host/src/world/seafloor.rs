@@ -7,7 +7,7 @@ use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::{GridData, WorldError, non_negative, positive};
-use crate::mission::SeafloorSpec;
+use crate::schema::SeafloorSpec;
 
 /// Default grid spacing: this fraction of the larger workspace side.
 const DEFAULT_RESOLUTION_FRACTION: f64 = 0.01;

@@ -4,6 +4,8 @@
 use indexmap::IndexMap;
 use serde::{Deserialize, Deserializer, Serialize};
 
+pub use crate::geo::Origin;
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mission {
@@ -31,13 +33,6 @@ pub struct Mission {
     /// the world's imports report, one a line, for the operator.
     #[serde(skip)]
     pub warnings: Vec<String>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Origin {
-    pub lat: f64,
-    pub lon: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
