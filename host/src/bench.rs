@@ -19,7 +19,8 @@ use std::time::Instant;
 use auvplan_core::planner::{GUIDE_CLASSES, GUIDE_LEAD, Planner, PlannerStatus, Stats, WorldEnv};
 
 use crate::mission::Mission;
-use crate::plan::{PlanError, build_tables, decode_tables};
+use crate::pipeline::Pipeline;
+use crate::plan::{PlanError, decode_tables};
 use crate::svg::{Frame, Marker, Style, Svg, nice_step};
 
 /// The paper's two mission kinds.
@@ -308,26 +309,6 @@ pub fn mission(v: &Variant, kind: Kind, n: usize) -> Result<Mission, PlanError> 
     toml::from_str(&text).map_err(|e| PlanError::input(format!("{file}: {e}")))
 }
 
-/// Seconds to compile the mission's spec to its DFA over the world's alphabet (the
-/// part of `build_tables` the paper reports separately).
-fn dfa_seconds(m: &Mission) -> Result<f64, PlanError> {
-    let input = |e: String| PlanError::input(e);
-    let world = crate::world::WorldData::from_mission(m).map_err(|e| input(e.to_string()))?;
-    let t = Instant::now();
-    let names: Vec<&str> = world.area_names.iter().map(String::as_str).collect();
-    let boxes: Vec<([f64; 3], [f64; 3])> = world
-        .areas
-        .iter()
-        .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
-        .collect();
-    let letters = crate::ltl::world_alphabet(&boxes).map_err(|e| input(e.to_string()))?;
-    let formula = crate::ltl::parse(&m.spec).map_err(|e| input(e.to_string()))?;
-    let dfa = crate::ltl::compile_over(&formula, &names, &letters, &Default::default())
-        .map_err(|e| input(e.to_string()))?;
-    let _ = dfa.dense_parts().map_err(|e| input(e.to_string()))?;
-    Ok(t.elapsed().as_secs_f64())
-}
-
 /// One run: tables for `seed`, then the planner with `v`'s guide until solved, a final
 /// status, or the time limit (which covers the tables too).
 pub fn run_one(
@@ -337,10 +318,12 @@ pub fn run_one(
     seed: u64,
     time_limit_s: f64,
 ) -> Result<Row, PlanError> {
-    let m = mission(v, kind, n)?;
-    let dfa_s = dfa_seconds(&m)?;
+    let pipeline = Pipeline::from_mission(mission(v, kind, n)?).with_seed(Some(seed));
     let t0 = Instant::now();
-    let built = build_tables(&m, Some(seed))?;
+    // The DFA over the world's alphabet: the part of the tables the paper reports
+    // separately, timed as the pipeline builds it.
+    let dfa_s = pipeline.spec()?.compile_s;
+    let built = pipeline.tables()?;
     let d = decode_tables(&built.bytes)?;
     let mut settings = d.settings;
     settings.seed = seed;

@@ -7,13 +7,14 @@ use auvplan_core::Section;
 use auvplan_core::capacity::{Capacity, Profile};
 use auvplan_core::tables::{Container, MissionTables, Tables};
 
-use crate::plan::{PlanError, build_tables};
+use crate::error::PlanError;
+use crate::pipeline::Pipeline;
 
 /// Compiles a mission file into a tables file at `out`; returns a one-line summary.
 /// With a `profile`, tables that do not fit it are refused (nothing is written).
 pub fn compile_to_file(mission: &Path, out: &Path, profile: &Profile) -> Result<String, PlanError> {
-    let m = crate::plan::load_mission(&mission.to_string_lossy())?;
-    let built = build_tables(&m, None)?;
+    let pipeline = Pipeline::for_command(&mission.to_string_lossy())?;
+    let built = pipeline.tables()?;
     // Decode what we are about to hand the vehicle, exactly as it will.
     MissionTables::decode(&built.bytes).map_err(|e| {
         PlanError::input(format!(

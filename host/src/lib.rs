@@ -2,6 +2,7 @@
 //! compilation, planning, simulation, plots, benchmarks and exports.
 
 pub mod bench;
+pub mod check;
 pub mod compile;
 pub mod decompose;
 pub mod error;
@@ -12,6 +13,7 @@ pub mod import;
 pub mod link_host;
 pub mod ltl;
 pub mod mission;
+pub mod pipeline;
 pub mod plan;
 pub mod plot;
 pub mod profile;

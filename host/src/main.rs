@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use std::path::PathBuf;
 
-use auvplan::{ltl, mission, render};
+use auvplan::{check, ltl, render};
 use auvplan_core::capacity::Profile;
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -270,7 +270,7 @@ fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
 }
 
 fn check(path: &std::path::Path) -> ExitCode {
-    match mission::check::check_mission(path) {
+    match check::check_mission(path) {
         Ok(out) => {
             print!("{}", out.summary);
             if out.satisfiable() {

@@ -6,156 +6,23 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use auvplan_core::capacity::Capacity;
 use auvplan_core::capacity::{LARGE, Profile};
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::Dfa;
-use auvplan_core::error::Section;
 use auvplan_core::planner::{
     Cost, PlanStep, Planner, PlannerSettings, PlannerStatus, Segment, Sizes, Stats, WorldEnv,
 };
-use auvplan_core::tables;
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::{AreaBox, Obstacle, World};
 use serde_json::{Value, json};
 
-use crate::decompose::{Decomp, Free, grid, prm};
-use crate::mission::{DecompositionKind, Mission};
-use crate::world::{VecSink, WorldData, vehicle_params, vehicle_section};
+use crate::decompose::Decomp;
+use crate::mission::{Mission, WorldModel};
+use crate::pipeline::Pipeline;
 
 pub use crate::error::PlanError;
 
-/// A compiled tables file and how long its parts took.
-#[derive(Debug, Clone)]
-pub struct BuiltTables {
-    pub bytes: Vec<u8>,
-    /// The decomposition (PRM or grid) alone.
-    pub decomposition_s: f64,
-    /// DFA, world, decomposition and emitting, together.
-    pub build_s: f64,
-    pub decomposition: Decomp,
-}
-
-/// Planner settings from the mission's `[planner]` table (`seed` overrides its seed).
-pub fn settings_for(m: &Mission, seed: Option<u64>, max_current_mps: f32) -> PlannerSettings {
-    let mut s = PlannerSettings {
-        seed: seed.unwrap_or(m.planner.seed),
-        max_current_mps,
-        ..PlannerSettings::default()
-    };
-    if let Some(n) = m.planner.improve_iterations {
-        s.improve_iterations = n;
-    }
-    s.guide = match m.planner.guide {
-        crate::mission::GuideKind::Classes => auvplan_core::planner::GUIDE_CLASSES,
-        crate::mission::GuideKind::Lead => auvplan_core::planner::GUIDE_LEAD,
-    };
-    if let Some(n) = m.planner.lead_every {
-        // Validated to 1..=u16::MAX by the mission checks.
-        s.lead_every = u16::try_from(n).unwrap_or(u16::MAX);
-    }
-    s
-}
-
-/// Largest node magnitude of the current grid: it bounds the interpolated field.
-fn max_current(w: &WorldData) -> f32 {
-    w.currents.max_node_speed_mps()
-}
-
-/// Builds every section of `m`'s tables through `auvplan_core::tables::emit`. `seed`
-/// overrides the mission's planner seed (for the roadmap samples and the planner).
-pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanError> {
-    let t0 = Instant::now();
-    let world = WorldData::from_mission(m).map_err(|e| PlanError::input(e.to_string()))?;
-    let vspec = m
-        .vehicle
-        .as_ref()
-        .ok_or_else(|| PlanError::input("missing [vehicle] table"))?;
-    let mut params = vehicle_params(vspec).map_err(|e| PlanError::input(e.to_string()))?;
-    let names: Vec<&str> = world.area_names.iter().map(String::as_str).collect();
-    let boxes: Vec<([f64; 3], [f64; 3])> = world
-        .areas
-        .iter()
-        .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
-        .collect();
-    let ltl_err = |e: crate::ltl::LtlError| PlanError::input(format!("spec: {e}"));
-    let letters = crate::ltl::world_alphabet(&boxes).map_err(ltl_err)?;
-    let formula = crate::ltl::parse(&m.spec).map_err(ltl_err)?;
-    params.visit_areas = crate::ltl::positive_only_areas(&formula, &names).map_err(ltl_err)?;
-    let dfa = crate::ltl::compile_over(&formula, &names, &letters, &Default::default())
-        .map_err(ltl_err)?;
-    params.avoid_areas = crate::ltl::keep_out_areas(&dfa, names.len());
-    let dense = dfa.dense_parts().map_err(ltl_err)?;
-    let dfa_section = dense.emit_section();
-
-    let compiled = world
-        .compile()
-        .map_err(|e| PlanError::input(e.to_string()))?;
-    let core_world = compiled
-        .world()
-        .map_err(|e| PlanError::input(e.to_string()))?;
-    let free = Free {
-        world: &core_world,
-        params: &params,
-        letters: dense.letters(),
-    };
-    let settings = settings_for(m, seed, max_current(&world));
-    let td = Instant::now();
-    let start = [params.start.x_m, params.start.y_m];
-    let mut anchors = vec![start];
-    if let Some(r) = params.recovery_m {
-        anchors.push(r);
-    }
-    let dec = match m.planner.decomposition {
-        DecompositionKind::Prm => prm::build(
-            &free,
-            &anchors,
-            &prm::PrmOptions {
-                samples: m.planner.samples as usize,
-                neighbors: m.planner.neighbors as usize,
-                seed: settings.seed,
-                per_area: 4,
-            },
-        ),
-        DecompositionKind::Grid => grid::build(
-            &free,
-            start,
-            m.planner.grid_cells.map_or_else(
-                || (m.planner.samples as f64).sqrt().ceil() as usize,
-                |c| c as usize,
-            ),
-        ),
-    }
-    .map_err(|e| PlanError::input(format!("decomposition: {e}")))?;
-    let decomposition_s = td.elapsed().as_secs_f64();
-
-    let mut planner_section = VecSink(Vec::new());
-    settings
-        .emit(&mut planner_section)
-        .map_err(|_| PlanError::input("planner section too large"))?;
-    let needs = [
-        (Capacity::Props, names.len() as u32),
-        (Capacity::DfaStates, dfa.num_states() as u32),
-        (Capacity::Letters, dense.letters().len() as u32),
-        (Capacity::DfaTransitions, dense.next().len() as u32),
-    ];
-    let sections = [
-        (Section::Dfa, dfa_section),
-        (Section::World, compiled.bytes().to_vec()),
-        (Section::Decomposition, dec.section()),
-        (Section::Vehicle, vehicle_section(&params)),
-        (Section::Planner, planner_section.0),
-    ];
-    let refs: Vec<(Section, &[u8])> = sections.iter().map(|(s, b)| (*s, b.as_slice())).collect();
-    let mut out = VecSink(Vec::new());
-    tables::emit(&mut out, &needs, &refs).map_err(|_| PlanError::input("tables too large"))?;
-    Ok(BuiltTables {
-        bytes: out.0,
-        decomposition_s,
-        build_s: t0.elapsed().as_secs_f64(),
-        decomposition: dec,
-    })
-}
+pub use crate::pipeline::{BuiltTables, build_tables, settings_for};
 
 /// Decoded tables, borrowed from the file bytes.
 #[derive(Debug)]
@@ -646,19 +513,7 @@ pub fn plan_svg(d: &Decoded<'_>, decomposition: Option<&Decomp>, run: &PlanRun) 
 /// Reads and validates a mission file and its spec; errors name the file, line,
 /// column and field. An unsatisfiable spec is exit status 1.
 pub fn load_mission(path: &str) -> Result<Mission, PlanError> {
-    let checked = crate::mission::check::check_mission(std::path::Path::new(path))
-        .map_err(|e| PlanError::input(e.to_string()))?;
-    if !checked.satisfiable() {
-        return Err(PlanError::no_plan(format!(
-            "{path}: spec: unsatisfiable over this world: no trace is accepted"
-        )));
-    }
-    let m = checked.mission.file.mission;
-    // Approximations and import gaps are the operator's to know, not errors.
-    for w in &m.warnings {
-        eprintln!("warning: {w}");
-    }
-    Ok(m)
+    Ok(Pipeline::for_command(path)?.into_mission())
 }
 
 /// Everything `auvplan plan` does, returning plan.json and the SVG.
@@ -688,52 +543,61 @@ pub fn plan_file_in(
     profile: &Profile,
 ) -> Result<PlanOutput, PlanError> {
     let t0 = Instant::now();
-    let mut mission = None;
-    let (bytes, name, origin, decomp, limit) = if path.ends_with(".auvt") {
-        let bytes = std::fs::read(path).map_err(|e| PlanError::input(format!("{path}: {e}")))?;
-        let name = std::path::Path::new(path)
-            .file_stem()
-            .map_or("mission".into(), |s| s.to_string_lossy().into_owned());
-        (bytes, name, None, None, time_limit_s.unwrap_or(10.0))
-    } else {
-        let m = load_mission(path)?;
-        let built = build_tables(&m, seed)?;
-        mission = Some(m.clone());
-        let origin = m
-            .world
-            .as_ref()
-            .and_then(|w| w.origin.as_ref())
-            .map(|o| (o.lat, o.lon));
-        (
-            built.bytes,
-            m.name.clone(),
-            origin,
-            Some(built.decomposition),
-            time_limit_s.unwrap_or(m.planner.time_limit),
-        )
-    };
     let in_file = |e: PlanError| PlanError {
         exit_code: e.exit_code,
         message: format!("{path}: {}", e.message),
     };
-    crate::profile::check_fit(path, &bytes, profile)?;
-    let run = plan_tables_in(&bytes, seed, limit, profile).map_err(in_file)?;
-    let planning_time_s = t0.elapsed().as_secs_f64();
-    let d = decode_tables(&bytes).map_err(in_file)?;
-    let json = plan_json(&name, origin, &d, &run, planning_time_s);
-    if let Some(problem) = json["route"]["problem"].as_str() {
-        eprintln!("warning: {path}: {problem}; exports will refuse this plan");
+    if path.ends_with(".auvt") {
+        let bytes = std::fs::read(path).map_err(|e| PlanError::input(format!("{path}: {e}")))?;
+        let name = std::path::Path::new(path)
+            .file_stem()
+            .map_or("mission".into(), |s| s.to_string_lossy().into_owned());
+        crate::profile::check_fit(path, &bytes, profile)?;
+        let run =
+            plan_tables_in(&bytes, seed, time_limit_s.unwrap_or(10.0), profile).map_err(in_file)?;
+        let planning_time_s = t0.elapsed().as_secs_f64();
+        let d = decode_tables(&bytes).map_err(in_file)?;
+        let json = plan_json(&name, None, &d, &run, planning_time_s);
+        warn_unsafe_route(path, &json);
+        let svg = plan_svg(&d, None, &run);
+        return Ok(PlanOutput {
+            json,
+            svg,
+            run,
+            planning_time_s,
+        });
     }
-    let svg = match &mission {
-        Some(m) => plan_world_svg(m, decomp.as_ref(), &run)?,
-        None => plan_svg(&d, decomp.as_ref(), &run),
-    };
+    let p = Pipeline::for_command(path)?.with_seed(seed);
+    let m = p.mission();
+    let built = p.tables()?;
+    let limit = time_limit_s.unwrap_or(m.planner.time_limit);
+    crate::profile::check_fit(path, &built.bytes, profile)?;
+    let run = plan_tables_in(&built.bytes, seed, limit, profile).map_err(in_file)?;
+    let planning_time_s = t0.elapsed().as_secs_f64();
+    let d = decode_tables(&built.bytes).map_err(in_file)?;
+    let json = plan_json(&m.name, origin_of(m), &d, &run, planning_time_s);
+    warn_unsafe_route(path, &json);
+    let svg = plan_world_svg(m, p.world()?, Some(&built.decomposition), &run)?;
     Ok(PlanOutput {
         json,
         svg,
         run,
         planning_time_s,
     })
+}
+
+/// The mission's origin on the chart, for plan.json.
+pub fn origin_of(m: &Mission) -> Option<(f64, f64)> {
+    m.world
+        .as_ref()
+        .and_then(|w| w.origin.as_ref())
+        .map(|o| (o.lat, o.lon))
+}
+
+fn warn_unsafe_route(path: &str, json: &Value) {
+    if let Some(problem) = json["route"]["problem"].as_str() {
+        eprintln!("warning: {path}: {problem}; exports will refuse this plan");
+    }
 }
 
 /// The overlay of a plan run: roadmap, motion tree, path and waypoints.
@@ -769,12 +633,13 @@ pub fn plan_overlay(decomposition: Option<&Decomp>, run: &PlanRun) -> crate::plo
 /// The plan drawn over the mission's world (bathymetry, currents, obstacles, areas).
 pub fn plan_world_svg(
     m: &Mission,
+    world: &WorldModel,
     decomposition: Option<&Decomp>,
     run: &PlanRun,
 ) -> Result<String, PlanError> {
     let title = format!("{}: {}", m.name, m.spec);
     let overlay = plan_overlay(decomposition, run);
-    crate::plot::mission_plot(m, &title, &overlay)
+    crate::plot::mission_plot(m, world, &title, &overlay)
         .map_err(PlanError::input)?
         .ok_or_else(|| PlanError::input("the mission has no [world] to plot"))
 }

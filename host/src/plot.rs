@@ -17,8 +17,12 @@ pub struct Overlay {
 }
 
 /// The world of `m` with `overlay`, as SVG; `None` when the mission has no world.
-pub fn mission_plot(m: &Mission, title: &str, overlay: &Overlay) -> Result<Option<String>, String> {
-    let model = WorldModel::build(m).map_err(|e| e.to_string())?;
+pub fn mission_plot(
+    m: &Mission,
+    model: &WorldModel,
+    title: &str,
+    overlay: &Overlay,
+) -> Result<Option<String>, String> {
     let view = model.view().map_err(|e| e.to_string())?;
     let opts = PlanViewOptions {
         t_s: 0.0,

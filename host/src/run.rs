@@ -22,9 +22,7 @@ use auvplan_firmware_sim::transport::LinkName;
 use serde_json::json;
 
 use crate::link_host::{StatusWatch, firmware_exe, request};
-use crate::plan::{
-    PlanError, build_tables, decode_tables, plan_json, plan_overlay, plan_tables_in,
-};
+use crate::plan::{PlanError, decode_tables, plan_json, plan_overlay, plan_tables_in};
 
 /// `auvplan run` arguments.
 #[derive(Debug, Clone, clap::Args)]
@@ -334,7 +332,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
     let path = a.mission.to_string_lossy().into_owned();
-    let mission = crate::plan::load_mission(&path)?;
+    let pipeline = crate::pipeline::Pipeline::for_command(&path)?.with_seed(a.seed);
+    let mission = pipeline.mission();
     if mission.planner.guide == crate::mission::GuideKind::Lead {
         // The vehicle's fixed memory holds the class guide's storage only.
         return Err(err2(format!(
@@ -351,7 +350,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     };
 
     eprintln!("compiling {path}");
-    let built = build_tables(&mission, a.seed)?;
+    let built = pipeline.tables()?;
     crate::profile::check_fit(&path, &built.bytes, a.profile)?;
     let auvt = write("mission.auvt", &built.bytes)?;
     let tables = MissionTables::decode(&built.bytes).map_err(|e| err2(format!("tables: {e}")))?;
@@ -364,11 +363,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let host_plan = plan_tables_in(&built.bytes, a.seed, mission.planner.time_limit, a.profile)?;
     let planning_time_s = t_plan.elapsed().as_secs_f64() + built.build_s;
     let decoded = decode_tables(&built.bytes)?;
-    let origin = mission
-        .world
-        .as_ref()
-        .and_then(|w| w.origin.as_ref())
-        .map(|o| (o.lat, o.lon));
+    let origin = crate::plan::origin_of(mission);
     let pj = plan_json(&mission.name, origin, &decoded, &host_plan, planning_time_s);
     write(
         "plan.json",
@@ -629,7 +624,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     overlay.tree.clear();
     overlay.driven = rows.iter().map(|r| [r.x, r.y]).collect();
     let title = format!("{}: planned (yellow) and driven (cyan)", mission.name);
-    if let Ok(Some(svg)) = crate::plot::mission_plot(&mission, &title, &overlay) {
+    if let Ok(Some(svg)) = pipeline
+        .world()
+        .map_err(|e| e.message)
+        .and_then(|w| crate::plot::mission_plot(mission, w, &title, &overlay))
+    {
         write("run.svg", svg.as_bytes())?;
     }
 

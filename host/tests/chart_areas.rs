@@ -118,7 +118,7 @@ fn chart_areas_resolve_to_local_boxes_in_file_order() {
     );
 
     // `check` shows the warning and the resolved boxes; the spec compiles over them.
-    let out = auvplan::mission::check::check_mission(&path).unwrap();
+    let out = auvplan::check::check_mission(&path).unwrap();
     assert!(out.satisfiable());
     assert!(out.summary.contains("warning    "), "{}", out.summary);
     assert!(out.summary.contains("bank"), "{}", out.summary);

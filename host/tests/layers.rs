@@ -165,7 +165,11 @@ fn host_modules_have_no_import_cycle() {
     }
 }
 
-/// The leaf and low layers name only what lies below them.
+/// The layers, bottom up: leaves (`error`, `sink`, `geo` with `Origin`, `grid`,
+/// `schema`), `import`, `world` (building), the compilers (`ltl`, `decompose`) and
+/// `mission` (loading and validation), then the one `pipeline`, then the commands
+/// (`plan`, `run`, `compile`, `check`, `render`, `bench`, ...) and their outputs. Each
+/// layer below the commands names only what lies below it.
 #[test]
 fn low_layers_stay_low() {
     let graph = module_graph(&src());
@@ -177,6 +181,27 @@ fn low_layers_stay_low() {
         ("schema", &["geo"]),
         ("import", &["geo", "grid", "schema"]),
         ("world", &["geo", "grid", "schema", "import", "sink"]),
+        ("decompose", &["sink"]),
+        ("ltl", &["sink"]),
+        (
+            "mission",
+            &["geo", "grid", "schema", "import", "world", "ltl", "sink"],
+        ),
+        (
+            "pipeline",
+            &[
+                "error",
+                "sink",
+                "geo",
+                "grid",
+                "schema",
+                "import",
+                "world",
+                "ltl",
+                "decompose",
+                "mission",
+            ],
+        ),
     ];
     for (module, may) in allowed {
         let deps = graph.get(*module).cloned().unwrap_or_default();

@@ -264,7 +264,7 @@ fn bad_input_table() {
         );
         let text = base.replacen(c.from, c.to, 1);
         let path = write_case(c.name, &text);
-        let err = match auvplan::mission::check::check_mission(&path) {
+        let err = match auvplan::check::check_mission(&path) {
             Ok(_) => panic!("{}: accepted", c.name),
             Err(e) => e,
         };
@@ -353,7 +353,7 @@ fn spec_only_file_is_valid() {
         "spec_only",
         "name = \"s\"\nspec = \"F a & F b\"\n[areas]\na = { min = [0.0, 0.0, 0.0], max = [1.0, 1.0, 1.0] }\nb = { min = [2.0, 0.0, 0.0], max = [3.0, 1.0, 1.0] }\n",
     );
-    let out = auvplan::mission::check::check_mission(&path).unwrap();
+    let out = auvplan::check::check_mission(&path).unwrap();
     assert!(out.satisfiable());
     assert!(
         out.summary.contains("checked as a spec alone"),

@@ -161,7 +161,7 @@ fn every_example_block_is_a_valid_mission() {
             merge(&mut m, &frag);
         }
         let p = write(&dir, &format!("block{i}.toml"), &m);
-        if let Err(e) = auvplan::mission::check::check_mission(&p) {
+        if let Err(e) = auvplan::check::check_mission(&p) {
             panic!("block {i} is not a valid mission: {e}\n{b}");
         }
     }

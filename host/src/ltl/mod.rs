@@ -214,6 +214,20 @@ pub fn check_spec(
     alphabet: Option<&[u64]>,
 ) -> Result<SpecReport, LtlError> {
     let f = parse(formula)?;
+    f.bind(names)?;
+    let world = alphabet
+        .map(|l| compile_over(&f, names, l, &Limits::default()))
+        .transpose()?;
+    spec_report(&f, names, world)
+}
+
+/// [`check_spec`] for a parsed formula whose DFA over the world's alphabet (when it
+/// has a world) is already built.
+pub fn spec_report(
+    f: &Formula,
+    names: &[&str],
+    world: Option<AlphabetDfa>,
+) -> Result<SpecReport, LtlError> {
     let bits = f.bind(names)?;
     let mut used: Vec<u8> = bits.clone();
     used.sort_unstable();
@@ -222,10 +236,7 @@ pub fn check_spec(
         .iter()
         .map(|&i| names[i as usize].to_string())
         .collect();
-    let world = alphabet
-        .map(|l| compile_over(&f, names, l, &Limits::default()))
-        .transpose()?;
-    let full = compile_formula(&f, names, &REPORT_FULL_LIMITS);
+    let full = compile_formula(f, names, &REPORT_FULL_LIMITS);
     let satisfiable = match (&world, &full) {
         (Some(w), _) => w.is_satisfiable(),
         (None, Ok(d)) => d.is_satisfiable(),

@@ -3,7 +3,6 @@
 //! `schema` is the serde mirror of the file; `load` adds file, line, column and field
 //! path to every error; `validate` checks the world against the vehicle.
 
-pub mod check;
 pub mod generate;
 pub mod load;
 pub mod validate;
@@ -28,14 +27,14 @@ use crate::world::{CompiledWorld, WorldData, WorldError};
 pub struct WorldModel {
     pub data: WorldData,
     compiled: CompiledWorld,
-    max_current_mps: f64,
+    max_current_mps: f32,
 }
 
 impl WorldModel {
     pub fn build(m: &Mission) -> Result<Self, WorldError> {
         let data = WorldData::from_mission(m)?;
         let compiled = data.compile()?;
-        let max_current_mps = f64::from(data.currents.max_node_speed_mps());
+        let max_current_mps = data.currents.max_node_speed_mps();
         Ok(WorldModel {
             data,
             compiled,
@@ -47,8 +46,19 @@ impl WorldModel {
     pub fn view(&self) -> Result<WorldView<'_>, WorldError> {
         Ok(WorldView {
             world: self.compiled.world()?,
-            max_current_mps: self.max_current_mps,
+            max_current_mps: f64::from(self.max_current_mps),
         })
+    }
+
+    /// The validated `world` section.
+    pub fn compiled(&self) -> &CompiledWorld {
+        &self.compiled
+    }
+
+    /// Largest node speed of the current grid (m/s): it bounds the interpolated
+    /// field, and the planner's endurance bound uses it.
+    pub fn max_current_mps(&self) -> f32 {
+        self.max_current_mps
     }
 }
 

@@ -166,6 +166,15 @@ fn range(path: &str, r: [f64; 2], min_first: Option<f64>) -> Result<[f32; 2], Wo
     Ok([a, b])
 }
 
+/// Worlds built in this process (every [`WorldData::from_spec_in`] call).
+static WORLD_BUILDS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many worlds this process has built: a command builds its world once (the
+/// pipeline's tests count).
+pub fn world_builds() -> usize {
+    WORLD_BUILDS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 impl WorldData {
     /// The world of a mission; `world` is required.
     pub fn from_mission(m: &Mission) -> Result<Self, WorldError> {
@@ -196,6 +205,7 @@ impl WorldData {
         areas: &IndexMap<String, AreaSpec>,
         base_dir: &std::path::Path,
     ) -> Result<Self, WorldError> {
+        WORLD_BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let bounds = Bounds {
             x_m: range("world.x", w.x, None)?,
             y_m: range("world.y", w.y, None)?,

@@ -3,9 +3,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::load::MissionError;
-use super::{CheckedMission, WorldModel, load_valid_mission};
-use crate::ltl::{self, LtlError, SpecReport};
+use crate::ltl::{self, SpecReport};
+use crate::mission::{CheckedMission, MissionError, Problem, WorldModel};
+use crate::pipeline::{Pipeline, located_spec_error};
 use crate::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec};
 
 /// What `check` found.
@@ -28,37 +28,41 @@ pub fn area_boxes(m: &Mission) -> Vec<([f64; 3], [f64; 3])> {
     m.areas.values().map(|a| (a.min, a.max)).collect()
 }
 
-/// Compile the mission's spec over its areas (and its world's alphabet when it has a
-/// world): the one call `check` makes for the DFA part.
-pub fn spec_report(m: &Mission) -> Result<SpecReport, LtlError> {
-    let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
-    let letters = match &m.world {
-        Some(_) => Some(ltl::world_alphabet(&area_boxes(m))?),
-        None => None,
-    };
-    ltl::check_spec(&m.spec, &names, letters.as_deref())
-}
-
 /// Load, validate, compile the spec and write the summary. Bad input is an `Err`
 /// (exit 2); an unsatisfiable spec is an `Ok` whose `satisfiable()` is false (exit 1).
 pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
-    let mission = load_valid_mission(path)?;
-    let m = &mission.file.mission;
-    let spec = spec_report(m).map_err(|e| {
-        let mut problem = mission.file.problem("spec", e.to_string());
-        // Point at the offending character of the formula in the file.
-        let column = match &e {
-            LtlError::Parse { column, .. } | LtlError::UnknownProp { column, .. } => Some(*column),
-            _ => None,
-        };
-        if let Some(at) = column.and_then(|c| mission.file.locations.in_string("spec", c)) {
-            problem.at = Some(at);
+    let pipeline = Pipeline::load(path)?;
+    let m = pipeline.mission();
+    let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
+    let report = match pipeline.file() {
+        // The world's DFA is the one the tables carry: compiled once, here.
+        Some(file) if m.world.is_some() => {
+            let spec = pipeline.spec_in_file(file)?;
+            ltl::spec_report(&spec.formula, &names, Some(spec.dfa.clone()))
         }
-        MissionError::Invalid {
+        _ => ltl::check_spec(&m.spec, &names, None),
+    };
+    let spec = match (report, pipeline.file()) {
+        (Ok(r), _) => r,
+        (Err(e), Some(file)) => return Err(located_spec_error(file, &e)),
+        (Err(e), None) => {
+            return Err(MissionError::Invalid {
+                path: path.to_path_buf(),
+                problems: vec![Problem {
+                    field: "spec".into(),
+                    at: None,
+                    message: e.to_string(),
+                }],
+            });
+        }
+    };
+    let Some(mission) = pipeline.into_checked() else {
+        // A loaded pipeline always has its file.
+        return Err(MissionError::Invalid {
             path: path.to_path_buf(),
-            problems: vec![problem],
-        }
-    })?;
+            problems: Vec::new(),
+        });
+    };
     let summary = summarise(&mission, &spec);
     Ok(CheckOutcome {
         mission,
@@ -156,7 +160,7 @@ fn world_lines(s: &mut String, m: &Mission, model: Option<&WorldModel>) {
         let _ = write!(
             s,
             ", max {:.3} m/s, {} depth level(s), {} time slice(s)",
-            model.max_current_mps,
+            f64::from(model.max_current_mps()),
             c.depths_m.len(),
             c.times_s.len()
         );

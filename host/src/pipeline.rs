@@ -1,0 +1,373 @@
+//! One pass through a mission: validated mission -> world -> DFA -> decomposition ->
+//! tables. Each artefact is built once, on first use, and handed to the commands
+//! (`plan`, `run`, `compile`, `check`, `bench`, the plots) from here.
+
+use std::cell::OnceCell;
+use std::path::Path;
+use std::time::Instant;
+
+use auvplan_core::capacity::Capacity;
+use auvplan_core::error::Section;
+use auvplan_core::planner::PlannerSettings;
+use auvplan_core::tables;
+
+use crate::decompose::{Decomp, Free, grid, prm};
+use crate::error::PlanError;
+use crate::ltl::{self, AlphabetDfa, DenseDfa, Formula, LtlError};
+use crate::mission::{CheckedMission, MissionError, MissionFile, WorldModel, load_valid_mission};
+use crate::schema::{DecompositionKind, GuideKind, Mission};
+use crate::sink::VecSink;
+use crate::world::{WorldData, vehicle_params, vehicle_section};
+
+/// A compiled tables file and how long its parts took.
+#[derive(Debug, Clone)]
+pub struct BuiltTables {
+    pub bytes: Vec<u8>,
+    /// The decomposition (PRM or grid) alone.
+    pub decomposition_s: f64,
+    /// DFA, world, decomposition and emitting, together.
+    pub build_s: f64,
+    pub decomposition: Decomp,
+}
+
+/// The spec compiled over the world's alphabet, with what the vehicle section takes
+/// from it.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    pub formula: Formula,
+    /// Area names in proposition order (the file order of `[areas]`).
+    pub names: Vec<String>,
+    /// The minimal DFA over the world's letters.
+    pub dfa: AlphabetDfa,
+    /// Its dense table for the `dfa` section, or why it does not fit the core.
+    pub dense: Result<DenseDfa, LtlError>,
+    /// Areas the formula mentions only positively (bit `i` = area `i`).
+    pub visit_areas: u64,
+    /// Areas the automaton keeps the vehicle out of.
+    pub avoid_areas: u64,
+    /// Seconds to compile the DFA (and its dense table).
+    pub compile_s: f64,
+}
+
+/// Planner settings from the mission's `[planner]` table (`seed` overrides its seed).
+pub fn settings_for(m: &Mission, seed: Option<u64>, max_current_mps: f32) -> PlannerSettings {
+    let mut s = PlannerSettings {
+        seed: seed.unwrap_or(m.planner.seed),
+        max_current_mps,
+        ..PlannerSettings::default()
+    };
+    if let Some(n) = m.planner.improve_iterations {
+        s.improve_iterations = n;
+    }
+    s.guide = match m.planner.guide {
+        GuideKind::Classes => auvplan_core::planner::GUIDE_CLASSES,
+        GuideKind::Lead => auvplan_core::planner::GUIDE_LEAD,
+    };
+    if let Some(n) = m.planner.lead_every {
+        // Validated to 1..=u16::MAX by the mission checks.
+        s.lead_every = u16::try_from(n).unwrap_or(u16::MAX);
+    }
+    s
+}
+
+/// A mission on its way to tables; see the module documentation.
+#[derive(Debug)]
+pub struct Pipeline {
+    mission: Mission,
+    /// The file the mission came from, for errors located in it.
+    file: Option<MissionFile>,
+    /// Overrides the mission's planner seed (roadmap samples and the planner).
+    seed: Option<u64>,
+    world: OnceCell<Result<WorldModel, PlanError>>,
+    /// Seconds spent building the world.
+    world_s: f64,
+    spec: OnceCell<Result<Spec, LtlError>>,
+    tables: OnceCell<Result<BuiltTables, PlanError>>,
+}
+
+impl Pipeline {
+    /// A mission that did not come from a file (generated, or already loaded); its
+    /// world is built on first use.
+    pub fn from_mission(mission: Mission) -> Self {
+        Pipeline {
+            mission,
+            file: None,
+            seed: None,
+            world: OnceCell::new(),
+            world_s: 0.0,
+            spec: OnceCell::new(),
+            tables: OnceCell::new(),
+        }
+    }
+
+    /// Loads and validates a mission file, building its world (once) on the way.
+    pub fn load(path: &Path) -> Result<Self, MissionError> {
+        let t0 = Instant::now();
+        let CheckedMission { file, world } = load_valid_mission(path)?;
+        let world_s = t0.elapsed().as_secs_f64();
+        let cell = OnceCell::new();
+        if let Some(w) = world {
+            let _ = cell.set(Ok(w));
+        }
+        Ok(Pipeline {
+            mission: file.mission.clone(),
+            file: Some(file),
+            seed: None,
+            world: cell,
+            world_s,
+            spec: OnceCell::new(),
+            tables: OnceCell::new(),
+        })
+    }
+
+    /// What `plan`, `run` and `compile` start from: a valid mission file whose spec
+    /// is satisfiable over its world (exit 1 if not), its warnings printed.
+    pub fn for_command(path: &str) -> Result<Self, PlanError> {
+        let p = Pipeline::load(Path::new(path)).map_err(|e| PlanError::input(e.to_string()))?;
+        if !p.satisfiable()? {
+            return Err(PlanError::no_plan(format!(
+                "{path}: spec: unsatisfiable over this world: no trace is accepted"
+            )));
+        }
+        // Approximations and import gaps are the operator's to know, not errors.
+        for w in &p.mission.warnings {
+            eprintln!("warning: {w}");
+        }
+        Ok(p)
+    }
+
+    /// The same pipeline with the planner seed overridden (before any tables).
+    pub fn with_seed(mut self, seed: Option<u64>) -> Self {
+        if self.seed != seed {
+            self.seed = seed;
+            self.tables = OnceCell::new();
+        }
+        self
+    }
+
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    pub fn into_mission(self) -> Mission {
+        self.mission
+    }
+
+    /// The file the mission was loaded from, when it was.
+    pub fn file(&self) -> Option<&MissionFile> {
+        self.file.as_ref()
+    }
+
+    /// The mission with its built world, as the validation left it.
+    pub fn into_checked(self) -> Option<CheckedMission> {
+        let world = self.world.into_inner().and_then(Result::ok);
+        self.file.map(|file| CheckedMission { file, world })
+    }
+
+    /// The built world: grids, the core's view and the largest current.
+    pub fn world(&self) -> Result<&WorldModel, PlanError> {
+        self.world
+            .get_or_init(|| {
+                WorldModel::build(&self.mission).map_err(|e| PlanError::input(e.to_string()))
+            })
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    fn spec_result(&self, data: &WorldData) -> Result<&Spec, LtlError> {
+        let built = self.spec.get_or_init(|| {
+            let t = Instant::now();
+            let names: Vec<&str> = data.area_names.iter().map(String::as_str).collect();
+            let boxes: Vec<([f64; 3], [f64; 3])> = data
+                .areas
+                .iter()
+                .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
+                .collect();
+            let letters = ltl::world_alphabet(&boxes)?;
+            let formula = ltl::parse(&self.mission.spec)?;
+            let visit_areas = ltl::positive_only_areas(&formula, &names)?;
+            let dfa = ltl::compile_over(&formula, &names, &letters, &Default::default())?;
+            let avoid_areas = ltl::keep_out_areas(&dfa, names.len());
+            let dense = dfa.dense_parts();
+            Ok(Spec {
+                formula,
+                names: data.area_names.clone(),
+                dfa,
+                dense,
+                visit_areas,
+                avoid_areas,
+                compile_s: t.elapsed().as_secs_f64(),
+            })
+        });
+        built.as_ref().map_err(Clone::clone)
+    }
+
+    /// A spec error as a `PlanError`, located in the mission file when there is one.
+    fn spec_plan_error(&self, e: &LtlError) -> PlanError {
+        match &self.file {
+            Some(file) => PlanError::input(located_spec_error(file, e).to_string()),
+            None => PlanError::input(format!("spec: {e}")),
+        }
+    }
+
+    /// The spec over the world's alphabet (the mission needs a world).
+    pub fn spec(&self) -> Result<&Spec, PlanError> {
+        let world = self.world()?;
+        self.spec_result(&world.data)
+            .map_err(|e| self.spec_plan_error(&e))
+    }
+
+    /// [`Pipeline::spec`] with its errors as problems located in `file` (`check`).
+    pub fn spec_in_file(&self, file: &MissionFile) -> Result<&Spec, MissionError> {
+        let world = self.world().map_err(|e| MissionError::Invalid {
+            path: file.path.clone(),
+            problems: vec![file.problem("world", e.message)],
+        })?;
+        self.spec_result(&world.data)
+            .map_err(|e| located_spec_error(file, &e))
+    }
+
+    /// Some trace of the world's labels (every letter, without a world) is accepted.
+    pub fn satisfiable(&self) -> Result<bool, PlanError> {
+        if self.mission.world.is_some() {
+            return Ok(self.spec()?.dfa.is_satisfiable());
+        }
+        let names: Vec<&str> = self.mission.areas.keys().map(String::as_str).collect();
+        let report = ltl::check_spec(&self.mission.spec, &names, None)
+            .map_err(|e| self.spec_plan_error(&e))?;
+        Ok(report.satisfiable)
+    }
+
+    /// Planner settings for these tables.
+    pub fn settings(&self) -> Result<PlannerSettings, PlanError> {
+        Ok(settings_for(
+            &self.mission,
+            self.seed,
+            self.world()?.max_current_mps(),
+        ))
+    }
+
+    /// Every section of the tables through `auvplan_core::tables::emit`.
+    pub fn tables(&self) -> Result<&BuiltTables, PlanError> {
+        self.tables
+            .get_or_init(|| self.build_tables())
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    /// [`Pipeline::tables`], owned.
+    pub fn into_tables(self) -> Result<BuiltTables, PlanError> {
+        self.tables()?;
+        self.tables
+            .into_inner()
+            .unwrap_or_else(|| Err(PlanError::input("tables not built")))
+    }
+
+    fn build_tables(&self) -> Result<BuiltTables, PlanError> {
+        let t0 = Instant::now();
+        let m = &self.mission;
+        let model = self.world()?;
+        let vspec = m
+            .vehicle
+            .as_ref()
+            .ok_or_else(|| PlanError::input("missing [vehicle] table"))?;
+        let mut params = vehicle_params(vspec).map_err(|e| PlanError::input(e.to_string()))?;
+        let spec = self.spec()?;
+        params.visit_areas = spec.visit_areas;
+        params.avoid_areas = spec.avoid_areas;
+        let ltl_err = |e: &LtlError| PlanError::input(format!("spec: {e}"));
+        let dense = spec.dense.as_ref().map_err(ltl_err)?;
+        let dfa_section = dense.emit_section();
+
+        let core_world = model
+            .compiled()
+            .world()
+            .map_err(|e| PlanError::input(e.to_string()))?;
+        let free = Free {
+            world: &core_world,
+            params: &params,
+            letters: dense.letters(),
+        };
+        let settings = self.settings()?;
+        let td = Instant::now();
+        let start = [params.start.x_m, params.start.y_m];
+        let mut anchors = vec![start];
+        if let Some(r) = params.recovery_m {
+            anchors.push(r);
+        }
+        let dec = match m.planner.decomposition {
+            DecompositionKind::Prm => prm::build(
+                &free,
+                &anchors,
+                &prm::PrmOptions {
+                    samples: m.planner.samples as usize,
+                    neighbors: m.planner.neighbors as usize,
+                    seed: settings.seed,
+                    per_area: 4,
+                },
+            ),
+            DecompositionKind::Grid => grid::build(
+                &free,
+                start,
+                m.planner.grid_cells.map_or_else(
+                    || (m.planner.samples as f64).sqrt().ceil() as usize,
+                    |c| c as usize,
+                ),
+            ),
+        }
+        .map_err(|e| PlanError::input(format!("decomposition: {e}")))?;
+        let decomposition_s = td.elapsed().as_secs_f64();
+
+        let mut planner_section = VecSink(Vec::new());
+        settings
+            .emit(&mut planner_section)
+            .map_err(|_| PlanError::input("planner section too large"))?;
+        let needs = [
+            (Capacity::Props, spec.names.len() as u32),
+            (Capacity::DfaStates, spec.dfa.num_states() as u32),
+            (Capacity::Letters, dense.letters().len() as u32),
+            (Capacity::DfaTransitions, dense.next().len() as u32),
+        ];
+        let sections = [
+            (Section::Dfa, dfa_section),
+            (Section::World, model.compiled().bytes().to_vec()),
+            (Section::Decomposition, dec.section()),
+            (Section::Vehicle, vehicle_section(&params)),
+            (Section::Planner, planner_section.0),
+        ];
+        let refs: Vec<(Section, &[u8])> =
+            sections.iter().map(|(s, b)| (*s, b.as_slice())).collect();
+        let mut out = VecSink(Vec::new());
+        tables::emit(&mut out, &needs, &refs).map_err(|_| PlanError::input("tables too large"))?;
+        Ok(BuiltTables {
+            bytes: out.0,
+            decomposition_s,
+            build_s: self.world_s + spec.compile_s + t0.elapsed().as_secs_f64(),
+            decomposition: dec,
+        })
+    }
+}
+
+/// Builds every section of `m`'s tables; `seed` overrides the mission's planner seed.
+pub fn build_tables(m: &Mission, seed: Option<u64>) -> Result<BuiltTables, PlanError> {
+    Pipeline::from_mission(m.clone())
+        .with_seed(seed)
+        .into_tables()
+}
+
+/// A spec error as a problem at the `spec` key, pointing at the offending character
+/// of the formula in the file when it has one.
+pub fn located_spec_error(file: &MissionFile, e: &LtlError) -> MissionError {
+    let mut problem = file.problem("spec", e.to_string());
+    let column = match e {
+        LtlError::Parse { column, .. } | LtlError::UnknownProp { column, .. } => Some(*column),
+        _ => None,
+    };
+    if let Some(at) = column.and_then(|c| file.locations.in_string("spec", c)) {
+        problem.at = Some(at);
+    }
+    MissionError::Invalid {
+        path: file.path.clone(),
+        problems: vec![problem],
+    }
+}
