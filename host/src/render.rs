@@ -3,7 +3,8 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use crate::mission::{CheckedMission, MissionError, load_valid_mission};
+use crate::mission::{CheckedMission, MissionError};
+use crate::pipeline::Pipeline;
 use crate::svg::{PlanViewOptions, plan_view};
 
 /// Why a render failed.
@@ -51,8 +52,9 @@ pub fn render_svg(c: &CheckedMission, time_h: f64) -> Result<String, RenderError
 
 /// Load, validate and render `mission` to `out`: exit 0, or 2 on bad input.
 pub fn render_command(mission: &Path, out: &Path, time_h: f64) -> ExitCode {
-    let result = load_valid_mission(mission)
+    let result = Pipeline::load(mission)
         .map_err(RenderError::Mission)
+        .and_then(|p| p.into_checked().ok_or(RenderError::NoWorld))
         .and_then(|c| render_svg(&c, time_h));
     match result {
         Ok(svg) => match std::fs::write(out, svg) {

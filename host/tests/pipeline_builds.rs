@@ -38,6 +38,13 @@ fn each_command_builds_its_world_once() {
     });
     assert_eq!(n, 1, "`auvplan check` built the world {n} times");
 
+    let svg = Path::new(env!("CARGO_TARGET_TMPDIR")).join("pipeline_builds.svg");
+    let n = builds(|| {
+        let code = auvplan::render::render_command(Path::new(&path), &svg, 0.0);
+        assert_eq!(code, std::process::ExitCode::SUCCESS);
+    });
+    assert_eq!(n, 1, "`auvplan render` built the world {n} times");
+
     // A pipeline hands out the same artefacts however often they are asked for.
     let n = builds(|| {
         let p = auvplan::pipeline::Pipeline::load(Path::new(&path)).expect("load");
