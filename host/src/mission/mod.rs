@@ -82,6 +82,15 @@ impl WorldQuery for WorldView<'_> {
     fn max_current_mps(&self) -> f64 {
         self.max_current_mps
     }
+    fn band_depth_range_m(
+        &self,
+        params: &auvplan_core::vehicle::VehicleParams,
+        x: f64,
+        y: f64,
+    ) -> [f64; 2] {
+        let (lo, hi) = self.world.band_depth_range_m(params, x as f32, y as f32);
+        [f64::from(lo), f64::from(hi)]
+    }
 }
 
 /// A mission that passed every check, with its world built when it has one.

@@ -2,7 +2,11 @@
 //!
 //! The geometric checks (start depth against the seafloor, areas the altitude band can
 //! reach, currents the vehicle can stem) need the seafloor and currents: they go through
-//! [`WorldQuery`], which the built world implements.
+//! [`WorldQuery`], which the built world implements through the core's `World`: the
+//! band depths and obstacle distances are the core's own (one model everywhere).
+
+use auvplan_core::vehicle::VehicleParams;
+use auvplan_core::world::Obstacle;
 
 use super::load::{MissionFile, Problem};
 use crate::schema::{CurrentsSpec, Mission, ObstacleSpec, SeafloorSpec, VehicleSpec, WorldSpec};
@@ -15,6 +19,10 @@ pub trait WorldQuery {
     fn current_mps(&self, x: f64, y: f64, depth: f64, t_s: f64) -> [f64; 2];
     /// Fastest current anywhere in the tabulated field, m/s.
     fn max_current_mps(&self) -> f64;
+    /// Vehicle depths `[shallowest, deepest]` the altitude band of `params` allows at
+    /// (x, y), clamped to the workspace (`shallowest > deepest`: none), as the core's
+    /// `World::band_depth_range_m` computes them.
+    fn band_depth_range_m(&self, params: &VehicleParams, x: f64, y: f64) -> [f64; 2];
 }
 
 /// The LTL operator keywords an area name must not be.
@@ -45,14 +53,6 @@ pub fn is_valid_area_name(name: &str) -> bool {
         && !LTL_KEYWORDS.contains(&name)
 }
 
-/// Depths (shallow, deep) the altitude band allows over seafloor depth `sf`, clipped to
-/// the workspace; `None` when the band is empty there.
-pub fn band_depths_m(sf: f64, altitude: [f64; 2], unc: f64, ws: [f64; 2]) -> Option<[f64; 2]> {
-    let lo = (sf - altitude[1]).max(ws[0]);
-    let hi = (sf - altitude[0] - unc).min(ws[1]);
-    (lo <= hi).then_some([lo, hi])
-}
-
 /// Footprint samples per side for the reachability check: about every 2 m, at least
 /// the corners and centre, at most 64 x 64.
 fn footprint_samples(min: f64, max: f64) -> impl Iterator<Item = f64> {
@@ -64,11 +64,9 @@ fn footprint_samples(min: f64, max: f64) -> impl Iterator<Item = f64> {
 /// the area's depth range.
 pub fn area_reach(
     world: &dyn WorldQuery,
+    params: &VehicleParams,
     min: [f64; 3],
     max: [f64; 3],
-    altitude: [f64; 2],
-    unc: f64,
-    ws_depth: [f64; 2],
 ) -> (bool, [f64; 2]) {
     let mut reach = false;
     let mut sf_range = [f64::INFINITY, f64::NEG_INFINITY];
@@ -76,31 +74,32 @@ pub fn area_reach(
         for y in footprint_samples(min[1], max[1]) {
             let sf = world.seafloor_depth_m(x, y);
             sf_range = [sf_range[0].min(sf), sf_range[1].max(sf)];
-            if let Some([lo, hi]) = band_depths_m(sf, altitude, unc, ws_depth) {
-                reach |= lo <= max[2] && hi >= min[2];
-            }
+            let [lo, hi] = world.band_depth_range_m(params, x, y);
+            reach |= lo <= hi && lo <= max[2] && hi >= min[2];
         }
     }
     (reach, sf_range)
 }
 
-/// Distance from point `p` to obstacle `o` (negative or zero inside).
-pub fn obstacle_distance_m(o: &ObstacleSpec, p: [f64; 3]) -> f64 {
+/// The core's obstacle for a spec (f32, as the tables carry it).
+pub fn core_obstacle(o: &ObstacleSpec) -> Obstacle {
+    let p = |v: [f64; 3]| v.map(|c| c as f32);
     match o {
-        ObstacleSpec::Sphere { center, radius } => {
-            let d: f64 = (0..3).map(|i| (p[i] - center[i]).powi(2)).sum();
-            d.sqrt() - radius
-        }
-        ObstacleSpec::Box { min, max } => {
-            let out: f64 = (0..3)
-                .map(|i| (min[i] - p[i]).max(p[i] - max[i]).max(0.0).powi(2))
-                .sum();
-            let inside = (0..3)
-                .map(|i| (p[i] - min[i]).min(max[i] - p[i]))
-                .fold(f64::INFINITY, f64::min);
-            if out > 0.0 { out.sqrt() } else { -inside }
-        }
+        ObstacleSpec::Sphere { center, radius } => Obstacle::Sphere {
+            center_m: p(*center),
+            radius_m: *radius as f32,
+        },
+        ObstacleSpec::Box { min, max } => Obstacle::Box {
+            min_m: p(*min),
+            max_m: p(*max),
+        },
     }
+}
+
+/// Distance from point `p` to obstacle `o` (negative or zero inside): the core's
+/// `Obstacle::signed_distance_m`.
+pub fn obstacle_distance_m(o: &ObstacleSpec, p: [f64; 3]) -> f64 {
+    f64::from(core_obstacle(o).signed_distance_m(p.map(|c| c as f32)))
 }
 
 /// Axis-aligned bounding box of an obstacle.
@@ -209,8 +208,12 @@ pub fn validate_world(file: &MissionFile, q: &dyn WorldQuery) -> Vec<Problem> {
     let (Some(w), Some(v)) = (&m.world, &m.vehicle) else {
         return r.problems;
     };
-    check_start_depth(&mut r, w, v, q);
-    check_reach(&mut r, m, w, v, q);
+    // The vehicle section's own numbers; a `[vehicle]` the builder refuses is reported
+    // when the tables are built, and the band means nothing without it.
+    if let Ok(params) = crate::world::vehicle_params(v) {
+        check_start_depth(&mut r, w, v, &params, q);
+        check_reach(&mut r, m, w, v, &params, q);
+    }
     let max_c = q.max_current_mps();
     if max_c.is_finite() && v.max_speed.is_finite() && max_c >= v.max_speed {
         let field = match w.currents {
@@ -595,10 +598,18 @@ fn check_start(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec) {
     }
 }
 
-fn check_start_depth(r: &mut Report<'_>, w: &WorldSpec, v: &VehicleSpec, q: &dyn WorldQuery) {
+fn check_start_depth(
+    r: &mut Report<'_>,
+    w: &WorldSpec,
+    v: &VehicleSpec,
+    params: &VehicleParams,
+    q: &dyn WorldQuery,
+) {
     let s = &v.start;
     let sf = q.seafloor_depth_m(s.x, s.y);
-    let deepest = sf - v.altitude[0] - seafloor_uncertainty_m(&w.seafloor);
+    // The start lies inside the workspace (checked before), so the band's deepest
+    // depth, clamped to the workspace, is below it exactly when the unclamped is.
+    let [_, deepest] = q.band_depth_range_m(params, s.x, s.y);
     if s.depth > deepest {
         r.add(
             "vehicle.start.depth",
@@ -621,6 +632,7 @@ fn check_reach(
     m: &Mission,
     w: &WorldSpec,
     v: &VehicleSpec,
+    params: &VehicleParams,
     q: &dyn WorldQuery,
 ) {
     // A bad band is reported by check_vehicle; reach means nothing without one.
@@ -632,7 +644,7 @@ fn check_reach(
         if !(a.min.iter().chain(&a.max).all(|c| c.is_finite())) {
             continue;
         }
-        let (reach, sf) = area_reach(q, a.min, a.max, v.altitude, unc, w.depth);
+        let (reach, sf) = area_reach(q, params, a.min, a.max);
         if !reach {
             r.add(
                 &format!("areas.{name}"),
@@ -658,8 +670,9 @@ fn check_reach(
 mod tests {
     use super::*;
 
-    /// A seafloor sloping down to the east: depth = 100 + x / 10.
-    struct Slope;
+    /// A seafloor sloping down to the east: depth = 100 + x / 10, with `.0` m of
+    /// seafloor uncertainty, over a workspace 0..250 m deep.
+    struct Slope(f64);
 
     impl WorldQuery for Slope {
         fn seafloor_depth_m(&self, x: f64, _y: f64) -> f64 {
@@ -671,6 +684,33 @@ mod tests {
         fn max_current_mps(&self) -> f64 {
             0.0
         }
+        fn band_depth_range_m(&self, p: &VehicleParams, x: f64, y: f64) -> [f64; 2] {
+            // The fake's band, for the sampling below; real worlds ask the core.
+            let sf = self.seafloor_depth_m(x, y);
+            [
+                (sf - f64::from(p.altitude_max_m)).max(0.0),
+                (sf - f64::from(p.altitude_min_m) - self.0).min(250.0),
+            ]
+        }
+    }
+
+    /// A vehicle holding 5..30 m above the seafloor.
+    fn band_5_30() -> VehicleParams {
+        let spec: VehicleSpec = toml::from_str(
+            r#"start = { x = 0.0, y = 0.0, depth = 10.0, heading = 0.0, speed = 0.5 }
+max_speed = 2.0
+cruise_speed = 1.0
+max_accel = 0.5
+max_decel = 0.5
+max_turn_rate = 28.65
+max_depth_rate = 1.0
+altitude = [5.0, 30.0]
+clearance = 1.0
+dt = 0.5
+"#,
+        )
+        .unwrap();
+        crate::world::vehicle_params(&spec).unwrap()
     }
 
     #[test]
@@ -684,49 +724,16 @@ mod tests {
     }
 
     #[test]
-    fn band_is_clipped_and_may_be_empty() {
-        assert_eq!(
-            band_depths_m(100.0, [5.0, 30.0], 2.0, [0.0, 250.0]),
-            Some([70.0, 93.0])
-        );
-        assert_eq!(
-            band_depths_m(20.0, [5.0, 30.0], 0.0, [0.0, 250.0]),
-            Some([0.0, 15.0])
-        );
-        assert_eq!(band_depths_m(3.0, [5.0, 30.0], 0.0, [0.0, 250.0]), None);
-    }
-
-    #[test]
     fn reach_needs_one_footprint_point_only() {
         // Footprint x 0..100: seafloor 100..110, band depths 70..105.
-        let (reach, sf) = area_reach(
-            &Slope,
-            [0.0, 0.0, 104.0],
-            [100.0, 10.0, 120.0],
-            [5.0, 30.0],
-            0.0,
-            [0.0, 250.0],
-        );
+        let v = band_5_30();
+        let (reach, sf) = area_reach(&Slope(0.0), &v, [0.0, 0.0, 104.0], [100.0, 10.0, 120.0]);
         assert!(reach);
         assert_eq!(sf, [100.0, 110.0]);
         // Only the east edge reaches 104.5; with 1 m uncertainty nothing does.
-        let (reach, _) = area_reach(
-            &Slope,
-            [0.0, 0.0, 104.5],
-            [100.0, 10.0, 120.0],
-            [5.0, 30.0],
-            1.0,
-            [0.0, 250.0],
-        );
+        let (reach, _) = area_reach(&Slope(1.0), &v, [0.0, 0.0, 104.5], [100.0, 10.0, 120.0]);
         assert!(!reach);
-        let (reach, _) = area_reach(
-            &Slope,
-            [0.0, 0.0, 0.0],
-            [100.0, 10.0, 60.0],
-            [5.0, 30.0],
-            0.0,
-            [0.0, 250.0],
-        );
+        let (reach, _) = area_reach(&Slope(0.0), &v, [0.0, 0.0, 0.0], [100.0, 10.0, 60.0]);
         assert!(!reach, "too shallow everywhere");
     }
 
