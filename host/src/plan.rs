@@ -3,7 +3,6 @@
 //! tables with the core planner in host-allocated storage, and write plan.json and an
 //! SVG.
 
-use std::fmt::Write as _;
 use std::time::Instant;
 
 use auvplan_core::capacity::{LARGE, Profile};
@@ -13,7 +12,7 @@ use auvplan_core::planner::{
     Cost, PlanStep, Planner, PlannerSettings, PlannerStatus, Segment, Sizes, Stats, WorldEnv,
 };
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
-use auvplan_core::world::{AreaBox, Obstacle, World};
+use auvplan_core::world::{AreaBox, World};
 use serde_json::{Value, json};
 
 use crate::decompose::Decomp;
@@ -422,92 +421,28 @@ fn safe_route(
     ))
 }
 
-/// A plot of the world (obstacles, areas), the roadmap, the tree and the path.
+/// A plot of the world (obstacles, areas), the roadmap, the tree and the path, from
+/// the tables alone (no mission world to shade): [`crate::svg::tables_plan_svg`].
 pub fn plan_svg(d: &Decoded<'_>, decomposition: Option<&Decomp>, run: &PlanRun) -> String {
-    let b = d.world.bounds();
-    let (w, h) = (b.x_m[1] - b.x_m[0], b.y_m[1] - b.y_m[0]);
-    let scale = 800.0 / w.max(h);
-    let px = |x: f32| (x - b.x_m[0]) * scale;
-    let py = |y: f32| (b.y_m[1] - y) * scale;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="{:.0}"><rect width="100%" height="100%" fill="#eef4fa"/>"##,
-        w * scale,
-        h * scale
-    );
-    if let Some(dec) = decomposition {
-        for (a, c) in dec.edges() {
-            let (p, q) = (dec.centers[a], dec.centers[c]);
-            let _ = writeln!(
-                s,
-                r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#c8d4e0" stroke-width="0.5"/>"##,
-                px(p[0]),
-                py(p[1]),
-                px(q[0]),
-                py(q[1])
-            );
-        }
-    }
-    for o in d.world.obstacles() {
-        match o {
-            Obstacle::Sphere { center_m, radius_m } => {
-                let _ = writeln!(
-                    s,
-                    r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="#555"/>"##,
-                    px(center_m[0]),
-                    py(center_m[1]),
-                    radius_m * scale
-                );
-            }
-            Obstacle::Box { min_m, max_m } => {
-                let _ = writeln!(
-                    s,
-                    r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#555"/>"##,
-                    px(min_m[0]),
-                    py(max_m[1]),
-                    (max_m[0] - min_m[0]) * scale,
-                    (max_m[1] - min_m[1]) * scale
-                );
-            }
-        }
-    }
-    for (n, a) in areas_of(d) {
-        let _ = writeln!(
-            s,
-            r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#d22" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#d22">{n}</text>"##,
-            px(a.min_m[0]),
-            py(a.max_m[1]),
-            (a.max_m[0] - a.min_m[0]) * scale,
-            (a.max_m[1] - a.min_m[1]) * scale,
-            px(a.min_m[0]),
-            py(a.max_m[1]) - 2.0
-        );
-    }
-    for t in &run.tree {
-        let _ = writeln!(
-            s,
-            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#999" stroke-width="0.4"/>"##,
-            px(t[0]),
-            py(t[1]),
-            px(t[2]),
-            py(t[3])
-        );
-    }
-    if !run.steps.is_empty() {
-        let pts: Vec<String> = run
-            .steps
-            .iter()
-            .map(|p| format!("{:.1},{:.1}", px(p.state.x_m), py(p.state.y_m)))
-            .collect();
-        let _ = writeln!(
-            s,
-            r##"<polyline points="{}" fill="none" stroke="#1565c0" stroke-width="2"/>"##,
-            pts.join(" ")
-        );
-    }
-    s.push_str("</svg>\n");
-    s
+    let roadmap: Vec<([f32; 2], [f32; 2])> = decomposition
+        .map(|dec| {
+            dec.edges()
+                .map(|(a, c)| (dec.centers[a], dec.centers[c]))
+                .collect()
+        })
+        .unwrap_or_default();
+    let path: Vec<[f32; 2]> = run
+        .steps
+        .iter()
+        .map(|p| [p.state.x_m, p.state.y_m])
+        .collect();
+    crate::svg::tables_plan_svg(&crate::svg::TablesView {
+        world: &d.world,
+        areas: &areas_of(d),
+        roadmap: &roadmap,
+        tree: &run.tree,
+        path: &path,
+    })
 }
 
 /// Reads and validates a mission file and its spec; errors name the file, line,
