@@ -102,7 +102,10 @@ pub trait MissionPlanner {
     fn failed_on_endurance(&self) -> bool {
         false
     }
-    /// Spends at most `budget` iterations.
+    /// Advances the search. `budget` is a hint: the iterations between checks for an
+    /// end (the core planner's search runs to its final status in one call, stepped
+    /// `budget` iterations at a time); a planner may return `Working` to be called
+    /// again.
     fn step(&mut self, budget: u32) -> PlanProgress;
     /// The last plan found (empty before). The firmware follows it only after
     /// [`accept_plan`] accepted it.
@@ -148,88 +151,11 @@ pub fn endurance_left_s(params: &auvplan_core::vehicle::VehicleParams, t_s: f32)
     params.endurance_s.map(|e| e - (t_s - params.start.t_s))
 }
 
-/// The range of set-points the vehicle may be given.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HelmLimits {
-    /// `[min, max]`, m/s.
-    pub speed_mps: [f32; 2],
-    /// `[shallow, deep]`, m.
-    pub depth_m: [f32; 2],
-}
+mod buffers;
+mod gate;
 
-impl HelmLimits {
-    /// Any vehicle: no astern, no faster than the core accepts, no deeper than the link.
-    pub const ANY: HelmLimits = HelmLimits {
-        speed_mps: [0.0, MAX_SPEED_LIMIT_MPS],
-        depth_m: [0.0, 12_000.0],
-    };
-
-    pub fn contains(&self, h: &Helm) -> bool {
-        h.heading_rad.is_finite()
-            && (self.speed_mps[0]..=self.speed_mps[1]).contains(&h.speed_mps)
-            && (self.depth_m[0]..=self.depth_m[1]).contains(&h.depth_m)
-    }
-
-    /// `h` brought within the limits; a non-finite field takes `fallback`'s value.
-    /// (`max`/`min` rather than `clamp`: never a panic, even on bad limits.)
-    pub fn clamp(&self, h: &Helm, fallback: &Helm) -> Helm {
-        let pick = |v: f32, f: f32| if v.is_finite() { v } else { f };
-        let heading = pick(h.heading_rad, fallback.heading_rad);
-        let speed = pick(h.speed_mps, 0.0);
-        let depth = pick(h.depth_m, fallback.depth_m);
-        Helm {
-            heading_rad: wrap_heading_rad(heading),
-            speed_mps: speed.max(self.speed_mps[0]).min(self.speed_mps[1]),
-            depth_m: depth.max(self.depth_m[0]).min(self.depth_m[1]),
-        }
-    }
-}
-
-/// Why the firmware refused a plan its planner reported found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlanRejected {
-    Empty,
-    /// The plan does not start at the state the search started from.
-    WrongStart,
-    /// A state or set-point is not finite, or a set-point is outside the helm limits.
-    OutOfLimits {
-        step: usize,
-    },
-    /// The search's DFA state is not a state of the mission's DFA.
-    BadDfaState,
-    /// The core verifier refused it.
-    Verify(VerifyError),
-}
-
-fn finite_state(s: &VehicleState) -> bool {
-    [s.t_s, s.x_m, s.y_m, s.depth_m, s.heading_rad, s.speed_mps]
-        .iter()
-        .all(|v| v.is_finite())
-}
-
-/// The firmware's acceptance of a plan from any [`MissionPlanner`]: a plan is followed
-/// only when this holds. The core planner verifies its own plans too; this gate makes
-/// it a property of the firmware, not of one planner.
-pub fn accept_plan<M: MissionModel + ?Sized>(
-    mission: &M,
-    plan: &[PlanPoint],
-    start: &VehicleState,
-    dfa_before: StateId,
-    endurance_left_s: Option<f32>,
-) -> Result<(), PlanRejected> {
-    let first = plan.first().ok_or(PlanRejected::Empty)?;
-    if first.state != *start {
-        return Err(PlanRejected::WrongStart);
-    }
-    let limits = mission.helm_limits().unwrap_or(HelmLimits::ANY);
-    if let Some(step) = plan
-        .iter()
-        .position(|p| !finite_state(&p.state) || !limits.contains(&p.helm))
-    {
-        return Err(PlanRejected::OutOfLimits { step });
-    }
-    mission.verify_plan(plan, start, dfa_before, endurance_left_s)
-}
+pub use buffers::{Buffers, TablesBuf};
+pub use gate::{HelmLimits, PlanRejected, accept_plan};
 
 /// A decoded mission: the tables and, for a full mission, every section the planner
 /// needs, cross-checked by the core ([`MissionTables`]).
@@ -392,77 +318,6 @@ impl Default for Settings {
             follow: FollowSettings::default(),
             profile: &LARGE,
         }
-    }
-}
-
-/// A tables buffer, allocated once at its full capacity.
-#[derive(Debug)]
-pub struct TablesBuf {
-    buf: Box<[u8]>,
-    len: usize,
-}
-
-impl TablesBuf {
-    pub fn new(capacity: usize) -> Self {
-        TablesBuf {
-            buf: vec![0u8; capacity].into_boxed_slice(),
-            len: 0,
-        }
-    }
-    pub fn bytes(&self) -> &[u8] {
-        self.buf.get(..self.len).unwrap_or(&[])
-    }
-    pub fn capacity(&self) -> usize {
-        self.buf.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-    pub fn clear(&mut self) {
-        self.len = 0;
-    }
-    /// Copies `src` in; `false` (and nothing copied) when it does not fit.
-    pub fn fill(&mut self, src: &[u8]) -> bool {
-        match self.buf.get_mut(..src.len()) {
-            Some(d) => {
-                d.copy_from_slice(src);
-                self.len = src.len();
-                true
-            }
-            None => false,
-        }
-    }
-    /// The whole buffer for a reader that reports the length it wrote.
-    pub fn raw_mut(&mut self) -> &mut [u8] {
-        &mut self.buf
-    }
-    pub fn set_len(&mut self, len: usize) {
-        self.len = len.min(self.buf.len());
-    }
-}
-
-/// The two tables buffers: the running mission's, and the one an upload is copied into
-/// and validated in, so a bad upload never touches the running mission.
-#[derive(Debug)]
-pub struct Buffers {
-    pub active: TablesBuf,
-    pub staging: TablesBuf,
-}
-
-impl Buffers {
-    pub fn new(max_tables_bytes: usize) -> Self {
-        Buffers {
-            active: TablesBuf::new(max_tables_bytes),
-            staging: TablesBuf::new(max_tables_bytes),
-        }
-    }
-    /// Makes the validated staging tables the active ones.
-    pub fn promote(&mut self) {
-        core::mem::swap(&mut self.active, &mut self.staging);
-        self.staging.clear();
-    }
-    pub fn bytes(&self) -> usize {
-        self.active.capacity() + self.staging.capacity()
     }
 }
 
