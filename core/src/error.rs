@@ -2,49 +2,29 @@
 
 use core::fmt;
 
-/// A part of a tables file, for naming where a decode error is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Section {
-    /// The fixed preamble, header and trailing CRC.
-    Header,
-    /// The mission automaton.
-    Dfa,
-    /// Workspace bounds, seafloor, currents, obstacles and areas.
-    World,
-    /// The roadmap decomposition: regions, adjacency, point-to-region grid.
-    Decomposition,
-    /// Vehicle limits and start state.
-    Vehicle,
-    /// Planner settings.
-    Planner,
+use crate::wire::wire_enum;
+
+wire_enum! {
+    /// A part of a tables file, for naming where a decode error is. `id` is the
+    /// section's id on the wire.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Section: u8 (id, from_id) {
+        /// The fixed preamble, header and trailing CRC.
+        Header = 0,
+        /// The mission automaton.
+        Dfa = 1,
+        /// Workspace bounds, seafloor, currents, obstacles and areas.
+        World = 2,
+        /// The roadmap decomposition: regions, adjacency, point-to-region grid.
+        Decomposition = 3,
+        /// Vehicle limits and start state.
+        Vehicle = 4,
+        /// Planner settings.
+        Planner = 5,
+    }
 }
 
 impl Section {
-    /// The section's id on the wire.
-    pub const fn id(self) -> u8 {
-        match self {
-            Section::Header => 0,
-            Section::Dfa => 1,
-            Section::World => 2,
-            Section::Decomposition => 3,
-            Section::Vehicle => 4,
-            Section::Planner => 5,
-        }
-    }
-
-    /// The section for a wire id, if there is one.
-    pub const fn from_id(id: u8) -> Option<Section> {
-        match id {
-            0 => Some(Section::Header),
-            1 => Some(Section::Dfa),
-            2 => Some(Section::World),
-            3 => Some(Section::Decomposition),
-            4 => Some(Section::Vehicle),
-            5 => Some(Section::Planner),
-            _ => None,
-        }
-    }
-
     /// Lower-case name, as printed in errors and by `auvplan inspect`.
     pub const fn name(self) -> &'static str {
         match self {

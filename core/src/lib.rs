@@ -32,6 +32,7 @@ pub mod link;
 pub mod planner;
 pub mod tables;
 pub mod vehicle;
+mod wire;
 pub mod world;
 
 pub use error::{DecodeError, DecodeErrorKind, Section};

@@ -14,6 +14,7 @@ use core::fmt;
 
 use crate::error::{DecodeError, DecodeErrorKind, Section};
 use crate::vehicle::{Helm, VehicleState};
+use crate::wire::wire_enum;
 
 /// `index` value meaning "not at an array element".
 pub const NO_INDEX: u32 = u32::MAX;

@@ -71,21 +71,14 @@ impl NavMsg {
     }
 }
 
-/// What the helm is steering for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum HelmMode {
-    /// Following the mission plan.
-    Mission,
-    /// The safe behaviour: no plan to follow, stale navigation or an abort.
-    Safe,
-}
-
-impl HelmMode {
-    pub const fn code(self) -> u32 {
-        match self {
-            HelmMode::Mission => 0,
-            HelmMode::Safe => 1,
-        }
+wire_enum! {
+    /// What the helm is steering for.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum HelmMode: u32 (code, from_code) {
+        /// Following the mission plan.
+        Mission = 0,
+        /// The safe behaviour: no plan to follow, stale navigation or an abort.
+        Safe = 1,
     }
 }
 
@@ -140,16 +133,10 @@ impl HelmMsg {
     }
 
     pub fn validate(&self) -> Result<HelmCmd, LinkError> {
-        let mode = match self.mode {
-            0 => HelmMode::Mission,
-            1 => HelmMode::Safe,
-            v => {
-                return Err(LinkError::UnknownCode {
-                    field: "mode",
-                    value: v,
-                });
-            }
-        };
+        let mode = HelmMode::from_code(self.mode).ok_or(LinkError::UnknownCode {
+            field: "mode",
+            value: self.mode,
+        })?;
         Ok(HelmCmd {
             seq: self.seq,
             nav_seq: self.nav_seq,

@@ -3,52 +3,29 @@
 
 use super::*;
 
-/// The vehicle computer's mission mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// No mission loaded.
-    Idle,
-    /// A mission is loaded and a plan is being searched for.
-    Planning,
-    /// Following a plan.
-    Executing,
-    /// In the safe behaviour (stale navigation, no plan, a violated spec); see `last_error`.
-    Safe,
-    /// The mission's spec holds.
-    Done,
-    /// Stopped by an abort command; in the safe behaviour until the next upload.
-    Aborted,
-    /// No powered ascent is clear: thrusters stopped, rising on positive buoyancy.
-    Float,
+wire_enum! {
+    /// The vehicle computer's mission mode.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Mode: u32 (code, from_code) {
+        /// No mission loaded.
+        Idle = 0,
+        /// A mission is loaded and a plan is being searched for.
+        Planning = 1,
+        /// Following a plan.
+        Executing = 2,
+        /// In the safe behaviour (stale navigation, no plan, a violated spec); see
+        /// `last_error`.
+        Safe = 3,
+        /// The mission's spec holds.
+        Done = 4,
+        /// Stopped by an abort command; in the safe behaviour until the next upload.
+        Aborted = 5,
+        /// No powered ascent is clear: thrusters stopped, rising on positive buoyancy.
+        Float = 6,
+    }
 }
 
 impl Mode {
-    pub const ALL: [Mode; 7] = [
-        Mode::Idle,
-        Mode::Planning,
-        Mode::Executing,
-        Mode::Safe,
-        Mode::Done,
-        Mode::Aborted,
-        Mode::Float,
-    ];
-
-    pub const fn code(self) -> u32 {
-        match self {
-            Mode::Idle => 0,
-            Mode::Planning => 1,
-            Mode::Executing => 2,
-            Mode::Safe => 3,
-            Mode::Done => 4,
-            Mode::Aborted => 5,
-            Mode::Float => 6,
-        }
-    }
-
-    pub fn from_code(code: u32) -> Option<Mode> {
-        Mode::ALL.into_iter().find(|m| m.code() == code)
-    }
-
     pub const fn name(self) -> &'static str {
         match self {
             Mode::Idle => "idle",
@@ -70,56 +47,31 @@ impl Mode {
     }
 }
 
-/// Why the vehicle computer is in its current mode, or the last thing that went wrong.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StatusError {
-    None,
-    /// No navigation for longer than the stale limit.
-    StaleNav,
-    /// A navigation message failed validation.
-    BadNav,
-    /// The planner found no plan within its budget.
-    NoPlan,
-    /// The DFA reached its dead state: the spec can no longer hold.
-    SpecViolated,
-    /// The navigated position has a label outside the compiled alphabet.
-    UnknownLabel,
-    /// The checkpoint could not be written.
-    Storage,
-    /// The endurance left would not cover the rest of the plan: tasks abandoned, the
-    /// vehicle goes to recovery and surfaces.
-    Endurance,
+wire_enum! {
+    /// Why the vehicle computer is in its current mode, or the last thing that went
+    /// wrong.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum StatusError: u32 (code, from_code) {
+        None = 0,
+        /// No navigation for longer than the stale limit.
+        StaleNav = 1,
+        /// A navigation message failed validation.
+        BadNav = 2,
+        /// The planner found no plan within its budget.
+        NoPlan = 3,
+        /// The DFA reached its dead state: the spec can no longer hold.
+        SpecViolated = 4,
+        /// The navigated position has a label outside the compiled alphabet.
+        UnknownLabel = 5,
+        /// The checkpoint could not be written.
+        Storage = 6,
+        /// The endurance left would not cover the rest of the plan: tasks abandoned,
+        /// the vehicle goes to recovery and surfaces.
+        Endurance = 7,
+    }
 }
 
 impl StatusError {
-    pub const ALL: [StatusError; 8] = [
-        StatusError::None,
-        StatusError::StaleNav,
-        StatusError::BadNav,
-        StatusError::NoPlan,
-        StatusError::SpecViolated,
-        StatusError::UnknownLabel,
-        StatusError::Storage,
-        StatusError::Endurance,
-    ];
-
-    pub const fn code(self) -> u32 {
-        match self {
-            StatusError::None => 0,
-            StatusError::StaleNav => 1,
-            StatusError::BadNav => 2,
-            StatusError::NoPlan => 3,
-            StatusError::SpecViolated => 4,
-            StatusError::UnknownLabel => 5,
-            StatusError::Storage => 6,
-            StatusError::Endurance => 7,
-        }
-    }
-
-    pub fn from_code(code: u32) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.code() == code)
-    }
-
     pub const fn name(self) -> &'static str {
         match self {
             StatusError::None => "none",

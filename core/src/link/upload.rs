@@ -3,24 +3,17 @@
 
 use super::*;
 
-/// What an upload request asks for; the payload is the tables file (empty for abort).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Command {
-    /// Load a mission; refused while one is in progress.
-    Upload,
-    /// Load a mission, replacing the one in progress (re-tasking).
-    Replace,
-    /// Stop the mission and go to the safe behaviour.
-    Abort,
-}
-
-impl Command {
-    pub const fn code(self) -> u32 {
-        match self {
-            Command::Upload => 0,
-            Command::Replace => 1,
-            Command::Abort => 2,
-        }
+wire_enum! {
+    /// What an upload request asks for; the payload is the tables file (empty for
+    /// abort).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Command: u32 (code, from_code) {
+        /// Load a mission; refused while one is in progress.
+        Upload = 0,
+        /// Load a mission, replacing the one in progress (re-tasking).
+        Replace = 1,
+        /// Stop the mission and go to the safe behaviour.
+        Abort = 2,
     }
 }
 
@@ -45,15 +38,10 @@ impl UploadRequest {
     }
 
     pub fn validate(&self) -> Result<Command, LinkError> {
-        match self.command {
-            0 => Ok(Command::Upload),
-            1 => Ok(Command::Replace),
-            2 => Ok(Command::Abort),
-            v => Err(LinkError::UnknownCode {
-                field: "command",
-                value: v,
-            }),
-        }
+        Command::from_code(self.command).ok_or(LinkError::UnknownCode {
+            field: "command",
+            value: self.command,
+        })
     }
 }
 
@@ -67,20 +55,41 @@ pub fn mission_id(tables: &[u8]) -> u32 {
     }
 }
 
-/// Ack codes.
-pub const ACK_ACCEPTED: u32 = 0;
-/// The tables failed to decode: section, field, index and kind say why.
-pub const ACK_DECODE_ERROR: u32 = 1;
-/// A mission is in progress and the request was not a re-task.
-pub const ACK_BUSY: u32 = 2;
-/// Larger than the vehicle's tables buffer.
-pub const ACK_TOO_LARGE: u32 = 3;
-/// Unknown command, or a payload that disagrees with its header.
-pub const ACK_BAD_REQUEST: u32 = 4;
-/// The abort was carried out.
-pub const ACK_ABORTED: u32 = 5;
-/// Accepted, but the checkpoint could not be written.
-pub const ACK_STORAGE_ERROR: u32 = 6;
+wire_enum! {
+    /// The code of an [`UploadAck`]; [`Ack`] is the decoded answer with its details.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum AckCode: u32 (code, from_code) {
+        /// Accepted.
+        Accepted = 0,
+        /// The tables failed to decode: section, field, index and kind say why.
+        DecodeError = 1,
+        /// A mission is in progress and the request was not a re-task.
+        Busy = 2,
+        /// Larger than the vehicle's tables buffer.
+        TooLarge = 3,
+        /// Unknown command, or a payload that disagrees with its header.
+        BadRequest = 4,
+        /// The abort was carried out.
+        Aborted = 5,
+        /// Accepted, but the checkpoint could not be written.
+        StorageError = 6,
+    }
+}
+
+/// Ack codes ([`AckCode`]'s, as the `code` field carries them).
+pub const ACK_ACCEPTED: u32 = AckCode::Accepted.code();
+/// [`AckCode::DecodeError`].
+pub const ACK_DECODE_ERROR: u32 = AckCode::DecodeError.code();
+/// [`AckCode::Busy`].
+pub const ACK_BUSY: u32 = AckCode::Busy.code();
+/// [`AckCode::TooLarge`].
+pub const ACK_TOO_LARGE: u32 = AckCode::TooLarge.code();
+/// [`AckCode::BadRequest`].
+pub const ACK_BAD_REQUEST: u32 = AckCode::BadRequest.code();
+/// [`AckCode::Aborted`].
+pub const ACK_ABORTED: u32 = AckCode::Aborted.code();
+/// [`AckCode::StorageError`].
+pub const ACK_STORAGE_ERROR: u32 = AckCode::StorageError.code();
 
 /// The answer to an upload request.
 #[repr(C)]

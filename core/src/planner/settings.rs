@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, Reader, Sink, SinkExt};
+use crate::wire::wire_enum;
 
 /// Planner settings; [`PlannerSettings::default`] is what `auvplan compile` writes
 /// unless the mission's `[planner]` table says otherwise.
@@ -47,10 +48,21 @@ pub struct PlannerSettings {
     pub lead_every: u16,
 }
 
+wire_enum! {
+    /// How the tree is guided, as the `guide` byte carries it.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Guide: u8 (code, from_code) {
+        /// Select equivalence classes by heuristic and selection count (the paper).
+        Classes = 0,
+        /// Follow a lead recomputed over adaptive abstract-state weights (prior work).
+        Lead = 1,
+    }
+}
+
 /// `guide`: select equivalence classes by heuristic and selection count.
-pub const GUIDE_CLASSES: u8 = 0;
+pub const GUIDE_CLASSES: u8 = Guide::Classes.code();
 /// `guide`: follow a lead recomputed over adaptive abstract-state weights.
-pub const GUIDE_LEAD: u8 = 1;
+pub const GUIDE_LEAD: u8 = Guide::Lead.code();
 
 impl Default for PlannerSettings {
     fn default() -> Self {
@@ -99,7 +111,7 @@ impl PlannerSettings {
         if self.vertex_every_steps == 0 {
             return e("vertex_every_steps", range(0, 1, u16::MAX as i64));
         }
-        if self.guide > GUIDE_LEAD {
+        if Guide::from_code(self.guide).is_none() {
             return e("guide", range(self.guide as i64, 0, GUIDE_LEAD as i64));
         }
         if self.lead_every == 0 {
