@@ -2,6 +2,9 @@
 //! processes with a unique vehicle name, kill them on drop, and build tables files.
 #![allow(dead_code)]
 
+#[path = "../support/two_areas.rs"]
+mod two_areas;
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
@@ -152,37 +155,7 @@ pub fn scratch(test: &str) -> PathBuf {
     d
 }
 
-pub const MISSION: &str = r#"
-name = "e2e"
-spec = "F a1 & F a2"
-
-[world]
-x = [0.0, 600.0]
-y = [0.0, 600.0]
-depth = [0.0, 100.0]
-
-[world.seafloor]
-kind = "flat"
-mean_depth = 60.0
-
-[world.currents]
-kind = "uniform"
-velocity = [0.1, 0.05]
-
-[areas]
-a1 = { min = [400.0, 400.0, 0.0], max = [500.0, 500.0, 100.0] }
-a2 = { min = [100.0, 450.0, 0.0], max = [200.0, 550.0, 100.0] }
-
-[vehicle]
-start = { x = 50.0, y = 50.0, depth = 5.0, heading = 45.0, speed = 0.0 }
-max_speed = 2.5
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 30.0]
-"#;
+pub use two_areas::TWO_AREAS as MISSION;
 
 /// Writes the test mission and its tables (DFA, world and vehicle sections).
 pub fn mission_files(dir: &Path, spec: &str) -> (PathBuf, PathBuf) {
