@@ -6,35 +6,22 @@ use crate::wire::wire_enum;
 
 wire_enum! {
     /// A part of a tables file, for naming where a decode error is. `id` is the
-    /// section's id on the wire.
+    /// section's id on the wire; `name` the lower-case name printed in errors and by
+    /// `auvplan inspect`.
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub enum Section: u8 (id, from_id) {
+    pub enum Section: u8 (id, from_id, name) {
         /// The fixed preamble, header and trailing CRC.
-        Header = 0,
+        Header = 0 => "header",
         /// The mission automaton.
-        Dfa = 1,
+        Dfa = 1 => "dfa",
         /// Workspace bounds, seafloor, currents, obstacles and areas.
-        World = 2,
+        World = 2 => "world",
         /// The roadmap decomposition: regions, adjacency, point-to-region grid.
-        Decomposition = 3,
+        Decomposition = 3 => "decomposition",
         /// Vehicle limits and start state.
-        Vehicle = 4,
+        Vehicle = 4 => "vehicle",
         /// Planner settings.
-        Planner = 5,
-    }
-}
-
-impl Section {
-    /// Lower-case name, as printed in errors and by `auvplan inspect`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Section::Header => "header",
-            Section::Dfa => "dfa",
-            Section::World => "world",
-            Section::Decomposition => "decomposition",
-            Section::Vehicle => "vehicle",
-            Section::Planner => "planner",
-        }
+        Planner = 5 => "planner",
     }
 }
 

@@ -3,7 +3,8 @@
 //! code of a variant and the variant of a code, so the two directions cannot drift.
 
 /// Declares a wire enum. The method names are given, so the existing vocabularies
-/// (`id`/`from_id` for sections, `code`/`from_code` for link messages) stay:
+/// (`id`/`from_id` for sections, `code`/`from_code` for link messages) stay; a third
+/// name (`(code, from_code, name)`) with `Variant = 0 => "text"` adds the text:
 ///
 /// ```ignore
 /// wire_enum! {
@@ -17,6 +18,29 @@
 /// }
 /// ```
 macro_rules! wire_enum {
+    // With a text per variant (`Variant = 0 => "text"`): also `$name_fn()`.
+    (
+        $(#[$meta:meta])*
+        $vis:vis enum $name:ident : $repr:ident ($code_fn:ident, $from_fn:ident, $name_fn:ident) {
+            $( $(#[$vmeta:meta])* $variant:ident = $code:literal => $text:literal ),+ $(,)?
+        }
+    ) => {
+        wire_enum! {
+            $(#[$meta])*
+            $vis enum $name : $repr ($code_fn, $from_fn) {
+                $( $(#[$vmeta])* $variant = $code ),+
+            }
+        }
+
+        impl $name {
+            /// The variant's name in words, as printed.
+            pub const fn $name_fn(self) -> &'static str {
+                match self {
+                    $( $name::$variant => $text ),+
+                }
+            }
+        }
+    };
     (
         $(#[$meta:meta])*
         $vis:vis enum $name:ident : $repr:ident ($code_fn:ident, $from_fn:ident) {
@@ -61,6 +85,21 @@ mod tests {
             /// Documented.
             Green = 3,
         }
+    }
+
+    wire_enum! {
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        enum Named: u32 (code, from_code, name) {
+            A = 7 => "a",
+            B = 9 => "b",
+        }
+    }
+
+    #[test]
+    fn named_codes() {
+        assert_eq!(Named::from_code(9), Some(Named::B));
+        assert_eq!(Named::A.name(), "a");
+        assert_eq!(Named::ALL.map(Named::code), [7, 9]);
     }
 
     #[test]

@@ -6,38 +6,26 @@ use super::*;
 wire_enum! {
     /// The vehicle computer's mission mode.
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub enum Mode: u32 (code, from_code) {
+    pub enum Mode: u32 (code, from_code, name) {
         /// No mission loaded.
-        Idle = 0,
+        Idle = 0 => "idle",
         /// A mission is loaded and a plan is being searched for.
-        Planning = 1,
+        Planning = 1 => "planning",
         /// Following a plan.
-        Executing = 2,
+        Executing = 2 => "executing",
         /// In the safe behaviour (stale navigation, no plan, a violated spec); see
         /// `last_error`.
-        Safe = 3,
+        Safe = 3 => "safe",
         /// The mission's spec holds.
-        Done = 4,
+        Done = 4 => "done",
         /// Stopped by an abort command; in the safe behaviour until the next upload.
-        Aborted = 5,
+        Aborted = 5 => "aborted",
         /// No powered ascent is clear: thrusters stopped, rising on positive buoyancy.
-        Float = 6,
+        Float = 6 => "float",
     }
 }
 
 impl Mode {
-    pub const fn name(self) -> &'static str {
-        match self {
-            Mode::Idle => "idle",
-            Mode::Planning => "planning",
-            Mode::Executing => "executing",
-            Mode::Safe => "safe",
-            Mode::Done => "done",
-            Mode::Aborted => "aborted",
-            Mode::Float => "float",
-        }
-    }
-
     /// A mission is in progress: a plain upload is refused, a re-task is not.
     pub const fn is_active(self) -> bool {
         matches!(
@@ -51,38 +39,23 @@ wire_enum! {
     /// Why the vehicle computer is in its current mode, or the last thing that went
     /// wrong.
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub enum StatusError: u32 (code, from_code) {
-        None = 0,
+    pub enum StatusError: u32 (code, from_code, name) {
+        None = 0 => "none",
         /// No navigation for longer than the stale limit.
-        StaleNav = 1,
+        StaleNav = 1 => "stale navigation",
         /// A navigation message failed validation.
-        BadNav = 2,
+        BadNav = 2 => "invalid navigation message",
         /// The planner found no plan within its budget.
-        NoPlan = 3,
+        NoPlan = 3 => "no plan found",
         /// The DFA reached its dead state: the spec can no longer hold.
-        SpecViolated = 4,
+        SpecViolated = 4 => "spec violated (dead DFA state)",
         /// The navigated position has a label outside the compiled alphabet.
-        UnknownLabel = 5,
+        UnknownLabel = 5 => "label outside the compiled alphabet",
         /// The checkpoint could not be written.
-        Storage = 6,
+        Storage = 6 => "checkpoint write failed",
         /// The endurance left would not cover the rest of the plan: tasks abandoned,
         /// the vehicle goes to recovery and surfaces.
-        Endurance = 7,
-    }
-}
-
-impl StatusError {
-    pub const fn name(self) -> &'static str {
-        match self {
-            StatusError::None => "none",
-            StatusError::StaleNav => "stale navigation",
-            StatusError::BadNav => "invalid navigation message",
-            StatusError::NoPlan => "no plan found",
-            StatusError::SpecViolated => "spec violated (dead DFA state)",
-            StatusError::UnknownLabel => "label outside the compiled alphabet",
-            StatusError::Storage => "checkpoint write failed",
-            StatusError::Endurance => "endurance: tasks abandoned, going to recovery",
-        }
+        Endurance = 7 => "endurance: tasks abandoned, going to recovery",
     }
 }
 
