@@ -2,59 +2,26 @@
 
 use core::fmt;
 
-/// A part of a tables file, for naming where a decode error is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Section {
-    /// The fixed preamble, header and trailing CRC.
-    Header,
-    /// The mission automaton.
-    Dfa,
-    /// Workspace bounds, seafloor, currents, obstacles and areas.
-    World,
-    /// The roadmap decomposition: regions, adjacency, point-to-region grid.
-    Decomposition,
-    /// Vehicle limits and start state.
-    Vehicle,
-    /// Planner settings.
-    Planner,
-}
+use crate::wire::wire_enum;
 
-impl Section {
-    /// The section's id on the wire.
-    pub const fn id(self) -> u8 {
-        match self {
-            Section::Header => 0,
-            Section::Dfa => 1,
-            Section::World => 2,
-            Section::Decomposition => 3,
-            Section::Vehicle => 4,
-            Section::Planner => 5,
-        }
-    }
-
-    /// The section for a wire id, if there is one.
-    pub const fn from_id(id: u8) -> Option<Section> {
-        match id {
-            0 => Some(Section::Header),
-            1 => Some(Section::Dfa),
-            2 => Some(Section::World),
-            3 => Some(Section::Decomposition),
-            4 => Some(Section::Vehicle),
-            5 => Some(Section::Planner),
-            _ => None,
-        }
-    }
-
-    /// Lower-case name, as printed in errors and by `auvplan inspect`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Section::Header => "header",
-            Section::Dfa => "dfa",
-            Section::World => "world",
-            Section::Decomposition => "decomposition",
-            Section::Vehicle => "vehicle",
-            Section::Planner => "planner",
-        }
+wire_enum! {
+    /// A part of a tables file, for naming where a decode error is. `id` is the
+    /// section's id on the wire; `name` the lower-case name printed in errors and by
+    /// `auvplan inspect`.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Section: u8 (id, from_id, name) {
+        /// The fixed preamble, header and trailing CRC.
+        Header = 0 => "header",
+        /// The mission automaton.
+        Dfa = 1 => "dfa",
+        /// Workspace bounds, seafloor, currents, obstacles and areas.
+        World = 2 => "world",
+        /// The roadmap decomposition: regions, adjacency, point-to-region grid.
+        Decomposition = 3 => "decomposition",
+        /// Vehicle limits and start state.
+        Vehicle = 4 => "vehicle",
+        /// Planner settings.
+        Planner = 5 => "planner",
     }
 }
 
