@@ -102,10 +102,8 @@ pub trait MissionPlanner {
     fn failed_on_endurance(&self) -> bool {
         false
     }
-    /// Advances the search. `budget` is a hint: the iterations between checks for an
-    /// end (the core planner's search runs to its final status in one call, stepped
-    /// `budget` iterations at a time); a planner may return `Working` to be called
-    /// again.
+    /// Runs one slice of the search: at most `budget` iterations (search or
+    /// improvement), then `Working` to be called again next cycle, or the result.
     fn step(&mut self, budget: u32) -> PlanProgress;
     /// The last plan found (empty before). The firmware follows it only after
     /// [`accept_plan`] accepted it.
