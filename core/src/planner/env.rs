@@ -1,0 +1,54 @@
+//! [`Env`]: the world and vehicle as the planner queries them.
+
+use crate::dfa::Label;
+use crate::vehicle::{Helm, VehicleState};
+
+/// The world and vehicle as the planner queries them.
+pub trait Env {
+    /// Current (east, north) in m/s at a point and time.
+    fn current_mps(&self, x_m: f32, y_m: f32, depth_m: f32, t_s: f32) -> [f32; 2];
+    /// Largest current speed anywhere, for lower bounds.
+    fn max_current_mps(&self) -> f32;
+    /// The areas holding a point.
+    fn label(&self, x_m: f32, y_m: f32, depth_m: f32) -> Label;
+    /// Depths `[shallow, deep]` the altitude band allows at (x, y), within the
+    /// workspace; `None` where there are none.
+    fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]>;
+    /// Depth range `[shallow, deep]` of the first area (by index) whose footprint holds
+    /// (x, y) and which is not in `exclude`; `None` when there is none.
+    fn area_depth_range_m(&self, _x_m: f32, _y_m: f32, _exclude: Label) -> Option<[f32; 2]> {
+        None
+    }
+    /// The label the trace takes at the step `prev -> next` (`None` at the start):
+    /// by default the areas holding `next`; the world model applies the navigation
+    /// margin here ([`crate::world::World::step_label`]).
+    fn step_label(&self, _prev: Option<&VehicleState>, next: &VehicleState) -> Label {
+        self.label(next.x_m, next.y_m, next.depth_m)
+    }
+    /// Whether the state is inside its altitude band.
+    fn in_band(&self, s: &VehicleState) -> bool;
+    /// Whether the state is valid (bounds, band or launch dive, obstacles).
+    fn valid(&self, s: &VehicleState, band_reached: bool) -> bool;
+    /// Whether the straight segment between two consecutive states is valid, `b`
+    /// included; `band_reached` is as at `a` (the step into the band is still part of
+    /// the launch dive).
+    fn segment_valid(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> bool;
+    /// [`Env::segment_valid`] and, when valid, the band flag at `b`
+    /// (`band_reached || in_band(b)`), for an env that can read both off one check.
+    fn segment_step(&self, a: &VehicleState, b: &VehicleState, band_reached: bool) -> Option<bool> {
+        self.segment_valid(a, b, band_reached)
+            .then(|| band_reached || self.in_band(b))
+    }
+    /// One propagation step of the vehicle model.
+    fn propagate(&self, s: &VehicleState, helm: &Helm) -> VehicleState;
+    /// [`Env::propagate`] for a caller that holds `current_mps`, this env's current at
+    /// `s`; an env that can use it saves a lookup (the default looks it up again).
+    fn propagate_in(&self, s: &VehicleState, helm: &Helm, _current_mps: [f32; 2]) -> VehicleState {
+        self.propagate(s, helm)
+    }
+    /// Whether `a -> b` is a valid ascent step ([`ascent`]): it never deepens and keeps
+    /// the bounds, the seafloor and the obstacle clearance; the band's ceiling is exempt.
+    fn ascent_valid(&self, a: &VehicleState, b: &VehicleState) -> bool {
+        b.depth_m <= a.depth_m && self.valid(b, false)
+    }
+}

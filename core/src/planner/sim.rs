@@ -1,0 +1,141 @@
+//! Stepping the vehicle model through the world and the DFA: [`Sim`], its
+//! [`Cursor`], and [`Ctx`], the planner's view that implements it.
+
+use crate::dfa::{Dfa, Label, StateId};
+use crate::vehicle::{Helm, VehicleParams, VehicleState};
+
+use super::{Env, PlannerSettings, steer};
+
+/// Why one propagation step was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepFail {
+    Invalid,
+    /// The DFA state became dead (the spec can no longer hold).
+    Dead,
+    /// The plan would outlast the endurance.
+    Endurance,
+    /// The label is not a letter of the DFA.
+    UnknownLetter,
+}
+
+/// A simulation cursor: the state, its DFA state, the band flag, and the last label
+/// with its letter index (labels change rarely, so the letter search is cached).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cursor {
+    pub state: VehicleState,
+    pub z: StateId,
+    pub band_reached: bool,
+    pub label: Label,
+    pub letter: u16,
+    /// Steering's area depth range for (`area_for`, `label`): a pure function of
+    /// both, cached because a segment keeps its target for many steps.
+    pub area_for: [f32; 2],
+    pub area_label: Label,
+    pub area_depths_m: Option<[f32; 2]>,
+}
+
+/// Stepping a cursor: what plan extraction and shortcutting need.
+pub trait Sim {
+    /// Steers toward `target` for one step; returns the helm used.
+    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail>;
+    fn is_goal(&self, c: &Cursor) -> bool;
+    fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool;
+    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor;
+    fn fast_speed(&self) -> f32;
+}
+
+/// The planner's view of world, DFA, vehicle and settings.
+#[derive(Debug, Clone, Copy)]
+pub struct Ctx<'a, E: Env + ?Sized> {
+    pub env: &'a E,
+    pub dfa: &'a Dfa<'a>,
+    pub params: &'a VehicleParams,
+    pub settings: &'a PlannerSettings,
+}
+
+impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
+    #[inline]
+    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+        if c.area_for != target || c.area_label != c.label {
+            c.area_depths_m = self.env.area_depth_range_m(target[0], target[1], c.label);
+            c.area_for = target;
+            c.area_label = c.label;
+        }
+        // One lookup serves the steering and the step: both read the current at the state.
+        let s = &c.state;
+        let current = self.env.current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
+        let helm = steer::steer(
+            self.env,
+            &c.state,
+            target,
+            speed_mps,
+            self.settings.depth_lookahead_s,
+            c.area_depths_m,
+            current,
+        );
+        let next = self.env.propagate_in(&c.state, &helm, current);
+        if let Some(e) = self.params.endurance_s
+            && next.t_s - self.params.start.t_s > e
+        {
+            return Err(StepFail::Endurance);
+        }
+        let band = self
+            .env
+            .segment_step(&c.state, &next, c.band_reached)
+            .ok_or(StepFail::Invalid)?;
+        let label = self.env.step_label(Some(&c.state), &next);
+        let letter = if label == c.label {
+            c.letter
+        } else {
+            self.dfa
+                .letter_index(label)
+                .ok_or(StepFail::UnknownLetter)? as u16
+        };
+        let z = self
+            .dfa
+            .step_letter(c.z, letter as usize)
+            .ok_or(StepFail::UnknownLetter)?;
+        if self.dfa.is_dead(z) {
+            return Err(StepFail::Dead);
+        }
+        *c = Cursor {
+            state: next,
+            z,
+            band_reached: band,
+            label,
+            letter,
+            ..*c
+        };
+        Ok(helm)
+    }
+
+    #[inline]
+    fn is_goal(&self, c: &Cursor) -> bool {
+        self.dfa.is_accepting(c.z) && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
+    }
+
+    #[inline]
+    fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool {
+        let dx = c.state.x_m - target[0];
+        let dy = c.state.y_m - target[1];
+        let r = self.settings.reach_radius_m;
+        dx * dx + dy * dy <= r * r
+    }
+
+    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor {
+        Cursor {
+            state,
+            z,
+            band_reached,
+            label,
+            letter: self.dfa.letter_index(label).unwrap_or(0) as u16,
+            area_for: [f32::NAN; 2],
+            area_label: 0,
+            area_depths_m: None,
+        }
+    }
+
+    fn fast_speed(&self) -> f32 {
+        self.params.max_speed_mps
+    }
+}
