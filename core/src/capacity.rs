@@ -14,6 +14,7 @@
 use core::fmt;
 
 use crate::error::Section;
+use crate::wire::wire_enum;
 
 /// Propositions (areas of interest) a label can hold: one bit each in a `u64`.
 pub const MAX_PROPS: usize = 64;
@@ -58,57 +59,39 @@ pub const MAX_PLAN_STEPS: usize = 1 << 16;
 /// Steering segments (tree edges) of one plan.
 pub const MAX_PLAN_SEGMENTS: usize = 4096;
 
-/// A capacity: of the tables (checked at upload) or of the planner's working storage
-/// (reported as exhausted when full). Wire ids are stable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Capacity {
-    Props,
-    DfaStates,
-    Letters,
-    /// DFA states x letters: the dense table and the predecessor lists.
-    DfaTransitions,
-    Regions,
-    RegionEdges,
-    RegionGridCells,
-    SeafloorCells,
-    CurrentSamples,
-    Obstacles,
-    Areas,
-    /// DFA states x regions.
-    AbstractStates,
-    /// Abstract states of the largest strongly connected part of the DFA, times
-    /// regions: the heuristic's queue works one such layer at a time.
-    LayerStates,
-    TreeVertices,
-    Classes,
-    PlanSteps,
-    PlanSegments,
-    TablesBytes,
+wire_enum! {
+    /// A capacity: of the tables (checked at upload) or of the planner's working storage
+    /// (reported as exhausted when full). Wire ids (header needs, status messages) are
+    /// stable; `ALL` is the report order; `name` is the lower-case name printed in
+    /// errors, by `inspect` and in profile tables.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+    pub enum Capacity: u8 (id, from_id, name) {
+        Props = 1 => "propositions",
+        DfaStates = 2 => "dfa_states",
+        Letters = 3 => "letters",
+        /// DFA states x letters: the dense table and the predecessor lists.
+        DfaTransitions = 4 => "dfa_transitions",
+        Regions = 5 => "regions",
+        RegionEdges = 6 => "region_edges",
+        RegionGridCells = 7 => "region_grid_cells",
+        SeafloorCells = 8 => "seafloor_cells",
+        CurrentSamples = 9 => "current_samples",
+        Obstacles = 10 => "obstacles",
+        Areas = 11 => "areas",
+        /// DFA states x regions.
+        AbstractStates = 12 => "abstract_states",
+        /// Abstract states of the largest strongly connected part of the DFA, times
+        /// regions: the heuristic's queue works one such layer at a time.
+        LayerStates = 13 => "layer_states",
+        TreeVertices = 14 => "tree_vertices",
+        Classes = 15 => "classes",
+        PlanSteps = 16 => "plan_steps",
+        PlanSegments = 17 => "plan_segments",
+        TablesBytes = 18 => "tables_bytes",
+    }
 }
 
 impl Capacity {
-    /// Every capacity, in report order.
-    pub const ALL: [Capacity; 18] = [
-        Capacity::Props,
-        Capacity::DfaStates,
-        Capacity::Letters,
-        Capacity::DfaTransitions,
-        Capacity::Regions,
-        Capacity::RegionEdges,
-        Capacity::RegionGridCells,
-        Capacity::SeafloorCells,
-        Capacity::CurrentSamples,
-        Capacity::Obstacles,
-        Capacity::Areas,
-        Capacity::AbstractStates,
-        Capacity::LayerStates,
-        Capacity::TreeVertices,
-        Capacity::Classes,
-        Capacity::PlanSteps,
-        Capacity::PlanSegments,
-        Capacity::TablesBytes,
-    ];
-
     /// The capacities a tables header declares (its `needs`).
     pub const HEADER: [Capacity; 4] = [
         Capacity::Props,
@@ -116,58 +99,6 @@ impl Capacity {
         Capacity::Letters,
         Capacity::DfaTransitions,
     ];
-
-    /// Id on the wire (header needs, status messages).
-    pub const fn id(self) -> u8 {
-        match self {
-            Capacity::Props => 1,
-            Capacity::DfaStates => 2,
-            Capacity::Letters => 3,
-            Capacity::DfaTransitions => 4,
-            Capacity::Regions => 5,
-            Capacity::RegionEdges => 6,
-            Capacity::RegionGridCells => 7,
-            Capacity::SeafloorCells => 8,
-            Capacity::CurrentSamples => 9,
-            Capacity::Obstacles => 10,
-            Capacity::Areas => 11,
-            Capacity::AbstractStates => 12,
-            Capacity::LayerStates => 13,
-            Capacity::TreeVertices => 14,
-            Capacity::Classes => 15,
-            Capacity::PlanSteps => 16,
-            Capacity::PlanSegments => 17,
-            Capacity::TablesBytes => 18,
-        }
-    }
-
-    pub fn from_id(id: u8) -> Option<Self> {
-        Self::ALL.into_iter().find(|c| c.id() == id)
-    }
-
-    /// Lower-case name, as printed in errors, by `inspect` and in profile tables.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Capacity::Props => "propositions",
-            Capacity::DfaStates => "dfa_states",
-            Capacity::Letters => "letters",
-            Capacity::DfaTransitions => "dfa_transitions",
-            Capacity::Regions => "regions",
-            Capacity::RegionEdges => "region_edges",
-            Capacity::RegionGridCells => "region_grid_cells",
-            Capacity::SeafloorCells => "seafloor_cells",
-            Capacity::CurrentSamples => "current_samples",
-            Capacity::Obstacles => "obstacles",
-            Capacity::Areas => "areas",
-            Capacity::AbstractStates => "abstract_states",
-            Capacity::LayerStates => "layer_states",
-            Capacity::TreeVertices => "tree_vertices",
-            Capacity::Classes => "classes",
-            Capacity::PlanSteps => "plan_steps",
-            Capacity::PlanSegments => "plan_segments",
-            Capacity::TablesBytes => "tables_bytes",
-        }
-    }
 
     /// The tables section whose contents need this capacity.
     pub const fn section(self) -> Section {

@@ -11,45 +11,9 @@ use auvplan::mission::Mission;
 use auvplan::world::{WorldData, vehicle_params};
 use auvplan_core::vehicle::{Helm, VehicleState, propagate};
 
-const MISSION: &str = r#"
-name = "bench"
-spec = "F a1"
-[world]
-x = [0.0, 2000.0]
-y = [0.0, 2000.0]
-depth = [0.0, 250.0]
-[world.seafloor]
-kind = "peaks"
-seed = 7
-mean_depth = 150.0
-relief = 60.0
-features = 25
-[world.currents]
-kind = "gyres"
-seed = 3
-max_speed = 0.5
-period_h = 12.0
-[[world.obstacles]]
-center = [800.0, 900.0, 120.0]
-radius = 60.0
-[[world.obstacles]]
-min = [1200.0, 300.0, 0.0]
-max = [1300.0, 450.0, 250.0]
-[areas]
-a1 = { min = [100.0, 1500.0, 0.0], max = [250.0, 1650.0, 250.0] }
-a2 = { min = [1600.0, 1700.0, 0.0], max = [1750.0, 1850.0, 250.0] }
-a3 = { min = [1500.0, 200.0, 0.0], max = [1650.0, 350.0, 250.0] }
-[vehicle]
-start = { x = 50.0, y = 50.0, depth = 5.0, heading = 45.0, speed = 0.0 }
-max_speed = 2.5
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 30.0]
-clearance = 5.0
-"#;
+/// The world model's test world (2 km, peaks seafloor with 2 m uncertainty, gyres,
+/// a sphere and a box, three areas).
+const MISSION: &str = include_str!("../tests/fixtures/peaks-gyres-2km.toml");
 
 const INPUTS: usize = 4096;
 const REPEATS: usize = 100;

@@ -2,55 +2,7 @@ use super::*;
 use crate::mission::{CurrentsSpec, SeafloorSpec};
 use auvplan_core::world::box_contains;
 
-const MISSION: &str = r#"
-name = "coverage-3"
-spec = "F a1 & F a2 & F a3"
-
-[world]
-x = [0.0, 2000.0]
-y = [0.0, 2000.0]
-depth = [0.0, 250.0]
-
-[world.seafloor]
-kind = "peaks"
-seed = 7
-mean_depth = 150.0
-relief = 60.0
-features = 25
-uncertainty = 2.0
-
-[world.currents]
-kind = "gyres"
-seed = 3
-max_speed = 0.5
-period_h = 12.0
-
-[[world.obstacles]]
-center = [800.0, 900.0, 120.0]
-radius = 60.0
-[[world.obstacles]]
-min = [1200.0, 300.0, 0.0]
-max = [1300.0, 450.0, 250.0]
-
-[areas]
-a1 = { min = [100.0, 1500.0, 0.0], max = [250.0, 1650.0, 250.0] }
-a2 = { min = [1600.0, 1700.0, 0.0], max = [1750.0, 1850.0, 250.0] }
-a3 = { min = [1500.0, 200.0, 0.0], max = [1650.0, 350.0, 250.0] }
-
-[vehicle]
-start = { x = 50.0, y = 50.0, depth = 5.0, heading = 45.0, speed = 0.0 }
-max_speed = 2.5
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 30.0]
-clearance = 5.0
-endurance = 14400.0
-recovery = { x = 60.0, y = 60.0 }
-dt = 1.0
-"#;
+const MISSION: &str = include_str!("../../tests/fixtures/peaks-gyres-2km.toml");
 
 fn mission() -> Mission {
     toml::from_str(MISSION).unwrap()
