@@ -7,6 +7,9 @@ use auvplan::plan::{build_tables, decode_tables, plan_tables};
 use auvplan_core::decomposition::NO_REGION;
 use auvplan_core::planner::PlannerStatus;
 
+/// The base mission of `fixtures/missions/straddling-regions.toml` with this case's
+/// name, spec, areas (`[areas]` entries), seafloor and planner keys (TOML bodies) and
+/// navigation uncertainty.
 fn mission(
     name: &str,
     spec: &str,
@@ -15,36 +18,15 @@ fn mission(
     planner: &str,
     nav: f64,
 ) -> Mission {
-    let text = format!(
-        r#"name = "{name}"
-spec = "{spec}"
-[world]
-x = [0.0, 400.0]
-y = [0.0, 400.0]
-depth = [0.0, 100.0]
-[world.seafloor]
-{seafloor}
-[world.currents]
-kind = "none"
-[areas]
-{areas}
-[vehicle]
-start = {{ x = 50.0, y = 50.0, depth = 0.0, heading = 45.0, speed = 0.0 }}
-max_speed = 2.0
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 15.0]
-clearance = 2.0
-nav_uncertainty = {nav}
-dt = 1.0
-[planner]
-{planner}
-"#
-    );
-    toml::from_str(&text).unwrap()
+    let mut m: Mission =
+        toml::from_str(include_str!("fixtures/missions/straddling-regions.toml")).unwrap();
+    m.name = name.into();
+    m.spec = spec.into();
+    m.areas = toml::from_str(areas).unwrap();
+    m.world.as_mut().unwrap().seafloor = toml::from_str(seafloor).unwrap();
+    m.planner = toml::from_str(planner).unwrap();
+    m.vehicle.as_mut().unwrap().nav_uncertainty = nav;
+    m
 }
 
 fn xorshift(x: &mut u64) -> f64 {

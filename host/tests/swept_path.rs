@@ -151,36 +151,17 @@ fn random_world(seed: u64, clearance: f64) -> (Mission, Vec<Shape>) {
     (m, shapes)
 }
 
+/// `fixtures/missions/swept-path.toml` with this spec (`F true` when empty) and
+/// clearance, as TOML text the random obstacles and areas are appended to.
 fn base(clearance: f64, spec: &str) -> String {
-    let spec = if spec.is_empty() { "F true" } else { spec };
-    format!(
-        r#"name = "random"
-spec = "{spec}"
-[world]
-x = [0.0, 120.0]
-y = [0.0, 120.0]
-depth = [0.0, 40.0]
-[world.seafloor]
-kind = "flat"
-mean_depth = 40.0
-[world.currents]
-kind = "none"
-[vehicle]
-start = {{ x = 5.0, y = 5.0, depth = 25.0, heading = 45.0, speed = 0.0 }}
-max_speed = 2.0
-cruise_speed = 1.0
-max_accel = 0.5
-max_decel = 0.5
-max_turn_rate = 28.65
-max_depth_rate = 1.0
-altitude = [5.0, 20.0]
-clearance = {clearance}
-dt = 2.0
-[planner]
-samples = 300
-seed = 1
-"#
-    )
+    let mut t: toml::Table =
+        toml::from_str(include_str!("fixtures/missions/swept-path.toml")).unwrap();
+    if !spec.is_empty() {
+        t.insert("spec".into(), spec.into());
+    }
+    let vehicle = t.get_mut("vehicle").and_then(|v| v.as_table_mut()).unwrap();
+    vehicle.insert("clearance".into(), clearance.into());
+    toml::to_string(&t).unwrap()
 }
 
 /// Plans `m` under `seed`; the swept clearance of a solved plan, `None` otherwise.
