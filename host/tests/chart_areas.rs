@@ -20,39 +20,18 @@ const REEF: &str = r#"{"type":"FeatureCollection","features":[
      [-75.952,36.872],[-75.955,36.870]]]}}
 ]}"#;
 
+/// `fixtures/missions/chart.toml` (without its `origin` line unless `origin`) with the
+/// case's `[areas]` and `[[area_files]]` appended.
 fn mission(areas: &str, origin: bool) -> String {
-    let origin = if origin {
-        "origin = { lat = 36.85, lon = -75.98 }"
-    } else {
-        ""
-    };
-    format!(
-        r#"name = "chart"
-spec = "F bank & F reef & F wreck"
-
-[world]
-x = [0.0, 3000.0]
-y = [0.0, 3000.0]
-depth = [0.0, 200.0]
-{origin}
-
-[world.seafloor]
-kind = "flat"
-mean_depth = 100.0
-
-{areas}
-
-[vehicle]
-start = {{ x = 100.0, y = 100.0, depth = 0.0, heading = 90.0 }}
-max_speed = 2.5
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 30.0]
-"#
-    )
+    let base = include_str!("fixtures/missions/chart.toml");
+    let mut text: String = base
+        .lines()
+        .filter(|l| origin || !l.starts_with("origin = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    text.push('\n');
+    text.push_str(areas);
+    text
 }
 
 const AREAS: &str = r#"[areas]
@@ -180,10 +159,12 @@ fn bad_chart_areas_name_the_field_and_what_was_expected() {
     // Latitudes the wrong way round.
     let flipped =
         "[areas]\nbank = { lat = [36.87, 36.86], lon = [-75.96, -75.95], depth = [0.0, 9.0] }\n";
-    let e = load_mission_file(&write(&d, &mission(flipped, true))).unwrap_err();
+    let text = mission(flipped, true);
+    let bank_line = text.lines().position(|l| l.starts_with("bank = ")).unwrap() + 1;
+    let e = load_mission_file(&write(&d, &text)).unwrap_err();
     let p = problems(e);
     assert_eq!(p[0].0, "areas.bank");
-    assert_eq!(p[0].1, Some(15), "{p:?}");
+    assert_eq!(p[0].1, Some(bank_line), "{p:?}");
     assert!(
         p[0].2.contains("lat = [36.87, 36.86]") && p[0].2.contains("min <= max"),
         "{p:?}"
