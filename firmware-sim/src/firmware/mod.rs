@@ -327,6 +327,43 @@ pub enum Cycle {
     NewMission,
 }
 
+/// What the vehicle counts and reports (status messages, `summary.json`).
+#[derive(Debug, Clone, Default)]
+struct Counters {
+    replans: u32,
+    uploads_accepted: u32,
+    uploads_rejected: u32,
+    restarts: u32,
+    /// Plans the planner reported found that [`accept_plan`] refused.
+    plans_rejected: u32,
+    last_rejection: Option<PlanRejected>,
+    /// Navigation messages ignored as duplicated or out of order.
+    navs_ignored: u32,
+    /// Longest cycle in thread CPU time, s, as the main loop reports it.
+    cycle_cpu_max_s: f32,
+    /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
+    replan_latency_max_s: f32,
+}
+
+/// The search in progress and the attempts of the current start.
+#[derive(Debug, Clone, Default)]
+struct SearchState {
+    /// A search is running (stepped a slice a cycle).
+    active: bool,
+    /// Where and in which DFA state the running search started (what its plan is
+    /// checked against).
+    start: VehicleState,
+    dfa_before: StateId,
+    /// The endurance the running search's plan must fit in (what the gate checks).
+    endurance_s: Option<f32>,
+    attempt: u32,
+    /// Plan search failures since the last success.
+    failures: u32,
+    retry_at_s: f32,
+    /// Vehicle time of the navigation that triggered the re-plan in progress.
+    replan_from_t_s: Option<f32>,
+}
+
 /// The firmware's state between cycles.
 #[derive(Debug)]
 pub struct Firmware {
@@ -344,28 +381,10 @@ pub struct Firmware {
     /// margin inside its footprint (NaN when it is not): a visit counts after a full
     /// step there, as the planner counts it.
     inside_since_s: [f32; 64],
-    replans: u32,
-    uploads_accepted: u32,
-    uploads_rejected: u32,
-    restarts: u32,
     nav: Option<Nav>,
     nav_wall_s: f64,
     /// Sequence number of the navigation message still owed a helm answer.
     owed: Option<u64>,
-    searching: bool,
-    /// Where and in which DFA state the running search started (what its plan is
-    /// checked against).
-    search_start: VehicleState,
-    search_dfa_before: StateId,
-    /// Plans the planner reported found that [`accept_plan`] refused.
-    plans_rejected: u32,
-    last_rejection: Option<PlanRejected>,
-    /// Navigation messages ignored as duplicated or out of order.
-    navs_ignored: u32,
-    attempt: u32,
-    /// Plan search failures since the last success.
-    failures: u32,
-    retry_at_s: f32,
     step_index: usize,
     plan_len: usize,
     cross_track_m: f32,
@@ -375,20 +394,16 @@ pub struct Firmware {
     status_wall_s: f64,
     /// Vehicle time at which `mode` was entered.
     mode_since_t_s: f32,
-    /// Longest cycle in thread CPU time, s, as the main loop reports it.
-    cycle_cpu_max_s: f32,
     /// The spec has held on the navigated trace: what is left is recovery and surfacing.
     accepted: bool,
     /// The ascent being flown: the final one (in `executing`) or the safe one.
     ascent: Option<Ascent>,
     /// The endurance watch gave up the remaining tasks: plans go to recovery only.
     abandoned: bool,
-    /// The endurance the running search's plan must fit in (what the gate checks).
-    search_endurance_s: Option<f32>,
-    /// Vehicle time of the navigation that triggered the re-plan in progress.
-    replan_from_t_s: Option<f32>,
-    /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
-    replan_latency_max_s: f32,
+    /// What the vehicle counts and reports.
+    counters: Counters,
+    /// The search in progress, and the attempts of this start.
+    search: SearchState,
     dirty: bool,
 }
 
@@ -405,22 +420,9 @@ impl Firmware {
             dfa_started: false,
             dfa_distance: UNREACHABLE,
             inside_since_s: [f32::NAN; 64],
-            replans: 0,
-            uploads_accepted: 0,
-            uploads_rejected: 0,
-            restarts: 0,
             nav: None,
             nav_wall_s: 0.0,
             owed: None,
-            searching: false,
-            search_start: VehicleState::default(),
-            search_dfa_before: 0,
-            plans_rejected: 0,
-            last_rejection: None,
-            navs_ignored: 0,
-            attempt: 0,
-            failures: 0,
-            retry_at_s: 0.0,
             step_index: 0,
             plan_len: 0,
             cross_track_m: 0.0,
@@ -429,13 +431,11 @@ impl Firmware {
             status_seq: 0,
             status_wall_s: f64::NEG_INFINITY,
             mode_since_t_s: 0.0,
-            cycle_cpu_max_s: 0.0,
             accepted: false,
             ascent: None,
             abandoned: false,
-            search_endurance_s: None,
-            replan_from_t_s: None,
-            replan_latency_max_s: 0.0,
+            counters: Counters::default(),
+            search: SearchState::default(),
             dirty: false,
         }
     }
@@ -450,23 +450,23 @@ impl Firmware {
         self.dfa_state
     }
     pub fn replans(&self) -> u32 {
-        self.replans
+        self.counters.replans
     }
     pub fn mission_id(&self) -> u32 {
         self.mission_id
     }
     /// Plans refused by [`accept_plan`], and the last reason.
     pub fn plans_rejected(&self) -> (u32, Option<PlanRejected>) {
-        (self.plans_rejected, self.last_rejection)
+        (self.counters.plans_rejected, self.counters.last_rejection)
     }
     /// Navigation messages ignored as duplicated or out of order.
     pub fn navs_ignored(&self) -> u32 {
-        self.navs_ignored
+        self.counters.navs_ignored
     }
     /// The main loop reports each cycle's own CPU time (s); the status carries the most.
     pub fn record_cycle_cpu(&mut self, cpu_s: f32) {
-        if cpu_s.is_finite() && cpu_s > self.cycle_cpu_max_s {
-            self.cycle_cpu_max_s = cpu_s;
+        if cpu_s.is_finite() && cpu_s > self.counters.cycle_cpu_max_s {
+            self.counters.cycle_cpu_max_s = cpu_s;
         }
     }
     /// Whether the set-point being flown takes the vehicle up to (or keeps it at) the
@@ -481,7 +481,7 @@ impl Firmware {
     }
     /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
     pub fn replan_latency_max_s(&self) -> f32 {
-        self.replan_latency_max_s
+        self.counters.replan_latency_max_s
     }
     /// Whether the spec has held on the navigated trace.
     pub fn accepted(&self) -> bool {
@@ -530,14 +530,14 @@ impl Firmware {
                 self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
                 self.accepted = p.dfa_started && mission.tables.dfa.is_accepting(p.dfa_state);
-                self.replans = p.replans;
-                self.uploads_accepted = p.uploads_accepted;
-                self.uploads_rejected = p.uploads_rejected;
-                self.restarts = p.restarts.saturating_add(1);
+                self.counters.replans = p.replans;
+                self.counters.uploads_accepted = p.uploads_accepted;
+                self.counters.uploads_rejected = p.uploads_rejected;
+                self.counters.restarts = p.restarts.saturating_add(1);
             }
             None => {
                 self.mode = Mode::Planning;
-                self.restarts = 1;
+                self.counters.restarts = 1;
             }
         }
         self.dirty = true;
@@ -559,7 +559,7 @@ impl Firmware {
             .dfa
             .distance(self.dfa_state)
             .unwrap_or(UNREACHABLE);
-        self.replans = 0;
+        self.counters.replans = 0;
         self.accepted = false;
         self.ascent = None;
         self.abandoned = false;
@@ -568,9 +568,9 @@ impl Firmware {
     }
 
     fn reset_plan(&mut self) {
-        self.searching = false;
-        self.attempt = 0;
-        self.failures = 0;
+        self.search.active = false;
+        self.search.attempt = 0;
+        self.search.failures = 0;
         self.step_index = 0;
         self.plan_len = 0;
         self.cross_track_m = 0.0;
@@ -584,10 +584,10 @@ impl Firmware {
             dfa_state: self.dfa_state,
             dfa_before: self.dfa_before,
             dfa_started: self.dfa_started,
-            replans: self.replans,
-            uploads_accepted: self.uploads_accepted,
-            uploads_rejected: self.uploads_rejected,
-            restarts: self.restarts,
+            replans: self.counters.replans,
+            uploads_accepted: self.counters.uploads_accepted,
+            uploads_rejected: self.counters.uploads_rejected,
+            restarts: self.counters.restarts,
             last_nav_t_s: self.nav.map_or(0.0, |n| n.state.t_s),
         }
     }
@@ -619,9 +619,9 @@ impl Firmware {
         if why != StatusError::None {
             self.last_error = why;
         }
-        self.replans = self.replans.saturating_add(1);
-        if self.replan_from_t_s.is_none() {
-            self.replan_from_t_s = self.nav.map(|n| n.state.t_s);
+        self.counters.replans = self.counters.replans.saturating_add(1);
+        if self.search.replan_from_t_s.is_none() {
+            self.search.replan_from_t_s = self.nav.map(|n| n.state.t_s);
         }
         self.reset_plan();
         self.latch_hold(false);
@@ -644,19 +644,19 @@ impl Firmware {
             if self.mode != Mode::Idle {
                 self.set_mode(Mode::Aborted);
                 self.latch_hold(true);
-                self.searching = false;
+                self.search.active = false;
             }
             return (UploadAck::aborted(), false);
         }
         if cmd == Command::Upload && self.mode.is_active() {
-            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.counters.uploads_rejected = self.counters.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (UploadAck::busy(self.mode), false);
         }
         // Copy first, then validate the copy: the client's shared memory could change
         // under a decode that read it in place.
         if !staging.fill(payload) {
-            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.counters.uploads_rejected = self.counters.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (
                 UploadAck::too_large(payload.len() as u64, staging.capacity() as u64),
@@ -666,7 +666,7 @@ impl Firmware {
         let n = payload.len();
         let bytes = staging.bytes();
         if req.payload_len != n as u64 || req.payload_crc != crc32(bytes) {
-            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.counters.uploads_rejected = self.counters.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (UploadAck::bad_request(), false);
         }
@@ -676,11 +676,11 @@ impl Firmware {
                 None => Ok(()),
             });
         if let Err(e) = fit {
-            self.uploads_rejected = self.uploads_rejected.saturating_add(1);
+            self.counters.uploads_rejected = self.counters.uploads_rejected.saturating_add(1);
             self.dirty = true;
             return (UploadAck::decode_error(&e), false);
         }
-        self.uploads_accepted = self.uploads_accepted.saturating_add(1);
+        self.counters.uploads_accepted = self.counters.uploads_accepted.saturating_add(1);
         let id = mission_id(bytes);
         let saved = match &self.checkpoint {
             Some(c) => c.save_tables(bytes).is_ok(),
@@ -708,7 +708,7 @@ impl Firmware {
             && nav.seq <= p.seq
             && wall_s - self.nav_wall_s <= self.settings.stale_wall_s
         {
-            self.navs_ignored = self.navs_ignored.saturating_add(1);
+            self.counters.navs_ignored = self.counters.navs_ignored.saturating_add(1);
             return;
         }
         let gap = self.nav.map(|p| nav.state.t_s - p.state.t_s);
@@ -746,7 +746,7 @@ impl Firmware {
             self.dirty = true;
         }
         if !self.accepted && dfa.is_dead(self.dfa_state) {
-            self.searching = false;
+            self.search.active = false;
             self.last_error = StatusError::SpecViolated;
             self.set_mode(Mode::Safe);
             return;
@@ -754,7 +754,7 @@ impl Firmware {
         let jumped = gap.is_some_and(|g| g > self.settings.stale_nav_s || g < 0.0);
         if was_stale || (jumped && self.mode == Mode::Executing) {
             self.replan(StatusError::StaleNav);
-        } else if jumped && self.mode == Mode::Planning && !self.searching {
+        } else if jumped && self.mode == Mode::Planning && !self.search.active {
             self.last_error = StatusError::StaleNav;
         }
     }
@@ -828,7 +828,7 @@ impl Firmware {
             && self.nav.is_some()
             && wall - self.nav_wall_s > self.settings.stale_wall_s
         {
-            self.searching = false;
+            self.search.active = false;
             self.last_error = StatusError::StaleNav;
             self.set_mode(Mode::Safe);
         }
@@ -838,7 +838,7 @@ impl Firmware {
             if matches!(self.mode, Mode::Safe | Mode::Float)
                 && self.last_error == StatusError::NoPlan
                 && self.owed.is_some()
-                && nav.state.t_s >= self.retry_at_s
+                && nav.state.t_s >= self.search.retry_at_s
             {
                 self.replan(StatusError::None);
             }
@@ -860,7 +860,7 @@ impl Firmware {
                 }
             }
             if self.mode == Mode::Planning {
-                if !self.searching && self.owed.is_some() {
+                if !self.search.active && self.owed.is_some() {
                     let env = mission.and_then(|m| m.env());
                     let left = env.and_then(|e| endurance_left_s(e.params, nav.state.t_s));
                     if left.is_some_and(|l| l <= 0.0) && !self.abandoned {
@@ -883,36 +883,38 @@ impl Firmware {
                         self.set_mode(Mode::Executing);
                         answer = self.final_ascent_helm(mission, &nav);
                     } else {
-                        planner.begin(&nav.state, root, self.attempt, left);
-                        self.search_start = nav.state;
-                        self.search_dfa_before = root;
-                        self.search_endurance_s = left;
-                        self.attempt = self.attempt.saturating_add(1);
-                        self.searching = true;
+                        planner.begin(&nav.state, root, self.search.attempt, left);
+                        self.search.start = nav.state;
+                        self.search.dfa_before = root;
+                        self.search.endurance_s = left;
+                        self.search.attempt = self.search.attempt.saturating_add(1);
+                        self.search.active = true;
                     }
                 }
-                if self.searching {
+                if self.search.active {
                     match planner.step(self.settings.plan_budget) {
                         // One slice a cycle; the owed message is still answered below.
                         PlanProgress::Working => {}
                         PlanProgress::Found => {
-                            self.searching = false;
+                            self.search.active = false;
                             let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
                                 accept_plan(
                                     m,
                                     planner.plan(),
-                                    &self.search_start,
-                                    self.search_dfa_before,
-                                    self.search_endurance_s,
+                                    &self.search.start,
+                                    self.search.dfa_before,
+                                    self.search.endurance_s,
                                 )
                             });
                             match verdict {
                                 Ok(()) => {
-                                    if let Some(t) = self.replan_from_t_s.take() {
-                                        self.replan_latency_max_s =
-                                            self.replan_latency_max_s.max(nav.state.t_s - t);
+                                    if let Some(t) = self.search.replan_from_t_s.take() {
+                                        self.counters.replan_latency_max_s = self
+                                            .counters
+                                            .replan_latency_max_s
+                                            .max(nav.state.t_s - t);
                                     }
-                                    self.failures = 0;
+                                    self.search.failures = 0;
                                     self.plan_len = planner.plan().len();
                                     self.step_index = 0;
                                     self.set_mode(Mode::Executing);
@@ -920,14 +922,15 @@ impl Firmware {
                                     answer = self.follow_plan(planner.plan(), &nav);
                                 }
                                 Err(e) => {
-                                    self.plans_rejected = self.plans_rejected.saturating_add(1);
-                                    self.last_rejection = Some(e);
+                                    self.counters.plans_rejected =
+                                        self.counters.plans_rejected.saturating_add(1);
+                                    self.counters.last_rejection = Some(e);
                                     self.search_failed(&nav);
                                 }
                             }
                         }
                         PlanProgress::Failed => {
-                            self.searching = false;
+                            self.search.active = false;
                             if planner.failed_on_endurance() && !self.abandoned {
                                 // No plan of the remaining tasks fits: go home instead.
                                 self.abandon();
@@ -1076,10 +1079,10 @@ impl Firmware {
     /// A search ended without a plan to follow.
     fn search_failed(&mut self, nav: &Nav) {
         self.plan_len = 0;
-        self.failures = self.failures.saturating_add(1);
-        if self.failures >= self.settings.plan_attempts {
+        self.search.failures = self.search.failures.saturating_add(1);
+        if self.search.failures >= self.settings.plan_attempts {
             self.last_error = StatusError::NoPlan;
-            self.retry_at_s = nav.state.t_s + self.settings.retry_s;
+            self.search.retry_at_s = nav.state.t_s + self.settings.retry_s;
             self.set_mode(Mode::Safe);
         }
     }
@@ -1098,18 +1101,18 @@ impl Firmware {
             mode: self.mode.code(),
             dfa_state: u32::from(self.dfa_state),
             dfa_distance: u32::from(self.dfa_distance),
-            replans: self.replans,
+            replans: self.counters.replans,
             plan_steps: self.plan_len as u32,
             step_index: self.step_index as u32,
             last_error: self.last_error.code(),
             mission_id: self.mission_id,
-            uploads_accepted: self.uploads_accepted,
-            uploads_rejected: self.uploads_rejected,
-            restarts: self.restarts,
+            uploads_accepted: self.counters.uploads_accepted,
+            uploads_rejected: self.counters.uploads_rejected,
+            restarts: self.counters.restarts,
             cross_track_m: self.cross_track_m,
             nav_age_s: (wall - self.nav_wall_s).max(0.0) as f32,
             mode_since_t_s: self.mode_since_t_s,
-            cycle_cpu_max_s: self.cycle_cpu_max_s,
+            cycle_cpu_max_s: self.counters.cycle_cpu_max_s,
         });
     }
 
