@@ -452,22 +452,7 @@ mod tests {
 
     #[test]
     fn true_ocean_is_the_forecast_plus_a_bounded_seeded_error() {
-        let text = r#"
-name = "ocean"
-spec = "F a"
-[world]
-x = [0.0, 1000.0]
-y = [0.0, 1000.0]
-depth = [0.0, 100.0]
-[world.seafloor]
-kind = "flat"
-mean_depth = 80.0
-[world.currents]
-kind = "uniform"
-velocity = [0.4, -0.3]
-[areas]
-a = { min = [100.0, 100.0, 0.0], max = [200.0, 200.0, 100.0] }
-"#;
+        let text = include_str!("../tests/fixtures/missions/ocean.toml");
         let m: crate::mission::Mission = toml::from_str(text).unwrap();
         let compiled = WorldData::from_mission(&m).unwrap().compile().unwrap();
         let w = compiled.world().unwrap();

@@ -117,39 +117,13 @@ mod tests {
     /// 100 m flat world, 10 m grid cells, an obstacle [42, 60]^2: cell [40, 50]^2 has
     /// its centre in the obstacle (blocked) but a free corner near (40.5, 40.5).
     fn mission(start: [f32; 2]) -> Mission {
-        let text = format!(
-            r#"name = "grid-blocked"
-spec = "F a1"
-[world]
-x = [0.0, 100.0]
-y = [0.0, 100.0]
-depth = [0.0, 50.0]
-[world.seafloor]
-kind = "flat"
-mean_depth = 50.0
-[[world.obstacles]]
-min = [42.0, 42.0, 0.0]
-max = [60.0, 60.0, 50.0]
-[areas]
-a1 = {{ min = [80.0, 80.0, 0.0], max = [90.0, 90.0, 50.0] }}
-[vehicle]
-start = {{ x = {}, y = {}, depth = 30.0, heading = 45.0, speed = 0.5 }}
-max_speed = 2.0
-cruise_speed = 1.0
-max_accel = 0.5
-max_decel = 0.5
-max_turn_rate = 28.65
-max_depth_rate = 1.0
-altitude = [5.0, 30.0]
-clearance = 1.0
-dt = 0.5
-[planner]
-decomposition = "grid"
-grid_cells = 10
-"#,
-            start[0], start[1]
-        );
-        toml::from_str(&text).unwrap()
+        let mut m: Mission = toml::from_str(include_str!(
+            "../../tests/fixtures/missions/grid-blocked.toml"
+        ))
+        .unwrap();
+        let v = m.vehicle.as_mut().unwrap();
+        (v.start.x, v.start.y) = (f64::from(start[0]), f64::from(start[1]));
+        m
     }
 
     #[test]
