@@ -11,50 +11,7 @@ use auvplan_core::tables;
 /// The smoke world's mission. The binary drives start -> a -> b at cruise speed and
 /// 30 m depth, so the legs must stay clear of the obstacles and inside the band
 /// (floor 50..70 m, altitude 5..50 m).
-pub const SMOKE_MISSION: &str = r#"
-name = "nostd-smoke"
-spec = "F a & F b"
-
-[world]
-x = [0.0, 400.0]
-y = [0.0, 400.0]
-depth = [0.0, 100.0]
-
-[world.seafloor]
-kind = "peaks"
-seed = 7
-mean_depth = 60.0
-relief = 20.0
-features = 6
-resolution = 40.0
-
-[world.currents]
-kind = "uniform"
-velocity = [0.1, -0.05]
-
-[[world.obstacles]]
-center = [250.0, 150.0, 40.0]
-radius = 20.0
-[[world.obstacles]]
-min = [300.0, 40.0, 0.0]
-max = [350.0, 100.0, 100.0]
-
-[areas]
-a = { min = [80.0, 280.0, 0.0], max = [140.0, 340.0, 100.0] }
-b = { min = [280.0, 280.0, 0.0], max = [340.0, 340.0, 100.0] }
-
-[vehicle]
-start = { x = 50.0, y = 50.0, depth = 5.0, heading = 0.0, speed = 0.0 }
-max_speed = 2.5
-cruise_speed = 1.5
-max_accel = 0.2
-max_decel = 0.5
-max_turn_rate = 12.0
-max_depth_rate = 1.0
-altitude = [5.0, 50.0]
-clearance = 5.0
-dt = 1.0
-"#;
+pub const SMOKE_MISSION: &str = include_str!("../../fixtures/missions/nostd-smoke.toml");
 
 /// The smoke world with a small planner section: a 40-sample roadmap, so the whole
 /// plannable mission stays a few KiB and plans in a few hundred iterations.
