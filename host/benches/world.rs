@@ -13,7 +13,7 @@ use auvplan_core::vehicle::{Helm, VehicleState, propagate};
 
 /// The world model's test world (2 km, peaks seafloor with 2 m uncertainty, gyres,
 /// a sphere and a box, three areas).
-const MISSION: &str = include_str!("../tests/fixtures/peaks-gyres-2km.toml");
+const MISSION: &str = include_str!("../../missions/test-worlds/peaks-gyres-2km.toml");
 
 const INPUTS: usize = 4096;
 const REPEATS: usize = 100;

@@ -452,7 +452,7 @@ mod tests {
 
     #[test]
     fn true_ocean_is_the_forecast_plus_a_bounded_seeded_error() {
-        let text = include_str!("../tests/fixtures/missions/ocean.toml");
+        let text = include_str!("../../missions/test-worlds/ocean.toml");
         let m: crate::mission::Mission = toml::from_str(text).unwrap();
         let compiled = WorldData::from_mission(&m).unwrap().compile().unwrap();
         let w = compiled.world().unwrap();

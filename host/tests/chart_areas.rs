@@ -20,10 +20,10 @@ const REEF: &str = r#"{"type":"FeatureCollection","features":[
      [-75.952,36.872],[-75.955,36.870]]]}}
 ]}"#;
 
-/// `fixtures/missions/chart.toml` (without its `origin` line unless `origin`) with the
+/// `../../missions/test-worlds/chart.toml` (without its `origin` line unless `origin`) with the
 /// case's `[areas]` and `[[area_files]]` appended.
 fn mission(areas: &str, origin: bool) -> String {
-    let base = include_str!("fixtures/missions/chart.toml");
+    let base = include_str!("../../missions/test-worlds/chart.toml");
     let mut text: String = base
         .lines()
         .filter(|l| origin || !l.starts_with("origin = "))

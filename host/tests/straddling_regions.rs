@@ -7,7 +7,7 @@ use auvplan::plan::{build_tables, decode_tables, plan_tables};
 use auvplan_core::decomposition::NO_REGION;
 use auvplan_core::planner::PlannerStatus;
 
-/// The base mission of `fixtures/missions/straddling-regions.toml` with this case's
+/// The base mission of `../../missions/test-worlds/straddling-regions.toml` with this case's
 /// name, spec, areas (`[areas]` entries), seafloor and planner keys (TOML bodies) and
 /// navigation uncertainty.
 fn mission(
@@ -18,8 +18,10 @@ fn mission(
     planner: &str,
     nav: f64,
 ) -> Mission {
-    let mut m: Mission =
-        toml::from_str(include_str!("fixtures/missions/straddling-regions.toml")).unwrap();
+    let mut m: Mission = toml::from_str(include_str!(
+        "../../missions/test-worlds/straddling-regions.toml"
+    ))
+    .unwrap();
     m.name = name.into();
     m.spec = spec.into();
     m.areas = toml::from_str(areas).unwrap();

@@ -151,11 +151,11 @@ fn random_world(seed: u64, clearance: f64) -> (Mission, Vec<Shape>) {
     (m, shapes)
 }
 
-/// `fixtures/missions/swept-path.toml` with this spec (`F true` when empty) and
+/// `../../missions/test-worlds/swept-path.toml` with this spec (`F true` when empty) and
 /// clearance, as TOML text the random obstacles and areas are appended to.
 fn base(clearance: f64, spec: &str) -> String {
     let mut t: toml::Table =
-        toml::from_str(include_str!("fixtures/missions/swept-path.toml")).unwrap();
+        toml::from_str(include_str!("../../missions/test-worlds/swept-path.toml")).unwrap();
     if !spec.is_empty() {
         t.insert("spec".into(), spec.into());
     }

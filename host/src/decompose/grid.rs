@@ -118,7 +118,7 @@ mod tests {
     /// its centre in the obstacle (blocked) but a free corner near (40.5, 40.5).
     fn mission(start: [f32; 2]) -> Mission {
         let mut m: Mission = toml::from_str(include_str!(
-            "../../tests/fixtures/missions/grid-blocked.toml"
+            "../../../missions/test-worlds/grid-blocked.toml"
         ))
         .unwrap();
         let v = m.vehicle.as_mut().unwrap();

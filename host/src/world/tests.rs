@@ -2,7 +2,7 @@ use super::*;
 use crate::mission::{CurrentsSpec, SeafloorSpec};
 use auvplan_core::world::box_contains;
 
-const MISSION: &str = include_str!("../../tests/fixtures/peaks-gyres-2km.toml");
+const MISSION: &str = include_str!("../../../missions/test-worlds/peaks-gyres-2km.toml");
 
 fn mission() -> Mission {
     toml::from_str(MISSION).unwrap()

@@ -11,7 +11,7 @@ use auvplan_core::tables;
 /// The smoke world's mission. The binary drives start -> a -> b at cruise speed and
 /// 30 m depth, so the legs must stay clear of the obstacles and inside the band
 /// (floor 50..70 m, altitude 5..50 m).
-pub const SMOKE_MISSION: &str = include_str!("../../fixtures/missions/nostd-smoke.toml");
+pub const SMOKE_MISSION: &str = include_str!("../../../missions/test-worlds/nostd-smoke.toml");
 
 /// The smoke world with a small planner section: a 40-sample roadmap, so the whole
 /// plannable mission stays a few KiB and plans in a few hundred iterations.

@@ -2,4 +2,4 @@
 //! world with a uniform current, `F a1 & F a2` (callers swap the spec).
 
 /// The mission file's text.
-pub const TWO_AREAS: &str = include_str!("../../fixtures/missions/two-areas.toml");
+pub const TWO_AREAS: &str = include_str!("../../../missions/test-worlds/two-areas.toml");
