@@ -16,34 +16,21 @@ use crate::capacity::{MAX_REGION_EDGES, MAX_REGION_GRID_CELLS, MAX_REGIONS};
 use crate::dfa::Label;
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, LeView, Reader, Sink, SinkExt};
+use crate::wire::wire_enum;
 
 /// A region id.
 pub type RegionId = u16;
 /// Grid cells outside every region.
 pub const NO_REGION: RegionId = u16::MAX;
 
-/// How the decomposition was built.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DecompositionKind {
-    /// Voronoi cells of probabilistic roadmap vertices (the paper).
-    Prm,
-    /// Uniform grid cells, 4-adjacent (the prior work).
-    Grid,
-}
-
-impl DecompositionKind {
-    pub const fn id(self) -> u8 {
-        match self {
-            DecompositionKind::Prm => 0,
-            DecompositionKind::Grid => 1,
-        }
-    }
-    pub const fn from_id(id: u8) -> Option<Self> {
-        match id {
-            0 => Some(DecompositionKind::Prm),
-            1 => Some(DecompositionKind::Grid),
-            _ => None,
-        }
+wire_enum! {
+    /// How the decomposition was built.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum DecompositionKind: u8 (id, from_id) {
+        /// Voronoi cells of probabilistic roadmap vertices (the paper).
+        Prm = 0,
+        /// Uniform grid cells, 4-adjacent (the prior work).
+        Grid = 1,
     }
 }
 
