@@ -194,10 +194,7 @@ mod tests {
 
     #[test]
     fn a_safe_ascent_turns_away_from_the_wall() {
-        let env = TestEnv {
-            p: params(),
-            current: [0.0, 0.0],
-        };
+        let env = TestEnv::with_current([0.0, 0.0]);
         // Heading east at x = 80 toward the wall at x = 90 (y < 70), 40 m down.
         let s = VehicleState {
             x_m: 80.0,

@@ -518,17 +518,14 @@ mod tests {
     extern crate std;
 
     use super::*;
-    use crate::planner::tests::{Fixture, TestEnv, owned, params};
+    use crate::planner::tests::{Fixture, TestEnv, owned};
     use crate::planner::{Ctx, Planner, PlannerSettings, PlannerStatus};
     use std::vec;
 
     #[test]
     fn improved_plans_equal_a_fresh_extraction_of_their_segments() {
         for (seed, current) in [(1, [0.0, 0.0]), (4, [0.3, -0.2])] {
-            let env = TestEnv {
-                p: params(),
-                current,
-            };
+            let env = TestEnv::with_current(current);
             let fx = Fixture::new(&env);
             let (dec, dfa) = (fx.dec(), fx.dfa());
             let settings = PlannerSettings {
@@ -594,10 +591,7 @@ mod tests {
 
     #[test]
     fn improvement_never_lengthens_and_its_plans_verify() {
-        let env = TestEnv {
-            p: params(),
-            current: [0.2, 0.1],
-        };
+        let env = TestEnv::with_current([0.2, 0.1]);
         let fx = Fixture::new(&env);
         let (dec, dfa) = (fx.dec(), fx.dfa());
         let mut improved = 0;

@@ -103,7 +103,7 @@ mod tests {
     use crate::dfa::Dfa;
     use crate::dfa::Label;
     use crate::planner::abstraction::tests::coverage2;
-    use crate::planner::tests::{TestEnv, grid_decomposition, owned, params};
+    use crate::planner::tests::{TestEnv, grid_decomposition, owned};
     use crate::planner::{Planner, PlannerSettings, PlannerStatus, verify};
     use std::vec::Vec;
 
@@ -153,10 +153,7 @@ mod tests {
     }
 
     fn env() -> DeepArea {
-        DeepArea(TestEnv {
-            p: params(),
-            current: [0.0, 0.0],
-        })
+        DeepArea(TestEnv::with_current([0.0, 0.0]))
     }
 
     #[test]

@@ -196,6 +196,16 @@ pub(crate) type OwnedStorage = super::storage::OwnedStorage;
 
 /// Storage for the test worlds: the abstraction and the search at the sizes given,
 /// the DFA's arrays roomy.
+impl TestEnv {
+    /// The test world with the default vehicle and a uniform current.
+    pub(crate) fn with_current(current: [f32; 2]) -> TestEnv {
+        TestEnv {
+            p: params(),
+            current,
+        }
+    }
+}
+
 /// The test world's 10 m grid decomposition and the two-area coverage DFA, as
 /// table bytes the views borrow.
 pub(crate) struct Fixture {
@@ -278,10 +288,7 @@ fn big() -> OwnedStorage {
 #[test]
 fn solves_coverage_around_a_wall_with_current_and_verifies() {
     for (seed, current) in [(1, [0.0, 0.0]), (2, [0.3, -0.2]), (3, [-0.4, 0.0])] {
-        let env = TestEnv {
-            p: params(),
-            current,
-        };
+        let env = TestEnv::with_current(current);
         let (s, steps, stats) = solve(&env, seed, &mut big());
         assert_eq!(s, PlannerStatus::Solved, "seed {seed}: {stats:?}");
         let last = steps.last().unwrap();
@@ -300,10 +307,7 @@ fn solves_coverage_around_a_wall_with_current_and_verifies() {
 #[test]
 fn lead_following_solves_and_verifies_and_needs_its_storage() {
     for (seed, current) in [(1, [0.0, 0.0]), (2, [0.3, -0.2])] {
-        let env = TestEnv {
-            p: params(),
-            current,
-        };
+        let env = TestEnv::with_current(current);
         let (s, steps, stats) = solve_guided(&env, seed, &mut big(), GUIDE_LEAD);
         assert_eq!(s, PlannerStatus::Solved, "seed {seed}: {stats:?}");
         let mut fb = [0u8; 256];
@@ -313,10 +317,7 @@ fn lead_following_solves_and_verifies_and_needs_its_storage() {
         assert!(steps.iter().any(|p| p.label & 1 != 0));
         assert!(steps.iter().any(|p| p.label & 2 != 0));
     }
-    let env = TestEnv {
-        p: params(),
-        current: [0.0, 0.0],
-    };
+    let env = TestEnv::with_current([0.0, 0.0]);
     let mut st = big();
     st.lead.truncate(10);
     assert_eq!(
@@ -329,10 +330,7 @@ fn lead_following_solves_and_verifies_and_needs_its_storage() {
 
 #[test]
 fn same_seed_same_plan_and_tampering_is_caught() {
-    let env = TestEnv {
-        p: params(),
-        current: [0.2, 0.1],
-    };
+    let env = TestEnv::with_current([0.2, 0.1]);
     let (_, a, _) = solve(&env, 7, &mut big());
     let (_, b, _) = solve(&env, 7, &mut big());
     assert!(!a.is_empty());
@@ -362,10 +360,7 @@ fn same_seed_same_plan_and_tampering_is_caught() {
 
 #[test]
 fn a_reused_abstraction_gives_the_same_plan() {
-    let env = TestEnv {
-        p: params(),
-        current: [0.2, 0.1],
-    };
+    let env = TestEnv::with_current([0.2, 0.1]);
     let fx = Fixture::new(&env);
     let (dec, dfa) = (fx.dec(), fx.dfa());
     let settings = PlannerSettings::default();
@@ -465,10 +460,7 @@ fn bad_starts_are_reported() {
 
 #[test]
 fn tiny_storage_gives_a_status_never_a_panic() {
-    let env = TestEnv {
-        p: params(),
-        current: [0.0, 0.0],
-    };
+    let env = TestEnv::with_current([0.0, 0.0]);
     let cases = [
         (
             owned(100, 20_000, 4000, 4000, 1000),
@@ -495,10 +487,7 @@ fn tiny_storage_gives_a_status_never_a_panic() {
 
 #[test]
 fn budgeted_steps_interleave() {
-    let env = TestEnv {
-        p: params(),
-        current: [0.0, 0.0],
-    };
+    let env = TestEnv::with_current([0.0, 0.0]);
     let fx = Fixture::new(&env);
     let (dec, dfa) = (fx.dec(), fx.dfa());
     let settings = PlannerSettings::default();
@@ -525,20 +514,14 @@ fn budgeted_steps_interleave() {
 
 #[test]
 fn a_suspended_planner_resumes_to_the_same_plan() {
-    let fx = Fixture::new(&TestEnv {
-        p: params(),
-        current: [0.0; 2],
-    });
+    let fx = Fixture::new(&TestEnv::with_current([0.0; 2]));
     let (dec, dfa) = (fx.dec(), fx.dfa());
     for (seed, current, guide) in [
         (1, [0.0, 0.0], GUIDE_CLASSES),
         (3, [0.3, -0.2], GUIDE_CLASSES),
         (2, [0.1, 0.1], GUIDE_LEAD),
     ] {
-        let env = TestEnv {
-            p: params(),
-            current,
-        };
+        let env = TestEnv::with_current(current);
         let settings = PlannerSettings {
             seed,
             max_iterations: 20_000,
@@ -575,10 +558,7 @@ fn a_suspended_planner_resumes_to_the_same_plan() {
 
 #[test]
 fn a_resume_beyond_its_storage_is_a_capacity_status() {
-    let env = TestEnv {
-        p: params(),
-        current: [0.0; 2],
-    };
+    let env = TestEnv::with_current([0.0; 2]);
     let fx = Fixture::new(&env);
     let (dec, dfa) = (fx.dec(), fx.dfa());
     let settings = PlannerSettings::default();

@@ -21,6 +21,22 @@ pub enum Spec {
     Sequence,
 }
 
+impl Spec {
+    /// The family's name in mission names (`coverage-10`, `ompl-sequence-10`).
+    pub fn family(self) -> &'static str {
+        match self {
+            Spec::Coverage => "coverage",
+            Spec::Ordered => "ordered",
+            Spec::Sequence => "sequence",
+        }
+    }
+}
+
+/// A generated mission's text, parsed (the generator's own output always parses).
+fn parse(text: &str) -> Mission {
+    toml::from_str(text).unwrap_or_else(|e| panic!("generated mission does not parse: {e}"))
+}
+
 /// The spec of `spec` over `a1..an`: [`super::coverage_spec`],
 /// [`super::ordered_spec`] (the paper's phi_2) or [`super::sequence_spec`].
 pub fn spec_text(spec: Spec, n: usize) -> String {
@@ -128,15 +144,11 @@ dt = 1.0
 [planner]
 seed = {seed}
 "#,
-        name = match spec {
-            Spec::Coverage => "coverage",
-            Spec::Ordered => "ordered",
-            Spec::Sequence => "sequence",
-        },
+        name = spec.family(),
         spec = spec_text(spec, n),
         areas = areas_toml(&boxes, 250.0),
     );
-    toml::from_str(&text).unwrap_or_else(|e| panic!("generated mission does not parse: {e}"))
+    parse(&text)
 }
 
 /// OMPL-like: 100 m flat world, five boxes, 10 m areas, no current, 0.5-2 m/s,
@@ -185,13 +197,9 @@ dt = 0.5
 [planner]
 seed = {seed}
 "#,
-        name = match spec {
-            Spec::Coverage => "coverage",
-            Spec::Ordered => "ordered",
-            Spec::Sequence => "sequence",
-        },
+        name = spec.family(),
         spec = spec_text(spec, n),
         areas = areas_toml(&boxes, 100.0),
     );
-    toml::from_str(&text).unwrap_or_else(|e| panic!("generated mission does not parse: {e}"))
+    parse(&text)
 }
