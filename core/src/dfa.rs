@@ -345,6 +345,18 @@ pub struct ComponentStorage<'s> {
     pub scratch: &'s mut [u32],
 }
 
+impl ComponentStorage<'_> {
+    /// The same storage, borrowed again (for one call that takes it by value).
+    pub fn reborrow(&mut self) -> ComponentStorage<'_> {
+        ComponentStorage {
+            component: &mut *self.component,
+            order: &mut *self.order,
+            start: &mut *self.start,
+            scratch: &mut *self.scratch,
+        }
+    }
+}
+
 /// The DFA's strongly connected components, numbered in reverse topological order:
 /// every transition goes to the same component or to one with a smaller id. The
 /// heuristic is computed one component at a time in id order, each over its states x
@@ -446,6 +458,24 @@ impl<'s> Components<'s> {
             component,
             order,
             start,
+            count,
+        })
+    }
+
+    /// The components a [`Components::compute`] of `dfa` left in `st`, `count` of them,
+    /// without computing them again (a sliced heuristic build resumes over them). The
+    /// caller promises `st` holds that result; a broken one misorders the heuristic's
+    /// layers, which misguides but never indexes out of the storage.
+    pub fn resume(dfa: &Dfa<'_>, st: ComponentStorage<'s>, count: usize) -> Result<Self, Capacity> {
+        let n = dfa.num_states();
+        let short = Capacity::DfaStates;
+        if count > n {
+            return Err(short);
+        }
+        Ok(Components {
+            component: st.component.get(..n).ok_or(short)?,
+            order: st.order.get(..n).ok_or(short)?,
+            start: st.start.get(..n + 1).ok_or(short)?,
             count,
         })
     }

@@ -127,8 +127,8 @@ fn run(args: Args) -> Result<(), String> {
     // The statistics of this process's cycles, for `auvplan run` (written on SIGTERM).
     if let Some(d) = &args.state_dir {
         let p = d.join("cycle-stats.txt");
-        std::fs::write(&p, stats.report(fw.replan_latency_max_s()))
-            .map_err(|e| format!("{}: {e}", p.display()))?;
+        let report = stats.report(fw.replan_latency_max_s()) + &fw.slicer.report();
+        std::fs::write(&p, report).map_err(|e| format!("{}: {e}", p.display()))?;
     }
     result
 }
@@ -158,6 +158,7 @@ fn main_loop(
                 let dt = mission.as_ref()?.full.as_ref()?.vehicle.dt_s;
                 Some(f64::from(dt) / k)
             });
+            fw.slicer.set_deadline(stats.deadline_s);
             let mut planner = mission
                 .as_ref()
                 .and_then(|m| VehiclePlanner::new(planner_memory, m));

@@ -9,19 +9,23 @@
 //! abstraction and heuristic the first search builds are reused by every re-plan of the
 //! mission (`Planner::new_reusing`): they do not depend on the start.
 //!
-//! A search runs in slices of at most `budget` iterations (search or improvement), one
-//! slice a cycle: the core planner borrows storage this struct owns, so it cannot live
-//! between cycles; after each slice it is suspended (`Planner::suspend`, its scalars)
-//! and the next cycle resumes it over the same storage (`Planner::resume`), which
-//! continues the search exactly. The first search of a mission also builds the
-//! abstraction and heuristic inside its first slice; re-plans reuse them.
+//! A search runs in slices of about `budget` work units, one slice a cycle. A unit is
+//! `STEPS_PER_UNIT` simulated vehicle steps of the search, the improvement, the plan's
+//! extraction and its verification (one unit at least per iteration or attempt), or
+//! `BUILD_POPS_PER_UNIT` abstract states settled by the heuristic build: about the
+//! same CPU time each (a slice overruns its budget by at most one item).
+//! The first search of a mission builds the abstraction and heuristic in slices of
+//! its own (`AbstractionBuild`); re-plans reuse them. The core planner borrows storage
+//! this struct owns, so it cannot live between cycles: after each slice it is
+//! suspended (`Planner::suspend`, its scalars) and the next cycle resumes it over the
+//! same storage (`Planner::resume`), which continues the search exactly.
 
 use auvplan_core::capacity::Profile;
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{Dfa, StateId};
 use auvplan_core::planner::{
-    OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes, Suspended,
-    world_env::WorldEnv,
+    AbstractionBuild, OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes,
+    StartProblem, Suspended, world_env::WorldEnv,
 };
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::World;
@@ -102,6 +106,8 @@ struct Job {
     /// The DFA state the search is rooted at.
     root: StateId,
     held: Option<Suspended>,
+    /// The mission's heuristic build, while the first search runs it.
+    build: Option<AbstractionBuild>,
 }
 
 /// One mission's planner.
@@ -120,6 +126,8 @@ pub struct VehiclePlanner<'m, 't> {
     /// A search of this mission built the abstraction into the storage: re-plans reuse
     /// it (it does not depend on the start or the DFA's initial state).
     abstraction_built: bool,
+    /// Work units the last slice did.
+    last_units: u32,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -136,6 +144,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             job: None,
             last_status: None,
             abstraction_built: false,
+            last_units: 0,
         })
     }
 
@@ -153,22 +162,43 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             params: &job.params,
             max_current_mps: job.settings.max_current_mps,
         };
-        let storage = self.mem.planner.storage();
         let (params, settings) = (&job.params, &job.settings);
+        let mut build_units = 0u32;
+        if !self.abstraction_built {
+            let storage = self.mem.planner.storage();
+            let goal = match params.recovery_m {
+                Some([x, y]) => Some(self.dec.region_at(x, y).ok_or(
+                    PlannerStatus::InfeasibleStart(StartProblem::RecoveryOutsideRoadmap),
+                )?),
+                None => None,
+            };
+            let b = job.build.get_or_insert_with(|| AbstractionBuild::new(goal));
+            let before = b.units();
+            let built = b.step(&rerooted, &self.dec, storage.abstraction, budget)?;
+            build_units = u32::try_from(b.units() - before).unwrap_or(u32::MAX);
+            self.last_units = build_units;
+            if built.is_none() {
+                return Ok(false);
+            }
+            self.abstraction_built = true;
+            job.build = None;
+            if build_units >= budget {
+                return Ok(false);
+            }
+        }
+        // The search, with what the build left of this slice's budget.
+        let budget = budget - build_units;
+        let storage = self.mem.planner.storage();
         let mut p = match &job.held {
             Some(held) => {
                 Planner::resume(&env, &rerooted, &self.dec, params, settings, storage, held)?
             }
             None => {
-                let reuse = self.abstraction_built;
-                let p = Planner::new_reusing(
-                    &env, &rerooted, &self.dec, params, settings, storage, reuse,
-                )?;
-                self.abstraction_built = true;
-                p
+                Planner::new_reusing(&env, &rerooted, &self.dec, params, settings, storage, true)?
             }
         };
         let status = p.step(budget.max(1));
+        self.last_units = build_units.saturating_add(p.last_units());
         if !status.is_final() {
             job.held = Some(p.suspend());
             return Ok(false);
@@ -206,6 +236,7 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
             settings,
             root: dfa_before,
             held: None,
+            build: None,
         });
     }
 
@@ -231,5 +262,9 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
 
     fn plan(&self) -> &[PlanPoint] {
         self.mem.plan.get(..self.mem.plan_len).unwrap_or(&[])
+    }
+
+    fn last_units(&self) -> u32 {
+        self.last_units
     }
 }

@@ -80,7 +80,12 @@ impl CycleStats {
     /// The 99th percentile of the wall time, s (the bucket's upper edge: at most 6%
     /// above the true value).
     pub fn wall_p99_s(&self) -> f64 {
-        let want = (self.answers as f64 * 0.99).ceil() as u64;
+        self.wall_quantile_s(0.99)
+    }
+
+    /// The `q` quantile of the wall time, s, to the histogram's resolution (as above).
+    pub fn wall_quantile_s(&self, q: f64) -> f64 {
+        let want = (self.answers as f64 * q).ceil() as u64;
         let mut seen = 0u64;
         for (b, n) in self.wall_hist.iter().enumerate() {
             seen += u64::from(*n);

@@ -200,6 +200,7 @@ impl MissionPlanner for Planner<'_, '_> {
         endurance_left_s: Option<f32>,
     ) {
         self.start_t_s = start.t_s;
+        self.searches += 1;
         self.inner
             .begin(start, dfa_before, attempt, endurance_left_s);
     }
@@ -207,7 +208,6 @@ impl MissionPlanner for Planner<'_, '_> {
         self.inner.failed_on_endurance()
     }
     fn step(&mut self, budget: u32) -> PlanProgress {
-        self.searches += 1;
         if let PlannerFault::FailReplans { until_s } = self.fault
             && self.searches > 1
             && self.start_t_s < until_s
@@ -232,6 +232,9 @@ impl MissionPlanner for Planner<'_, '_> {
             }
         }
         r
+    }
+    fn last_units(&self) -> u32 {
+        self.inner.last_units()
     }
     fn plan(&self) -> &[PlanPoint] {
         match self.fault {

@@ -96,164 +96,19 @@ impl<'s> Abstraction<'s> {
         })
     }
 
-    /// Builds the abstraction and runs the backward Dijkstra. `goal_region` limits the
-    /// goal states to one region (the recovery point's).
+    /// Builds the abstraction and runs the backward Dijkstra, all at once: an
+    /// [`AbstractionBuild`] run to its end. `goal_region` limits the goal states to one
+    /// region (the recovery point's).
     pub fn build(
         dfa: &Dfa<'_>,
         dec: &Decomposition<'_>,
         goal_region: Option<RegionId>,
         st: AbstractionStorage<'s>,
     ) -> Result<Self, AbstractionError> {
-        let nz = dfa.num_states();
-        let nr = dec.num_regions();
-        let nl = dfa.num_letters();
-        let na = nz
-            .checked_mul(nr)
-            .ok_or(AbstractionError::Capacity(Capacity::AbstractStates))?;
-        let cap = |c| AbstractionError::Capacity(c);
-        let AbstractionStorage {
-            h,
-            slot,
-            heap,
-            region_letter,
-            pred_start,
-            pred,
-            components,
-        } = st;
-        let h = h.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
-        let slot_all = slot;
-        let slot = slot_all
-            .get_mut(..na)
-            .ok_or(cap(Capacity::AbstractStates))?;
-        let region_letter_all = region_letter;
-        let rl = region_letter_all
-            .get_mut(..nr)
-            .ok_or(cap(Capacity::Regions))?;
-        let npl = nz * nl;
-        let pred_start = pred_start
-            .get_mut(..npl + 1)
-            .ok_or(cap(Capacity::DfaTransitions))?;
-        let pred = pred.get_mut(..npl).ok_or(cap(Capacity::DfaTransitions))?;
-
-        for (r, l) in rl.iter_mut().enumerate() {
-            let label = dec.label(r as RegionId).unwrap_or(0);
-            let li = dfa
-                .letter_index(label)
-                .ok_or(AbstractionError::LabelNotInAlphabet(r as RegionId))?;
-            *l = li as u16;
-        }
-        build_predecessors(dfa, pred_start, pred);
-
-        // Edges shorter than `q` cost `q`, as they always have here: a harmless rounding
-        // up of very short roadmap edges (kept so the heuristic's values do not change).
-        let (mut min_len, mut max_len) = (f32::INFINITY, 0.0f32);
-        for r in 0..nr {
-            for (_, l) in dec.neighbors(r as RegionId) {
-                min_len = min_len.min(l);
-                max_len = max_len.max(l);
-            }
-        }
-        let q = if max_len > 0.0 {
-            min_len.max(max_len / EDGE_SPAN)
-        } else {
-            1.0
-        };
-        h.fill(f32::INFINITY);
-        slot.fill(NOT_QUEUED);
-        if heap.len() >= na {
-            // Room for a queue over every abstract state (the host, the large profile):
-            // Dial's bucket ring, the fastest; it gives the same values as the layers.
-            let next = heap.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
-            next.fill(NOT_QUEUED);
-            let mut queue = Buckets {
-                next,
-                prev: &mut *slot,
-                key: &mut *h,
-                heads: [END; BUCKETS],
-                q,
-                cur: 0,
-                len: 0,
-            };
-            for z in 0..nz {
-                if !dfa.is_accepting(z as StateId) {
-                    continue;
-                }
-                for r in 0..nr {
-                    if goal_region.is_none_or(|g| g as usize == r) {
-                        queue.push_or_decrease(z * nr + r, 0.0);
-                    }
-                }
-            }
-            while let Some(a) = queue.pop() {
-                let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
-                relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
-                    let base = z1 as usize * nr;
-                    for (r1, len) in dec.neighbors(r2) {
-                        queue.push_or_decrease(base + r1 as usize, d + k * len.max(q));
-                    }
-                });
-            }
-            return Ok(Abstraction {
-                num_states: nz,
-                num_regions: nr,
-                h,
-                slot,
-                region_letter: rl,
-            });
-        }
-        let comps = Components::compute(dfa, components).map_err(cap)?;
-        let layer = comps
-            .largest()
-            .checked_mul(nr)
-            .ok_or(cap(Capacity::LayerStates))?;
-        let heap = heap.get_mut(..layer).ok_or(cap(Capacity::LayerStates))?;
-        for z in 0..nz {
-            if !dfa.is_accepting(z as StateId) {
-                continue;
-            }
-            for r in 0..nr {
-                if goal_region.is_none_or(|g| g as usize == r)
-                    && let Some(k) = h.get_mut(z * nr + r)
-                {
-                    *k = 0.0;
-                }
-            }
-        }
-        let mut queue = Heap {
-            heap,
-            len: 0,
-            pos: slot,
-            key: h,
-        };
-        for c in 0..comps.count() {
-            // The layer's keys are final from every earlier layer's relaxations (edges
-            // only lead to earlier layers or stay): queue the finite ones.
-            for &z in comps.states(c) {
-                for r in 0..nr {
-                    let a = z as usize * nr + r;
-                    if queue.key(a).is_finite() {
-                        queue.insert(a);
-                    }
-                }
-            }
-            while let Some(a) = queue.pop() {
-                let d = queue.key(a);
-                relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
-                    let base = z1 as usize * nr;
-                    queue.relax_from(c, comps.of(z1), base, dec, r2 as usize, d, k, q);
-                });
-            }
-        }
-        let Heap {
-            key: h, pos: slot, ..
-        } = queue;
-        Ok(Abstraction {
-            num_states: nz,
-            num_regions: nr,
-            h,
-            slot,
-            region_letter: rl,
-        })
+        // u32::MAX units are more work than any build within the capacities needs.
+        AbstractionBuild::new(goal_region)
+            .step(dfa, dec, st, u32::MAX)?
+            .ok_or(AbstractionError::Capacity(Capacity::AbstractStates))
     }
 
     #[inline]
@@ -321,6 +176,354 @@ pub fn letters<'d>(
         .map_while(move |l| dfa.letter(l).filter(|&x| x <= reach).map(|x| (l, x)))
         .filter(move |&(_, x)| x & !reach == 0)
         .map(|(l, _)| l)
+}
+
+/// Abstract states settled per work unit of a sliced build. A unit is sized to cost
+/// about what one search iteration does (tens of microseconds on the bench machine),
+/// so the firmware's slice budget means about the same work in either.
+pub const BUILD_POPS_PER_UNIT: u64 = 96;
+/// Array entries initialised per work unit.
+const FILLS_PER_UNIT: u64 = 1_024;
+
+/// How much one work unit does (tests use a finer grain to slice small builds).
+#[derive(Debug, Clone, Copy)]
+struct Grain {
+    pops: u64,
+    fills: u64,
+}
+
+const GRAIN: Grain = Grain {
+    pops: BUILD_POPS_PER_UNIT,
+    fills: FILLS_PER_UNIT,
+};
+/// DFA transitions read per work unit (predecessor lists, components).
+const TRANSITIONS_PER_UNIT: u64 = 4_096;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BuildPhase {
+    /// Region letters, predecessor lists, the bucket width.
+    Setup,
+    /// Initialising h, the slots and the ring's links from this entry on.
+    Fill(usize),
+    /// Queueing the goal states (the ring), or the components and goal keys (layers).
+    Seed,
+    /// Dial's ring over every abstract state.
+    Ring,
+    /// The layer of DFA component `c`; `queued` once its finite keys are in the heap.
+    Layer {
+        c: usize,
+        queued: bool,
+    },
+    Done,
+}
+
+/// A heuristic build in slices: [`AbstractionBuild::step`] does at most a budget of
+/// work units and returns, and the next call goes on where it stopped, over the same
+/// storage. Between calls it holds only scalars and Dial's ring heads (2 KiB); the
+/// arrays stay in the caller's storage. Run to its end it is [`Abstraction::build`],
+/// value for value.
+#[derive(Debug, Clone)]
+pub struct AbstractionBuild {
+    goal_region: Option<RegionId>,
+    phase: BuildPhase,
+    ring: bool,
+    q: f32,
+    heads: [u32; BUCKETS],
+    cur: usize,
+    len: usize,
+    components: usize,
+    units: u64,
+}
+
+impl AbstractionBuild {
+    pub fn new(goal_region: Option<RegionId>) -> Self {
+        AbstractionBuild {
+            goal_region,
+            phase: BuildPhase::Setup,
+            ring: false,
+            q: 1.0,
+            heads: [END; BUCKETS],
+            cur: 0,
+            len: 0,
+            components: 0,
+            units: 0,
+        }
+    }
+
+    /// Work units done so far.
+    pub fn units(&self) -> u64 {
+        self.units
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.phase == BuildPhase::Done
+    }
+
+    /// Does up to `work` units (at least one) and returns the abstraction once it is
+    /// built, `None` while there is more to do. Every call must get the same `dfa`,
+    /// `dec` and storage, untouched between calls; the caller promises it, and a broken
+    /// promise gives a poor heuristic, never an out-of-bounds access.
+    pub fn step<'s>(
+        &mut self,
+        dfa: &Dfa<'_>,
+        dec: &Decomposition<'_>,
+        st: AbstractionStorage<'s>,
+        work: u32,
+    ) -> Result<Option<Abstraction<'s>>, AbstractionError> {
+        self.step_with(dfa, dec, st, work, GRAIN)
+    }
+
+    fn step_with<'s>(
+        &mut self,
+        dfa: &Dfa<'_>,
+        dec: &Decomposition<'_>,
+        st: AbstractionStorage<'s>,
+        work: u32,
+        grain: Grain,
+    ) -> Result<Option<Abstraction<'s>>, AbstractionError> {
+        let nz = dfa.num_states();
+        let nr = dec.num_regions();
+        let nl = dfa.num_letters();
+        let na = nz
+            .checked_mul(nr)
+            .ok_or(AbstractionError::Capacity(Capacity::AbstractStates))?;
+        let cap = AbstractionError::Capacity;
+        let AbstractionStorage {
+            h,
+            slot,
+            heap,
+            region_letter,
+            pred_start,
+            pred,
+            mut components,
+        } = st;
+        let h = h.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+        let slot = slot.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+        let rl = region_letter.get_mut(..nr).ok_or(cap(Capacity::Regions))?;
+        let npl = nz * nl;
+        let pred_start = pred_start
+            .get_mut(..npl + 1)
+            .ok_or(cap(Capacity::DfaTransitions))?;
+        let pred = pred.get_mut(..npl).ok_or(cap(Capacity::DfaTransitions))?;
+        let mut left = u64::from(work.max(1));
+        loop {
+            if self.phase == BuildPhase::Done {
+                return Ok(Some(Abstraction {
+                    num_states: nz,
+                    num_regions: nr,
+                    h,
+                    slot,
+                    region_letter: rl,
+                }));
+            }
+            if left == 0 {
+                return Ok(None);
+            }
+            let spent = match self.phase {
+                BuildPhase::Setup => {
+                    for (r, l) in rl.iter_mut().enumerate() {
+                        let label = dec.label(r as RegionId).unwrap_or(0);
+                        let li = dfa
+                            .letter_index(label)
+                            .ok_or(AbstractionError::LabelNotInAlphabet(r as RegionId))?;
+                        *l = li as u16;
+                    }
+                    build_predecessors(dfa, pred_start, pred);
+                    // Edges shorter than `q` cost `q`, as they always have here: a
+                    // harmless rounding up of very short roadmap edges (kept so the
+                    // heuristic's values do not change).
+                    let (mut min_len, mut max_len) = (f32::INFINITY, 0.0f32);
+                    for r in 0..nr {
+                        for (_, l) in dec.neighbors(r as RegionId) {
+                            min_len = min_len.min(l);
+                            max_len = max_len.max(l);
+                        }
+                    }
+                    self.q = if max_len > 0.0 {
+                        min_len.max(max_len / EDGE_SPAN)
+                    } else {
+                        1.0
+                    };
+                    self.ring = heap.len() >= na;
+                    self.phase = BuildPhase::Fill(0);
+                    1 + (2 * npl as u64 + nr as u64) / TRANSITIONS_PER_UNIT
+                }
+                BuildPhase::Fill(i) => {
+                    let n = left.saturating_mul(grain.fills);
+                    let e = na.min(i.saturating_add(usize::try_from(n).unwrap_or(usize::MAX)));
+                    if let Some(x) = h.get_mut(i..e) {
+                        x.fill(f32::INFINITY);
+                    }
+                    if let Some(x) = slot.get_mut(i..e) {
+                        x.fill(NOT_QUEUED);
+                    }
+                    if self.ring
+                        && let Some(x) = heap.get_mut(i..e)
+                    {
+                        x.fill(NOT_QUEUED);
+                    }
+                    self.phase = if e >= na {
+                        BuildPhase::Seed
+                    } else {
+                        BuildPhase::Fill(e)
+                    };
+                    ((e - i) as u64).div_ceil(grain.fills).max(1)
+                }
+                BuildPhase::Seed => {
+                    let goal = self.goal_region;
+                    if self.ring {
+                        let next = heap.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+                        self.heads = [END; BUCKETS];
+                        let mut queue = Buckets {
+                            next,
+                            prev: &mut *slot,
+                            key: &mut *h,
+                            heads: &mut self.heads,
+                            q: self.q,
+                            cur: 0,
+                            len: 0,
+                        };
+                        for z in 0..nz {
+                            if !dfa.is_accepting(z as StateId) {
+                                continue;
+                            }
+                            for r in 0..nr {
+                                if goal.is_none_or(|g| g as usize == r) {
+                                    queue.push_or_decrease(z * nr + r, 0.0);
+                                }
+                            }
+                        }
+                        (self.cur, self.len) = (queue.cur, queue.len);
+                        self.phase = BuildPhase::Ring;
+                    } else {
+                        let comps = Components::compute(dfa, components.reborrow()).map_err(cap)?;
+                        let layer = comps
+                            .largest()
+                            .checked_mul(nr)
+                            .ok_or(cap(Capacity::LayerStates))?;
+                        if heap.len() < layer {
+                            return Err(cap(Capacity::LayerStates));
+                        }
+                        self.components = comps.count();
+                        for z in 0..nz {
+                            if !dfa.is_accepting(z as StateId) {
+                                continue;
+                            }
+                            for r in 0..nr {
+                                if goal.is_none_or(|g| g as usize == r)
+                                    && let Some(k) = h.get_mut(z * nr + r)
+                                {
+                                    *k = 0.0;
+                                }
+                            }
+                        }
+                        self.len = 0;
+                        self.phase = BuildPhase::Layer {
+                            c: 0,
+                            queued: false,
+                        };
+                    }
+                    1 + (na as u64) / grain.fills + (2 * npl as u64) / TRANSITIONS_PER_UNIT
+                }
+                BuildPhase::Ring => {
+                    let next = heap.get_mut(..na).ok_or(cap(Capacity::AbstractStates))?;
+                    let mut queue = Buckets {
+                        next,
+                        prev: &mut *slot,
+                        key: &mut *h,
+                        heads: &mut self.heads,
+                        q: self.q,
+                        cur: self.cur,
+                        len: self.len,
+                    };
+                    let q = self.q;
+                    let max_pops = left.saturating_mul(grain.pops);
+                    let mut pops = 0u64;
+                    let emptied = loop {
+                        if pops >= max_pops {
+                            break false;
+                        }
+                        let Some(a) = queue.pop() else { break true };
+                        pops += 1;
+                        let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
+                        relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
+                            let base = z1 as usize * nr;
+                            for (r1, len) in dec.neighbors(r2) {
+                                queue.push_or_decrease(base + r1 as usize, d + k * len.max(q));
+                            }
+                        });
+                    };
+                    (self.cur, self.len) = (queue.cur, queue.len);
+                    if emptied {
+                        self.phase = BuildPhase::Done;
+                    }
+                    pops.div_ceil(grain.pops).max(1)
+                }
+                BuildPhase::Layer { c, queued } => {
+                    if c >= self.components {
+                        self.phase = BuildPhase::Done;
+                        continue;
+                    }
+                    let comps = Components::resume(dfa, components.reborrow(), self.components)
+                        .map_err(cap)?;
+                    let layer = comps
+                        .largest()
+                        .checked_mul(nr)
+                        .ok_or(cap(Capacity::LayerStates))?;
+                    let heap = heap.get_mut(..layer).ok_or(cap(Capacity::LayerStates))?;
+                    let mut queue = Heap {
+                        heap,
+                        len: self.len,
+                        pos: &mut *slot,
+                        key: &mut *h,
+                    };
+                    let mut cost = 0u64;
+                    if !queued {
+                        // The layer's keys are final from every earlier layer's
+                        // relaxations (edges only lead to earlier layers or stay):
+                        // queue the finite ones.
+                        for &z in comps.states(c) {
+                            for r in 0..nr {
+                                let a = z as usize * nr + r;
+                                if queue.key(a).is_finite() {
+                                    queue.insert(a);
+                                }
+                            }
+                        }
+                        cost += 1 + (comps.states(c).len() * nr) as u64 / grain.fills;
+                    }
+                    let q = self.q;
+                    let max_pops = left.saturating_sub(cost).saturating_mul(grain.pops);
+                    let mut pops = 0u64;
+                    let emptied = loop {
+                        if pops >= max_pops {
+                            break queue.len == 0;
+                        }
+                        let Some(a) = queue.pop() else { break true };
+                        pops += 1;
+                        let d = queue.key(a);
+                        relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
+                            let base = z1 as usize * nr;
+                            queue.relax_from(c, comps.of(z1), base, dec, r2 as usize, d, k, q);
+                        });
+                    };
+                    self.len = queue.len;
+                    self.phase = if emptied {
+                        BuildPhase::Layer {
+                            c: c + 1,
+                            queued: false,
+                        }
+                    } else {
+                        BuildPhase::Layer { c, queued: true }
+                    };
+                    cost + pops.div_ceil(grain.pops)
+                }
+                BuildPhase::Done => 0,
+            };
+            self.units = self.units.saturating_add(spent);
+            left = left.saturating_sub(spent);
+        }
+    }
 }
 
 /// Calls `f(z1, factor, r2)` for each DFA predecessor z1 through which the popped
@@ -438,7 +641,7 @@ struct Buckets<'h> {
     next: &'h mut [u32],
     prev: &'h mut [u32],
     key: &'h mut [f32],
-    heads: [u32; BUCKETS],
+    heads: &'h mut [u32; BUCKETS],
     q: f32,
     /// Absolute index of the bucket being emptied.
     cur: usize,
@@ -880,8 +1083,40 @@ pub(crate) mod tests {
                     break;
                 }
             }
+            // Both queues again, sliced as finely as they go: one settled state or three
+            // array entries a unit, one unit a call.
+            let fine = Grain { pops: 1, fills: 3 };
+            let sliced = |heap_len: Option<usize>| {
+                let mut os = Owned::new();
+                let mut b = AbstractionBuild::new(None);
+                let mut calls = 0u64;
+                loop {
+                    calls += 1;
+                    let st = os.storage();
+                    let st = match heap_len {
+                        Some(n) => AbstractionStorage {
+                            heap: &mut st.heap[..n],
+                            ..st
+                        },
+                        None => st,
+                    };
+                    if let Some(x) = b.step_with(&dfa, &dec, st, 1, fine).unwrap() {
+                        assert!(b.is_done() && b.units() >= calls - 1);
+                        let h: vec::Vec<f32> = (0..nz * nr).map(|i| x.h[i]).collect();
+                        return (h, calls);
+                    }
+                }
+            };
+            let (ring_sliced, calls) = sliced(None);
+            assert!(calls as usize > nz * nr / 3, "seed {seed}: {calls} slices");
+            let layered_sliced = layered.as_ref().map(|_| sliced(Some(layer)).0);
             for z in 0..nz {
                 for r in 0..nr {
+                    let i = z * nr + r;
+                    assert_eq!(ring_sliced[i].to_bits(), a.h[i].to_bits(), "seed {seed}");
+                    if let Some(l) = &layered_sliced {
+                        assert_eq!(l[i], h[i], "layered, sliced, seed {seed}");
+                    }
                     assert_eq!(
                         a.h(z as u16, r as u16),
                         h[z * nr + r],

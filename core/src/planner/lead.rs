@@ -275,11 +275,9 @@ impl<'s> Lead<'s> {
 
 /// Syclop's weight of entering abstract state `a`: `(1 + sel^2) / (1 + cov)`.
 fn weight(abs: &Abstraction<'_>, tree: &Tree<'_>, a: usize) -> f32 {
-    let c = abs.slot.get(a).copied().unwrap_or(NONE);
     let (sel, cov) = tree
-        .classes
-        .get(..tree.num_classes)
-        .and_then(|cs| cs.get(c as usize))
+        .class_of(abs, a)
+        .and_then(|c| tree.classes.get(c))
         .map_or((0.0, 0.0), |c| (c.sel as f32, c.count as f32));
     (1.0 + sel * sel) / (1.0 + cov)
 }
@@ -387,9 +385,8 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
         let mut i = ((libm::sqrtf(u) * len as f32) as usize).min(len.saturating_sub(1));
         let class = loop {
             let a = self.lead.states().get(i).copied().unwrap_or(0) as usize;
-            let c = self.abs.slot.get(a).copied().unwrap_or(NONE);
-            if c != NONE {
-                break c as usize;
+            if let Some(c) = self.tree.class_of(&self.abs, a) {
+                break c;
             }
             if i == 0 {
                 // The lead starts at a tree-holding state; recompute if it no longer does.

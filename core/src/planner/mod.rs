@@ -36,7 +36,10 @@ use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{Dfa, StateId};
 use crate::vehicle::VehicleParams;
 
-pub use abstraction::{Abstraction, AbstractionError, AbstractionStorage, Capacity};
+pub use abstraction::{
+    Abstraction, AbstractionBuild, AbstractionError, AbstractionStorage, BUILD_POPS_PER_UNIT,
+    Capacity,
+};
 pub use lead::{LEAD_WORDS_PER_STATE, Lead};
 pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
 pub use settings::{GUIDE_CLASSES, GUIDE_LEAD, PlannerSettings};
@@ -44,10 +47,11 @@ pub use settings::{GUIDE_CLASSES, GUIDE_LEAD, PlannerSettings};
 pub use storage::OwnedStorage as OwnedPlannerStorage;
 pub use storage::Sizes;
 pub use tree::{Class, NONE, Tree, Vertex};
-pub use verify::{VerifyError, VerifyErrorKind, verify};
+pub use verify::{Verifier, VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
 
 pub use env::Env;
+use sim::Counting;
 pub use sim::{Ctx, Cursor, Sim, StepFail};
 pub use status::{PlannerStatus, StartProblem, Stats, TablesProblem};
 
@@ -55,6 +59,13 @@ pub use status::{PlannerStatus, StartProblem, Stats, TablesProblem};
 /// at cruise). Spans drawn over the whole plan mostly skip a visit and fail where they
 /// join it; on the bench missions this bound gave shorter plans for the same attempts.
 pub const SHORTCUT_MAX_SEGMENTS: u64 = 32;
+
+/// Simulated vehicle steps per work unit. [`Planner::step`]'s budget is in units: a
+/// search iteration or an improvement attempt costs one unit plus one per this many
+/// steps it simulated, plan extraction and verification one per this many plan steps.
+/// So a unit is about the same CPU time in every phase (about 50 us on the bench
+/// machine, as is a unit of the heuristic build), and a slice's time follows its budget.
+pub const STEPS_PER_UNIT: u32 = 32;
 
 /// All storage the planner needs, handed in by the caller.
 #[derive(Debug)]
@@ -69,11 +80,13 @@ pub struct PlannerStorage<'s> {
 }
 
 /// The planner's status for an abstraction that cannot be built or reused.
-fn abstraction_status(e: AbstractionError) -> PlannerStatus {
-    match e {
-        AbstractionError::Capacity(c) => PlannerStatus::CapacityExhausted(c),
-        AbstractionError::LabelNotInAlphabet(r) => {
-            PlannerStatus::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
+impl From<AbstractionError> for PlannerStatus {
+    fn from(e: AbstractionError) -> Self {
+        match e {
+            AbstractionError::Capacity(c) => PlannerStatus::CapacityExhausted(c),
+            AbstractionError::LabelNotInAlphabet(r) => {
+                PlannerStatus::BadTables(TablesProblem::RegionLabelNotInAlphabet(r))
+            }
         }
     }
 }
@@ -115,6 +128,10 @@ pub struct Planner<'a, 's, E: Env + ?Sized> {
     ell: f32,
     /// The prior work's lead (empty unless `guide = GUIDE_LEAD`).
     lead: Lead<'s>,
+    /// Steps simulated by the item (iteration, attempt, extraction) in progress.
+    steps: u32,
+    /// Work units the last [`Planner::step`] did.
+    last_units: u32,
 }
 
 impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
@@ -180,8 +197,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         } else {
             Abstraction::build(dfa, dec, goal_region, storage.abstraction)
         }
-        .map_err(abstraction_status)?;
-        abs.slot.fill(NONE);
+        .map_err(PlannerStatus::from)?;
         let h0 = abs.h(z0, r0);
         if !h0.is_finite() {
             return Err(P::Unsatisfiable);
@@ -218,6 +234,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             phase: Phase::Search,
             stats: Stats::default(),
             ell,
+            steps: 0,
+            last_units: 0,
         };
         let root = Vertex {
             state: start,
@@ -271,7 +289,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         s: &Suspended,
     ) -> Result<Self, PlannerStatus> {
         use PlannerStatus as P;
-        let abs = Abstraction::reuse(dfa, dec, storage.abstraction).map_err(abstraction_status)?;
+        let abs = Abstraction::reuse(dfa, dec, storage.abstraction).map_err(PlannerStatus::from)?;
         let lead_states = if settings.guide == GUIDE_LEAD {
             abs.num_states * abs.num_regions
         } else {
@@ -312,13 +330,19 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             stats: s.stats,
             ell: s.ell,
             lead,
+            steps: 0,
+            last_units: 0,
         })
     }
 
-    /// Runs up to `iterations` iterations (search or improvement) and reports.
-    pub fn step(&mut self, iterations: u32) -> PlannerStatus {
-        let mut budget = iterations;
+    /// Runs up to `units` work units (see [`STEPS_PER_UNIT`]; at least one item: a
+    /// search iteration, an improvement attempt) and reports. An item is never split,
+    /// so the plan does not depend on how the work is sliced.
+    pub fn step(&mut self, units: u32) -> PlannerStatus {
+        let mut budget = units.max(1);
+        self.last_units = 0;
         while budget > 0 {
+            self.steps = 0;
             match self.phase {
                 Phase::Done(s) => {
                     self.sync_stats();
@@ -335,7 +359,6 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                         continue;
                     }
                     self.stats.iterations += 1;
-                    budget -= 1;
                     let it = if self.ctx.settings.guide == GUIDE_LEAD {
                         self.iterate_lead()
                     } else {
@@ -350,13 +373,15 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 Phase::Improve => {
                     if self.stats.improve_iterations >= self.ctx.settings.improve_iterations {
                         self.finish();
-                        continue;
+                    } else {
+                        self.stats.improve_iterations += 1;
+                        self.improve_once();
                     }
-                    self.stats.improve_iterations += 1;
-                    budget -= 1;
-                    self.improve_once();
                 }
             }
+            let cost = 1 + self.steps / STEPS_PER_UNIT;
+            budget = budget.saturating_sub(cost);
+            self.last_units = self.last_units.saturating_add(cost);
         }
         self.sync_stats();
         match self.phase {
@@ -383,6 +408,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
 
     pub fn stats(&self) -> Stats {
         self.stats
+    }
+
+    /// Work units the last [`Planner::step`] did.
+    pub fn last_units(&self) -> u32 {
+        self.last_units
     }
 
     pub fn tree(&self) -> &Tree<'s> {
@@ -521,6 +551,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let mut since = 0u16;
         let mut added = 0u32;
         for k in 0..s.extend_steps {
+            self.steps = self.steps.saturating_add(1);
             match self.ctx.advance(&mut cur, target, speed) {
                 Ok(_) => {}
                 Err(StepFail::Endurance) => {
@@ -615,7 +646,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             return;
         };
         let start = self.ctx.cursor(p, root.z, root.band_reached, label);
-        self.phase = match self.plan.extract(&self.ctx, start, n) {
+        let extracted = self.plan.extract(&self.ctx, start, n);
+        self.steps = self.steps.saturating_add(self.plan.num_steps as u32);
+        self.phase = match extracted {
             Ok(()) => Phase::Improve,
             Err(SimError::Capacity(c)) => Phase::Done(PlannerStatus::CapacityExhausted(c)),
             Err(e) => Phase::Done(PlannerStatus::ExtractionFailed(e)),
@@ -641,7 +674,13 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .get(i..=j)
             .map_or(0, |s| s.iter().map(|s| s.steps as u32).sum());
         let max_steps = max_steps.min(u16::MAX as u32) as u16;
-        match self.plan.try_shortcut(&self.ctx, i, j, max_steps) {
+        let sim = Counting {
+            sim: &self.ctx,
+            steps: core::cell::Cell::new(0),
+        };
+        let tried = self.plan.try_shortcut(&sim, i, j, max_steps);
+        self.steps = self.steps.saturating_add(sim.steps.get());
+        match tried {
             Ok(true) => self.stats.improvements += 1,
             Ok(false) => {}
             Err(SimError::Capacity(c)) => {
@@ -653,6 +692,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
 
     /// Verifies the best plan and reports.
     fn finish(&mut self) {
+        self.steps = self.steps.saturating_add(self.plan.num_steps as u32);
         let p = self.plan.plan();
         let radius = self.ctx.settings.reach_radius_m;
         let s = match verify(

@@ -1,6 +1,8 @@
 //! Stepping the vehicle model through the world and the DFA: [`Sim`], its
 //! [`Cursor`], and [`Ctx`], the planner's view that implements it.
 
+use core::cell::Cell;
+
 use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::{Helm, VehicleParams, VehicleState};
 
@@ -137,5 +139,32 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
 
     fn fast_speed(&self) -> f32 {
         self.params.max_speed_mps
+    }
+}
+
+/// A [`Sim`] that counts the steps it simulates: the planner's measure of the work an
+/// improvement attempt did.
+pub(crate) struct Counting<'s, S: Sim + ?Sized> {
+    pub sim: &'s S,
+    pub steps: Cell<u32>,
+}
+
+impl<S: Sim + ?Sized> Sim for Counting<'_, S> {
+    #[inline]
+    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+        self.steps.set(self.steps.get().saturating_add(1));
+        self.sim.advance(c, target, speed_mps)
+    }
+    fn is_goal(&self, c: &Cursor) -> bool {
+        self.sim.is_goal(c)
+    }
+    fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool {
+        self.sim.reached(c, target)
+    }
+    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor {
+        self.sim.cursor(state, z, band_reached, label)
+    }
+    fn fast_speed(&self) -> f32 {
+        self.sim.fast_speed()
     }
 }

@@ -570,3 +570,89 @@ fn a_resume_beyond_its_storage_is_a_capacity_status() {
     let r = Planner::resume(&env, &dfa, &dec, &env.p, &settings, small.storage(), &held);
     assert!(matches!(r, Err(PlannerStatus::CapacityExhausted(_))));
 }
+
+#[test]
+fn a_sliced_verification_gives_the_whole_verdict() {
+    let env = TestEnv::with_current([0.2, -0.1]);
+    let fx = Fixture::new(&env);
+    let (dec, dfa) = (fx.dec(), fx.dfa());
+    let settings = PlannerSettings {
+        seed: 4,
+        max_iterations: 20_000,
+        ..Default::default()
+    };
+    let mut st = big();
+    let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+    assert_eq!(p.run(), PlannerStatus::Solved);
+    let plan = p.plan().unwrap().steps.to_vec();
+    let r = settings.reach_radius_m;
+    let start = env.p.start;
+    let sliced = |steps: &[PlanStep], per: usize| {
+        let mut v = Verifier::new();
+        let mut calls = 0;
+        loop {
+            calls += 1;
+            match v.step(&env, &dfa, &env.p, &start, steps, r, per) {
+                Ok(true) => return (Ok(()), calls),
+                Ok(false) => assert!(v.checked() < steps.len()),
+                Err(e) => return (Err(e), calls),
+            }
+        }
+    };
+    let (whole, calls) = sliced(&plan, 3);
+    assert_eq!(whole, Ok(()));
+    assert_eq!(calls, plan.len().div_ceil(3), "3 steps a call");
+    // Corrupted anywhere, it fails at the same step and for the same reason.
+    for k in (0..plan.len()).step_by(7) {
+        let mut bad = plan.clone();
+        bad[k].state.x_m += 1.0;
+        let want = verify(&env, &dfa, &env.p, &start, &bad, r);
+        assert!(want.is_err(), "step {k}");
+        for per in [1, 5, 64] {
+            assert_eq!(sliced(&bad, per).0, want, "step {k}, {per} a call");
+        }
+    }
+}
+
+#[test]
+fn a_budget_in_units_slices_the_search_and_the_improvement() {
+    let env = TestEnv::with_current([0.2, -0.1]);
+    let fx = Fixture::new(&env);
+    let (dec, dfa) = (fx.dec(), fx.dfa());
+    let settings = PlannerSettings {
+        seed: 2,
+        max_iterations: 20_000,
+        ..Default::default()
+    };
+    let mut st = big();
+    let mut p = Planner::new(&env, &dfa, &dec, &env.p, &settings, st.storage()).unwrap();
+    let mut items = 0u64;
+    let mut units = 0u64;
+    loop {
+        let before = p.stats();
+        let s = p.step(40);
+        let after = p.stats();
+        let n = u64::from(after.iterations - before.iterations)
+            + u64::from(after.improve_iterations - before.improve_iterations);
+        items += n;
+        units += u64::from(p.last_units());
+        // Never more than the budget plus the one item that crossed it (at most one
+        // extension, attempt, extraction or verification: a few hundred steps here).
+        assert!(
+            p.last_units() <= 40 + 2000 / STEPS_PER_UNIT,
+            "{}",
+            p.last_units()
+        );
+        if s.is_final() {
+            assert_eq!(s, PlannerStatus::Solved);
+            break;
+        }
+        assert!(
+            p.last_units() >= 40,
+            "a slice short of its budget: {}",
+            p.last_units()
+        );
+    }
+    // Items with long simulations cost more than one unit each.
+    assert!(units > items, "{units} units for {items} items");
+}

@@ -128,12 +128,28 @@ impl<'s> Tree<'s> {
         self.vertices.get(..self.len)?.get(v as usize)
     }
 
+    /// The class of abstract state `a`, if the tree has one. `slot[a]` names it only
+    /// when that class exists and records `a` back (a sparse set): the slots need no
+    /// clearing between searches, so a re-plan starts without an O(abstract states)
+    /// pass.
+    #[inline]
+    pub fn class_of(&self, abs: &Abstraction<'_>, a: usize) -> Option<usize> {
+        let c = *abs.slot.get(a)? as usize;
+        let class = self.classes.get(..self.num_classes)?.get(c)?;
+        (class.id == a as u32).then_some(c)
+    }
+
     /// Adds `vert` and files it in its class; returns its id.
     pub fn add(&mut self, abs: &mut Abstraction<'_>, mut vert: Vertex) -> Result<u32, Capacity> {
         let a = abs.id(vert.z, vert.region);
         let slot = abs.slot.get_mut(a).ok_or(Capacity::AbstractStates)?;
         let id = self.len as u32;
-        let c = if *slot == NONE {
+        let known = self
+            .classes
+            .get(..self.num_classes)
+            .and_then(|cs| cs.get(*slot as usize))
+            .is_some_and(|c| c.id == a as u32);
+        let c = if !known {
             let c = self.num_classes;
             if c >= self.classes.len() {
                 return Err(Capacity::Classes);

@@ -74,81 +74,149 @@ pub fn verify<E: Env + ?Sized>(
     steps: &[PlanStep],
     recovery_radius_m: f32,
 ) -> Result<(), VerifyError> {
-    let fail = |step: usize, kind| {
+    let mut v = Verifier::new();
+    let done = v.step(
+        env,
+        dfa,
+        params,
+        start,
+        steps,
+        recovery_radius_m,
+        usize::MAX,
+    )?;
+    if done {
+        Ok(())
+    } else {
         Err(VerifyError {
-            step: step as u32,
-            kind,
+            step: v.next as u32,
+            kind: VerifyErrorKind::Empty,
         })
-    };
-    let Some(first) = steps.first() else {
-        return fail(0, VerifyErrorKind::Empty);
-    };
-    if first.state != *start {
-        return fail(0, VerifyErrorKind::WrongStart);
     }
-    let mut band = env.in_band(start);
-    if !env.valid(start, band) {
-        return fail(0, VerifyErrorKind::Invalid);
+}
+
+/// [`verify`] in slices: each [`Verifier::step`] checks at most a number of plan steps
+/// and the next call goes on from there, so a caller with a deadline (the firmware's
+/// gate) never re-simulates a whole plan in one cycle. Every call must get the same
+/// inputs; its state between calls is three scalars.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Verifier {
+    /// The next plan step to check.
+    next: usize,
+    band: bool,
+    z: StateId,
+}
+
+impl Verifier {
+    pub fn new() -> Self {
+        Verifier::default()
     }
-    let mut z: StateId = dfa.initial();
-    let last = steps.len() - 1;
-    for (k, p) in steps.iter().enumerate() {
-        if k > 0 {
-            let Some(prev) = steps.get(k - 1) else {
+
+    /// Plan steps checked so far.
+    pub fn checked(&self) -> usize {
+        self.next
+    }
+
+    /// Checks up to `max_steps` more steps (at least one): `Ok(true)` once the whole
+    /// plan verified, `Ok(false)` while steps remain.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step<E: Env + ?Sized>(
+        &mut self,
+        env: &E,
+        dfa: &Dfa<'_>,
+        params: &VehicleParams,
+        start: &VehicleState,
+        steps: &[PlanStep],
+        recovery_radius_m: f32,
+        max_steps: usize,
+    ) -> Result<bool, VerifyError> {
+        let fail = |step: usize, kind| {
+            Err(VerifyError {
+                step: step as u32,
+                kind,
+            })
+        };
+        let Some(first) = steps.first() else {
+            return fail(0, VerifyErrorKind::Empty);
+        };
+        if self.next == 0 {
+            if first.state != *start {
+                return fail(0, VerifyErrorKind::WrongStart);
+            }
+            self.band = env.in_band(start);
+            if !env.valid(start, self.band) {
+                return fail(0, VerifyErrorKind::Invalid);
+            }
+            self.z = dfa.initial();
+        }
+        let last = steps.len() - 1;
+        let end = steps.len().min(self.next.saturating_add(max_steps.max(1)));
+        let mut band = self.band;
+        let mut z = self.z;
+        for k in self.next..end {
+            let Some(p) = steps.get(k) else {
                 return fail(k, VerifyErrorKind::Empty);
             };
-            let s = env.propagate(&prev.state, &prev.helm);
-            if !same_state(&s, &p.state) {
-                return fail(k, VerifyErrorKind::StateMismatch);
+            if k > 0 {
+                let Some(prev) = steps.get(k - 1) else {
+                    return fail(k, VerifyErrorKind::Empty);
+                };
+                let s = env.propagate(&prev.state, &prev.helm);
+                if !same_state(&s, &p.state) {
+                    return fail(k, VerifyErrorKind::StateMismatch);
+                }
+                if !close(p.state.t_s, prev.state.t_s + params.dt_s) {
+                    return fail(k, VerifyErrorKind::WrongTime);
+                }
+                let was = band;
+                band = band || env.in_band(&p.state);
+                if !env.valid(&p.state, band) || !env.segment_valid(&prev.state, &p.state, was) {
+                    return fail(k, VerifyErrorKind::Invalid);
+                }
             }
-            if !close(p.state.t_s, prev.state.t_s + params.dt_s) {
-                return fail(k, VerifyErrorKind::WrongTime);
+            if p.band_reached != band {
+                return fail(k, VerifyErrorKind::WrongBandFlag);
             }
-            let was = band;
-            band = band || env.in_band(&p.state);
-            if !env.valid(&p.state, band) || !env.segment_valid(&prev.state, &p.state, was) {
-                return fail(k, VerifyErrorKind::Invalid);
+            let prev = k
+                .checked_sub(1)
+                .and_then(|j| steps.get(j))
+                .map(|q| &q.state);
+            let label = env.step_label(prev, &p.state);
+            if label != p.label {
+                return fail(k, VerifyErrorKind::WrongLabel);
+            }
+            let Some(l) = dfa.letter_index(label) else {
+                return fail(k, VerifyErrorKind::UnknownLetter);
+            };
+            z = match dfa.step_letter(z, l) {
+                Some(z) => z,
+                None => return fail(k, VerifyErrorKind::WrongDfaState),
+            };
+            if z != p.dfa_state {
+                return fail(k, VerifyErrorKind::WrongDfaState);
+            }
+            if params.recovery_m.is_none() && k < last && dfa.is_accepting(z) {
+                return fail(k, VerifyErrorKind::AcceptedEarly);
+            }
+            if let Some(e) = params.endurance_s
+                && p.state.t_s - start.t_s > e
+            {
+                return fail(k, VerifyErrorKind::Endurance);
             }
         }
-        if p.band_reached != band {
-            return fail(k, VerifyErrorKind::WrongBandFlag);
+        (self.next, self.band, self.z) = (end, band, z);
+        if end < steps.len() {
+            return Ok(false);
         }
-        let prev = k
-            .checked_sub(1)
-            .and_then(|j| steps.get(j))
-            .map(|q| &q.state);
-        let label = env.step_label(prev, &p.state);
-        if label != p.label {
-            return fail(k, VerifyErrorKind::WrongLabel);
+        if !dfa.is_accepting(z) {
+            return fail(last, VerifyErrorKind::NotAccepting);
         }
-        let Some(l) = dfa.letter_index(label) else {
-            return fail(k, VerifyErrorKind::UnknownLetter);
-        };
-        z = match dfa.step_letter(z, l) {
-            Some(z) => z,
-            None => return fail(k, VerifyErrorKind::WrongDfaState),
-        };
-        if z != p.dfa_state {
-            return fail(k, VerifyErrorKind::WrongDfaState);
+        if let Some([rx, ry]) = params.recovery_m {
+            let s = steps.get(last).map(|p| p.state).unwrap_or(*start);
+            let (dx, dy) = (s.x_m - rx, s.y_m - ry);
+            if dx * dx + dy * dy > recovery_radius_m * recovery_radius_m {
+                return fail(last, VerifyErrorKind::MissedRecovery);
+            }
         }
-        if params.recovery_m.is_none() && k < last && dfa.is_accepting(z) {
-            return fail(k, VerifyErrorKind::AcceptedEarly);
-        }
-        if let Some(e) = params.endurance_s
-            && p.state.t_s - start.t_s > e
-        {
-            return fail(k, VerifyErrorKind::Endurance);
-        }
+        Ok(true)
     }
-    if !dfa.is_accepting(z) {
-        return fail(last, VerifyErrorKind::NotAccepting);
-    }
-    if let Some([rx, ry]) = params.recovery_m {
-        let s = steps.get(last).map(|p| p.state).unwrap_or(*start);
-        let (dx, dy) = (s.x_m - rx, s.y_m - ry);
-        if dx * dx + dy * dy > recovery_radius_m * recovery_radius_m {
-            return fail(last, VerifyErrorKind::MissedRecovery);
-        }
-    }
-    Ok(())
 }

@@ -72,16 +72,45 @@ pub fn accept_plan<M: MissionModel + ?Sized>(
     dfa_before: StateId,
     endurance_left_s: Option<f32>,
 ) -> Result<(), PlanRejected> {
-    let first = plan.first().ok_or(PlanRejected::Empty)?;
-    if first.state != *start {
-        return Err(PlanRejected::WrongStart);
+    let mut v = Verifier::new();
+    match accept_plan_slice(
+        mission,
+        plan,
+        start,
+        dfa_before,
+        endurance_left_s,
+        &mut v,
+        usize::MAX,
+    )? {
+        true => Ok(()),
+        false => Err(PlanRejected::Empty),
     }
-    let limits = mission.helm_limits().unwrap_or(HelmLimits::ANY);
-    if let Some(step) = plan
-        .iter()
-        .position(|p| !finite_state(&p.state) || !limits.contains(&p.helm))
-    {
-        return Err(PlanRejected::OutOfLimits { step });
+}
+
+/// [`accept_plan`] in slices of at most `max_steps` plan steps re-simulated (the
+/// limits are read in the first slice): `Ok(true)` once the plan is accepted,
+/// `Ok(false)` while steps remain for the next slice, which gets the same `v`.
+pub fn accept_plan_slice<M: MissionModel + ?Sized>(
+    mission: &M,
+    plan: &[PlanPoint],
+    start: &VehicleState,
+    dfa_before: StateId,
+    endurance_left_s: Option<f32>,
+    v: &mut Verifier,
+    max_steps: usize,
+) -> Result<bool, PlanRejected> {
+    if v.checked() == 0 {
+        let first = plan.first().ok_or(PlanRejected::Empty)?;
+        if first.state != *start {
+            return Err(PlanRejected::WrongStart);
+        }
+        let limits = mission.helm_limits().unwrap_or(HelmLimits::ANY);
+        if let Some(step) = plan
+            .iter()
+            .position(|p| !finite_state(&p.state) || !limits.contains(&p.helm))
+        {
+            return Err(PlanRejected::OutOfLimits { step });
+        }
     }
-    mission.verify_plan(plan, start, dfa_before, endurance_left_s)
+    mission.verify_plan_slice(plan, start, dfa_before, endurance_left_s, v, max_steps)
 }

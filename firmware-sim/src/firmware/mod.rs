@@ -66,13 +66,14 @@ use auvplan_core::link::{
     UploadRequest, mission_id,
 };
 use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
-use auvplan_core::planner::{VerifyError, WorldEnv, verify};
+use auvplan_core::planner::{Verifier, VerifyError, WorldEnv};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
 use auvplan_core::{DecodeError, Section};
 
 use crate::checkpoint::{Checkpoint, Progress};
 use crate::follow::{FollowSettings, PlanPoint, follow};
+use crate::timing::thread_cpu_s;
 
 /// Outcome of one planner call.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,6 +109,11 @@ pub trait MissionPlanner {
     /// The last plan found (empty before). The firmware follows it only after
     /// [`accept_plan`] accepted it.
     fn plan(&self) -> &[PlanPoint];
+
+    /// Work units the last [`MissionPlanner::step`] did (see `planning`).
+    fn last_units(&self) -> u32 {
+        0
+    }
 }
 
 /// What the firmware reads from the mission's tables.
@@ -133,14 +139,18 @@ pub trait MissionModel {
     /// the final ascent's circle).
     fn recovery_radius_m(&self) -> f32;
     /// Checks `plan`, searched from `start` with the DFA at `dfa_before` and
-    /// `endurance_left_s`, with the core verifier against the mission's world and vehicle.
-    fn verify_plan(
+    /// `endurance_left_s`, with the core verifier against the mission's world and
+    /// vehicle, at most `max_steps` more plan steps this call (`v` holds where the last
+    /// call stopped): `Ok(true)` once all of it verified.
+    fn verify_plan_slice(
         &self,
         plan: &[PlanPoint],
         start: &VehicleState,
         dfa_before: StateId,
         endurance_left_s: Option<f32>,
-    ) -> Result<(), PlanRejected>;
+        v: &mut Verifier,
+        max_steps: usize,
+    ) -> Result<bool, PlanRejected>;
 }
 
 /// Endurance left at vehicle time `t_s`, counted from the mission's start; `None`
@@ -151,9 +161,11 @@ pub fn endurance_left_s(params: &auvplan_core::vehicle::VehicleParams, t_s: f32)
 
 mod buffers;
 mod gate;
+mod slices;
 
 pub use buffers::{Buffers, TablesBuf};
-pub use gate::{HelmLimits, PlanRejected, accept_plan};
+pub use gate::{HelmLimits, PlanRejected, accept_plan, accept_plan_slice};
+pub use slices::Slicer;
 
 /// A decoded mission: the tables and, for a full mission, every section the planner
 /// needs, cross-checked by the core ([`MissionTables`]).
@@ -226,15 +238,17 @@ impl MissionModel for Mission<'_> {
     }
     /// A spec-only file (link tests under `accept_spec_only` only; a vehicle refuses
     /// it) has no world to verify against: only [`accept_plan`]'s own checks apply.
-    fn verify_plan(
+    fn verify_plan_slice(
         &self,
         plan: &[PlanPoint],
         start: &VehicleState,
         dfa_before: StateId,
         endurance_left_s: Option<f32>,
-    ) -> Result<(), PlanRejected> {
+        v: &mut Verifier,
+        max_steps: usize,
+    ) -> Result<bool, PlanRejected> {
         let Some(full) = &self.full else {
-            return Ok(());
+            return Ok(true);
         };
         let dfa = self
             .tables
@@ -250,13 +264,14 @@ impl MissionModel for Mission<'_> {
             params: &params,
             max_current_mps: full.planner.max_current_mps,
         };
-        verify(
+        v.step(
             &env,
             &dfa,
             &params,
             start,
             plan,
             full.planner.reach_radius_m,
+            max_steps,
         )
         .map_err(PlanRejected::Verify)
     }
@@ -283,8 +298,11 @@ pub struct Settings {
     pub stale_wall_s: f64,
     /// Distance from the plan that triggers a re-plan, m.
     pub replan_cross_track_m: f32,
-    /// Planner iterations per loop cycle (keeps uploads and aborts served while planning).
+    /// Planner work units per loop cycle without a deadline (lock-step); with one, the
+    /// budget follows `plan_share` of it (see [`Slicer`]).
     pub plan_budget: u32,
+    /// Share of the answer deadline (`dt / K`) a planning slice may use.
+    pub plan_share: f64,
     /// Searches per start before giving up to `safe`.
     pub plan_attempts: u32,
     /// Vehicle time in `safe` after "no plan" before trying again, s.
@@ -307,7 +325,8 @@ impl Default for Settings {
             stale_nav_s: 5.0,
             stale_wall_s: 2.0,
             replan_cross_track_m: 40.0,
-            plan_budget: 200,
+            plan_budget: 500,
+            plan_share: 0.25,
             plan_attempts: 3,
             retry_s: 30.0,
             status_period_s: 0.1,
@@ -317,6 +336,19 @@ impl Default for Settings {
             profile: &LARGE,
         }
     }
+}
+
+/// Plan steps the gate re-simulates per work unit of a slice: the planner's unit.
+const GATE_STEPS_PER_UNIT: usize = auvplan_core::planner::STEPS_PER_UNIT as usize;
+
+/// What one planning slice ended with.
+enum Slice {
+    /// More slices to come: the search goes on, or the gate is verifying its plan.
+    Working,
+    /// The gate's verdict on the plan found.
+    Verdict(Result<(), PlanRejected>),
+    /// The search ended without a plan.
+    Failed,
 }
 
 /// What the outer loop must do after a cycle.
@@ -362,6 +394,8 @@ struct SearchState {
     retry_at_s: f32,
     /// Vehicle time of the navigation that triggered the re-plan in progress.
     replan_from_t_s: Option<f32>,
+    /// The planner found a plan: the gate verifies it in slices, from here.
+    gate: Option<Verifier>,
 }
 
 /// The firmware's state between cycles.
@@ -404,6 +438,8 @@ pub struct Firmware {
     counters: Counters,
     /// The search in progress, and the attempts of this start.
     search: SearchState,
+    /// Each planning slice's budget, and what the slices did.
+    pub slicer: Slicer,
     dirty: bool,
 }
 
@@ -436,6 +472,7 @@ impl Firmware {
             abandoned: false,
             counters: Counters::default(),
             search: SearchState::default(),
+            slicer: Slicer::new(settings.plan_share, settings.plan_budget),
             dirty: false,
         }
     }
@@ -889,23 +926,72 @@ impl Firmware {
                         self.search.endurance_s = left;
                         self.search.attempt = self.search.attempt.saturating_add(1);
                         self.search.active = true;
+                        self.search.gate = None;
                     }
                 }
                 if self.search.active {
-                    match planner.step(self.settings.plan_budget) {
+                    let budget = self.slicer.budget();
+                    let cpu0 = thread_cpu_s();
+                    let mut left = budget;
+                    let mut units = 0u32;
+                    let progress = loop {
+                        match self.search.gate.take() {
+                            Some(mut v) => {
+                                // The gate's verification, in slices like the search.
+                                let before = v.checked();
+                                let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
+                                    accept_plan_slice(
+                                        m,
+                                        planner.plan(),
+                                        &self.search.start,
+                                        self.search.dfa_before,
+                                        self.search.endurance_s,
+                                        &mut v,
+                                        (left as usize).saturating_mul(GATE_STEPS_PER_UNIT),
+                                    )
+                                });
+                                let steps = v.checked() - before;
+                                units = units
+                                    .saturating_add(steps.div_ceil(GATE_STEPS_PER_UNIT) as u32);
+                                break match verdict {
+                                    Ok(false) => {
+                                        self.search.gate = Some(v);
+                                        Slice::Working
+                                    }
+                                    Ok(true) => Slice::Verdict(Ok(())),
+                                    Err(e) => Slice::Verdict(Err(e)),
+                                };
+                            }
+                            None => {
+                                let p = planner.step(left);
+                                units = units.saturating_add(planner.last_units());
+                                left = left.saturating_sub(planner.last_units());
+                                match p {
+                                    PlanProgress::Working => break Slice::Working,
+                                    PlanProgress::Failed => break Slice::Failed,
+                                    PlanProgress::Found => {
+                                        // Followed only once the gate has verified it:
+                                        // in this slice if its budget is not spent.
+                                        self.search.gate = Some(Verifier::new());
+                                        if left == 0 {
+                                            break Slice::Working;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    };
+                    let cpu_s = match (cpu0, thread_cpu_s()) {
+                        (Some(a), Some(b)) => b - a,
+                        _ => 0.0,
+                    };
+                    self.slicer
+                        .record(cpu_s, units, !matches!(progress, Slice::Working));
+                    match progress {
                         // One slice a cycle; the owed message is still answered below.
-                        PlanProgress::Working => {}
-                        PlanProgress::Found => {
+                        Slice::Working => {}
+                        Slice::Verdict(verdict) => {
                             self.search.active = false;
-                            let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
-                                accept_plan(
-                                    m,
-                                    planner.plan(),
-                                    &self.search.start,
-                                    self.search.dfa_before,
-                                    self.search.endurance_s,
-                                )
-                            });
                             match verdict {
                                 Ok(()) => {
                                     if let Some(t) = self.search.replan_from_t_s.take() {
@@ -929,7 +1015,7 @@ impl Firmware {
                                 }
                             }
                         }
-                        PlanProgress::Failed => {
+                        Slice::Failed => {
                             self.search.active = false;
                             if planner.failed_on_endurance() && !self.abandoned {
                                 // No plan of the remaining tasks fits: go home instead.
