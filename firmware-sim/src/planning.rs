@@ -34,12 +34,16 @@ use crate::firmware::{Mission, MissionPlanner, PlanProgress};
 use crate::follow::PlanPoint;
 
 /// Every buffer the planner and the follower use, allocated once at start at the
-/// vehicle profile's capacities: the core's planner storage and the followed plan.
+/// vehicle profile's capacities: the core's planner storage, the followed plan and the
+/// plan a re-plan found (followed once the gate accepts it and the vehicle reaches its
+/// start: the old plan is flown meanwhile, so a re-plan needs its own buffer).
 #[derive(Debug)]
 pub struct PlannerMemory {
     planner: OwnedPlannerStorage,
     plan: Box<[PlanPoint]>,
     plan_len: usize,
+    found: Box<[PlanPoint]>,
+    found_len: usize,
 }
 
 impl PlannerMemory {
@@ -48,6 +52,8 @@ impl PlannerMemory {
             planner: OwnedPlannerStorage::new(Sizes::of(p)),
             plan: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
             plan_len: 0,
+            found: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
+            found_len: 0,
         }
     }
 
@@ -64,6 +70,11 @@ impl PlannerMemory {
             "followed plan (plan_steps)",
             self.plan.len(),
             std::mem::size_of_val(&self.plan[..]),
+        ));
+        rows.push((
+            "re-plan found, before its splice (plan_steps)",
+            self.found.len(),
+            std::mem::size_of_val(&self.found[..]),
         ));
         rows
     }
@@ -149,7 +160,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
     }
 
     /// One slice of the search: `Ok(false)` while it goes on, `Ok(true)` when the plan
-    /// is in `self.mem.plan`, the final status otherwise.
+    /// is in `self.mem.found`, the final status otherwise.
     fn slice(&mut self, budget: u32) -> Result<bool, PlannerStatus> {
         let Some(job) = self.job.as_mut() else {
             return Err(PlannerStatus::IterationLimit);
@@ -208,11 +219,11 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         }
         let found = p.plan().ok_or(status)?;
         let mut len = 0;
-        for (d, s) in self.mem.plan.iter_mut().zip(found.steps) {
+        for (d, s) in self.mem.found.iter_mut().zip(found.steps) {
             *d = *s;
             len += 1;
         }
-        self.mem.plan_len = len;
+        self.mem.found_len = len;
         Ok(true)
     }
 }
@@ -254,14 +265,26 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         match r {
             Ok(_) => PlanProgress::Found,
             Err(_) => {
-                self.mem.plan_len = 0;
+                self.mem.found_len = 0;
                 PlanProgress::Failed
             }
         }
     }
 
     fn plan(&self) -> &[PlanPoint] {
+        self.mem.found.get(..self.mem.found_len).unwrap_or(&[])
+    }
+
+    fn followed(&self) -> &[PlanPoint] {
         self.mem.plan.get(..self.mem.plan_len).unwrap_or(&[])
+    }
+
+    fn adopt(&mut self) {
+        // Buffers swap, not copy: the splice costs nothing.
+        let m = &mut *self.mem;
+        std::mem::swap(&mut m.plan, &mut m.found);
+        std::mem::swap(&mut m.plan_len, &mut m.found_len);
+        m.found_len = 0;
     }
 
     fn last_units(&self) -> u32 {

@@ -236,6 +236,12 @@ impl MissionPlanner for Planner<'_, '_> {
     fn last_units(&self) -> u32 {
         self.inner.last_units()
     }
+    fn followed(&self) -> &[PlanPoint] {
+        self.inner.followed()
+    }
+    fn adopt(&mut self) {
+        self.inner.adopt()
+    }
     fn plan(&self) -> &[PlanPoint] {
         match self.fault {
             PlannerFault::TooFast | PlannerFault::Through(_) => &self.tampered,
@@ -290,6 +296,11 @@ struct Outcome {
     max_reads: usize,
     helms: usize,
     mission_helms: usize,
+    /// Mission set-points given while re-planning: the old plan flown on.
+    replan_mission_helms: usize,
+    /// Slowest set-point given deeper than 1 m while re-planning, m/s.
+    replan_min_speed_mps: Option<f32>,
+    replan_latency_max_s: f32,
     /// The spec holds on the true trace (of the mission running at the end).
     true_accepting: bool,
     acks: Vec<(u64, Ack)>,
@@ -499,8 +510,20 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     );
                     last_answer = v.nav_seq;
                     if v.mode == HelmMode::Mission {
-                        assert_eq!(fw.mode(), Mode::Executing, "step {step}");
+                        // A re-plan flies the old plan on until the splice.
+                        assert!(
+                            matches!(fw.mode(), Mode::Executing | Mode::Planning),
+                            "step {step}: a mission set-point in {:?}",
+                            fw.mode()
+                        );
                         out.mission_helms += 1;
+                        if fw.mode() == Mode::Planning {
+                            out.replan_mission_helms += 1;
+                        }
+                    }
+                    if fw.mode() == Mode::Planning && s.depth_m > 1.0 {
+                        let m = out.replan_min_speed_mps.get_or_insert(g.speed_mps);
+                        *m = m.min(g.speed_mps);
                     }
                     out.helms += 1;
                     h = g;
@@ -530,6 +553,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
     out.mode = Some(fw.mode());
     out.last_error = Some(fw.last_error());
     out.replans = fw.replans();
+    out.replan_latency_max_s = fw.replan_latency_max_s();
     out.plans_rejected = fw.plans_rejected();
     out.navs_ignored = fw.navs_ignored();
     out.steps = step;
@@ -676,6 +700,39 @@ fn a_position_teleport_and_a_clock_jump_replan() {
     });
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.replans >= 1, "re-planned after the clock jump");
+}
+
+/// Pushed 50 m off the plan mid-mission (a current the forecast missed): the vehicle
+/// re-plans while it flies the old plan on, from a commit point ahead on it, and
+/// splices the new plan in there; it never slows down under water to think.
+#[test]
+fn a_replan_while_moving_flies_the_old_plan_and_splices() {
+    let o = fly(Case::default(), |l| {
+        if l.step == 300 {
+            let h = l.state.heading_rad;
+            // Across the track, to port.
+            l.state.x_m -= 50.0 * h.cos();
+            l.state.y_m += 50.0 * h.sin();
+        }
+        l.send_now();
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    assert!(o.replans >= 1, "the push started a re-plan");
+    let horizon = Settings::default().commit_horizon_s;
+    assert!(
+        o.replan_mission_helms as f32 >= horizon - 1.0,
+        "flew the old plan while re-planning: {} set-points",
+        o.replan_mission_helms
+    );
+    assert!(
+        o.replan_latency_max_s >= horizon - 1.0 && o.replan_latency_max_s <= 20.0,
+        "spliced at the commit point: {} s",
+        o.replan_latency_max_s
+    );
+    let cruise = o.replan_min_speed_mps.unwrap_or(0.0);
+    assert!(cruise >= 0.5, "kept speed while re-planning: {cruise} m/s");
+    assert_eq!(o.plans_rejected.0, 0);
 }
 
 /// Each cycle: 60 invalid messages, 30 stale copies and the genuine one, into the

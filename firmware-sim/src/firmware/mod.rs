@@ -7,13 +7,17 @@
 //!
 //! Modes (see [`Mode`]):
 //! - `idle`: no mission; every navigation message is answered with the hold set-point.
-//! - `planning`: a mission is loaded and the planner runs from the current navigation
-//!   and DFA state. The answer to the navigation message the search started from is
-//!   held back until the search ends, so a lock-step simulator waits for the plan
-//!   instead of drifting away from its start.
+//! - `planning`: a mission is loaded and the planner runs in slices, one a cycle, each
+//!   bounded in work (`Slicer`); every navigation message is still answered.
 //! - `executing`: the follower turns the plan into set-points; leaving the plan by more
 //!   than `replan_cross_track_m`, or a DFA state the plan does not expect there, starts
-//!   a re-plan from the current state. A re-plan mid-water keeps heading, depth and
+//!   a re-plan. If the vehicle model, following the old plan from the navigated state
+//!   through the forecast, stays valid for `commit_horizon_s` ([`horizon::predict`]),
+//!   the vehicle flies the old plan on while the search runs from that predicted state
+//!   and DFA state, and the new plan is spliced in when the vehicle reaches the commit
+//!   time. A commit point that passes first is pushed forward along the old plan
+//!   (`commit_pushes` times). Otherwise, and when the old plan can no longer be flown,
+//!   the search starts from the current state and the vehicle keeps heading, depth and
 //!   cruise speed until its plan is accepted (never stopped under water). Once the
 //!   spec has held on the navigation and the plan's end (the recovery point, when the
 //!   mission has one) is reached, the final ascent takes over: circling the recovery
@@ -107,8 +111,18 @@ pub trait MissionPlanner {
     /// improvement), then `Working` to be called again next cycle, or the result.
     fn step(&mut self, budget: u32) -> PlanProgress;
     /// The last plan found (empty before). The firmware follows it only after
-    /// [`accept_plan`] accepted it.
+    /// [`accept_plan`] accepted it, and [`MissionPlanner::adopt`] made it the followed
+    /// plan.
     fn plan(&self) -> &[PlanPoint];
+
+    /// The plan being followed: the last one adopted. While a re-plan searches and is
+    /// verified, the vehicle keeps flying this one.
+    fn followed(&self) -> &[PlanPoint] {
+        self.plan()
+    }
+
+    /// Makes the found plan the followed one (the splice).
+    fn adopt(&mut self) {}
 
     /// Work units the last [`MissionPlanner::step`] did (see `planning`).
     fn last_units(&self) -> u32 {
@@ -161,6 +175,7 @@ pub fn endurance_left_s(params: &auvplan_core::vehicle::VehicleParams, t_s: f32)
 
 mod buffers;
 mod gate;
+pub mod horizon;
 mod slices;
 
 pub use buffers::{Buffers, TablesBuf};
@@ -303,6 +318,13 @@ pub struct Settings {
     pub plan_budget: u32,
     /// Share of the answer deadline (`dt / K`) a planning slice may use.
     pub plan_share: f64,
+    /// A re-plan while following a plan searches from the state the vehicle model
+    /// predicts this far ahead along it (vehicle s), and splices its plan in there.
+    pub commit_horizon_s: f32,
+    /// How many times a commit point that passed before its plan was ready is pushed
+    /// forward along the old plan (one more horizon each) before the re-plan falls
+    /// back to planning from where the vehicle is, keeping speed.
+    pub commit_pushes: u32,
     /// Searches per start before giving up to `safe`.
     pub plan_attempts: u32,
     /// Vehicle time in `safe` after "no plan" before trying again, s.
@@ -327,6 +349,8 @@ impl Default for Settings {
             replan_cross_track_m: 40.0,
             plan_budget: 500,
             plan_share: 0.25,
+            commit_horizon_s: 10.0,
+            commit_pushes: 2,
             plan_attempts: 3,
             retry_s: 30.0,
             status_period_s: 0.1,
@@ -340,6 +364,9 @@ impl Default for Settings {
 
 /// Plan steps the gate re-simulates per work unit of a slice: the planner's unit.
 const GATE_STEPS_PER_UNIT: usize = auvplan_core::planner::STEPS_PER_UNIT as usize;
+
+/// Slack on the commit time: navigation times are sums of `dt`.
+const COMMIT_TOLERANCE_S: f32 = 1.0e-2;
 
 /// What one planning slice ended with.
 enum Slice {
@@ -396,6 +423,15 @@ struct SearchState {
     replan_from_t_s: Option<f32>,
     /// The planner found a plan: the gate verifies it in slices, from here.
     gate: Option<Verifier>,
+    /// The re-plan was started while a plan was being followed: the vehicle flies that
+    /// plan on while the search runs from a commit point ahead on it.
+    spliceable: bool,
+    /// The running search starts at the commit point reached at this vehicle time.
+    commit_t_s: Option<f32>,
+    /// Commit points that passed before their plan was ready, this re-plan.
+    pushes: u32,
+    /// The found plan passed the gate and waits for the commit time to be spliced in.
+    ready: bool,
 }
 
 /// The firmware's state between cycles.
@@ -606,6 +642,9 @@ impl Firmware {
 
     fn reset_plan(&mut self) {
         self.search.active = false;
+        self.drop_commit();
+        self.search.spliceable = false;
+        self.search.pushes = 0;
         self.search.attempt = 0;
         self.search.failures = 0;
         self.step_index = 0;
@@ -660,10 +699,54 @@ impl Firmware {
         if self.search.replan_from_t_s.is_none() {
             self.search.replan_from_t_s = self.nav.map(|n| n.state.t_s);
         }
+        // Following a plan (not the final ascent, not abandoning): fly it on while
+        // re-planning, if the vehicle model finds it safe (see `horizon`).
+        let moving = self.mode == Mode::Executing
+            && self.plan_len > 0
+            && !self.abandoned
+            && self.ascent.is_none();
+        let (index, len) = (self.step_index, self.plan_len);
         self.reset_plan();
+        if moving {
+            (self.step_index, self.plan_len) = (index, len);
+            self.search.spliceable = true;
+        }
         self.latch_hold(false);
         self.set_mode(Mode::Planning);
         self.dirty = true;
+    }
+
+    /// Forgets the running search's commit point and a plan waiting for it.
+    fn drop_commit(&mut self) {
+        if self.search.commit_t_s.take().is_some() {
+            self.search.active = false;
+        }
+        self.search.ready = false;
+    }
+
+    /// The old plan can no longer be flown while re-planning: plan from where the
+    /// vehicle is, keeping heading, depth and speed meanwhile.
+    fn stop_flying_old_plan(&mut self) {
+        self.drop_commit();
+        self.search.spliceable = false;
+        self.plan_len = 0;
+        self.latch_hold(false);
+    }
+
+    /// The accepted plan becomes the followed one.
+    fn splice<P: MissionPlanner + ?Sized>(&mut self, planner: &mut P, nav: &Nav) {
+        if let Some(t) = self.search.replan_from_t_s.take() {
+            self.counters.replan_latency_max_s =
+                self.counters.replan_latency_max_s.max(nav.state.t_s - t);
+        }
+        planner.adopt();
+        self.search.commit_t_s = None;
+        self.search.ready = false;
+        self.search.spliceable = false;
+        self.search.pushes = 0;
+        self.plan_len = planner.followed().len();
+        self.step_index = 0;
+        self.set_mode(Mode::Executing);
     }
 
     /// Handles one upload request against the staging buffer.
@@ -789,6 +872,10 @@ impl Firmware {
             return;
         }
         let jumped = gap.is_some_and(|g| g > self.settings.stale_nav_s || g < 0.0);
+        // The commit point was predicted from a state the jump disowned.
+        if jumped && self.mode == Mode::Planning && self.search.spliceable {
+            self.stop_flying_old_plan();
+        }
         if was_stale || (jumped && self.mode == Mode::Executing) {
             self.replan(StatusError::StaleNav);
         } else if jumped && self.mode == Mode::Planning && !self.search.active {
@@ -883,11 +970,11 @@ impl Firmware {
                 && self.owed.is_some()
                 && let Some(m) = mission
             {
-                self.watch_endurance(m, planner.plan(), &nav);
+                self.watch_endurance(m, planner.followed(), &nav);
             }
             if self.mode == Mode::Executing && self.owed.is_some() {
                 if self.ascent.is_none() {
-                    answer = self.follow_plan(planner.plan(), &nav);
+                    answer = self.follow_plan(planner.followed(), &nav);
                 }
                 if self.mode == Mode::Executing
                     && (self.accepted || self.abandoned)
@@ -897,135 +984,7 @@ impl Firmware {
                 }
             }
             if self.mode == Mode::Planning {
-                if !self.search.active && self.owed.is_some() {
-                    let env = mission.and_then(|m| m.env());
-                    let left = env.and_then(|e| endurance_left_s(e.params, nav.state.t_s));
-                    if left.is_some_and(|l| l <= 0.0) && !self.abandoned {
-                        self.abandon();
-                    }
-                    // Abandoned: root the DFA where the spec already holds, so the
-                    // search plans the way to recovery only, whatever time it takes.
-                    let (root, left) = match (self.abandoned, env) {
-                        (true, Some(e)) => (
-                            e.params
-                                .recovery_m
-                                .and(mission.and_then(|m| m.tables().dfa.absorbing_accepting()))
-                                .unwrap_or(self.dfa_before),
-                            None,
-                        ),
-                        _ => (self.dfa_before, left),
-                    };
-                    if self.abandoned && root == self.dfa_before {
-                        // No recovery point (or no state to root at): surface here.
-                        self.set_mode(Mode::Executing);
-                        answer = self.final_ascent_helm(mission, &nav);
-                    } else {
-                        planner.begin(&nav.state, root, self.search.attempt, left);
-                        self.search.start = nav.state;
-                        self.search.dfa_before = root;
-                        self.search.endurance_s = left;
-                        self.search.attempt = self.search.attempt.saturating_add(1);
-                        self.search.active = true;
-                        self.search.gate = None;
-                    }
-                }
-                if self.search.active {
-                    let budget = self.slicer.budget();
-                    let cpu0 = thread_cpu_s();
-                    let mut left = budget;
-                    let mut units = 0u32;
-                    let progress = loop {
-                        match self.search.gate.take() {
-                            Some(mut v) => {
-                                // The gate's verification, in slices like the search.
-                                let before = v.checked();
-                                let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
-                                    accept_plan_slice(
-                                        m,
-                                        planner.plan(),
-                                        &self.search.start,
-                                        self.search.dfa_before,
-                                        self.search.endurance_s,
-                                        &mut v,
-                                        (left as usize).saturating_mul(GATE_STEPS_PER_UNIT),
-                                    )
-                                });
-                                let steps = v.checked() - before;
-                                units = units
-                                    .saturating_add(steps.div_ceil(GATE_STEPS_PER_UNIT) as u32);
-                                break match verdict {
-                                    Ok(false) => {
-                                        self.search.gate = Some(v);
-                                        Slice::Working
-                                    }
-                                    Ok(true) => Slice::Verdict(Ok(())),
-                                    Err(e) => Slice::Verdict(Err(e)),
-                                };
-                            }
-                            None => {
-                                let p = planner.step(left);
-                                units = units.saturating_add(planner.last_units());
-                                left = left.saturating_sub(planner.last_units());
-                                match p {
-                                    PlanProgress::Working => break Slice::Working,
-                                    PlanProgress::Failed => break Slice::Failed,
-                                    PlanProgress::Found => {
-                                        // Followed only once the gate has verified it:
-                                        // in this slice if its budget is not spent.
-                                        self.search.gate = Some(Verifier::new());
-                                        if left == 0 {
-                                            break Slice::Working;
-                                        }
-                                    }
-                                }
-                            }
-                        }
-                    };
-                    let cpu_s = match (cpu0, thread_cpu_s()) {
-                        (Some(a), Some(b)) => b - a,
-                        _ => 0.0,
-                    };
-                    self.slicer
-                        .record(cpu_s, units, !matches!(progress, Slice::Working));
-                    match progress {
-                        // One slice a cycle; the owed message is still answered below.
-                        Slice::Working => {}
-                        Slice::Verdict(verdict) => {
-                            self.search.active = false;
-                            match verdict {
-                                Ok(()) => {
-                                    if let Some(t) = self.search.replan_from_t_s.take() {
-                                        self.counters.replan_latency_max_s = self
-                                            .counters
-                                            .replan_latency_max_s
-                                            .max(nav.state.t_s - t);
-                                    }
-                                    self.search.failures = 0;
-                                    self.plan_len = planner.plan().len();
-                                    self.step_index = 0;
-                                    self.set_mode(Mode::Executing);
-                                    // A plan that fails at once is followed next message.
-                                    answer = self.follow_plan(planner.plan(), &nav);
-                                }
-                                Err(e) => {
-                                    self.counters.plans_rejected =
-                                        self.counters.plans_rejected.saturating_add(1);
-                                    self.counters.last_rejection = Some(e);
-                                    self.search_failed(&nav);
-                                }
-                            }
-                        }
-                        Slice::Failed => {
-                            self.search.active = false;
-                            if planner.failed_on_endurance() && !self.abandoned {
-                                // No plan of the remaining tasks fits: go home instead.
-                                self.abandon();
-                            } else {
-                                self.search_failed(&nav);
-                            }
-                        }
-                    }
-                }
+                self.plan_slice(mission, planner, &nav, &mut answer);
             }
         }
         if self.owed.is_none() {
@@ -1065,6 +1024,214 @@ impl Firmware {
                 .with_vehicle_mode(self.mode),
         );
         self.publish_status(io, true);
+    }
+
+    /// The planning mode's work this cycle: start a search (from a commit point ahead
+    /// on the old plan when it can still be flown), run one slice of it or of the
+    /// gate's verification, and splice or follow the result. While the old plan is
+    /// flown, `answer` gets its set-point.
+    fn plan_slice<M: MissionModel, P: MissionPlanner + ?Sized>(
+        &mut self,
+        mission: Option<&M>,
+        planner: &mut P,
+        nav: &Nav,
+        answer: &mut Option<Helm>,
+    ) {
+        // A commit point passed before its plan was ready: push it forward along the
+        // old plan, a bounded number of times.
+        if !self.search.ready
+            && self
+                .search
+                .commit_t_s
+                .is_some_and(|t| nav.state.t_s > t + COMMIT_TOLERANCE_S)
+        {
+            self.drop_commit();
+            self.search.pushes = self.search.pushes.saturating_add(1);
+            if self.search.pushes > self.settings.commit_pushes {
+                self.stop_flying_old_plan();
+            }
+        }
+        let mut pre_units = 0u32;
+        if !self.search.active && !self.search.ready && self.owed.is_some() {
+            let env = mission.and_then(|m| m.env());
+            let left = env.and_then(|e| endurance_left_s(e.params, nav.state.t_s));
+            if left.is_some_and(|l| l <= 0.0) && !self.abandoned {
+                self.abandon();
+            }
+            // Abandoned: root the DFA where the spec already holds, so the search plans
+            // the way to recovery only, whatever time it takes.
+            let (root, left) = match (self.abandoned, env) {
+                (true, Some(e)) => (
+                    e.params
+                        .recovery_m
+                        .and(mission.and_then(|m| m.tables().dfa.absorbing_accepting()))
+                        .unwrap_or(self.dfa_before),
+                    None,
+                ),
+                _ => (self.dfa_before, left),
+            };
+            if self.abandoned && root == self.dfa_before {
+                // No recovery point (or no state to root at): surface here.
+                self.set_mode(Mode::Executing);
+                *answer = self.final_ascent_helm(mission, nav);
+                return;
+            }
+            let horizon_s = self.settings.commit_horizon_s
+                * (self.search.pushes.saturating_add(1)) as f32;
+            let predicted = match (self.search.spliceable, mission) {
+                (true, Some(m)) => horizon::predict(
+                    m,
+                    planner.followed(),
+                    self.step_index,
+                    &nav.state,
+                    self.dfa_state,
+                    horizon_s,
+                    &self.settings.follow,
+                ),
+                _ => None,
+            };
+            if predicted.is_none() && self.search.spliceable {
+                // Not safe to fly on: think from here, keeping speed.
+                self.stop_flying_old_plan();
+            }
+            let (start, root, left) = match (predicted, env) {
+                (Some(p), Some(e)) => {
+                    pre_units = (p.steps / GATE_STEPS_PER_UNIT) as u32 + 1;
+                    (
+                        p.state,
+                        p.dfa_before,
+                        endurance_left_s(e.params, p.state.t_s),
+                    )
+                }
+                _ => (nav.state, root, left),
+            };
+            planner.begin(&start, root, self.search.attempt, left);
+            self.search.start = start;
+            self.search.dfa_before = root;
+            self.search.endurance_s = left;
+            self.search.commit_t_s = predicted.map(|p| p.state.t_s);
+            self.search.attempt = self.search.attempt.saturating_add(1);
+            self.search.active = true;
+            self.search.gate = None;
+        }
+        if self.search.active {
+            let budget = self.slicer.budget();
+            let cpu0 = thread_cpu_s();
+            let mut left = budget.saturating_sub(pre_units);
+            let mut units = pre_units;
+            let progress = loop {
+                match self.search.gate.take() {
+                    Some(mut v) => {
+                        // The gate's verification, in slices like the search.
+                        let before = v.checked();
+                        let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
+                            accept_plan_slice(
+                                m,
+                                planner.plan(),
+                                &self.search.start,
+                                self.search.dfa_before,
+                                self.search.endurance_s,
+                                &mut v,
+                                (left as usize).saturating_mul(GATE_STEPS_PER_UNIT),
+                            )
+                        });
+                        let steps = v.checked() - before;
+                        units = units.saturating_add(steps.div_ceil(GATE_STEPS_PER_UNIT) as u32);
+                        break match verdict {
+                            Ok(false) => {
+                                self.search.gate = Some(v);
+                                Slice::Working
+                            }
+                            Ok(true) => Slice::Verdict(Ok(())),
+                            Err(e) => Slice::Verdict(Err(e)),
+                        };
+                    }
+                    None => {
+                        let p = planner.step(left);
+                        units = units.saturating_add(planner.last_units());
+                        left = left.saturating_sub(planner.last_units());
+                        match p {
+                            PlanProgress::Working => break Slice::Working,
+                            PlanProgress::Failed => break Slice::Failed,
+                            PlanProgress::Found => {
+                                // Followed only once the gate has verified it: in this
+                                // slice if its budget is not spent.
+                                self.search.gate = Some(Verifier::new());
+                                if left == 0 {
+                                    break Slice::Working;
+                                }
+                            }
+                        }
+                    }
+                }
+            };
+            let cpu_s = match (cpu0, thread_cpu_s()) {
+                (Some(a), Some(b)) => b - a,
+                _ => 0.0,
+            };
+            self.slicer
+                .record(cpu_s, units, !matches!(progress, Slice::Working));
+            match progress {
+                // One slice a cycle; the owed message is still answered.
+                Slice::Working => {}
+                Slice::Verdict(Ok(())) => {
+                    self.search.active = false;
+                    self.search.failures = 0;
+                    self.search.ready = true;
+                }
+                Slice::Verdict(Err(e)) => {
+                    self.search.active = false;
+                    self.search.commit_t_s = None;
+                    self.counters.plans_rejected = self.counters.plans_rejected.saturating_add(1);
+                    self.counters.last_rejection = Some(e);
+                    self.search_failed(nav);
+                }
+                Slice::Failed => {
+                    self.search.active = false;
+                    self.search.commit_t_s = None;
+                    if planner.failed_on_endurance() && !self.abandoned {
+                        // No plan of the remaining tasks fits: go home instead.
+                        self.abandon();
+                    } else {
+                        self.search_failed(nav);
+                    }
+                }
+            }
+        }
+        if self.mode != Mode::Planning {
+            return;
+        }
+        // Spliced at the commit point (at once when the search started from here).
+        if self.search.ready
+            && self
+                .search
+                .commit_t_s
+                .is_none_or(|t| nav.state.t_s + COMMIT_TOLERANCE_S >= t)
+        {
+            self.splice(planner, nav);
+            // A plan that fails at once is followed next message.
+            *answer = self.follow_plan(planner.followed(), nav);
+            return;
+        }
+        // Until then, the old plan is flown on while it can be.
+        if self.search.spliceable && self.owed.is_some() {
+            match follow(
+                planner.followed(),
+                self.step_index,
+                &nav.state,
+                &self.settings.follow,
+            ) {
+                Some(f)
+                    if !f.at_end
+                        && f.cross_track_m <= 2.0 * self.settings.replan_cross_track_m =>
+                {
+                    self.step_index = f.index;
+                    self.cross_track_m = f.cross_track_m;
+                    *answer = Some(f.helm);
+                }
+                _ => self.stop_flying_old_plan(),
+            }
+        }
     }
 
     /// Gives up the remaining tasks for the way to recovery and the surface.
