@@ -107,12 +107,18 @@ pub struct VehicleParams {
     pub min_control_speed_mps: f32,
     /// Rise rate on positive buoyancy without depth control, m/s.
     pub buoyancy_rate_mps: f32,
+    /// Longest navigation gap the vehicle computer bridges by dead reckoning along its
+    /// plan, s of vehicle time; a longer one is stale navigation.
+    pub nav_gap_s: f32,
 }
 
 /// `[vehicle] min_control_speed` when a mission does not set it, m/s.
 pub const DEFAULT_MIN_CONTROL_SPEED_MPS: f32 = 0.5;
 /// `[vehicle] buoyancy_rate` when a mission does not set it, m/s.
 pub const DEFAULT_BUOYANCY_RATE_MPS: f32 = 0.1;
+
+/// `[vehicle] nav_gap_s` when a mission does not set it, s.
+pub const DEFAULT_NAV_GAP_S: f32 = 5.0;
 
 /// Largest propagation step accepted, s.
 pub const MAX_DT_S: f32 = 10.0;
@@ -240,6 +246,7 @@ impl VehicleParams {
             return Err(e("min_control_speed_mps", K::Inconsistent));
         }
         range("buoyancy_rate_mps", self.buoyancy_rate_mps, 0.0, 100.0)?;
+        range("nav_gap_s", self.nav_gap_s, 0.0, 3600.0)?;
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
         range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;

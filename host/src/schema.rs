@@ -367,6 +367,9 @@ pub struct VehicleSpec {
     /// m/s: the rise on positive buoyancy without depth control.
     #[serde(default = "default_buoyancy_rate")]
     pub buoyancy_rate: f64,
+    /// s of vehicle time: a navigation gap the vehicle bridges by dead reckoning.
+    #[serde(default = "default_nav_gap")]
+    pub nav_gap_s: f64,
 }
 
 fn default_dt() -> f64 {
@@ -379,6 +382,10 @@ fn default_min_control_speed() -> f64 {
 
 fn default_buoyancy_rate() -> f64 {
     f64::from(auvplan_core::vehicle::DEFAULT_BUOYANCY_RATE_MPS)
+}
+
+fn default_nav_gap() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_NAV_GAP_S)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

@@ -123,6 +123,7 @@ pub(crate) fn params() -> VehicleParams {
         },
         min_control_speed_mps: 0.5,
         buoyancy_rate_mps: 0.1,
+        nav_gap_s: 5.0,
     }
 }
 

@@ -113,6 +113,7 @@ fn params() -> VehicleParams {
         start: VehicleState::default(),
         min_control_speed_mps: 0.5,
         buoyancy_rate_mps: 0.1,
+        nav_gap_s: 5.0,
     }
 }
 

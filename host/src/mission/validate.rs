@@ -467,6 +467,7 @@ fn check_vehicle(r: &mut Report<'_>, v: &VehicleSpec) {
     r.positive("vehicle.dt", v.dt);
     r.non_negative("vehicle.clearance", v.clearance);
     r.non_negative("vehicle.buoyancy_rate", v.buoyancy_rate);
+    r.non_negative("vehicle.nav_gap_s", v.nav_gap_s);
     if r.finite("vehicle.min_control_speed", v.min_control_speed)
         && !(0.0..v.cruise_speed).contains(&v.min_control_speed)
     {

@@ -425,6 +425,7 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
         },
         min_control_speed_mps: non_negative(&p("min_control_speed"), v.min_control_speed)?,
         buoyancy_rate_mps: non_negative(&p("buoyancy_rate"), v.buoyancy_rate)?,
+        nav_gap_s: non_negative(&p("nav_gap_s"), v.nav_gap_s)?,
     };
     // The core's checks are the last word (limits such as the largest rates).
     params.validate().map_err(|e| {
@@ -453,6 +454,7 @@ fn mission_key(core_field: &str) -> &str {
         "recovery_m" => "recovery",
         "min_control_speed_mps" => "min_control_speed",
         "buoyancy_rate_mps" => "buoyancy_rate",
+        "nav_gap_s" => "nav_gap_s",
         "start.x_m" => "start.x",
         "start.y_m" => "start.y",
         "start.depth_m" => "start.depth",
