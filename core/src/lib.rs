@@ -29,6 +29,7 @@ pub mod dfa;
 pub mod error;
 pub mod le;
 pub mod link;
+pub mod math;
 pub mod planner;
 pub mod tables;
 pub mod vehicle;

@@ -128,7 +128,7 @@ pub fn wrap_heading_rad(a: f32) -> f32 {
     if !a.is_finite() {
         return 0.0;
     }
-    let w = a - TAU * libm::floorf(a / TAU);
+    let w = a - TAU * crate::math::floorf(a / TAU);
     if (0.0..TAU).contains(&w) { w } else { 0.0 }
 }
 
@@ -184,8 +184,8 @@ impl VehicleParams {
                     field,
                     K::OutOfRange {
                         value: v as i64,
-                        min: libm::floorf(min) as i64,
-                        max: libm::ceilf(max) as i64,
+                        min: crate::math::floorf(min) as i64,
+                        max: crate::math::ceilf(max) as i64,
                     },
                 ));
             }
@@ -332,7 +332,7 @@ pub fn propagate_in(
 
     let [cu, cv] = current_mps;
     let v = 0.5 * (speed0 + speed);
-    let (sin_h, cos_h) = libm::sincosf(heading);
+    let (sin_h, cos_h) = crate::math::sincosf(heading);
     *out = VehicleState {
         x_m: s.x_m + (v * sin_h + cu) * dt,
         y_m: s.y_m + (v * cos_h + cv) * dt,

@@ -51,12 +51,12 @@ impl Ascent {
             Course::Heading { heading_rad } => heading_rad,
             Course::Orbit { center_m, radius_m } => {
                 let (dx, dy) = (center_m[0] - s.x_m, center_m[1] - s.y_m);
-                let d = libm::sqrtf(dx * dx + dy * dy);
-                let to_center = libm::atan2f(dx, dy);
+                let d = crate::math::sqrtf(dx * dx + dy * dy);
+                let to_center = crate::math::atan2f(dx, dy);
                 // On the circle: the tangent, center to starboard. Outside it turns in
                 // toward the center, inside it turns out.
                 let err = (d - radius_m) / radius_m.max(1.0);
-                let off = core::f32::consts::FRAC_PI_2 - libm::atanf(2.0 * err);
+                let off = core::f32::consts::FRAC_PI_2 - crate::math::atanf(2.0 * err);
                 to_center - off
             }
         };

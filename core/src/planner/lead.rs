@@ -382,7 +382,7 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
         let len = self.lead.len;
         // Density growing linearly toward the lead's end.
         let u = self.unit();
-        let mut i = ((libm::sqrtf(u) * len as f32) as usize).min(len.saturating_sub(1));
+        let mut i = ((crate::math::sqrtf(u) * len as f32) as usize).min(len.saturating_sub(1));
         let class = loop {
             let a = self.lead.states().get(i).copied().unwrap_or(0) as usize;
             if let Some(c) = self.tree.class_of(&self.abs, a) {
@@ -416,8 +416,11 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
                     .unwrap_or([0.0, 0.0]);
                 let rad = 0.5 * self.ell;
                 let a = self.unit() * core::f32::consts::TAU;
-                let q = libm::sqrtf(self.unit()) * rad;
-                [c[0] + q * libm::cosf(a), c[1] + q * libm::sinf(a)]
+                let q = crate::math::sqrtf(self.unit()) * rad;
+                [
+                    c[0] + q * crate::math::cosf(a),
+                    c[1] + q * crate::math::sinf(a),
+                ]
             }
         };
         let speed = if self.unit() < s.fast_prob {

@@ -521,11 +521,14 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         }
         let c = self.dec.center(to).unwrap_or(here);
         let (ex, ey) = (c[0] - here[0], c[1] - here[1]);
-        let d = libm::sqrtf(ex * ex + ey * ey);
+        let d = crate::math::sqrtf(ex * ex + ey * ey);
         let rad = s.target_spread * d.max(self.ell);
         let a = self.unit() * core::f32::consts::TAU;
-        let q = libm::sqrtf(self.unit()) * rad;
-        [c[0] + q * libm::cosf(a), c[1] + q * libm::sinf(a)]
+        let q = crate::math::sqrtf(self.unit()) * rad;
+        [
+            c[0] + q * crate::math::cosf(a),
+            c[1] + q * crate::math::sinf(a),
+        ]
     }
 
     /// Extends the tree from `v` toward `target`; returns the vertices added and the

@@ -510,7 +510,7 @@ fn step_of(c: &Cursor, helm: Helm) -> PlanStep {
 fn dist(a: &VehicleState, b: &VehicleState) -> f32 {
     let dx = b.x_m - a.x_m;
     let dy = b.y_m - a.y_m;
-    libm::sqrtf(dx * dx + dy * dy)
+    crate::math::sqrtf(dx * dx + dy * dy)
 }
 
 #[cfg(test)]

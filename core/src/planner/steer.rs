@@ -31,7 +31,7 @@ pub fn steer<E: Env + ?Sized>(
 ) -> Helm {
     let dx = target[0] - s.x_m;
     let dy = target[1] - s.y_m;
-    let dist = libm::sqrtf(dx * dx + dy * dy);
+    let dist = crate::math::sqrtf(dx * dx + dy * dy);
     let c = current_mps;
     let (heading_rad, ground_mps, ux, uy) = if dist > 1.0e-3 {
         let (ux, uy) = (dx / dist, dy / dist);
@@ -40,15 +40,23 @@ pub fn steer<E: Env + ?Sized>(
         let c_par = c[0] * ux + c[1] * uy;
         let c_perp = c[0] * nx + c[1] * ny;
         let (wx, wy) = if c_perp.abs() < speed_mps {
-            let w_par = libm::sqrtf(speed_mps * speed_mps - c_perp * c_perp);
+            let w_par = crate::math::sqrtf(speed_mps * speed_mps - c_perp * c_perp);
             (w_par * ux - c_perp * nx, w_par * uy - c_perp * ny)
         } else {
             (ux, uy)
         };
         let w_par = wx * ux + wy * uy;
-        (libm::atan2f(wx, wy), (w_par + c_par).max(0.1), ux, uy)
+        (
+            crate::math::atan2f(wx, wy),
+            (w_par + c_par).max(0.1),
+            ux,
+            uy,
+        )
     } else {
-        let (sx, sy) = (libm::sinf(s.heading_rad), libm::cosf(s.heading_rad));
+        let (sx, sy) = (
+            crate::math::sinf(s.heading_rad),
+            crate::math::cosf(s.heading_rad),
+        );
         (s.heading_rad, speed_mps.max(0.1), sx, sy)
     };
     let ahead = (ground_mps * lookahead_s).min(dist.max(1.0));
@@ -90,7 +98,7 @@ pub fn steer<E: Env + ?Sized>(
 /// Heading into [0, 2 pi).
 pub fn wrap_2pi(a: f32) -> f32 {
     let tau = core::f32::consts::TAU;
-    let r = a - tau * libm::floorf(a / tau);
+    let r = a - tau * crate::math::floorf(a / tau);
     if r >= tau || !r.is_finite() { 0.0 } else { r }
 }
 

@@ -275,14 +275,14 @@ impl<'s> Tree<'s> {
         let x = 1.0 + (h - self.h_min).max(0.0) / self.ell;
         let g = self.greed;
         // Integer exponents (the default 4) by multiplication: reweighing is O(classes).
-        if g == libm::floorf(g) && (1.0..=16.0).contains(&g) {
+        if g == crate::math::floorf(g) && (1.0..=16.0).contains(&g) {
             let mut p = 1.0f32;
             for _ in 0..g as u32 {
                 p *= x;
             }
             1.0 / p
         } else {
-            1.0 / libm::powf(x, g)
+            1.0 / crate::math::powf(x, g)
         }
     }
 

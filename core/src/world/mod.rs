@@ -76,7 +76,7 @@ pub fn current_scale_mps(max_abs_mps: f32) -> f32 {
 /// `v` m/s as a raw component at `scale_mps`: nearest, saturating at the `i16` range
 /// (NaN gives 0).
 pub fn quantise_current(v_mps: f32, scale_mps: f32) -> i16 {
-    let q = libm::roundf(v_mps / scale_mps);
+    let q = crate::math::roundf(v_mps / scale_mps);
     if q.is_nan() {
         return 0;
     }
@@ -155,7 +155,7 @@ impl Obstacle {
         match *self {
             Obstacle::Sphere { center_m, radius_m } => {
                 let [dx, dy, dz] = sub(p, center_m);
-                libm::sqrtf(dx * dx + dy * dy + dz * dz) - radius_m
+                crate::math::sqrtf(dx * dx + dy * dy + dz * dz) - radius_m
             }
             Obstacle::Box { min_m, max_m } => box_signed_distance(min_m, max_m, p),
         }
@@ -192,7 +192,7 @@ pub(crate) fn box_signed_distance(min: [f32; 3], max: [f32; 3], p: [f32; 3]) -> 
         inside = inside.max(d);
     }
     if outside > 0.0 {
-        libm::sqrtf(outside)
+        crate::math::sqrtf(outside)
     } else {
         inside.min(0.0)
     }
@@ -341,8 +341,8 @@ fn range_err(r: &Reader<'_>, field: &'static str, v: f32, min: f32, max: f32) ->
         field,
         K::OutOfRange {
             value: v,
-            min: libm::floorf(min) as i64,
-            max: libm::ceilf(max) as i64,
+            min: crate::math::floorf(min) as i64,
+            max: crate::math::ceilf(max) as i64,
         },
     )
 }

@@ -116,7 +116,7 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
             .min(box_distance2(min, max, along(a, d, t0)))
             .min(box_distance2(min, max, along(a, d, t1)));
     }
-    libm::sqrtf(best)
+    crate::math::sqrtf(best)
 }
 
 /// Insertion sort of a few values (NaN last), written with slice patterns so that no
@@ -151,7 +151,7 @@ pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f3
             };
             let p = along(a, d, t);
             let q = [p[0] - center_m[0], p[1] - center_m[1], p[2] - center_m[2]];
-            libm::sqrtf(dot(q, q)) - radius_m
+            crate::math::sqrtf(dot(q, q)) - radius_m
         }
         Obstacle::Box { min_m, max_m } => match box_slab(min_m, max_m, a, d) {
             Some((t0, t1)) => box_signed_distance(min_m, max_m, along(a, d, 0.5 * (t0 + t1))),
@@ -223,7 +223,7 @@ pub(crate) fn quad_first_at_most(h0: f32, hm: f32, h1: f32, level: f32) -> Optio
     } else {
         let disc = qb * qb - 4.0 * qa * qc;
         if disc >= 0.0 {
-            let r = libm::sqrtf(disc);
+            let r = crate::math::sqrtf(disc);
             for s in [(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)] {
                 if (0.0..=1.0).contains(&s) && best.is_none_or(|b| s < b) {
                     best = Some(s);

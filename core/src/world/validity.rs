@@ -324,9 +324,9 @@ impl Lines {
         // max/min, not clamp: no panic path for the link-time proof.
         let f = ((o - origin) / step).max(-2.0).min(last as f32 + 2.0);
         let (k, end, dir) = if v > 0.0 {
-            ((libm::floorf(f) as i32 + 1).max(0), last, 1)
+            ((crate::math::floorf(f) as i32 + 1).max(0), last, 1)
         } else if v < 0.0 {
-            ((libm::ceilf(f) as i32 - 1).min(last), 0, -1)
+            ((crate::math::ceilf(f) as i32 - 1).min(last), 0, -1)
         } else {
             (0, -1, 1)
         };
