@@ -11,7 +11,7 @@
 //! (d) coverage-10 planned with the compiled core, its helm schedule re-flown with an
 //!     exact (libm) vehicle step: position divergence and validity verdicts.
 //!
-//! `MATHLIB_RUNS=N` timing repeats (median taken; default 9).
+//! `MATHLIB_RUNS=N` timing repeats (median taken; default 15).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -62,22 +62,49 @@ impl Rng {
     }
 }
 
+/// ns per call of one pass of `f` over `inputs`, `reps` times.
+fn pass_ns<T: Copy, R>(
+    inputs: &[T],
+    out: &mut [Option<R>],
+    reps: usize,
+    f: &impl Fn(T) -> R,
+) -> f64 {
+    let t = Instant::now();
+    for _ in 0..reps {
+        for (o, &x) in out.iter_mut().zip(inputs) {
+            // black_box per element: scalar calls, as in the core (no vectorising).
+            *o = Some(f(black_box(x)));
+        }
+        black_box(&*out);
+    }
+    t.elapsed().as_secs_f64() * 1e9 / (reps * inputs.len()) as f64
+}
+
 /// Median ns per call of `f` over `inputs` (`reps` passes a run, `runs` runs).
 fn time_ns<T: Copy, R>(inputs: &[T], runs: usize, reps: usize, f: impl Fn(T) -> R) -> f64 {
     let mut out: Vec<Option<R>> = (0..inputs.len()).map(|_| None).collect();
-    let mut per = Vec::with_capacity(runs);
-    for _ in 0..runs {
-        let t = Instant::now();
-        for _ in 0..reps {
-            for (o, &x) in out.iter_mut().zip(inputs) {
-                // black_box per element: scalar calls, as in the core (no vectorising).
-                *o = Some(f(black_box(x)));
-            }
-            black_box(&out);
-        }
-        per.push(t.elapsed().as_secs_f64() * 1e9 / (reps * inputs.len()) as f64);
-    }
+    let mut per: Vec<f64> = (0..runs)
+        .map(|_| pass_ns(inputs, &mut out, reps, &f))
+        .collect();
     median(&mut per)
+}
+
+/// [`time_ns`] of `f` and `g`, their runs interleaved so both see the same machine
+/// (a shared VM's neighbours come and go).
+fn time_pair_ns<T: Copy, R>(
+    inputs: &[T],
+    runs: usize,
+    reps: usize,
+    f: impl Fn(T) -> R,
+    g: impl Fn(T) -> R,
+) -> (f64, f64) {
+    let mut out: Vec<Option<R>> = (0..inputs.len()).map(|_| None).collect();
+    let (mut pf, mut pg) = (Vec::new(), Vec::new());
+    for _ in 0..runs {
+        pf.push(pass_ns(inputs, &mut out, reps, &f));
+        pg.push(pass_ns(inputs, &mut out, reps, &g));
+    }
+    (median(&mut pf), median(&mut pg))
 }
 
 /// A function under test: its libm and micromath forms over `(a, b)` (unary ones
@@ -450,7 +477,7 @@ fn validity(name: &str) -> (Vec<u8>, Vec<VehicleState>, Vec<Helm>) {
 }
 
 fn main() {
-    let runs = env_usize("MATHLIB_RUNS", 9);
+    let runs = env_usize("MATHLIB_RUNS", 15);
     let backend = auvplan_core::math::BACKEND;
     println!("core built with: {backend}\n");
 
@@ -460,9 +487,13 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|");
     for f in funcs() {
-        let reps = 100;
-        let tl = time_ns(&f.inputs, runs, reps, |(a, b)| (f.libm)(a, b));
-        let tm = time_ns(&f.inputs, runs, reps, |(a, b)| (f.micro)(a, b));
+        let (tl, tm) = time_pair_ns(
+            &f.inputs,
+            runs,
+            200,
+            |(a, b)| (f.libm)(a, b),
+            |(a, b)| (f.micro)(a, b),
+        );
         let (la, _) = errors(&f.inputs, f.libm, f.exact);
         let (ma, mr) = errors(&f.inputs, f.micro, f.exact);
         println!(
@@ -498,7 +529,7 @@ fn main() {
     let pairs: Vec<(VehicleState, VehicleState)> =
         planned.windows(2).map(|w| (w[0], w[1])).collect();
     let idx: Vec<usize> = (0..planned.len().min(N)).collect();
-    let reps = 20;
+    let reps = 40;
     let mut rows: Vec<(&str, f64)> = Vec::new();
     rows.push((
         "vehicle step (propagate, world current)",
