@@ -399,7 +399,7 @@ fn validity(name: &str) -> (Vec<u8>, Vec<VehicleState>, Vec<Helm>) {
     let m = auvplan::plan::load_mission(&path).expect("mission");
     let built = auvplan::plan::build_tables(&m, None).expect("tables");
     let mission = Mission::decode(&built.bytes, false).expect("decodes");
-    let full = mission.full.clone().expect("full tables");
+    let full = mission.full.expect("full tables");
     let (world, params) = (&full.world, &full.vehicle);
     let env = mission.env().expect("env");
     let fnv = built.bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
@@ -522,7 +522,7 @@ fn main() {
     }
     let (built, planned, helms) = coverage.expect("coverage-10 is in MISSIONS");
     let mission = Mission::decode(&built, false).expect("decodes");
-    let full = mission.full.clone().expect("full tables");
+    let full = mission.full.expect("full tables");
     let (world, params) = (&full.world, &full.vehicle);
 
     // (c) the core's queries, compiled backend, over coverage-10's plan's states.
