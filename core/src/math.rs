@@ -3,9 +3,11 @@
 //! Default: libm (correctly rounded or within an ulp or so; the golden files and
 //! exact-value tests depend on it). With the `micromath` feature, sqrt and the trig
 //! family (`sin`, `cos`, `sincos`, `atan`, `atan2`, `hypot`) come from micromath's
-//! fast approximations instead; floor/ceil/round/pow stay on libm either way (they
-//! are exact there and micromath's are no cheaper). MATHLIB_NOTES.md has the measured
-//! speed and accuracy of both (`cargo bench -p auvplan-tests --bench mathlib`).
+//! fast approximations instead; floor/ceil/round/pow stay on libm either way (grid
+//! indices and wire quantisation need them exact). The measured speed and accuracy
+//! cost of both: `cargo bench -p auvplan-tests --bench mathlib [--features micromath]`.
+//! Measured on x86-64, micromath is no faster where the core spends its time, and its
+//! ~6 % sqrt and 1e-3 sin/cos errors move clearances and trajectories: not for flight.
 //!
 //! Every function is total: finite or not, any input returns (NaN where libm does; the
 //! micromath approximations may return a finite value for an infinite input).

@@ -108,8 +108,7 @@ fn time_pair_ns<T: Copy, R>(
 }
 
 /// A function under test: its libm and micromath forms over `(a, b)` (unary ones
-/// ignore `b`), its exact f64 value, and whether relative error is the one that
-/// matters (magnitudes) or absolute (angles, unit values).
+/// ignore `b`), its exact f64 value, and inputs from the core's domain.
 struct Func {
     name: &'static str,
     domain: &'static str,
