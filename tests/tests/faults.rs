@@ -301,6 +301,8 @@ struct Outcome {
     /// Slowest set-point given deeper than 1 m while re-planning, m/s.
     replan_min_speed_mps: Option<f32>,
     replan_latency_max_s: f32,
+    /// Set-points sent in navigation gaps, by dead reckoning.
+    dead_reckoned: usize,
     /// The spec holds on the true trace (of the mission running at the end).
     true_accepting: bool,
     acks: Vec<(u64, Ack)>,
@@ -367,6 +369,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
     let mut state: Option<VehicleState> = None;
     let mut helm: Option<Helm> = None;
     let mut last_answer = 0u64;
+    let mut last_answer_t_s = f32::NEG_INFINITY;
     let mut band = false;
     let mut ascending = false;
     let mut under_way = false;
@@ -499,15 +502,28 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                             && (0.0..core::f32::consts::TAU).contains(&g.heading_rad),
                         "step {step}: helm outside the limits {v:?}"
                     );
-                    assert!(
-                        v.nav_seq > last_answer,
-                        "step {step}: answered {} after {last_answer}",
-                        v.nav_seq
-                    );
-                    assert!(
-                        io.read.iter().any(|r| r.seq == v.nav_seq),
-                        "answers a message read this cycle"
-                    );
+                    if v.nav_seq == last_answer && out.helms > 0 {
+                        // A navigation gap (nothing usable read): dead reckoning
+                        // answers the last message again, for a later time.
+                        assert!(
+                            v.t_s > last_answer_t_s,
+                            "step {step}: answered {} again",
+                            v.nav_seq
+                        );
+                        assert_eq!(v.mode, HelmMode::Mission, "step {step}");
+                        out.dead_reckoned += 1;
+                    } else {
+                        assert!(
+                            v.nav_seq > last_answer,
+                            "step {step}: answered {} after {last_answer}",
+                            v.nav_seq
+                        );
+                        assert!(
+                            io.read.iter().any(|r| r.seq == v.nav_seq),
+                            "answers a message read this cycle"
+                        );
+                    }
+                    last_answer_t_s = v.t_s;
                     last_answer = v.nav_seq;
                     if v.mode == HelmMode::Mission {
                         // A re-plan flies the old plan on until the splice.
@@ -700,6 +716,34 @@ fn a_position_teleport_and_a_clock_jump_replan() {
     });
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.replans >= 1, "re-planned after the clock jump");
+}
+
+/// Navigation lost for 4 s at a time (below `nav_gap_s` = 5 s), six times: each gap
+/// is dead-reckoned along the plan, with a set-point every step; no re-plan, never
+/// `safe`. A 9 s gap is not bridged: it re-plans from where navigation resumes.
+#[test]
+fn short_navigation_gaps_are_dead_reckoned_and_longer_ones_replan() {
+    let gaps = |len: u64| {
+        move |l: &mut Link| {
+            let k = l.step.saturating_sub(150);
+            if !(l.step >= 150 && k % 60 < len && k < 360) {
+                l.send_now();
+            }
+        }
+    };
+    let o = fly(Case::default(), gaps(4));
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    assert_eq!(o.replans, 0, "bridged, not re-planned");
+    assert!(!o.modes.iter().any(|m| m.1 == Mode::Safe), "{:?}", o.modes);
+    assert!(
+        o.dead_reckoned >= 6 * 4,
+        "a set-point each step of each gap: {}",
+        o.dead_reckoned
+    );
+    let o = fly(Case::default(), gaps(9));
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.replans >= 1, "a gap beyond nav_gap_s re-plans");
 }
 
 /// Pushed 50 m off the plan mid-mission (a current the forecast missed): the vehicle

@@ -3,7 +3,6 @@
 //! the navigated state, puts it a horizon ahead. The new plan is spliced in there.
 
 use super::*;
-use auvplan_core::planner::Env;
 
 /// Where a re-plan's search starts: the state predicted at the commit point.
 #[derive(Debug, Clone, Copy, PartialEq)]

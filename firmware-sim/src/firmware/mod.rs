@@ -23,8 +23,8 @@
 //!   mission has one) is reached, the final ascent takes over: circling the recovery
 //!   point (or the plan's end) at cruise speed up to the surface
 //!   (`auvplan_core::planner::ascent`).
-//! - `safe`: stale navigation (no message for `stale_wall_s` of wall clock while none
-//!   is owed an answer), no plan found, or a dead DFA state. Set-point: an ascent at
+//! - `safe`: stale navigation (a silence longer than `nav_gap_s`, see below), no plan
+//!   found, or a dead DFA state. Set-point: an ascent at
 //!   cruise speed on the heading nearest the current one whose ascent, flown through
 //!   the forecast with the vehicle model, keeps the ascent rule (never deeper, bounds,
 //!   seafloor and obstacle clearance; the band's ceiling exempt); stopped at the
@@ -36,9 +36,13 @@
 //!   (within the planner's reach radius plus the final circle) when there is one.
 //! - `aborted`: by the operator; zero speed and ascend to the surface (depth 0).
 //!
-//! A jump in the vehicle's clock of more than `stale_nav_s` between two messages (or
-//! back in time: the simulator restarted) also counts as stale navigation: the vehicle
-//! was unobserved, so the plan is dropped and re-planned from the new state.
+//! Navigation gaps: while no message comes, the vehicle model dead-reckons the vehicle
+//! along the plan (one `dt` per `dt` of vehicle time, estimated from the rate the two
+//! clocks have kept) and its set-points are sent, up to `[vehicle] nav_gap_s`
+//! (`stale_nav_s` for spec-only tables). A longer silence is stale navigation once it
+//! has also lasted `stale_wall_s` of wall clock. A message arriving after a gap longer
+//! than `nav_gap_s` (or back in time: the simulator restarted) means the vehicle was
+//! unobserved, so the plan is dropped and re-planned from the new state.
 //!
 //! Rules for a faulty link (tested in `tests/tests/faults.rs`):
 //! - Navigation is used in sequence-number order. A message whose `seq` is not above
@@ -70,7 +74,7 @@ use auvplan_core::link::{
     UploadRequest, mission_id,
 };
 use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
-use auvplan_core::planner::{Verifier, VerifyError, WorldEnv};
+use auvplan_core::planner::{Env, Verifier, VerifyError, WorldEnv};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
 use auvplan_core::{DecodeError, Section};
@@ -402,6 +406,8 @@ struct Counters {
     cycle_cpu_max_s: f32,
     /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
     replan_latency_max_s: f32,
+    /// Set-points sent from dead reckoning in navigation gaps.
+    dead_reckoned: u32,
 }
 
 /// The search in progress and the attempts of the current start.
@@ -459,6 +465,12 @@ pub struct Firmware {
     plan_len: usize,
     cross_track_m: f32,
     hold: Helm,
+    /// The set-point last sent (what dead reckoning moves the vehicle model with).
+    sent: Helm,
+    /// Vehicle seconds per wall second, as navigation messages have kept them.
+    nav_rate: f64,
+    /// The state dead reckoning reached since the last navigation message.
+    dead_reckoned: Option<VehicleState>,
     helm_seq: u64,
     status_seq: u64,
     status_wall_s: f64,
@@ -499,6 +511,9 @@ impl Firmware {
             plan_len: 0,
             cross_track_m: 0.0,
             hold: Helm::default(),
+            sent: Helm::default(),
+            nav_rate: 0.0,
+            dead_reckoned: None,
             helm_seq: 0,
             status_seq: 0,
             status_wall_s: f64::NEG_INFINITY,
@@ -553,6 +568,11 @@ impl Firmware {
             )
     }
     /// Longest vehicle time from a re-plan's trigger to its plan being followed, s.
+    /// Set-points sent from dead reckoning in navigation gaps.
+    pub fn dead_reckoned(&self) -> u32 {
+        self.counters.dead_reckoned
+    }
+
     pub fn replan_latency_max_s(&self) -> f32 {
         self.counters.replan_latency_max_s
     }
@@ -832,6 +852,19 @@ impl Firmware {
             return;
         }
         let gap = self.nav.map(|p| nav.state.t_s - p.state.t_s);
+        let gap_limit_s = self.nav_gap_s(mission);
+        if let Some(g) = gap {
+            let w = wall_s - self.nav_wall_s;
+            if w > 0.0 && g > 0.0 && g <= gap_limit_s {
+                let r = f64::from(g) / w;
+                self.nav_rate = if self.nav_rate > 0.0 {
+                    0.9 * self.nav_rate + 0.1 * r
+                } else {
+                    r
+                };
+            }
+        }
+        self.dead_reckoned = None;
         let was_stale = self.mode == Mode::Safe && self.last_error == StatusError::StaleNav;
         self.nav = Some(nav);
         self.nav_wall_s = wall_s;
@@ -871,7 +904,7 @@ impl Firmware {
             self.set_mode(Mode::Safe);
             return;
         }
-        let jumped = gap.is_some_and(|g| g > self.settings.stale_nav_s || g < 0.0);
+        let jumped = gap.is_some_and(|g| g > gap_limit_s || g < 0.0);
         // The commit point was predicted from a state the jump disowned.
         if jumped && self.mode == Mode::Planning && self.search.spliceable {
             self.stop_flying_old_plan();
@@ -946,19 +979,30 @@ impl Firmware {
         io: &mut dyn Io,
     ) {
         let wall = io.wall_s();
-        // Stale navigation: silence we are not the cause of.
+        // Stale navigation: silence we are not the cause of, longer than the gap dead
+        // reckoning bridges (in vehicle time, at the rate the clocks have kept) and
+        // than `stale_wall_s` of wall clock (a floor: a stalled simulator stops the
+        // vehicle's clock too).
+        let silence_w = wall - self.nav_wall_s;
+        let gap_limit_s = self.nav_gap_s(mission);
         if self.owed.is_none()
             && matches!(self.mode, Mode::Planning | Mode::Executing)
             && self.nav.is_some()
-            && wall - self.nav_wall_s > self.settings.stale_wall_s
+            && silence_w > self.settings.stale_wall_s
+            && (self.nav_rate <= 0.0 || silence_w * self.nav_rate > f64::from(gap_limit_s))
         {
             self.search.active = false;
+            self.drop_commit();
+            self.search.spliceable = false;
             self.last_error = StatusError::StaleNav;
             self.set_mode(Mode::Safe);
         }
         let Some(nav) = self.nav else { return };
         let mut answer: Option<Helm> = None;
         if let Some(planner) = planner {
+            if self.owed.is_none() {
+                self.dead_reckon(mission, &*planner, &nav, silence_w, gap_limit_s, io);
+            }
             if matches!(self.mode, Mode::Safe | Mode::Float)
                 && self.last_error == StatusError::NoPlan
                 && self.owed.is_some()
@@ -1018,6 +1062,7 @@ impl Firmware {
         };
         let limits = mission.and_then(|m| m.helm_limits());
         let helm = limits.unwrap_or(HelmLimits::ANY).clamp(&helm, &self.hold);
+        self.sent = helm;
         self.helm_seq += 1;
         io.send_helm(
             &HelmMsg::new(self.helm_seq, seq, nav.state.t_s, &helm, mode)
@@ -1076,8 +1121,8 @@ impl Firmware {
                 *answer = self.final_ascent_helm(mission, nav);
                 return;
             }
-            let horizon_s = self.settings.commit_horizon_s
-                * (self.search.pushes.saturating_add(1)) as f32;
+            let horizon_s =
+                self.settings.commit_horizon_s * (self.search.pushes.saturating_add(1)) as f32;
             let predicted = match (self.search.spliceable, mission) {
                 (true, Some(m)) => horizon::predict(
                     m,
@@ -1222,8 +1267,7 @@ impl Firmware {
                 &self.settings.follow,
             ) {
                 Some(f)
-                    if !f.at_end
-                        && f.cross_track_m <= 2.0 * self.settings.replan_cross_track_m =>
+                    if !f.at_end && f.cross_track_m <= 2.0 * self.settings.replan_cross_track_m =>
                 {
                     self.step_index = f.index;
                     self.cross_track_m = f.cross_track_m;
@@ -1232,6 +1276,61 @@ impl Firmware {
                 _ => self.stop_flying_old_plan(),
             }
         }
+    }
+
+    /// The navigation gap bridged by dead reckoning, vehicle s.
+    fn nav_gap_s<M: MissionModel + ?Sized>(&self, mission: Option<&M>) -> f32 {
+        mission
+            .and_then(|m| m.env())
+            .map_or(self.settings.stale_nav_s, |e| e.params.nav_gap_s)
+    }
+
+    /// A navigation gap while following a plan: every `dt` of estimated vehicle time,
+    /// up to `gap_limit_s`, the vehicle model moves the last navigated (or dead-reckoned)
+    /// state on with the set-point last sent, and the follower's set-point from there
+    /// is sent (answering the last message again).
+    fn dead_reckon<M: MissionModel, P: MissionPlanner + ?Sized>(
+        &mut self,
+        mission: Option<&M>,
+        planner: &P,
+        nav: &Nav,
+        silence_w: f64,
+        gap_limit_s: f32,
+        io: &mut dyn Io,
+    ) {
+        let following = (self.mode == Mode::Executing && self.ascent.is_none())
+            || (self.mode == Mode::Planning && self.search.spliceable);
+        let Some(m) = mission else { return };
+        let Some(env) = m.env() else { return };
+        if !following || self.nav_rate <= 0.0 {
+            return;
+        }
+        let gap_s = (silence_w * self.nav_rate) as f32;
+        let base = self.dead_reckoned.unwrap_or(nav.state);
+        if gap_s > gap_limit_s || nav.state.t_s + gap_s < base.t_s + env.params.dt_s {
+            return;
+        }
+        let s = env.propagate(&base, &self.sent);
+        let Some(f) = follow(
+            planner.followed(),
+            self.step_index,
+            &s,
+            &self.settings.follow,
+        ) else {
+            return;
+        };
+        let limits = m.helm_limits().unwrap_or(HelmLimits::ANY);
+        let helm = limits.clamp(&f.helm, &self.sent);
+        self.step_index = f.index;
+        self.cross_track_m = f.cross_track_m;
+        self.dead_reckoned = Some(s);
+        self.counters.dead_reckoned = self.counters.dead_reckoned.saturating_add(1);
+        self.sent = helm;
+        self.helm_seq += 1;
+        io.send_helm(
+            &HelmMsg::new(self.helm_seq, nav.seq, s.t_s, &helm, HelmMode::Mission)
+                .with_vehicle_mode(self.mode),
+        );
     }
 
     /// Gives up the remaining tasks for the way to recovery and the surface.
