@@ -34,15 +34,16 @@ use crate::firmware::{Mission, MissionPlanner, PlanProgress};
 use crate::follow::PlanPoint;
 
 /// Every buffer the planner and the follower use, allocated once at start at the
-/// vehicle profile's capacities: the core's planner storage, the followed plan and the
-/// plan a re-plan found (followed once the gate accepts it and the vehicle reaches its
-/// start: the old plan is flown meanwhile, so a re-plan needs its own buffer).
+/// vehicle profile's capacities: the core's planner storage and the followed plan. A
+/// plan a re-plan found stays in the planner's own plan buffer (nothing writes there
+/// until the next search) while the gate verifies it and the old plan is flown; the
+/// splice copies it into the followed plan.
 #[derive(Debug)]
 pub struct PlannerMemory {
     planner: OwnedPlannerStorage,
     plan: Box<[PlanPoint]>,
     plan_len: usize,
-    found: Box<[PlanPoint]>,
+    /// Steps of the found plan, at the start of the planner's plan buffer.
     found_len: usize,
 }
 
@@ -52,7 +53,6 @@ impl PlannerMemory {
             planner: OwnedPlannerStorage::new(Sizes::of(p)),
             plan: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
             plan_len: 0,
-            found: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
             found_len: 0,
         }
     }
@@ -70,11 +70,6 @@ impl PlannerMemory {
             "followed plan (plan_steps)",
             self.plan.len(),
             std::mem::size_of_val(&self.plan[..]),
-        ));
-        rows.push((
-            "re-plan found, before its splice (plan_steps)",
-            self.found.len(),
-            std::mem::size_of_val(&self.found[..]),
         ));
         rows
     }
@@ -160,7 +155,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
     }
 
     /// One slice of the search: `Ok(false)` while it goes on, `Ok(true)` when the plan
-    /// is in `self.mem.found`, the final status otherwise.
+    /// is in the planner's plan buffer (`found_len` steps), the final status otherwise.
     fn slice(&mut self, budget: u32) -> Result<bool, PlannerStatus> {
         let Some(job) = self.job.as_mut() else {
             return Err(PlannerStatus::IterationLimit);
@@ -218,12 +213,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             return Err(status);
         }
         let found = p.plan().ok_or(status)?;
-        let mut len = 0;
-        for (d, s) in self.mem.found.iter_mut().zip(found.steps) {
-            *d = *s;
-            len += 1;
-        }
-        self.mem.found_len = len;
+        self.mem.found_len = found.steps.len();
         Ok(true)
     }
 }
@@ -242,6 +232,9 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         params.endurance_s = endurance_left_s;
         let mut settings = self.settings;
         settings.seed = settings.seed.wrapping_add(u64::from(attempt));
+        // The next slice writes the planner's plan buffer: a found plan not yet
+        // spliced is given up.
+        self.mem.found_len = 0;
         self.job = Some(Job {
             params,
             settings,
@@ -272,7 +265,12 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     }
 
     fn plan(&self) -> &[PlanPoint] {
-        self.mem.found.get(..self.mem.found_len).unwrap_or(&[])
+        // The planner's buffer, as the core planner left it when it solved.
+        self.mem
+            .planner
+            .steps
+            .get(..self.mem.found_len)
+            .unwrap_or(&[])
     }
 
     fn followed(&self) -> &[PlanPoint] {
@@ -280,10 +278,17 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     }
 
     fn adopt(&mut self) {
-        // Buffers swap, not copy: the splice costs nothing.
         let m = &mut *self.mem;
-        std::mem::swap(&mut m.plan, &mut m.found);
-        std::mem::swap(&mut m.plan_len, &mut m.found_len);
+        let mut len = 0;
+        for (d, s) in m
+            .plan
+            .iter_mut()
+            .zip(m.planner.steps.iter().take(m.found_len))
+        {
+            *d = *s;
+            len += 1;
+        }
+        m.plan_len = len;
         m.found_len = 0;
     }
 
