@@ -353,6 +353,27 @@ fn launch_dive_allows_too_high_until_band_reached() {
     ));
 }
 
+/// Below the band's floor (altitude 3 m, floor 6 m): an ascent step may climb out,
+/// though no leg from there passes the band's floor, but it may not lose altitude.
+#[test]
+fn an_ascent_from_below_the_floor_climbs_out_but_never_loses_altitude() {
+    let b = bytes();
+    let w = World::decode(&b).unwrap();
+    let p = params();
+    let low = at(25.0, 50.0, 117.0);
+    let up = at(25.5, 50.0, 116.0);
+    assert!(matches!(
+        w.check_leg(&p, &low, &up),
+        Err(Violation::AltitudeLow { .. })
+    ));
+    assert_eq!(w.check_ascent_segment(&p, &low, &up), Ok(()));
+    // Level, toward the shallower seafloor at -x: altitude 3 m down to 1 m.
+    assert!(matches!(
+        w.check_ascent_segment(&p, &low, &at(15.0, 50.0, 117.0)),
+        Err(Violation::AltitudeLow { .. })
+    ));
+}
+
 #[test]
 fn band_depth_range_clamps_to_workspace_and_reports_empty() {
     let b = bytes();

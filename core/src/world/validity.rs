@@ -148,7 +148,7 @@ impl<'a> World<'a> {
             return Err(Violation::NotFinite);
         }
         self.check_bounds(b)?;
-        let alt_b = self.band_along(params, a, b, band_reached, true)?;
+        let alt_b = self.band_along(params, a, b, band_reached, true, f32::INFINITY)?;
         self.obstacles_along(a, b, params.obstacle_margin_m())?;
         let in_band = alt_b >= self.band_altitude_min_m(params) && alt_b <= params.altitude_max_m;
         Ok(band_reached || in_band)
@@ -165,11 +165,23 @@ impl<'a> World<'a> {
         a: &VehicleState,
         b: &VehicleState,
     ) -> Result<(), Violation> {
+        self.leg(params, a, b, f32::INFINITY)
+    }
+
+    /// [`World::check_leg`] with the band's floor lowered to `floor_cap_m` when that
+    /// is lower.
+    fn leg(
+        &self,
+        params: &VehicleParams,
+        a: &VehicleState,
+        b: &VehicleState,
+        floor_cap_m: f32,
+    ) -> Result<(), Violation> {
         if !(a.x_m.is_finite() && a.y_m.is_finite() && a.depth_m.is_finite()) {
             return Err(Violation::NotFinite);
         }
         self.check_bounds(b)?;
-        self.band_along(params, a, b, false, false)?;
+        self.band_along(params, a, b, false, false, floor_cap_m)?;
         self.obstacles_along(a, b, params.obstacle_margin_m())
     }
 
@@ -225,9 +237,11 @@ impl<'a> World<'a> {
         b: &VehicleState,
         band_reached: bool,
         top: bool,
+        floor_cap_m: f32,
     ) -> Result<f32, Violation> {
         let g = &self.seafloor;
-        let (lo_alt, hi_alt) = (self.band_altitude_min_m(params), params.altitude_max_m);
+        let lo_alt = self.band_altitude_min_m(params).min(floor_cap_m);
+        let hi_alt = params.altitude_max_m;
         let (dx, dy, dd) = (b.x_m - a.x_m, b.y_m - a.y_m, b.depth_m - a.depth_m);
         let alt_at =
             |t: f32| self.seafloor_depth_m(a.x_m + dx * t, a.y_m + dy * t) - (a.depth_m + dd * t);
@@ -291,7 +305,10 @@ impl<'a> World<'a> {
     /// workspace, the band's floor (the seafloor clearance) holds over every seafloor
     /// cell crossed and the obstacle margin by exact segment distances; the band's
     /// ceiling does not bind, as in the launch dive. The same leg test as
-    /// [`World::check_leg`].
+    /// [`World::check_leg`], except where `a` is already below the band's floor (a
+    /// current pushed the vehicle there): then the floor is `a`'s own altitude, so
+    /// an ascent may climb out but never lose altitude, rather than no ascent at all
+    /// (a buoyant float, without control) being left.
     pub fn check_ascent_segment(
         &self,
         params: &VehicleParams,
@@ -301,7 +318,7 @@ impl<'a> World<'a> {
         if !(b.depth_m <= a.depth_m) {
             return Err(Violation::Deepens);
         }
-        self.check_leg(params, a, b)
+        self.leg(params, a, b, self.altitude_m(a.x_m, a.y_m, a.depth_m))
     }
 }
 
