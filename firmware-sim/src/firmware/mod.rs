@@ -352,7 +352,7 @@ impl Default for Settings {
             stale_wall_s: 2.0,
             replan_cross_track_m: 40.0,
             plan_budget: 500,
-            plan_share: 0.25,
+            plan_share: 0.2,
             commit_horizon_s: 10.0,
             commit_pushes: 2,
             plan_attempts: 3,
