@@ -37,6 +37,7 @@ const FALLBACK: VehicleParams = VehicleParams {
     },
     min_control_speed_mps: 0.5,
     buoyancy_rate_mps: 0.1,
+    nav_gap_s: 5.0,
 };
 
 /// Query values: each 4 bytes are either a raw f32 (any bit pattern) or, when the
