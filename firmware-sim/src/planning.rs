@@ -248,6 +248,13 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         self.last_status == Some(PlannerStatus::EnduranceExceeded)
     }
 
+    fn failed_on_start(&self) -> bool {
+        self.last_status
+            == Some(PlannerStatus::InfeasibleStart(
+                auvplan_core::planner::StartProblem::Invalid,
+            ))
+    }
+
     fn step(&mut self, budget: u32) -> PlanProgress {
         let r = self.slice(budget);
         if r == Ok(false) {

@@ -207,6 +207,9 @@ impl MissionPlanner for Planner<'_, '_> {
     fn failed_on_endurance(&self) -> bool {
         self.inner.failed_on_endurance()
     }
+    fn failed_on_start(&self) -> bool {
+        self.inner.failed_on_start()
+    }
     fn step(&mut self, budget: u32) -> PlanProgress {
         if let PlannerFault::FailReplans { until_s } = self.fault
             && self.searches > 1

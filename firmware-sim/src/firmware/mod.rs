@@ -111,6 +111,11 @@ pub trait MissionPlanner {
     fn failed_on_endurance(&self) -> bool {
         false
     }
+    /// Whether the last search failed because its start state is invalid (a current
+    /// pushed the vehicle below the band, say): another attempt from there is futile.
+    fn failed_on_start(&self) -> bool {
+        false
+    }
     /// Runs one slice of the search: at most `budget` iterations (search or
     /// improvement), then `Working` to be called again next cycle, or the result.
     fn step(&mut self, budget: u32) -> PlanProgress;
@@ -438,6 +443,9 @@ struct SearchState {
     pushes: u32,
     /// The found plan passed the gate and waits for the commit time to be spliced in.
     ready: bool,
+    /// `safe` after a search from an invalid start: re-plan once navigation is valid
+    /// for the planner again, not only after `retry_s`.
+    retry_when_valid: bool,
 }
 
 /// The firmware's state between cycles.
@@ -662,6 +670,7 @@ impl Firmware {
 
     fn reset_plan(&mut self) {
         self.search.active = false;
+        self.search.retry_when_valid = false;
         self.drop_commit();
         self.search.spliceable = false;
         self.search.pushes = 0;
@@ -1003,11 +1012,16 @@ impl Firmware {
             if self.owed.is_none() {
                 self.dead_reckon(mission, &*planner, &nav, silence_w, gap_limit_s, io);
             }
+            let valid_again = self.search.retry_when_valid
+                && mission
+                    .and_then(|m| m.env())
+                    .is_some_and(|e| e.in_band(&nav.state) && e.valid(&nav.state, true));
             if matches!(self.mode, Mode::Safe | Mode::Float)
                 && self.last_error == StatusError::NoPlan
                 && self.owed.is_some()
-                && nav.state.t_s >= self.search.retry_at_s
+                && (nav.state.t_s >= self.search.retry_at_s || valid_again)
             {
+                self.search.retry_when_valid = false;
                 self.replan(StatusError::None);
             }
             if self.mode == Mode::Executing
@@ -1237,6 +1251,16 @@ impl Firmware {
                     if planner.failed_on_endurance() && !self.abandoned {
                         // No plan of the remaining tasks fits: go home instead.
                         self.abandon();
+                    } else if planner.failed_on_start() {
+                        // Every attempt from here fails alike: ascend, and try again
+                        // once the vehicle is valid again.
+                        self.search.failures = self.settings.plan_attempts;
+                        self.search_failed(nav);
+                        // Only when the world agrees the state is invalid, so a
+                        // stricter planner cannot make this retry at once, every cycle.
+                        self.search.retry_when_valid = mission
+                            .and_then(|m| m.env())
+                            .is_some_and(|e| !(e.in_band(&nav.state) && e.valid(&nav.state, true)));
                     } else {
                         self.search_failed(nav);
                     }
