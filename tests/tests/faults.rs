@@ -327,6 +327,9 @@ struct Case {
     stop_after_done: Option<u64>,
     /// The mission flown (the starter when `None`).
     tables: Option<&'static [u8]>,
+    /// The hook pushes the vehicle into an invalid state at this step: true states
+    /// are exempt from validity from there until the firmware's ascent begins.
+    pushed_at: Option<u64>,
 }
 
 impl Default for Case {
@@ -339,6 +342,7 @@ impl Default for Case {
             seed: 7,
             stop_after_done: Some(5),
             tables: None,
+            pushed_at: None,
         }
     }
 }
@@ -375,6 +379,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
     let mut last_answer_t_s = f32::NEG_INFINITY;
     let mut band = false;
     let mut ascending = false;
+    let mut climbing_out = false;
     let mut under_way = false;
     let mut step = 0u64;
     'missions: loop {
@@ -437,6 +442,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                         // A plan from up there starts with the launch-dive rule.
                         band = false;
                     }
+                    _ if case.pushed_at.is_some_and(|p| step >= p) && !climbing_out => {}
                     _ => {
                         band = band || env.in_band(&s);
                         assert!(env.valid(&s, band), "step {step}: invalid true state {s:?}");
@@ -548,6 +554,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     h = g;
                 }
                 ascending = fw.ascending();
+                climbing_out |= ascending && case.pushed_at.is_some_and(|p| step >= p);
                 out.track.push((fw.mode(), s));
                 if out.modes.last().map(|m| m.1) != Some(fw.mode()) {
                     out.modes.push((step, fw.mode()));
@@ -747,6 +754,46 @@ fn short_navigation_gaps_are_dead_reckoned_and_longer_ones_replan() {
     let o = fly(Case::default(), gaps(9));
     assert!(o.done_at.is_some(), "{o:?}");
     assert!(o.replans >= 1, "a gap beyond nav_gap_s re-plans");
+}
+
+/// Pushed 50 m across the track and down to 3 m above the seafloor (below the band's
+/// floor) mid-mission: no search can start there, so the vehicle ascends in `safe` at speed (climbing out is
+/// an ascent the rule allows) and re-plans as soon as it is valid again, well before
+/// `retry_s`.
+#[test]
+fn pushed_below_the_band_ascends_and_replans_once_valid() {
+    let case = Case {
+        pushed_at: Some(300),
+        ..Case::default()
+    };
+    let o = fly(case, |l| {
+        if l.step == 300 {
+            // Across the track too, so the firmware re-plans from there.
+            let h = l.state.heading_rad;
+            l.state.x_m -= 50.0 * h.cos();
+            l.state.y_m += 50.0 * h.sin();
+            l.state.depth_m += l.altitude_m - 3.0;
+        }
+        l.send_now();
+    });
+    assert!(o.done_at.is_some(), "{o:?}");
+    assert!(o.true_accepting);
+    let safe = o.modes.iter().find(|m| m.0 >= 300 && m.1 == Mode::Safe);
+    let Some(&(entered, _)) = safe else {
+        panic!("no safe ascent after the push: {:?}", o.modes)
+    };
+    let left = o
+        .modes
+        .iter()
+        .find(|m| m.0 > entered && m.1 != Mode::Safe)
+        .map(|m| m.0);
+    let retry = Settings::default().retry_s as u64;
+    assert!(
+        left.is_some_and(|t| t - entered < retry),
+        "re-planned {left:?} after safe at {entered}, retry_s {retry}: {:?}",
+        o.modes
+    );
+    assert!(!o.modes.iter().any(|m| m.1 == Mode::Float), "{:?}", o.modes);
 }
 
 /// Pushed 50 m off the plan mid-mission (a current the forecast missed): the vehicle
