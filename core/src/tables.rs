@@ -32,7 +32,7 @@ const PREAMBLE_LEN: usize = 10;
 const CRC_LEN: usize = 4;
 /// Capacity declarations one header can hold.
 const MAX_NEEDS: usize = 16;
-const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+pub(crate) const CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
 /// CRC-32 (ISO-HDLC, as zlib) of `bytes`.
 pub fn crc32(bytes: &[u8]) -> u32 {

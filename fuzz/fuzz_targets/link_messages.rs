@@ -204,6 +204,7 @@ fn ack(data: &[u8]) {
         Ack::Aborted => UploadAck::aborted(),
         Ack::Busy { mode } => UploadAck::busy(*mode),
         Ack::BadRequest => UploadAck::bad_request(),
+        Ack::Unauthorized { reason } => UploadAck::unauthorized(*reason),
         Ack::TooLarge { len, capacity } => UploadAck::too_large(*len, *capacity),
         Ack::Decode(e) => {
             assert!(Section::from_id(e.section.id()) == Some(e.section));

@@ -99,10 +99,13 @@ fn state(
     })
 }
 
+pub mod auth;
+mod codec;
 mod nav;
 mod status;
 mod upload;
 
+pub use codec::{ACK_LEN, HELM_LEN, NAV_LEN, STATUS_LEN};
 pub use nav::*;
 pub use status::*;
 pub use upload::*;

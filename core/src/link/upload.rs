@@ -73,6 +73,9 @@ wire_enum! {
         Aborted = 5,
         /// Accepted, but the checkpoint could not be written.
         StorageError = 6,
+        /// Refused by the network link's authentication; `detail` is the
+        /// [`auth::AuthError::code`]. The command never reached the mission.
+        Unauthorized = 7,
     }
 }
 
@@ -90,6 +93,8 @@ pub const ACK_BAD_REQUEST: u32 = AckCode::BadRequest.code();
 pub const ACK_ABORTED: u32 = AckCode::Aborted.code();
 /// [`AckCode::StorageError`].
 pub const ACK_STORAGE_ERROR: u32 = AckCode::StorageError.code();
+/// [`AckCode::Unauthorized`].
+pub const ACK_UNAUTHORIZED: u32 = AckCode::Unauthorized.code();
 
 /// The answer to an upload request.
 #[repr(C)]
@@ -140,6 +145,10 @@ pub enum Ack {
         capacity: u64,
     },
     BadRequest,
+    /// The link refused the command before it reached the mission.
+    Unauthorized {
+        reason: auth::AuthError,
+    },
 }
 
 impl fmt::Display for RemoteDecodeError {
@@ -173,6 +182,9 @@ impl fmt::Display for Ack {
                 "rejected: {len} bytes exceed the vehicle's tables buffer of {capacity} bytes"
             ),
             Ack::BadRequest => f.write_str("rejected: malformed request"),
+            Ack::Unauthorized { reason } => {
+                write!(f, "refused by the link: {}", reason.name())
+            }
         }
     }
 }
@@ -267,6 +279,9 @@ impl UploadAck {
     pub fn bad_request() -> Self {
         Self::code(ACK_BAD_REQUEST, 0)
     }
+    pub fn unauthorized(reason: auth::AuthError) -> Self {
+        Self::code(ACK_UNAUTHORIZED, reason.code())
+    }
     pub fn too_large(len: u64, capacity: u64) -> Self {
         UploadAck {
             values: [len as i64, capacity as i64, 0],
@@ -312,6 +327,10 @@ impl UploadAck {
                 mode: Mode::from_code(self.detail).ok_or(unknown("detail", self.detail))?,
             },
             ACK_BAD_REQUEST => Ack::BadRequest,
+            ACK_UNAUTHORIZED => Ack::Unauthorized {
+                reason: auth::AuthError::from_code(self.detail)
+                    .ok_or(unknown("detail", self.detail))?,
+            },
             ACK_TOO_LARGE => Ack::TooLarge {
                 len: self.values[0] as u64,
                 capacity: self.values[1] as u64,
