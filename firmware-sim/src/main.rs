@@ -42,6 +42,15 @@ struct Args {
     /// within dt / K of wall clock (the deadline the cycle statistics count misses of).
     #[arg(long)]
     time_scale: Option<f64>,
+    /// Serve the laptop over the network on this zenoh endpoint (`tcp/ADDR:PORT`;
+    /// repeatable). Needs `--key`. Without it the vehicle is reachable only through
+    /// iceoryx2 on this machine.
+    #[arg(long, value_name = "ENDPOINT")]
+    listen: Vec<String>,
+    /// The vehicle's pre-shared key file (`auvplan keygen`); refused when group or
+    /// others can read it.
+    #[arg(long, value_name = "FILE")]
+    key: Option<PathBuf>,
 }
 
 fn parse_profile(name: &str) -> Result<&'static Profile, String> {
@@ -64,6 +73,15 @@ fn run(args: Args) -> Result<(), String> {
         ));
     }
     let link = LinkName::new(&args.service_prefix, &args.vehicle).map_err(|e| e.to_string())?;
+    let key = match &args.key {
+        Some(p) => Some(
+            auvplan_firmware_sim::net::load_key(p, &link.vehicle).map_err(|e| e.to_string())?,
+        ),
+        None => None,
+    };
+    if !args.listen.is_empty() && key.is_none() {
+        return Err("--listen needs --key: network commands must be authenticated".into());
+    }
     let checkpoint = match &args.state_dir {
         Some(d) => {
             Some(Checkpoint::open(d).map_err(|e| format!("--state-dir {}: {e}", d.display()))?)
@@ -110,6 +128,16 @@ fn run(args: Args) -> Result<(), String> {
     }
     let node = transport::node("auvplan-firmware").map_err(|e| e.to_string())?;
     let mut io = FirmwareIo::new(&node, &link).map_err(|e| e.to_string())?;
+    if let (Some(key), false) = (key, args.listen.is_empty()) {
+        // The bridge thread is detached: it ends with the process.
+        auvplan_firmware_sim::net::spawn_vehicle_bridge(auvplan_firmware_sim::net::VehicleBridgeArgs {
+            link: link.clone(),
+            key,
+            listen: args.listen.clone(),
+            state_dir: args.state_dir.clone(),
+        })?;
+        println!("network link: listening on {}", args.listen.join(", "));
+    }
     let mut last_cleanup = Instant::now();
     let mut idle_since = Instant::now();
     let mut stats = CycleStats::new(None);

@@ -13,6 +13,7 @@ pub mod import;
 pub mod link_host;
 pub mod ltl;
 pub mod mission;
+pub mod net_host;
 pub mod pipeline;
 pub mod plan;
 pub mod plot;

@@ -205,6 +205,8 @@ pub struct LinkArgs {
     /// Prepended to every service name (lets runs share a machine).
     #[arg(long, default_value = "")]
     pub service_prefix: String,
+    #[command(flatten)]
+    pub net: crate::net_host::NetArgs,
 }
 
 impl LinkArgs {
@@ -226,6 +228,10 @@ pub struct UploadArgs {
     /// Seconds to wait for the vehicle's answer.
     #[arg(long, default_value_t = 10.0)]
     pub timeout: f64,
+    /// With `--connect`: also write the signed frame sent to this file (an audit
+    /// record; `auvplan send-frame` replays it, which the vehicle must refuse).
+    #[arg(long, value_name = "FILE")]
+    pub save_frame: Option<std::path::PathBuf>,
 }
 
 /// `auvplan abort` arguments.
@@ -266,6 +272,140 @@ fn report(ack: Result<Ack, LinkFailure>) -> std::process::ExitCode {
     }
 }
 
+/// One command, over the network with `--connect`, else over iceoryx2.
+fn command(
+    args: &LinkArgs,
+    link: &LinkName,
+    cmd: Command,
+    payload: &[u8],
+    t: Duration,
+    save_frame: Option<&std::path::Path>,
+) -> Result<Ack, LinkFailure> {
+    if !args.net.is_remote() {
+        return request(link, cmd, payload, t);
+    }
+    let key = args.net.key(&link.vehicle).map_err(LinkFailure::Setup)?;
+    let remote = crate::net_host::Remote::open(&args.net.connect)?;
+    remote.command(
+        &link.vehicle,
+        &key,
+        cmd,
+        payload,
+        t,
+        crate::net_host::frame_saver(save_frame),
+    )
+}
+
+/// `auvplan status` arguments.
+#[derive(Debug, clap::Args)]
+pub struct StatusArgs {
+    #[command(flatten)]
+    pub link: LinkArgs,
+    /// Seconds to listen (link quality is the share of status frames received in it).
+    #[arg(long, default_value_t = 2.0)]
+    pub window: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `auvplan status`: 0 with an authentic status, 2 without.
+pub fn main_status(a: StatusArgs) -> std::process::ExitCode {
+    use crate::net_host::{Remote, StatusReport};
+    let run = || -> Result<StatusReport, String> {
+        let link = a.link.link()?;
+        let window = timeout(a.window).map_err(|e| e.replace("--timeout", "--window"))?;
+        if a.link.net.is_remote() {
+            let key = a.link.net.key(&link.vehicle)?;
+            let remote = Remote::open(&a.link.net.connect).map_err(|e| e.to_string())?;
+            return remote
+                .status(&link.vehicle, &key, window)
+                .map_err(|e| e.to_string());
+        }
+        let watch = StatusWatch::new(&link).map_err(|e| e.to_string())?;
+        let mut report = StatusReport {
+            vehicle: link.vehicle.clone(),
+            window_s: window.as_secs_f64(),
+            ..StatusReport::default()
+        };
+        let start = Instant::now();
+        while start.elapsed() < window {
+            if let Some(s) = watch.latest() {
+                report.latest = Some(auvplan_firmware_sim::net::RemoteStatus {
+                    status: s,
+                    link: Default::default(),
+                    counter: 0,
+                });
+                report.frames += 1;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        Ok(report)
+    };
+    match run() {
+        Ok(r) => {
+            if a.json {
+                println!("{}", r.to_json());
+            } else {
+                print!("{}", r.text());
+            }
+            if r.latest.is_some() {
+                std::process::ExitCode::SUCCESS
+            } else {
+                std::process::ExitCode::from(2)
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+/// `auvplan send-frame` arguments.
+#[derive(Debug, clap::Args)]
+pub struct SendFrameArgs {
+    /// A command frame file (as `upload --save-frame` writes it).
+    pub file: std::path::PathBuf,
+    #[command(flatten)]
+    pub link: LinkArgs,
+    /// Seconds to wait for the vehicle's answer.
+    #[arg(long, default_value_t = 10.0)]
+    pub timeout: f64,
+}
+
+/// Runs `auvplan send-frame`: sends the bytes as they are and prints the answer; 0
+/// when the vehicle accepted it, 2 otherwise.
+pub fn main_send_frame(a: SendFrameArgs) -> std::process::ExitCode {
+    use crate::net_host::{Answer, Remote};
+    let run = || -> Result<Answer, String> {
+        let link = a.link.link()?;
+        if !a.link.net.is_remote() {
+            return Err("send-frame needs --connect".into());
+        }
+        let key = match &a.link.net.key {
+            Some(_) => Some(a.link.net.key(&link.vehicle)?),
+            None => None,
+        };
+        let frame = std::fs::read(&a.file).map_err(|e| format!("{}: {e}", a.file.display()))?;
+        let remote = Remote::open(&a.link.net.connect).map_err(|e| e.to_string())?;
+        remote
+            .send_frame(&link.vehicle, key.as_ref(), &frame, timeout(a.timeout)?)
+            .map_err(|e| e.to_string())
+    };
+    match run() {
+        Ok(Answer::Ack(ack)) => report(Ok(ack)),
+        Ok(Answer::Unverified(s)) => {
+            eprintln!("error: unverified answer: {s}");
+            std::process::ExitCode::from(2)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
 /// Runs `auvplan upload`: 0 accepted; 2 rejected (the reason printed) or no answer.
 pub fn main_upload(a: UploadArgs) -> std::process::ExitCode {
     let prep = || -> Result<(LinkName, Vec<u8>, Duration), String> {
@@ -279,7 +419,7 @@ pub fn main_upload(a: UploadArgs) -> std::process::ExitCode {
             } else {
                 Command::Upload
             };
-            report(request(&link, cmd, &bytes, t))
+            report(command(&a.link, &link, cmd, &bytes, t, a.save_frame.as_deref()))
         }
         Err(e) => {
             eprintln!("error: {e}");
@@ -291,7 +431,7 @@ pub fn main_upload(a: UploadArgs) -> std::process::ExitCode {
 /// Runs `auvplan abort`.
 pub fn main_abort(a: AbortArgs) -> std::process::ExitCode {
     match a.link.link().and_then(|l| Ok((l, timeout(a.timeout)?))) {
-        Ok((link, t)) => report(abort(&link, t)),
+        Ok((link, t)) => report(command(&a.link, &link, Command::Abort, &[], t, None)),
         Err(e) => {
             eprintln!("error: {e}");
             std::process::ExitCode::from(2)

@@ -70,6 +70,13 @@ enum Command {
     Upload(auvplan::link_host::UploadArgs),
     /// Send the vehicle to its safe behaviour.
     Abort(auvplan::link_host::AbortArgs),
+    /// Show the vehicle's mode, mission, DFA progress, time since its last fix and,
+    /// with --connect, the link's quality and the commands it refused.
+    Status(auvplan::link_host::StatusArgs),
+    /// Write a new pre-shared key for a vehicle (mode 600).
+    Keygen(auvplan::net_host::KeygenArgs),
+    /// Send a saved command frame as it is (tests a vehicle's authentication).
+    SendFrame(auvplan::link_host::SendFrameArgs),
     /// Compile an LTLf formula to its minimal DFA and print it.
     Dfa {
         /// The formula, in Spot's syntax (e.g. 'F a & F b').
@@ -146,6 +153,9 @@ fn main() -> ExitCode {
         Command::Run(a) => auvplan::run::main(a),
         Command::Upload(a) => auvplan::link_host::main_upload(a),
         Command::Abort(a) => auvplan::link_host::main_abort(a),
+        Command::Status(a) => auvplan::link_host::main_status(a),
+        Command::Keygen(a) => auvplan::net_host::main_keygen(a),
+        Command::SendFrame(a) => auvplan::link_host::main_send_frame(a),
         Command::Export { plan, format, out } => {
             auvplan::export::export_command(&plan, format, out.as_deref())
         }

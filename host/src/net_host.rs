@@ -1,0 +1,337 @@
+//! The laptop's end of the network link (`--connect`): signed commands, tag-checked
+//! status, key generation. See `auvplan_firmware_sim::net` for the vehicle's end.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use auvplan_core::link::Ack;
+use auvplan_core::link::Command;
+use auvplan_core::link::auth::{Frame, Key};
+use auvplan_firmware_sim::net::{self, RemoteStatus, TELEMETRY_HZ, TelemetryCheck};
+use zenoh::Wait;
+
+use crate::link_host::LinkFailure;
+
+fn setup<E: std::fmt::Display>(e: E) -> LinkFailure {
+    LinkFailure::Setup(e.to_string())
+}
+
+/// A zenoh session to one or more vehicles.
+#[derive(Debug)]
+pub struct Remote {
+    session: zenoh::Session,
+    endpoints: Vec<String>,
+}
+
+/// What came back for one command frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Answer {
+    /// The tag-checked ack.
+    Ack(Ack),
+    /// An answer that failed the check (without a key: any answer).
+    Unverified(String),
+}
+
+impl Remote {
+    pub fn open(endpoints: &[String]) -> Result<Self, LinkFailure> {
+        Ok(Remote {
+            session: net::open_session(endpoints, false).map_err(setup)?,
+            endpoints: endpoints.to_vec(),
+        })
+    }
+
+    /// Sends one frame to `vehicle`'s upload queryable; the raw answer, or `None` when
+    /// no vehicle answered (not connected, or the link dropped mid-way).
+    fn query(&self, vehicle: &str, frame: Vec<u8>, timeout: Duration) -> Option<Vec<u8>> {
+        let replies = self
+            .session
+            .get(net::key_expr(vehicle, "upload"))
+            .payload(frame)
+            .timeout(timeout)
+            .wait()
+            .ok()?;
+        let start = Instant::now();
+        while let Some(left) = timeout.checked_sub(start.elapsed()) {
+            match replies.recv_timeout(left) {
+                Ok(Some(r)) => {
+                    if let Ok(s) = r.result() {
+                        return Some(s.payload().to_bytes().into_owned());
+                    }
+                }
+                Ok(None) | Err(_) => return None,
+            }
+        }
+        None
+    }
+
+    /// Signs and sends a command; retries (with a fresh counter each time) until an
+    /// answer comes or `timeout` passes. `save` receives every frame sent.
+    pub fn command(
+        &self,
+        vehicle: &str,
+        key: &Key,
+        command: Command,
+        tables: &[u8],
+        timeout: Duration,
+        mut save: impl FnMut(&[u8]),
+    ) -> Result<Ack, LinkFailure> {
+        let start = Instant::now();
+        while let Some(left) = timeout.checked_sub(start.elapsed()) {
+            let counter = net::now_us();
+            let frame = net::command_frame(Some(key), vehicle, counter, command, tables)
+                .map_err(setup)?;
+            save(&frame);
+            if let Some(bytes) = self.query(vehicle, frame, left) {
+                return net::check_ack(key, vehicle, counter, &bytes)
+                    .map_err(LinkFailure::BadAnswer);
+            }
+            std::thread::sleep(Duration::from_millis(250).min(left));
+        }
+        Err(self.timeout(vehicle, timeout))
+    }
+
+    /// Sends a frame as it is (a test of the vehicle's authentication: replays,
+    /// forgeries, frames without a tag) and checks the answer with `key` when given.
+    pub fn send_frame(
+        &self,
+        vehicle: &str,
+        key: Option<&Key>,
+        frame: &[u8],
+        timeout: Duration,
+    ) -> Result<Answer, LinkFailure> {
+        let counter = Frame::parse(frame).map(|f| f.counter).unwrap_or(0);
+        let Some(bytes) = self.query(vehicle, frame.to_vec(), timeout) else {
+            return Err(self.timeout(vehicle, timeout));
+        };
+        Ok(match key {
+            Some(k) => match net::check_ack(k, vehicle, counter, &bytes) {
+                Ok(a) => Answer::Ack(a),
+                Err(e) => Answer::Unverified(e),
+            },
+            None => Answer::Unverified(format!("{} bytes, not checked (no --key)", bytes.len())),
+        })
+    }
+
+    /// Listens to `vehicle`'s status for `window`.
+    pub fn status(
+        &self,
+        vehicle: &str,
+        key: &Key,
+        window: Duration,
+    ) -> Result<StatusReport, LinkFailure> {
+        let sub = self
+            .session
+            .declare_subscriber(net::key_expr(vehicle, "status"))
+            .wait()
+            .map_err(setup)?;
+        let mut check = TelemetryCheck::new(key.clone(), vehicle);
+        let mut report = StatusReport {
+            vehicle: vehicle.to_string(),
+            window_s: window.as_secs_f64(),
+            ..StatusReport::default()
+        };
+        let start = Instant::now();
+        let mut newest_at = None;
+        while let Some(left) = window.checked_sub(start.elapsed()) {
+            match sub.recv_timeout(left) {
+                Ok(Some(sample)) => {
+                    let bytes = sample.payload().to_bytes();
+                    match check.status(&bytes) {
+                        Ok(s) => {
+                            report.frames += 1;
+                            report.latest = Some(s);
+                            newest_at = Some(Instant::now());
+                        }
+                        Err(_) => report.refused_frames += 1,
+                    }
+                }
+                Ok(None) | Err(_) => break,
+            }
+        }
+        report.newest_frame_age_s = newest_at.map(|t| t.elapsed().as_secs_f64());
+        Ok(report)
+    }
+
+    fn timeout(&self, vehicle: &str, waited: Duration) -> LinkFailure {
+        LinkFailure::Timeout {
+            service: format!(
+                "{} via {}",
+                net::key_expr(vehicle, "upload"),
+                self.endpoints.join(", ")
+            ),
+            waited,
+        }
+    }
+}
+
+/// What `auvplan status --connect` saw in its window.
+#[derive(Debug, Clone, Default)]
+pub struct StatusReport {
+    pub vehicle: String,
+    pub window_s: f64,
+    /// Authentic status frames received.
+    pub frames: u64,
+    /// Frames that failed the tag, vehicle or freshness check (an impostor, a replay).
+    pub refused_frames: u64,
+    pub latest: Option<RemoteStatus>,
+    pub newest_frame_age_s: Option<f64>,
+}
+
+impl StatusReport {
+    /// Received over expected status frames in the window, 0..=1.
+    pub fn link_quality(&self) -> f64 {
+        let expected = (self.window_s * TELEMETRY_HZ).max(1.0);
+        (self.frames as f64 / expected).min(1.0)
+    }
+
+    pub fn to_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let mut v = json!({
+            "vehicle": self.vehicle,
+            "window_s": self.window_s,
+            "frames": self.frames,
+            "refused_frames": self.refused_frames,
+            "link_quality": self.link_quality(),
+            "newest_frame_age_s": self.newest_frame_age_s,
+        });
+        if let (Some(r), Some(o)) = (&self.latest, v.as_object_mut()) {
+            let s = &r.status;
+            let fields = json!({
+                "mode": s.mode.name(),
+                "mode_since_t_s": s.mode_since_t_s,
+                "mission_id": format!("{:#010x}", s.mission_id),
+                "dfa_state": s.dfa_state,
+                "dfa_distance": s.dfa_distance,
+                "t_s": s.t_s,
+                "time_since_fix_s": s.nav_age_s,
+                "replans": s.replans,
+                "last_error": s.last_error.name(),
+                "uploads_accepted": s.uploads_accepted,
+                "uploads_rejected": s.uploads_rejected,
+                "commands_accepted": r.link.commands_accepted,
+                "commands_refused": r.link.commands_refused,
+                "last_refusal": r.link.refusal().map(|e| e.name()),
+                "last_refused_counter": r.link.last_refused_counter,
+                "last_counter": r.link.last_counter,
+            });
+            if let Some(f) = fields.as_object() {
+                o.extend(f.clone());
+            }
+        }
+        v
+    }
+
+    pub fn text(&self) -> String {
+        let mut t = String::new();
+        let link = format!(
+            "link: {} of {:.0} status frames in {:.1} s ({:.0}%), newest {}, {} refused",
+            self.frames,
+            self.window_s * TELEMETRY_HZ,
+            self.window_s,
+            100.0 * self.link_quality(),
+            self.newest_frame_age_s
+                .map_or("none".into(), |a| format!("{a:.2} s ago")),
+            self.refused_frames
+        );
+        match &self.latest {
+            None => t.push_str(&format!("vehicle {}: no authentic status\n", self.vehicle)),
+            Some(r) => {
+                let s = &r.status;
+                t.push_str(&format!(
+                    "vehicle {}: mode {} since t = {:.1} s ({})\n",
+                    self.vehicle,
+                    s.mode.name(),
+                    s.mode_since_t_s,
+                    s.last_error.name()
+                ));
+                t.push_str(&format!("mission {:#010x}\n", s.mission_id));
+                t.push_str(&format!(
+                    "DFA state {}, {} transitions to acceptance\n",
+                    s.dfa_state, s.dfa_distance
+                ));
+                t.push_str(&format!(
+                    "last fix {:.1} s ago (vehicle time {:.1} s); {} re-plans\n",
+                    s.nav_age_s, s.t_s, s.replans
+                ));
+                t.push_str(&format!(
+                    "commands: {} accepted, {} refused{}\n",
+                    r.link.commands_accepted,
+                    r.link.commands_refused,
+                    r.link
+                        .refusal()
+                        .map_or(String::new(), |e| format!(" (last: {})", e.name()))
+                ));
+            }
+        }
+        t.push_str(&link);
+        t.push('\n');
+        t
+    }
+}
+
+/// The network options of the link commands.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct NetArgs {
+    /// Reach the vehicle over the network at this zenoh endpoint (`tcp/HOST:PORT`;
+    /// repeatable). Without it the vehicle is reached over iceoryx2 on this machine.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// The vehicle's key file (`auvplan keygen`); needed with `--connect`.
+    #[arg(long, value_name = "FILE")]
+    pub key: Option<PathBuf>,
+}
+
+impl NetArgs {
+    pub fn is_remote(&self) -> bool {
+        !self.connect.is_empty()
+    }
+
+    /// The vehicle's key (required for a remote link).
+    pub fn key(&self, vehicle: &str) -> Result<Key, String> {
+        let p = self
+            .key
+            .as_ref()
+            .ok_or("--connect needs --key FILE: commands over the network are signed")?;
+        net::load_key(p, vehicle).map_err(|e| e.to_string())
+    }
+}
+
+/// `auvplan keygen` arguments.
+#[derive(Debug, clap::Args)]
+pub struct KeygenArgs {
+    /// The vehicle the key is for.
+    #[arg(long)]
+    pub vehicle: String,
+    /// Where to write it (created with mode 600; never overwritten).
+    #[arg(short = 'o', long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn main_keygen(a: KeygenArgs) -> std::process::ExitCode {
+    let path = a.out.unwrap_or_else(|| PathBuf::from(format!("{}.key", a.vehicle)));
+    match net::write_new_key(&path, &a.vehicle) {
+        Ok(()) => {
+            println!(
+                "wrote the key of vehicle {} to {} (mode 600): give it to the vehicle with --key, keep a copy for the laptop",
+                a.vehicle,
+                path.display()
+            );
+            std::process::ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+/// Saves the frames a command sent (the last one wins), for `--save-frame`.
+pub fn frame_saver(path: Option<&Path>) -> impl FnMut(&[u8]) + '_ {
+    move |frame: &[u8]| {
+        if let Some(p) = path
+            && let Err(e) = std::fs::write(p, frame)
+        {
+            eprintln!("warning: --save-frame {}: {e}", p.display());
+        }
+    }
+}
