@@ -74,9 +74,9 @@ fn run(args: Args) -> Result<(), String> {
     }
     let link = LinkName::new(&args.service_prefix, &args.vehicle).map_err(|e| e.to_string())?;
     let key = match &args.key {
-        Some(p) => Some(
-            auvplan_firmware_sim::net::load_key(p, &link.vehicle).map_err(|e| e.to_string())?,
-        ),
+        Some(p) => {
+            Some(auvplan_firmware_sim::net::load_key(p, &link.vehicle).map_err(|e| e.to_string())?)
+        }
         None => None,
     };
     if !args.listen.is_empty() && key.is_none() {
@@ -130,12 +130,14 @@ fn run(args: Args) -> Result<(), String> {
     let mut io = FirmwareIo::new(&node, &link).map_err(|e| e.to_string())?;
     if let (Some(key), false) = (key, args.listen.is_empty()) {
         // The bridge thread is detached: it ends with the process.
-        auvplan_firmware_sim::net::spawn_vehicle_bridge(auvplan_firmware_sim::net::VehicleBridgeArgs {
-            link: link.clone(),
-            key,
-            listen: args.listen.clone(),
-            state_dir: args.state_dir.clone(),
-        })?;
+        auvplan_firmware_sim::net::spawn_vehicle_bridge(
+            auvplan_firmware_sim::net::VehicleBridgeArgs {
+                link: link.clone(),
+                key,
+                listen: args.listen.clone(),
+                state_dir: args.state_dir.clone(),
+            },
+        )?;
         println!("network link: listening on {}", args.listen.join(", "));
     }
     let mut last_cleanup = Instant::now();

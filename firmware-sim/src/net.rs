@@ -112,7 +112,10 @@ pub fn now_us() -> u64 {
 pub enum KeyFileError {
     Io(String),
     /// Group or others may read or write it.
-    TooOpen { path: PathBuf, mode: u32 },
+    TooOpen {
+        path: PathBuf,
+        mode: u32,
+    },
     /// Not `<vehicle> <64 hex digits>`; says where.
     Syntax {
         path: PathBuf,
@@ -191,7 +194,11 @@ fn parse_key(text: &str, path: &Path, vehicle: &str) -> Result<Key, KeyFileError
             continue;
         }
         if found.is_some() {
-            return Err(syntax(i + 1, 1, "expected one key line, found another".into()));
+            return Err(syntax(
+                i + 1,
+                1,
+                "expected one key line, found another".into(),
+            ));
         }
         let Some((name, hex)) = l.split_once(' ') else {
             return Err(syntax(
@@ -224,7 +231,11 @@ fn parse_key(text: &str, path: &Path, vehicle: &str) -> Result<Key, KeyFileError
         found = Some((name.to_string(), key));
     }
     let Some((name, key)) = found else {
-        return Err(syntax(1, 1, "no key line (`<vehicle> <64 hex digits>`)".into()));
+        return Err(syntax(
+            1,
+            1,
+            "no key line (`<vehicle> <64 hex digits>`)".into(),
+        ));
     };
     if name != vehicle {
         return Err(KeyFileError::WrongVehicle {
@@ -297,9 +308,7 @@ pub struct VehicleBridgeArgs {
 
 /// Opens the zenoh session on the vehicle (so a bad endpoint stops the start) and
 /// runs the bridge in its own thread; the firmware loop never waits for it.
-pub fn spawn_vehicle_bridge(
-    a: VehicleBridgeArgs,
-) -> Result<std::thread::JoinHandle<()>, String> {
+pub fn spawn_vehicle_bridge(a: VehicleBridgeArgs) -> Result<std::thread::JoinHandle<()>, String> {
     let last = load_counter(a.state_dir.as_deref())?;
     let session = open_session(&a.listen, true).map_err(|e| e.to_string())?;
     std::thread::Builder::new()
@@ -339,11 +348,8 @@ fn run_vehicle_bridge(
             .wait()
             .map_err(z)
     };
-    let (status_pub, nav_pub, helm_pub) = (
-        publisher("status")?,
-        publisher("nav")?,
-        publisher("helm")?,
-    );
+    let (status_pub, nav_pub, helm_pub) =
+        (publisher("status")?, publisher("nav")?, publisher("helm")?);
     let node = transport::node("auvplan-bridge")?;
     let status_sub = transport::status_subscriber(&node, &a.link)?;
     let nav_sub = transport::nav_subscriber(&node, &a.link)?;
@@ -369,9 +375,18 @@ fn run_vehicle_bridge(
             last_cleanup = Instant::now();
         }
         while let Ok(Some(q)) = queryable.try_recv() {
-            let bytes = q.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+            let bytes = q
+                .payload()
+                .map(|p| p.to_bytes().into_owned())
+                .unwrap_or_default();
             let (ack, counter) = command(a, &upload, &mut guard, &mut stats, &bytes);
-            let frame = tagged(&a.key, vehicle, FrameKind::Ack, counter, Body::one(&ack.emit()));
+            let frame = tagged(
+                &a.key,
+                vehicle,
+                FrameKind::Ack,
+                counter,
+                Body::one(&ack.emit()),
+            );
             // A laptop gone before the answer is no error of ours.
             let _ = q.reply(q.key_expr().clone(), frame).wait();
         }
@@ -407,11 +422,23 @@ fn run_vehicle_bridge(
             let _ = status_pub.put(f).wait();
         }
         if let Some(n) = latest_nav.take_if(|_| due(1, &mut sent)) {
-            let f = tagged(&a.key, vehicle, FrameKind::Nav, now_us(), Body::one(&n.emit()));
+            let f = tagged(
+                &a.key,
+                vehicle,
+                FrameKind::Nav,
+                now_us(),
+                Body::one(&n.emit()),
+            );
             let _ = nav_pub.put(f).wait();
         }
         if let Some(h) = latest_helm.take_if(|_| due(2, &mut sent)) {
-            let f = tagged(&a.key, vehicle, FrameKind::Helm, now_us(), Body::one(&h.emit()));
+            let f = tagged(
+                &a.key,
+                vehicle,
+                FrameKind::Helm,
+                now_us(),
+                Body::one(&h.emit()),
+            );
             let _ = helm_pub.put(f).wait();
         }
     }
@@ -431,7 +458,10 @@ fn command(
         stats.commands_refused += 1;
         stats.last_refusal = why.code();
         stats.last_refused_counter = counter;
-        eprintln!("auvplan-firmware-sim: refused a network command: {}: {detail}", why.name());
+        eprintln!(
+            "auvplan-firmware-sim: refused a network command: {}: {detail}",
+            why.name()
+        );
         (UploadAck::unauthorized(why), counter)
     };
     let frame = match Frame::parse(bytes) {
@@ -565,10 +595,7 @@ pub fn check_ack(key: &Key, vehicle: &str, counter: u64, bytes: &[u8]) -> Result
     f.verify(key, vehicle, FrameKind::Ack)
         .map_err(|e| format!("ack: {}", e.name()))?;
     if f.counter != counter {
-        return Err(format!(
-            "ack for counter {}, expected {counter}",
-            f.counter
-        ));
+        return Err(format!("ack for counter {}, expected {counter}", f.counter));
     }
     UploadAck::parse(f.body)
         .and_then(|a| a.validate())
@@ -610,7 +637,10 @@ mod tests {
         let e = parse_key(&format!("auv1 {}zz", &hex[..62]), p, "auv1").unwrap_err();
         assert_eq!(e.to_string(), "k:1:68: expected a hex digit, found 'z'");
         let e = parse_key(&format!("auv1 {}", &hex[..10]), p, "auv1").unwrap_err();
-        assert!(e.to_string().contains("expected 64 hex digits, found 10"), "{e}");
+        assert!(
+            e.to_string().contains("expected 64 hex digits, found 10"),
+            "{e}"
+        );
         let e = parse_key(&format!("auv2 {hex}"), p, "auv1").unwrap_err();
         assert!(matches!(e, KeyFileError::WrongVehicle { .. }), "{e}");
         assert!(parse_key("", p, "auv1").is_err());
@@ -631,7 +661,10 @@ mod tests {
         assert!(write_new_key(&p, "auv1").is_err(), "never overwrites a key");
         std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o644)).unwrap();
         let e = load_key(&p, "auv1").unwrap_err();
-        assert!(e.to_string().contains("mode 644 lets others read it"), "{e}");
+        assert!(
+            e.to_string().contains("mode 644 lets others read it"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -670,7 +703,13 @@ mod tests {
             c.status(&frame(&Key([4; 32]), 9)),
             Err(TelemetryError::Auth(AuthError::BadTag))
         );
-        let ack = tagged(&key, "auv1", FrameKind::Ack, 7, Body::one(&UploadAck::aborted().emit()));
+        let ack = tagged(
+            &key,
+            "auv1",
+            FrameKind::Ack,
+            7,
+            Body::one(&UploadAck::aborted().emit()),
+        );
         assert_eq!(check_ack(&key, "auv1", 7, &ack), Ok(Ack::Aborted));
         assert!(check_ack(&key, "auv1", 8, &ack).is_err());
         assert!(check_ack(&key, "auv2", 7, &ack).is_err());

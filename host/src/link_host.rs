@@ -419,7 +419,14 @@ pub fn main_upload(a: UploadArgs) -> std::process::ExitCode {
             } else {
                 Command::Upload
             };
-            report(command(&a.link, &link, cmd, &bytes, t, a.save_frame.as_deref()))
+            report(command(
+                &a.link,
+                &link,
+                cmd,
+                &bytes,
+                t,
+                a.save_frame.as_deref(),
+            ))
         }
         Err(e) => {
             eprintln!("error: {e}");

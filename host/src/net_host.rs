@@ -78,8 +78,8 @@ impl Remote {
         let start = Instant::now();
         while let Some(left) = timeout.checked_sub(start.elapsed()) {
             let counter = net::now_us();
-            let frame = net::command_frame(Some(key), vehicle, counter, command, tables)
-                .map_err(setup)?;
+            let frame =
+                net::command_frame(Some(key), vehicle, counter, command, tables).map_err(setup)?;
             save(&frame);
             if let Some(bytes) = self.query(vehicle, frame, left) {
                 return net::check_ack(key, vehicle, counter, &bytes)
@@ -308,7 +308,9 @@ pub struct KeygenArgs {
 }
 
 pub fn main_keygen(a: KeygenArgs) -> std::process::ExitCode {
-    let path = a.out.unwrap_or_else(|| PathBuf::from(format!("{}.key", a.vehicle)));
+    let path = a
+        .out
+        .unwrap_or_else(|| PathBuf::from(format!("{}.key", a.vehicle)));
     match net::write_new_key(&path, &a.vehicle) {
         Ok(()) => {
             println!(

@@ -74,19 +74,35 @@ impl fmt::Debug for Key {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FrameError {
     /// Fewer bytes than the header (or the lengths it declares) need.
-    Truncated { needed: u64, available: u64 },
+    Truncated {
+        needed: u64,
+        available: u64,
+    },
     /// More bytes than the header declares.
-    TrailingBytes { count: u64 },
+    TrailingBytes {
+        count: u64,
+    },
     BadMagic,
-    UnsupportedVersion { found: u8 },
-    UnknownKind { found: u8 },
+    UnsupportedVersion {
+        found: u8,
+    },
+    UnknownKind {
+        found: u8,
+    },
     /// `tag_len` is neither 0 nor 32.
-    BadTagLen { found: u8 },
+    BadTagLen {
+        found: u8,
+    },
     /// `vehicle_len` out of 1..=32, a name byte outside `[A-Za-z0-9_.-]`, or padding
     /// that is not zero; `offset` is the byte.
-    BadVehicleName { offset: usize },
+    BadVehicleName {
+        offset: usize,
+    },
     /// The body's CRC-32 is not the header's: a torn or corrupted transfer.
-    CrcMismatch { stored: u32, computed: u32 },
+    CrcMismatch {
+        stored: u32,
+        computed: u32,
+    },
 }
 
 impl fmt::Display for FrameError {
@@ -190,7 +206,8 @@ impl<'a> Frame<'a> {
         if byte(4) != VERSION {
             return Err(FrameError::UnsupportedVersion { found: byte(4) });
         }
-        let kind = FrameKind::from_code(byte(5)).ok_or(FrameError::UnknownKind { found: byte(5) })?;
+        let kind =
+            FrameKind::from_code(byte(5)).ok_or(FrameError::UnknownKind { found: byte(5) })?;
         let tag_len = match byte(6) {
             0 => 0,
             32 => TAG_LEN,
@@ -205,7 +222,11 @@ impl<'a> Frame<'a> {
         let body_crc = le_u32(header, 20);
         let name_area = header.get(24..HEADER_LEN).unwrap_or(&[]);
         for (i, &b) in name_area.iter().enumerate() {
-            let ok = if i < vehicle_len { name_byte_ok(b) } else { b == 0 };
+            let ok = if i < vehicle_len {
+                name_byte_ok(b)
+            } else {
+                b == 0
+            };
             if !ok {
                 return Err(FrameError::BadVehicleName { offset: 24 + i });
             }
@@ -282,9 +303,9 @@ impl fmt::Display for EmitError {
             EmitError::BufferTooSmall { needed, available } => {
                 write!(f, "frame needs {needed} bytes, buffer has {available}")
             }
-            EmitError::BadVehicleName => f.write_str(
-                "vehicle name: expected 1 to 32 letters, digits, '_', '-' or '.'",
-            ),
+            EmitError::BadVehicleName => {
+                f.write_str("vehicle name: expected 1 to 32 letters, digits, '_', '-' or '.'")
+            }
             EmitError::BodyTooLong => f.write_str("body longer than 4 GiB"),
         }
     }
@@ -392,9 +413,9 @@ impl CounterGuard {
 
 /// A command frame's body, checked: the command and its tables bytes.
 pub fn command_body(body: &[u8]) -> Result<(Command, &[u8]), LinkError> {
-    let (code, tables) = body.split_at_checked(4).ok_or(LinkError::OutOfRange {
-        field: "command",
-    })?;
+    let (code, tables) = body
+        .split_at_checked(4)
+        .ok_or(LinkError::OutOfRange { field: "command" })?;
     let code = le_u32(code, 0);
     let command = Command::from_code(code).ok_or(LinkError::UnknownCode {
         field: "command",
@@ -436,7 +457,9 @@ impl LinkStats {
 
     pub fn parse(b: &[u8]) -> Result<Self, LinkError> {
         if b.len() != LINK_STATS_LEN {
-            return Err(LinkError::OutOfRange { field: "link_stats" });
+            return Err(LinkError::OutOfRange {
+                field: "link_stats",
+            });
         }
         let s = LinkStats {
             commands_accepted: le_u32(b, 0),
@@ -485,7 +508,10 @@ mod tests {
         let f = Frame::parse(&out[..len(&body, true)]).unwrap();
         assert_eq!(f.counter, 5);
         assert_eq!(f.vehicle, "auv1");
-        assert_eq!(command_body(f.body).unwrap(), (Command::Upload, &[1u8, 2, 3][..]));
+        assert_eq!(
+            command_body(f.body).unwrap(),
+            (Command::Upload, &[1u8, 2, 3][..])
+        );
         let mut g = CounterGuard::default();
         g.accept(&f, &K, "auv1").unwrap();
         assert_eq!(g.accept(&f, &K, "auv1"), Err(AuthError::Replay));
@@ -498,7 +524,12 @@ mod tests {
         let n = len(&body, true);
         let mut g = CounterGuard::default();
         // Another key.
-        let out = frame(FrameKind::Command, u64::MAX, &body, Some(&Key([8; KEY_LEN])));
+        let out = frame(
+            FrameKind::Command,
+            u64::MAX,
+            &body,
+            Some(&Key([8; KEY_LEN])),
+        );
         let f = Frame::parse(&out[..n]).unwrap();
         assert_eq!(g.accept(&f, &K, "auv1"), Err(AuthError::BadTag));
         assert_eq!(g.last, 0, "a forged counter must not advance the guard");
@@ -520,7 +551,10 @@ mod tests {
         // Another vehicle, another kind.
         let f = Frame::parse(&good[..n]).unwrap();
         assert_eq!(g.accept(&f, &K, "auv2"), Err(AuthError::WrongVehicle));
-        assert_eq!(f.verify(&K, "auv1", FrameKind::Status), Err(AuthError::WrongKind));
+        assert_eq!(
+            f.verify(&K, "auv1", FrameKind::Status),
+            Err(AuthError::WrongKind)
+        );
         assert_eq!(g.last, 0);
     }
 
@@ -546,10 +580,16 @@ mod tests {
         );
         let mut b = good;
         b[5] = 9;
-        assert_eq!(Frame::parse(&b[..n]), Err(FrameError::UnknownKind { found: 9 }));
+        assert_eq!(
+            Frame::parse(&b[..n]),
+            Err(FrameError::UnknownKind { found: 9 })
+        );
         let mut b = good;
         b[6] = 16;
-        assert_eq!(Frame::parse(&b[..n]), Err(FrameError::BadTagLen { found: 16 }));
+        assert_eq!(
+            Frame::parse(&b[..n]),
+            Err(FrameError::BadTagLen { found: 16 })
+        );
         let mut b = good;
         b[26] = b'/';
         assert_eq!(
@@ -572,7 +612,14 @@ mod tests {
     fn emit_checks_its_arguments() {
         let mut small = [0u8; 60];
         assert_eq!(
-            emit(FrameKind::Nav, "auv1", 1, Body::one(&[0; 8]), Some(&K), &mut small),
+            emit(
+                FrameKind::Nav,
+                "auv1",
+                1,
+                Body::one(&[0; 8]),
+                Some(&K),
+                &mut small
+            ),
             Err(EmitError::BufferTooSmall {
                 needed: 96,
                 available: 60

@@ -66,7 +66,10 @@ pub const ACK_LEN: usize = core::mem::size_of::<UploadAck>();
 impl StatusMsg {
     pub fn emit(&self) -> [u8; STATUS_LEN] {
         let mut out = [0u8; STATUS_LEN];
-        let mut w = W { out: &mut out, at: 0 };
+        let mut w = W {
+            out: &mut out,
+            at: 0,
+        };
         w.put(&self.seq.to_le_bytes());
         w.put(&self.t_s.to_le_bytes());
         for v in [
@@ -123,7 +126,10 @@ impl StatusMsg {
 impl NavMsg {
     pub fn emit(&self) -> [u8; NAV_LEN] {
         let mut out = [0u8; NAV_LEN];
-        let mut w = W { out: &mut out, at: 0 };
+        let mut w = W {
+            out: &mut out,
+            at: 0,
+        };
         w.put(&self.seq.to_le_bytes());
         for v in [
             self.t_s,
@@ -160,7 +166,10 @@ impl NavMsg {
 impl HelmMsg {
     pub fn emit(&self) -> [u8; HELM_LEN] {
         let mut out = [0u8; HELM_LEN];
-        let mut w = W { out: &mut out, at: 0 };
+        let mut w = W {
+            out: &mut out,
+            at: 0,
+        };
         w.put(&self.seq.to_le_bytes());
         w.put(&self.nav_seq.to_le_bytes());
         for v in [self.t_s, self.heading_rad, self.speed_mps, self.depth_m] {
@@ -190,7 +199,10 @@ impl HelmMsg {
 impl UploadAck {
     pub fn emit(&self) -> [u8; ACK_LEN] {
         let mut out = [0u8; ACK_LEN];
-        let mut w = W { out: &mut out, at: 0 };
+        let mut w = W {
+            out: &mut out,
+            at: 0,
+        };
         for v in [
             self.code,
             self.detail,

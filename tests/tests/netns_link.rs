@@ -1,0 +1,884 @@
+//! The network link on a real network: two network namespaces joined by a veth pair,
+//! the vehicle (firmware and simulator) in one, the laptop's commands in the other.
+//! Traffic goes only over that veth pair (10.200.0.1 vehicle, 10.200.0.2 laptop, in
+//! the test's own namespaces); zenoh runs without scouting.
+//!
+//! Needs root (CI runs as root): where namespaces cannot be made, each test says so
+//! and passes without running. The loss and delay cases need `tc netem`
+//! (`sch_netem`); where the kernel lacks it they say so and skip that case.
+
+mod e2e_support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use auvplan_core::link::Command as LinkCommand;
+use auvplan_core::tables::MissionTables;
+use e2e_support::{bin_dir, mission_files, scratch};
+use serde_json::Value;
+
+const VEHICLE_IP: &str = "10.200.0.1";
+const LAPTOP_IP: &str = "10.200.0.2";
+/// The realtime factor the simulator runs at: the 294 s mission takes about a minute.
+const TIME_SCALE: &str = "5";
+
+static NEXT: AtomicUsize = AtomicUsize::new(0);
+
+/// Two namespaces and a veth pair between them, removed on drop (also on panic).
+struct Netns {
+    vehicle_ns: String,
+    laptop_ns: String,
+    vehicle_dev: String,
+    laptop_dev: String,
+}
+
+fn ip(args: &[&str]) -> Result<(), String> {
+    let out = Command::new("ip")
+        .args(args)
+        .output()
+        .map_err(|e| format!("ip {}: {e}", args.join(" ")))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "ip {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&out.stderr).trim()
+        ))
+    }
+}
+
+impl Netns {
+    /// `None` (with the reason printed) where namespaces cannot be made.
+    fn new() -> Option<Netns> {
+        let n = NEXT.fetch_add(1, Ordering::Relaxed);
+        let pid = std::process::id();
+        let net = Netns {
+            vehicle_ns: format!("auvplan-{pid}-{n}-vehicle"),
+            laptop_ns: format!("auvplan-{pid}-{n}-laptop"),
+            // Interface names: at most 15 bytes.
+            vehicle_dev: format!("av{}v{n}", pid % 1_000_000),
+            laptop_dev: format!("av{}l{n}", pid % 1_000_000),
+        };
+        let setup = || -> Result<(), String> {
+            ip(&["netns", "add", &net.vehicle_ns])?;
+            ip(&["netns", "add", &net.laptop_ns])?;
+            ip(&[
+                "-n",
+                &net.vehicle_ns,
+                "link",
+                "add",
+                &net.vehicle_dev,
+                "type",
+                "veth",
+                "peer",
+                "name",
+                &net.laptop_dev,
+                "netns",
+                &net.laptop_ns,
+            ])?;
+            for (ns, dev, addr) in [
+                (&net.vehicle_ns, &net.vehicle_dev, VEHICLE_IP),
+                (&net.laptop_ns, &net.laptop_dev, LAPTOP_IP),
+            ] {
+                ip(&["-n", ns, "addr", "add", &format!("{addr}/24"), "dev", dev])?;
+                ip(&["-n", ns, "link", "set", dev, "up"])?;
+                ip(&["-n", ns, "link", "set", "lo", "up"])?;
+            }
+            Ok(())
+        };
+        match setup() {
+            Ok(()) => Some(net),
+            Err(e) => {
+                eprintln!(
+                    "SKIPPED: cannot make network namespaces here (needs root and iproute2): {e}"
+                );
+                None
+            }
+        }
+    }
+
+    /// Replaces the root qdisc on both ends (`["netem", "loss", "10%"]`, ...).
+    fn qdisc(&self, spec: &[&str]) -> Result<(), String> {
+        for (ns, dev) in self.ends() {
+            let mut args = vec![
+                "netns", "exec", ns, "tc", "qdisc", "replace", "dev", dev, "root",
+            ];
+            args.extend_from_slice(spec);
+            ip(&args)?;
+        }
+        Ok(())
+    }
+
+    fn clear_qdisc(&self) {
+        for (ns, dev) in self.ends() {
+            let _ = ip(&[
+                "netns", "exec", ns, "tc", "qdisc", "del", "dev", dev, "root",
+            ]);
+        }
+    }
+
+    /// netem on both ends, or why not (a kernel without `sch_netem`).
+    fn netem(&self, spec: &[&str]) -> Result<(), String> {
+        let mut s = vec!["netem"];
+        s.extend_from_slice(spec);
+        self.qdisc(&s)
+    }
+
+    /// Takes the link down (a dive) or brings it back.
+    fn set_link(&self, up: bool) {
+        for (ns, dev) in self.ends() {
+            ip(&["-n", ns, "link", "set", dev, if up { "up" } else { "down" }])
+                .expect("link up/down");
+        }
+    }
+
+    fn ends(&self) -> [(&str, &str); 2] {
+        [
+            (&self.vehicle_ns, &self.vehicle_dev),
+            (&self.laptop_ns, &self.laptop_dev),
+        ]
+    }
+
+    fn spawn(&self, ns: &str, bin: &str, args: &[String], log: &Path) -> NsProc {
+        let f = std::fs::File::create(log).expect("log file");
+        let child = Command::new("ip")
+            .args(["netns", "exec", ns])
+            .arg(bin_dir().join(bin))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(f.try_clone().expect("log"))
+            .stderr(f)
+            .spawn()
+            .expect("spawn in namespace");
+        NsProc {
+            child: Some(child),
+            log: log.to_path_buf(),
+        }
+    }
+
+    /// Runs `auvplan ARGS` in the laptop's namespace.
+    fn laptop(&self, args: &[&str]) -> Output {
+        Command::new("ip")
+            .args(["netns", "exec", &self.laptop_ns])
+            .arg(bin_dir().join("auvplan"))
+            .args(args)
+            .output()
+            .expect("auvplan in the laptop namespace")
+    }
+}
+
+impl Drop for Netns {
+    fn drop(&mut self) {
+        // Deleting a namespace removes its end of the veth pair, and the pair with it.
+        let _ = ip(&["netns", "del", &self.vehicle_ns]);
+        let _ = ip(&["netns", "del", &self.laptop_ns]);
+    }
+}
+
+/// A process in a namespace (`ip netns exec` execs it: the pid is the process's),
+/// stopped with SIGTERM then SIGKILL on drop.
+struct NsProc {
+    child: Option<Child>,
+    log: PathBuf,
+}
+
+impl NsProc {
+    fn stop(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = Command::new("kill")
+                .args(["-TERM", &c.id().to_string()])
+                .status();
+            let start = Instant::now();
+            while start.elapsed() < Duration::from_secs(5) {
+                if matches!(c.try_wait(), Ok(Some(_))) {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+
+    fn exited(&mut self) -> Option<std::process::ExitStatus> {
+        self.child
+            .as_mut()
+            .and_then(|c| c.try_wait().ok().flatten())
+    }
+
+    fn log(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+}
+
+impl Drop for NsProc {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+fn endpoint(port: u16) -> String {
+    format!("tcp/{VEHICLE_IP}:{port}")
+}
+
+fn keygen(dir: &Path, vehicle: &str) -> PathBuf {
+    let p = dir.join(format!("{vehicle}.key"));
+    let st = Command::new(bin_dir().join("auvplan"))
+        .args(["keygen", "--vehicle", vehicle, "-o"])
+        .arg(&p)
+        .status()
+        .expect("keygen");
+    assert!(st.success());
+    p
+}
+
+/// A key file naming `vehicle` with another key's bytes (or fresh ones): a forger's.
+fn other_key(dir: &Path, vehicle: &str, name: &str) -> PathBuf {
+    let p = keygen(dir, &format!("{vehicle}-{name}"));
+    let text = std::fs::read_to_string(&p).unwrap();
+    let line = text.lines().last().unwrap();
+    let hex = line.split_once(' ').unwrap().1;
+    std::fs::write(&p, format!("{vehicle} {hex}\n")).unwrap();
+    p
+}
+
+fn firmware(net: &Netns, dir: &Path, vehicle: &str, key: &Path, port: u16) -> NsProc {
+    let state = dir.join(format!("{vehicle}-state"));
+    std::fs::create_dir_all(&state).unwrap();
+    let args = [
+        "--vehicle",
+        vehicle,
+        "--state-dir",
+        &state.display().to_string(),
+        "--listen",
+        &endpoint(port),
+        "--key",
+        &key.display().to_string(),
+        "--time-scale",
+        TIME_SCALE,
+    ]
+    .map(String::from);
+    net.spawn(
+        &net.vehicle_ns,
+        "auvplan-firmware-sim",
+        &args,
+        &dir.join(format!("{vehicle}-firmware.log")),
+    )
+}
+
+fn sim(net: &Netns, dir: &Path, vehicle: &str, mission: &Path, trace: &Path) -> NsProc {
+    let args = [
+        "sim",
+        &mission.display().to_string(),
+        "--vehicle",
+        vehicle,
+        "--realtime",
+        "--time-scale",
+        TIME_SCALE,
+        "--trace",
+        &trace.display().to_string(),
+    ]
+    .map(String::from);
+    net.spawn(
+        &net.vehicle_ns,
+        "auvplan",
+        &args,
+        &dir.join(format!("{vehicle}-sim.log")),
+    )
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// `auvplan upload|abort|send-frame ...` from the laptop; (succeeded, output, seconds).
+fn command(net: &Netns, args: &[&str]) -> (bool, String, f64) {
+    let t = Instant::now();
+    let o = net.laptop(args);
+    (o.status.success(), text(&o), t.elapsed().as_secs_f64())
+}
+
+/// `auvplan status --connect ... --json` from the laptop (`None`: no authentic status).
+fn status(net: &Netns, vehicle: &str, key: &Path, endpoints: &[String]) -> Option<Value> {
+    let mut args = vec!["status", "--vehicle", vehicle, "--json", "--window", "1"];
+    let k = key.display().to_string();
+    args.extend(["--key", &k]);
+    for e in endpoints {
+        args.extend(["--connect", e.as_str()]);
+    }
+    let o = net.laptop(&args);
+    if !o.status.success() {
+        return None;
+    }
+    serde_json::from_slice(&o.stdout).ok()
+}
+
+/// Polls the status until `pred` holds; panics with the last one after `timeout`.
+fn wait_status(
+    net: &Netns,
+    vehicle: &str,
+    key: &Path,
+    endpoints: &[String],
+    timeout: Duration,
+    what: &str,
+    mut pred: impl FnMut(&Value) -> bool,
+) -> Value {
+    let start = Instant::now();
+    let mut last = None;
+    while start.elapsed() < timeout {
+        if let Some(s) = status(net, vehicle, key, endpoints) {
+            if pred(&s) {
+                return s;
+            }
+            last = Some(s);
+        }
+    }
+    panic!("timed out waiting for {what}; last status {last:?}");
+}
+
+fn mode(s: &Value) -> &str {
+    s["mode"].as_str().unwrap_or("")
+}
+
+/// The spec, judged on the simulator's true trace (`t,x,y,depth,...,vehicle_mode`).
+fn satisfied_on_truth(tables: &[u8], trace: &Path) -> (bool, usize, Vec<String>) {
+    let t = MissionTables::decode(tables).expect("tables decode");
+    let csv = std::fs::read_to_string(trace).expect("sim trace");
+    let mut z = t.dfa.initial();
+    let mut accepted = false;
+    let mut rows = 0;
+    let mut modes = Vec::new();
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| f[i].parse::<f32>().expect("number");
+        let label = t.world.label(num(1), num(2), num(3));
+        z = t.dfa.step(z, label).unwrap_or(z);
+        accepted |= t.dfa.is_accepting(z);
+        rows += 1;
+        let m = f[8].to_string();
+        if modes.last() != Some(&m) {
+            modes.push(m);
+        }
+    }
+    (accepted, rows, modes)
+}
+
+#[test]
+fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_and_unkeyed_commands()
+ {
+    let Some(net) = Netns::new() else { return };
+    let dir = scratch("netns-fly");
+    let vehicle = format!("n{}", std::process::id());
+    let key = keygen(&dir, &vehicle);
+    let eps = vec![endpoint(7447)];
+    let (toml, auvt) = mission_files(&dir, "F a1 & F a2");
+    let tables = std::fs::read(&auvt).unwrap();
+    // Loss and delay where the kernel has netem; the cut and the refusals need only
+    // the veth pair.
+    let impaired = match net.netem(&["loss", "10%", "delay", "200ms", "50ms"]) {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!(
+                "NOTE: tc netem unavailable ({e}): this run flies over the veth pair unimpaired"
+            );
+            false
+        }
+    };
+    let mut fw = firmware(&net, &dir, &vehicle, &key, 7447);
+    let frame = dir.join("upload.frame");
+    let (ok, out, secs) = command(
+        &net,
+        &[
+            "upload",
+            &auvt.display().to_string(),
+            "--vehicle",
+            &vehicle,
+            "--connect",
+            &eps[0],
+            "--key",
+            &key.display().to_string(),
+            "--save-frame",
+            &frame.display().to_string(),
+            "--timeout",
+            "20",
+        ],
+    );
+    assert!(ok, "upload over the network: {out}\nfirmware: {}", fw.log());
+    eprintln!("upload accepted in {secs:.2} s (netem {impaired}): {out}");
+    let trace = dir.join("truth.csv");
+    let mut sim = sim(&net, &dir, &vehicle, &toml, &trace);
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(30),
+        "executing",
+        |s| mode(s) == "executing",
+    );
+    let mission = s["mission_id"].clone();
+
+    // Refused: the saved upload replayed, an abort under a forger's key, an abort
+    // without a tag.
+    let k = key.display().to_string();
+    let link = ["--vehicle", vehicle.as_str(), "--connect", eps[0].as_str()];
+    let mut replay = vec!["send-frame", frame.to_str().unwrap()];
+    replay.extend(link);
+    replay.extend(["--key", &k]);
+    let (ok, out, _) = command(&net, &replay);
+    assert!(!ok && out.contains("replayed or old counter"), "{out}");
+    let forged = other_key(&dir, &vehicle, "forger");
+    let f = forged.display().to_string();
+    let mut abort = vec!["abort"];
+    abort.extend(link);
+    abort.extend(["--key", &f]);
+    let (ok, out, _) = command(&net, &abort);
+    assert!(!ok, "a forged abort must be refused: {out}");
+    let unkeyed = dir.join("unkeyed.frame");
+    let bytes = auvplan_firmware_sim::net::command_frame(
+        None,
+        &vehicle,
+        u64::MAX - 1,
+        LinkCommand::Abort,
+        &[],
+    )
+    .unwrap();
+    std::fs::write(&unkeyed, bytes).unwrap();
+    let mut send = vec!["send-frame", unkeyed.to_str().unwrap()];
+    send.extend(link);
+    send.extend(["--key", &k]);
+    let (ok, out, _) = command(&net, &send);
+    assert!(!ok && out.contains("no authentication tag"), "{out}");
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(20),
+        "the refusals in the status",
+        |s| s["commands_refused"].as_u64() >= Some(3),
+    );
+    assert_eq!(s["last_refusal"], "no authentication tag", "{s}");
+    assert_eq!(s["commands_accepted"], 1, "{s}");
+    assert_eq!(s["mission_id"], mission, "{s}");
+    assert_eq!(
+        mode(&s),
+        "executing",
+        "refused commands touched the mission: {s}"
+    );
+    let before_cut_t = s["t_s"].as_f64().unwrap();
+
+    // The dive: 30 s without a network. The vehicle carries on.
+    net.set_link(false);
+    let cut = Instant::now();
+    let during = status(&net, &vehicle, &key, &eps);
+    assert!(during.is_none(), "status through a cut link: {during:?}");
+    while cut.elapsed() < Duration::from_secs(30) {
+        assert!(sim.exited().is_none() && fw.exited().is_none());
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    net.set_link(true);
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(30),
+        "status after the cut",
+        |_| true,
+    );
+    let after_t = s["t_s"].as_f64().unwrap();
+    eprintln!("after the cut: {s}");
+    assert!(
+        after_t > before_cut_t + 100.0,
+        "the mission did not go on through the cut: t {before_cut_t} -> {after_t}"
+    );
+    assert!(
+        matches!(mode(&s), "executing" | "done"),
+        "mode after the cut: {s}"
+    );
+    assert_eq!(s["mission_id"], mission);
+    assert!(s["link_quality"].as_f64().unwrap() > 0.3, "{s}");
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(120),
+        "done",
+        |s| mode(s) == "done",
+    );
+    assert_eq!(s["mission_id"], mission);
+    sim.stop();
+    fw.stop();
+    let (ok, rows, modes) = satisfied_on_truth(&tables, &trace);
+    assert!(rows > 100, "trace of {rows} rows");
+    assert!(
+        ok,
+        "the spec does not hold on the true trace (modes {modes:?})"
+    );
+    assert!(
+        !modes.iter().any(|m| m == "aborted" || m == "safe"),
+        "the vehicle left its mission: {modes:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_vehicles_on_one_network_keep_their_commands_apart() {
+    let Some(net) = Netns::new() else { return };
+    let dir = scratch("netns-two");
+    let (a, b) = (
+        format!("a{}", std::process::id()),
+        format!("b{}", std::process::id()),
+    );
+    let (ka, kb) = (keygen(&dir, &a), keygen(&dir, &b));
+    let _fa = firmware(&net, &dir, &a, &ka, 7447);
+    let _fb = firmware(&net, &dir, &b, &kb, 7448);
+    // One zenoh network: the laptop reaches both vehicles through one session.
+    let eps = vec![endpoint(7447), endpoint(7448)];
+    let (_, auvt) = mission_files(&dir, "F a1 & F a2");
+    let conn = |v: &str, k: &Path, cmd: &[&str]| {
+        let mut args: Vec<String> = cmd.iter().map(|s| s.to_string()).collect();
+        args.extend(["--vehicle".into(), v.into(), "--key".into()]);
+        args.push(k.display().to_string());
+        for e in &eps {
+            args.extend(["--connect".into(), e.clone()]);
+        }
+        args.extend(["--timeout".into(), "15".into()]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        command(&net, &refs)
+    };
+    let frame = dir.join("a.frame");
+    let f = frame.display().to_string();
+    let (ok, out, _) = conn(
+        &a,
+        &ka,
+        &["upload", &auvt.display().to_string(), "--save-frame", &f],
+    );
+    assert!(ok, "upload to {a}: {out}");
+    let sa = wait_status(
+        &net,
+        &a,
+        &ka,
+        &eps,
+        Duration::from_secs(20),
+        "a loaded",
+        |s| s["mission_id"] != "0x00000000",
+    );
+    let sb = wait_status(
+        &net,
+        &b,
+        &kb,
+        &eps,
+        Duration::from_secs(20),
+        "b idle",
+        |_| true,
+    );
+    assert_eq!(mode(&sb), "idle", "{b} took {a}'s upload: {sb}");
+    assert_eq!(sb["mission_id"], "0x00000000");
+    // A's frame sent to B, and an abort for B under A's key: both refused by B.
+    let (ok, out, _) = conn(&b, &kb, &["send-frame", &f]);
+    assert!(!ok && out.contains("addressed to another vehicle"), "{out}");
+    let a_key_for_b = dir.join("a-key-for-b.key");
+    let hex = std::fs::read_to_string(&ka).unwrap();
+    let hex = hex
+        .lines()
+        .last()
+        .unwrap()
+        .split_once(' ')
+        .unwrap()
+        .1
+        .to_string();
+    {
+        use std::io::Write;
+        use std::os::unix::fs::OpenOptionsExt;
+        let mut fh = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .mode(0o600)
+            .open(&a_key_for_b)
+            .unwrap();
+        writeln!(fh, "{b} {hex}").unwrap();
+    }
+    let (ok, out, _) = conn(&b, &a_key_for_b, &["abort"]);
+    assert!(!ok, "B obeyed an abort under A's key: {out}");
+    // A's own abort reaches A only.
+    let (ok, out, _) = conn(&a, &ka, &["abort"]);
+    assert!(ok, "abort of {a}: {out}");
+    let sa2 = wait_status(
+        &net,
+        &a,
+        &ka,
+        &eps,
+        Duration::from_secs(20),
+        "a aborted",
+        |s| mode(s) == "aborted",
+    );
+    assert_eq!(sa2["mission_id"], sa["mission_id"]);
+    let sb = wait_status(&net, &b, &kb, &eps, Duration::from_secs(20), "b", |_| true);
+    assert_eq!(mode(&sb), "idle", "{sb}");
+    assert_eq!(sb["commands_refused"], 2, "{sb}");
+    assert_eq!(sb["commands_accepted"], 0, "{sb}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A tables file padded to 1 MiB: the firmware rejects the trailing bytes by count,
+/// which proves every byte arrived intact (CRC and tag checked on the way).
+fn megabyte(tables: &[u8]) -> Vec<u8> {
+    let mut big = tables.to_vec();
+    big.resize(1 << 20, 0xa5);
+    big
+}
+
+#[test]
+fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
+    let Some(net) = Netns::new() else { return };
+    let dir = scratch("netns-cut-upload");
+    let vehicle = format!("u{}", std::process::id());
+    let key = keygen(&dir, &vehicle);
+    let eps = vec![endpoint(7447)];
+    let k = key.display().to_string();
+    let _fw = firmware(&net, &dir, &vehicle, &key, 7447);
+    let (_, first) = mission_files(&dir, "F a1 & F a2");
+    let first_bytes = std::fs::read(&first).unwrap();
+    let up = |file: &Path, timeout: &str| {
+        let f = file.display().to_string();
+        command(
+            &net,
+            &[
+                "upload",
+                &f,
+                "--replace",
+                "--vehicle",
+                &vehicle,
+                "--connect",
+                &eps[0],
+                "--key",
+                &k,
+                "--timeout",
+                timeout,
+            ],
+        )
+    };
+    let (ok, out, _) = up(&first, "20");
+    assert!(ok, "{out}");
+    let s0 = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(20),
+        "loaded",
+        |s| s["mission_id"] != "0x00000000",
+    );
+    // 1 MiB at 2 Mbit/s takes about 4 s: cut the link 1 s into it, for 10 s.
+    let slow = net.qdisc(&["tbf", "rate", "2mbit", "burst", "16kb", "latency", "2s"]);
+    if let Err(e) = slow {
+        eprintln!("SKIPPED: tc tbf unavailable ({e}): cannot slow the link to cut an upload");
+        return;
+    }
+    let big = dir.join("big.auvt");
+    std::fs::write(&big, megabyte(&first_bytes)).unwrap();
+    let started = Instant::now();
+    let (big_path, veh, key_s, ep) = (
+        big.display().to_string(),
+        vehicle.clone(),
+        k.clone(),
+        eps[0].clone(),
+    );
+    let laptop_ns = net.laptop_ns.clone();
+    let upload = std::thread::spawn(move || {
+        Command::new("ip")
+            .args(["netns", "exec", &laptop_ns])
+            .arg(bin_dir().join("auvplan"))
+            .args([
+                "upload",
+                &big_path,
+                "--replace",
+                "--vehicle",
+                &veh,
+                "--connect",
+                &ep,
+                "--key",
+                &key_s,
+                "--timeout",
+                "6",
+            ])
+            .output()
+            .expect("upload")
+    });
+    std::thread::sleep(Duration::from_secs(1));
+    net.set_link(false);
+    let o = upload.join().unwrap();
+    assert!(
+        !o.status.success(),
+        "the upload went through a cut link: {}",
+        text(&o)
+    );
+    eprintln!(
+        "interrupted upload gave up after {:.1} s: {}",
+        started.elapsed().as_secs_f64(),
+        text(&o).trim()
+    );
+    std::thread::sleep(Duration::from_secs(4));
+    net.set_link(true);
+    net.clear_qdisc();
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(30),
+        "back",
+        |_| true,
+    );
+    assert_eq!(s["mission_id"], s0["mission_id"], "{s}");
+    assert_eq!(
+        s["uploads_rejected"], s0["uploads_rejected"],
+        "a torn upload reached the firmware: {s}"
+    );
+    // Restart cleanly: the whole megabyte arrives and is checked end to end.
+    let (ok, out, secs) = up(&big, "30");
+    assert!(!ok);
+    let trailing = (1u64 << 20) - first_bytes.len() as u64;
+    assert!(
+        out.contains(&format!("{trailing} trailing bytes")) || out.contains(&trailing.to_string()),
+        "the 1 MiB upload was not answered with its exact trailing byte count: {out}"
+    );
+    eprintln!("1 MiB upload answered in {secs:.2} s: {}", out.trim());
+    let d = dir.join("second");
+    std::fs::create_dir_all(&d).unwrap();
+    let (_, second) = mission_files(&d, "F (a2 & F a1)");
+    let (ok, out, _) = up(&second, "20");
+    assert!(ok && out.contains("accepted"), "{out}");
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(20),
+        "new mission",
+        |s| s["mission_id"] != s0["mission_id"],
+    );
+    assert_ne!(s["mission_id"], s0["mission_id"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within_five_seconds_at_200_ms()
+ {
+    let Some(net) = Netns::new() else { return };
+    if let Err(e) = net.netem(&["loss", "10%"]) {
+        eprintln!("SKIPPED: tc netem unavailable ({e}): loss and delay cannot be emulated here");
+        return;
+    }
+    let dir = scratch("netns-netem");
+    let vehicle = format!("m{}", std::process::id());
+    let key = keygen(&dir, &vehicle);
+    let eps = vec![endpoint(7447)];
+    let k = key.display().to_string();
+    let _fw = firmware(&net, &dir, &vehicle, &key, 7447);
+    let (toml, auvt) = mission_files(&dir, "F a1 & F a2");
+    let bytes = std::fs::read(&auvt).unwrap();
+    let big = dir.join("big.auvt");
+    std::fs::write(&big, megabyte(&bytes)).unwrap();
+    let up = |file: &Path| {
+        let f = file.display().to_string();
+        command(
+            &net,
+            &[
+                "upload",
+                &f,
+                "--vehicle",
+                &vehicle,
+                "--connect",
+                &eps[0],
+                "--key",
+                &k,
+                "--timeout",
+                "60",
+            ],
+        )
+    };
+    let (ok, out, secs) = up(&big);
+    let trailing = (1u64 << 20) - bytes.len() as u64;
+    assert!(!ok && out.contains(&trailing.to_string()), "{out}");
+    eprintln!("1 MiB at 10% loss: answered in {secs:.2} s");
+    let (ok, out, _) = up(&auvt);
+    assert!(ok, "{out}");
+    let trace = dir.join("truth.csv");
+    let _sim = sim(&net, &dir, &vehicle, &toml, &trace);
+    wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(60),
+        "executing",
+        |s| mode(s) == "executing",
+    );
+    net.netem(&["delay", "200ms", "50ms"]).expect("netem delay");
+    let t = Instant::now();
+    let (ok, out, secs) = command(
+        &net,
+        &[
+            "abort",
+            "--vehicle",
+            &vehicle,
+            "--connect",
+            &eps[0],
+            "--key",
+            &k,
+            "--timeout",
+            "5",
+        ],
+    );
+    assert!(ok, "{out}");
+    wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(5),
+        "aborted",
+        |s| mode(s) == "aborted",
+    );
+    let total = t.elapsed().as_secs_f64();
+    eprintln!(
+        "abort at 200 ms ± 50 ms: acked in {secs:.2} s, aborted status seen after {total:.2} s"
+    );
+    assert!(secs < 5.0, "abort took {secs:.2} s");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_vehicle_refuses_to_start_with_a_key_file_others_can_read() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("netns-keyfile");
+    let key = keygen(&dir, "k1");
+    std::fs::set_permissions(&key, std::fs::Permissions::from_mode(0o644)).unwrap();
+    let o = Command::new(bin_dir().join("auvplan-firmware-sim"))
+        .args(["--vehicle", "k1", "--listen", "tcp/127.0.0.1:1", "--key"])
+        .arg(&key)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("mode 644 lets others read it"), "{e}");
+    // And --listen without a key at all.
+    let o = Command::new(bin_dir().join("auvplan-firmware-sim"))
+        .args(["--vehicle", "k1", "--listen", "tcp/127.0.0.1:1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--listen needs --key"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
