@@ -1,13 +1,21 @@
-//! The network link on a real network: two network namespaces joined by a veth pair,
-//! the vehicle (firmware and simulator) in one, the laptop's commands in the other.
-//! Traffic goes only over that veth pair (10.200.0.1 vehicle, 10.200.0.2 laptop, in
-//! the test's own namespaces); zenoh runs without scouting.
+//! The network link on a real network: the vehicle (firmware and simulator) in one
+//! network namespace, the laptop's commands in another, joined through a third, the
+//! "wire": `vehicle veth <-> [wire] <-> veth laptop`. Addresses 10.200.0.1 (vehicle)
+//! and 10.200.0.2 (laptop) exist only inside the test's namespaces, and zenoh runs
+//! without scouting, so traffic goes only between them.
 //!
-//! Needs root (CI runs as root): where namespaces cannot be made, each test says so
-//! and passes without running. The loss and delay cases need `tc netem`
-//! (`sch_netem`); where the kernel lacks it they say so and skip that case.
+//! The wire applies loss, delay and cuts: `tc netem` on its two veth ends (bridged)
+//! where the kernel has `sch_netem`, otherwise the same impairment in user space
+//! (`netns_support/wire.rs`: frames relayed between the two ends over raw sockets, each
+//! dropped or delayed as netem would). Kernels built without `CONFIG_NET_SCH_NETEM`,
+//! as this project's CI machines are, take the second way; the test says which.
+//!
+//! Needs root and iproute2 (CI runs as root; `.ci/run` installs iproute2): where
+//! namespaces cannot be made, each test says so and passes without running.
 
 mod e2e_support;
+#[path = "netns_support/wire.rs"]
+mod wire;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -18,20 +26,51 @@ use auvplan_core::link::Command as LinkCommand;
 use auvplan_core::tables::MissionTables;
 use e2e_support::{bin_dir, mission_files, scratch};
 use serde_json::Value;
+use wire::{Impairment, Wire};
 
 const VEHICLE_IP: &str = "10.200.0.1";
 const LAPTOP_IP: &str = "10.200.0.2";
 /// The realtime factor the simulator runs at: the 294 s mission takes about a minute.
 const TIME_SCALE: &str = "5";
 
+/// 10% loss, as the issue asks.
+const LOSSY: Impairment = Impairment {
+    loss: 0.10,
+    delay: Duration::ZERO,
+    jitter: Duration::ZERO,
+};
+/// 200 ms ± 50 ms each way.
+const DELAYED: Impairment = Impairment {
+    loss: 0.0,
+    delay: Duration::from_millis(200),
+    jitter: Duration::from_millis(50),
+};
+/// Both.
+const LOSSY_AND_DELAYED: Impairment = Impairment {
+    loss: 0.10,
+    ..DELAYED
+};
+
 static NEXT: AtomicUsize = AtomicUsize::new(0);
 
-/// Two namespaces and a veth pair between them, removed on drop (also on panic).
+/// What impairs the wire.
+enum Impairer {
+    /// The kernel's `tc netem` on both wire ends, bridged.
+    Netem,
+    /// The user-space relay.
+    Relay(Wire),
+}
+
+/// Three namespaces and two veth pairs, removed on drop (also on panic).
 struct Netns {
     vehicle_ns: String,
     laptop_ns: String,
+    wire_ns: String,
     vehicle_dev: String,
     laptop_dev: String,
+    /// The wire's ends: facing the vehicle, facing the laptop.
+    wire_devs: [String; 2],
+    impairer: Option<Impairer>,
 }
 
 fn ip(args: &[&str]) -> Result<(), String> {
@@ -55,42 +94,22 @@ impl Netns {
     fn new() -> Option<Netns> {
         let n = NEXT.fetch_add(1, Ordering::Relaxed);
         let pid = std::process::id();
-        let net = Netns {
+        let p = pid % 1_000_000;
+        let mut net = Netns {
             vehicle_ns: format!("auvplan-{pid}-{n}-vehicle"),
             laptop_ns: format!("auvplan-{pid}-{n}-laptop"),
+            wire_ns: format!("auvplan-{pid}-{n}-wire"),
             // Interface names: at most 15 bytes.
-            vehicle_dev: format!("av{}v{n}", pid % 1_000_000),
-            laptop_dev: format!("av{}l{n}", pid % 1_000_000),
+            vehicle_dev: format!("av{p}v{n}"),
+            laptop_dev: format!("av{p}l{n}"),
+            wire_devs: [format!("aw{p}v{n}"), format!("aw{p}l{n}")],
+            impairer: None,
         };
-        let setup = || -> Result<(), String> {
-            ip(&["netns", "add", &net.vehicle_ns])?;
-            ip(&["netns", "add", &net.laptop_ns])?;
-            ip(&[
-                "-n",
-                &net.vehicle_ns,
-                "link",
-                "add",
-                &net.vehicle_dev,
-                "type",
-                "veth",
-                "peer",
-                "name",
-                &net.laptop_dev,
-                "netns",
-                &net.laptop_ns,
-            ])?;
-            for (ns, dev, addr) in [
-                (&net.vehicle_ns, &net.vehicle_dev, VEHICLE_IP),
-                (&net.laptop_ns, &net.laptop_dev, LAPTOP_IP),
-            ] {
-                ip(&["-n", ns, "addr", "add", &format!("{addr}/24"), "dev", dev])?;
-                ip(&["-n", ns, "link", "set", dev, "up"])?;
-                ip(&["-n", ns, "link", "set", "lo", "up"])?;
+        match net.setup() {
+            Ok(how) => {
+                eprintln!("network: {how}");
+                Some(net)
             }
-            Ok(())
-        };
-        match setup() {
-            Ok(()) => Some(net),
             Err(e) => {
                 eprintln!(
                     "SKIPPED: cannot make network namespaces here (needs root and iproute2): {e}"
@@ -100,7 +119,102 @@ impl Netns {
         }
     }
 
-    /// Replaces the root qdisc on both ends (`["netem", "loss", "10%"]`, ...).
+    fn setup(&mut self) -> Result<String, String> {
+        for ns in [&self.vehicle_ns, &self.laptop_ns, &self.wire_ns] {
+            ip(&["netns", "add", ns])?;
+        }
+        let w = &self.wire_ns;
+        for (ns, dev, wdev, addr) in [
+            (
+                &self.vehicle_ns,
+                &self.vehicle_dev,
+                &self.wire_devs[0],
+                VEHICLE_IP,
+            ),
+            (
+                &self.laptop_ns,
+                &self.laptop_dev,
+                &self.wire_devs[1],
+                LAPTOP_IP,
+            ),
+        ] {
+            ip(&[
+                "-n", ns, "link", "add", dev, "type", "veth", "peer", "name", wdev, "netns", w,
+            ])?;
+            ip(&["-n", ns, "addr", "add", &format!("{addr}/24"), "dev", dev])?;
+            // One segment per frame: a raw-socket relay cannot pass offloaded
+            // super-frames on, and netem should drop segments, not bursts of them.
+            let _ = ip(&["-n", ns, "link", "set", dev, "gso_max_segs", "1"]);
+            ip(&["-n", ns, "link", "set", dev, "up"])?;
+            ip(&["-n", ns, "link", "set", "lo", "up"])?;
+            ip(&["-n", w, "link", "set", wdev, "up"])?;
+        }
+        let [wv, wl] = &self.wire_devs;
+        let netem = Command::new("ip")
+            .args([
+                "netns", "exec", w, "tc", "qdisc", "add", "dev", wv, "root", "netem",
+            ])
+            .output();
+        if netem.is_ok_and(|o| o.status.success()) {
+            ip(&["-n", w, "link", "add", "br0", "type", "bridge"])?;
+            ip(&["-n", w, "link", "set", wv, "master", "br0"])?;
+            ip(&["-n", w, "link", "set", wl, "master", "br0"])?;
+            ip(&["-n", w, "link", "set", "br0", "up"])?;
+            self.impairer = Some(Impairer::Netem);
+            Ok("veth pairs bridged in the wire namespace; impaired by tc netem".into())
+        } else {
+            self.impairer = Some(Impairer::Relay(Wire::start(w, wv, wl)?));
+            Ok(
+                "veth pairs joined by the user-space relay in the wire namespace \
+                 (this kernel has no sch_netem)"
+                    .into(),
+            )
+        }
+    }
+
+    /// Sets the wire's loss and delay (each way); `Impairment::CUT` cuts it.
+    fn impair(&self, i: Impairment) {
+        match &self.impairer {
+            Some(Impairer::Relay(w)) => w.set(i),
+            Some(Impairer::Netem) => {
+                let loss = format!("{}%", i.loss * 100.0);
+                let delay = format!("{}ms", i.delay.as_millis());
+                let jitter = format!("{}ms", i.jitter.as_millis());
+                for dev in &self.wire_devs {
+                    ip(&[
+                        "netns",
+                        "exec",
+                        &self.wire_ns,
+                        "tc",
+                        "qdisc",
+                        "replace",
+                        "dev",
+                        dev,
+                        "root",
+                        "netem",
+                        "loss",
+                        &loss,
+                        "delay",
+                        &delay,
+                        &jitter,
+                    ])
+                    .expect("tc netem");
+                }
+            }
+            None => {}
+        }
+    }
+
+    /// Relay frame counts (forwarded, dropped, refused by the far end), if a relay.
+    fn relay_counts(&self) -> Option<(u64, u64, u64)> {
+        match &self.impairer {
+            Some(Impairer::Relay(w)) => Some(w.counts()),
+            _ => None,
+        }
+    }
+
+    /// Replaces the root qdisc of the vehicle's and the laptop's interfaces
+    /// (`["tbf", "rate", ...]`).
     fn qdisc(&self, spec: &[&str]) -> Result<(), String> {
         for (ns, dev) in self.ends() {
             let mut args = vec![
@@ -117,21 +231,6 @@ impl Netns {
             let _ = ip(&[
                 "netns", "exec", ns, "tc", "qdisc", "del", "dev", dev, "root",
             ]);
-        }
-    }
-
-    /// netem on both ends, or why not (a kernel without `sch_netem`).
-    fn netem(&self, spec: &[&str]) -> Result<(), String> {
-        let mut s = vec!["netem"];
-        s.extend_from_slice(spec);
-        self.qdisc(&s)
-    }
-
-    /// Takes the link down (a dive) or brings it back.
-    fn set_link(&self, up: bool) {
-        for (ns, dev) in self.ends() {
-            ip(&["-n", ns, "link", "set", dev, if up { "up" } else { "down" }])
-                .expect("link up/down");
         }
     }
 
@@ -172,9 +271,12 @@ impl Netns {
 
 impl Drop for Netns {
     fn drop(&mut self) {
-        // Deleting a namespace removes its end of the veth pair, and the pair with it.
-        let _ = ip(&["netns", "del", &self.vehicle_ns]);
-        let _ = ip(&["netns", "del", &self.laptop_ns]);
+        // The relay first (its sockets hold the wire's interfaces), then the
+        // namespaces: deleting one removes its veth ends, and the pairs with them.
+        self.impairer = None;
+        for ns in [&self.vehicle_ns, &self.laptop_ns, &self.wire_ns] {
+            let _ = ip(&["netns", "del", ns]);
+        }
     }
 }
 
@@ -380,17 +482,8 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
     let eps = vec![endpoint(7447)];
     let (toml, auvt) = mission_files(&dir, "F a1 & F a2");
     let tables = std::fs::read(&auvt).unwrap();
-    // Loss and delay where the kernel has netem; the cut and the refusals need only
-    // the veth pair.
-    let impaired = match net.netem(&["loss", "10%", "delay", "200ms", "50ms"]) {
-        Ok(()) => true,
-        Err(e) => {
-            eprintln!(
-                "NOTE: tc netem unavailable ({e}): this run flies over the veth pair unimpaired"
-            );
-            false
-        }
-    };
+    // The whole mission over 10% loss and 200 ms ± 50 ms each way.
+    net.impair(LOSSY_AND_DELAYED);
     let mut fw = firmware(&net, &dir, &vehicle, &key, 7447);
     let frame = dir.join("upload.frame");
     let (ok, out, secs) = command(
@@ -411,7 +504,7 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
         ],
     );
     assert!(ok, "upload over the network: {out}\nfirmware: {}", fw.log());
-    eprintln!("upload accepted in {secs:.2} s (netem {impaired}): {out}");
+    eprintln!("upload accepted in {secs:.2} s at 10% loss, 200 ms ± 50 ms: {out}");
     let trace = dir.join("truth.csv");
     let mut sim = sim(&net, &dir, &vehicle, &toml, &trace);
     let s = wait_status(
@@ -476,15 +569,19 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
     let before_cut_t = s["t_s"].as_f64().unwrap();
 
     // The dive: 30 s without a network. The vehicle carries on.
-    net.set_link(false);
+    net.impair(Impairment::CUT);
     let cut = Instant::now();
     let during = status(&net, &vehicle, &key, &eps);
     assert!(during.is_none(), "status through a cut link: {during:?}");
     while cut.elapsed() < Duration::from_secs(30) {
-        assert!(sim.exited().is_none() && fw.exited().is_none());
+        assert!(fw.exited().is_none(), "the firmware stopped: {}", fw.log());
+        // The simulator ends on its own only when the mission is done.
+        if let Some(st) = sim.exited() {
+            assert!(st.success(), "the simulator failed: {}", sim.log());
+        }
         std::thread::sleep(Duration::from_millis(200));
     }
-    net.set_link(true);
+    net.impair(LOSSY_AND_DELAYED);
     let s = wait_status(
         &net,
         &vehicle,
@@ -630,12 +727,21 @@ fn two_vehicles_on_one_network_keep_their_commands_apart() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A tables file padded to 1 MiB: the firmware rejects the trailing bytes by count,
-/// which proves every byte arrived intact (CRC and tag checked on the way).
+/// A tables file padded to 1 MiB, its CRC-32 made right again: the vehicle checks the
+/// tag and the CRC over every byte, then finds the padding and answers with its exact
+/// length (`N unexpected trailing bytes`), which proves the whole megabyte arrived.
 fn megabyte(tables: &[u8]) -> Vec<u8> {
-    let mut big = tables.to_vec();
-    big.resize(1 << 20, 0xa5);
+    let mut big = tables[..tables.len() - 4].to_vec();
+    big.resize((1 << 20) - 4, 0xa5);
+    let crc = auvplan_core::tables::crc32(&big);
+    big.extend(crc.to_le_bytes());
     big
+}
+
+/// The answer to [`megabyte`]'s upload: every byte arrived and was checked.
+fn megabyte_arrived(tables: &[u8], answer: &str) -> bool {
+    let trailing = (1usize << 20) - tables.len();
+    answer.contains(&format!("{trailing} unexpected trailing bytes"))
 }
 
 #[test]
@@ -716,7 +822,7 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
             .expect("upload")
     });
     std::thread::sleep(Duration::from_secs(1));
-    net.set_link(false);
+    net.impair(Impairment::CUT);
     let o = upload.join().unwrap();
     assert!(
         !o.status.success(),
@@ -729,7 +835,7 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
         text(&o).trim()
     );
     std::thread::sleep(Duration::from_secs(4));
-    net.set_link(true);
+    net.impair(Impairment::NONE);
     net.clear_qdisc();
     let s = wait_status(
         &net,
@@ -748,9 +854,8 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
     // Restart cleanly: the whole megabyte arrives and is checked end to end.
     let (ok, out, secs) = up(&big, "30");
     assert!(!ok);
-    let trailing = (1u64 << 20) - first_bytes.len() as u64;
     assert!(
-        out.contains(&format!("{trailing} trailing bytes")) || out.contains(&trailing.to_string()),
+        megabyte_arrived(&first_bytes, &out),
         "the 1 MiB upload was not answered with its exact trailing byte count: {out}"
     );
     eprintln!("1 MiB upload answered in {secs:.2} s: {}", out.trim());
@@ -776,10 +881,7 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
 fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within_five_seconds_at_200_ms()
  {
     let Some(net) = Netns::new() else { return };
-    if let Err(e) = net.netem(&["loss", "10%"]) {
-        eprintln!("SKIPPED: tc netem unavailable ({e}): loss and delay cannot be emulated here");
-        return;
-    }
+    net.impair(LOSSY);
     let dir = scratch("netns-netem");
     let vehicle = format!("m{}", std::process::id());
     let key = keygen(&dir, &vehicle);
@@ -809,9 +911,12 @@ fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within
         )
     };
     let (ok, out, secs) = up(&big);
-    let trailing = (1u64 << 20) - bytes.len() as u64;
-    assert!(!ok && out.contains(&trailing.to_string()), "{out}");
-    eprintln!("1 MiB at 10% loss: answered in {secs:.2} s");
+    assert!(!ok && megabyte_arrived(&bytes, &out), "{out}");
+    eprintln!(
+        "1 MiB at 10% loss: every byte arrived and was checked in {secs:.2} s ({:.0} kB/s); relay (forwarded, dropped, refused) {:?}",
+        1048.576 / secs,
+        net.relay_counts()
+    );
     let (ok, out, _) = up(&auvt);
     assert!(ok, "{out}");
     let trace = dir.join("truth.csv");
@@ -825,7 +930,7 @@ fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within
         "executing",
         |s| mode(s) == "executing",
     );
-    net.netem(&["delay", "200ms", "50ms"]).expect("netem delay");
+    net.impair(DELAYED);
     let t = Instant::now();
     let (ok, out, secs) = command(
         &net,
