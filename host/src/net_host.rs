@@ -41,25 +41,36 @@ impl Remote {
     }
 
     /// Sends one frame to `vehicle`'s upload queryable; the raw answer, or `None` when
-    /// no vehicle answered (not connected, or the link dropped mid-way).
+    /// no vehicle answered within `timeout` (not connected, or the link dropped
+    /// mid-way). A query that ends at once without an answer found no vehicle yet
+    /// (the session is new, or the vehicle's declaration is still on its way over a
+    /// slow link): the same frame is sent again until `timeout`.
     fn query(&self, vehicle: &str, frame: Vec<u8>, timeout: Duration) -> Option<Vec<u8>> {
-        let replies = self
-            .session
-            .get(net::key_expr(vehicle, "upload"))
-            .payload(frame)
-            .timeout(timeout)
-            .wait()
-            .ok()?;
         let start = Instant::now();
         while let Some(left) = timeout.checked_sub(start.elapsed()) {
-            match replies.recv_timeout(left) {
-                Ok(Some(r)) => {
-                    if let Ok(s) = r.result() {
-                        return Some(s.payload().to_bytes().into_owned());
+            let replies = self
+                .session
+                .get(net::key_expr(vehicle, "upload"))
+                .payload(frame.clone())
+                .timeout(left)
+                .wait()
+                .ok()?;
+            loop {
+                let left = timeout.checked_sub(start.elapsed())?;
+                match replies.recv_timeout(left) {
+                    Ok(Some(r)) => {
+                        if let Ok(s) = r.result() {
+                            return Some(s.payload().to_bytes().into_owned());
+                        }
                     }
+                    // Waited the whole timeout.
+                    Ok(None) => return None,
+                    // The query is over without an answer.
+                    Err(_) => break,
                 }
-                Ok(None) | Err(_) => return None,
             }
+            let left = timeout.checked_sub(start.elapsed())?;
+            std::thread::sleep(Duration::from_millis(100).min(left));
         }
         None
     }

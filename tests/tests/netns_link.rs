@@ -409,7 +409,18 @@ fn command(net: &Netns, args: &[&str]) -> (bool, String, f64) {
 
 /// `auvplan status --connect ... --json` from the laptop (`None`: no authentic status).
 fn status(net: &Netns, vehicle: &str, key: &Path, endpoints: &[String]) -> Option<Value> {
-    let mut args = vec!["status", "--vehicle", vehicle, "--json", "--window", "1"];
+    status_over(net, vehicle, key, endpoints, "1")
+}
+
+/// `status`, listening `window` seconds.
+fn status_over(
+    net: &Netns,
+    vehicle: &str,
+    key: &Path,
+    endpoints: &[String],
+    window: &str,
+) -> Option<Value> {
+    let mut args = vec!["status", "--vehicle", vehicle, "--json", "--window", window];
     let k = key.display().to_string();
     args.extend(["--key", &k]);
     for e in endpoints {
@@ -574,7 +585,9 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
     let during = status(&net, &vehicle, &key, &eps);
     assert!(during.is_none(), "status through a cut link: {during:?}");
     while cut.elapsed() < Duration::from_secs(30) {
-        assert!(fw.exited().is_none(), "the firmware stopped: {}", fw.log());
+        if let Some(st) = fw.exited() {
+            panic!("the firmware stopped ({st}): {}", fw.log());
+        }
         // The simulator ends on its own only when the mission is done.
         if let Some(st) = sim.exited() {
             assert!(st.success(), "the simulator failed: {}", sim.log());
@@ -602,7 +615,14 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
         "mode after the cut: {s}"
     );
     assert_eq!(s["mission_id"], mission);
-    assert!(s["link_quality"].as_f64().unwrap() > 0.3, "{s}");
+    // Link quality over 3 s: at 10% loss and 200 ms each way, most frames come
+    // through (late ones resent by TCP).
+    let q = status_over(&net, &vehicle, &key, &eps, "3").expect("status over 3 s");
+    eprintln!(
+        "link quality at 10% loss, 200 ms ± 50 ms: {}",
+        q["link_quality"]
+    );
+    assert!(q["link_quality"].as_f64().unwrap() > 0.3, "{q}");
     let s = wait_status(
         &net,
         &vehicle,
