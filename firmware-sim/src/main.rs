@@ -198,7 +198,9 @@ fn main_loop(
                 } else {
                     Duration::from_millis(1)
                 };
-                if node.wait(pause).is_err() {
+                // SIGTERM/SIGINT end here. Any other signal only cuts the sleep short
+                // (`Interrupt`): a stray one must not stop the vehicle computer.
+                if let Err(iceoryx2::node::NodeWaitFailure::TerminationRequest) = node.wait(pause) {
                     return Ok(());
                 }
                 if last_cleanup.elapsed() > Duration::from_secs(1) {

@@ -367,7 +367,10 @@ fn run_vehicle_bridge(
     let mut latest_helm = None;
     let mut last_cleanup = Instant::now();
     loop {
-        if node.wait(Duration::from_millis(5)).is_err() {
+        // Only SIGTERM/SIGINT stop the bridge; another signal just ends the sleep.
+        if let Err(iceoryx2::node::NodeWaitFailure::TerminationRequest) =
+            node.wait(Duration::from_millis(5))
+        {
             return Ok(());
         }
         if last_cleanup.elapsed() > Duration::from_secs(1) {
