@@ -131,7 +131,7 @@ fn recv(fd: &OwnedFd, buf: &mut [u8]) -> Option<usize> {
         if n < 0 {
             return None;
         }
-        if sll.sll_pkttype == libc::PACKET_OUTGOING as u8 {
+        if sll.sll_pkttype == libc::PACKET_OUTGOING {
             continue; // our own frame, sent out of this interface
         }
         return Some(n as usize);
