@@ -13,32 +13,9 @@ use auvplan_firmware_sim::transport::{self, LinkName, StatusSubscriber, Svc};
 use auvplan_firmware_sim::wire::Wire;
 use iceoryx2::node::Node;
 
-/// Why an exchange with the vehicle failed (the vehicle's own refusals are [`Ack`]s).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum LinkFailure {
-    /// Setting up the iceoryx2 node, service or port failed.
-    Setup(String),
-    /// No vehicle answered within the timeout.
-    Timeout { service: String, waited: Duration },
-    /// The vehicle's answer failed validation.
-    BadAnswer(String),
-}
-
-impl std::fmt::Display for LinkFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            LinkFailure::Setup(s) => write!(f, "link setup: {s}"),
-            LinkFailure::Timeout { service, waited } => write!(
-                f,
-                "no answer on {service} within {:.1} s (is auvplan-firmware-sim running with the same --vehicle?)",
-                waited.as_secs_f64()
-            ),
-            LinkFailure::BadAnswer(s) => write!(f, "invalid answer from the vehicle: {s}"),
-        }
-    }
-}
-
-impl std::error::Error for LinkFailure {}
+/// Why an exchange with the vehicle failed; defined with the network end, which
+/// both ends share (`net_host` is below this module).
+pub use crate::net_host::LinkFailure;
 
 fn setup<E: std::fmt::Display>(e: E) -> LinkFailure {
     LinkFailure::Setup(e.to_string())

@@ -10,7 +10,33 @@ use auvplan_core::link::auth::{Frame, Key};
 use auvplan_firmware_sim::net::{self, RemoteStatus, TELEMETRY_HZ, TelemetryCheck};
 use zenoh::Wait;
 
-use crate::link_host::LinkFailure;
+/// Why an exchange with the vehicle failed, over iceoryx2 or the network (the
+/// vehicle's own refusals are [`Ack`]s).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LinkFailure {
+    /// Setting up the iceoryx2 node, service or port, or the zenoh session, failed.
+    Setup(String),
+    /// No vehicle answered within the timeout.
+    Timeout { service: String, waited: Duration },
+    /// The vehicle's answer failed validation.
+    BadAnswer(String),
+}
+
+impl std::fmt::Display for LinkFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LinkFailure::Setup(s) => write!(f, "link setup: {s}"),
+            LinkFailure::Timeout { service, waited } => write!(
+                f,
+                "no answer on {service} within {:.1} s (is auvplan-firmware-sim running with the same --vehicle?)",
+                waited.as_secs_f64()
+            ),
+            LinkFailure::BadAnswer(s) => write!(f, "invalid answer from the vehicle: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for LinkFailure {}
 
 fn setup<E: std::fmt::Display>(e: E) -> LinkFailure {
     LinkFailure::Setup(e.to_string())

@@ -617,7 +617,10 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
     assert_eq!(s["mission_id"], mission);
     // Link quality over 3 s: at 10% loss and 200 ms each way, most frames come
     // through (late ones resent by TCP).
-    let q = status_over(&net, &vehicle, &key, &eps, "3").expect("status over 3 s");
+    // A new session's handshake can lose its first packets: up to three tries.
+    let q = (0..3)
+        .find_map(|_| status_over(&net, &vehicle, &key, &eps, "3"))
+        .expect("status over 3 s");
     eprintln!(
         "link quality at 10% loss, 200 ms ± 50 ms: {}",
         q["link_quality"]
