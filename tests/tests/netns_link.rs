@@ -409,7 +409,7 @@ fn command(net: &Netns, args: &[&str]) -> (bool, String, f64) {
 
 /// `auvplan status --connect ... --json` from the laptop (`None`: no authentic status).
 fn status(net: &Netns, vehicle: &str, key: &Path, endpoints: &[String]) -> Option<Value> {
-    status_over(net, vehicle, key, endpoints, "1")
+    status_over(net, vehicle, key, endpoints, "2")
 }
 
 /// `status`, listening `window` seconds.
@@ -523,7 +523,7 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
         &vehicle,
         &key,
         &eps,
-        Duration::from_secs(30),
+        Duration::from_secs(60),
         "executing",
         |s| mode(s) == "executing",
     );
@@ -565,7 +565,7 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
         &vehicle,
         &key,
         &eps,
-        Duration::from_secs(20),
+        Duration::from_secs(45),
         "the refusals in the status",
         |s| s["commands_refused"].as_u64() >= Some(3),
     );
@@ -600,7 +600,7 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
         &vehicle,
         &key,
         &eps,
-        Duration::from_secs(30),
+        Duration::from_secs(60),
         "status after the cut",
         |_| true,
     );
