@@ -356,6 +356,8 @@ fn run_vehicle_bridge(
     let helm_sub = transport::helm_subscriber(&node, &a.link)?;
     let upload = transport::upload_service(&node, &a.link)?;
     let mut guard = CounterGuard { last: last_counter };
+    // The tag of the last accepted command (its counter is `guard.last`).
+    let mut last_tag = None;
     let mut stats = LinkStats {
         last_counter,
         ..LinkStats::default()
@@ -382,7 +384,7 @@ fn run_vehicle_bridge(
                 .payload()
                 .map(|p| p.to_bytes().into_owned())
                 .unwrap_or_default();
-            let (ack, counter) = command(a, &upload, &mut guard, &mut stats, &bytes);
+            let (ack, counter) = command(a, &upload, &mut guard, &mut last_tag, &mut stats, &bytes);
             let frame = tagged(
                 &a.key,
                 vehicle,
@@ -453,6 +455,7 @@ fn command(
     a: &VehicleBridgeArgs,
     upload: &transport::UploadFactory,
     guard: &mut CounterGuard,
+    last_tag: &mut Option<[u8; auth::TAG_LEN]>,
     stats: &mut LinkStats,
     bytes: &[u8],
 ) -> (UploadAck, u64) {
@@ -472,9 +475,21 @@ fn command(
         Err(e) => return refuse(AuthError::Malformed, 0, e.to_string()),
     };
     if let Err(why) = guard.accept(&frame, &a.key, vehicle) {
+        // A verified copy of the last accepted frame is the laptop sending again
+        // after its answer was lost: say so, so that it reads the outcome from the
+        // status rather than reporting a replay.
+        let why = match (why, frame.tag) {
+            (AuthError::Replay, Some(tag))
+                if frame.counter == guard.last && *last_tag == Some(tag_bytes(tag)) =>
+            {
+                AuthError::Duplicate
+            }
+            (why, _) => why,
+        };
         let detail = format!("counter {} (last accepted {})", frame.counter, guard.last);
         return refuse(why, frame.counter, detail);
     }
+    *last_tag = frame.tag.map(tag_bytes);
     stats.last_counter = guard.last;
     // Before acting: a replay after a restart must find the counter already used.
     if let Some(d) = &a.state_dir
@@ -487,7 +502,16 @@ fn command(
         Err(_) => UploadAck::bad_request(),
     };
     stats.commands_accepted += 1;
+    stats.last_ack = ack;
     (ack, frame.counter)
+}
+
+fn tag_bytes(tag: &[u8]) -> [u8; auth::TAG_LEN] {
+    let mut t = [0u8; auth::TAG_LEN];
+    for (d, s) in t.iter_mut().zip(tag) {
+        *d = *s;
+    }
+    t
 }
 
 /// Hands a verified command to the firmware over its iceoryx2 `upload` service.

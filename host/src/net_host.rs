@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use auvplan_core::link::Ack;
 use auvplan_core::link::Command;
-use auvplan_core::link::auth::{Frame, Key};
+use auvplan_core::link::auth::{AuthError, Frame, Key};
 use auvplan_firmware_sim::net::{self, RemoteStatus, TELEMETRY_HZ, TelemetryCheck};
 use zenoh::Wait;
 
@@ -41,6 +41,9 @@ impl std::error::Error for LinkFailure {}
 fn setup<E: std::fmt::Display>(e: E) -> LinkFailure {
     LinkFailure::Setup(e.to_string())
 }
+
+/// How long to listen for the status that carries a lost answer, at least.
+const STATUS_WAIT: Duration = Duration::from_secs(5);
 
 /// A zenoh session to one or more vehicles.
 #[derive(Debug)]
@@ -101,8 +104,15 @@ impl Remote {
         None
     }
 
-    /// Signs and sends a command; retries (with a fresh counter each time) until an
-    /// answer comes or `timeout` passes. `save` receives every frame sent.
+    /// Signs and sends a command; sends the same frame again (same counter) until an
+    /// answer comes or `timeout` passes. `save` receives the frame.
+    ///
+    /// Sending the same frame, not a fresh one, is what keeps a lost answer harmless:
+    /// a fresh counter would be a second command (an upload answered "busy" by the
+    /// mission the first one loaded). The vehicle answers a copy of the command it
+    /// last took with [`AuthError::Duplicate`](auvplan_core::link::auth::AuthError),
+    /// and the outcome is then read from its tagged status, which carries the answer
+    /// to the last accepted counter.
     pub fn command(
         &self,
         vehicle: &str,
@@ -113,18 +123,62 @@ impl Remote {
         mut save: impl FnMut(&[u8]),
     ) -> Result<Ack, LinkFailure> {
         let start = Instant::now();
+        let counter = net::now_us();
+        let frame =
+            net::command_frame(Some(key), vehicle, counter, command, tables).map_err(setup)?;
+        save(&frame);
         while let Some(left) = timeout.checked_sub(start.elapsed()) {
-            let counter = net::now_us();
-            let frame =
-                net::command_frame(Some(key), vehicle, counter, command, tables).map_err(setup)?;
-            save(&frame);
-            if let Some(bytes) = self.query(vehicle, frame, left) {
-                return net::check_ack(key, vehicle, counter, &bytes)
-                    .map_err(LinkFailure::BadAnswer);
+            if let Some(bytes) = self.query(vehicle, frame.clone(), left) {
+                let ack = net::check_ack(key, vehicle, counter, &bytes)
+                    .map_err(LinkFailure::BadAnswer)?;
+                if ack
+                    == (Ack::Unauthorized {
+                        reason: AuthError::Duplicate,
+                    })
+                {
+                    let left = timeout.checked_sub(start.elapsed()).unwrap_or_default();
+                    return self.outcome(vehicle, key, counter, left.max(STATUS_WAIT));
+                }
+                return Ok(ack);
             }
+            let left = timeout.checked_sub(start.elapsed()).unwrap_or_default();
             std::thread::sleep(Duration::from_millis(250).min(left));
         }
         Err(self.timeout(vehicle, timeout))
+    }
+
+    /// The vehicle's answer to the command with `counter`, read from its status (the
+    /// answer itself was lost on the way).
+    fn outcome(
+        &self,
+        vehicle: &str,
+        key: &Key,
+        counter: u64,
+        window: Duration,
+    ) -> Result<Ack, LinkFailure> {
+        let start = Instant::now();
+        while let Some(left) = window.checked_sub(start.elapsed()) {
+            let slice = left.min(Duration::from_secs(2));
+            if let Some(s) = self.status(vehicle, key, slice)?.latest {
+                if s.link.last_counter == counter {
+                    return s
+                        .link
+                        .last_ack
+                        .validate()
+                        .map_err(|e| LinkFailure::BadAnswer(e.to_string()));
+                }
+                if s.link.last_counter > counter {
+                    return Err(LinkFailure::BadAnswer(format!(
+                        "the vehicle took this command (counter {counter}) but has since taken counter {}; its answer is gone",
+                        s.link.last_counter
+                    )));
+                }
+            }
+        }
+        Err(LinkFailure::BadAnswer(format!(
+            "the vehicle took this command (counter {counter}) but its answer was lost, and no status carrying it arrived within {:.1} s",
+            window.as_secs_f64()
+        )))
     }
 
     /// Sends a frame as it is (a test of the vehicle's authentication: replays,
@@ -214,6 +268,13 @@ pub struct StatusReport {
     pub newest_frame_age_s: Option<f64>,
 }
 
+/// The vehicle's answer to its last accepted command, as a line of text.
+fn answer_text(l: &auvplan_core::link::auth::LinkStats) -> String {
+    l.last_ack
+        .validate()
+        .map_or_else(|e| format!("invalid ({e})"), |a| a.to_string())
+}
+
 impl StatusReport {
     /// Received over expected status frames in the window, 0..=1.
     pub fn link_quality(&self) -> f64 {
@@ -250,6 +311,7 @@ impl StatusReport {
                 "last_refusal": r.link.refusal().map(|e| e.name()),
                 "last_refused_counter": r.link.last_refused_counter,
                 "last_counter": r.link.last_counter,
+                "last_answer": (r.link.last_counter != 0).then(|| answer_text(&r.link)),
             });
             if let Some(f) = fields.as_object() {
                 o.extend(f.clone());
@@ -260,6 +322,13 @@ impl StatusReport {
 
     pub fn text(&self) -> String {
         let mut t = String::new();
+        let answer = |r: &RemoteStatus| {
+            if r.link.last_counter == 0 {
+                String::new()
+            } else {
+                format!("; last accepted answered: {}", answer_text(&r.link))
+            }
+        };
         let link = format!(
             "link: {} of {:.0} status frames in {:.1} s ({:.0}%), newest {}, {} refused",
             self.frames,
@@ -291,12 +360,13 @@ impl StatusReport {
                     s.nav_age_s, s.t_s, s.replans
                 ));
                 t.push_str(&format!(
-                    "commands: {} accepted, {} refused{}\n",
+                    "commands: {} accepted, {} refused{}{}\n",
                     r.link.commands_accepted,
                     r.link.commands_refused,
                     r.link
                         .refusal()
-                        .map_or(String::new(), |e| format!(" (last: {})", e.name()))
+                        .map_or(String::new(), |e| format!(" (last: {})", e.name())),
+                    answer(r)
                 ));
             }
         }
@@ -372,5 +442,113 @@ pub fn frame_saver(path: Option<&Path>) -> impl FnMut(&[u8]) + '_ {
         {
             eprintln!("warning: --save-frame {}: {e}", p.display());
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use auvplan_core::link::auth::{self, Body, FrameKind, LinkStats};
+    use auvplan_core::link::{Mode, StatusMsg, UploadAck};
+
+    fn tagged(key: &Key, vehicle: &str, kind: FrameKind, counter: u64, body: Body<'_>) -> Vec<u8> {
+        let mut out = vec![0u8; auth::frame_len(body.head.len() + body.rest.len(), true)];
+        let n = auth::emit(kind, vehicle, counter, body, Some(key), &mut out).unwrap();
+        out.truncate(n);
+        out
+    }
+
+    fn free_port() -> u16 {
+        std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port()
+    }
+
+    /// A vehicle whose first answer is lost: it takes the command, the query ends
+    /// without a reply, and the copy the laptop sends next is answered `Duplicate`.
+    /// The laptop must report the first answer, read from the tagged status, rather
+    /// than a refusal or a second command.
+    #[test]
+    fn a_lost_answer_is_read_from_the_status_not_sent_as_a_new_command() {
+        let key = Key([9; auth::KEY_LEN]);
+        let vehicle = "lost1";
+        let ep = vec![format!("tcp/127.0.0.1:{}", free_port())];
+        let v = net::open_session(&ep, true).unwrap();
+        let q = v
+            .declare_queryable(net::key_expr(vehicle, "upload"))
+            .wait()
+            .unwrap();
+        let status = v
+            .declare_publisher(net::key_expr(vehicle, "status"))
+            .wait()
+            .unwrap();
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let stop2 = stop.clone();
+        let k2 = key.clone();
+        let vehicle_side = std::thread::spawn(move || {
+            let mut seen = Vec::new();
+            let mut stats = LinkStats::default();
+            let msg = StatusMsg {
+                mode: Mode::Executing.code(),
+                mission_id: 0x1234_5678,
+                ..StatusMsg::default()
+            };
+            let mut t = 1u64;
+            while !stop2.load(std::sync::atomic::Ordering::Relaxed) {
+                if let Ok(Some(query)) = q.try_recv() {
+                    let bytes = query.payload().unwrap().to_bytes().into_owned();
+                    let f = Frame::parse(&bytes).unwrap();
+                    f.verify(&k2, vehicle, FrameKind::Command).unwrap();
+                    if seen.is_empty() {
+                        // Taken; the answer is lost (the query ends unanswered).
+                        stats.commands_accepted = 1;
+                        stats.last_counter = f.counter;
+                        stats.last_ack = UploadAck::accepted(0x1234_5678);
+                        drop(query);
+                    } else {
+                        assert_eq!(bytes, seen, "the laptop must send the same frame again");
+                        let ack = UploadAck::unauthorized(AuthError::Duplicate).emit();
+                        let a = tagged(&k2, vehicle, FrameKind::Ack, f.counter, Body::one(&ack));
+                        query.reply(query.key_expr().clone(), a).wait().unwrap();
+                    }
+                    seen = bytes;
+                }
+                t += 1;
+                let body = Body {
+                    head: &msg.emit(),
+                    rest: &stats.emit(),
+                };
+                status
+                    .put(tagged(&k2, vehicle, FrameKind::Status, t, body))
+                    .wait()
+                    .unwrap();
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            seen
+        });
+        let laptop = Remote::open(&ep).unwrap();
+        let mut sent = 0;
+        let ack = laptop
+            .command(
+                vehicle,
+                &key,
+                Command::Upload,
+                &[1, 2, 3],
+                Duration::from_secs(20),
+                |_| sent += 1,
+            )
+            .unwrap();
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        let seen = vehicle_side.join().unwrap();
+        assert_eq!(
+            ack,
+            Ack::Accepted {
+                mission_id: 0x1234_5678
+            }
+        );
+        assert_eq!(sent, 1, "one command, one frame");
+        assert!(!seen.is_empty());
     }
 }

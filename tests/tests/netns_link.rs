@@ -529,15 +529,16 @@ fn a_mission_is_flown_across_the_network_through_a_cut_refusing_forged_replayed_
     );
     let mission = s["mission_id"].clone();
 
-    // Refused: the saved upload replayed, an abort under a forger's key, an abort
-    // without a tag.
+    // Refused: the saved upload sent again (a copy of the command last taken, so not
+    // carried out again; an older counter is refused as a replay in the interrupted-
+    // upload test), an abort under a forger's key, an abort without a tag.
     let k = key.display().to_string();
     let link = ["--vehicle", vehicle.as_str(), "--connect", eps[0].as_str()];
     let mut replay = vec!["send-frame", frame.to_str().unwrap()];
     replay.extend(link);
     replay.extend(["--key", &k]);
     let (ok, out, _) = command(&net, &replay);
-    assert!(!ok && out.contains("replayed or old counter"), "{out}");
+    assert!(!ok && out.contains("not carried out again"), "{out}");
     let forged = other_key(&dir, &vehicle, "forger");
     let f = forged.display().to_string();
     let mut abort = vec!["abort"];
@@ -752,21 +753,26 @@ fn two_vehicles_on_one_network_keep_their_commands_apart() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A tables file padded to 1 MiB, its CRC-32 made right again: the vehicle checks the
-/// tag and the CRC over every byte, then finds the padding and answers with its exact
-/// length (`N unexpected trailing bytes`), which proves the whole megabyte arrived.
-fn megabyte(tables: &[u8]) -> Vec<u8> {
-    let mut big = tables[..tables.len() - 4].to_vec();
-    big.resize((1 << 20) - 4, 0xa5);
-    let crc = auvplan_core::tables::crc32(&big);
-    big.extend(crc.to_le_bytes());
-    big
-}
-
-/// The answer to [`megabyte`]'s upload: every byte arrived and was checked.
-fn megabyte_arrived(tables: &[u8], answer: &str) -> bool {
-    let trailing = (1usize << 20) - tables.len();
-    answer.contains(&format!("{trailing} unexpected trailing bytes"))
+/// A real mission of more than 1 MiB: the 2 km peaks-and-gyres world with its
+/// seafloor at 8 m (251 x 251 cells) and a 150 h current forecast (151 slices), as a
+/// week-long deployment over fine bathymetry would carry. Returns the tables' path and
+/// their mission id (the CRC-32 the vehicle reports once it has checked every byte).
+fn megabyte_mission(dir: &Path) -> (PathBuf, String) {
+    const WORLD: &str = include_str!("../../missions/test-worlds/peaks-gyres-2km.toml");
+    let text = WORLD
+        .replace("uncertainty = 2.0", "uncertainty = 2.0\nresolution = 8.0")
+        .replace("period_h = 12.0", "period_h = 12.0\nduration_h = 150.0");
+    let m: auvplan::mission::Mission = toml::from_str(&text).expect("mission parses");
+    let built = auvplan::plan::build_tables(&m, None).expect("tables build");
+    assert!(
+        built.bytes.len() > 1 << 20,
+        "the mission is {} bytes, not over 1 MiB",
+        built.bytes.len()
+    );
+    let path = dir.join("big.auvt");
+    std::fs::write(&path, &built.bytes).unwrap();
+    let crc = auvplan_core::tables::crc32(&built.bytes[..built.bytes.len() - 4]);
+    (path, format!("{crc:#010x}"))
 }
 
 #[test]
@@ -779,27 +785,30 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
     let k = key.display().to_string();
     let _fw = firmware(&net, &dir, &vehicle, &key, 7447);
     let (_, first) = mission_files(&dir, "F a1 & F a2");
-    let first_bytes = std::fs::read(&first).unwrap();
-    let up = |file: &Path, timeout: &str| {
+    let first_frame = dir.join("first.frame");
+    let up_saving = |file: &Path, timeout: &str, save: Option<&Path>| {
         let f = file.display().to_string();
-        command(
-            &net,
-            &[
-                "upload",
-                &f,
-                "--replace",
-                "--vehicle",
-                &vehicle,
-                "--connect",
-                &eps[0],
-                "--key",
-                &k,
-                "--timeout",
-                timeout,
-            ],
-        )
+        let mut args = vec![
+            "upload".to_string(),
+            f,
+            "--replace".into(),
+            "--vehicle".into(),
+            vehicle.clone(),
+            "--connect".into(),
+            eps[0].clone(),
+            "--key".into(),
+            k.clone(),
+            "--timeout".into(),
+            timeout.into(),
+        ];
+        if let Some(p) = save {
+            args.extend(["--save-frame".into(), p.display().to_string()]);
+        }
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        command(&net, &refs)
     };
-    let (ok, out, _) = up(&first, "20");
+    let up = |file: &Path, timeout: &str| up_saving(file, timeout, None);
+    let (ok, out, _) = up_saving(&first, "20", Some(&first_frame));
     assert!(ok, "{out}");
     let s0 = wait_status(
         &net,
@@ -816,8 +825,7 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
         eprintln!("SKIPPED: tc tbf unavailable ({e}): cannot slow the link to cut an upload");
         return;
     }
-    let big = dir.join("big.auvt");
-    std::fs::write(&big, megabyte(&first_bytes)).unwrap();
+    let (big, big_id) = megabyte_mission(&dir);
     let started = Instant::now();
     let (big_path, veh, key_s, ep) = (
         big.display().to_string(),
@@ -876,14 +884,28 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
         s["uploads_rejected"], s0["uploads_rejected"],
         "a torn upload reached the firmware: {s}"
     );
-    // Restart cleanly: the whole megabyte arrives and is checked end to end.
+    // Restart cleanly: the whole mission arrives, is checked end to end and replaces
+    // the first.
     let (ok, out, secs) = up(&big, "30");
-    assert!(!ok);
     assert!(
-        megabyte_arrived(&first_bytes, &out),
-        "the 1 MiB upload was not answered with its exact trailing byte count: {out}"
+        ok && out.contains(&format!("accepted (mission {big_id})")),
+        "{out}"
     );
-    eprintln!("1 MiB upload answered in {secs:.2} s: {}", out.trim());
+    eprintln!("1 MiB mission uploaded in {secs:.2} s: {}", out.trim());
+    let s = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(20),
+        "the big mission",
+        |s| s["mission_id"] == big_id.as_str(),
+    );
+    assert_eq!(
+        s["last_answer"],
+        format!("accepted (mission {big_id})"),
+        "{s}"
+    );
     let d = dir.join("second");
     std::fs::create_dir_all(&d).unwrap();
     let (_, second) = mission_files(&d, "F (a2 & F a1)");
@@ -899,6 +921,35 @@ fn an_interrupted_upload_is_discarded_and_a_new_one_goes_through() {
         |s| s["mission_id"] != s0["mission_id"],
     );
     assert_ne!(s["mission_id"], s0["mission_id"]);
+    // The first upload's frame, sent again after later commands: an old counter.
+    let replay = first_frame.display().to_string();
+    let (ok, out, _) = command(
+        &net,
+        &[
+            "send-frame",
+            &replay,
+            "--vehicle",
+            &vehicle,
+            "--connect",
+            &eps[0],
+            "--key",
+            &k,
+        ],
+    );
+    assert!(!ok && out.contains("replayed or old counter"), "{out}");
+    let after = wait_status(
+        &net,
+        &vehicle,
+        &key,
+        &eps,
+        Duration::from_secs(20),
+        "after the replay",
+        |s| s["last_refusal"] == "replayed or old counter",
+    );
+    assert_eq!(
+        after["mission_id"], s["mission_id"],
+        "the replay touched the mission"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -914,9 +965,7 @@ fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within
     let k = key.display().to_string();
     let _fw = firmware(&net, &dir, &vehicle, &key, 7447);
     let (toml, auvt) = mission_files(&dir, "F a1 & F a2");
-    let bytes = std::fs::read(&auvt).unwrap();
-    let big = dir.join("big.auvt");
-    std::fs::write(&big, megabyte(&bytes)).unwrap();
+    let (big, big_id) = megabyte_mission(&dir);
     let up = |file: &Path| {
         let f = file.display().to_string();
         command(
@@ -924,6 +973,7 @@ fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within
             &[
                 "upload",
                 &f,
+                "--replace",
                 "--vehicle",
                 &vehicle,
                 "--connect",
@@ -936,10 +986,14 @@ fn a_megabyte_upload_completes_at_ten_percent_loss_and_an_abort_is_obeyed_within
         )
     };
     let (ok, out, secs) = up(&big);
-    assert!(!ok && megabyte_arrived(&bytes, &out), "{out}");
+    assert!(
+        ok && out.contains(&format!("accepted (mission {big_id})")),
+        "{out}"
+    );
+    let kb = std::fs::metadata(&big).unwrap().len() as f64 / 1000.0;
     eprintln!(
-        "1 MiB at 10% loss: every byte arrived and was checked in {secs:.2} s ({:.0} kB/s); relay (forwarded, dropped, refused) {:?}",
-        1048.576 / secs,
+        "{kb:.0} kB mission at 10% loss: accepted in {secs:.2} s ({:.0} kB/s); relay (forwarded, dropped, refused) {:?}",
+        kb / secs,
         net.relay_counts()
     );
     let (ok, out, _) = up(&auvt);

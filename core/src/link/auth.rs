@@ -154,6 +154,10 @@ wire_enum! {
         WrongVehicle = 5 => "addressed to another vehicle",
         /// Not the kind of frame expected here.
         WrongKind = 6 => "unexpected frame kind",
+        /// A byte-identical copy of the last accepted command: a retransmission whose
+        /// answer was lost (or a replay of it). Not carried out again; the status
+        /// carries the answer it got ([`LinkStats::last_ack`]).
+        Duplicate = 7 => "a copy of the last accepted command, not carried out again",
     }
 }
 
@@ -439,10 +443,13 @@ pub struct LinkStats {
     pub last_counter: u64,
     /// Counter of the last refused frame (0 when it had none readable).
     pub last_refused_counter: u64,
+    /// The answer to the command with `last_counter`: a laptop whose ack was lost on
+    /// the way reads its outcome here instead of sending the command again.
+    pub last_ack: UploadAck,
 }
 
 /// Bytes of [`LinkStats`] on the wire.
-pub const LINK_STATS_LEN: usize = 28;
+pub const LINK_STATS_LEN: usize = 28 + ACK_LEN;
 
 impl LinkStats {
     pub fn emit(&self) -> [u8; LINK_STATS_LEN] {
@@ -452,6 +459,7 @@ impl LinkStats {
         copy_into(&mut out, 8, &self.last_refusal.to_le_bytes());
         copy_into(&mut out, 12, &self.last_counter.to_le_bytes());
         copy_into(&mut out, 20, &self.last_refused_counter.to_le_bytes());
+        copy_into(&mut out, 28, &self.last_ack.emit());
         out
     }
 
@@ -467,6 +475,7 @@ impl LinkStats {
             last_refusal: le_u32(b, 8),
             last_counter: le_u64(b, 12),
             last_refused_counter: le_u64(b, 20),
+            last_ack: UploadAck::parse(b.get(28..).unwrap_or_default())?,
         };
         if s.last_refusal != 0 && AuthError::from_code(s.last_refusal).is_none() {
             return Err(LinkError::UnknownCode {
@@ -644,13 +653,21 @@ mod tests {
             last_refusal: AuthError::Replay.code(),
             last_counter: 1 << 40,
             last_refused_counter: 17,
+            last_ack: UploadAck::accepted(0xdead_beef),
         };
         assert_eq!(LinkStats::parse(&s.emit()).unwrap(), s);
         assert_eq!(s.refusal(), Some(AuthError::Replay));
+        assert_eq!(
+            s.last_ack.validate(),
+            Ok(Ack::Accepted {
+                mission_id: 0xdead_beef
+            })
+        );
         let mut b = s.emit();
         b[8] = 99;
         assert!(LinkStats::parse(&b).is_err());
         assert!(LinkStats::parse(&b[..4]).is_err());
+        assert!(LinkStats::parse(&s.emit()[..LINK_STATS_LEN - 1]).is_err());
     }
 
     #[test]
