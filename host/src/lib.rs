@@ -24,4 +24,5 @@ pub mod schema;
 pub mod sim;
 pub mod sink;
 pub mod svg;
+pub mod tour;
 pub mod world;

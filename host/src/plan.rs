@@ -299,12 +299,26 @@ pub fn plan_json(
             (dx * dx + dy * dy).sqrt()
         })
         .fold(0.0f32, f32::max);
+    let tour = tour_of(d, &areas);
     let mut v = json!({
         "mission": mission,
         "areas": areas.iter().map(|(n, a)| json!({"name": n, "min": a.min_m, "max": a.max_m})).collect::<Vec<_>>(),
         "status": status_text(run),
         "planning_time_s": planning_time_s,
-        "cost": {"duration_s": run.cost.duration_s, "length_m": run.cost.length_m},
+        "cost": {
+            "duration_s": run.cost.duration_s,
+            "length_m": run.cost.length_m,
+            "tour_reference_m": tour.as_ref().map(|t| t.length_m),
+            "length_over_tour": tour.as_ref()
+                .filter(|t| t.length_m > 0.0 && !run.steps.is_empty())
+                .map(|t| f64::from(run.cost.length_m) / t.length_m),
+        },
+        "tour_reference": tour.as_ref().map(|t| json!({
+            "length_m": t.length_m,
+            "order": t.order.iter().filter_map(|&i| areas.get(i).map(|(n, _)| n.as_str())).collect::<Vec<_>>(),
+            "ends_at_recovery": d.params.recovery_m.is_some(),
+            "note": "shortest open tour found from the start touching every area the spec needs, in an order it accepts, on straight horizontal lines (ignoring obstacles, currents and dynamics): a reference, not a lower bound",
+        })),
         "lower_bound": {
             "length_m": straight,
             "duration_s": if best > 0.0 { straight / best } else { 0.0 },
@@ -334,6 +348,28 @@ pub fn plan_json(
         v["route"] = route;
     }
     v
+}
+
+/// The tour reference of the decoded mission (see [`crate::tour`]).
+fn tour_of(d: &Decoded<'_>, areas: &[(String, AreaBox)]) -> Option<crate::tour::TourReference> {
+    use crate::tour::{DfaOrder, Rect, tour_reference};
+    let rects: Vec<Rect> = areas
+        .iter()
+        .map(|(_, a)| Rect {
+            min_m: [f64::from(a.min_m[0]), f64::from(a.min_m[1])],
+            max_m: [f64::from(a.max_m[0]), f64::from(a.max_m[1])],
+        })
+        .collect();
+    let start = [f64::from(d.params.start.x_m), f64::from(d.params.start.y_m)];
+    let end = d
+        .params
+        .recovery_m
+        .map(|[x, y]| [f64::from(x), f64::from(y)]);
+    let order = DfaOrder {
+        dfa: &d.dfa,
+        areas: rects.len(),
+    };
+    tour_reference(start, &rects, end, &order)
 }
 
 /// Most refinement rounds of the exported route (each halves every failing leg).

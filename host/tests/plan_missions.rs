@@ -110,3 +110,60 @@ fn same_seed_same_plan() {
     let rc = plan_tables(&a.bytes, Some(6), 60.0).unwrap();
     assert_ne!(ra.steps, rc.steps);
 }
+
+/// plan.json's tour reference: the order it reports is one the spec accepts (the
+/// sequence's own order for an ordered mission), keep-out areas are not in it, and a
+/// plan's length stays within a band of it (coverage-10's plans were measured at
+/// 1.08-1.19x; a plan far off either way means the reference or the plan is wrong).
+#[test]
+fn the_tour_reference_follows_the_spec_and_plans_are_near_it() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    for (file, ordered) in [
+        ("coverage-10.toml", false),
+        ("ordered-10.toml", true),
+        ("keepout-corridor.toml", false),
+    ] {
+        let m = auvplan::plan::load_mission(dir.join(file).to_str().unwrap()).unwrap();
+        let t = build_tables(&m, Some(1)).unwrap();
+        let run = plan_tables(&t.bytes, Some(1), 60.0).unwrap();
+        let d = decode_tables(&t.bytes).unwrap();
+        let v = auvplan::plan::plan_json(file, None, &d, &run, 0.0);
+        let order: Vec<String> = v["tour_reference"]["order"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{file}: no tour reference: {}", v["tour_reference"]))
+            .iter()
+            .map(|s| s.as_str().unwrap().to_string())
+            .collect();
+        // Run the DFA on the order, one area's label at a time.
+        let mut z = d.dfa.step(d.dfa.initial(), 0).unwrap();
+        for name in &order {
+            let i = d.dfa.prop_index(name).unwrap();
+            z = d.dfa.step(z, 1 << i).unwrap();
+            z = d.dfa.step(z, 0).unwrap();
+        }
+        assert!(
+            d.dfa.is_accepting(z),
+            "{file}: order {order:?} not accepted"
+        );
+        if ordered {
+            let expected: Vec<String> = (1..=10).map(|i| format!("a{i}")).collect();
+            assert_eq!(order, expected, "{file}");
+        }
+        if file.starts_with("keepout") {
+            // `G !cable` is never visited; a, b, c are ordered by the until-formulas.
+            assert_eq!(order, ["a", "b", "c"], "{file}");
+        }
+        let ratio = v["cost"]["length_over_tour"].as_f64().unwrap();
+        let limit = if file.starts_with("keepout") {
+            2.0
+        } else {
+            1.3
+        };
+        assert!(
+            (0.97..limit).contains(&ratio),
+            "{file}: plan {} m against a tour reference of {} m",
+            v["cost"]["length_m"],
+            v["cost"]["tour_reference_m"]
+        );
+    }
+}
