@@ -44,6 +44,10 @@ pub struct RunArgs {
     /// Navigation position noise, standard deviation in m.
     #[arg(long, default_value_t = 0.0)]
     pub nav_noise: f32,
+    /// Dead-reckoning drift of the simulated navigation under water, m per s (a
+    /// random walk, reset at each surface fix); see `auvplan sim --nav-drift`.
+    #[arg(long, default_value_t = 0.0)]
+    pub nav_drift: f32,
     /// Run the simulator in real time instead of lock-step.
     #[arg(long)]
     pub realtime: bool,
@@ -157,6 +161,28 @@ struct NavRow {
     speed: f64,
     /// The vehicle computer's mode in the set-point applied from this row.
     mode: Mode,
+}
+
+/// The longest stretch under water (deeper than the surface-fix depth) on the true
+/// trace, s: from the launch, which counts as a fix, or a fix, to the next fix or the
+/// end. This is what a periodic-surfacing rule bounds.
+fn max_time_between_fixes_s(rows: &[NavRow]) -> f64 {
+    let surface = f64::from(crate::sim::DEFAULT_SURFACE_DEPTH_M);
+    let mut since = rows.first().map(|r| r.t);
+    let mut longest = 0.0f64;
+    for r in rows {
+        if r.depth <= surface {
+            if let Some(t0) = since.take() {
+                longest = longest.max(r.t - t0);
+            }
+        } else if since.is_none() {
+            since = Some(r.t);
+        }
+    }
+    if let (Some(t0), Some(last)) = (since, rows.last()) {
+        longest = longest.max(last.t - t0);
+    }
+    longest
 }
 
 fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
@@ -457,6 +483,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         a.perturbation.to_string(),
         "--nav-noise".into(),
         a.nav_noise.to_string(),
+        "--nav-drift".into(),
+        a.nav_drift.to_string(),
         "--trace".into(),
         sim_trace.display().to_string(),
     ];
@@ -593,6 +621,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "replans": replans,
         "vehicle_last_error": last.map(|s| s.last_error.name()),
         "time_at_zero_speed_s": j.time_at_zero_speed_s,
+        "nav_drift_mps": (f64::from(a.nav_drift) * 1e6).round() / 1e6,
+        "max_time_between_fixes_s": max_time_between_fixes_s(&rows),
         "time_scale": if a.realtime { json!(a.time_scale) } else { json!(null) },
         "firmware_profile": a.profile.name,
         "firmware_static_bytes": budget.get("static_bytes").map(|b| *b as u64),
@@ -709,4 +739,46 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         a.out.display()
     );
     Ok(j.satisfied && outcome == "done")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t: f64, depth: f64) -> NavRow {
+        NavRow {
+            t,
+            x: 0.0,
+            y: 0.0,
+            depth,
+            heading: 0.0,
+            speed: 1.0,
+            mode: Mode::Executing,
+        }
+    }
+
+    #[test]
+    fn the_longest_stretch_under_water_counts_from_launch_fixes_and_the_end() {
+        // Launch at 5 m, a fix from 100 to 130 s, under again until the end at 400 s.
+        let mut rows: Vec<NavRow> = (0..=400)
+            .map(|t| {
+                let t = f64::from(t);
+                row(
+                    t,
+                    if (100.0..=130.0).contains(&t) {
+                        0.2
+                    } else {
+                        5.0
+                    },
+                )
+            })
+            .collect();
+        assert_eq!(max_time_between_fixes_s(&rows), 269.0);
+        // A second fix at 300 s: the longest is now the first stretch, 100 s.
+        for r in rows.iter_mut().filter(|r| r.t >= 300.0 && r.t <= 310.0) {
+            r.depth = 0.4;
+        }
+        assert_eq!(max_time_between_fixes_s(&rows), 169.0);
+        assert_eq!(max_time_between_fixes_s(&[]), 0.0);
+    }
 }

@@ -86,6 +86,10 @@ pub struct SimOptions {
     pub perturbation: f32,
     /// Standard deviation of the navigation position noise, m (0: none).
     pub nav_noise_m: f32,
+    /// Dead-reckoning drift under water, m per s (0: none); see [`NavDrift`].
+    pub nav_drift_mps: f32,
+    /// At or above this depth the vehicle has a GPS fix: the drift is reset, m.
+    pub surface_depth_m: f32,
     /// Stop after this much simulated time, s.
     pub duration_s: Option<f64>,
     /// Real time: one `dt` per `dt / time_scale` of wall clock.
@@ -105,6 +109,8 @@ impl SimOptions {
             seed: 1,
             perturbation: 0.15,
             nav_noise_m: 0.0,
+            nav_drift_mps: 0.0,
+            surface_depth_m: DEFAULT_SURFACE_DEPTH_M,
             duration_s: None,
             time_scale: 1.0,
             helm_wait: Duration::from_secs(30),
@@ -154,6 +160,57 @@ impl Rng {
     /// Approximately standard normal (Irwin-Hall, 12 uniforms).
     fn normal(&mut self) -> f64 {
         (0..12).map(|_| self.unit()).sum::<f64>() - 6.0
+    }
+}
+
+/// The depth at or above which a surfaced vehicle has its GPS fix, m.
+pub const DEFAULT_SURFACE_DEPTH_M: f32 = 0.5;
+
+/// How fast the direction of the dead-reckoning error wanders, rad per sqrt(s).
+const DRIFT_TURN_RAD_PER_SQRT_S: f64 = 0.05;
+
+/// Dead-reckoning error: under water the navigated position walks away from the
+/// truth at `rate_mps`, in a direction that itself wanders slowly (a heading or
+/// velocity bias that changes over minutes), so the error after `t` s is at most
+/// `rate_mps * t` and usually near it; at the surface (a GPS fix) it is reset to
+/// zero. It is kept apart from the white `--nav-noise`, with its own random stream,
+/// so adding one leaves the other's numbers as they were.
+#[derive(Debug, Clone)]
+pub struct NavDrift {
+    rate_mps: f64,
+    direction_rad: f64,
+    error_m: [f64; 2],
+    rng: Rng,
+}
+
+impl NavDrift {
+    pub fn new(rate_mps: f32, seed: u64) -> Self {
+        let mut rng = Rng(seed ^ 0x6e61_765f_6472_6674);
+        let direction_rad = rng.unit() * std::f64::consts::TAU;
+        NavDrift {
+            rate_mps: f64::from(rate_mps),
+            direction_rad,
+            error_m: [0.0; 2],
+            rng,
+        }
+    }
+
+    /// Moves the error on by one step of `dt_s` at the true `depth_m`; returns it.
+    pub fn step(&mut self, dt_s: f32, depth_m: f32, surface_depth_m: f32) -> [f64; 2] {
+        if self.rate_mps <= 0.0 {
+            return [0.0; 2];
+        }
+        if depth_m <= surface_depth_m {
+            self.error_m = [0.0; 2];
+            self.direction_rad = self.rng.unit() * std::f64::consts::TAU;
+            return self.error_m;
+        }
+        let dt = f64::from(dt_s);
+        self.direction_rad += DRIFT_TURN_RAD_PER_SQRT_S * dt.sqrt() * self.rng.normal();
+        let d = self.rate_mps * dt;
+        self.error_m[0] += d * self.direction_rad.sin();
+        self.error_m[1] += d * self.direction_rad.cos();
+        self.error_m
     }
 }
 
@@ -298,6 +355,7 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
         .and_then(load_state)
         .unwrap_or((0, params.start));
     let mut rng = Rng(opts.seed);
+    let mut drift = NavDrift::new(opts.nav_drift_mps, opts.seed);
     // Until the vehicle computer says otherwise: hold heading and depth, no thrust.
     let mut helm = Helm {
         heading_rad: state.heading_rad,
@@ -328,6 +386,9 @@ pub fn run(world: &SimWorld, opts: &SimOptions) -> Result<SimSummary, String> {
         }
         seq += 1;
         let mut nav_state = state;
+        let e = drift.step(params.dt_s, state.depth_m, opts.surface_depth_m);
+        nav_state.x_m += e[0] as f32;
+        nav_state.y_m += e[1] as f32;
         if opts.nav_noise_m > 0.0 {
             nav_state.x_m += opts.nav_noise_m * rng.normal() as f32;
             nav_state.y_m += opts.nav_noise_m * rng.normal() as f32;
@@ -433,6 +494,30 @@ mod tests {
     use super::*;
 
     #[test]
+    fn drift_stays_within_its_rate_grows_under_water_and_resets_at_the_surface() {
+        for seed in 1..=20 {
+            let mut d = NavDrift::new(0.1, seed);
+            let mut e = [0.0; 2];
+            for _ in 0..600 {
+                e = d.step(1.0, 20.0, DEFAULT_SURFACE_DEPTH_M);
+            }
+            let r = e[0].hypot(e[1]);
+            // At most rate x time; the direction wanders slowly, so most of it stays.
+            assert!(
+                r <= 60.0 + 1e-9,
+                "seed {seed}: {r} m after 600 s at 0.1 m/s"
+            );
+            assert!(r > 30.0, "seed {seed}: only {r} m after 600 s at 0.1 m/s");
+            assert_eq!(d.step(1.0, 0.3, DEFAULT_SURFACE_DEPTH_M), [0.0; 2]);
+            let again = d.step(1.0, 20.0, DEFAULT_SURFACE_DEPTH_M);
+            assert!(again[0].hypot(again[1]) <= 0.1 + 1e-6);
+        }
+        // No rate, no error; and the white noise's stream is not touched by the drift.
+        let mut none = NavDrift::new(0.0, 3);
+        assert_eq!(none.step(1.0, 50.0, 0.5), [0.0; 2]);
+    }
+
+    #[test]
     fn smooth_field_is_bounded_and_seeded() {
         let f1 = SmoothField::new(&mut Rng(3), 2000.0);
         let f2 = SmoothField::new(&mut Rng(3), 2000.0);
@@ -523,6 +608,13 @@ pub struct SimArgs {
     /// Navigation position noise, standard deviation in m.
     #[arg(long, default_value_t = 0.0)]
     pub nav_noise: f32,
+    /// Dead-reckoning drift under water, m per s: the navigated position walks away
+    /// from the truth at this rate, reset at each surface fix.
+    #[arg(long, default_value_t = 0.0)]
+    pub nav_drift: f32,
+    /// Depth at or above which the vehicle has a GPS fix, m.
+    #[arg(long, default_value_t = DEFAULT_SURFACE_DEPTH_M)]
+    pub surface_depth: f32,
     /// Stop after this many simulated seconds.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -549,6 +641,18 @@ pub fn main(a: SimArgs) -> std::process::ExitCode {
     if !(a.nav_noise.is_finite() && a.nav_noise >= 0.0) {
         return fail(format!("--nav-noise {}: expected >= 0", a.nav_noise));
     }
+    if !(a.nav_drift.is_finite() && (0.0..=10.0).contains(&a.nav_drift)) {
+        return fail(format!(
+            "--nav-drift {}: expected 0..=10 m of position error per s under water",
+            a.nav_drift
+        ));
+    }
+    if !(a.surface_depth.is_finite() && (0.0..=10.0).contains(&a.surface_depth)) {
+        return fail(format!(
+            "--surface-depth {}: expected 0..=10 m",
+            a.surface_depth
+        ));
+    }
     if !(a.time_scale.is_finite() && a.time_scale > 0.0 && a.time_scale <= 1.0e4) {
         return fail(format!(
             "--time-scale {}: expected 0 < K <= 10000",
@@ -571,6 +675,8 @@ pub fn main(a: SimArgs) -> std::process::ExitCode {
         seed: a.seed,
         perturbation: a.perturbation,
         nav_noise_m: a.nav_noise,
+        nav_drift_mps: a.nav_drift,
+        surface_depth_m: a.surface_depth,
         duration_s: a.duration,
         time_scale: a.time_scale,
         helm_wait: Duration::from_secs_f64(a.helm_wait),

@@ -135,6 +135,15 @@ fn ltl_and_argument_errors() {
             2,
             s(&["--wat"]),
         ),
+        (
+            "negative drift",
+            s(&["sim", "missions/starter.toml", "--nav-drift=-0.1"]),
+            2,
+            s(&[
+                "--nav-drift -0.1",
+                "expected 0..=10 m of position error per s",
+            ]),
+        ),
     ];
     check_all(&dir, &cases);
 }
