@@ -40,9 +40,16 @@ enum Command {
         plan: PathBuf,
         #[arg(long, value_enum)]
         format: auvplan::export::Format,
-        /// Write here instead of stdout (MOOS: also FILE.moos with LatOrigin/LongOrigin).
+        /// Write here instead of stdout. MOOS: FILE must end in .bhv; `-o alpha.bhv`
+        /// writes the behaviours to alpha.bhv and the mission file alpha.moos beside it
+        /// (LatOrigin/LongOrigin and a pHelmIvP block with `behaviors = alpha.bhv`).
         #[arg(short, long)]
         out: Option<PathBuf>,
+        /// MOOS: consecutive legs share one BHV_Waypoint and one BHV_ConstantDepth while
+        /// the depth set-point stays within this many metres of every point's planned
+        /// depth (0: a new stretch at every depth change).
+        #[arg(long, value_name = "M", default_value_t = auvplan::export::DEFAULT_DEPTH_TOLERANCE_M)]
+        depth_tolerance: f64,
     },
     /// Compile a mission into the tables file the vehicle receives.
     Compile {
@@ -156,9 +163,12 @@ fn main() -> ExitCode {
         Command::Status(a) => auvplan::link_host::main_status(a),
         Command::Keygen(a) => auvplan::net_host::main_keygen(a),
         Command::SendFrame(a) => auvplan::link_host::main_send_frame(a),
-        Command::Export { plan, format, out } => {
-            auvplan::export::export_command(&plan, format, out.as_deref())
-        }
+        Command::Export {
+            plan,
+            format,
+            out,
+            depth_tolerance,
+        } => auvplan::export::export_command(&plan, format, out.as_deref(), depth_tolerance),
         Command::Check { mission } => check(&mission),
         Command::Compile {
             mission,

@@ -323,6 +323,8 @@ pub fn plan_json(
     if let Some((lat, lon)) = origin {
         v["origin"] = json!({"lat": lat, "lon": lon});
     }
+    let b = d.world.bounds();
+    v["workspace"] = json!({"x": b.x_m, "y": b.y_m, "depth": b.depth_m});
     if !run.steps.is_empty() {
         let route = match safe_route(d, &mut wp_steps, |steps| {
             v["waypoints"] = json!(waypoints_of(steps));

@@ -204,24 +204,238 @@ pub enum ObstacleSpec {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObstacleKeys {
-    center: Option<[f64; 3]>,
+    center: Option<Position3>,
     radius: Option<f64>,
-    min: Option<[f64; 3]>,
-    max: Option<[f64; 3]>,
+    min: Option<Position3>,
+    max: Option<Position3>,
 }
 
 impl<'de> Deserialize<'de> for ObstacleSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
         let k = ObstacleKeys::deserialize(d)?;
         match (k.center, k.radius, k.min, k.max) {
-            (Some(center), Some(radius), None, None) => Ok(ObstacleSpec::Sphere { center, radius }),
-            (None, None, Some(min), Some(max)) => Ok(ObstacleSpec::Box { min, max }),
-            _ => Err(serde::de::Error::custom(
+            (Some(center), Some(radius), None, None) => Ok(ObstacleSpec::Sphere {
+                center: center.local(),
+                radius,
+            }),
+            (None, None, Some(Position3::Local(min)), Some(Position3::Local(max))) => {
+                Ok(ObstacleSpec::Box { min, max })
+            }
+            (None, None, Some(Position3::Chart(a)), Some(Position3::Chart(b))) => {
+                // The box whose corners are the two chart points: the bounding box of its
+                // projected outline, which contains the chart box.
+                let origin = chart_origin().ok_or_else(|| D::Error::custom(NEEDS_ORIGIN))?;
+                let (min, max) = crate::import::geo_box_to_local(
+                    &origin,
+                    [a.lat, b.lat],
+                    [a.lon, b.lon],
+                    [a.depth, b.depth],
+                )
+                .map_err(|e| {
+                    D::Error::custom(format!(
+                        "the chart box from `min` to `max`: {e} (`min` is the south-west, \
+                         shallow corner)"
+                    ))
+                })?;
+                Ok(ObstacleSpec::Box { min, max })
+            }
+            (None, None, Some(_), Some(_)) => Err(D::Error::custom(
+                "expected `min` and `max` both as [x, y, depth] m or both as \
+                 { lat, lon, depth }, not one of each",
+            )),
+            _ => Err(D::Error::custom(
                 "expected a sphere (`center` = [x, y, depth] and `radius`) or a box \
                  (`min` and `max` = [x, y, depth]), not a mix or a part of either",
             )),
         }
     }
+}
+
+/// `[x, y, depth]` in metres, or `{ lat, lon, depth }` from the chart (mapped into the
+/// local frame through `world.origin` as it is read).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Position3 {
+    Local([f64; 3]),
+    Chart(ChartPoint3),
+}
+
+/// A chart point with its local position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ChartPoint3 {
+    lat: f64,
+    lon: f64,
+    depth: f64,
+    xy: (f64, f64),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ChartKeys3 {
+    lat: f64,
+    lon: f64,
+    depth: f64,
+}
+
+impl Position3 {
+    fn local(self) -> [f64; 3] {
+        match self {
+            Position3::Local(p) => p,
+            Position3::Chart(c) => [c.xy.0, c.xy.1, c.depth],
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Position3 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Position3;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("[x, y, depth] in metres or { lat, lon, depth } from the chart")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, a: A) -> Result<Position3, A::Error> {
+                let p = <[f64; 3]>::deserialize(serde::de::value::SeqAccessDeserializer::new(a))?;
+                Ok(Position3::Local(p))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<Position3, A::Error> {
+                let k = ChartKeys3::deserialize(serde::de::value::MapAccessDeserializer::new(a))?;
+                let xy = chart_to_local(k.lat, k.lon).map_err(<A::Error as serde::de::Error>::custom)?;
+                Ok(Position3::Chart(ChartPoint3 {
+                    lat: k.lat,
+                    lon: k.lon,
+                    depth: k.depth,
+                    xy,
+                }))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// What the mission loader knows of the file while it reads it, for chart positions
+/// (`{ lat, lon }`): the origin and the workspace's (x, y) extent.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ChartContext {
+    /// `world.origin`, when it is given and valid.
+    pub origin: Option<Origin>,
+    /// `world.x` and `world.y`, when given.
+    pub world_xy_m: Option<([f64; 2], [f64; 2])>,
+}
+
+thread_local! {
+    static CHART: std::cell::RefCell<Option<ChartContext>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` (the deserialization of one mission) with `ctx` for its chart positions.
+pub fn with_chart_context<T>(ctx: ChartContext, f: impl FnOnce() -> T) -> T {
+    let prev = CHART.with(|c| c.replace(Some(ctx)));
+    let out = f();
+    CHART.with(|c| *c.borrow_mut() = prev);
+    out
+}
+
+fn chart_origin() -> Option<Origin> {
+    CHART.with(|c| c.borrow().as_ref().and_then(|c| c.origin.clone()))
+}
+
+const NEEDS_ORIGIN: &str = "a chart position ({ lat, lon }) needs `world.origin = { lat, lon }` \
+     (the chart point of local (0, 0)): set world.origin in [world], or give x and y in metres";
+
+/// A chart position through the loader's context (see [`chart_point_to_local`]).
+fn chart_to_local(lat: f64, lon: f64) -> Result<(f64, f64), String> {
+    CHART.with(|c| match c.borrow().as_ref() {
+        Some(ctx) => chart_point_to_local(ctx, lat, lon),
+        None => Err(NEEDS_ORIGIN.to_string()),
+    })
+}
+
+/// Farthest a chart position may lie from `world.origin`, m: far beyond any mission,
+/// well inside the local projection's accuracy.
+pub const MAX_CHART_DISTANCE_M: f64 = 500_000.0;
+
+/// Great-circle distance on the mean sphere, m (a plausibility check only).
+fn sphere_distance_m(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (p1, p2) = (a.0.to_radians(), b.0.to_radians());
+    let dp = p2 - p1;
+    let dl = (b.1 - a.1).to_radians();
+    let h = (dp / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dl / 2.0).sin().powi(2);
+    2.0 * 6_371_008.8 * h.sqrt().min(1.0).asin()
+}
+
+/// Maps a chart position (degrees) into the local frame about `ctx.origin`, with the
+/// one projection every import uses. Refuses a missing origin, and says when `lat` and
+/// `lon` look swapped: `|lat|` beyond 90 with `|lon|` within it, or the point outside
+/// the workspace (or far from the origin) while the swapped pair lands inside it (near).
+pub fn chart_point_to_local(ctx: &ChartContext, lat: f64, lon: f64) -> Result<(f64, f64), String> {
+    let Some(origin) = &ctx.origin else {
+        return Err(NEEDS_ORIGIN.to_string());
+    };
+    if !(lat.is_finite() && lon.is_finite()) {
+        return Err(format!(
+            "lat = {lat}, lon = {lon}: expected finite degrees"
+        ));
+    }
+    let swapped = format!(
+        "lat and lon look swapped (lat = {lat}, lon = {lon}); did you mean lat = {lon}, \
+         lon = {lat}?"
+    );
+    let can_swap = lon.abs() <= 90.0;
+    if lat.abs() > 90.0 {
+        return Err(if can_swap {
+            format!("lat = {lat} is beyond ±90 degrees: {swapped}")
+        } else {
+            format!("lat = {lat}: expected degrees north in [-90, 90]")
+        });
+    }
+    if lon.abs() > 180.0 {
+        return Err(format!("lon = {lon}: expected degrees east in [-180, 180]"));
+    }
+    let o = (origin.lat, origin.lon);
+    let d = sphere_distance_m(o, (lat, lon));
+    let ds = sphere_distance_m(o, (lon, lat));
+    let km = |m: f64| m / 1000.0;
+    if d > MAX_CHART_DISTANCE_M {
+        return Err(if can_swap && ds <= MAX_CHART_DISTANCE_M {
+            format!(
+                "lands {:.0} km from world.origin ({}, {}), and swapped {:.1} km from it: \
+                 {swapped}",
+                km(d),
+                origin.lat,
+                origin.lon,
+                km(ds)
+            )
+        } else {
+            format!(
+                "lands {:.0} km from world.origin ({}, {}): expected a position within {:.0} km \
+                 of it",
+                km(d),
+                origin.lat,
+                origin.lon,
+                km(MAX_CHART_DISTANCE_M)
+            )
+        });
+    }
+    let frame = crate::geo::LocalFrame::new(origin);
+    let (x, y) = frame.to_local(lat, lon);
+    if let Some((wx, wy)) = ctx.world_xy_m {
+        let inside = |x: f64, y: f64| {
+            (wx[0]..=wx[1]).contains(&x) && (wy[0]..=wy[1]).contains(&y)
+        };
+        if can_swap && !inside(x, y) && ds <= MAX_CHART_DISTANCE_M {
+            let (xs, ys) = frame.to_local(lon, lat);
+            if inside(xs, ys) {
+                return Err(format!(
+                    "lands at ({x:.0}, {y:.0}) m, outside the workspace x = [{}, {}], \
+                     y = [{}, {}], while swapped it lands inside at ({xs:.0}, {ys:.0}) m: \
+                     {swapped}",
+                    wx[0], wx[1], wy[0], wy[1]
+                ));
+            }
+        }
+    }
+    Ok((x, y))
 }
 
 /// An area of interest: a box in the local frame. Written either as `min`/`max` =
@@ -317,8 +531,10 @@ pub struct AreaFileSpec {
     pub depth: [f64; 2],
 }
 
+/// The start: `x`, `y` in metres, or `lat`, `lon` from the chart (mapped through
+/// `world.origin` as it is read).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "StartForm")]
 pub struct StartSpec {
     pub x: f64,
     pub y: f64,
@@ -329,11 +545,75 @@ pub struct StartSpec {
     pub speed: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+struct StartForm {
+    x: Option<f64>,
+    y: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    depth: f64,
+    #[serde(default)]
+    heading: f64,
+    #[serde(default)]
+    speed: f64,
+}
+
+/// (x, y) from either written form of a position.
+fn position_xy(
+    x: Option<f64>,
+    y: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+) -> Result<(f64, f64), String> {
+    match (x, y, lat, lon) {
+        (Some(x), Some(y), None, None) => Ok((x, y)),
+        (None, None, Some(lat), Some(lon)) => chart_to_local(lat, lon),
+        _ => Err(
+            "expected a local position (`x` and `y`, m) or a chart position (`lat` and `lon`, \
+             degrees, with world.origin set), not a mix or a part of either"
+                .to_string(),
+        ),
+    }
+}
+
+impl TryFrom<StartForm> for StartSpec {
+    type Error = String;
+    fn try_from(f: StartForm) -> Result<Self, String> {
+        let (x, y) = position_xy(f.x, f.y, f.lat, f.lon)?;
+        Ok(StartSpec {
+            x,
+            y,
+            depth: f.depth,
+            heading: f.heading,
+            speed: f.speed,
+        })
+    }
+}
+
+/// A horizontal point: `x`, `y` in metres, or `lat`, `lon` from the chart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PointForm")]
 pub struct PointSpec {
     pub x: f64,
     pub y: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointForm {
+    x: Option<f64>,
+    y: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+}
+
+impl TryFrom<PointForm> for PointSpec {
+    type Error = String;
+    fn try_from(f: PointForm) -> Result<Self, String> {
+        let (x, y) = position_xy(f.x, f.y, f.lat, f.lon)?;
+        Ok(PointSpec { x, y })
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

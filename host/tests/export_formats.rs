@@ -63,6 +63,7 @@ fn plan_json(with_origin: bool) -> Value {
         "helm": helm,
         "waypoints": WPS.iter().map(|&(x, y, d)| json!({"x": x, "y": y, "depth": d})).collect::<Vec<_>>(),
         "future_field": {"anything": true},
+        "workspace": {"x": [0.0, 2000.0], "y": [0.0, 2000.0], "depth": [0.0, 80.0]},
     });
     if with_origin {
         v["origin"] = json!({"lat": O.lat, "lon": O.lon});
@@ -85,6 +86,10 @@ fn moos_points_land_where_ours_do() {
         fragment.contains("LatOrigin  = 36.85\n") && fragment.contains("LongOrigin = -75.98\n"),
         "{fragment}"
     );
+    assert!(
+        fragment.contains("ProcessConfig = pHelmIvP") && fragment.contains("behaviors = plan.bhv"),
+        "{fragment}"
+    );
     // Parse the behaviours: name, points, depth, conditions, endflags.
     let mut points = Vec::new();
     let mut depths = Vec::new();
@@ -100,6 +105,7 @@ fn moos_points_land_where_ours_do() {
                 points.push((xy[0], xy[1]));
             }
             "depth" => depths.push(v.trim().parse::<f64>().unwrap()),
+            "max_depth" => assert_eq!(v.trim(), "80.00"),
             "speed" => speeds.push(v.trim().parse::<f64>().unwrap()),
             "endflag" => endflags.push(v.trim().to_string()),
             _ => {}
@@ -110,9 +116,9 @@ fn moos_points_land_where_ours_do() {
     assert_eq!(
         endflags,
         vec![
-            "AUVPLAN_LEG = 2",
-            "AUVPLAN_LEG = 3",
-            "AUVPLAN_LEG = 0",
+            "AUVPLAN_STRETCH = 2",
+            "AUVPLAN_STRETCH = 3",
+            "AUVPLAN_STRETCH = 0",
             "AUVPLAN_DONE = true"
         ]
     );
@@ -121,7 +127,9 @@ fn moos_points_land_where_ours_do() {
     }
     assert_eq!(bhv.matches("Behavior = BHV_Waypoint").count(), 3);
     assert_eq!(bhv.matches("Behavior = BHV_ConstantDepth").count(), 3);
-    assert!(bhv.contains("condition      = AUVPLAN_LEG = 2"));
+    assert!(bhv.contains("condition      = AUVPLAN_STRETCH = 2"));
+    assert_eq!(bhv.matches("Behavior = BHV_OpRegion").count(), 1);
+    assert_eq!(bhv.matches("Behavior = BHV_MaxDepth").count(), 1);
     // Back through MOOS's UTM geodesy into our frame.
     let moos = MoosLocal::new(&O);
     let ours = LocalFrame::new(&O);
@@ -149,12 +157,26 @@ fn qgc_wpl_fields() {
     let text = run(Format::QgcWpl);
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("QGC WPL 110"));
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split('\t').collect()).collect();
+    let all: Vec<Vec<&str>> = lines.map(|l| l.split('\t').collect()).collect();
+    for (i, r) in all.iter().enumerate() {
+        assert_eq!(r[0], i.to_string(), "items are numbered in order");
+    }
+    // DO_CHANGE_SPEED before each waypoint here: the three legs' speeds differ.
+    let speeds: Vec<f64> = all
+        .iter()
+        .filter(|r| r[3] == "178")
+        .map(|r| {
+            assert_eq!((r[2], r[6]), ("2", "-1"), "{r:?}");
+            r[5].parse().unwrap()
+        })
+        .collect();
+    assert_eq!(speeds, vec![1.2, 1.5, 1.8]);
+    assert_eq!(all[1][3], "178", "the first speed comes before the first waypoint");
+    let rows: Vec<Vec<&str>> = all.into_iter().filter(|r| r[3] != "178").collect();
     assert_eq!(rows.len(), 4);
     let ours = LocalFrame::new(&O);
     for (i, r) in rows.iter().enumerate() {
         assert_eq!(r.len(), 12, "{r:?}");
-        assert_eq!(r[0], i.to_string());
         assert_eq!(r[1], if i == 0 { "1" } else { "0" });
         assert_eq!(r[2], if i == 0 { "0" } else { "3" });
         assert_eq!(r[3], "16");
@@ -194,7 +216,20 @@ fn qgc_plan_fields() {
     assert!((m["cruiseSpeed"].as_f64().unwrap() - 1.5).abs() < 0.01);
     let home = m["plannedHomePosition"].as_array().unwrap();
     assert_eq!(home.len(), 3);
-    let items = m["items"].as_array().unwrap();
+    let all = m["items"].as_array().unwrap();
+    for (i, it) in all.iter().enumerate() {
+        assert_eq!(it["doJumpId"], i + 1);
+    }
+    let speeds: Vec<f64> = all
+        .iter()
+        .filter(|it| it["command"] == 178)
+        .map(|it| {
+            assert_eq!(it["frame"], 2);
+            it["params"][1].as_f64().unwrap()
+        })
+        .collect();
+    assert_eq!(speeds, vec![1.2, 1.5, 1.8]);
+    let items: Vec<&Value> = all.iter().filter(|it| it["command"] != 178).collect();
     assert_eq!(items.len(), 3);
     let ours = LocalFrame::new(&O);
     for (i, it) in items.iter().enumerate() {
@@ -202,7 +237,6 @@ fn qgc_plan_fields() {
         assert_eq!(it["command"], 16);
         assert_eq!(it["frame"], 3);
         assert_eq!(it["autoContinue"], true);
-        assert_eq!(it["doJumpId"], i + 1);
         let p = it["params"].as_array().unwrap();
         assert_eq!(p.len(), 7);
         assert!(p[3].is_null());
@@ -348,11 +382,28 @@ fn cli_export_writes_files_and_exit_codes() {
             .unwrap()
             .contains("BHV_Waypoint")
     );
+    let moos_file = std::fs::read_to_string(dir.join("mission.moos")).unwrap();
     assert!(
-        std::fs::read_to_string(dir.join("mission.moos"))
-            .unwrap()
-            .contains("LatOrigin")
+        moos_file.contains("LatOrigin") && moos_file.contains("behaviors = mission.bhv"),
+        "{moos_file}"
     );
+    assert!(moos_file.contains("Community  = mission"), "{moos_file}");
+    for bad in ["mission.txt", "mission.moos", "mission"] {
+        let (code, _, err) = cli(&[
+            "export",
+            ps,
+            "--format",
+            "moos",
+            "-o",
+            dir.join(bad).to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("`.bhv`") && err.contains("alpha.moos"), "{err}");
+    }
+    assert!(!dir.join("mission.txt").exists());
+    let (code, _, err) = cli(&["export", ps, "--format", "moos", "--depth-tolerance", "-1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--depth-tolerance"), "{err}");
 
     let (_, p2) = write_plan("export_cli_noorigin", &plan_json(false));
     for f in ["moos", "qgc-wpl", "qgc-plan", "geojson"] {
@@ -454,4 +505,275 @@ fn the_starter_mission_exports_in_every_format() {
         out.contains("LatOrigin = 36.85") && out.contains("BHV_Waypoint"),
         "{out}"
     );
+    // Parsed back: at most 2 behaviours per stretch plus the two safety ones, far fewer
+    // than one pair per leg, on the plan's track within the default 2 m.
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let stretches = bhv_stretches(&out, 200.0);
+    check_stretches_follow_plan(&v, &stretches, 2.0);
+    let legs = auvplan::export::legs(&parse_plan(&v.to_string()).unwrap()).len();
+    let points: usize = stretches.iter().map(|s| s.0.len()).sum();
+    eprintln!(
+        "starter: {legs} legs -> {points} points in {} stretches",
+        stretches.len()
+    );
+    assert!(stretches.len() < legs, "{} stretches, {legs} legs", stretches.len());
+}
+
+/// A behaviour block of a .bhv: its kind and its `key = value` lines, in order.
+#[derive(Debug)]
+struct Block {
+    kind: String,
+    params: Vec<(String, String)>,
+}
+
+impl Block {
+    fn all(&self, key: &str) -> Vec<&str> {
+        self.params
+            .iter()
+            .filter(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+            .collect()
+    }
+    fn one(&self, key: &str) -> &str {
+        let v = self.all(key);
+        assert_eq!(v.len(), 1, "{}: `{key}` {v:?}", self.kind);
+        v[0]
+    }
+}
+
+/// A small .bhv reader of its own (MOOS-IvP's syntax, not the exporter's code):
+/// `initialize` lines, and `Behavior = KIND { key = value ... }` blocks; `//` comments.
+fn parse_bhv(text: &str) -> (Vec<(String, String)>, Vec<Block>) {
+    let (mut init, mut blocks) = (Vec::new(), Vec::new());
+    let mut cur: Option<Block> = None;
+    let mut open = false;
+    for raw in text.lines() {
+        let line = raw.split("//").next().unwrap().trim();
+        if line.is_empty() {
+            continue;
+        }
+        if let Some(rest) = line.strip_prefix("initialize ") {
+            let (k, v) = rest.split_once('=').expect("initialize VAR = value");
+            init.push((k.trim().to_string(), v.trim().to_string()));
+        } else if line == "{" {
+            assert!(cur.is_some() && !open, "a block opens after `Behavior =`");
+            open = true;
+        } else if line == "}" {
+            assert!(open, "unbalanced }}");
+            blocks.push(cur.take().unwrap());
+            open = false;
+        } else {
+            let (k, v) = line.split_once('=').unwrap_or_else(|| panic!("{line}"));
+            if k.trim() == "Behavior" {
+                assert!(cur.is_none(), "nested behaviour");
+                cur = Some(Block {
+                    kind: v.trim().to_string(),
+                    params: Vec::new(),
+                });
+            } else {
+                assert!(open, "a parameter outside a block: {line}");
+                let b = cur.as_mut().unwrap();
+                b.params.push((k.trim().to_string(), v.trim().to_string()));
+            }
+        }
+    }
+    assert!(cur.is_none() && !open, "unterminated block");
+    (init, blocks)
+}
+
+/// MOOS `points = x,y:x,y:...` back into our frame.
+fn moos_points(v: &str) -> Vec<(f64, f64)> {
+    let (m, f) = (MoosLocal::new(&O), LocalFrame::new(&O));
+    v.split(':')
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            let (lat, lon) = m.to_geo(x.parse().unwrap(), y.parse().unwrap());
+            f.to_local(lat, lon)
+        })
+        .collect()
+}
+
+/// The stretches of a .bhv: (points in our frame, depth set-point, speed), checked for
+/// the behaviour-count bound, the condition/endflag chain and the safety behaviours.
+fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<(Vec<(f64, f64)>, f64, f64)> {
+    let (init, blocks) = parse_bhv(bhv);
+    assert!(init.contains(&("AUVPLAN_STRETCH".into(), "1".into())), "{init:?}");
+    let wps: Vec<&Block> = blocks.iter().filter(|b| b.kind == "BHV_Waypoint").collect();
+    let depths: Vec<&Block> = blocks
+        .iter()
+        .filter(|b| b.kind == "BHV_ConstantDepth")
+        .collect();
+    let n = wps.len();
+    assert!(n >= 1 && depths.len() == n, "{} and {}", n, depths.len());
+    let safety: Vec<&str> = blocks
+        .iter()
+        .map(|b| b.kind.as_str())
+        .filter(|k| !matches!(*k, "BHV_Waypoint" | "BHV_ConstantDepth"))
+        .collect();
+    assert_eq!(safety, ["BHV_OpRegion", "BHV_MaxDepth"]);
+    assert!(blocks.len() <= 2 * n + 2, "{} behaviours", blocks.len());
+    let md = blocks.iter().find(|b| b.kind == "BHV_MaxDepth").unwrap();
+    assert_eq!(md.one("max_depth").parse::<f64>().unwrap(), max_depth_m);
+    let op = blocks.iter().find(|b| b.kind == "BHV_OpRegion").unwrap();
+    let poly = op.one("polygon");
+    let poly = poly.strip_prefix("pts={").unwrap().strip_suffix('}').unwrap();
+    assert_eq!(moos_points(poly).len(), 4);
+    let mut out = Vec::new();
+    for (i, (w, d)) in wps.iter().zip(&depths).enumerate() {
+        let k = i + 1;
+        let cond = format!("AUVPLAN_STRETCH = {k}");
+        assert_eq!(w.all("condition"), ["DEPLOY = true", cond.as_str()]);
+        assert_eq!(d.all("condition"), ["DEPLOY = true", cond.as_str()]);
+        let next = format!("AUVPLAN_STRETCH = {}", k + 1);
+        if k < n {
+            assert_eq!(w.all("endflag"), [next.as_str()]);
+        } else {
+            assert_eq!(w.all("endflag"), ["AUVPLAN_STRETCH = 0", "AUVPLAN_DONE = true"]);
+        }
+        out.push((
+            moos_points(w.one("points")),
+            d.one("depth").parse().unwrap(),
+            w.one("speed").parse().unwrap(),
+        ));
+    }
+    out
+}
+
+/// Checks the stretches against the plan: no zero-length leg from the start on, every
+/// point on the plan's track, every stretch's set-point within `tol` of the planned
+/// depth at each of its points, and every plan waypoint among the points.
+fn check_stretches_follow_plan(plan: &Value, stretches: &[(Vec<(f64, f64)>, f64, f64)], tol: f64) {
+    let states = plan["states"].as_array().unwrap();
+    let st: Vec<(f64, f64, f64)> = states
+        .iter()
+        .map(|s| {
+            (
+                s["x"].as_f64().unwrap(),
+                s["y"].as_f64().unwrap(),
+                s["depth"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let mut prev = (st[0].0, st[0].1);
+    for (pts, depth, _) in stretches {
+        for &p in pts {
+            let leg = (p.0 - prev.0).hypot(p.1 - prev.1);
+            assert!(leg > 0.1, "a zero-length leg to {p:?}");
+            prev = p;
+            // A plan state within the area look-ahead whose depth the set-point holds.
+            let ok = st.iter().any(|s| {
+                (s.0 - p.0).hypot(s.1 - p.1) <= auvplan::export::AREA_LOOKAHEAD_M + 0.5
+                    && (s.2 - depth).abs() <= tol + 1e-6
+            });
+            assert!(ok, "point {p:?} at {depth} m is off the plan's track");
+        }
+    }
+    let all: Vec<(f64, f64)> = stretches.iter().flat_map(|s| s.0.clone()).collect();
+    for w in plan["waypoints"].as_array().unwrap() {
+        let (x, y) = (w["x"].as_f64().unwrap(), w["y"].as_f64().unwrap());
+        let near = all
+            .iter()
+            .chain(std::iter::once(&(st[0].0, st[0].1)))
+            .map(|p| (p.0 - x).hypot(p.1 - y))
+            .fold(f64::MAX, f64::min);
+        assert!(near < 0.6, "waypoint ({x}, {y}) is not flown: {near} m");
+    }
+}
+
+/// A plan along many waypoints whose depth drifts slowly, then jumps: with a
+/// duplicate waypoint, one at the start, and speeds that change.
+fn drifting_plan() -> Value {
+    // (x, y, depth, speed of the leg to it)
+    let wps: [(f64, f64, f64, f64); 11] = [
+        (50.0, 50.0, 0.0, 1.5), // at the start: a zero-length leg
+        (200.0, 100.0, 10.0, 1.5),
+        (350.0, 100.0, 11.0, 1.5),
+        (350.0, 100.0, 11.5, 1.5), // duplicate point
+        (500.0, 250.0, 12.5, 1.5),
+        (650.0, 250.0, 14.0, 1.5),
+        (800.0, 400.0, 30.0, 1.5),
+        (900.0, 500.0, 31.0, 2.0),
+        (1000.0, 500.0, 29.0, 2.0),
+        (1100.0, 600.0, 15.0, 2.0),
+        (1200.0, 600.0, 15.5, 2.0),
+    ];
+    let (mut states, mut helm) = (Vec::new(), Vec::new());
+    let (mut x, mut y, mut d, mut t) = (50.0f64, 50.0f64, 0.0f64, 0.0f64);
+    for &(wx, wy, wd, sp) in &wps {
+        let heading = (wx - x).atan2(wy - y).to_degrees().rem_euclid(360.0);
+        helm.push(json!({"t": t, "heading": heading, "speed": sp, "depth": wd}));
+        let n = ((wx - x).hypot(wy - y) / 5.0).ceil().max(1.0) as usize;
+        for k in 0..n {
+            let f = k as f64 / n as f64;
+            states.push(json!({"t": t, "x": x + f * (wx - x), "y": y + f * (wy - y),
+                "depth": d + f * (wd - d), "heading": heading, "speed": sp, "label": []}));
+            t += 5.0 / sp;
+        }
+        (x, y, d) = (wx, wy, wd);
+    }
+    states.push(json!({"t": t, "x": x, "y": y, "depth": d, "heading": 0.0, "speed": 2.0}));
+    json!({
+        "mission": "drift", "status": "solved", "origin": {"lat": O.lat, "lon": O.lon},
+        "workspace": {"x": [0.0, 1500.0], "y": [0.0, 1000.0], "depth": [0.0, 60.0]},
+        "states": states, "helm": helm,
+        "waypoints": wps.iter().map(|&(x, y, d, _)| json!({"x": x, "y": y, "depth": d})).collect::<Vec<_>>(),
+    })
+}
+
+#[test]
+fn moos_stretches_carry_the_track_within_the_depth_tolerance() {
+    let v = drifting_plan();
+    let plan = parse_plan(&v.to_string()).unwrap();
+    for (tol, want) in [(2.0, 3), (0.0, 9), (20.0, 1)] {
+        let opts = auvplan::export::ExportOptions {
+            depth_tolerance_m: tol,
+            bhv_name: "alpha.bhv".into(),
+        };
+        let out = auvplan::export::export_with(&plan, Format::Moos, &opts).unwrap();
+        let stretches = bhv_stretches(&out.text, 60.0);
+        // 2 m: 10..14 m, 29..31 m, 15..15.5 m. 0 m: one per point (the start's
+        // zero-length leg and the duplicate point dropped). 20 m: 10..31 m fits in
+        // 2 x 20 m, so all in one.
+        assert_eq!(stretches.len(), want, "tolerance {tol} m");
+        check_stretches_follow_plan(&v, &stretches, tol);
+        let points: usize = stretches.iter().map(|s| s.0.len()).sum();
+        assert_eq!(points, 9, "11 waypoints less the two zero-length legs");
+        let file = out.moos_fragment.unwrap();
+        assert!(file.contains("behaviors = alpha.bhv"), "{file}");
+        assert!(file.contains("Community  = alpha"), "{file}");
+    }
+    // The first stretch flies 1.5 m/s, the second mostly 2 m/s (length-weighted).
+    let stretches = bhv_stretches(&export(&plan, Format::Moos).unwrap().text, 60.0);
+    assert_eq!(stretches[0].2, 1.5);
+    assert!(stretches[1].2 > 1.5 && stretches[1].2 < 2.0, "{}", stretches[1].2);
+    assert_eq!(stretches[2].2, 2.0);
+}
+
+#[test]
+fn qgc_changes_speed_where_the_plan_does() {
+    let plan = parse_plan(&drifting_plan().to_string()).unwrap();
+    let wpl = export(&plan, Format::QgcWpl).unwrap().text;
+    let cmds: Vec<(String, String)> = wpl
+        .lines()
+        .skip(2)
+        .map(|l| {
+            let c: Vec<&str> = l.split('\t').collect();
+            (c[3].to_string(), c[5].to_string())
+        })
+        .collect();
+    let speeds: Vec<&str> = cmds
+        .iter()
+        .filter(|c| c.0 == "178")
+        .map(|c| c.1.as_str())
+        .collect();
+    assert_eq!(speeds, ["1.5", "2"], "one at the start, one where it changes");
+    assert_eq!(cmds[0].0, "178");
+    let v: Value = serde_json::from_str(&export(&plan, Format::QgcPlan).unwrap().text).unwrap();
+    let n178 = v["mission"]["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["command"] == 178)
+        .count();
+    assert_eq!(n178, 2);
 }

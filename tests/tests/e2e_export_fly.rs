@@ -34,43 +34,65 @@ const O: Origin = Origin {
 /// A waypoint read back: (x, y, depth, capture radius, speed).
 type Wp = (f64, f64, f64, f64, Option<f64>);
 
-/// Waypoints from a WPL text, item 0 (home) skipped; PARAM2 is the acceptance radius.
+/// Waypoints from a WPL text, item 0 (home) skipped; PARAM2 is the acceptance radius,
+/// and the speed is the last DO_CHANGE_SPEED's (MAV_CMD 178, PARAM2).
 fn wpl_waypoints(text: &str) -> Vec<Wp> {
     let f = LocalFrame::new(&O);
-    text.lines()
-        .skip(2)
-        .map(|l| {
-            let c: Vec<f64> = l.split('\t').map(|v| v.parse().unwrap()).collect();
-            let (x, y) = f.to_local(c[8], c[9]);
-            (x, y, -c[10], c[5], None)
-        })
-        .collect()
+    let mut speed = None;
+    let mut out = Vec::new();
+    for l in text.lines().skip(2) {
+        let c: Vec<f64> = l.split('\t').map(|v| v.parse().unwrap()).collect();
+        match c[3] as u32 {
+            178 => speed = Some(c[5]),
+            16 => {
+                let (x, y) = f.to_local(c[8], c[9]);
+                out.push((x, y, -c[10], c[5], speed));
+            }
+            other => panic!("unexpected MAV_CMD {other}"),
+        }
+    }
+    out
 }
 
-/// Waypoints from a .bhv: MOOS points back through UTM to our frame.
+/// Waypoints from a .bhv: each BHV_Waypoint's points (MOOS points back through UTM to
+/// our frame) with its capture radius and speed, at its stretch's BHV_ConstantDepth.
 fn moos_waypoints(bhv: &str) -> Vec<Wp> {
     let (m, f) = (MoosLocal::new(&O), LocalFrame::new(&O));
-    let mut pts = Vec::new();
-    let (mut depths, mut captures, mut speeds) = (Vec::new(), Vec::new(), Vec::new());
+    // (points, capture radius, speed) per waypoint behaviour; depths per depth behaviour.
+    let mut stretches: Vec<(Vec<(f64, f64)>, f64, f64)> = Vec::new();
+    let mut depths = Vec::new();
+    let mut kind = String::new();
     for line in bhv.lines() {
         let Some((k, v)) = line.split_once('=') else {
             continue;
         };
-        match k.trim() {
-            "points" => {
-                let xy: Vec<f64> = v.trim().split(',').map(|s| s.parse().unwrap()).collect();
-                let (lat, lon) = m.to_geo(xy[0], xy[1]);
-                pts.push(f.to_local(lat, lon));
+        let v = v.trim();
+        match (k.trim(), kind.as_str()) {
+            ("Behavior", _) => {
+                kind = v.to_string();
+                if kind == "BHV_Waypoint" {
+                    stretches.push((Vec::new(), 0.0, 0.0));
+                }
             }
-            "depth" => depths.push(v.trim().parse::<f64>().unwrap()),
-            "capture_radius" => captures.push(v.trim().parse::<f64>().unwrap()),
-            "speed" => speeds.push(v.trim().parse::<f64>().unwrap()),
+            ("points", "BHV_Waypoint") => {
+                let s = stretches.last_mut().unwrap();
+                for p in v.split(':') {
+                    let xy: Vec<f64> = p.split(',').map(|s| s.parse().unwrap()).collect();
+                    let (lat, lon) = m.to_geo(xy[0], xy[1]);
+                    s.0.push(f.to_local(lat, lon));
+                }
+            }
+            ("capture_radius", "BHV_Waypoint") => stretches.last_mut().unwrap().1 = v.parse().unwrap(),
+            ("speed", "BHV_Waypoint") => stretches.last_mut().unwrap().2 = v.parse().unwrap(),
+            ("depth", "BHV_ConstantDepth") => depths.push(v.parse::<f64>().unwrap()),
             _ => {}
         }
     }
-    assert!(pts.len() == depths.len() && pts.len() == captures.len() && pts.len() == speeds.len());
-    (0..pts.len())
-        .map(|i| (pts[i].0, pts[i].1, depths[i], captures[i], Some(speeds[i])))
+    assert_eq!(stretches.len(), depths.len());
+    stretches
+        .iter()
+        .zip(&depths)
+        .flat_map(|((pts, cr, sp), &d)| pts.iter().map(move |&(x, y)| (x, y, d, *cr, Some(*sp))))
         .collect()
 }
 

@@ -309,6 +309,56 @@ fn mission_errors_name_file_line_and_field() {
         2,
         &["area_files[0]", "GeoJSON area file needs world.origin"],
     );
+    add(
+        "chart-start-without-origin",
+        "start = { x = 60.0, y = 60.0,",
+        "start = { lat = 36.8506, lon = -75.9793,",
+        "start = { lat",
+        2,
+        &["vehicle.start", "needs `world.origin", "set world.origin"],
+    );
+    add(
+        "chart-obstacle-without-origin",
+        "center = [500.0, 520.0, 105.0]",
+        "center = { lat = 36.8547, lon = -75.9744, depth = 105.0 }",
+        "center = { lat",
+        2,
+        &["world.obstacles[0].center", "set world.origin"],
+    );
+    // With the origin: lat and lon swapped (the pair as written lands on the other side
+    // of the globe, swapped it lands at the origin).
+    let with_origin = |name: &str, from: &str, to: &str, mark: &str| {
+        let (file, _) = variant(&dir, name, from, to, mark);
+        let text = std::fs::read_to_string(dir.join(&file)).unwrap().replacen(
+            "x = [0.0, 1000.0]",
+            "x = [0.0, 1000.0]\norigin = { lat = 36.85, lon = -75.98 }",
+            1,
+        );
+        let line = text.lines().position(|l| l.contains(mark)).unwrap() + 1;
+        std::fs::write(dir.join(&file), text).unwrap();
+        (file, line)
+    };
+    for (name, from, to, mark, want) in [
+        (
+            "chart-start-swapped",
+            "start = { x = 60.0, y = 60.0,",
+            "start = { lat = -75.9793, lon = 36.8506,",
+            "start = { lat",
+            vec!["vehicle.start", "look swapped", "did you mean lat = 36.8506"],
+        ),
+        (
+            "chart-recovery-swapped",
+            "clearance = 5.0",
+            "clearance = 5.0\nrecovery = { lat = -75.9793, lon = 36.8506 }",
+            "recovery = { lat",
+            vec!["vehicle.recovery", "look swapped"],
+        ),
+    ] {
+        let (file, line) = with_origin(name, from, to, mark);
+        let mut w = s(&want);
+        w.push(format!("{file}:{line}:"));
+        cases.push((format!("{name} (check)"), s(&["check", &file]), 2, w));
+    }
     // Unsatisfiable is not a location problem: the file and the field suffice.
     let (file, _) = variant(
         &dir,
@@ -374,6 +424,46 @@ fn mission_errors_name_file_line_and_field() {
         s(&["unsatisfiable"]),
     ));
     check_all(&dir, &cases);
+}
+
+#[test]
+fn export_errors() {
+    let dir = scratch("export");
+    let plan = serde_json::json!({
+        "mission": "m", "status": "solved", "origin": {"lat": 36.85, "lon": -75.98},
+        "states": [
+            {"t": 0.0, "x": 0.0, "y": 0.0, "depth": 5.0},
+            {"t": 10.0, "x": 15.0, "y": 0.0, "depth": 5.0}
+        ],
+    });
+    std::fs::write(dir.join("plan.json"), plan.to_string()).unwrap();
+    let cases = vec![
+        (
+            "moos to a non-.bhv file",
+            s(&["export", "plan.json", "--format", "moos", "-o", "alpha.txt"]),
+            2,
+            s(&["-o alpha.txt", "must end in `.bhv`", "`-o alpha.bhv`", "alpha.moos"]),
+        ),
+        (
+            "moos to a .moos file",
+            s(&["export", "plan.json", "--format", "moos", "-o", "alpha.moos"]),
+            2,
+            s(&["-o alpha.moos", "must end in `.bhv`"]),
+        ),
+        (
+            "negative depth tolerance",
+            s(&["export", "plan.json", "--format", "moos", "--depth-tolerance=-2"]),
+            2,
+            s(&["--depth-tolerance -2", "expected a finite number of metres >= 0"]),
+        ),
+    ];
+    check_all(&dir, &cases);
+    assert!(!dir.join("alpha.txt").exists() && !dir.join("alpha.moos").exists());
+    // And the right name writes both files.
+    let o = run(&dir, &["export", "plan.json", "--format", "moos", "-o", "alpha.bhv"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let moos = std::fs::read_to_string(dir.join("alpha.moos")).unwrap();
+    assert!(moos.contains("behaviors = alpha.bhv"), "{moos}");
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Vehicle formats out: plan.json (written by `auvplan plan`) to a MOOS-IvP behaviour
-//! file, QGroundControl WPL and .plan (ArduSub), GeoJSON and CSV. Geographic formats go
+//! file and mission file, QGroundControl WPL and .plan (ArduSub), GeoJSON and CSV. Geographic formats go
 //! through the one local projection ([`crate::geo::LocalFrame`]) about the mission's
 //! origin and need it.
 
@@ -65,6 +65,18 @@ pub struct PlanFile {
     /// The planner's check of the exported route (absent in older files).
     #[serde(default)]
     pub route: Option<PlanRoute>,
+    /// The world's bounds (absent in older files).
+    #[serde(default)]
+    pub workspace: Option<PlanWorkspace>,
+}
+
+/// The workspace the plan keeps to: [min, max] x and y (m, local frame) and depth (m,
+/// surface to deepest allowed).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct PlanWorkspace {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+    pub depth: [f64; 2],
 }
 
 /// Whether every straight leg of the exported route passed the world's exact checks
@@ -170,6 +182,15 @@ pub fn parse_plan(text: &str) -> Result<PlanFile, String> {
             return Err(format!("`waypoints[{i}]`: expected finite numbers"));
         }
     }
+    if let Some(w) = plan.workspace
+        && ![w.x, w.y, w.depth]
+            .iter()
+            .all(|r| r[0].is_finite() && r[1].is_finite() && r[0] <= r[1])
+    {
+        return Err(format!(
+            "`workspace`: expected finite [min, max] ranges with min <= max, found {w:?}"
+        ));
+    }
     if let Some(o) = plan.origin
         && !(o.lat.is_finite() && o.lon.is_finite() && o.lat.abs() <= 90.0)
     {
@@ -202,16 +223,55 @@ impl Format {
     }
 }
 
-/// What an export produced: the main text and, for MOOS, the `.moos` fragment
-/// (LatOrigin/LongOrigin) that goes with the behaviour file.
+/// What an export produced: the main text and, for MOOS, the `.moos` mission file that
+/// goes with the behaviour file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Exported {
     pub text: String,
     pub moos_fragment: Option<String>,
 }
 
-/// Exports `plan` in `format`.
+/// Default of `--depth-tolerance`, m.
+pub const DEFAULT_DEPTH_TOLERANCE_M: f64 = 2.0;
+/// A planned speed change larger than this gets a DO_CHANGE_SPEED (QGC), m/s.
+pub const SPEED_CHANGE_TOLERANCE_MPS: f64 = 0.1;
+
+/// How to export.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportOptions {
+    /// MOOS: a stretch's depth set-point stays within this of every point's planned
+    /// depth, m.
+    pub depth_tolerance_m: f64,
+    /// MOOS: the behaviour file's name, as the `.moos` file's pHelmIvP block names it.
+    pub bhv_name: String,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            depth_tolerance_m: DEFAULT_DEPTH_TOLERANCE_M,
+            bhv_name: "plan.bhv".into(),
+        }
+    }
+}
+
+/// Exports `plan` in `format` with the default options.
 pub fn export(plan: &PlanFile, format: Format) -> Result<Exported, ExportError> {
+    export_with(plan, format, &ExportOptions::default())
+}
+
+/// Exports `plan` in `format`.
+pub fn export_with(
+    plan: &PlanFile,
+    format: Format,
+    options: &ExportOptions,
+) -> Result<Exported, ExportError> {
+    if !(options.depth_tolerance_m.is_finite() && options.depth_tolerance_m >= 0.0) {
+        return Err(ExportError::bad_input(format!(
+            "--depth-tolerance {}: expected a finite number of metres >= 0",
+            options.depth_tolerance_m
+        )));
+    }
     if plan.states.is_empty() {
         return Err(ExportError {
             message: format!(
@@ -234,10 +294,16 @@ pub fn export(plan: &PlanFile, format: Format) -> Result<Exported, ExportError> 
         Format::Csv => csv::to_csv(plan),
         Format::Moos => {
             let frame = frame_of(plan, format)?;
-            let (bhv, fragment) = moos::to_moos(plan, &frame);
+            let bhv = moos::to_bhv(plan, &frame, &legs(plan), options.depth_tolerance_m)?;
+            let community = Path::new(&options.bhv_name)
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .filter(|s| !s.is_empty())
+                .unwrap_or("auvplan");
+            let file = moos::to_moos_file(plan, &frame, &options.bhv_name, community);
             return Ok(Exported {
                 text: bhv,
-                moos_fragment: Some(fragment),
+                moos_fragment: Some(file),
             });
         }
         Format::QgcWpl => qgc::to_wpl(plan, &frame_of(plan, format)?),
@@ -250,16 +316,34 @@ pub fn export(plan: &PlanFile, format: Format) -> Result<Exported, ExportError> 
     })
 }
 
-/// `auvplan export PLAN --format F [-o FILE]`: stdout by default; for MOOS with `-o`,
-/// the `.moos` fragment goes beside FILE (FILE with extension `.moos`).
-pub fn export_command(plan_path: &Path, format: Format, out: Option<&Path>) -> ExitCode {
-    let result = read_plan(plan_path).and_then(|p| export(&p, format));
-    let exported = match result {
-        Ok(e) => e,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(e.exit_code);
+/// `auvplan export PLAN --format F [-o FILE] [--depth-tolerance M]`: stdout by
+/// default. MOOS with `-o alpha.bhv` writes the behaviours to alpha.bhv and the mission
+/// file alpha.moos beside it; any other extension is refused.
+pub fn export_command(
+    plan_path: &Path,
+    format: Format,
+    out: Option<&Path>,
+    depth_tolerance_m: f64,
+) -> ExitCode {
+    let fail = |e: ExportError| {
+        eprintln!("error: {e}");
+        ExitCode::from(e.exit_code)
+    };
+    let mut options = ExportOptions {
+        depth_tolerance_m,
+        ..ExportOptions::default()
+    };
+    if format == Format::Moos
+        && let Some(path) = out
+    {
+        match moos_bhv_name(path) {
+            Ok(name) => options.bhv_name = name,
+            Err(e) => return fail(e),
         }
+    }
+    let exported = match read_plan(plan_path).and_then(|p| export_with(&p, format, &options)) {
+        Ok(e) => e,
+        Err(e) => return fail(e),
     };
     let write = |path: &Path, text: &str| {
         std::fs::write(path, text).map_err(|e| format!("{}: cannot write: {e}", path.display()))
@@ -271,9 +355,9 @@ pub fn export_command(plan_path: &Path, format: Format, out: Option<&Path>) -> E
             Ok(())
         }
         Some(path) => write(path, &exported.text).and_then(|()| match &exported.moos_fragment {
-            Some(fragment) => {
+            Some(file) => {
                 let side = moos_fragment_path(path);
-                write(&side, fragment)
+                write(&side, file)
                     .map(|()| eprintln!("wrote {} and {}", path.display(), side.display()))
             }
             None => Ok(()),
@@ -288,15 +372,25 @@ pub fn export_command(plan_path: &Path, format: Format, out: Option<&Path>) -> E
     }
 }
 
-/// Where `-o FILE` puts the MOOS fragment: FILE.moos beside it (FILE.origin.moos
-/// when FILE already ends in .moos).
-pub fn moos_fragment_path(out: &Path) -> PathBuf {
-    let p = out.with_extension("moos");
-    if p == out {
-        out.with_extension("origin.moos")
-    } else {
-        p
+/// The behaviour file's name for `-o FILE` with `--format moos`: FILE must end in
+/// `.bhv`, as MOOS-IvP missions name them.
+pub fn moos_bhv_name(out: &Path) -> Result<String, ExportError> {
+    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let stem = out.file_stem().and_then(|n| n.to_str()).unwrap_or("");
+    if out.extension().is_some_and(|e| e == "bhv") && !stem.is_empty() {
+        return Ok(name.to_string());
     }
+    Err(ExportError::bad_input(format!(
+        "-o {}: --format moos writes a MOOS-IvP behaviour file, which must end in `.bhv`: \
+         `-o alpha.bhv` writes the behaviours to alpha.bhv and, beside it, alpha.moos (the \
+         origin and a pHelmIvP block with `behaviors = alpha.bhv`)",
+        out.display()
+    )))
+}
+
+/// Where `-o alpha.bhv` puts the MOOS mission file: alpha.moos beside it.
+pub fn moos_fragment_path(out: &Path) -> PathBuf {
+    out.with_extension("moos")
 }
 
 fn frame_of(plan: &PlanFile, format: Format) -> Result<LocalFrame, ExportError> {

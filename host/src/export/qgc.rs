@@ -2,22 +2,49 @@
 //! JSON. Home (item 0 / plannedHomePosition) is the plan's start; each waypoint is a
 //! MAV_CMD_NAV_WAYPOINT (16) in MAV_FRAME_GLOBAL_RELATIVE_ALT (3) with depth as a
 //! negative altitude relative to the surface, PARAM2 the acceptance radius (MAVLink;
-//! ArduSub itself uses its WPNAV_RADIUS).
+//! ArduSub itself uses its WPNAV_RADIUS). A MAV_CMD_DO_CHANGE_SPEED (178) goes before
+//! the first waypoint and before every waypoint whose leg's planned speed differs from
+//! the one in force by more than [`SPEED_CHANGE_TOLERANCE_MPS`]: PARAM1 speed type 0
+//! (through the medium, here the water; ArduSub takes any type as horizontal speed),
+//! PARAM2 the speed in m/s, PARAM3 -1 (throttle unchanged).
 
 use std::fmt::Write;
 
 use serde_json::{Value, json};
 
-use super::{PlanFile, deg8, legs};
+use super::{Leg, PlanFile, SPEED_CHANGE_TOLERANCE_MPS, deg8, legs};
 use crate::geo::LocalFrame;
 
 const MAV_CMD_NAV_WAYPOINT: u32 = 16;
+const MAV_CMD_DO_CHANGE_SPEED: u32 = 178;
 const MAV_FRAME_GLOBAL: u32 = 0;
+const MAV_FRAME_MISSION: u32 = 2;
 const MAV_FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
 const MAV_AUTOPILOT_ARDUPILOTMEGA: u32 = 3;
 /// QGC's firmwareType for ArduPilot (MAV_AUTOPILOT_ARDUPILOTMEGA).
 const FIRMWARE_ARDUPILOT: u32 = MAV_AUTOPILOT_ARDUPILOTMEGA;
 const MAV_TYPE_SUBMARINE: u32 = 12;
+
+/// One mission item after home.
+enum Item {
+    Speed(f64),
+    Waypoint(Leg),
+}
+
+/// The waypoints, with a speed change before the first and wherever the speed changes.
+fn items(plan: &PlanFile) -> Vec<Item> {
+    let mut out = Vec::new();
+    let mut current: Option<f64> = None;
+    for leg in legs(plan) {
+        let speed = (leg.speed * 100.0).round() / 100.0;
+        if current.is_none_or(|c| (speed - c).abs() > SPEED_CHANGE_TOLERANCE_MPS) {
+            out.push(Item::Speed(speed));
+            current = Some(speed);
+        }
+        out.push(Item::Waypoint(leg));
+    }
+    out
+}
 
 fn home(plan: &PlanFile, frame: &LocalFrame) -> (f64, f64) {
     let s = &plan.states[0];
@@ -35,17 +62,28 @@ pub fn to_wpl(plan: &PlanFile, frame: &LocalFrame) -> String {
         deg8(hlat),
         deg8(hlon)
     );
-    for (i, leg) in legs(plan).iter().enumerate() {
-        let (lat, lon) = frame.to_geo(leg.x, leg.y);
-        let _ = writeln!(
-            s,
-            "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t0\t{}\t0\t0\t{}\t{}\t{}\t1",
-            i + 1,
-            leg.capture_radius,
-            deg8(lat),
-            deg8(lon),
-            alt(leg.depth)
-        );
+    for (i, item) in items(plan).iter().enumerate() {
+        match item {
+            Item::Speed(v) => {
+                let _ = writeln!(
+                    s,
+                    "{}\t0\t{MAV_FRAME_MISSION}\t{MAV_CMD_DO_CHANGE_SPEED}\t0\t{v}\t-1\t0\t0\t0\t0\t1",
+                    i + 1
+                );
+            }
+            Item::Waypoint(leg) => {
+                let (lat, lon) = frame.to_geo(leg.x, leg.y);
+                let _ = writeln!(
+                    s,
+                    "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t0\t{}\t0\t0\t{}\t{}\t{}\t1",
+                    i + 1,
+                    leg.capture_radius,
+                    deg8(lat),
+                    deg8(lon),
+                    alt(leg.depth)
+                );
+            }
+        }
     }
     s
 }
@@ -60,19 +98,29 @@ fn alt(depth: f64) -> f64 {
 pub fn to_plan(plan: &PlanFile, frame: &LocalFrame) -> String {
     let (hlat, hlon) = home(plan, frame);
     let legs = legs(plan);
-    let items: Vec<Value> = legs
+    let items: Vec<Value> = items(plan)
         .iter()
         .enumerate()
-        .map(|(i, leg)| {
-            let (lat, lon) = frame.to_geo(leg.x, leg.y);
-            json!({
+        .map(|(i, item)| match item {
+            Item::Speed(v) => json!({
                 "autoContinue": true,
-                "command": MAV_CMD_NAV_WAYPOINT,
+                "command": MAV_CMD_DO_CHANGE_SPEED,
                 "doJumpId": i + 1,
-                "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                "params": [0, leg.capture_radius, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
+                "frame": MAV_FRAME_MISSION,
+                "params": [0, v, -1, 0, 0, 0, 0],
                 "type": "SimpleItem",
-            })
+            }),
+            Item::Waypoint(leg) => {
+                let (lat, lon) = frame.to_geo(leg.x, leg.y);
+                json!({
+                    "autoContinue": true,
+                    "command": MAV_CMD_NAV_WAYPOINT,
+                    "doJumpId": i + 1,
+                    "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                    "params": [0, leg.capture_radius, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
+                    "type": "SimpleItem",
+                })
+            }
         })
         .collect();
     let cruise = if legs.is_empty() {

@@ -259,7 +259,10 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
     })?;
     locations.walk_table(src, "", root.get_ref());
     let de = toml::de::Deserializer::from(root);
-    let mut mission: Mission = serde_path_to_error::deserialize(de).map_err(|e| {
+    let ctx = chart_context(src);
+    let parsed: Result<Mission, _> =
+        crate::schema::with_chart_context(ctx, || serde_path_to_error::deserialize(de));
+    let mut mission: Mission = parsed.map_err(|e| {
         let mut field = e.path().to_string();
         if field == "." {
             field.clear();
@@ -311,6 +314,38 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
         });
     }
     Ok(file)
+}
+
+/// `world.origin` and the workspace's (x, y) extent as the file gives them, for chart
+/// positions read with the rest of the mission (a malformed origin is left out here and
+/// reported where it is).
+fn chart_context(src: &str) -> crate::schema::ChartContext {
+    let doc: toml::Table = toml::from_str(src).unwrap_or_default();
+    let world = doc.get("world").and_then(toml::Value::as_table);
+    let num = |v: Option<&toml::Value>| {
+        v.and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+    };
+    let origin = world
+        .and_then(|w| w.get("origin"))
+        .and_then(toml::Value::as_table)
+        .and_then(|o| {
+            Some(crate::schema::Origin {
+                lat: num(o.get("lat"))?,
+                lon: num(o.get("lon"))?,
+            })
+        })
+        .filter(|o| o.lat.is_finite() && o.lat.abs() <= 90.0 && o.lon.is_finite());
+    let range = |key: &str| -> Option<[f64; 2]> {
+        let a = world?.get(key)?.as_array()?;
+        match a.as_slice() {
+            [lo, hi] => Some([num(Some(lo))?, num(Some(hi))?]),
+            _ => None,
+        }
+    };
+    crate::schema::ChartContext {
+        origin,
+        world_xy_m: range("x").zip(range("y")),
+    }
 }
 
 /// Maps areas given in latitude/longitude into the local frame and appends the
@@ -399,5 +434,183 @@ fn explain(message: &str) -> String {
         format!("{message} (check the spelling; docs/mission-format.md lists every key)")
     } else {
         message.to_string()
+    }
+}
+
+#[cfg(test)]
+mod chart_position_tests {
+    use super::*;
+    use crate::geo::{LocalFrame, Origin};
+    use crate::schema::ObstacleSpec;
+
+    const STARTER: &str = include_str!("../../../missions/starter.toml");
+    const O: Origin = Origin {
+        lat: 36.85,
+        lon: -75.98,
+    };
+
+    fn geo(x: f64, y: f64) -> (f64, f64) {
+        LocalFrame::new(&O).to_geo(x, y)
+    }
+
+    /// The starter with `line_start` (a line's beginning) replaced by `with`.
+    fn starter_with(line_start: &str, with: &str) -> String {
+        let mut hit = false;
+        let out: Vec<String> = STARTER
+            .lines()
+            .map(|l| {
+                if l.starts_with(line_start) {
+                    hit = true;
+                    with.to_string()
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect();
+        assert!(hit, "no line starts with {line_start}");
+        out.join("\n")
+    }
+
+    fn parse(src: &str) -> Result<MissionFile, MissionError> {
+        parse_mission(Path::new("chart.toml"), src)
+    }
+
+    #[test]
+    fn start_recovery_and_obstacles_from_the_chart_land_where_their_metres_do() {
+        let (slat, slon) = geo(60.0, 60.0);
+        let (rlat, rlon) = geo(60.0, 100.0);
+        let (clat, clon) = geo(500.0, 520.0);
+        let (alat, alon) = geo(720.0, 200.0);
+        let (blat, blon) = geo(780.0, 260.0);
+        let src = starter_with(
+            "start = ",
+            &format!(
+                "start = {{ lat = {slat}, lon = {slon}, depth = 0.0, heading = 45.0 }}\n\
+                 recovery = {{ lat = {rlat}, lon = {rlon} }}"
+            ),
+        );
+        let src = src
+            .replace(
+                "center = [500.0, 520.0, 105.0]",
+                &format!("center = {{ lat = {clat}, lon = {clon}, depth = 105.0 }}"),
+            )
+            .replace(
+                "min = [720.0, 200.0, 0.0]\nmax = [780.0, 260.0, 200.0]",
+                &format!(
+                    "min = {{ lat = {alat}, lon = {alon}, depth = 0.0 }}\n\
+                     max = {{ lat = {blat}, lon = {blon}, depth = 200.0 }}"
+                ),
+            );
+        let m = parse(&src).unwrap().mission;
+        let v = m.vehicle.as_ref().unwrap();
+        assert!((v.start.x - 60.0).abs() < 1e-6 && (v.start.y - 60.0).abs() < 1e-6);
+        assert_eq!((v.start.depth, v.start.heading), (0.0, 45.0));
+        let r = v.recovery.as_ref().unwrap();
+        assert!((r.x - 60.0).abs() < 1e-6 && (r.y - 100.0).abs() < 1e-6, "{r:?}");
+        let w = m.world.as_ref().unwrap();
+        let ObstacleSpec::Sphere { center, radius } = &w.obstacles[0] else {
+            panic!("{:?}", w.obstacles[0])
+        };
+        assert!((center[0] - 500.0).abs() < 1e-6 && (center[1] - 520.0).abs() < 1e-6);
+        assert_eq!((center[2], *radius), (105.0, 60.0));
+        let ObstacleSpec::Box { min, max } = &w.obstacles[1] else {
+            panic!("{:?}", w.obstacles[1])
+        };
+        // The bounding box of the chart box's outline: it contains the metre box, and
+        // exceeds it only by the meridian convergence over 60 m (millimetres).
+        for (got, want, outward) in [
+            (min[0], 720.0, -1.0),
+            (min[1], 200.0, -1.0),
+            (max[0], 780.0, 1.0),
+            (max[1], 260.0, 1.0),
+        ] {
+            let d = (got - want) * outward;
+            assert!((-1e-6..0.05).contains(&d), "{got} vs {want}");
+        }
+        assert_eq!((min[2], max[2]), (0.0, 200.0));
+    }
+
+    #[test]
+    fn chart_positions_without_an_origin_say_to_set_it() {
+        let src = starter_with("origin = ", "")
+            .replace(
+                "start = { x = 60.0, y = 60.0,",
+                "start = { lat = 36.8506, lon = -75.9793,",
+            );
+        let e = parse(&src).unwrap_err().to_string();
+        assert!(e.contains("vehicle.start"), "{e}");
+        assert!(e.contains("world.origin"), "{e}");
+        let src = starter_with("origin = ", "").replace(
+            "center = [500.0, 520.0, 105.0]",
+            "center = { lat = 36.8547, lon = -75.9744, depth = 105.0 }",
+        );
+        let e = parse(&src).unwrap_err().to_string();
+        assert!(e.contains("world.obstacles[0].center"), "{e}");
+        assert!(e.contains("set world.origin"), "{e}");
+    }
+
+    #[test]
+    fn swapped_lat_and_lon_are_named() {
+        // As written on the other side of the globe, swapped at the origin.
+        let src = STARTER.replace(
+            "start = { x = 60.0, y = 60.0,",
+            "start = { lat = -75.9793, lon = 36.8506,",
+        );
+        let e = parse(&src).unwrap_err().to_string();
+        assert!(e.contains("vehicle.start") && e.contains("look swapped"), "{e}");
+        // |lat| > 90 with |lon| within it: plainly swapped.
+        let sydney = crate::schema::ChartContext {
+            origin: Some(Origin {
+                lat: -33.9,
+                lon: 151.2,
+            }),
+            world_xy_m: None,
+        };
+        let e = crate::schema::chart_point_to_local(&sydney, 151.21, -33.9).unwrap_err();
+        assert!(e.contains("beyond ±90") && e.contains("look swapped"), "{e}");
+        // Both within ±90: the point as written lands far away, swapped it lands inside
+        // the workspace.
+        let o = Origin {
+            lat: 10.0,
+            lon: 10.3,
+        };
+        let ctx = crate::schema::ChartContext {
+            origin: Some(o.clone()),
+            world_xy_m: Some(([-5000.0, 5000.0], [-5000.0, 5000.0])),
+        };
+        let e = crate::schema::chart_point_to_local(&ctx, 10.29, 10.0).unwrap_err();
+        assert!(e.contains("look swapped") && e.contains("outside the workspace"), "{e}");
+        let (lat, lon) = LocalFrame::new(&o).to_geo(100.0, 200.0);
+        let (x, y) = crate::schema::chart_point_to_local(&ctx, lat, lon).unwrap();
+        assert!((x - 100.0).abs() < 1e-6 && (y - 200.0).abs() < 1e-6);
+        // Far away either way: no swap claimed, but the distance is said.
+        let e = crate::schema::chart_point_to_local(&ctx, -40.0, 150.0).unwrap_err();
+        assert!(e.contains("km from world.origin") && !e.contains("swapped"), "{e}");
+        // Swapped and far from the origin without a workspace to compare with.
+        let ctx = crate::schema::ChartContext {
+            origin: Some(Origin {
+                lat: 36.85,
+                lon: 20.0,
+            }),
+            world_xy_m: None,
+        };
+        let e = crate::schema::chart_point_to_local(&ctx, 20.0, 36.85).unwrap_err();
+        assert!(e.contains("look swapped"), "{e}");
+    }
+
+    #[test]
+    fn a_mix_of_forms_is_refused() {
+        let src = STARTER.replace(
+            "start = { x = 60.0, y = 60.0,",
+            "start = { x = 60.0, lat = 36.85,",
+        );
+        let e = parse(&src).unwrap_err().to_string();
+        assert!(e.contains("vehicle.start") && e.contains("not a mix"), "{e}");
+        let src = STARTER.replace(
+            "max = [780.0, 260.0, 200.0]",
+            "max = { lat = 36.852, lon = -75.971, depth = 200.0 }",
+        );
+        let e = parse(&src).unwrap_err().to_string();
+        assert!(e.contains("world.obstacles[1]") && e.contains("one of each"), "{e}");
     }
 }
