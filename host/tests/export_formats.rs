@@ -401,7 +401,7 @@ fn cli_export_writes_files_and_exit_codes() {
         assert!(err.contains("`.bhv`") && err.contains("alpha.moos"), "{err}");
     }
     assert!(!dir.join("mission.txt").exists());
-    let (code, _, err) = cli(&["export", ps, "--format", "moos", "--depth-tolerance", "-1"]);
+    let (code, _, err) = cli(&["export", ps, "--format", "moos", "--depth-tolerance=-1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--depth-tolerance"), "{err}");
 
