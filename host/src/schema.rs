@@ -300,7 +300,8 @@ impl<'de> Deserialize<'de> for Position3 {
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<Position3, A::Error> {
                 let k = ChartKeys3::deserialize(serde::de::value::MapAccessDeserializer::new(a))?;
-                let xy = chart_to_local(k.lat, k.lon).map_err(<A::Error as serde::de::Error>::custom)?;
+                let xy =
+                    chart_to_local(k.lat, k.lon).map_err(<A::Error as serde::de::Error>::custom)?;
                 Ok(Position3::Chart(ChartPoint3 {
                     lat: k.lat,
                     lon: k.lon,
@@ -373,9 +374,7 @@ pub fn chart_point_to_local(ctx: &ChartContext, lat: f64, lon: f64) -> Result<(f
         return Err(NEEDS_ORIGIN.to_string());
     };
     if !(lat.is_finite() && lon.is_finite()) {
-        return Err(format!(
-            "lat = {lat}, lon = {lon}: expected finite degrees"
-        ));
+        return Err(format!("lat = {lat}, lon = {lon}: expected finite degrees"));
     }
     let swapped = format!(
         "lat and lon look swapped (lat = {lat}, lon = {lon}); did you mean lat = {lon}, \
@@ -420,9 +419,7 @@ pub fn chart_point_to_local(ctx: &ChartContext, lat: f64, lon: f64) -> Result<(f
     let frame = crate::geo::LocalFrame::new(origin);
     let (x, y) = frame.to_local(lat, lon);
     if let Some((wx, wy)) = ctx.world_xy_m {
-        let inside = |x: f64, y: f64| {
-            (wx[0]..=wx[1]).contains(&x) && (wy[0]..=wy[1]).contains(&y)
-        };
+        let inside = |x: f64, y: f64| (wx[0]..=wx[1]).contains(&x) && (wy[0]..=wy[1]).contains(&y);
         if can_swap && !inside(x, y) && ds <= MAX_CHART_DISTANCE_M {
             let (xs, ys) = frame.to_local(lon, lat);
             if inside(xs, ys) {

@@ -171,7 +171,10 @@ fn qgc_wpl_fields() {
         })
         .collect();
     assert_eq!(speeds, vec![1.2, 1.5, 1.8]);
-    assert_eq!(all[1][3], "178", "the first speed comes before the first waypoint");
+    assert_eq!(
+        all[1][3], "178",
+        "the first speed comes before the first waypoint"
+    );
     let rows: Vec<Vec<&str>> = all.into_iter().filter(|r| r[3] != "178").collect();
     assert_eq!(rows.len(), 4);
     let ours = LocalFrame::new(&O);
@@ -398,7 +401,10 @@ fn cli_export_writes_files_and_exit_codes() {
             dir.join(bad).to_str().unwrap(),
         ]);
         assert_eq!(code, 2, "{bad}: {err}");
-        assert!(err.contains("`.bhv`") && err.contains("alpha.moos"), "{err}");
+        assert!(
+            err.contains("`.bhv`") && err.contains("alpha.moos"),
+            "{err}"
+        );
     }
     assert!(!dir.join("mission.txt").exists());
     let (code, _, err) = cli(&["export", ps, "--format", "moos", "--depth-tolerance=-1"]);
@@ -516,7 +522,11 @@ fn the_starter_mission_exports_in_every_format() {
         "starter: {legs} legs -> {points} points in {} stretches",
         stretches.len()
     );
-    assert!(stretches.len() < legs, "{} stretches, {legs} legs", stretches.len());
+    assert!(
+        stretches.len() < legs,
+        "{} stretches, {legs} legs",
+        stretches.len()
+    );
 }
 
 /// A behaviour block of a .bhv: its kind and its `key = value` lines, in order.
@@ -597,7 +607,10 @@ fn moos_points(v: &str) -> Vec<(f64, f64)> {
 /// the behaviour-count bound, the condition/endflag chain and the safety behaviours.
 fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<(Vec<(f64, f64)>, f64, f64)> {
     let (init, blocks) = parse_bhv(bhv);
-    assert!(init.contains(&("AUVPLAN_STRETCH".into(), "1".into())), "{init:?}");
+    assert!(
+        init.contains(&("AUVPLAN_STRETCH".into(), "1".into())),
+        "{init:?}"
+    );
     let wps: Vec<&Block> = blocks.iter().filter(|b| b.kind == "BHV_Waypoint").collect();
     let depths: Vec<&Block> = blocks
         .iter()
@@ -616,7 +629,11 @@ fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<(Vec<(f64, f64)>, f64, f64)
     assert_eq!(md.one("max_depth").parse::<f64>().unwrap(), max_depth_m);
     let op = blocks.iter().find(|b| b.kind == "BHV_OpRegion").unwrap();
     let poly = op.one("polygon");
-    let poly = poly.strip_prefix("pts={").unwrap().strip_suffix('}').unwrap();
+    let poly = poly
+        .strip_prefix("pts={")
+        .unwrap()
+        .strip_suffix('}')
+        .unwrap();
     assert_eq!(moos_points(poly).len(), 4);
     let mut out = Vec::new();
     for (i, (w, d)) in wps.iter().zip(&depths).enumerate() {
@@ -628,7 +645,10 @@ fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<(Vec<(f64, f64)>, f64, f64)
         if k < n {
             assert_eq!(w.all("endflag"), [next.as_str()]);
         } else {
-            assert_eq!(w.all("endflag"), ["AUVPLAN_STRETCH = 0", "AUVPLAN_DONE = true"]);
+            assert_eq!(
+                w.all("endflag"),
+                ["AUVPLAN_STRETCH = 0", "AUVPLAN_DONE = true"]
+            );
         }
         out.push((
             moos_points(w.one("points")),
@@ -745,7 +765,11 @@ fn moos_stretches_carry_the_track_within_the_depth_tolerance() {
     // The first stretch flies 1.5 m/s, the second mostly 2 m/s (length-weighted).
     let stretches = bhv_stretches(&export(&plan, Format::Moos).unwrap().text, 60.0);
     assert_eq!(stretches[0].2, 1.5);
-    assert!(stretches[1].2 > 1.5 && stretches[1].2 < 2.0, "{}", stretches[1].2);
+    assert!(
+        stretches[1].2 > 1.5 && stretches[1].2 < 2.0,
+        "{}",
+        stretches[1].2
+    );
     assert_eq!(stretches[2].2, 2.0);
 }
 
@@ -766,7 +790,11 @@ fn qgc_changes_speed_where_the_plan_does() {
         .filter(|c| c.0 == "178")
         .map(|c| c.1.as_str())
         .collect();
-    assert_eq!(speeds, ["1.5", "2"], "one at the start, one where it changes");
+    assert_eq!(
+        speeds,
+        ["1.5", "2"],
+        "one at the start, one where it changes"
+    );
     assert_eq!(cmds[0].0, "178");
     let v: Value = serde_json::from_str(&export(&plan, Format::QgcPlan).unwrap().text).unwrap();
     let n178 = v["mission"]["items"]

@@ -82,7 +82,9 @@ fn moos_waypoints(bhv: &str) -> Vec<Wp> {
                     s.0.push(f.to_local(lat, lon));
                 }
             }
-            ("capture_radius", "BHV_Waypoint") => stretches.last_mut().unwrap().1 = v.parse().unwrap(),
+            ("capture_radius", "BHV_Waypoint") => {
+                stretches.last_mut().unwrap().1 = v.parse().unwrap()
+            }
             ("speed", "BHV_Waypoint") => stretches.last_mut().unwrap().2 = v.parse().unwrap(),
             ("depth", "BHV_ConstantDepth") => depths.push(v.parse::<f64>().unwrap()),
             _ => {}

@@ -344,7 +344,11 @@ fn mission_errors_name_file_line_and_field() {
             "start = { x = 60.0, y = 60.0,",
             "start = { lat = -75.9793, lon = 36.8506,",
             "start = { lat",
-            vec!["vehicle.start", "look swapped", "did you mean lat = 36.8506"],
+            vec![
+                "vehicle.start",
+                "look swapped",
+                "did you mean lat = 36.8506",
+            ],
         ),
         (
             "chart-recovery-swapped",
@@ -442,25 +446,49 @@ fn export_errors() {
             "moos to a non-.bhv file",
             s(&["export", "plan.json", "--format", "moos", "-o", "alpha.txt"]),
             2,
-            s(&["-o alpha.txt", "must end in `.bhv`", "`-o alpha.bhv`", "alpha.moos"]),
+            s(&[
+                "-o alpha.txt",
+                "must end in `.bhv`",
+                "`-o alpha.bhv`",
+                "alpha.moos",
+            ]),
         ),
         (
             "moos to a .moos file",
-            s(&["export", "plan.json", "--format", "moos", "-o", "alpha.moos"]),
+            s(&[
+                "export",
+                "plan.json",
+                "--format",
+                "moos",
+                "-o",
+                "alpha.moos",
+            ]),
             2,
             s(&["-o alpha.moos", "must end in `.bhv`"]),
         ),
         (
             "negative depth tolerance",
-            s(&["export", "plan.json", "--format", "moos", "--depth-tolerance=-2"]),
+            s(&[
+                "export",
+                "plan.json",
+                "--format",
+                "moos",
+                "--depth-tolerance=-2",
+            ]),
             2,
-            s(&["--depth-tolerance -2", "expected a finite number of metres >= 0"]),
+            s(&[
+                "--depth-tolerance -2",
+                "expected a finite number of metres >= 0",
+            ]),
         ),
     ];
     check_all(&dir, &cases);
     assert!(!dir.join("alpha.txt").exists() && !dir.join("alpha.moos").exists());
     // And the right name writes both files.
-    let o = run(&dir, &["export", "plan.json", "--format", "moos", "-o", "alpha.bhv"]);
+    let o = run(
+        &dir,
+        &["export", "plan.json", "--format", "moos", "-o", "alpha.bhv"],
+    );
     assert_eq!(o.code, 0, "{}", o.stderr);
     let moos = std::fs::read_to_string(dir.join("alpha.moos")).unwrap();
     assert!(moos.contains("behaviors = alpha.bhv"), "{moos}");

@@ -71,34 +71,35 @@ pub fn stretches(start: (f64, f64), legs: &[Leg], depth_tolerance_m: f64) -> Vec
     // Per stretch: (points, length-weighted speed sum, length).
     let mut cur: Vec<Leg> = Vec::new();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let finish = |cur: &mut Vec<Leg>, out: &mut Vec<Stretch>, lo: f64, hi: f64, from: (f64, f64)| {
-        if cur.is_empty() {
-            return;
-        }
-        let (mut p, mut sum, mut len) = (from, 0.0, 0.0);
-        for l in cur.iter() {
-            let d = (l.x - p.0).hypot(l.y - p.1);
-            sum += d * l.speed;
-            len += d;
-            p = (l.x, l.y);
-        }
-        let speed_mps = if len > 0.0 {
-            sum / len
-        } else {
-            cur.iter().map(|l| l.speed).sum::<f64>() / cur.len() as f64
+    let finish =
+        |cur: &mut Vec<Leg>, out: &mut Vec<Stretch>, lo: f64, hi: f64, from: (f64, f64)| {
+            if cur.is_empty() {
+                return;
+            }
+            let (mut p, mut sum, mut len) = (from, 0.0, 0.0);
+            for l in cur.iter() {
+                let d = (l.x - p.0).hypot(l.y - p.1);
+                sum += d * l.speed;
+                len += d;
+                p = (l.x, l.y);
+            }
+            let speed_mps = if len > 0.0 {
+                sum / len
+            } else {
+                cur.iter().map(|l| l.speed).sum::<f64>() / cur.len() as f64
+            };
+            let capture_radius_m = cur
+                .iter()
+                .map(|l| l.capture_radius)
+                .fold(f64::INFINITY, f64::min);
+            out.push(Stretch {
+                points: std::mem::take(cur),
+                depth_m: 0.5 * (lo + hi),
+                planned_depth_m: [lo, hi],
+                speed_mps,
+                capture_radius_m,
+            });
         };
-        let capture_radius_m = cur
-            .iter()
-            .map(|l| l.capture_radius)
-            .fold(f64::INFINITY, f64::min);
-        out.push(Stretch {
-            points: std::mem::take(cur),
-            depth_m: 0.5 * (lo + hi),
-            planned_depth_m: [lo, hi],
-            speed_mps,
-            capture_radius_m,
-        });
-    };
     let mut from = start;
     for leg in legs {
         let (nlo, nhi) = (lo.min(leg.depth), hi.max(leg.depth));

@@ -506,7 +506,10 @@ mod chart_position_tests {
         assert!((v.start.x - 60.0).abs() < 1e-6 && (v.start.y - 60.0).abs() < 1e-6);
         assert_eq!((v.start.depth, v.start.heading), (0.0, 45.0));
         let r = v.recovery.as_ref().unwrap();
-        assert!((r.x - 60.0).abs() < 1e-6 && (r.y - 100.0).abs() < 1e-6, "{r:?}");
+        assert!(
+            (r.x - 60.0).abs() < 1e-6 && (r.y - 100.0).abs() < 1e-6,
+            "{r:?}"
+        );
         let w = m.world.as_ref().unwrap();
         let ObstacleSpec::Sphere { center, radius } = &w.obstacles[0] else {
             panic!("{:?}", w.obstacles[0])
@@ -532,11 +535,10 @@ mod chart_position_tests {
 
     #[test]
     fn chart_positions_without_an_origin_say_to_set_it() {
-        let src = starter_with("origin = ", "")
-            .replace(
-                "start = { x = 60.0, y = 60.0,",
-                "start = { lat = 36.8506, lon = -75.9793,",
-            );
+        let src = starter_with("origin = ", "").replace(
+            "start = { x = 60.0, y = 60.0,",
+            "start = { lat = 36.8506, lon = -75.9793,",
+        );
         let e = parse(&src).unwrap_err().to_string();
         assert!(e.contains("vehicle.start"), "{e}");
         assert!(e.contains("world.origin"), "{e}");
@@ -557,7 +559,10 @@ mod chart_position_tests {
             "start = { lat = -75.9793, lon = 36.8506,",
         );
         let e = parse(&src).unwrap_err().to_string();
-        assert!(e.contains("vehicle.start") && e.contains("look swapped"), "{e}");
+        assert!(
+            e.contains("vehicle.start") && e.contains("look swapped"),
+            "{e}"
+        );
         // |lat| > 90 with |lon| within it: plainly swapped.
         let sydney = crate::schema::ChartContext {
             origin: Some(Origin {
@@ -567,7 +572,10 @@ mod chart_position_tests {
             world_xy_m: None,
         };
         let e = crate::schema::chart_point_to_local(&sydney, 151.21, -33.9).unwrap_err();
-        assert!(e.contains("beyond ±90") && e.contains("look swapped"), "{e}");
+        assert!(
+            e.contains("beyond ±90") && e.contains("look swapped"),
+            "{e}"
+        );
         // Both within ±90: the point as written lands far away, swapped it lands inside
         // the workspace.
         let o = Origin {
@@ -579,13 +587,19 @@ mod chart_position_tests {
             world_xy_m: Some(([-5000.0, 5000.0], [-5000.0, 5000.0])),
         };
         let e = crate::schema::chart_point_to_local(&ctx, 10.29, 10.0).unwrap_err();
-        assert!(e.contains("look swapped") && e.contains("outside the workspace"), "{e}");
+        assert!(
+            e.contains("look swapped") && e.contains("outside the workspace"),
+            "{e}"
+        );
         let (lat, lon) = LocalFrame::new(&o).to_geo(100.0, 200.0);
         let (x, y) = crate::schema::chart_point_to_local(&ctx, lat, lon).unwrap();
         assert!((x - 100.0).abs() < 1e-6 && (y - 200.0).abs() < 1e-6);
         // Far away either way: no swap claimed, but the distance is said.
         let e = crate::schema::chart_point_to_local(&ctx, -40.0, 150.0).unwrap_err();
-        assert!(e.contains("km from world.origin") && !e.contains("swapped"), "{e}");
+        assert!(
+            e.contains("km from world.origin") && !e.contains("swapped"),
+            "{e}"
+        );
         // Swapped and far from the origin without a workspace to compare with.
         let ctx = crate::schema::ChartContext {
             origin: Some(Origin {
@@ -605,12 +619,18 @@ mod chart_position_tests {
             "start = { x = 60.0, lat = 36.85,",
         );
         let e = parse(&src).unwrap_err().to_string();
-        assert!(e.contains("vehicle.start") && e.contains("not a mix"), "{e}");
+        assert!(
+            e.contains("vehicle.start") && e.contains("not a mix"),
+            "{e}"
+        );
         let src = STARTER.replace(
             "max = [780.0, 260.0, 200.0]",
             "max = { lat = 36.852, lon = -75.971, depth = 200.0 }",
         );
         let e = parse(&src).unwrap_err().to_string();
-        assert!(e.contains("world.obstacles[1]") && e.contains("one of each"), "{e}");
+        assert!(
+            e.contains("world.obstacles[1]") && e.contains("one of each"),
+            "{e}"
+        );
     }
 }
