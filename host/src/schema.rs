@@ -295,7 +295,10 @@ impl<'de> Deserialize<'de> for Position3 {
                 f.write_str("[x, y, depth] in metres or { lat, lon, depth } from the chart")
             }
             fn visit_seq<A: serde::de::SeqAccess<'de>>(self, a: A) -> Result<Position3, A::Error> {
-                let p = <[f64; 3]>::deserialize(serde::de::value::SeqAccessDeserializer::new(a))?;
+                let v = Vec::<f64>::deserialize(serde::de::value::SeqAccessDeserializer::new(a))?;
+                let p: [f64; 3] = v.as_slice().try_into().map_err(|_| {
+                    <A::Error as serde::de::Error>::invalid_length(v.len(), &"[x, y, depth]")
+                })?;
                 Ok(Position3::Local(p))
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<Position3, A::Error> {
