@@ -632,5 +632,14 @@ mod chart_position_tests {
             e.contains("world.obstacles[1]") && e.contains("one of each"),
             "{e}"
         );
+        let src = STARTER.replace(
+            "center = [500.0, 520.0, 105.0]",
+            "center = [500.0, 520.0, 105.0, 7.0]",
+        );
+        let e = parse(&src).unwrap_err().to_string();
+        assert!(
+            e.contains("world.obstacles[0].center") && e.contains("invalid length 4"),
+            "{e}"
+        );
     }
 }
