@@ -529,6 +529,9 @@ fn the_starter_mission_exports_in_every_format() {
     );
 }
 
+/// A stretch read back: (points in our frame, depth set-point, speed).
+type StretchBack = (Vec<(f64, f64)>, f64, f64);
+
 /// A behaviour block of a .bhv: its kind and its `key = value` lines, in order.
 #[derive(Debug)]
 struct Block {
@@ -605,7 +608,7 @@ fn moos_points(v: &str) -> Vec<(f64, f64)> {
 
 /// The stretches of a .bhv: (points in our frame, depth set-point, speed), checked for
 /// the behaviour-count bound, the condition/endflag chain and the safety behaviours.
-fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<(Vec<(f64, f64)>, f64, f64)> {
+fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<StretchBack> {
     let (init, blocks) = parse_bhv(bhv);
     assert!(
         init.contains(&("AUVPLAN_STRETCH".into(), "1".into())),
@@ -662,7 +665,7 @@ fn bhv_stretches(bhv: &str, max_depth_m: f64) -> Vec<(Vec<(f64, f64)>, f64, f64)
 /// Checks the stretches against the plan: no zero-length leg from the start on, every
 /// point on the plan's track, every stretch's set-point within `tol` of the planned
 /// depth at each of its points, and every plan waypoint among the points.
-fn check_stretches_follow_plan(plan: &Value, stretches: &[(Vec<(f64, f64)>, f64, f64)], tol: f64) {
+fn check_stretches_follow_plan(plan: &Value, stretches: &[StretchBack], tol: f64) {
     let states = plan["states"].as_array().unwrap();
     let st: Vec<(f64, f64, f64)> = states
         .iter()

@@ -33,6 +33,8 @@ const O: Origin = Origin {
 
 /// A waypoint read back: (x, y, depth, capture radius, speed).
 type Wp = (f64, f64, f64, f64, Option<f64>);
+/// A BHV_Waypoint read back: (points, capture radius, speed).
+type WaypointBhv = (Vec<(f64, f64)>, f64, f64);
 
 /// Waypoints from a WPL text, item 0 (home) skipped; PARAM2 is the acceptance radius,
 /// and the speed is the last DO_CHANGE_SPEED's (MAV_CMD 178, PARAM2).
@@ -59,7 +61,7 @@ fn wpl_waypoints(text: &str) -> Vec<Wp> {
 fn moos_waypoints(bhv: &str) -> Vec<Wp> {
     let (m, f) = (MoosLocal::new(&O), LocalFrame::new(&O));
     // (points, capture radius, speed) per waypoint behaviour; depths per depth behaviour.
-    let mut stretches: Vec<(Vec<(f64, f64)>, f64, f64)> = Vec::new();
+    let mut stretches: Vec<WaypointBhv> = Vec::new();
     let mut depths = Vec::new();
     let mut kind = String::new();
     for line in bhv.lines() {
