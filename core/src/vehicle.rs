@@ -110,6 +110,15 @@ pub struct VehicleParams {
     /// Longest navigation gap the vehicle computer bridges by dead reckoning along its
     /// plan, s of vehicle time; a longer one is stale navigation.
     pub nav_gap_s: f32,
+    /// Battery capacity, Wh; `None` for no energy limit (energy is still reported).
+    pub energy_wh: Option<f32>,
+    /// Fraction of `energy_wh` kept in reserve: plans may use `energy_wh * (1 - reserve)`.
+    pub reserve: f32,
+    /// Power drawn whatever the speed (computers, sensors), W.
+    pub hotel_w: f32,
+    /// Propulsion power at `cruise_speed_mps` through the water, W; it scales with the
+    /// cube of the speed (drag ~ v^2 times v).
+    pub propulsion_w_at_cruise: f32,
 }
 
 /// `[vehicle] min_control_speed` when a mission does not set it, m/s.
@@ -119,6 +128,18 @@ pub const DEFAULT_BUOYANCY_RATE_MPS: f32 = 0.1;
 
 /// `[vehicle] nav_gap_s` when a mission does not set it, s.
 pub const DEFAULT_NAV_GAP_S: f32 = 5.0;
+
+/// `[vehicle] reserve` when a mission does not set it: the fraction of `energy_wh`
+/// a plan may not use.
+pub const DEFAULT_RESERVE: f32 = 0.2;
+/// `[vehicle] hotel_w` when a mission does not set it, W.
+pub const DEFAULT_HOTEL_W: f32 = 30.0;
+/// `[vehicle] propulsion_w_at_cruise` when a mission does not set it, W. With the
+/// default hotel load (twice this) the energy per metre in still water,
+/// `(hotel + prop (v / cruise)^3) / v`, is least at exactly `cruise_speed`.
+pub const DEFAULT_PROPULSION_W_AT_CRUISE: f32 = 15.0;
+/// Largest power accepted, W (anything more is a units mistake).
+pub const MAX_POWER_W: f32 = 1.0e6;
 
 /// Largest propagation step accepted, s.
 pub const MAX_DT_S: f32 = 10.0;
@@ -155,6 +176,69 @@ impl VehicleParams {
             0.0
         };
         self.max_turn_rate_rad_s * frac
+    }
+
+    /// The power model: `hotel_w + propulsion_w_at_cruise * (v / cruise_speed)^3`, W,
+    /// at speed through the water `speed_mps` (negative counts as rest).
+    #[inline]
+    pub fn power_w(&self, speed_mps: f32) -> f32 {
+        let r = if self.cruise_speed_mps > 0.0 {
+            speed_mps.max(0.0) / self.cruise_speed_mps
+        } else {
+            0.0
+        };
+        self.hotel_w + self.propulsion_w_at_cruise * r * r * r
+    }
+
+    /// Energy of one `dt_s` propagation step from speed `speed0_mps` to `speed1_mps`
+    /// (through the water), J: the trapezoid of the power at both ends, exact for a
+    /// step at constant speed.
+    #[inline]
+    pub fn step_energy_j(&self, speed0_mps: f32, speed1_mps: f32) -> f32 {
+        0.5 * (self.power_w(speed0_mps) + self.power_w(speed1_mps)) * self.dt_s
+    }
+
+    /// The energy a plan may use, J: `energy_wh * (1 - reserve)`; `None` without a
+    /// battery limit.
+    #[inline]
+    pub fn energy_budget_j(&self) -> Option<f32> {
+        self.energy_wh
+            .map(|e| e * (1.0 - self.reserve).clamp(0.0, 1.0) * 3600.0)
+    }
+
+    /// The least energy per metre over ground at any speed through the water in
+    /// `[min_speed_mps, max_speed_mps]` with a current of at most `max_current_mps`
+    /// pushing along, J/m: a lower bound of a path's energy from its length.
+    /// `(H + K v^3) / (v + c)` is unimodal for v > 0 (its derivative has the sign of
+    /// `2 K v^3 + 3 K c v^2 - H`, increasing in v), so the minimum over the interval is
+    /// at the root of that cubic clamped into it; the root is found by bisection.
+    pub fn min_energy_per_m(&self, min_speed_mps: f32, max_current_mps: f32) -> f32 {
+        let c = max_current_mps.max(0.0);
+        let k = if self.cruise_speed_mps > 0.0 {
+            self.propulsion_w_at_cruise
+                / (self.cruise_speed_mps * self.cruise_speed_mps * self.cruise_speed_mps)
+        } else {
+            0.0
+        };
+        let h = self.hotel_w;
+        let g = |v: f32| 2.0 * k * v * v * v + 3.0 * k * c * v * v - h;
+        let (mut lo, mut hi) = (0.0f32, self.max_speed_mps.max(0.0));
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if g(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let v = (0.5 * (lo + hi))
+            .max(min_speed_mps.max(0.0))
+            .min(self.max_speed_mps.max(0.0));
+        if v + c > 0.0 {
+            (self.power_w(v) / (v + c)).max(0.0)
+        } else {
+            0.0
+        }
     }
 
     /// The margin kept from every obstacle: the clearance plus the navigation
@@ -247,6 +331,17 @@ impl VehicleParams {
         }
         range("buoyancy_rate_mps", self.buoyancy_rate_mps, 0.0, 100.0)?;
         range("nav_gap_s", self.nav_gap_s, 0.0, 3600.0)?;
+        if let Some(e) = self.energy_wh {
+            range("energy_wh", e, pos, f32::MAX)?;
+        }
+        range("reserve", self.reserve, 0.0, 0.99)?;
+        range("hotel_w", self.hotel_w, 0.0, MAX_POWER_W)?;
+        range(
+            "propulsion_w_at_cruise",
+            self.propulsion_w_at_cruise,
+            0.0,
+            MAX_POWER_W,
+        )?;
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
         range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;

@@ -134,6 +134,8 @@ pub struct VehiclePlanner<'m, 't> {
     abstraction_built: bool,
     /// Work units the last slice did.
     last_units: u32,
+    /// The energy the next search's plan must fit in, J (`None`: the tables' budget).
+    energy_left_j: Option<f32>,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -151,6 +153,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             last_status: None,
             abstraction_built: false,
             last_units: 0,
+            energy_left_j: None,
         })
     }
 
@@ -230,6 +233,14 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         params.start = *start;
         // The endurance left, counted from the mission's start (not this search's).
         params.endurance_s = endurance_left_s;
+        // The energy left after what the vehicle used so far, all of it usable (the
+        // reserve was taken off it): the search counts its energy from this start.
+        if let Some(j) = self.energy_left_j {
+            params.energy_wh = params
+                .energy_wh
+                .map(|_| (j / 3600.0).max(f32::MIN_POSITIVE));
+            params.reserve = 0.0;
+        }
         let mut settings = self.settings;
         settings.seed = settings.seed.wrapping_add(u64::from(attempt));
         // The next slice writes the planner's plan buffer: a found plan not yet
@@ -244,8 +255,15 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         });
     }
 
+    fn set_energy_left_j(&mut self, energy_left_j: Option<f32>) {
+        self.energy_left_j = energy_left_j;
+    }
+
     fn failed_on_endurance(&self) -> bool {
-        self.last_status == Some(PlannerStatus::EnduranceExceeded)
+        matches!(
+            self.last_status,
+            Some(PlannerStatus::EnduranceExceeded | PlannerStatus::EnergyExceeded)
+        )
     }
 
     fn failed_on_start(&self) -> bool {

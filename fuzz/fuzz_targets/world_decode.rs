@@ -38,6 +38,10 @@ const FALLBACK: VehicleParams = VehicleParams {
     min_control_speed_mps: 0.5,
     buoyancy_rate_mps: 0.1,
     nav_gap_s: 5.0,
+    energy_wh: None,
+    reserve: 0.2,
+    hotel_w: 30.0,
+    propulsion_w_at_cruise: 15.0,
 };
 
 /// Query values: each 4 bytes are either a raw f32 (any bit pattern) or, when the

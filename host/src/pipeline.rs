@@ -15,7 +15,7 @@ use crate::decompose::{Decomp, Free, grid, prm};
 use crate::error::PlanError;
 use crate::ltl::{self, AlphabetDfa, DenseDfa, Formula, LtlError};
 use crate::mission::{CheckedMission, MissionError, MissionFile, WorldModel, load_valid_mission};
-use crate::schema::{DecompositionKind, GuideKind, Mission};
+use crate::schema::{DecompositionKind, GuideKind, Mission, ObjectiveKind};
 use crate::sink::VecSink;
 use crate::world::{WorldData, vehicle_params, vehicle_section};
 
@@ -67,7 +67,22 @@ pub fn settings_for(m: &Mission, seed: Option<u64>, max_current_mps: f32) -> Pla
         // Validated to 1..=u16::MAX by the mission checks.
         s.lead_every = u16::try_from(n).unwrap_or(u16::MAX);
     }
+    s.objective = match objective_of(m) {
+        ObjectiveKind::Time => auvplan_core::planner::OBJECTIVE_TIME,
+        ObjectiveKind::Energy => auvplan_core::planner::OBJECTIVE_ENERGY,
+    };
     s
+}
+
+/// The mission's objective: `[planner] objective`, else `energy` when the vehicle has
+/// a battery (`energy_wh`), else `time` (the planner's behaviour before energy).
+pub fn objective_of(m: &Mission) -> ObjectiveKind {
+    let battery = m.vehicle.as_ref().is_some_and(|v| v.energy_wh.is_some());
+    match m.planner.objective {
+        Some(o) => o,
+        None if battery => ObjectiveKind::Energy,
+        None => ObjectiveKind::Time,
+    }
 }
 
 /// A mission on its way to tables; see the module documentation.

@@ -179,6 +179,13 @@ pub fn status_text(run: &PlanRun) -> String {
             run.stats.endurance_cuts
         );
     }
+    if run.status == PlannerStatus::EnergyExceeded && run.stats.energy_cuts > 0 {
+        return format!(
+            "{} ({} tree extensions stopped where the rest of the mission could not fit in it)",
+            status_message(run.status),
+            run.stats.energy_cuts
+        );
+    }
     status_message(run.status)
 }
 
@@ -207,6 +214,9 @@ pub fn status_message(status: PlannerStatus) -> String {
             "unsatisfiable on this roadmap: no accepting abstract state is reachable from the start".into()
         }
         PlannerStatus::EnduranceExceeded => "no plan within the vehicle's endurance".into(),
+        PlannerStatus::EnergyExceeded => {
+            "no plan within the vehicle's energy budget (vehicle.energy_wh less its reserve)".into()
+        }
         PlannerStatus::CapacityExhausted(c) => format!("capacity exhausted: {c}"),
         PlannerStatus::BadTables(p) => format!("tables do not fit together: {p:?}"),
         PlannerStatus::VerifyFailed(e) => {
@@ -304,7 +314,11 @@ pub fn plan_json(
         "areas": areas.iter().map(|(n, a)| json!({"name": n, "min": a.min_m, "max": a.max_m})).collect::<Vec<_>>(),
         "status": status_text(run),
         "planning_time_s": planning_time_s,
-        "cost": {"duration_s": run.cost.duration_s, "length_m": run.cost.length_m},
+        "cost": {
+            "duration_s": run.cost.duration_s,
+            "length_m": run.cost.length_m,
+            "energy_wh": run.cost.energy_wh,
+        },
         "lower_bound": {
             "length_m": straight,
             "duration_s": if best > 0.0 { straight / best } else { 0.0 },

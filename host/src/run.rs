@@ -208,6 +208,20 @@ struct Judged {
 /// Deeper than this, a vehicle below control speed is out of control, m.
 const ZERO_SPEED_DEPTH_M: f64 = 1.0;
 
+/// Energy of the driven trace by the vehicle's power model, Wh: the trapezoid of the
+/// power at the speeds through the water of consecutive rows (as the planner prices
+/// its steps, with the rows' own time steps).
+fn driven_energy_wh(p: &auvplan_core::vehicle::VehicleParams, rows: &[NavRow]) -> f64 {
+    let power = |v: f64| f64::from(p.power_w(v as f32));
+    rows.windows(2)
+        .map(|w| match w {
+            [a, b] => 0.5 * (power(a.speed) + power(b.speed)) * (b.t - a.t).max(0.0),
+            _ => 0.0,
+        })
+        .sum::<f64>()
+        / 3600.0
+}
+
 fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judged {
     let dfa = &tables.dfa;
     let w = &tables.world;
@@ -569,6 +583,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let j = judge(&tables, &names, &rows);
     write("trace.csv", j.csv.as_bytes())?;
     let duration_s = rows.last().map_or(0.0, |r| r.t) - rows.first().map_or(0.0, |r| r.t);
+    let energy_wh = driven_energy_wh(&tables.vehicle, &rows);
+    let energy_budget_wh = tables
+        .vehicle
+        .energy_budget_j()
+        .map(|j| f64::from(j) / 3600.0);
     let replans = last.map_or(0, |s| s.replans);
     let end = rows.last();
     let recovery = tables.vehicle.recovery_m;
@@ -590,6 +609,8 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "accepted_at_s": j.accepted_at_s,
         "done_at_s": done_at_s.map(|t| t - rows.first().map_or(0.0, |r| r.t)),
         "distance_m": j.distance_m,
+        "energy_wh": energy_wh,
+        "energy_budget_wh": energy_budget_wh,
         "replans": replans,
         "vehicle_last_error": last.map(|s| s.last_error.name()),
         "time_at_zero_speed_s": j.time_at_zero_speed_s,
@@ -617,7 +638,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "final": final_state,
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },
         "min_clearance_m": if j.min_clearance_m.is_finite() { json!(j.min_clearance_m) } else { json!(null) },
-        "planned": { "duration_s": host_plan.cost.duration_s, "length_m": host_plan.cost.length_m },
+        "planned": {
+            "duration_s": host_plan.cost.duration_s,
+            "length_m": host_plan.cost.length_m,
+            "energy_wh": host_plan.cost.energy_wh,
+        },
         "wall_s": wall_s,
         "speedup": if wall_s > 0.0 { duration_s / wall_s } else { 0.0 },
         "vehicle": vehicle,
@@ -660,6 +685,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         out,
         "distance     {:.0} m (planned {:.0} m)",
         j.distance_m, host_plan.cost.length_m
+    );
+    let _ = writeln!(
+        out,
+        "energy       {energy_wh:.1} Wh (planned {:.1} Wh{})",
+        host_plan.cost.energy_wh,
+        energy_budget_wh.map_or(String::new(), |b| format!(", budget {b:.1} Wh"))
     );
     let _ = writeln!(out, "replans      {replans}");
     if let Some(r) = end {

@@ -370,6 +370,30 @@ pub struct VehicleSpec {
     /// s of vehicle time: a navigation gap the vehicle bridges by dead reckoning.
     #[serde(default = "default_nav_gap")]
     pub nav_gap_s: f64,
+    /// Battery capacity, Wh; unset: no energy limit, and the objective is time.
+    #[serde(default)]
+    pub energy_wh: Option<f64>,
+    /// Fraction of `energy_wh` held back: plans may use `energy_wh * (1 - reserve)`.
+    #[serde(default = "default_reserve")]
+    pub reserve: f64,
+    /// W drawn whatever the speed (the power model's constant term).
+    #[serde(default = "default_hotel_w")]
+    pub hotel_w: f64,
+    /// W of propulsion at `cruise_speed` through the water; scales with (v / cruise)^3.
+    #[serde(default = "default_propulsion_w_at_cruise")]
+    pub propulsion_w_at_cruise: f64,
+}
+
+fn default_reserve() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_RESERVE)
+}
+
+fn default_hotel_w() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_HOTEL_W)
+}
+
+fn default_propulsion_w_at_cruise() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_PROPULSION_W_AT_CRUISE)
 }
 
 fn default_dt() -> f64 {
@@ -423,6 +447,17 @@ pub struct PlannerSpec {
     /// Lead guide only: iterations between lead recomputations.
     #[serde(default)]
     pub lead_every: Option<u32>,
+    /// What the plan minimises; unset: `energy` when `vehicle.energy_wh` is set,
+    /// `time` otherwise.
+    #[serde(default)]
+    pub objective: Option<ObjectiveKind>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObjectiveKind {
+    Time,
+    Energy,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -458,6 +493,7 @@ impl Default for PlannerSpec {
             improve_iterations: None,
             guide: GuideKind::default(),
             lead_every: None,
+            objective: None,
         }
     }
 }

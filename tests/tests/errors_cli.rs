@@ -139,6 +139,22 @@ fn ltl_and_argument_errors() {
     check_all(&dir, &cases);
 }
 
+/// A `check` case of [`variant`] that must exit 2 naming the line and `want`.
+fn add_plain(
+    dir: &Path,
+    cases: &mut Vec<(String, Vec<String>, i32, Vec<String>)>,
+    name: &str,
+    from: &str,
+    to: &str,
+    mark: &str,
+    want: &[&str],
+) {
+    let (file, line) = variant(dir, name, from, to, mark);
+    let mut w = s(want);
+    w.push(format!("{file}:{line}:"));
+    cases.push((format!("{name} (check)"), s(&["check", &file]), 2, w));
+}
+
 /// The starter mission with `from` replaced by `to` (which must occur), written to
 /// `dir/name.toml`; returns the file name and the 1-based line of `mark`.
 fn variant(dir: &Path, name: &str, from: &str, to: &str, mark: &str) -> (String, usize) {
@@ -373,6 +389,30 @@ fn mission_errors_name_file_line_and_field() {
         1,
         s(&["unsatisfiable"]),
     ));
+    // A battery far too small for the starter's tour: refused on the energy bound.
+    let (file, _) = variant(
+        &dir,
+        "plan-energy",
+        "dt = 1.0",
+        "dt = 1.0\nenergy_wh = 2.0",
+        "energy_wh",
+    );
+    cases.push((
+        "energy budget too small (plan)".into(),
+        s(&["plan", &file, "--out", "p.json"]),
+        1,
+        s(&["energy budget", "vehicle.energy_wh"]),
+    ));
+    // Bad energy keys are named like any other.
+    add_plain(
+        &dir,
+        &mut cases,
+        "bad-reserve",
+        "dt = 1.0",
+        "dt = 1.0\nreserve = 1.5",
+        "reserve",
+        &["vehicle.reserve", "expected a fraction"],
+    );
     check_all(&dir, &cases);
 }
 

@@ -42,7 +42,10 @@ pub use abstraction::{
 };
 pub use lead::{LEAD_WORDS_PER_STATE, Lead};
 pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
-pub use settings::{GUIDE_CLASSES, GUIDE_LEAD, PlannerSettings};
+pub use settings::{
+    GUIDE_CLASSES, GUIDE_LEAD, OBJECTIVE_ENERGY, OBJECTIVE_TIME, Objective, PlannerSettings,
+    energy_speeds, min_energy_speed_mps,
+};
 #[cfg(any(test, feature = "alloc"))]
 pub use storage::OwnedStorage as OwnedPlannerStorage;
 pub use storage::Sizes;
@@ -132,6 +135,18 @@ pub struct Planner<'a, 's, E: Env + ?Sized> {
     steps: u32,
     /// Work units the last [`Planner::step`] did.
     last_units: u32,
+    /// The least energy per metre over ground ([`energy_per_m_bound`]), J/m.
+    energy_per_m: f32,
+}
+
+/// The energy heuristic's unit: the least energy per metre over ground at any speed the
+/// planner commands (from [`min_energy_speed_mps`] to `max_speed`) with the largest
+/// current pushing along, J/m. Times a lower bound of the distance left it is a lower
+/// bound of the energy left (admissible in spirit, as the distance is), so the
+/// abstraction's metres serve the energy objective unchanged: class weights only see
+/// heuristic ratios, and the energy cut multiplies by this.
+pub fn energy_per_m_bound<E: Env + ?Sized>(env: &E, params: &VehicleParams) -> f32 {
+    params.min_energy_per_m(min_energy_speed_mps(params), env.max_current_mps())
 }
 
 impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
@@ -209,6 +224,12 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 return Err(P::EnduranceExceeded);
             }
         }
+        let energy_per_m = energy_per_m_bound(env, params);
+        if let Some(b) = params.energy_budget_j()
+            && 0.5 * h0 * energy_per_m > b
+        {
+            return Err(P::EnergyExceeded);
+        }
         let (sum, n) = (0..dec.num_regions() as u16)
             .flat_map(|r| dec.neighbors(r))
             .fold((0.0f32, 0u32), |(s, n), (_, l)| (s + l, n + 1));
@@ -236,6 +257,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             ell,
             steps: 0,
             last_units: 0,
+            energy_per_m,
         };
         let root = Vertex {
             state: start,
@@ -247,6 +269,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             z: z0,
             region: r0,
             band_reached: band,
+            energy_j: 0.0,
         };
         let root_id = planner
             .tree
@@ -332,6 +355,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             lead,
             steps: 0,
             last_units: 0,
+            energy_per_m: energy_per_m_bound(env, params),
         })
     }
 
@@ -352,6 +376,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                     if self.stats.iterations >= self.ctx.settings.max_iterations {
                         let s = if self.stats.endurance_cuts > 0 {
                             PlannerStatus::EnduranceExceeded
+                        } else if self.stats.energy_cuts > 0 {
+                            PlannerStatus::EnergyExceeded
                         } else {
                             PlannerStatus::IterationLimit
                         };
@@ -437,6 +463,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             {
                 PlannerStatus::EnduranceExceeded
             }
+            PlannerStatus::CapacityExhausted(Capacity::TreeVertices | Capacity::Classes)
+                if self.stats.energy_cuts > 0 =>
+            {
+                PlannerStatus::EnergyExceeded
+            }
             s => s,
         }
     }
@@ -452,6 +483,31 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         c.state.t_s - self.ctx.params.start.t_s + left_s <= e
     }
 
+    /// Whether a vertex in `region` with DFA state `z` that used `energy_j` can still
+    /// reach the goal within the energy budget, by the lower bound of [`Planner::new`].
+    fn within_energy(&self, z: StateId, region: RegionId, energy_j: f32) -> bool {
+        let Some(b) = self.ctx.params.energy_budget_j() else {
+            return true;
+        };
+        energy_j + 0.5 * self.abs.h(z, region) * self.energy_per_m <= b
+    }
+
+    /// The speed of a new extension: under time `max_speed` with probability
+    /// `fast_prob`, else cruise; under energy one of [`energy_speeds`], uniformly.
+    fn extension_speed(&mut self) -> f32 {
+        if self.ctx.by_energy() {
+            let set = energy_speeds(self.ctx.params);
+            let k = (self.rng.next_u64() % set.len() as u64) as usize;
+            set.get(k)
+                .copied()
+                .unwrap_or(self.ctx.params.cruise_speed_mps)
+        } else if self.unit() < self.ctx.settings.fast_prob {
+            self.ctx.params.max_speed_mps
+        } else {
+            self.ctx.params.cruise_speed_mps
+        }
+    }
+
     fn sync_stats(&mut self) {
         self.stats.vertices = self.tree.len as u32;
         self.stats.classes = self.tree.num_classes as u32;
@@ -464,7 +520,6 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// One search iteration; `Some(vertex)` when a vertex reached the goal.
     fn iterate(&mut self) -> Result<Option<u32>, PlannerStatus> {
         let u = self.unit();
-        let s = self.ctx.settings;
         let Some(c) = self.tree.select(u) else {
             return Err(PlannerStatus::Unsatisfiable);
         };
@@ -476,11 +531,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let Some(v) = self.tree.nearest_in_class(c, target) else {
             return Ok(None);
         };
-        let speed = if self.unit() < s.fast_prob {
-            self.ctx.params.max_speed_mps
-        } else {
-            self.ctx.params.cruise_speed_mps
-        };
+        let speed = self.extension_speed();
         let (added, goal) = self.extend(v, target, speed)?;
         self.tree.charge(c, if added == 0 { 2 } else { 0 });
         Ok(goal)
@@ -553,8 +604,10 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let (mut parent, mut pz, mut pr) = (v, from.z, from.region);
         let mut since = 0u16;
         let mut added = 0u32;
+        let mut energy_j = from.energy_j;
         for k in 0..s.extend_steps {
             self.steps = self.steps.saturating_add(1);
+            let speed0 = cur.state.speed_mps;
             match self.ctx.advance(&mut cur, target, speed) {
                 Ok(_) => {}
                 Err(StepFail::Endurance) => {
@@ -570,6 +623,12 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             // Beyond this point no plan fits in the endurance: grow no tree there.
             if !self.within_endurance(&cur, region) {
                 self.stats.endurance_cuts += 1;
+                break;
+            }
+            energy_j += self.ctx.params.step_energy_j(speed0, cur.state.speed_mps);
+            // Nor beyond the energy budget.
+            if !self.within_energy(cur.z, region, energy_j) {
+                self.stats.energy_cuts += 1;
                 break;
             }
             let goal = self.ctx.is_goal(&cur);
@@ -596,6 +655,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                             z: cur.z,
                             region,
                             band_reached: cur.band_reached,
+                            energy_j,
                         },
                     )
                     .map_err(PlannerStatus::CapacityExhausted)?;
@@ -677,11 +737,18 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .get(i..=j)
             .map_or(0, |s| s.iter().map(|s| s.steps as u32).sum());
         let max_steps = max_steps.min(u16::MAX as u32) as u16;
+        // Under energy the shortcut's speed is drawn like an extension's; under time
+        // it is `max_speed` (no draw: the random stream, so the plan, as before).
+        let speed = if self.ctx.by_energy() {
+            self.extension_speed()
+        } else {
+            self.ctx.fast_speed()
+        };
         let sim = Counting {
             sim: &self.ctx,
             steps: core::cell::Cell::new(0),
         };
-        let tried = self.plan.try_shortcut(&sim, i, j, max_steps);
+        let tried = self.plan.try_shortcut(&sim, i, j, max_steps, speed);
         self.steps = self.steps.saturating_add(sim.steps.get());
         match tried {
             Ok(true) => self.stats.improvements += 1,

@@ -2,7 +2,7 @@
 //! them, the state, helm set-point, label and DFA state at every propagation step.
 
 use crate::dfa::{Label, StateId};
-use crate::vehicle::{Helm, VehicleState};
+use crate::vehicle::{Helm, VehicleParams, VehicleState};
 
 use super::abstraction::Capacity;
 use super::{Cursor, Sim, StepFail};
@@ -57,6 +57,37 @@ pub struct Cost {
     pub duration_s: f32,
     /// Length over ground.
     pub length_m: f32,
+    /// Energy of the power model ([`crate::vehicle::VehicleParams::power_w`]), Wh.
+    pub energy_wh: f32,
+}
+
+impl Cost {
+    /// The cost an objective minimises: energy under `energy`, else the duration.
+    #[inline]
+    pub fn objective(&self, by_energy: bool) -> f32 {
+        if by_energy {
+            self.energy_wh
+        } else {
+            self.duration_s
+        }
+    }
+}
+
+/// Energy of one plan step from `a` to `b`, J.
+#[inline]
+fn step_energy_j(p: &VehicleParams, a: &VehicleState, b: &VehicleState) -> f32 {
+    p.step_energy_j(a.speed_mps, b.speed_mps)
+}
+
+/// Energy of a run of plan steps, J.
+pub fn steps_energy_j(p: &VehicleParams, steps: &[PlanStep]) -> f32 {
+    steps
+        .windows(2)
+        .map(|w| match w {
+            [a, b] => step_energy_j(p, &a.state, &b.state),
+            _ => 0.0,
+        })
+        .sum()
 }
 
 /// Plan storage handed in by the caller.
@@ -135,7 +166,7 @@ impl<'s> PlanBuf<'s> {
             .get_mut(0)
             .ok_or(SimError::Capacity(Capacity::PlanSteps))?;
         *first = step_of(&start, Helm::default());
-        self.simulate(sim, start, 0, 0, 0.0, n)
+        self.simulate(sim, start, 0, 0, 0.0, 0.0, n)
     }
 
     /// Re-simulates `segments[from..n]` from the recorded step where segment `from`
@@ -161,11 +192,13 @@ impl<'s> PlanBuf<'s> {
                 _ => 0.0,
             })
             .sum();
-        self.simulate(sim, start, from, k, prefix, n)
+        let energy = steps_energy_j(sim.params(), steps);
+        self.simulate(sim, start, from, k, prefix, energy, n)
     }
 
     /// Simulates `segments[from..n]` from `start`, recorded at step `k` with `length` m
-    /// travelled before it.
+    /// travelled and `energy_j` used before it.
+    #[allow(clippy::too_many_arguments)]
     fn simulate<S: Sim + ?Sized>(
         &mut self,
         sim: &S,
@@ -173,6 +206,7 @@ impl<'s> PlanBuf<'s> {
         from: usize,
         mut k: usize,
         mut length: f32,
+        mut energy_j: f32,
         n: usize,
     ) -> Result<(), SimError> {
         let cap = SimError::Capacity;
@@ -198,6 +232,7 @@ impl<'s> PlanBuf<'s> {
                     .advance(&mut cur, seg.target_m, seg.speed_mps)
                     .map_err(SimError::Step)?;
                 length += dist(&prev, &cur.state);
+                energy_j += step_energy_j(sim.params(), &prev, &cur.state);
                 if let Some(p) = steps.get_mut(k) {
                     p.helm = helm;
                 }
@@ -221,6 +256,7 @@ impl<'s> PlanBuf<'s> {
         self.cost = Cost {
             duration_s: cur.state.t_s - t0,
             length_m: length,
+            energy_wh: energy_j / 3600.0,
         };
         Ok(())
     }
@@ -240,14 +276,16 @@ impl<'s> PlanBuf<'s> {
     }
 
     /// Tries replacing segments `i..=j` by one segment steering straight to where
-    /// segment `j` ends. Keeps it (and re-extracts) when the result still reaches the
-    /// goal, stays valid, and is faster. Returns whether it was kept.
+    /// segment `j` ends at `speed_mps`. Keeps it (and re-extracts) when the result
+    /// still reaches the goal, stays valid (within the energy budget too), and costs
+    /// less by the objective ([`Sim::by_energy`]). Returns whether it was kept.
     pub fn try_shortcut<S: Sim + ?Sized>(
         &mut self,
         sim: &S,
         i: usize,
         j: usize,
         max_steps: u16,
+        speed_mps: f32,
     ) -> Result<bool, SimError> {
         let n = self.num_segments;
         if i >= j || j >= n {
@@ -268,7 +306,7 @@ impl<'s> PlanBuf<'s> {
             return Ok(false);
         };
         let target = [end.x_m, end.y_m];
-        let speed = sim.fast_speed();
+        let speed = speed_mps;
         // The candidate's steps are recorded past the plan (when the storage has room),
         // so a kept shortcut is copied into place instead of simulated again.
         let base = self.num_steps;
@@ -279,6 +317,8 @@ impl<'s> PlanBuf<'s> {
             len: 0,
             ok: true,
             length_m: 0.0,
+            energy_j: 0.0,
+            params: sim.params(),
         };
         rec.start(&cur);
         let mut done = 0u16;
@@ -375,7 +415,27 @@ impl<'s> PlanBuf<'s> {
                 m += 1;
             }
         }
-        if !goal || cur.state.t_s - t0 >= self.cost.duration_s {
+        if !goal {
+            return Ok(false);
+        }
+        let by_energy = sim.by_energy();
+        let budget_j = sim.params().energy_budget_j();
+        // Energy before the shortcut: only needed when energy is priced or limited.
+        let prefix_j = if by_energy || budget_j.is_some() {
+            steps_energy_j(sim.params(), rec.steps.get(..=k0).unwrap_or(&[]))
+        } else {
+            0.0
+        };
+        let cand_j = prefix_j + rec.energy_j;
+        if budget_j.is_some_and(|b| cand_j > b) {
+            return Ok(false);
+        }
+        let better = if by_energy {
+            cand_j / 3600.0 < self.cost.energy_wh
+        } else {
+            cur.state.t_s - t0 < self.cost.duration_s
+        };
+        if !better {
             return Ok(false);
         }
         let (recorded, cand_len, cand_length) = (rec.ok, rec.len, rec.length_m);
@@ -413,9 +473,18 @@ impl<'s> PlanBuf<'s> {
         }
         self.num_steps = k0 + cand_len;
         self.num_segments = m;
+        let energy_j = if by_energy || budget_j.is_some() {
+            cand_j
+        } else {
+            steps_energy_j(
+                sim.params(),
+                self.st.steps.get(..self.num_steps).unwrap_or(&[]),
+            )
+        };
         self.cost = Cost {
             duration_s: cur.state.t_s - t0,
             length_m: prefix + cand_length,
+            energy_wh: energy_j / 3600.0,
         };
         Ok(true)
     }
@@ -464,6 +533,8 @@ struct Recorder<'r> {
     len: usize,
     ok: bool,
     length_m: f32,
+    energy_j: f32,
+    params: &'r VehicleParams,
 }
 
 impl Recorder<'_> {
@@ -480,6 +551,7 @@ impl Recorder<'_> {
 
     fn push(&mut self, prev: &VehicleState, c: &Cursor, helm: Helm) {
         self.length_m += dist(prev, &c.state);
+        self.energy_j += step_energy_j(self.params, prev, &c.state);
         if !self.ok {
             return;
         }

@@ -46,6 +46,11 @@ pub struct PlannerSettings {
     pub guide: u8,
     /// Lead following: search iterations between lead recomputations.
     pub lead_every: u16,
+    /// What the plan minimises: [`OBJECTIVE_TIME`] (the duration; extensions at
+    /// `max_speed` or `cruise_speed` by `fast_prob`) or [`OBJECTIVE_ENERGY`] (the
+    /// energy of the power model; each extension picks its speed from
+    /// [`energy_speeds`]).
+    pub objective: u8,
 }
 
 wire_enum! {
@@ -57,6 +62,39 @@ wire_enum! {
         /// Follow a lead recomputed over adaptive abstract-state weights (prior work).
         Lead = 1,
     }
+}
+
+wire_enum! {
+    /// What the plan minimises, as the `objective` byte carries it.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Objective: u8 (code, from_code) {
+        /// The plan's duration.
+        Time = 0,
+        /// The plan's energy (`VehicleParams::step_energy_j` summed).
+        Energy = 1,
+    }
+}
+
+/// `objective`: minimise the duration.
+pub const OBJECTIVE_TIME: u8 = Objective::Time.code();
+/// `objective`: minimise the energy.
+pub const OBJECTIVE_ENERGY: u8 = Objective::Energy.code();
+
+/// Speeds an extension may run at under [`OBJECTIVE_ENERGY`], m/s: a fixed set from a
+/// steerage speed (half way from `min_control_speed` to cruise: depth control and
+/// some turn rate left) through cruise to `max_speed`. Cruise is listed twice, so it
+/// is drawn twice as often: with the default power model it is the cheapest speed
+/// in still water, and the others are for currents (faster into a head current).
+pub fn energy_speeds(p: &crate::vehicle::VehicleParams) -> [f32; 6] {
+    let c = p.cruise_speed_mps;
+    let lo = 0.5 * (p.min_control_speed_mps + c);
+    let up = (p.max_speed_mps - c).max(0.0);
+    [lo, c, c, c + up / 3.0, c + 2.0 * up / 3.0, p.max_speed_mps]
+}
+
+/// The slowest speed of [`energy_speeds`]: the energy lower bound's slowest speed.
+pub fn min_energy_speed_mps(p: &crate::vehicle::VehicleParams) -> f32 {
+    0.5 * (p.min_control_speed_mps + p.cruise_speed_mps)
 }
 
 /// `guide`: select equivalence classes by heuristic and selection count.
@@ -82,6 +120,7 @@ impl Default for PlannerSettings {
             max_current_mps: 0.0,
             guide: GUIDE_CLASSES,
             lead_every: 100,
+            objective: OBJECTIVE_TIME,
         }
     }
 }
@@ -113,6 +152,12 @@ impl PlannerSettings {
         }
         if Guide::from_code(self.guide).is_none() {
             return e("guide", range(self.guide as i64, 0, GUIDE_LEAD as i64));
+        }
+        if Objective::from_code(self.objective).is_none() {
+            return e(
+                "objective",
+                range(self.objective as i64, 0, OBJECTIVE_ENERGY as i64),
+            );
         }
         if self.lead_every == 0 {
             return e("lead_every", range(0, 1, u16::MAX as i64));
@@ -185,6 +230,11 @@ mod tests {
         assert!(PlannerSettings::decode(&buf[..n - 1]).is_err());
         let bad = PlannerSettings { guide: 2, ..set };
         assert_eq!(bad.validate().unwrap_err().field, "guide");
+        let bad = PlannerSettings {
+            objective: 2,
+            ..set
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "objective");
         let bad = PlannerSettings {
             lead_every: 0,
             ..set

@@ -44,6 +44,10 @@ pub trait Sim {
     fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool;
     fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor;
     fn fast_speed(&self) -> f32;
+    /// The vehicle (its power model prices the steps).
+    fn params(&self) -> &VehicleParams;
+    /// Whether the objective is energy (else time).
+    fn by_energy(&self) -> bool;
 }
 
 /// The planner's view of world, DFA, vehicle and settings.
@@ -140,6 +144,14 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
     fn fast_speed(&self) -> f32 {
         self.params.max_speed_mps
     }
+
+    fn params(&self) -> &VehicleParams {
+        self.params
+    }
+
+    fn by_energy(&self) -> bool {
+        self.settings.objective == super::OBJECTIVE_ENERGY
+    }
 }
 
 /// A [`Sim`] that counts the steps it simulates: the planner's measure of the work an
@@ -166,5 +178,11 @@ impl<S: Sim + ?Sized> Sim for Counting<'_, S> {
     }
     fn fast_speed(&self) -> f32 {
         self.sim.fast_speed()
+    }
+    fn params(&self) -> &VehicleParams {
+        self.sim.params()
+    }
+    fn by_energy(&self) -> bool {
+        self.sim.by_energy()
     }
 }

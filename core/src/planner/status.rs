@@ -42,6 +42,9 @@ pub enum PlannerStatus {
     Unsatisfiable,
     /// No plan within the vehicle's endurance was found (or none can exist).
     EnduranceExceeded,
+    /// No plan within the vehicle's energy budget (`energy_wh` less its reserve) was
+    /// found (or none can exist).
+    EnergyExceeded,
     /// Caller storage or a core capacity is too small.
     CapacityExhausted(Capacity),
     BadTables(TablesProblem),
@@ -69,6 +72,8 @@ pub struct Stats {
     pub improvements: u32,
     /// Extensions cut short by the endurance.
     pub endurance_cuts: u32,
+    /// Extensions cut short by the energy budget.
+    pub energy_cuts: u32,
     pub vertices: u32,
     pub classes: u32,
 }

@@ -124,6 +124,10 @@ pub(crate) fn params() -> VehicleParams {
         min_control_speed_mps: 0.5,
         buoyancy_rate_mps: 0.1,
         nav_gap_s: 5.0,
+        energy_wh: None,
+        reserve: 0.2,
+        hotel_w: 30.0,
+        propulsion_w_at_cruise: 15.0,
     }
 }
 

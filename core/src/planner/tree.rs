@@ -41,6 +41,8 @@ pub struct Vertex {
     pub region: RegionId,
     /// The vehicle has been inside its altitude band (the launch dive is over).
     pub band_reached: bool,
+    /// Energy of the path from the root to this vertex (the power model), J.
+    pub energy_j: f32,
 }
 
 impl Vertex {
@@ -55,6 +57,7 @@ impl Vertex {
         z: 0,
         region: 0,
         band_reached: false,
+        energy_j: 0.0,
     };
 }
 

@@ -39,6 +39,8 @@ pub enum VerifyErrorKind {
     MissedRecovery,
     /// The plan lasts longer than the endurance.
     Endurance,
+    /// The plan uses more energy than the budget (`energy_wh` less its reserve).
+    Energy,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -98,12 +100,14 @@ pub fn verify<E: Env + ?Sized>(
 /// and the next call goes on from there, so a caller with a deadline (the firmware's
 /// gate) never re-simulates a whole plan in one cycle. Every call must get the same
 /// inputs; its state between calls is three scalars.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Verifier {
     /// The next plan step to check.
     next: usize,
     band: bool,
     z: StateId,
+    /// Energy of the steps checked so far, J (the power model over their speeds).
+    energy_j: f32,
 }
 
 impl Verifier {
@@ -139,6 +143,7 @@ impl Verifier {
             return fail(0, VerifyErrorKind::Empty);
         };
         if self.next == 0 {
+            self.energy_j = 0.0;
             if first.state != *start {
                 return fail(0, VerifyErrorKind::WrongStart);
             }
@@ -152,6 +157,8 @@ impl Verifier {
         let end = steps.len().min(self.next.saturating_add(max_steps.max(1)));
         let mut band = self.band;
         let mut z = self.z;
+        let mut energy_j = self.energy_j;
+        let budget_j = params.energy_budget_j();
         for k in self.next..end {
             let Some(p) = steps.get(k) else {
                 return fail(k, VerifyErrorKind::Empty);
@@ -166,6 +173,10 @@ impl Verifier {
                 }
                 if !close(p.state.t_s, prev.state.t_s + params.dt_s) {
                     return fail(k, VerifyErrorKind::WrongTime);
+                }
+                energy_j += params.step_energy_j(prev.state.speed_mps, p.state.speed_mps);
+                if budget_j.is_some_and(|b| energy_j > b) {
+                    return fail(k, VerifyErrorKind::Energy);
                 }
                 let was = band;
                 band = band || env.in_band(&p.state);
@@ -203,7 +214,7 @@ impl Verifier {
                 return fail(k, VerifyErrorKind::Endurance);
             }
         }
-        (self.next, self.band, self.z) = (end, band, z);
+        (self.next, self.band, self.z, self.energy_j) = (end, band, z, energy_j);
         if end < steps.len() {
             return Ok(false);
         }

@@ -31,6 +31,10 @@ fn params() -> VehicleParams {
         min_control_speed_mps: 0.5,
         buoyancy_rate_mps: 0.1,
         nav_gap_s: 5.0,
+        energy_wh: None,
+        reserve: 0.2,
+        hotel_w: 30.0,
+        propulsion_w_at_cruise: 15.0,
     }
 }
 
@@ -250,7 +254,7 @@ fn vehicle_section_round_trips() {
 #[test]
 fn bad_vehicle_values_are_rejected_by_field() {
     type Case = (&'static str, fn(&mut VehicleParams));
-    let cases: [Case; 14] = [
+    let cases: [Case; 18] = [
         ("max_speed_mps", |p| p.max_speed_mps = 0.0),
         ("cruise_speed_mps", |p| p.cruise_speed_mps = 3.0),
         ("max_accel_mps2", |p| p.max_accel_mps2 = -1.0),
@@ -265,6 +269,12 @@ fn bad_vehicle_values_are_rejected_by_field() {
         ("min_control_speed_mps", |p| p.min_control_speed_mps = 1.5),
         ("min_control_speed_mps", |p| p.min_control_speed_mps = -0.1),
         ("buoyancy_rate_mps", |p| p.buoyancy_rate_mps = f32::NAN),
+        ("energy_wh", |p| p.energy_wh = Some(0.0)),
+        ("reserve", |p| p.reserve = 1.0),
+        ("hotel_w", |p| p.hotel_w = -1.0),
+        ("propulsion_w_at_cruise", |p| {
+            p.propulsion_w_at_cruise = f32::NAN
+        }),
     ];
     for (field, corrupt) in cases {
         let mut p = params();
@@ -322,4 +332,53 @@ fn below_control_speed_the_vehicle_rises_on_its_buoyancy() {
     let mut neutral = p;
     neutral.buoyancy_rate_mps = 0.0;
     assert_eq!(step(&neutral, &deep, &dive).depth_m, 40.0);
+}
+
+#[test]
+fn energy_of_a_straight_constant_speed_run_is_the_closed_form() {
+    // Already at speed, heading held: every step runs at v, so the integral is
+    // (hotel + prop (v / cruise)^3) * t exactly.
+    for v in [1.0f32, 1.5, 2.5] {
+        let mut p = params();
+        p.start.speed_mps = v;
+        p.start.heading_rad = 1.0;
+        let helm = Helm {
+            heading_rad: 1.0,
+            speed_mps: v,
+            depth_m: p.start.depth_m,
+        };
+        let (steps, mut s, mut energy_j) = (600, p.start, 0.0f64);
+        for _ in 0..steps {
+            let mut o = VehicleState::default();
+            propagate_with(&p, no_current, &s, &helm, &mut o);
+            energy_j += f64::from(p.step_energy_j(s.speed_mps, o.speed_mps));
+            s = o;
+        }
+        let t = steps as f64 * f64::from(p.dt_s);
+        let closed = (30.0 + 15.0 * (f64::from(v) / 1.5).powi(3)) * t;
+        assert!(
+            (energy_j - closed).abs() < 1.0e-6 * closed,
+            "{v}: {energy_j} vs {closed}"
+        );
+        assert!((s.t_s as f64 - t).abs() < 1.0e-3);
+    }
+}
+
+#[test]
+fn least_energy_per_metre_is_at_cruise_in_still_water_and_lower_with_a_current() {
+    let p = params();
+    // Defaults (hotel 30 W = 2 x propulsion 15 W): (30 + 15) W / 1.5 m/s = 30 J/m.
+    assert!((p.min_energy_per_m(0.0, 0.0) - 30.0).abs() < 1.0e-3);
+    // It is a lower bound over the speed range, and a following current lowers it.
+    for v in [0.8f32, 1.0, 1.5, 2.0, 2.5] {
+        assert!(p.power_w(v) / v >= p.min_energy_per_m(0.0, 0.0) - 1.0e-3);
+        assert!(p.power_w(v) / (v + 0.5) >= p.min_energy_per_m(0.0, 0.5) - 1.0e-3);
+    }
+    assert!(p.min_energy_per_m(0.0, 0.5) < 30.0);
+    // A floor above the optimum moves the bound to the floor.
+    assert!((p.min_energy_per_m(2.0, 0.0) - p.power_w(2.0) / 2.0).abs() < 1.0e-3);
+    let mut q = p;
+    q.energy_wh = Some(100.0);
+    assert_eq!(q.energy_budget_j(), Some(100.0 * 0.8 * 3600.0));
+    assert_eq!(p.energy_budget_j(), None);
 }

@@ -107,7 +107,12 @@ pub trait MissionPlanner {
         attempt: u32,
         endurance_left_s: Option<f32>,
     );
-    /// Whether the last search failed because no plan fits in the endurance.
+    /// The energy the next [`MissionPlanner::begin`]'s plan must fit in, J: the
+    /// budget less what the vehicle used (`None`: no energy limit). Kept for later
+    /// searches until set again.
+    fn set_energy_left_j(&mut self, _energy_left_j: Option<f32>) {}
+    /// Whether the last search failed because no plan fits in the endurance (in time
+    /// or in energy).
     fn failed_on_endurance(&self) -> bool {
         false
     }
@@ -490,6 +495,9 @@ pub struct Firmware {
     ascent: Option<Ascent>,
     /// The endurance watch gave up the remaining tasks: plans go to recovery only.
     abandoned: bool,
+    /// Energy the vehicle used this mission by the power model over its navigated
+    /// speeds, J (what the endurance watch weighs against `energy_wh`).
+    energy_used_j: f32,
     /// What the vehicle counts and reports.
     counters: Counters,
     /// The search in progress, and the attempts of this start.
@@ -529,6 +537,7 @@ impl Firmware {
             accepted: false,
             ascent: None,
             abandoned: false,
+            energy_used_j: 0.0,
             counters: Counters::default(),
             search: SearchState::default(),
             slicer: Slicer::new(settings.plan_share, settings.plan_budget),
@@ -664,6 +673,7 @@ impl Firmware {
         self.accepted = false;
         self.ascent = None;
         self.abandoned = false;
+        self.energy_used_j = 0.0;
         self.reset_plan();
         self.dirty = true;
     }
@@ -875,12 +885,24 @@ impl Firmware {
         }
         self.dead_reckoned = None;
         let was_stale = self.mode == Mode::Safe && self.last_error == StatusError::StaleNav;
+        let prev_nav = self.nav;
         self.nav = Some(nav);
         self.nav_wall_s = wall_s;
         self.owed = Some(nav.seq);
         let Some(mission) = mission else { return };
         if matches!(self.mode, Mode::Idle | Mode::Done | Mode::Aborted) {
             return;
+        }
+        // The energy since the last navigation: the trapezoid of the power model at
+        // both speeds (a time going back is a restarted simulator: nothing counted).
+        if let (Some(p), Some(env)) = (prev_nav, mission.env()) {
+            let g = nav.state.t_s - p.state.t_s;
+            if g > 0.0 && g.is_finite() {
+                let w = 0.5
+                    * (env.params.power_w(p.state.speed_mps)
+                        + env.params.power_w(nav.state.speed_mps));
+                self.energy_used_j += w * g;
+            }
         }
         let dfa = &mission.tables().dfa;
         let label = self.nav_label(mission, &nav.state);
@@ -1029,6 +1051,7 @@ impl Firmware {
                 && let Some(m) = mission
             {
                 self.watch_endurance(m, planner.followed(), &nav);
+                self.watch_energy(m, planner.followed());
             }
             if self.mode == Mode::Executing && self.owed.is_some() {
                 if self.ascent.is_none() {
@@ -1114,9 +1137,14 @@ impl Firmware {
         if !self.search.active && !self.search.ready && self.owed.is_some() {
             let env = mission.and_then(|m| m.env());
             let left = env.and_then(|e| endurance_left_s(e.params, nav.state.t_s));
-            if left.is_some_and(|l| l <= 0.0) && !self.abandoned {
+            let energy_left = env.and_then(|e| self.energy_left_j(e.params));
+            if (left.is_some_and(|l| l <= 0.0) || energy_left.is_some_and(|j| j <= 0.0))
+                && !self.abandoned
+            {
                 self.abandon();
             }
+            // Abandoned, the way home may use what is left of the reserve too.
+            planner.set_energy_left_j(if self.abandoned { None } else { energy_left });
             // Abandoned: root the DFA where the spec already holds, so the search plans
             // the way to recovery only, whatever time it takes.
             let (root, left) = match (self.abandoned, env) {
@@ -1384,6 +1412,34 @@ impl Firmware {
         let rest_s = end.state.t_s - here.state.t_s;
         let ascent_s = end.state.depth_m / env.params.max_depth_rate_mps.max(1.0e-3);
         if rest_s + ascent_s > left_s {
+            self.abandon();
+        }
+    }
+
+    /// The energy budget (`energy_wh` less its reserve) less what the vehicle used, J;
+    /// `None` without an energy limit.
+    fn energy_left_j(&self, params: &auvplan_core::vehicle::VehicleParams) -> Option<f32> {
+        params.energy_budget_j().map(|b| b - self.energy_used_j)
+    }
+
+    /// The endurance watch in energy: when the energy left would not cover the rest of
+    /// the plan (priced by the power model over its speeds) and the final ascent at
+    /// cruise, abandon. Time and energy are both watched: whichever binds first.
+    fn watch_energy<M: MissionModel + ?Sized>(&mut self, mission: &M, plan: &[PlanPoint]) {
+        if self.accepted || self.abandoned || self.ascent.is_some() {
+            return;
+        }
+        let Some(env) = mission.env() else { return };
+        let Some(left_j) = self.energy_left_j(env.params) else {
+            return;
+        };
+        let (Some(rest), Some(end)) = (plan.get(self.step_index..), plan.last()) else {
+            return;
+        };
+        let rest_j = auvplan_core::planner::plan::steps_energy_j(env.params, rest);
+        let ascent_s = end.state.depth_m / env.params.max_depth_rate_mps.max(1.0e-3);
+        let ascent_j = ascent_s * env.params.power_w(env.params.cruise_speed_mps);
+        if rest_j + ascent_j > left_j {
             self.abandon();
         }
     }

@@ -96,6 +96,9 @@ pub struct PlanCost {
     pub duration_s: f64,
     #[serde(default)]
     pub length_m: f64,
+    /// The power model's energy, Wh (absent from plans written before it).
+    #[serde(default)]
+    pub energy_wh: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]

@@ -482,6 +482,20 @@ fn check_vehicle(r: &mut Report<'_>, v: &VehicleSpec) {
     if let Some(e) = v.endurance {
         r.positive("vehicle.endurance", e);
     }
+    if let Some(e) = v.energy_wh {
+        r.positive("vehicle.energy_wh", e);
+    }
+    if r.finite("vehicle.reserve", v.reserve) && !(0.0..=0.99).contains(&v.reserve) {
+        r.add(
+            "vehicle.reserve",
+            format!(
+                "expected a fraction of energy_wh in [0, 0.99], found {}",
+                v.reserve
+            ),
+        );
+    }
+    r.non_negative("vehicle.hotel_w", v.hotel_w);
+    r.non_negative("vehicle.propulsion_w_at_cruise", v.propulsion_w_at_cruise);
     r.non_negative("vehicle.altitude[0]", v.altitude[0]);
     r.ordered("vehicle.altitude", v.altitude, "min altitude, max altitude");
     r.finite("vehicle.start.heading", v.start.heading);

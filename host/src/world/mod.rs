@@ -426,6 +426,16 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
         min_control_speed_mps: non_negative(&p("min_control_speed"), v.min_control_speed)?,
         buoyancy_rate_mps: non_negative(&p("buoyancy_rate"), v.buoyancy_rate)?,
         nav_gap_s: non_negative(&p("nav_gap_s"), v.nav_gap_s)?,
+        energy_wh: v
+            .energy_wh
+            .map(|e| positive(&p("energy_wh"), e))
+            .transpose()?,
+        reserve: non_negative(&p("reserve"), v.reserve)?,
+        hotel_w: non_negative(&p("hotel_w"), v.hotel_w)?,
+        propulsion_w_at_cruise: non_negative(
+            &p("propulsion_w_at_cruise"),
+            v.propulsion_w_at_cruise,
+        )?,
     };
     // The core's checks are the last word (limits such as the largest rates).
     params.validate().map_err(|e| {
