@@ -72,6 +72,34 @@ fn tight_endurance() -> &'static [u8] {
     })
 }
 
+/// The starter with a recovery point and a battery just big enough for its plan (the
+/// time objective, so the plan is the endurance case's), its final ascent at cruise
+/// and `spare_wh` more: with 0.4 Wh, the energy twin of [`tight_endurance`].
+fn tight_energy(spare_wh: f64) -> Vec<u8> {
+    {
+        let with = |energy_wh: f64| {
+            let text = STARTER.replacen(
+                "[vehicle]\n",
+                &format!(
+                    "[vehicle]\nrecovery = {{ x = 100.0, y = 100.0 }}\nenergy_wh = {energy_wh}\nreserve = 0.0\n"
+                ),
+                1,
+            );
+            let text = text.replacen("[planner]\n", "[planner]\nobjective = \"time\"\n", 1);
+            build_text(&text, None)
+        };
+        let roomy = with(1000.0);
+        let run = auvplan::plan::plan_tables(&roomy, None, 60.0).unwrap();
+        assert_eq!(run.status, auvplan_core::planner::PlannerStatus::Solved);
+        let d = auvplan::plan::decode_tables(&roomy).unwrap();
+        let end = run.steps.last().unwrap().state;
+        let ascent_wh = f64::from(end.depth_m / d.params.max_depth_rate_mps)
+            * f64::from(d.params.power_w(d.params.cruise_speed_mps))
+            / 3600.0;
+        with(f64::from(run.cost.energy_wh) + ascent_wh + spare_wh)
+    }
+}
+
 fn starter() -> &'static [u8] {
     static T: OnceLock<Vec<u8>> = OnceLock::new();
     T.get_or_init(|| build(None))
@@ -1045,6 +1073,39 @@ fn a_failed_replan_holds_safe_then_recovers() {
 /// Pushed back 150 s at t = 400 s with an endurance the plan barely fits in: the watch
 /// sees the rest of the plan no longer fits, abandons the remaining tasks, flies to the
 /// recovery point, circles up and is done there, reporting the endurance.
+/// The endurance watch in energy: pushed back 150 s (about 2.5 Wh at speed) with
+/// 0.4 Wh to spare, the vehicle cannot finish within its battery and goes home.
+#[test]
+fn the_energy_watch_abandons_and_goes_to_recovery() {
+    let pushed_back = |spare_wh: f64| {
+        let tables: &'static [u8] = Box::leak(tight_energy(spare_wh).into_boxed_slice());
+        let mut track = Vec::new();
+        fly(
+            Case {
+                tables: Some(tables),
+                ..Case::default()
+            },
+            |l| {
+                teleport(l, &mut track, 400);
+                l.send_now();
+            },
+        )
+    };
+    let o = pushed_back(0.4);
+    assert_eq!(o.mode, Some(Mode::Done), "{:?}", o.modes);
+    assert_eq!(o.last_error, Some(StatusError::Endurance));
+    assert!(!o.true_accepting, "the remaining tasks were abandoned");
+    let (_, end) = o.track[o.done_at.unwrap() as usize];
+    assert!(end.depth_m <= 0.5, "{end:?}");
+    let from_recovery = (end.x_m - 100.0).hypot(end.y_m - 100.0);
+    assert!(from_recovery <= 20.0, "{end:?}");
+    // With room for the detour the same push finishes the tasks: the energy bound is
+    // what gave them up.
+    let o = pushed_back(20.0);
+    assert_eq!(o.mode, Some(Mode::Done), "{:?}", o.modes);
+    assert!(o.true_accepting, "{:?}", o.last_error);
+}
+
 #[test]
 fn the_endurance_watch_abandons_and_goes_to_recovery() {
     let mut track = Vec::new();
