@@ -152,6 +152,17 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8], profile: &Profile) -> Result<Str
         );
         let _ = writeln!(
             s,
+            "  energy           {}; power {:.1} W hotel + {:.1} W propulsion at cruise",
+            v.energy_wh
+                .map_or("no battery limit".to_string(), |e| format!(
+                    "{e:.1} Wh, {:.0}% reserve",
+                    100.0 * v.reserve
+                )),
+            v.hotel_w,
+            v.propulsion_w_at_cruise
+        );
+        let _ = writeln!(
+            s,
             "  recovery         {}",
             v.recovery_m.map_or(
                 "none set (the mission ends where the spec holds)".to_string(),
@@ -169,6 +180,15 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8], profile: &Profile) -> Result<Str
                     p.lead_every
                 ),
                 _ => "equivalence classes <DFA state, region> (the paper)".to_string(),
+            }
+        );
+        let _ = writeln!(
+            s,
+            "  objective        {}",
+            if p.objective == auvplan_core::planner::OBJECTIVE_ENERGY {
+                "energy (speed chosen per extension)"
+            } else {
+                "time"
             }
         );
         let _ = writeln!(
