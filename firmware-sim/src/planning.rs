@@ -134,8 +134,9 @@ pub struct VehiclePlanner<'m, 't> {
     abstraction_built: bool,
     /// Work units the last slice did.
     last_units: u32,
-    /// The energy the next search's plan must fit in, J (`None`: the tables' budget).
-    energy_left_j: Option<f32>,
+    /// The energy the next search's plan must fit in, J, as the firmware last set it
+    /// (`Some(None)`: no limit); `None` until set: the tables' budget.
+    energy_left_j: Option<Option<f32>>,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -235,10 +236,8 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         params.endurance_s = endurance_left_s;
         // The energy left after what the vehicle used so far, all of it usable (the
         // reserve was taken off it): the search counts its energy from this start.
-        if let Some(j) = self.energy_left_j {
-            params.energy_wh = params
-                .energy_wh
-                .map(|_| (j / 3600.0).max(f32::MIN_POSITIVE));
+        if let (Some(left), Some(_)) = (self.energy_left_j, params.energy_wh) {
+            params.energy_wh = left.map(|j| (j / 3600.0).max(f32::MIN_POSITIVE));
             params.reserve = 0.0;
         }
         let mut settings = self.settings;
@@ -256,7 +255,7 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     }
 
     fn set_energy_left_j(&mut self, energy_left_j: Option<f32>) {
-        self.energy_left_j = energy_left_j;
+        self.energy_left_j = Some(energy_left_j);
     }
 
     fn failed_on_endurance(&self) -> bool {

@@ -108,8 +108,8 @@ pub trait MissionPlanner {
         endurance_left_s: Option<f32>,
     );
     /// The energy the next [`MissionPlanner::begin`]'s plan must fit in, J: the
-    /// budget less what the vehicle used (`None`: no energy limit). Kept for later
-    /// searches until set again.
+    /// budget less what the vehicle used (`None`: no energy limit, as on the way home
+    /// after abandoning). Kept for later searches until set again.
     fn set_energy_left_j(&mut self, _energy_left_j: Option<f32>) {}
     /// Whether the last search failed because no plan fits in the endurance (in time
     /// or in energy).
