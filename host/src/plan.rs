@@ -179,6 +179,13 @@ pub fn status_text(run: &PlanRun) -> String {
             run.stats.endurance_cuts
         );
     }
+    if run.status == PlannerStatus::EnergyExceeded && run.stats.energy_cuts > 0 {
+        return format!(
+            "{} ({} tree extensions stopped where the rest of the mission could not fit in it)",
+            status_message(run.status),
+            run.stats.energy_cuts
+        );
+    }
     status_message(run.status)
 }
 
@@ -207,6 +214,9 @@ pub fn status_message(status: PlannerStatus) -> String {
             "unsatisfiable on this roadmap: no accepting abstract state is reachable from the start".into()
         }
         PlannerStatus::EnduranceExceeded => "no plan within the vehicle's endurance".into(),
+        PlannerStatus::EnergyExceeded => {
+            "no plan within the vehicle's energy budget (vehicle.energy_wh less its reserve)".into()
+        }
         PlannerStatus::CapacityExhausted(c) => format!("capacity exhausted: {c}"),
         PlannerStatus::BadTables(p) => format!("tables do not fit together: {p:?}"),
         PlannerStatus::VerifyFailed(e) => {
@@ -312,6 +322,7 @@ pub fn plan_json(
             "length_over_tour": tour.as_ref()
                 .filter(|t| t.length_m > 0.0 && !run.steps.is_empty())
                 .map(|t| f64::from(run.cost.length_m) / t.length_m),
+            "energy_wh": run.cost.energy_wh,
         },
         "tour_reference": tour.as_ref().map(|t| json!({
             "length_m": t.length_m,
