@@ -252,6 +252,57 @@ impl MoosLocal {
     }
 }
 
+/// Longitudes brought next to the origin's (handles 0..360 and the antimeridian).
+pub fn unwrap_lon(lon: f64, origin_lon: f64) -> f64 {
+    origin_lon + wrap_deg(lon - origin_lon)
+}
+
+/// Points sampled along each edge of a lat/lon box: parallels are curves in the local
+/// frame (sagitta ~ x² tan(lat) / 2R, 2 m over ±5 km at 45°), so corners alone would
+/// under-cover the box.
+const EDGE_SAMPLES: usize = 16;
+
+/// A lat/lon box (degrees) and depth range (m) -> local (`min`, `max`) as
+/// [x, y, depth]: the bounding box of its projected outline.
+pub fn geo_box_to_local(
+    origin: &Origin,
+    lat: [f64; 2],
+    lon: [f64; 2],
+    depth: [f64; 2],
+) -> Result<([f64; 3], [f64; 3]), String> {
+    for (name, r, lim) in [
+        ("lat", lat, 90.0),
+        ("lon", lon, 360.0),
+        ("depth", depth, f64::INFINITY),
+    ] {
+        if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1] && r[0] >= -lim && r[1] <= lim) {
+            return Err(format!(
+                "{name} = [{}, {}]: expected finite [min, max] with min <= max",
+                r[0], r[1]
+            ));
+        }
+    }
+    let frame = LocalFrame::new(origin);
+    let (lo0, lo1) = (
+        unwrap_lon(lon[0], origin.lon),
+        unwrap_lon(lon[1], origin.lon),
+    );
+    let lo1 = if lo1 < lo0 { lo1 + 360.0 } else { lo1 };
+    let mut pts = Vec::with_capacity(4 * (EDGE_SAMPLES + 1));
+    for s in 0..=EDGE_SAMPLES {
+        let f = s as f64 / EDGE_SAMPLES as f64;
+        let (la, lo) = (lat[0] + f * (lat[1] - lat[0]), lo0 + f * (lo1 - lo0));
+        pts.extend([(lat[0], lo), (lat[1], lo), (la, lo0), (la, lo1)]);
+    }
+    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for (la, lo) in pts {
+        let (x, y) = frame.to_local(la, lo);
+        min = [min[0].min(x), min[1].min(y)];
+        max = [max[0].max(x), max[1].max(y)];
+    }
+    Ok(([min[0], min[1], depth[0]], [max[0], max[1], depth[1]]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -226,7 +226,7 @@ impl<'de> Deserialize<'de> for ObstacleSpec {
                 // The box whose corners are the two chart points: the bounding box of its
                 // projected outline, which contains the chart box.
                 let origin = chart_origin().ok_or_else(|| D::Error::custom(NEEDS_ORIGIN))?;
-                let (min, max) = crate::import::geo_box_to_local(
+                let (min, max) = crate::geo::geo_box_to_local(
                     &origin,
                     [a.lat, b.lat],
                     [a.lon, b.lon],

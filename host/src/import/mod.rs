@@ -15,13 +15,14 @@ use std::path::Path;
 
 use auvplan_core::world::{CurrentParts, GridParts};
 
-use crate::geo::{LocalFrame, wrap_deg};
+use crate::geo::LocalFrame;
 use crate::grid::{CurrentData, GridData};
 use crate::schema::{CurrentsSpec, Origin, SeafloorSpec, WorldSpec};
 
+pub use crate::geo::geo_box_to_local;
 pub use esri::load_esri_ascii;
 pub use gebco::load_gebco;
-pub use geojson_areas::{areas_from_geojson, geo_box_to_local};
+pub use geojson_areas::areas_from_geojson;
 pub use geotiff::load_geotiff;
 pub use hycom::load_hycom;
 
@@ -324,10 +325,7 @@ impl Axis {
     }
 }
 
-/// Longitudes brought next to the origin's (handles 0..360 and the antimeridian).
-pub(crate) fn unwrap_lon(lon: f64, origin_lon: f64) -> f64 {
-    origin_lon + wrap_deg(lon - origin_lon)
-}
+pub(crate) use crate::geo::unwrap_lon;
 
 /// Regular local grid points over `[a, b]` with spacing near `step`, at least 2 and at
 /// most [`MAX_GRID_POINTS`].
