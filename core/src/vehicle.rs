@@ -119,6 +119,12 @@ pub struct VehicleParams {
     /// Propulsion power at `cruise_speed_mps` through the water, W; it scales with the
     /// cube of the speed (drag ~ v^2 times v).
     pub propulsion_w_at_cruise: f32,
+    /// Periodic surfacing for GPS fixes and dead-reckoning drift ([`Surfacing::OFF`]
+    /// for neither).
+    pub surfacing: Surfacing,
+    /// The fix accounting at `start` ([`Fix::FRESH`] at a launch from the surface; a
+    /// re-plan carries the vehicle's own).
+    pub start_fix: Fix,
 }
 
 /// `[vehicle] min_control_speed` when a mission does not set it, m/s.
@@ -342,6 +348,20 @@ impl VehicleParams {
             0.0,
             MAX_POWER_W,
         )?;
+        let f = &self.surfacing;
+        if let Some(t) = f.every_s {
+            range("surfacing.every_s", t, pos, f32::MAX)?;
+        }
+        range("surfacing.for_s", f.for_s, 0.0, 86_400.0)?;
+        range("surfacing.depth_m", f.depth_m, 0.0, 100.0)?;
+        range("surfacing.nav_drift_mps", f.nav_drift_mps, 0.0, 100.0)?;
+        range(
+            "start_fix.underwater_s",
+            self.start_fix.underwater_s,
+            0.0,
+            f32::MAX,
+        )?;
+        range("start_fix.surface_s", self.start_fix.surface_s, 0.0, f32::MAX)?;
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
         range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;
@@ -445,5 +465,8 @@ pub fn propagate_in(
     };
 }
 
+mod fix;
+pub use fix::{DEFAULT_SURFACE_DEPTH_M, DEFAULT_SURFACE_FOR_S, Fix, Surfacing, ascent_time_s};
+
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

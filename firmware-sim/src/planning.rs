@@ -27,7 +27,7 @@ use auvplan_core::planner::{
     AbstractionBuild, OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes,
     StartProblem, Suspended, world_env::WorldEnv,
 };
-use auvplan_core::vehicle::{VehicleParams, VehicleState};
+use auvplan_core::vehicle::{Fix, VehicleParams, VehicleState};
 use auvplan_core::world::World;
 
 use crate::firmware::{Mission, MissionPlanner, PlanProgress};
@@ -137,6 +137,8 @@ pub struct VehiclePlanner<'m, 't> {
     /// The energy the next search's plan must fit in, J, as the firmware last set it
     /// (`Some(None)`: no limit); `None` until set: the tables' budget.
     energy_left_j: Option<Option<f32>>,
+    /// The fix accounting at the next search's start, as the firmware last set it.
+    start_fix: Fix,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -155,6 +157,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             abstraction_built: false,
             last_units: 0,
             energy_left_j: None,
+            start_fix: Fix::FRESH,
         })
     }
 
@@ -232,6 +235,7 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     ) {
         let mut params = self.params;
         params.start = *start;
+        params.start_fix = self.start_fix;
         // The endurance left, counted from the mission's start (not this search's).
         params.endurance_s = endurance_left_s;
         // The energy left after what the vehicle used so far, all of it usable (the
@@ -256,6 +260,10 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
 
     fn set_energy_left_j(&mut self, energy_left_j: Option<f32>) {
         self.energy_left_j = Some(energy_left_j);
+    }
+
+    fn set_start_fix(&mut self, fix: Fix) {
+        self.start_fix = fix;
     }
 
     fn failed_on_endurance(&self) -> bool {

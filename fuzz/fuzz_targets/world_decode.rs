@@ -7,7 +7,7 @@
 //! one, so the world queries are exercised either way.
 #![no_main]
 
-use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate};
+use auvplan_core::vehicle::{Fix, Helm, Surfacing, VehicleParams, VehicleState, propagate};
 use auvplan_core::world::{MAX_CURRENT_MPS, World};
 use libfuzzer_sys::fuzz_target;
 
@@ -42,6 +42,8 @@ const FALLBACK: VehicleParams = VehicleParams {
     reserve: 0.2,
     hotel_w: 30.0,
     propulsion_w_at_cruise: 15.0,
+    surfacing: Surfacing::OFF,
+    start_fix: Fix::FRESH,
 };
 
 /// Query values: each 4 bytes are either a raw f32 (any bit pattern) or, when the

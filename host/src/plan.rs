@@ -350,6 +350,9 @@ pub fn plan_json(
     }
     let b = d.world.bounds();
     v["workspace"] = json!({"x": b.x_m, "y": b.y_m, "depth": b.depth_m});
+    if d.params.surfacing.active() {
+        v["surfacing"] = surfacing_json(&d.params, &run.steps);
+    }
     if !run.steps.is_empty() {
         let route = match safe_route(d, &mut wp_steps, |steps| {
             v["waypoints"] = json!(waypoints_of(steps));
@@ -626,4 +629,34 @@ pub fn plan_world_svg(
     crate::plot::mission_plot(m, world, &title, &overlay)
         .map_err(PlanError::input)?
         .ok_or_else(|| PlanError::input("the mission has no [world] to plot"))
+}
+
+/// The plan's GPS fixes (where each stay at the surface began, and its length) and
+/// its longest time under water between them, from the plan's own fix accounting.
+fn surfacing_json(p: &VehicleParams, steps: &[PlanStep]) -> Value {
+    let mut fixes = Vec::new();
+    let mut stay_from: Option<&PlanStep> = None;
+    for w in steps.windows(2) {
+        let [a, b] = w else { continue };
+        if b.fix.surface_s > 0.0 && a.fix.surface_s == 0.0 {
+            stay_from = Some(b);
+        }
+        if b.fix.complete(p) && !a.fix.complete(p) {
+            let s0 = stay_from.unwrap_or(b);
+            fixes.push(json!({
+                "t_s": s0.state.t_s, "x": s0.state.x_m, "y": s0.state.y_m,
+                "depth": s0.state.depth_m,
+            }));
+        }
+    }
+    let max_underwater_s = steps.iter().map(|s| s.fix.underwater_s).fold(0.0f32, f32::max);
+    json!({
+        "surface_every_s": p.surfacing.every_s,
+        "surface_for_s": p.surfacing.for_s,
+        "surface_depth_m": p.surfacing.depth_m,
+        "nav_drift_mps": p.surfacing.nav_drift_mps,
+        "fixes": fixes,
+        "max_underwater_s": max_underwater_s,
+        "max_drift_margin_m": p.surfacing.nav_drift_mps * max_underwater_s,
+    })
 }

@@ -163,26 +163,58 @@ struct NavRow {
     mode: Mode,
 }
 
-/// The longest stretch under water (deeper than the surface-fix depth) on the true
-/// trace, s: from the launch, which counts as a fix, or a fix, to the next fix or the
-/// end. This is what a periodic-surfacing rule bounds.
-fn max_time_between_fixes_s(rows: &[NavRow]) -> f64 {
-    let surface = f64::from(crate::sim::DEFAULT_SURFACE_DEPTH_M);
-    let mut since = rows.first().map(|r| r.t);
+/// The GPS fixes of the true trace and the stretches between them.
+#[derive(Debug, Clone, PartialEq)]
+struct FixLog {
+    /// The longest stretch under water, s: from the launch (which counts as a fix) or
+    /// the first row deeper after a fix, to the first row of the next fix, or of the
+    /// final surfacing, or the end. A stay shorter than a fix does not end a stretch.
+    max_between_s: f64,
+    /// Each fix: (first row at the surface, s; its length, s).
+    fixes: Vec<(f64, f64)>,
+}
+
+/// The fixes on the true trace: stays of at least `for_s` at `depth_m` or shallower.
+/// Written from the mission's rule, not the core's accounting.
+fn fix_log(rows: &[NavRow], depth_m: f64, for_s: f64) -> FixLog {
+    let Some(first) = rows.first() else {
+        return FixLog {
+            max_between_s: 0.0,
+            fixes: Vec::new(),
+        };
+    };
+    let mut stretch_from = first.t;
+    let mut stay_from: Option<f64> = None;
     let mut longest = 0.0f64;
+    let mut fixes = Vec::new();
     for r in rows {
-        if r.depth <= surface {
-            if let Some(t0) = since.take() {
-                longest = longest.max(r.t - t0);
+        if r.depth <= depth_m {
+            stay_from.get_or_insert(r.t);
+        } else if let Some(s0) = stay_from.take() {
+            // The row that left the surface ends the stay: its length in rows.
+            let len = r.t - s0;
+            if len + 1.0e-6 >= for_s && s0 > first.t {
+                longest = longest.max(s0 - stretch_from);
+                fixes.push((s0, len));
+                stretch_from = r.t;
             }
-        } else if since.is_none() {
-            since = Some(r.t);
         }
     }
-    if let (Some(t0), Some(last)) = (since, rows.last()) {
-        longest = longest.max(last.t - t0);
+    let last = rows.last().map_or(first.t, |r| r.t);
+    let end = match stay_from {
+        Some(s0) => {
+            if last - s0 + 1.0e-6 >= for_s && s0 > first.t {
+                fixes.push((s0, last - s0));
+            }
+            s0
+        }
+        None => last,
+    };
+    longest = longest.max(end - stretch_from);
+    FixLog {
+        max_between_s: longest,
+        fixes,
     }
-    longest
 }
 
 fn read_sim_trace(path: &Path) -> Result<Vec<NavRow>, String> {
@@ -617,6 +649,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         .energy_budget_j()
         .map(|j| f64::from(j) / 3600.0);
     let replans = last.map_or(0, |s| s.replans);
+    let surfacing = tables.vehicle.surfacing;
+    let fixes = fix_log(
+        &rows,
+        f64::from(surfacing.depth_m),
+        f64::from(surfacing.for_s),
+    );
     let end = rows.last();
     let recovery = tables.vehicle.recovery_m;
     let final_state = end.map(|r| {
@@ -643,7 +681,15 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
         "vehicle_last_error": last.map(|s| s.last_error.name()),
         "time_at_zero_speed_s": j.time_at_zero_speed_s,
         "nav_drift_mps": (f64::from(a.nav_drift) * 1e6).round() / 1e6,
-        "max_time_between_fixes_s": max_time_between_fixes_s(&rows),
+        "max_time_between_fixes_s": fixes.max_between_s,
+        "surfacing": {
+            "surface_every_s": surfacing.every_s,
+            "surface_for_s": surfacing.for_s,
+            "surface_depth_m": surfacing.depth_m,
+            "fixes": fixes.fixes.len(),
+            "shortest_fix_s": fixes.fixes.iter().map(|f| f.1).reduce(f64::min),
+            "within_limit": surfacing.every_s.map(|e| fixes.max_between_s <= f64::from(e) + 1.0e-3),
+        },
         "time_scale": if a.realtime { json!(a.time_scale) } else { json!(null) },
         "firmware_profile": a.profile.name,
         "firmware_static_bytes": budget.get("static_bytes").map(|b| *b as u64),
@@ -804,12 +850,16 @@ mod tests {
                 )
             })
             .collect();
-        assert_eq!(max_time_between_fixes_s(&rows), 269.0);
+        assert_eq!(fix_log(&rows, 0.5, 10.0).max_between_s, 269.0);
         // A second fix at 300 s: the longest is now the first stretch, 100 s.
         for r in rows.iter_mut().filter(|r| r.t >= 300.0 && r.t <= 310.0) {
             r.depth = 0.4;
         }
-        assert_eq!(max_time_between_fixes_s(&rows), 169.0);
-        assert_eq!(max_time_between_fixes_s(&[]), 0.0);
+        let log = fix_log(&rows, 0.5, 10.0);
+        assert_eq!(log.max_between_s, 169.0);
+        assert_eq!(log.fixes, vec![(100.0, 31.0), (300.0, 11.0)]);
+        // A stay shorter than a fix does not end the stretch.
+        assert_eq!(fix_log(&rows, 0.5, 20.0).max_between_s, 269.0);
+        assert_eq!(fix_log(&[], 0.5, 10.0).max_between_s, 0.0);
     }
 }

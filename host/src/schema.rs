@@ -662,6 +662,27 @@ pub struct VehicleSpec {
     /// W of propulsion at `cruise_speed` through the water; scales with (v / cruise)^3.
     #[serde(default = "default_propulsion_w_at_cruise")]
     pub propulsion_w_at_cruise: f64,
+    /// s: the longest time under water between GPS fixes; unset: no periodic surfacing.
+    #[serde(default)]
+    pub surface_every: Option<f64>,
+    /// s at the surface (at `surface_depth` or shallower) a fix takes.
+    #[serde(default = "default_surface_for")]
+    pub surface_for: f64,
+    /// m: at or shallower than this the vehicle is at the surface.
+    #[serde(default = "default_surface_depth")]
+    pub surface_depth: f64,
+    /// m of position error per s under water (dead-reckoning drift): the navigation
+    /// margin grows by this times the time since the last fix.
+    #[serde(default)]
+    pub nav_drift: f64,
+}
+
+fn default_surface_for() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_SURFACE_FOR_S)
+}
+
+fn default_surface_depth() -> f64 {
+    f64::from(auvplan_core::vehicle::DEFAULT_SURFACE_DEPTH_M)
 }
 
 fn default_reserve() -> f64 {

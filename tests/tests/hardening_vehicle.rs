@@ -6,7 +6,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use auvplan_core::vehicle::{Helm, VehicleParams, VehicleState, propagate_with};
+use auvplan_core::vehicle::{Fix, Helm, Surfacing, VehicleParams, VehicleState, propagate_with};
 
 fn valid() -> VehicleParams {
     VehicleParams {
@@ -40,6 +40,8 @@ fn valid() -> VehicleParams {
         reserve: 0.2,
         hotel_w: 30.0,
         propulsion_w_at_cruise: 15.0,
+        surfacing: Surfacing::OFF,
+        start_fix: Fix::FRESH,
     }
 }
 

@@ -25,6 +25,22 @@ pub trait Env {
     fn step_label(&self, _prev: Option<&VehicleState>, next: &VehicleState) -> Label {
         self.label(next.x_m, next.y_m, next.depth_m)
     }
+    /// [`Env::step_label`] with the navigation margin grown by `drift_m` (dead-reckoning
+    /// error since the last fix); the default ignores it (an env without margins).
+    fn step_label_drift(
+        &self,
+        prev: Option<&VehicleState>,
+        next: &VehicleState,
+        _drift_m: f32,
+    ) -> Label {
+        self.step_label(prev, next)
+    }
+    /// Whether the straight segment `a -> b` keeps `margin_m` from every obstacle: the
+    /// check of the navigation margin grown by drift, on top of [`Env::segment_valid`]
+    /// (which keeps the fixed margin). The default has no obstacles.
+    fn clear_by(&self, _a: &VehicleState, _b: &VehicleState, _margin_m: f32) -> bool {
+        true
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).

@@ -34,7 +34,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{Dfa, StateId};
-use crate::vehicle::VehicleParams;
+use crate::vehicle::{self, VehicleParams};
 
 pub use abstraction::{
     Abstraction, AbstractionBuild, AbstractionError, AbstractionStorage, BUILD_POPS_PER_UNIT,
@@ -270,12 +270,16 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             region: r0,
             band_reached: band,
             energy_j: 0.0,
+            fix: params.start_fix,
+            surface: false,
         };
         let root_id = planner
             .tree
             .add(&mut planner.abs, root)
             .map_err(P::CapacityExhausted)?;
-        let c = planner.ctx.cursor(start, z0, band, label);
+        let c = planner
+            .ctx
+            .cursor(start, z0, band, label, params.start_fix);
         if planner.ctx.is_goal(&c) {
             planner.found(root_id);
         }
@@ -531,10 +535,40 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let Some(v) = self.tree.nearest_in_class(c, target) else {
             return Ok(None);
         };
-        let speed = self.extension_speed();
-        let (added, goal) = self.extend(v, target, speed)?;
+        let (added, goal) = if self.wants_surface(v) {
+            let speed = self.ctx.params.cruise_speed_mps;
+            self.extend(v, target, speed, true)?
+        } else {
+            let speed = self.extension_speed();
+            self.extend(v, target, speed, false)?
+        };
         self.tree.charge(c, if added == 0 { 2 } else { 0 });
         Ok(goal)
+    }
+
+    /// Whether to extend `v` by a surfacing: always when it is in one (an ascent or
+    /// a stay cut by a region or DFA change) or when its time under water, with the
+    /// ascent, is past 85% of `surface_every`; from half on with a probability rising
+    /// to 0.3, so the tree holds surfacings at many places and the search picks where
+    /// they cost least. Without periodic surfacing it draws nothing from the random
+    /// stream (plans are as before).
+    fn wants_surface(&mut self, v: u32) -> bool {
+        let p = self.ctx.params;
+        let Some(every) = p.surfacing.every_s else {
+            return false;
+        };
+        let Some(vert) = self.tree.vertex(v).copied() else {
+            return false;
+        };
+        if vert.surface && !vert.fix.complete(p) {
+            return true;
+        }
+        let due = (vert.fix.underwater_s + vehicle::ascent_time_s(p, vert.state.depth_m))
+            / every.max(1.0e-3);
+        if due >= 0.85 {
+            return true;
+        }
+        due >= 0.5 && self.unit() < 0.3 * (due - 0.5) / 0.35
     }
 
     /// A target point on the class's shortest abstract path, `lookahead_regions` ahead
@@ -583,12 +617,14 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     }
 
     /// Extends the tree from `v` toward `target`; returns the vertices added and the
-    /// goal vertex if one was reached.
-    fn extend(
+    /// goal vertex if one was reached. With `surface` the extension is a surfacing:
+    /// the ascent and the stay at the surface until the fix is complete.
+    pub(super) fn extend(
         &mut self,
         v: u32,
         target: [f32; 2],
         speed: f32,
+        surface: bool,
     ) -> Result<(u32, Option<u32>), PlannerStatus> {
         let Some(&from) = self.tree.vertex(v) else {
             return Ok((0, None));
@@ -598,17 +634,25 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .ctx
             .env
             .label(from.state.x_m, from.state.y_m, from.state.depth_m);
-        let mut cur = self
-            .ctx
-            .cursor(from.state, from.z, from.band_reached, label);
+        let mut cur =
+            self.ctx
+                .cursor(from.state, from.z, from.band_reached, label, from.fix);
         let (mut parent, mut pz, mut pr) = (v, from.z, from.region);
         let mut since = 0u16;
         let mut added = 0u32;
         let mut energy_j = from.energy_j;
-        for k in 0..s.extend_steps {
+        let max_steps = if surface {
+            let p = self.ctx.params;
+            let stay = (p.surfacing.for_s + vehicle::ascent_time_s(p, cur.state.depth_m))
+                / p.dt_s.max(1.0e-3);
+            (stay as u16).saturating_add(s.extend_steps)
+        } else {
+            s.extend_steps
+        };
+        for k in 0..max_steps {
             self.steps = self.steps.saturating_add(1);
             let speed0 = cur.state.speed_mps;
-            match self.ctx.advance(&mut cur, target, speed) {
+            match self.ctx.advance(&mut cur, target, speed, surface) {
                 Ok(_) => {}
                 Err(StepFail::Endurance) => {
                     self.stats.endurance_cuts += 1;
@@ -625,6 +669,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 self.stats.endurance_cuts += 1;
                 break;
             }
+            // Past the point where an ascent still fits in `surface_every`, a vertex
+            // could only break the limit: grow no tree there (a surfacing may go on).
+            if !surface && !cur.fix.can_surface_in_time(self.ctx.params, cur.state.depth_m) {
+                break;
+            }
             energy_j += self.ctx.params.step_energy_j(speed0, cur.state.speed_mps);
             // Nor beyond the energy budget.
             if !self.within_energy(cur.z, region, energy_j) {
@@ -633,13 +682,20 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             }
             let goal = self.ctx.is_goal(&cur);
             let z_changed = cur.z != pz;
-            let reached = self.ctx.reached(&cur, target);
-            if since >= s.vertex_every_steps
+            // A surfacing runs until its fix is complete, wherever its target is.
+            let reached = if surface {
+                cur.fix.complete(self.ctx.params)
+            } else {
+                self.ctx.reached(&cur, target)
+            };
+            // A surfacing is one macro-extension: vertices only where the product
+            // state changes and at the fix.
+            if (since >= s.vertex_every_steps && !surface)
                 || z_changed
                 || region != pr
                 || goal
                 || reached
-                || k + 1 == s.extend_steps
+                || k + 1 == max_steps
             {
                 let id = self
                     .tree
@@ -656,6 +712,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                             region,
                             band_reached: cur.band_reached,
                             energy_j,
+                            fix: cur.fix,
+                            surface,
                         },
                     )
                     .map_err(PlannerStatus::CapacityExhausted)?;
@@ -698,6 +756,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                     target_m: vert.target_m,
                     speed_mps: vert.speed_mps,
                     steps: vert.steps,
+                    surface: vert.surface,
                     start_step: 0,
                 };
             }
@@ -708,7 +767,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let Some(root) = self.tree.vertex(0).copied() else {
             return;
         };
-        let start = self.ctx.cursor(p, root.z, root.band_reached, label);
+        let start = self
+            .ctx
+            .cursor(p, root.z, root.band_reached, label, root.fix);
         let extracted = self.plan.extract(&self.ctx, start, n);
         self.steps = self.steps.saturating_add(self.plan.num_steps as u32);
         self.phase = match extracted {

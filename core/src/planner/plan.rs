@@ -2,17 +2,19 @@
 //! them, the state, helm set-point, label and DFA state at every propagation step.
 
 use crate::dfa::{Label, StateId};
-use crate::vehicle::{Helm, VehicleParams, VehicleState};
+use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
 
 use super::abstraction::Capacity;
 use super::{Cursor, Sim, StepFail};
 
-/// Steer toward `target_m` at `speed_mps` for `steps` propagation steps.
+/// Steer toward `target_m` at `speed_mps` for `steps` propagation steps; with
+/// `surface`, toward the surface (a surfacing for a GPS fix, [`Sim::advance`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Segment {
     pub target_m: [f32; 2],
     pub speed_mps: f32,
     pub steps: u16,
+    pub surface: bool,
     /// Index of the plan step the segment starts at (filled by extraction).
     pub start_step: u32,
 }
@@ -23,6 +25,7 @@ impl Segment {
         target_m: [0.0; 2],
         speed_mps: 0.0,
         steps: 0,
+        surface: false,
         start_step: 0,
     };
 }
@@ -37,6 +40,8 @@ pub struct PlanStep {
     pub label: Label,
     pub dfa_state: StateId,
     pub band_reached: bool,
+    /// The GPS-fix accounting at `state`.
+    pub fix: Fix,
 }
 
 impl PlanStep {
@@ -47,6 +52,7 @@ impl PlanStep {
         label: 0,
         dfa_state: 0,
         band_reached: false,
+        fix: Fix::FRESH,
     };
 }
 
@@ -229,7 +235,7 @@ impl<'s> PlanBuf<'s> {
             while done < seg.steps {
                 let prev = cur.state;
                 let helm = sim
-                    .advance(&mut cur, seg.target_m, seg.speed_mps)
+                    .advance(&mut cur, seg.target_m, seg.speed_mps, seg.surface)
                     .map_err(SimError::Step)?;
                 length += dist(&prev, &cur.state);
                 energy_j += step_energy_j(sim.params(), &prev, &cur.state);
@@ -272,7 +278,7 @@ impl<'s> PlanBuf<'s> {
     /// The cursor at plan step `k`.
     pub fn cursor_at<S: Sim + ?Sized>(&self, sim: &S, k: usize) -> Option<Cursor> {
         let p = self.st.steps.get(..self.num_steps)?.get(k)?;
-        Some(sim.cursor(p.state, p.dfa_state, p.band_reached, p.label))
+        Some(sim.cursor(p.state, p.dfa_state, p.band_reached, p.label, p.fix))
     }
 
     /// Tries replacing segments `i..=j` by one segment steering straight to where
@@ -328,7 +334,7 @@ impl<'s> PlanBuf<'s> {
         // that does not arrive a step early cannot win and is not replayed.
         while done + 1 < max_steps {
             let prev = cur.state;
-            let Ok(helm) = sim.advance(&mut cur, target, speed) else {
+            let Ok(helm) = sim.advance(&mut cur, target, speed, false) else {
                 return Ok(false);
             };
             rec.push(&prev, &cur, helm);
@@ -357,6 +363,7 @@ impl<'s> PlanBuf<'s> {
             target_m: target,
             speed_mps: speed,
             steps: done,
+            surface: false,
             start_step: seg_i.start_step,
         };
         {
@@ -389,7 +396,7 @@ impl<'s> PlanBuf<'s> {
                 let mut ran = 0u16;
                 for _ in 0..steps {
                     let prev = cur.state;
-                    let Ok(helm) = sim.advance(&mut cur, seg.target_m, seg.speed_mps) else {
+                    let Ok(helm) = sim.advance(&mut cur, seg.target_m, seg.speed_mps, seg.surface) else {
                         return Ok(false);
                     };
                     rec.push(&prev, &cur, helm);
@@ -576,6 +583,7 @@ fn step_of(c: &Cursor, helm: Helm) -> PlanStep {
         label: c.label,
         dfa_state: c.z,
         band_reached: c.band_reached,
+        fix: c.fix,
     }
 }
 
@@ -627,7 +635,7 @@ mod tests {
                 scratch: &mut scratch,
             });
             let p0 = plan.steps[0];
-            let start = ctx.cursor(p0.state, p0.dfa_state, p0.band_reached, p0.label);
+            let start = ctx.cursor(p0.state, p0.dfa_state, p0.band_reached, p0.label, p0.fix);
             buf.extract(&ctx, start, n).unwrap();
             let fresh = buf.plan();
             assert_eq!(fresh.steps, plan.steps);

@@ -4,7 +4,7 @@
 use core::cell::Cell;
 
 use crate::dfa::{Dfa, Label, StateId};
-use crate::vehicle::{Helm, VehicleParams, VehicleState};
+use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
 
 use super::{Env, PlannerSettings, steer};
 
@@ -18,6 +18,8 @@ pub enum StepFail {
     Endurance,
     /// The label is not a letter of the DFA.
     UnknownLetter,
+    /// The time under water since the last fix would pass `surface_every`.
+    FixOverdue,
 }
 
 /// A simulation cursor: the state, its DFA state, the band flag, and the last label
@@ -34,15 +36,34 @@ pub struct Cursor {
     pub area_for: [f32; 2],
     pub area_label: Label,
     pub area_depths_m: Option<[f32; 2]>,
+    /// The GPS-fix accounting at `state`.
+    pub fix: Fix,
 }
 
 /// Stepping a cursor: what plan extraction and shortcutting need.
 pub trait Sim {
-    /// Steers toward `target` for one step; returns the helm used.
-    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail>;
+    /// Steers toward `target` for one step; returns the helm used. `surface` flies
+    /// a step of a surfacing: the depth set-point is the surface (exactly 0, which
+    /// marks the step for the verifier) and the step is held to the ascent rule
+    /// ([`Env::ascent_valid`]) instead of the band; the dive after it follows the
+    /// launch-dive rule.
+    fn advance(
+        &self,
+        c: &mut Cursor,
+        target: [f32; 2],
+        speed_mps: f32,
+        surface: bool,
+    ) -> Result<Helm, StepFail>;
     fn is_goal(&self, c: &Cursor) -> bool;
     fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool;
-    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor;
+    fn cursor(
+        &self,
+        state: VehicleState,
+        z: StateId,
+        band_reached: bool,
+        label: Label,
+        fix: Fix,
+    ) -> Cursor;
     fn fast_speed(&self) -> f32;
     /// The vehicle (its power model prices the steps).
     fn params(&self) -> &VehicleParams;
@@ -61,7 +82,13 @@ pub struct Ctx<'a, E: Env + ?Sized> {
 
 impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
     #[inline]
-    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+    fn advance(
+        &self,
+        c: &mut Cursor,
+        target: [f32; 2],
+        speed_mps: f32,
+        surface: bool,
+    ) -> Result<Helm, StepFail> {
         if c.area_for != target || c.area_label != c.label {
             c.area_depths_m = self.env.area_depth_range_m(target[0], target[1], c.label);
             c.area_for = target;
@@ -70,7 +97,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         // One lookup serves the steering and the step: both read the current at the state.
         let s = &c.state;
         let current = self.env.current_mps(s.x_m, s.y_m, s.depth_m, s.t_s);
-        let helm = steer::steer(
+        let mut helm = steer::steer(
             self.env,
             &c.state,
             target,
@@ -79,17 +106,41 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             c.area_depths_m,
             current,
         );
+        if surface {
+            helm.depth_m = 0.0;
+        }
         let next = self.env.propagate_in(&c.state, &helm, current);
         if let Some(e) = self.params.endurance_s
             && next.t_s - self.params.start.t_s > e
         {
             return Err(StepFail::Endurance);
         }
-        let band = self
-            .env
-            .segment_step(&c.state, &next, c.band_reached)
-            .ok_or(StepFail::Invalid)?;
-        let label = self.env.step_label(Some(&c.state), &next);
+        let band = if surface {
+            // The ascent rule: never deeper, the seafloor and obstacle clearances kept.
+            if !self.env.ascent_valid(&c.state, &next) {
+                return Err(StepFail::Invalid);
+            }
+            false
+        } else {
+            self.env
+                .segment_step(&c.state, &next, c.band_reached)
+                .ok_or(StepFail::Invalid)?
+        };
+        let fix = c.fix.after(self.params, &next);
+        let surfacing = &self.params.surfacing;
+        if surfacing.every_s.is_some_and(|e| fix.underwater_s > e) {
+            return Err(StepFail::FixOverdue);
+        }
+        let drift_m = fix.drift_m(self.params);
+        let label = if drift_m > 0.0 {
+            let margin_m = self.params.obstacle_margin_m() + drift_m;
+            if !self.env.clear_by(&c.state, &next, margin_m) {
+                return Err(StepFail::Invalid);
+            }
+            self.env.step_label_drift(Some(&c.state), &next, drift_m)
+        } else {
+            self.env.step_label(Some(&c.state), &next)
+        };
         let letter = if label == c.label {
             c.letter
         } else {
@@ -110,6 +161,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             band_reached: band,
             label,
             letter,
+            fix,
             ..*c
         };
         Ok(helm)
@@ -117,7 +169,9 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
 
     #[inline]
     fn is_goal(&self, c: &Cursor) -> bool {
-        self.dfa.is_accepting(c.z) && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
+        self.dfa.is_accepting(c.z)
+            && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
+            && c.fix.can_surface_in_time(self.params, c.state.depth_m)
     }
 
     #[inline]
@@ -128,8 +182,16 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         dx * dx + dy * dy <= r * r
     }
 
-    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor {
+    fn cursor(
+        &self,
+        state: VehicleState,
+        z: StateId,
+        band_reached: bool,
+        label: Label,
+        fix: Fix,
+    ) -> Cursor {
         Cursor {
+            fix,
             state,
             z,
             band_reached,
@@ -163,9 +225,15 @@ pub(crate) struct Counting<'s, S: Sim + ?Sized> {
 
 impl<S: Sim + ?Sized> Sim for Counting<'_, S> {
     #[inline]
-    fn advance(&self, c: &mut Cursor, target: [f32; 2], speed_mps: f32) -> Result<Helm, StepFail> {
+    fn advance(
+        &self,
+        c: &mut Cursor,
+        target: [f32; 2],
+        speed_mps: f32,
+        surface: bool,
+    ) -> Result<Helm, StepFail> {
         self.steps.set(self.steps.get().saturating_add(1));
-        self.sim.advance(c, target, speed_mps)
+        self.sim.advance(c, target, speed_mps, surface)
     }
     fn is_goal(&self, c: &Cursor) -> bool {
         self.sim.is_goal(c)
@@ -173,8 +241,15 @@ impl<S: Sim + ?Sized> Sim for Counting<'_, S> {
     fn reached(&self, c: &Cursor, target: [f32; 2]) -> bool {
         self.sim.reached(c, target)
     }
-    fn cursor(&self, state: VehicleState, z: StateId, band_reached: bool, label: Label) -> Cursor {
-        self.sim.cursor(state, z, band_reached, label)
+    fn cursor(
+        &self,
+        state: VehicleState,
+        z: StateId,
+        band_reached: bool,
+        label: Label,
+        fix: Fix,
+    ) -> Cursor {
+        self.sim.cursor(state, z, band_reached, label, fix)
     }
     fn fast_speed(&self) -> f32 {
         self.sim.fast_speed()

@@ -6,7 +6,7 @@ use crate::decomposition::{DecompositionKind, DecompositionParts, NO_REGION, Reg
 use crate::dfa::Label;
 use crate::le::SliceSink;
 use crate::planner::abstraction::tests::coverage2;
-use crate::vehicle::{Helm, VehicleState};
+use crate::vehicle::{Fix, Helm, Surfacing, VehicleState};
 use std::vec;
 use std::vec::Vec;
 
@@ -68,6 +68,10 @@ impl Env for TestEnv {
         };
         self.valid(&m, band) && self.valid(b, band || self.in_band(b))
     }
+    fn clear_by(&self, a: &VehicleState, b: &VehicleState, margin_m: f32) -> bool {
+        let (mx, my) = (0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
+        !wall(mx, my, margin_m) && !wall(b.x_m, b.y_m, margin_m)
+    }
     fn propagate(&self, s: &VehicleState, h: &Helm) -> VehicleState {
         let p = &self.p;
         let dt = p.dt_s;
@@ -128,6 +132,8 @@ pub(crate) fn params() -> VehicleParams {
         reserve: 0.2,
         hotel_w: 30.0,
         propulsion_w_at_cruise: 15.0,
+        surfacing: Surfacing::OFF,
+        start_fix: Fix::FRESH,
     }
 }
 
@@ -660,4 +666,92 @@ fn a_budget_in_units_slices_the_search_and_the_improvement() {
     }
     // Items with long simulations cost more than one unit each.
     assert!(units > items, "{units} units for {items} items");
+}
+
+/// The stretches under water and the stays at the surface of a trace, counted
+/// straight from its depths (not through [`Fix`]): the check a GPS log would give.
+fn stretches(steps: &[PlanStep], surface_depth_m: f32, dt_s: f32) -> (Vec<f32>, Vec<f32>) {
+    let (mut under, mut stays) = (vec![0.0f32], Vec::new());
+    let mut at_surface = false;
+    for p in steps.iter().skip(1) {
+        let up = p.state.depth_m <= surface_depth_m;
+        match (at_surface, up) {
+            (false, true) => stays.push(dt_s),
+            (true, true) => *stays.last_mut().unwrap() += dt_s,
+            (true, false) => under.push(dt_s),
+            (false, false) => *under.last_mut().unwrap() += dt_s,
+        }
+        at_surface = up;
+    }
+    (under, stays)
+}
+
+#[test]
+fn periodic_surfacing_bounds_every_stretch_under_water_and_each_fix_lasts() {
+    let mut fb = [0u8; 256];
+    let m = coverage2(&mut fb);
+    let dfa = Dfa::decode(&fb[..m]).unwrap();
+    let mut env = TestEnv::with_current([0.1, 0.0]);
+    // Without the limit the plan stays under water longer than it will be allowed.
+    let (s, free, _) = solve(&env, 3, &mut big());
+    assert_eq!(s, PlannerStatus::Solved);
+    let (under, _) = stretches(&free, 0.5, 1.0);
+    let longest_free = under.iter().copied().fold(0.0, f32::max);
+    let every = 100.0;
+    assert!(longest_free > every, "{longest_free}");
+    env.p.surfacing = Surfacing {
+        every_s: Some(every),
+        for_s: 10.0,
+        depth_m: 0.5,
+        nav_drift_mps: 0.0,
+    };
+    let mut solved = 0;
+    for seed in 1..=4 {
+        let (s, steps, stats) = solve(&env, seed, &mut big());
+        if s != PlannerStatus::Solved {
+            continue;
+        }
+        solved += 1;
+        verify(&env, &dfa, &env.p, &env.p.start, &steps, 3.0).unwrap();
+        let (under, stays) = stretches(&steps, 0.5, 1.0);
+        assert!(stays.len() >= 1, "seed {seed}: no surfacing ({stats:?})");
+        // Every stretch but the last ends in a full stay; the last leaves room for
+        // the final ascent.
+        for (k, u) in under.iter().enumerate() {
+            assert!(*u <= every, "seed {seed}: stretch {k} lasted {u} s");
+        }
+        let fixes = stays.iter().filter(|s| **s >= 10.0 - 0.5).count();
+        assert!(fixes >= under.len() - 1, "seed {seed}: stays {stays:?}");
+        assert!(steps.iter().any(|p| p.label & 1 != 0));
+        assert!(steps.iter().any(|p| p.label & 2 != 0));
+        // The verifier counts the same way: the plan, with the limit tightened below
+        // its longest stretch, is refused.
+        let mut tight = env.p;
+        let longest = under.iter().copied().fold(0.0, f32::max);
+        tight.surfacing.every_s = Some(longest - 2.0);
+        let strict = TestEnv { p: tight, ..env };
+        let e = verify(&strict, &dfa, &tight, &tight.start, &steps, 3.0).unwrap_err();
+        assert_eq!(e.kind, VerifyErrorKind::FixOverdue);
+    }
+    assert!(solved >= 3, "{solved} of 4 seeds solved");
+}
+
+#[test]
+fn drift_grows_the_margin_kept_from_obstacles_until_a_fix() {
+    // A vehicle under water long enough for its drift margin to exceed the gap to the
+    // wall cannot pass it; a plan with drift keeps the grown margin everywhere.
+    let mut fb = [0u8; 256];
+    let m = coverage2(&mut fb);
+    let dfa = Dfa::decode(&fb[..m]).unwrap();
+    let mut env = TestEnv::with_current([0.0, 0.0]);
+    env.p.surfacing.nav_drift_mps = 0.02;
+    let (s, steps, _) = solve(&env, 2, &mut big());
+    assert_eq!(s, PlannerStatus::Solved);
+    verify(&env, &dfa, &env.p, &env.p.start, &steps, 3.0).unwrap();
+    let mut fix = env.p.start_fix;
+    for w in steps.windows(2) {
+        fix = fix.after(&env.p, &w[1].state);
+        let margin = env.p.clearance_m + 0.02 * fix.underwater_s;
+        assert!(!wall(w[1].state.x_m, w[1].state.y_m, margin - 1.0e-3));
+    }
 }

@@ -19,7 +19,7 @@
 
 use crate::decomposition::RegionId;
 use crate::dfa::StateId;
-use crate::vehicle::VehicleState;
+use crate::vehicle::{Fix, VehicleState};
 
 use super::abstraction::{Abstraction, Capacity};
 
@@ -43,6 +43,10 @@ pub struct Vertex {
     pub band_reached: bool,
     /// Energy of the path from the root to this vertex (the power model), J.
     pub energy_j: f32,
+    /// The GPS-fix accounting at `state`.
+    pub fix: Fix,
+    /// The edge into this vertex is (part of) a surfacing.
+    pub surface: bool,
 }
 
 impl Vertex {
@@ -58,6 +62,8 @@ impl Vertex {
         region: 0,
         band_reached: false,
         energy_j: 0.0,
+        fix: Fix::FRESH,
+        surface: false,
     };
 }
 

@@ -3,10 +3,13 @@
 //! checks every step: the state matches, it is valid (bounds, altitude band with the
 //! launch dive, obstacles, the segment between steps), its label and DFA state are
 //! right, the endurance holds, and the plan ends accepting (at the recovery point when
-//! there is one, otherwise at the first accepting state).
+//! there is one, otherwise at the first accepting state). With periodic surfacing it
+//! counts the time under water between fixes from the states ([`Fix`]) and holds it to
+//! `surface_every`, the end included (the final ascent must fit); with drift, it keeps
+//! the grown navigation margin from obstacles and keep-outs and in visits.
 
 use crate::dfa::{Dfa, StateId};
-use crate::vehicle::{VehicleParams, VehicleState};
+use crate::vehicle::{Fix, VehicleParams, VehicleState};
 
 use super::Env;
 use super::plan::PlanStep;
@@ -41,6 +44,9 @@ pub enum VerifyErrorKind {
     Endurance,
     /// The plan uses more energy than the budget (`energy_wh` less its reserve).
     Energy,
+    /// The time under water since the last fix passes `surface_every` (at the end:
+    /// no ascent from the last state fits in it).
+    FixOverdue,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,7 +105,7 @@ pub fn verify<E: Env + ?Sized>(
 /// [`verify`] in slices: each [`Verifier::step`] checks at most a number of plan steps
 /// and the next call goes on from there, so a caller with a deadline (the firmware's
 /// gate) never re-simulates a whole plan in one cycle. Every call must get the same
-/// inputs; its state between calls is three scalars.
+/// inputs; its state between calls is a few scalars.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Verifier {
     /// The next plan step to check.
@@ -108,6 +114,8 @@ pub struct Verifier {
     z: StateId,
     /// Energy of the steps checked so far, J (the power model over their speeds).
     energy_j: f32,
+    /// The fix accounting at the last step checked.
+    fix: Fix,
 }
 
 impl Verifier {
@@ -144,6 +152,7 @@ impl Verifier {
         };
         if self.next == 0 {
             self.energy_j = 0.0;
+            self.fix = params.start_fix;
             if first.state != *start {
                 return fail(0, VerifyErrorKind::WrongStart);
             }
@@ -158,7 +167,9 @@ impl Verifier {
         let mut band = self.band;
         let mut z = self.z;
         let mut energy_j = self.energy_j;
+        let mut fix = self.fix;
         let budget_j = params.energy_budget_j();
+        let surfacing = params.surfacing;
         for k in self.next..end {
             let Some(p) = steps.get(k) else {
                 return fail(k, VerifyErrorKind::Empty);
@@ -178,9 +189,31 @@ impl Verifier {
                 if budget_j.is_some_and(|b| energy_j > b) {
                     return fail(k, VerifyErrorKind::Energy);
                 }
-                let was = band;
-                band = band || env.in_band(&p.state);
-                if !env.valid(&p.state, band) || !env.segment_valid(&prev.state, &p.state, was) {
+                // A step commanded to the surface (set-point 0) under periodic surfacing
+                // is a surfacing's: held to the ascent rule, it leaves the band, which
+                // binds again once the dive after it reaches the band.
+                if surfacing.every_s.is_some() && prev.helm.depth_m <= 0.0 {
+                    band = false;
+                    if !env.ascent_valid(&prev.state, &p.state) {
+                        return fail(k, VerifyErrorKind::Invalid);
+                    }
+                } else {
+                    let was = band;
+                    band = band || env.in_band(&p.state);
+                    if !env.valid(&p.state, band)
+                        || !env.segment_valid(&prev.state, &p.state, was)
+                    {
+                        return fail(k, VerifyErrorKind::Invalid);
+                    }
+                }
+                fix = fix.after(params, &p.state);
+                if surfacing.every_s.is_some_and(|e| fix.underwater_s > e) {
+                    return fail(k, VerifyErrorKind::FixOverdue);
+                }
+                let drift_m = fix.drift_m(params);
+                if drift_m > 0.0
+                    && !env.clear_by(&prev.state, &p.state, params.obstacle_margin_m() + drift_m)
+                {
                     return fail(k, VerifyErrorKind::Invalid);
                 }
             }
@@ -191,7 +224,12 @@ impl Verifier {
                 .checked_sub(1)
                 .and_then(|j| steps.get(j))
                 .map(|q| &q.state);
-            let label = env.step_label(prev, &p.state);
+            let drift_m = fix.drift_m(params);
+            let label = if drift_m > 0.0 && prev.is_some() {
+                env.step_label_drift(prev, &p.state, drift_m)
+            } else {
+                env.step_label(prev, &p.state)
+            };
             if label != p.label {
                 return fail(k, VerifyErrorKind::WrongLabel);
             }
@@ -214,12 +252,16 @@ impl Verifier {
                 return fail(k, VerifyErrorKind::Endurance);
             }
         }
-        (self.next, self.band, self.z, self.energy_j) = (end, band, z, energy_j);
+        (self.next, self.band, self.z, self.energy_j, self.fix) = (end, band, z, energy_j, fix);
         if end < steps.len() {
             return Ok(false);
         }
         if !dfa.is_accepting(z) {
             return fail(last, VerifyErrorKind::NotAccepting);
+        }
+        let depth_m = steps.get(last).map_or(start.depth_m, |p| p.state.depth_m);
+        if !fix.can_surface_in_time(params, depth_m) {
+            return fail(last, VerifyErrorKind::FixOverdue);
         }
         if let Some([rx, ry]) = params.recovery_m {
             let s = steps.get(last).map(|p| p.state).unwrap_or(*start);

@@ -34,6 +34,19 @@ impl Env for WorldEnv<'_> {
         self.world.step_label(self.params, prev, next)
     }
     #[inline]
+    fn step_label_drift(
+        &self,
+        prev: Option<&VehicleState>,
+        next: &VehicleState,
+        drift_m: f32,
+    ) -> Label {
+        self.world
+            .step_label_drift(self.params, prev, next, drift_m)
+    }
+    fn clear_by(&self, a: &VehicleState, b: &VehicleState, margin_m: f32) -> bool {
+        self.world.obstacles_along(a, b, margin_m).is_ok()
+    }
+    #[inline]
     fn band_depth_range_m(&self, x_m: f32, y_m: f32) -> Option<[f32; 2]> {
         let (lo, hi) = self.world.band_depth_range_m(self.params, x_m, y_m);
         (lo <= hi).then_some([lo, hi])

@@ -3,7 +3,7 @@ use crate::le::SliceSink;
 use crate::world::{Bounds, CurrentParts, GridParts, WorldParts};
 use proptest::prelude::*;
 
-fn params() -> VehicleParams {
+pub(crate) fn params() -> VehicleParams {
     VehicleParams {
         max_speed_mps: 2.5,
         cruise_speed_mps: 1.5,
@@ -35,6 +35,8 @@ fn params() -> VehicleParams {
         reserve: 0.2,
         hotel_w: 30.0,
         propulsion_w_at_cruise: 15.0,
+        surfacing: Surfacing::OFF,
+        start_fix: Fix::FRESH,
     }
 }
 

@@ -857,8 +857,23 @@ impl<'a> World<'a> {
         prev: Option<&VehicleState>,
         next: &VehicleState,
     ) -> u64 {
+        self.step_label_drift(params, prev, next, 0.0)
+    }
+
+    /// [`World::step_label`] with the navigation margin grown by `drift_m` (the
+    /// dead-reckoning error since the last fix, [`crate::vehicle::Fix::drift_m`]): a
+    /// visit must be that much further inside, a keep-out that much further away.
+    #[inline]
+    pub fn step_label_drift(
+        &self,
+        params: &VehicleParams,
+        prev: Option<&VehicleState>,
+        next: &VehicleState,
+        drift_m: f32,
+    ) -> u64 {
         let mut label = self.label(next.x_m, next.y_m, next.depth_m);
-        let (u, mask) = (params.nav_uncertainty_m, params.visit_areas);
+        let drift_m = drift_m.max(0.0);
+        let (u, mask) = (params.nav_uncertainty_m + drift_m, params.visit_areas);
         if u > 0.0 && mask != 0 {
             let sure = match prev {
                 Some(p) => {
@@ -873,7 +888,7 @@ impl<'a> World<'a> {
             label |= self.areas_near(
                 prev.unwrap_or(next),
                 next,
-                params.obstacle_margin_m(),
+                params.obstacle_margin_m() + drift_m,
                 params.avoid_areas,
             );
         }

@@ -1,6 +1,6 @@
 use super::*;
 use crate::le::SliceSink;
-use crate::vehicle::{VehicleParams, VehicleState};
+use crate::vehicle::{Fix, Surfacing, VehicleParams, VehicleState};
 
 const SEAFLOOR: [f32; 6] = [100.0, 110.0, 120.0, 130.0, 140.0, 150.0];
 // u = t + 0.5 k + 0.1 i, v = 0.2 j, at [((t * 2 + k) * 2 + j) * 2 + i], in mm/s.
@@ -118,6 +118,8 @@ fn params() -> VehicleParams {
         reserve: 0.2,
         hotel_w: 30.0,
         propulsion_w_at_cruise: 15.0,
+        surfacing: Surfacing::OFF,
+        start_fix: Fix::FRESH,
     }
 }
 

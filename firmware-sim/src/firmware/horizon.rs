@@ -13,19 +13,24 @@ pub struct Prediction {
     pub dfa_before: StateId,
     /// Vehicle-model steps simulated.
     pub steps: usize,
+    /// The fix accounting at `state`.
+    pub fix: Fix,
 }
 
 /// Runs the vehicle model along `plan` from `nav` (the follower's set-points, clamped
 /// to the helm limits, through the world's currents) for `horizon_s`, from the plan
-/// index `from_index` and the DFA state `dfa_state` the vehicle is in. `None` when the
-/// old plan is not safe that far: it runs out, a state or segment is invalid, or the
-/// DFA dies on the predicted labels.
+/// index `from_index`, the DFA state `dfa_state` the vehicle is in and its fix
+/// accounting `fix`. `None` when the old plan is not safe that far: it runs out, a
+/// state or segment is invalid, the DFA dies on the predicted labels, or the time under
+/// water passes `surface_every`. Steps the plan commands to the surface are held to
+/// the ascent rule and leave the band, as the planner's surfacings are.
 pub fn predict<M: MissionModel + ?Sized>(
     mission: &M,
     plan: &[PlanPoint],
     from_index: usize,
     nav: &VehicleState,
     dfa_state: StateId,
+    fix: Fix,
     horizon_s: f32,
     follow_settings: &FollowSettings,
 ) -> Option<Prediction> {
@@ -42,6 +47,8 @@ pub fn predict<M: MissionModel + ?Sized>(
     let mut z = dfa_state;
     let mut before = dfa_state;
     let mut index = from_index;
+    let mut fix = fix;
+    let surfacing = env.params.surfacing;
     for _ in 0..n {
         let f = follow(plan, index, &s, follow_settings)?;
         if f.at_end {
@@ -50,13 +57,31 @@ pub fn predict<M: MissionModel + ?Sized>(
         index = f.index;
         let helm = limits.clamp(&f.helm, &f.helm);
         let next = env.propagate(&s, &helm);
-        let was = band;
-        band = band || env.in_band(&next);
-        if !env.valid(&next, band) || !env.segment_valid(&s, &next, was) {
+        if surfacing.every_s.is_some() && helm.depth_m <= 0.0 {
+            // A surfacing's step: the ascent rule, out of the band (as the planner).
+            band = false;
+            if !env.ascent_valid(&s, &next) {
+                return None;
+            }
+        } else {
+            let was = band;
+            band = band || env.in_band(&next);
+            if !env.valid(&next, band) || !env.segment_valid(&s, &next, was) {
+                return None;
+            }
+        }
+        fix = fix.after(env.params, &next);
+        if surfacing.every_s.is_some_and(|e| fix.underwater_s > e) {
+            return None;
+        }
+        let drift_m = fix.drift_m(env.params);
+        if drift_m > 0.0 && !env.clear_by(&s, &next, env.params.obstacle_margin_m() + drift_m) {
             return None;
         }
         before = z;
-        z = dfa.step(z, env.step_label(Some(&s), &next)).ok()?;
+        z = dfa
+            .step(z, env.step_label_drift(Some(&s), &next, drift_m))
+            .ok()?;
         if dfa.is_dead(z) {
             return None;
         }
@@ -66,5 +91,6 @@ pub fn predict<M: MissionModel + ?Sized>(
         state: s,
         dfa_before: before,
         steps: n,
+        fix,
     })
 }

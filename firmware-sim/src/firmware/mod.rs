@@ -76,7 +76,7 @@ use auvplan_core::link::{
 use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
 use auvplan_core::planner::{Env, Verifier, VerifyError, WorldEnv};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
-use auvplan_core::vehicle::{Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
+use auvplan_core::vehicle::{Fix, Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
 use auvplan_core::{DecodeError, Section};
 
 use crate::checkpoint::{Checkpoint, Progress};
@@ -111,6 +111,9 @@ pub trait MissionPlanner {
     /// budget less what the vehicle used (`None`: no energy limit, as on the way home
     /// after abandoning). Kept for later searches until set again.
     fn set_energy_left_j(&mut self, _energy_left_j: Option<f32>) {}
+    /// The fix accounting at the next [`MissionPlanner::begin`]'s start (the vehicle's
+    /// own count, carried along the old plan to a commit point). Kept until set again.
+    fn set_start_fix(&mut self, _fix: Fix) {}
     /// Whether the last search failed because no plan fits in the endurance (in time
     /// or in energy).
     fn failed_on_endurance(&self) -> bool {
@@ -498,6 +501,9 @@ pub struct Firmware {
     /// Energy the vehicle used this mission by the power model over its navigated
     /// speeds, J (what the endurance watch weighs against `energy_wh`).
     energy_used_j: f32,
+    /// The GPS-fix accounting over the navigated trace: the time under water since
+    /// the last complete fix ([`Fix`]), what periodic surfacing bounds.
+    fix: Fix,
     /// What the vehicle counts and reports.
     counters: Counters,
     /// The search in progress, and the attempts of this start.
@@ -538,6 +544,7 @@ impl Firmware {
             ascent: None,
             abandoned: false,
             energy_used_j: 0.0,
+            fix: Fix::FRESH,
             counters: Counters::default(),
             search: SearchState::default(),
             slicer: Slicer::new(settings.plan_share, settings.plan_budget),
@@ -674,6 +681,7 @@ impl Firmware {
         self.ascent = None;
         self.abandoned = false;
         self.energy_used_j = 0.0;
+        self.fix = Fix::FRESH;
         self.reset_plan();
         self.dirty = true;
     }
@@ -902,6 +910,7 @@ impl Firmware {
                     * (env.params.power_w(p.state.speed_mps)
                         + env.params.power_w(nav.state.speed_mps));
                 self.energy_used_j += w * g;
+                self.fix = self.fix.after_dt(env.params, &nav.state, g);
             }
         }
         let dfa = &mission.tables().dfa;
@@ -1052,6 +1061,7 @@ impl Firmware {
             {
                 self.watch_endurance(m, planner.followed(), &nav);
                 self.watch_energy(m, planner.followed());
+                self.watch_fix(m, planner.followed());
             }
             if self.mode == Mode::Executing && self.owed.is_some() {
                 if self.ascent.is_none() {
@@ -1172,6 +1182,7 @@ impl Firmware {
                     self.step_index,
                     &nav.state,
                     self.dfa_state,
+                    self.fix,
                     horizon_s,
                     &self.settings.follow,
                 ),
@@ -1192,6 +1203,7 @@ impl Firmware {
                 }
                 _ => (nav.state, root, left),
             };
+            planner.set_start_fix(predicted.map_or(self.fix, |p| p.fix));
             planner.begin(&start, root, self.search.attempt, left);
             self.search.start = start;
             self.search.dfa_before = root;
@@ -1441,6 +1453,46 @@ impl Firmware {
         let ascent_j = ascent_s * env.params.power_w(env.params.cruise_speed_mps);
         if rest_j + ascent_j > left_j {
             self.abandon();
+        }
+    }
+
+    /// Periodic surfacing on the vehicle: the plan was made for the time under water
+    /// it expected here; when the vehicle is later than that (a current held it back,
+    /// a surfacing took longer) and the excess would carry the plan's longest stretch
+    /// ahead past `surface_every`, re-plan from here with the vehicle's own count.
+    fn watch_fix<M: MissionModel + ?Sized>(&mut self, mission: &M, plan: &[PlanPoint]) {
+        if self.ascent.is_some() {
+            return;
+        }
+        let Some(env) = mission.env() else { return };
+        let Some(every) = env.params.surfacing.every_s else {
+            return;
+        };
+        let Some(here) = plan.get(self.step_index) else {
+            return;
+        };
+        // At the surface (the plan's or the vehicle's) the counts differ by the lag of
+        // the stay itself; they are compared under water.
+        if here.fix.surface_s > 0.0 || self.fix.surface_s > 0.0 {
+            return;
+        }
+        let late_s = self.fix.underwater_s - here.fix.underwater_s;
+        if late_s <= 0.0 {
+            return;
+        }
+        // The plan's stretch ahead, up to its next fix (bounded by the stretch's own
+        // length in steps, so the scan fits in the loop's deadline).
+        let max_steps = (every / env.params.dt_s.max(1.0e-3)) as usize + 2;
+        let peak_s = plan
+            .iter()
+            .skip(self.step_index)
+            .take(max_steps)
+            .map(|p| p.fix)
+            .take_while(|f| !f.complete(env.params))
+            .map(|f| f.underwater_s)
+            .fold(here.fix.underwater_s, f32::max);
+        if peak_s + late_s > every {
+            self.replan(StatusError::None);
         }
     }
 

@@ -13,7 +13,7 @@ use indexmap::IndexMap;
 use std::fmt;
 
 use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
-use auvplan_core::vehicle::{VehicleParams, VehicleState, wrap_heading_rad};
+use auvplan_core::vehicle::{Fix, Surfacing, VehicleParams, VehicleState, wrap_heading_rad};
 use auvplan_core::world::{AreaBox, Bounds, Obstacle, World, WorldParts};
 use auvplan_core::{DecodeError, Section};
 
@@ -436,6 +436,16 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
             &p("propulsion_w_at_cruise"),
             v.propulsion_w_at_cruise,
         )?,
+        surfacing: Surfacing {
+            every_s: v
+                .surface_every
+                .map(|e| positive(&p("surface_every"), e))
+                .transpose()?,
+            for_s: non_negative(&p("surface_for"), v.surface_for)?,
+            depth_m: non_negative(&p("surface_depth"), v.surface_depth)?,
+            nav_drift_mps: non_negative(&p("nav_drift"), v.nav_drift)?,
+        },
+        start_fix: Fix::FRESH,
     };
     // The core's checks are the last word (limits such as the largest rates).
     params.validate().map_err(|e| {
@@ -465,6 +475,10 @@ fn mission_key(core_field: &str) -> &str {
         "min_control_speed_mps" => "min_control_speed",
         "buoyancy_rate_mps" => "buoyancy_rate",
         "nav_gap_s" => "nav_gap_s",
+        "surfacing.every_s" => "surface_every",
+        "surfacing.for_s" => "surface_for",
+        "surfacing.depth_m" => "surface_depth",
+        "surfacing.nav_drift_mps" => "nav_drift",
         "start.x_m" => "start.x",
         "start.y_m" => "start.y",
         "start.depth_m" => "start.depth",
