@@ -50,32 +50,38 @@ fn plan_verified(path: &Path) -> (PlanRun, auvplan::plan::Decoded<'static>) {
 }
 
 /// Stretches under water (s) and stays at the surface (s), from the depths only.
-fn stretches(steps: &[PlanStep], surface_depth_m: f32, dt_s: f32) -> (Vec<f32>, Vec<f32>) {
-    let (mut under, mut stays) = (vec![0.0f32], Vec::new());
-    let mut up = steps.first().is_some_and(|p| p.state.depth_m <= surface_depth_m);
+fn stretches(
+    steps: &[PlanStep],
+    surface_depth_m: f32,
+    surface_for_s: f32,
+    dt_s: f32,
+) -> (Vec<f32>, Vec<f32>) {
+    // Time deeper than the surface depth since the last stay of at least
+    // `surface_for_s` (the launch counts as one); shorter stays split nothing.
+    let (mut under, mut fixes) = (vec![0.0f32], Vec::new());
+    let mut stay = 0.0f32;
     for p in steps.iter().skip(1) {
-        let now_up = p.state.depth_m <= surface_depth_m;
-        match (up, now_up) {
-            (false, true) => stays.push(dt_s),
-            (true, true) => {
-                if let Some(s) = stays.last_mut() {
-                    *s += dt_s
-                }
-            }
-            (true, false) => under.push(dt_s),
-            (false, false) => *under.last_mut().unwrap() += dt_s,
+        if p.state.depth_m <= surface_depth_m {
+            stay += dt_s;
+            continue;
         }
-        up = now_up;
+        if stay + 0.5 * dt_s >= surface_for_s {
+            fixes.push(stay);
+            under.push(0.0);
+        }
+        stay = 0.0;
+        if let Some(u) = under.last_mut() {
+            *u += dt_s;
+        }
     }
-    // A launch from the surface opens with an empty stretch.
     under.retain(|u| *u > 0.0);
-    (under, stays)
+    (under, fixes)
 }
 
 #[test]
 fn the_planner_places_surfacings_that_keep_every_stretch_within_the_limit() {
     let (free, d0) = plan_verified(Path::new(STARTER));
-    let (under, _) = stretches(&free.steps, 0.5, d0.params.dt_s);
+    let (under, _) = stretches(&free.steps, 0.5, 20.0, d0.params.dt_s);
     let every = 400.0;
     assert!(
         under.iter().copied().fold(0.0, f32::max) > every,
@@ -84,17 +90,13 @@ fn the_planner_places_surfacings_that_keep_every_stretch_within_the_limit() {
 
     let path = starter_with("surface", "surface_every = 400.0\nsurface_for = 20.0");
     let (run, d) = plan_verified(&path);
-    let (under, stays) = stretches(&run.steps, 0.5, d.params.dt_s);
+    let (under, fixes) = stretches(&run.steps, 0.5, 20.0, d.params.dt_s);
     assert!(under.len() >= 2, "no surfacing: {under:?}");
     for (k, u) in under.iter().enumerate() {
         assert!(*u <= every, "stretch {k}: {u} s under water");
     }
-    // Every stretch before the last ends in a full fix; the last ends at the plan's
-    // end, where the final ascent's time was left for.
-    assert!(
-        stays.iter().take(under.len() - 1).all(|s| *s >= 20.0),
-        "stays {stays:?}"
-    );
+    // Stretches are split by full fixes only (a shorter stay splits nothing).
+    assert_eq!(fixes.len(), under.len() - 1, "fixes {fixes:?}");
     let last = run.steps.last().unwrap().state;
     let ascent_s = last.depth_m / d.params.max_depth_rate_mps;
     assert!(under.last().unwrap() + ascent_s <= every);

@@ -670,20 +670,32 @@ fn a_budget_in_units_slices_the_search_and_the_improvement() {
 
 /// The stretches under water and the stays at the surface of a trace, counted
 /// straight from its depths (not through [`Fix`]): the check a GPS log would give.
-fn stretches(steps: &[PlanStep], surface_depth_m: f32, dt_s: f32) -> (Vec<f32>, Vec<f32>) {
-    let (mut under, mut stays) = (vec![0.0f32], Vec::new());
-    let mut at_surface = false;
+fn stretches(
+    steps: &[PlanStep],
+    surface_depth_m: f32,
+    surface_for_s: f32,
+    dt_s: f32,
+) -> (Vec<f32>, Vec<f32>) {
+    // Time deeper than the surface depth since the last stay of at least
+    // `surface_for_s` (the launch counts as one); shorter stays split nothing.
+    let (mut under, mut fixes) = (vec![0.0f32], Vec::new());
+    let mut stay = 0.0f32;
     for p in steps.iter().skip(1) {
-        let up = p.state.depth_m <= surface_depth_m;
-        match (at_surface, up) {
-            (false, true) => stays.push(dt_s),
-            (true, true) => *stays.last_mut().unwrap() += dt_s,
-            (true, false) => under.push(dt_s),
-            (false, false) => *under.last_mut().unwrap() += dt_s,
+        if p.state.depth_m <= surface_depth_m {
+            stay += dt_s;
+            continue;
         }
-        at_surface = up;
+        if stay + 0.5 * dt_s >= surface_for_s {
+            fixes.push(stay);
+            under.push(0.0);
+        }
+        stay = 0.0;
+        if let Some(u) = under.last_mut() {
+            *u += dt_s;
+        }
     }
-    (under, stays)
+    under.retain(|u| *u > 0.0);
+    (under, fixes)
 }
 
 #[test]
@@ -695,7 +707,7 @@ fn periodic_surfacing_bounds_every_stretch_under_water_and_each_fix_lasts() {
     // Without the limit the plan stays under water longer than it will be allowed.
     let (s, free, _) = solve(&env, 3, &mut big());
     assert_eq!(s, PlannerStatus::Solved);
-    let (under, _) = stretches(&free, 0.5, 1.0);
+    let (under, _) = stretches(&free, 0.5, 10.0, 1.0);
     let longest_free = under.iter().copied().fold(0.0, f32::max);
     let every = 100.0;
     assert!(longest_free > every, "{longest_free}");
@@ -713,15 +725,11 @@ fn periodic_surfacing_bounds_every_stretch_under_water_and_each_fix_lasts() {
         }
         solved += 1;
         verify(&env, &dfa, &env.p, &env.p.start, &steps, 3.0).unwrap();
-        let (under, stays) = stretches(&steps, 0.5, 1.0);
-        assert!(stays.len() >= 1, "seed {seed}: no surfacing ({stats:?})");
-        // Every stretch but the last ends in a full stay; the last leaves room for
-        // the final ascent.
+        let (under, fixes) = stretches(&steps, 0.5, 10.0, 1.0);
+        assert!(!fixes.is_empty(), "seed {seed}: no fix ({stats:?})");
         for (k, u) in under.iter().enumerate() {
             assert!(*u <= every, "seed {seed}: stretch {k} lasted {u} s");
         }
-        let fixes = stays.iter().filter(|s| **s >= 10.0 - 0.5).count();
-        assert!(fixes >= under.len() - 1, "seed {seed}: stays {stays:?}");
         assert!(steps.iter().any(|p| p.label & 1 != 0));
         assert!(steps.iter().any(|p| p.label & 2 != 0));
         // The verifier counts the same way: the plan, with the limit tightened below
