@@ -361,7 +361,12 @@ impl VehicleParams {
             0.0,
             f32::MAX,
         )?;
-        range("start_fix.surface_s", self.start_fix.surface_s, 0.0, f32::MAX)?;
+        range(
+            "start_fix.surface_s",
+            self.start_fix.surface_s,
+            0.0,
+            f32::MAX,
+        )?;
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
         range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;

@@ -649,7 +649,10 @@ fn surfacing_json(p: &VehicleParams, steps: &[PlanStep]) -> Value {
             }));
         }
     }
-    let max_underwater_s = steps.iter().map(|s| s.fix.underwater_s).fold(0.0f32, f32::max);
+    let max_underwater_s = steps
+        .iter()
+        .map(|s| s.fix.underwater_s)
+        .fold(0.0f32, f32::max);
     json!({
         "surface_every_s": p.surfacing.every_s,
         "surface_for_s": p.surfacing.for_s,

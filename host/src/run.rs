@@ -193,7 +193,10 @@ fn fix_log(rows: &[NavRow], depth_m: f64, for_s: f64) -> FixLog {
         } else if let Some(s0) = stay_from.take() {
             // The row that left the surface ends the stay: its length in rows.
             let len = r.t - s0;
-            if len + 1.0e-6 >= for_s && s0 > first.t {
+            if s0 <= first.t {
+                // The launch: under water from here.
+                stretch_from = r.t;
+            } else if len + 1.0e-6 >= for_s {
                 longest = longest.max(s0 - stretch_from);
                 fixes.push((s0, len));
                 stretch_from = r.t;

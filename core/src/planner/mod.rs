@@ -277,9 +277,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .tree
             .add(&mut planner.abs, root)
             .map_err(P::CapacityExhausted)?;
-        let c = planner
-            .ctx
-            .cursor(start, z0, band, label, params.start_fix);
+        let c = planner.ctx.cursor(start, z0, band, label, params.start_fix);
         if planner.ctx.is_goal(&c) {
             planner.found(root_id);
         }
@@ -634,9 +632,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .ctx
             .env
             .label(from.state.x_m, from.state.y_m, from.state.depth_m);
-        let mut cur =
-            self.ctx
-                .cursor(from.state, from.z, from.band_reached, label, from.fix);
+        let mut cur = self
+            .ctx
+            .cursor(from.state, from.z, from.band_reached, label, from.fix);
         let (mut parent, mut pz, mut pr) = (v, from.z, from.region);
         let mut since = 0u16;
         let mut added = 0u32;
@@ -671,7 +669,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             }
             // Past the point where an ascent still fits in `surface_every`, a vertex
             // could only break the limit: grow no tree there (a surfacing may go on).
-            if !surface && !cur.fix.can_surface_in_time(self.ctx.params, cur.state.depth_m) {
+            if !surface
+                && !cur
+                    .fix
+                    .can_surface_in_time(self.ctx.params, cur.state.depth_m)
+            {
                 break;
             }
             energy_j += self.ctx.params.step_energy_j(speed0, cur.state.speed_mps);

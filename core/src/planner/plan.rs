@@ -396,7 +396,8 @@ impl<'s> PlanBuf<'s> {
                 let mut ran = 0u16;
                 for _ in 0..steps {
                     let prev = cur.state;
-                    let Ok(helm) = sim.advance(&mut cur, seg.target_m, seg.speed_mps, seg.surface) else {
+                    let Ok(helm) = sim.advance(&mut cur, seg.target_m, seg.speed_mps, seg.surface)
+                    else {
                         return Ok(false);
                     };
                     rec.push(&prev, &cur, helm);

@@ -200,8 +200,7 @@ impl Verifier {
                 } else {
                     let was = band;
                     band = band || env.in_band(&p.state);
-                    if !env.valid(&p.state, band)
-                        || !env.segment_valid(&prev.state, &p.state, was)
+                    if !env.valid(&p.state, band) || !env.segment_valid(&prev.state, &p.state, was)
                     {
                         return fail(k, VerifyErrorKind::Invalid);
                     }

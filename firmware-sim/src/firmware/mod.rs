@@ -291,6 +291,9 @@ impl MissionModel for Mission<'_> {
         let mut params = full.vehicle;
         params.start = *start;
         params.endurance_s = endurance_left_s;
+        // The time under water counts on from the search's start (the firmware checked
+        // the plan's first step carries the search's own count).
+        params.start_fix = plan.first().map_or(params.start_fix, |p| p.fix);
         let env = WorldEnv {
             world: &full.world,
             params: &params,
@@ -432,6 +435,9 @@ struct SearchState {
     /// checked against).
     start: VehicleState,
     dfa_before: StateId,
+    /// The fix accounting the running search started from (the plan's first step must
+    /// carry it: the gate counts the time under water on from there).
+    start_fix: Fix,
     /// The endurance the running search's plan must fit in (what the gate checks).
     endurance_s: Option<f32>,
     attempt: u32,
@@ -1066,6 +1072,9 @@ impl Firmware {
             if self.mode == Mode::Executing && self.owed.is_some() {
                 if self.ascent.is_none() {
                     answer = self.follow_plan(planner.followed(), &nav);
+                    if let (Some(h), Some(m)) = (answer.as_mut(), mission) {
+                        self.hold_stay(m, planner.followed(), h);
+                    }
                 }
                 if self.mode == Mode::Executing
                     && (self.accepted || self.abandoned)
@@ -1203,8 +1212,10 @@ impl Firmware {
                 }
                 _ => (nav.state, root, left),
             };
-            planner.set_start_fix(predicted.map_or(self.fix, |p| p.fix));
+            let start_fix = predicted.map_or(self.fix, |p| p.fix);
+            planner.set_start_fix(start_fix);
             planner.begin(&start, root, self.search.attempt, left);
+            self.search.start_fix = start_fix;
             self.search.start = start;
             self.search.dfa_before = root;
             self.search.endurance_s = left;
@@ -1223,7 +1234,15 @@ impl Firmware {
                     Some(mut v) => {
                         // The gate's verification, in slices like the search.
                         let before = v.checked();
+                        let fix_ok = v.checked() > 0
+                            || planner
+                                .plan()
+                                .first()
+                                .is_some_and(|p| p.fix == self.search.start_fix);
                         let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
+                            if !fix_ok {
+                                return Err(PlanRejected::WrongStart);
+                            }
                             accept_plan_slice(
                                 m,
                                 planner.plan(),
@@ -1493,6 +1512,32 @@ impl Firmware {
             .fold(here.fix.underwater_s, f32::max);
         if peak_s + late_s > every {
             self.replan(StatusError::None);
+        }
+    }
+
+    /// The follower tracks the plan by position, and at the surface the vehicle may
+    /// run ahead of the plan's clock: a surfacing's stay is held at the surface until
+    /// the vehicle's own fix is complete, so a fix is never cut short (the lag this
+    /// costs is what [`Firmware::watch_fix`] weighs).
+    fn hold_stay<M: MissionModel + ?Sized>(
+        &self,
+        mission: &M,
+        plan: &[PlanPoint],
+        helm: &mut Helm,
+    ) {
+        let Some(env) = mission.env() else { return };
+        let p = env.params;
+        if p.surfacing.every_s.is_none() || self.fix.surface_s <= 0.0 || self.fix.complete(p) {
+            return;
+        }
+        let back = (p.surfacing.for_s / p.dt_s.max(1.0e-3)) as usize + 2;
+        let surfacing = plan
+            .iter()
+            .skip(self.step_index.saturating_sub(back))
+            .take(back + 1)
+            .any(|q| q.helm.depth_m <= 0.0);
+        if surfacing {
+            helm.depth_m = 0.0;
         }
     }
 
