@@ -102,6 +102,9 @@ pub struct VehicleParams {
     pub endurance_s: Option<f32>,
     /// Where the plan ends after the spec holds.
     pub recovery_m: Option<[f32; 2]>,
+    /// Mission time (the state's `t_s`) by which the plan is at recovery; `None` for
+    /// no deadline. A goal reached later is no goal.
+    pub recovery_by_s: Option<f32>,
     pub start: VehicleState,
     /// Speed through the water below which depth cannot be controlled, m/s.
     pub min_control_speed_mps: f32,
@@ -318,6 +321,9 @@ impl VehicleParams {
         if let Some([x, y]) = self.recovery_m {
             range("recovery_m", x, -MAX_COORD_M, MAX_COORD_M)?;
             range("recovery_m", y, -MAX_COORD_M, MAX_COORD_M)?;
+        }
+        if let Some(t) = self.recovery_by_s {
+            range("recovery_by_s", t, 0.0, f32::MAX)?;
         }
         // A cruise below control speed could hold no depth at all.
         range(

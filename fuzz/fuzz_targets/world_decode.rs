@@ -27,6 +27,7 @@ const FALLBACK: VehicleParams = VehicleParams {
     avoid_areas: 0,
     endurance_s: None,
     recovery_m: None,
+    recovery_by_s: None,
     start: VehicleState {
         x_m: 10.0,
         y_m: 10.0,

@@ -217,6 +217,9 @@ pub fn status_message(status: PlannerStatus) -> String {
         PlannerStatus::EnergyExceeded => {
             "no plan within the vehicle's energy budget (vehicle.energy_wh less its reserve)".into()
         }
+        PlannerStatus::DeadlineMissed => {
+            "no plan meets the deadlines (an area's `by` or vehicle.recovery.by)".into()
+        }
         PlannerStatus::CapacityExhausted(c) => format!("capacity exhausted: {c}"),
         PlannerStatus::BadTables(p) => format!("tables do not fit together: {p:?}"),
         PlannerStatus::VerifyFailed(e) => {

@@ -228,6 +228,10 @@ struct Judged {
     /// Below `min_control_speed` deeper than [`ZERO_SPEED_DEPTH_M`], outside abort and
     /// float, after the vehicle first reached `min_control_speed` (the launch), s.
     time_at_zero_speed_s: f64,
+    /// Per deadline (areas' `by`, then the recovery's): name, `by_s`, when it was met
+    /// on the driven truth (first visit of the area's box and band; first arrival at
+    /// recovery within the planner's reach radius after the spec held).
+    deadlines: Vec<(String, f64, Option<f64>)>,
     csv: String,
 }
 
@@ -253,6 +257,9 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
     let w = &tables.world;
     let mut z = dfa.initial();
     let mut accepted_at_s = None;
+    let mut first_in: Vec<Option<f64>> = vec![None; names.len().min(64)];
+    let mut at_recovery_s = None;
+    let reach_m = f64::from(tables.planner.reach_radius_m);
     let mut distance_m = 0.0;
     let mut min_altitude_m = f64::INFINITY;
     let mut min_clearance_m = f64::INFINITY;
@@ -272,12 +279,26 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
             time_at_zero_speed_s += rows.get(i + 1).map_or(0.0, |n| n.t - r.t);
         }
         let (x, y, d) = (r.x as f32, r.y as f32, r.depth as f32);
-        let label = w.label(x, y, d);
+        let boxes = w.label(x, y, d);
+        for (i, first) in first_in.iter_mut().enumerate() {
+            if first.is_none() && boxes & (1u64 << i) != 0 {
+                *first = Some(r.t);
+            }
+        }
+        // A visit after its deadline is no visit, as the planner labels steps.
+        let label = boxes & !w.late_areas(r.t as f32);
         // A letter outside the alphabet cannot happen for a label of this world; keep
         // the state rather than guess if it ever does.
         z = dfa.step(z, label).unwrap_or(z);
         if accepted_at_s.is_none() && dfa.is_accepting(z) {
             accepted_at_s = Some(r.t);
+        }
+        if let Some([rx, ry]) = tables.vehicle.recovery_m
+            && accepted_at_s.is_some()
+            && at_recovery_s.is_none()
+            && (r.x - f64::from(rx)).hypot(r.y - f64::from(ry)) <= reach_m
+        {
+            at_recovery_s = Some(r.t);
         }
         let altitude = f64::from(w.seafloor_depth_m(x, y)) - r.depth;
         let p = &tables.vehicle;
@@ -310,7 +331,23 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
             r.mode.name()
         ));
     }
+    let mut deadlines: Vec<(String, f64, Option<f64>)> = (0..first_in.len())
+        .filter_map(|i| {
+            let by = w.area(i)?.by_s;
+            by.is_finite().then(|| {
+                (
+                    names.get(i).cloned().unwrap_or_default(),
+                    f64::from(by),
+                    first_in.get(i).copied().flatten(),
+                )
+            })
+        })
+        .collect();
+    if let Some(by) = tables.vehicle.recovery_by_s {
+        deadlines.push(("recovery".into(), f64::from(by), at_recovery_s));
+    }
     Judged {
+        deadlines,
         satisfied: accepted_at_s.is_some(),
         accepted_at_s,
         distance_m,
@@ -666,6 +703,12 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
             "share_of_deadline": cycles.get("plan_share"),
         },
         "final": final_state,
+        "deadlines": j.deadlines.iter().map(|(name, by, at)| json!({
+            "name": name,
+            "by_s": by,
+            "met": at.is_some_and(|t| t <= *by),
+            "met_at_s": at,
+        })).collect::<Vec<_>>(),
         "min_altitude_m": if j.min_altitude_m.is_finite() { json!(j.min_altitude_m) } else { json!(null) },
         "min_clearance_m": if j.min_clearance_m.is_finite() { json!(j.min_clearance_m) } else { json!(null) },
         "planned": {

@@ -452,6 +452,15 @@ pub struct AreaSpec {
     /// are NaN until the loader resolves it.
     #[serde(skip)]
     pub geo: Option<GeoBox>,
+    /// Own band inside the footprint: [min, max] depth below the surface, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_band: Option<[f64; 2]>,
+    /// Own band inside the footprint: [min, max] altitude above the seafloor, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude: Option<[f64; 2]>,
+    /// Deadline: the visit counts only by this mission time, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by: Option<f64>,
 }
 
 impl AreaSpec {
@@ -460,6 +469,9 @@ impl AreaSpec {
             min,
             max,
             geo: None,
+            depth_band: None,
+            altitude: None,
+            by: None,
         }
     }
 }
@@ -481,11 +493,22 @@ struct AreaForm {
     lat: Option<[f64; 2]>,
     lon: Option<[f64; 2]>,
     depth: Option<[f64; 2]>,
+    depth_band: Option<[f64; 2]>,
+    altitude: Option<[f64; 2]>,
+    by: Option<f64>,
 }
 
 impl TryFrom<AreaForm> for AreaSpec {
     type Error = String;
-    fn try_from(f: AreaForm) -> Result<Self, String> {
+    fn try_from(mut f: AreaForm) -> Result<Self, String> {
+        // Checked, with the area's name, by the validator.
+        let (depth_band, altitude, by) = (f.depth_band.take(), f.altitude.take(), f.by.take());
+        let with = |a: AreaSpec| AreaSpec {
+            depth_band,
+            altitude,
+            by,
+            ..a
+        };
         match f {
             AreaForm {
                 min: Some(min),
@@ -493,22 +516,23 @@ impl TryFrom<AreaForm> for AreaSpec {
                 lat: None,
                 lon: None,
                 depth: None,
-            } => Ok(AreaSpec::local(min, max)),
+                ..
+            } => Ok(with(AreaSpec::local(min, max))),
             AreaForm {
                 min: None,
                 max: None,
                 lat: Some(lat_deg),
                 lon: Some(lon_deg),
                 depth: Some(depth_m),
-            } => Ok(AreaSpec {
-                min: [f64::NAN; 3],
-                max: [f64::NAN; 3],
+                ..
+            } => Ok(with(AreaSpec {
                 geo: Some(GeoBox {
                     lat_deg,
                     lon_deg,
                     depth_m,
                 }),
-            }),
+                ..AreaSpec::local([f64::NAN; 3], [f64::NAN; 3])
+            })),
             _ => Err(
                 "expected a local box (`min` and `max` = [x, y, depth] m) or a chart box \
                  (`lat` and `lon` = [min, max] degrees and `depth` = [min, max] m), not a mix \
@@ -597,6 +621,9 @@ impl TryFrom<StartForm> for StartSpec {
 pub struct PointSpec {
     pub x: f64,
     pub y: f64,
+    /// Deadline (s of mission time) to be there by (`recovery.by`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -606,13 +633,14 @@ struct PointForm {
     y: Option<f64>,
     lat: Option<f64>,
     lon: Option<f64>,
+    by: Option<f64>,
 }
 
 impl TryFrom<PointForm> for PointSpec {
     type Error = String;
     fn try_from(f: PointForm) -> Result<Self, String> {
         let (x, y) = position_xy(f.x, f.y, f.lat, f.lon)?;
-        Ok(PointSpec { x, y })
+        Ok(PointSpec { x, y, by: f.by })
     }
 }
 

@@ -28,6 +28,7 @@ fn recovery_on_near_and_inside_the_start_region_compiles_and_plans() {
         let r = PointSpec {
             x: sx + dx,
             y: sy + dy,
+            by: None,
         };
         m.vehicle.as_mut().unwrap().recovery = Some(r.clone());
         let t = build_tables(&m, None).unwrap_or_else(|e| panic!("recovery {r:?}: {e}"));

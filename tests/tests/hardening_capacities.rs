@@ -222,13 +222,7 @@ fn world_body(s: &WorldSpec) -> Vec<u8> {
         };
         s.obstacles
     ];
-    let areas = vec![
-        AreaBox {
-            min_m: [0.0, 0.0, 0.0],
-            max_m: [5.0, 5.0, 5.0],
-        };
-        s.areas
-    ];
+    let areas = vec![AreaBox::new([0.0, 0.0, 0.0], [5.0, 5.0, 5.0]); s.areas];
     let parts = WorldParts {
         bounds: Bounds {
             x_m: [0.0, 100.0],

@@ -25,6 +25,15 @@ pub trait Env {
     fn step_label(&self, _prev: Option<&VehicleState>, next: &VehicleState) -> Label {
         self.label(next.x_m, next.y_m, next.depth_m)
     }
+    /// The areas (bit `i`) with a visit deadline; none by default.
+    fn deadline_areas(&self) -> Label {
+        0
+    }
+    /// Area `i`'s (x, y) footprint `[x0, y0, x1, y1]` and deadline `by_s`, for the
+    /// deadline cut.
+    fn area_deadline(&self, _i: usize) -> Option<([f32; 4], f32)> {
+        None
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).

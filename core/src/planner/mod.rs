@@ -33,7 +33,7 @@ use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::decomposition::{Decomposition, RegionId};
-use crate::dfa::{Dfa, StateId};
+use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::VehicleParams;
 
 pub use abstraction::{
@@ -139,6 +139,80 @@ pub struct Planner<'a, 's, E: Env + ?Sized> {
     energy_per_m: f32,
 }
 
+/// DFA states the deadline cut's reachability search handles (a bit set on the stack);
+/// a larger DFA gets no area cut (the DFA's time-gated labels still enforce `by`).
+const NEEDED_MAX_STATES: usize = 2048;
+/// Most (state, letter) reads one [`needed_areas`] call spends per area.
+const NEEDED_MAX_WORK: usize = 1 << 16;
+
+/// The areas of `mask` that every accepting continuation from `z` still visits: no
+/// accepting state is reachable from `z` over letters without the area's bit. Fixed
+/// memory, bounded work; an area it cannot decide within them is left out (no cut).
+pub fn needed_areas(dfa: &Dfa<'_>, z: StateId, mask: Label) -> Label {
+    let (ns, nl) = (dfa.num_states(), dfa.num_letters());
+    if mask == 0 || ns > NEEDED_MAX_STATES || dfa.is_accepting(z) {
+        return 0;
+    }
+    let mut needed = 0;
+    let mut m = mask;
+    while m != 0 {
+        let i = m.trailing_zeros();
+        m &= m - 1;
+        let bit = 1u64 << i;
+        let mut seen = [0u64; NEEDED_MAX_STATES / 64];
+        let mark = |seen: &mut [u64], s: usize| -> bool {
+            match seen.get_mut(s / 64) {
+                Some(w) if *w & (1u64 << (s % 64)) == 0 => {
+                    *w |= 1u64 << (s % 64);
+                    true
+                }
+                _ => false,
+            }
+        };
+        mark(&mut seen, z as usize);
+        let (mut work, mut reach_accept, mut decided) = (0usize, false, true);
+        // Fixpoint sweeps: each adds a state or ends; at most `ns` sweeps.
+        'sweeps: for _ in 0..ns {
+            let mut grew = false;
+            for s in 0..ns {
+                let on = seen
+                    .get(s / 64)
+                    .is_some_and(|w| w & (1u64 << (s % 64)) != 0);
+                if !on {
+                    continue;
+                }
+                for l in 0..nl {
+                    work += 1;
+                    if work > NEEDED_MAX_WORK {
+                        decided = false;
+                        break 'sweeps;
+                    }
+                    if dfa.letter(l).is_none_or(|lab| lab & bit != 0) {
+                        continue;
+                    }
+                    let Some(t) = dfa.step_letter(s as StateId, l) else {
+                        continue;
+                    };
+                    if mark(&mut seen, t as usize) {
+                        grew = true;
+                        if dfa.is_accepting(t) {
+                            reach_accept = true;
+                            break 'sweeps;
+                        }
+                    }
+                }
+            }
+            if !grew {
+                break;
+            }
+        }
+        if decided && !reach_accept {
+            needed |= bit;
+        }
+    }
+    needed
+}
+
 /// The energy heuristic's unit: the least energy per metre over ground at any speed the
 /// planner commands (from [`min_energy_speed_mps`] to `max_speed`) with the largest
 /// current pushing along, J/m. Times a lower bound of the distance left it is a lower
@@ -222,6 +296,13 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             let v = params.max_speed_mps + env.max_current_mps();
             if v > 0.0 && 0.5 * h0 / v > e {
                 return Err(P::EnduranceExceeded);
+            }
+        }
+        if let Some(by) = params.recovery_by_s {
+            // The endurance's lower bound, against the recovery's deadline.
+            let v = params.max_speed_mps + env.max_current_mps();
+            if v > 0.0 && start.t_s + 0.5 * h0 / v > by {
+                return Err(P::DeadlineMissed);
             }
         }
         let energy_per_m = energy_per_m_bound(env, params);
@@ -378,6 +459,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                             PlannerStatus::EnduranceExceeded
                         } else if self.stats.energy_cuts > 0 {
                             PlannerStatus::EnergyExceeded
+                        } else if self.stats.deadline_cuts > 0 {
+                            PlannerStatus::DeadlineMissed
                         } else {
                             PlannerStatus::IterationLimit
                         };
@@ -468,6 +551,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             {
                 PlannerStatus::EnergyExceeded
             }
+            PlannerStatus::CapacityExhausted(Capacity::TreeVertices | Capacity::Classes)
+                if self.stats.deadline_cuts > 0 =>
+            {
+                PlannerStatus::DeadlineMissed
+            }
             s => s,
         }
     }
@@ -481,6 +569,34 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let v = self.ctx.params.max_speed_mps + self.ctx.env.max_current_mps();
         let left_s = 0.5 * self.abs.h(c.z, region) / v.max(1.0e-3);
         c.state.t_s - self.ctx.params.start.t_s + left_s <= e
+    }
+
+    /// Whether a vertex at `c` in `region` can still meet the deadlines: the recovery's
+    /// by the endurance's lower bound, and each area of `needed` (areas every accepting
+    /// continuation from `c.z` still visits, [`needed_areas`]) by the straight line to
+    /// its footprint at max speed plus the fastest current.
+    fn within_deadlines(&self, c: &Cursor, region: RegionId, needed: Label) -> bool {
+        let v = (self.ctx.params.max_speed_mps + self.ctx.env.max_current_mps()).max(1.0e-3);
+        if let Some(by) = self.ctx.params.recovery_by_s
+            && c.state.t_s + 0.5 * self.abs.h(c.z, region) / v > by
+        {
+            return false;
+        }
+        let mut m = needed;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let Some(([x0, y0, x1, y1], by)) = self.ctx.env.area_deadline(i) else {
+                continue;
+            };
+            let (x, y) = (c.state.x_m, c.state.y_m);
+            let dx = (x0 - x).max(x - x1).max(0.0);
+            let dy = (y0 - y).max(y - y1).max(0.0);
+            if c.state.t_s + crate::math::sqrtf(dx * dx + dy * dy) / v > by {
+                return false;
+            }
+        }
+        true
     }
 
     /// Whether a vertex in `region` with DFA state `z` that used `energy_j` can still
@@ -605,6 +721,10 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let mut since = 0u16;
         let mut added = 0u32;
         let mut energy_j = from.energy_j;
+        let deadlines =
+            self.ctx.params.recovery_by_s.is_some() || self.ctx.env.deadline_areas() != 0;
+        let mut needed = needed_areas(self.ctx.dfa, from.z, self.ctx.env.deadline_areas());
+        let mut needed_z = from.z;
         for k in 0..s.extend_steps {
             self.steps = self.steps.saturating_add(1);
             let speed0 = cur.state.speed_mps;
@@ -624,6 +744,17 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             if !self.within_endurance(&cur, region) {
                 self.stats.endurance_cuts += 1;
                 break;
+            }
+            if deadlines {
+                if cur.z != needed_z {
+                    needed = needed_areas(self.ctx.dfa, cur.z, self.ctx.env.deadline_areas());
+                    needed_z = cur.z;
+                }
+                // Nor where a deadline can no longer be met.
+                if !self.within_deadlines(&cur, region, needed) {
+                    self.stats.deadline_cuts += 1;
+                    break;
+                }
             }
             energy_j += self.ctx.params.step_energy_j(speed0, cur.state.speed_mps);
             // Nor beyond the energy budget.

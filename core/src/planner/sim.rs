@@ -117,7 +117,9 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
 
     #[inline]
     fn is_goal(&self, c: &Cursor) -> bool {
-        self.dfa.is_accepting(c.z) && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
+        self.dfa.is_accepting(c.z)
+            && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
+            && self.params.recovery_by_s.is_none_or(|by| c.state.t_s <= by)
     }
 
     #[inline]

@@ -45,6 +45,9 @@ pub enum PlannerStatus {
     /// No plan within the vehicle's energy budget (`energy_wh` less its reserve) was
     /// found (or none can exist).
     EnergyExceeded,
+    /// No plan meeting the deadlines (areas' and recovery's `by`) was found (or none
+    /// can exist).
+    DeadlineMissed,
     /// Caller storage or a core capacity is too small.
     CapacityExhausted(Capacity),
     BadTables(TablesProblem),
@@ -74,6 +77,8 @@ pub struct Stats {
     pub endurance_cuts: u32,
     /// Extensions cut short by the energy budget.
     pub energy_cuts: u32,
+    /// Extensions cut short by a deadline (an area's `by`, the recovery's `by`).
+    pub deadline_cuts: u32,
     pub vertices: u32,
     pub classes: u32,
 }

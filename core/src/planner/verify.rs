@@ -41,6 +41,8 @@ pub enum VerifyErrorKind {
     Endurance,
     /// The plan uses more energy than the budget (`energy_wh` less its reserve).
     Energy,
+    /// The plan reaches the recovery point after `recovery_by_s`.
+    RecoveryLate,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -226,6 +228,11 @@ impl Verifier {
             let (dx, dy) = (s.x_m - rx, s.y_m - ry);
             if dx * dx + dy * dy > recovery_radius_m * recovery_radius_m {
                 return fail(last, VerifyErrorKind::MissedRecovery);
+            }
+            if let Some(by) = params.recovery_by_s
+                && !(s.t_s <= by)
+            {
+                return fail(last, VerifyErrorKind::RecoveryLate);
             }
         }
         Ok(true)

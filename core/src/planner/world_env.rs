@@ -39,6 +39,7 @@ impl Env for WorldEnv<'_> {
         (lo <= hi).then_some([lo, hi])
     }
     fn area_depth_range_m(&self, x_m: f32, y_m: f32, exclude: Label) -> Option<[f32; 2]> {
+        // The area's own band, where it has one, is where its proposition holds.
         self.world
             .areas()
             .enumerate()
@@ -50,7 +51,17 @@ impl Env for WorldEnv<'_> {
                     && y_m >= a.min_m[1]
                     && y_m <= a.max_m[1]
             })
-            .map(|(_, a)| [a.min_m[2], a.max_m[2]])
+            .map(|(i, _)| {
+                let (lo, hi) = self.world.area_depth_range_m(i, x_m, y_m);
+                [lo, hi]
+            })
+    }
+    fn deadline_areas(&self) -> Label {
+        self.world.deadline_areas()
+    }
+    fn area_deadline(&self, i: usize) -> Option<([f32; 4], f32)> {
+        let a = self.world.area(i)?;
+        Some(([a.min_m[0], a.min_m[1], a.max_m[0], a.max_m[1]], a.by_s))
     }
     #[inline]
     fn in_band(&self, s: &VehicleState) -> bool {

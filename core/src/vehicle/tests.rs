@@ -20,6 +20,7 @@ fn params() -> VehicleParams {
         avoid_areas: 0,
         endurance_s: Some(14400.0),
         recovery_m: Some([60.0, 60.0]),
+        recovery_by_s: None,
         start: VehicleState {
             x_m: 50.0,
             y_m: 50.0,

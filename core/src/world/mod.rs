@@ -16,7 +16,9 @@
 //!   component fits in an `i16` at that step) and rounds with [`quantise_current`].
 //! - obstacles: `count: u16`, `kinds: [u8; count]` (0 sphere, 1 box),
 //!   `values: [f32; 6*count]` (sphere: centre, radius, 0, 0; box: min, max)
-//! - areas: `count: u8`, `values: [f32; 6*count]` (min, max)
+//! - areas: `count: u8`, `values: [f32; 6*count]` (min, max), `band_kinds: [u8; count]`
+//!   (0 none, 1 depth, 2 altitude; see [`AreaBand`]), `bands: [f32; 2*count]` (the
+//!   band's `[lo, hi]`, zeros for none), `by_s: [f32; count]` (deadline, `+inf` for none)
 //!
 //! Queries (total once decoded; NaN inputs give some finite answer, never a panic):
 //! - [`World::seafloor_depth_m`]: bilinear, clamped at the grid edges.
@@ -208,14 +210,72 @@ pub fn box_contains(min: [f32; 3], max: [f32; 3], p: [f32; 3]) -> bool {
         .all(|((lo, hi), v)| lo <= v && v <= hi)
 }
 
-/// An area of interest: a closed box in (x, y, depth). Area `i` is proposition `i`.
+/// An area's own depth requirement (issue 18): inside its (x, y) footprint the allowed
+/// depths are the hull of the global band's and this band's, and the area's
+/// proposition holds only inside this band.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum AreaBand {
+    /// The global band holds.
+    None,
+    /// Depth below the surface, `[lo, hi]` m. The global band's seafloor clearance
+    /// still binds below it.
+    Depth { min_m: f32, max_m: f32 },
+    /// Altitude above the seafloor, `[lo, hi]` m (the seafloor uncertainty is added
+    /// to `lo` for validity, as for the global band).
+    Altitude { min_m: f32, max_m: f32 },
+}
+
+const BAND_NONE: u8 = 0;
+const BAND_DEPTH: u8 = 1;
+const BAND_ALTITUDE: u8 = 2;
+
+impl AreaBand {
+    fn kind_values(&self) -> (u8, [f32; 2]) {
+        match *self {
+            AreaBand::None => (BAND_NONE, [0.0, 0.0]),
+            AreaBand::Depth { min_m, max_m } => (BAND_DEPTH, [min_m, max_m]),
+            AreaBand::Altitude { min_m, max_m } => (BAND_ALTITUDE, [min_m, max_m]),
+        }
+    }
+
+    fn from_kind(kind: u8, v: [f32; 2]) -> AreaBand {
+        match kind {
+            BAND_DEPTH => AreaBand::Depth {
+                min_m: v[0],
+                max_m: v[1],
+            },
+            BAND_ALTITUDE => AreaBand::Altitude {
+                min_m: v[0],
+                max_m: v[1],
+            },
+            _ => AreaBand::None,
+        }
+    }
+}
+
+/// An area of interest: a closed box in (x, y, depth), optionally with its own band
+/// and a deadline. Area `i` is proposition `i`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AreaBox {
     pub min_m: [f32; 3],
     pub max_m: [f32; 3],
+    pub band: AreaBand,
+    /// Mission time (s from the start state's `t_s = 0`) by which the visit must
+    /// happen: the proposition holds only at steps with `t_s <= by_s`. `+inf` for none.
+    pub by_s: f32,
 }
 
 impl AreaBox {
+    /// A box with the global band and no deadline.
+    pub const fn new(min_m: [f32; 3], max_m: [f32; 3]) -> AreaBox {
+        AreaBox {
+            min_m,
+            max_m,
+            band: AreaBand::None,
+            by_s: f32::INFINITY,
+        }
+    }
+
     #[inline]
     pub fn contains(&self, p: [f32; 3]) -> bool {
         box_contains(self.min_m, self.max_m, p)
@@ -291,6 +351,13 @@ impl WorldParts<'_> {
             sink.array(a.min_m)?;
             sink.array(a.max_m)?;
         }
+        for a in self.areas {
+            sink.scalar(a.band.kind_values().0)?;
+        }
+        for a in self.areas {
+            sink.array(a.band.kind_values().1)?;
+        }
+        sink.array(self.areas.iter().map(|a| a.by_s))?;
         Ok(())
     }
 }
@@ -333,6 +400,13 @@ pub struct World<'a> {
     obstacle_kinds: LeView<'a, u8>,
     obstacle_values: LeView<'a, f32>,
     area_values: LeView<'a, f32>,
+    area_band_kinds: LeView<'a, u8>,
+    area_bands: LeView<'a, f32>,
+    area_by_s: LeView<'a, f32>,
+    /// Areas (bit `i`) with a band of their own: only these change validity.
+    band_areas: u64,
+    /// Areas (bit `i`) with a deadline: only these are time-gated.
+    deadline_areas: u64,
 }
 
 fn range_err(r: &Reader<'_>, field: &'static str, v: f32, min: f32, max: f32) -> DecodeError {
@@ -601,6 +675,51 @@ impl<'a> World<'a> {
                 return Err(r.err("areas.max_m", K::Inconsistent).at(i));
             }
         }
+        let area_band_kinds: LeView<'a, u8> = r.array("areas.band_kinds", na, MAX_AREAS)?;
+        let area_bands = coord_array(&mut r, "areas.bands", na * 2, MAX_AREAS * 2)?;
+        // +inf (no deadline) is allowed here, so not `f32_array`.
+        let area_by_s: LeView<'a, f32> = r.array("areas.by_s", na, MAX_AREAS)?;
+        let (mut band_areas, mut deadline_areas) = (0u64, 0u64);
+        for i in 0..na.min(64) {
+            let kind = area_band_kinds.get(i).unwrap_or(BAND_NONE);
+            let (lo, hi) = (
+                area_bands.get(i * 2).unwrap_or(0.0),
+                area_bands.get(i * 2 + 1).unwrap_or(0.0),
+            );
+            match kind {
+                BAND_NONE => {
+                    if lo != 0.0 || hi != 0.0 {
+                        return Err(r.err("areas.bands", K::Inconsistent).at(i));
+                    }
+                }
+                BAND_DEPTH | BAND_ALTITUDE => {
+                    if !(0.0 <= lo && lo <= hi) {
+                        return Err(r.err("areas.bands", K::Inconsistent).at(i));
+                    }
+                    band_areas |= 1u64 << i;
+                }
+                k => {
+                    return Err(r
+                        .err(
+                            "areas.band_kinds",
+                            K::OutOfRange {
+                                value: k as i64,
+                                min: 0,
+                                max: 2,
+                            },
+                        )
+                        .at(i));
+                }
+            }
+            let by = area_by_s.get(i).unwrap_or(f32::INFINITY);
+            // +inf is "no deadline"; NaN and negative times are rejected.
+            if !(by >= 0.0) {
+                return Err(range_err(&r, "areas.by_s", by, 0.0, MAX_COORD_M).at(i));
+            }
+            if by.is_finite() {
+                deadline_areas |= 1u64 << i;
+            }
+        }
         r.finish()?;
         Ok(World {
             bounds,
@@ -610,6 +729,11 @@ impl<'a> World<'a> {
             obstacle_kinds,
             obstacle_values,
             area_values,
+            area_band_kinds,
+            area_bands,
+            area_by_s,
+            band_areas,
+            deadline_areas,
         })
     }
 
@@ -816,7 +940,89 @@ impl<'a> World<'a> {
         Some(AreaBox {
             min_m: [v(0), v(1), v(2)],
             max_m: [v(3), v(4), v(5)],
+            band: self.area_band(i),
+            by_s: self.area_by_s.get(i).unwrap_or(f32::INFINITY),
         })
+    }
+
+    /// Area `i`'s own band ([`AreaBand::None`] past the end).
+    #[inline]
+    pub fn area_band(&self, i: usize) -> AreaBand {
+        let kind = self.area_band_kinds.get(i).unwrap_or(BAND_NONE);
+        if kind == BAND_NONE {
+            return AreaBand::None;
+        }
+        let v = |k: usize| self.area_bands.get(i * 2 + k).unwrap_or(0.0);
+        AreaBand::from_kind(kind, [v(0), v(1)])
+    }
+
+    /// The areas (bit `i`) with a band of their own.
+    #[inline]
+    pub fn band_areas(&self) -> u64 {
+        self.band_areas
+    }
+
+    /// The areas (bit `i`) with a deadline.
+    #[inline]
+    pub fn deadline_areas(&self) -> u64 {
+        self.deadline_areas
+    }
+
+    /// The areas of `mask` whose deadline has passed at mission time `t_s`.
+    #[inline]
+    pub fn late_areas(&self, t_s: f32) -> u64 {
+        let mut late = 0u64;
+        let mut m = self.deadline_areas;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            // NaN time counts as late: a deadline never holds on a broken state.
+            if !(t_s <= self.area_by_s.get(i).unwrap_or(f32::INFINITY)) {
+                late |= 1u64 << i;
+            }
+        }
+        late
+    }
+
+    /// The depths `[shallow, deep]` area `i`'s own band holds at (x, y), intersected
+    /// with its box's depths (`shallow > deep`: none); the box's depths without a band.
+    pub fn area_depth_range_m(&self, i: usize, x_m: f32, y_m: f32) -> (f32, f32) {
+        let Some(a) = self.area(i) else {
+            return (1.0, 0.0);
+        };
+        let (lo, hi) = match a.band {
+            AreaBand::None => (a.min_m[2], a.max_m[2]),
+            AreaBand::Depth { min_m, max_m } => (min_m, max_m),
+            AreaBand::Altitude { min_m, max_m } => {
+                let floor = self.seafloor_depth_m(x_m, y_m);
+                (floor - max_m, floor - min_m)
+            }
+        };
+        (lo.max(a.min_m[2]), hi.min(a.max_m[2]))
+    }
+
+    /// Whether the areas of `mask` holding a point by their boxes also hold it by
+    /// their own bands: the mask of those that do.
+    #[inline]
+    fn in_own_bands(&self, mask: u64, x_m: f32, y_m: f32, depth_m: f32) -> u64 {
+        let mut keep = mask;
+        let mut m = mask & self.band_areas;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let ok = match self.area_band(i) {
+                AreaBand::None => true,
+                AreaBand::Depth { min_m, max_m } => min_m <= depth_m && depth_m <= max_m,
+                AreaBand::Altitude { min_m, max_m } => {
+                    let alt = self.seafloor_depth_m(x_m, y_m) - depth_m;
+                    min_m <= alt && alt <= max_m
+                }
+            };
+            if !ok {
+                keep &= !(1u64 << i);
+            }
+        }
+        keep
     }
 
     pub fn areas(&self) -> impl Iterator<Item = AreaBox> + '_ {
@@ -841,7 +1047,7 @@ impl<'a> World<'a> {
                 label |= 1u64 << i;
             }
         }
-        label
+        self.in_own_bands(label, x_m, y_m, depth_m)
     }
 
     /// The label of the step `prev -> next` (`prev = None` at the start) under the
@@ -849,7 +1055,8 @@ impl<'a> World<'a> {
     /// `nav_uncertainty_m` inside its footprint, and never at the start (see
     /// [`VehicleParams::visit_areas`]); an area in `avoid_areas` holds when the step
     /// passes within the obstacle margin of its box; the others as [`World::label`]
-    /// at `next`. Without margins or such areas this is `label(next)`.
+    /// at `next`; an area whose deadline `next.t_s` is past does not hold (keep-outs
+    /// always do). Without margins, deadlines or such areas this is `label(next)`.
     #[inline]
     pub fn step_label(
         &self,
@@ -868,6 +1075,10 @@ impl<'a> World<'a> {
                 None => 0,
             };
             label = (label & !mask) | (sure & mask);
+        }
+        if self.deadline_areas != 0 {
+            // A visit after its deadline is no visit: the DFA then enforces `by`.
+            label &= !self.late_areas(next.t_s);
         }
         if params.avoid_areas != 0 {
             label |= self.areas_near(
@@ -919,6 +1130,9 @@ impl<'a> World<'a> {
             if i < 64 && box_contains([x0, y0, d0], [x1, y1, d1], p) {
                 label |= 1u64 << i;
             }
+        }
+        if label & self.band_areas != 0 {
+            label = self.in_own_bands(label, x_m, y_m, depth_m);
         }
         label
     }

@@ -21,14 +21,8 @@ const OBSTACLES: [Obstacle; 2] = [
     },
 ];
 const AREAS: [AreaBox; 2] = [
-    AreaBox {
-        min_m: [0.0, 0.0, 0.0],
-        max_m: [10.0, 10.0, 200.0],
-    },
-    AreaBox {
-        min_m: [5.0, 5.0, 0.0],
-        max_m: [20.0, 20.0, 50.0],
-    },
+    AreaBox::new([0.0, 0.0, 0.0], [10.0, 10.0, 200.0]),
+    AreaBox::new([5.0, 5.0, 0.0], [20.0, 20.0, 50.0]),
 ];
 
 fn parts() -> WorldParts<'static> {
@@ -79,7 +73,7 @@ const OFF_CUR_U: usize = 116;
 const OFF_OBST_KINDS: usize = 182;
 const OFF_OBST_VALUES: usize = 184;
 const OFF_AREA_VALUES: usize = 233;
-const TOTAL: usize = 281;
+const TOTAL: usize = 307;
 
 fn emit(p: &WorldParts<'_>, buf: &mut [u8]) -> usize {
     let mut s = SliceSink::new(buf);
@@ -110,6 +104,7 @@ fn params() -> VehicleParams {
         avoid_areas: 0,
         endurance_s: None,
         recovery_m: None,
+        recovery_by_s: None,
         start: VehicleState::default(),
         min_control_speed_mps: 0.5,
         buoyancy_rate_mps: 0.1,
@@ -711,4 +706,169 @@ fn keep_out_areas_hold_within_the_margin_of_a_step() {
     assert_eq!(w.step_label(&p, None, &e), 0b10);
     p.avoid_areas = 0;
     assert_eq!(w.step_label(&p, Some(&a), &e), 0);
+}
+
+/// The test world with one area: `[0, 20] x [0, 20]`, box depths 0..50, and `band`.
+fn with_area(band: AreaBand, by_s: f32, buf: &mut [u8]) -> World<'_> {
+    let areas = [AreaBox {
+        band,
+        by_s,
+        ..AreaBox::new([0.0, 0.0, 0.0], [20.0, 20.0, 50.0])
+    }];
+    let n = emit(
+        &WorldParts {
+            areas: &areas,
+            ..parts()
+        },
+        buf,
+    );
+    World::decode(&buf[..n]).unwrap()
+}
+
+#[test]
+fn own_depth_band_labels_within_it_and_widens_the_band_in_its_footprint() {
+    let mut buf = [0u8; 512];
+    let w = with_area(
+        AreaBand::Depth {
+            min_m: 0.0,
+            max_m: 1.0,
+        },
+        f32::INFINITY,
+        &mut buf,
+    );
+    let p = params();
+    // Labelled only within its own band, though the box reaches 50 m.
+    assert_eq!(w.label(10.0, 10.0, 0.5), 1);
+    assert_eq!(w.label(10.0, 10.0, 1.0), 1);
+    assert_eq!(w.label(10.0, 10.0, 5.0), 0);
+    assert_eq!(w.label(30.0, 10.0, 0.5), 0, "outside the box");
+    // Inside the footprint: the hull of the surface band and the global band.
+    let floor = w.seafloor_depth_m(10.0, 10.0);
+    let (lo, hi) = w.band_depth_range_m(&p, 10.0, 10.0);
+    assert_eq!(lo, 0.0);
+    assert_eq!(hi, floor - 6.0);
+    for d in [0.0, 0.5, 20.0, floor - 30.0, floor - 6.0] {
+        assert!(w.check_state(&p, &at(10.0, 10.0, d), true).is_ok(), "{d}");
+    }
+    assert!(matches!(
+        w.check_state(&p, &at(10.0, 10.0, floor - 5.0), true),
+        Err(Violation::AltitudeLow { .. })
+    ));
+    assert!(w.in_band(&p, &at(10.0, 10.0, 0.5)));
+    // Outside the footprint the global band holds unchanged.
+    let floor_out = w.seafloor_depth_m(50.0, 50.0);
+    assert_eq!(
+        w.band_depth_range_m(&p, 50.0, 50.0),
+        (floor_out - 30.0, floor_out - 6.0)
+    );
+    assert!(!w.in_band(&p, &at(50.0, 50.0, 0.5)));
+    assert!(matches!(
+        w.check_state(&p, &at(50.0, 50.0, 0.5), true),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+    // Segments: at the surface inside the footprint, fine; leaving it at the surface
+    // is above the band from the footprint's edge on; a climb inside it is fine.
+    let s = |x: f32, d: f32| at(x, 10.0, d);
+    assert!(
+        w.check_segment(&p, &s(10.0, 0.5), &s(15.0, 0.5), true)
+            .is_ok()
+    );
+    assert!(matches!(
+        w.check_segment(&p, &s(10.0, 0.5), &s(30.0, 0.5), true),
+        Err(Violation::AltitudeHigh { .. })
+    ));
+    assert!(
+        w.check_segment(&p, &s(10.0, 80.0), &s(12.0, 0.5), true)
+            .is_ok()
+    );
+    // The band flag: reached at the surface inside the footprint.
+    assert_eq!(
+        w.check_segment_band(&p, &s(10.0, 0.5), &s(12.0, 0.5), false),
+        Ok(true)
+    );
+}
+
+#[test]
+fn own_altitude_band_lowers_the_floor_in_its_footprint() {
+    let mut buf = [0u8; 512];
+    let w = with_area(
+        AreaBand::Altitude {
+            min_m: 1.0,
+            max_m: 3.0,
+        },
+        f32::INFINITY,
+        &mut buf,
+    );
+    let p = params();
+    let floor = w.seafloor_depth_m(10.0, 10.0);
+    // Box depths stop at 50 m: above the seafloor, so nothing is labelled; the band
+    // itself still widens validity (floor: 1 m + 1 m uncertainty).
+    assert_eq!(w.label(10.0, 10.0, floor - 2.0), 0);
+    assert!(
+        w.check_state(&p, &at(10.0, 10.0, floor - 2.0), true)
+            .is_ok()
+    );
+    assert!(
+        w.check_state(&p, &at(10.0, 10.0, floor - 1.5), true)
+            .is_err()
+    );
+    assert!(
+        w.check_state(
+            &p,
+            &at(50.0, 50.0, w.seafloor_depth_m(50.0, 50.0) - 2.0),
+            true
+        )
+        .is_err()
+    );
+    assert_eq!(
+        w.band_depth_range_m(&p, 10.0, 10.0),
+        (floor - 30.0, floor - 2.0)
+    );
+}
+
+#[test]
+fn deadline_gates_the_step_label() {
+    let mut buf = [0u8; 512];
+    let w = with_area(AreaBand::None, 100.0, &mut buf);
+    let p = params();
+    let mut s = at(10.0, 10.0, 20.0);
+    s.t_s = 100.0;
+    assert_eq!(w.step_label(&p, None, &s), 1, "on time");
+    assert_eq!(w.label(s.x_m, s.y_m, s.depth_m), 1, "the box alone");
+    s.t_s = 100.5;
+    assert_eq!(w.step_label(&p, None, &s), 0, "late");
+    assert_eq!(w.late_areas(100.5), 1);
+    assert_eq!(w.area(0).map(|a| a.by_s), Some(100.0));
+}
+
+#[test]
+fn area_band_and_deadline_decode_errors() {
+    let mut buf = [0u8; 512];
+    let areas = [AreaBox {
+        by_s: 100.0,
+        ..AreaBox::new([0.0, 0.0, 0.0], [20.0, 20.0, 50.0])
+    }];
+    let n = emit(
+        &WorldParts {
+            areas: &areas,
+            ..parts()
+        },
+        &mut buf,
+    );
+    assert_eq!(World::decode(&buf[..n]).unwrap().deadline_areas(), 1);
+    // Layout tail: kind (1), band (8), by_s (4).
+    let (kind_at, band_at, by_at) = (n - 13, n - 12, n - 4);
+    let mut bad = buf;
+    bad[kind_at] = 3;
+    assert!(World::decode(&bad[..n]).is_err(), "unknown band kind");
+    let mut bad = buf;
+    bad[band_at..band_at + 4].copy_from_slice(&1.0f32.to_le_bytes());
+    assert!(World::decode(&bad[..n]).is_err(), "values without a band");
+    let mut bad = buf;
+    bad[by_at..by_at + 4].copy_from_slice(&(-1.0f32).to_le_bytes());
+    assert!(World::decode(&bad[..n]).is_err(), "negative deadline");
+    bad[by_at..by_at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    assert!(World::decode(&bad[..n]).is_err(), "NaN deadline");
+    bad[by_at..by_at + 4].copy_from_slice(&f32::INFINITY.to_le_bytes());
+    assert!(World::decode(&bad[..n]).is_ok(), "no deadline");
 }

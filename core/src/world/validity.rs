@@ -1,8 +1,8 @@
 //! The hard constraints: workspace bounds, the surface, the altitude band above the
 //! seafloor (with the launch-dive rule) and obstacle clearance.
 
-use super::World;
 use super::segment::{far_apart, quad_first_at_most, quad_range, segment_obstacle_distance_m};
+use super::{AreaBand, World};
 use crate::vehicle::{VehicleParams, VehicleState};
 
 /// Why a state is invalid.
@@ -47,7 +47,97 @@ impl core::fmt::Display for Violation {
     }
 }
 
+/// The band at one (x, y), with the areas' own bands folded in: a depth is allowed
+/// when its altitude is at least `alt_lo` and it is either at most `alt_hi` or at
+/// least `depth_lo` deep. Outside every area with a band of its own this is the
+/// global band (`depth_lo = +inf`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandHere {
+    pub alt_lo_m: f32,
+    pub alt_hi_m: f32,
+    pub depth_lo_m: f32,
+}
+
+impl BandHere {
+    #[inline]
+    pub fn holds(&self, altitude_m: f32, depth_m: f32) -> bool {
+        altitude_m >= self.alt_lo_m && (altitude_m <= self.alt_hi_m || depth_m >= self.depth_lo_m)
+    }
+}
+
 impl<'a> World<'a> {
+    /// The band at (x, y): the global band, widened to the hull with the own band of
+    /// every area whose (x, y) footprint holds the point.
+    #[inline]
+    pub fn band_here(&self, params: &VehicleParams, x_m: f32, y_m: f32) -> BandHere {
+        let mut b = BandHere {
+            alt_lo_m: self.band_altitude_min_m(params),
+            alt_hi_m: params.altitude_max_m,
+            depth_lo_m: f32::INFINITY,
+        };
+        let mut m = self.band_areas();
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let Some(a) = self.area(i) else { continue };
+            if !(a.min_m[0] <= x_m && x_m <= a.max_m[0] && a.min_m[1] <= y_m && y_m <= a.max_m[1]) {
+                continue;
+            }
+            match a.band {
+                AreaBand::None => {}
+                AreaBand::Depth { min_m, .. } => b.depth_lo_m = b.depth_lo_m.min(min_m),
+                AreaBand::Altitude { min_m, max_m } => {
+                    b.alt_lo_m = b.alt_lo_m.min(min_m + self.seafloor_uncertainty_m());
+                    b.alt_hi_m = b.alt_hi_m.max(max_m);
+                }
+            }
+        }
+        b
+    }
+
+    /// The next parameter after `t0` in (0, 1] of a -> b where the band may change: an
+    /// own-band footprint's edge, or a depth band's shallow end crossed; `+inf` when
+    /// none (always without own bands).
+    fn next_band_break(&self, a: &VehicleState, d: [f32; 3], t0: f32) -> f32 {
+        let mut next = f32::INFINITY;
+        let mut take = |t: f32| {
+            if t > t0 && t < next {
+                next = t;
+            }
+        };
+        let mut m = self.band_areas();
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let Some(area) = self.area(i) else { continue };
+            let (mut tin, mut tout) = (f32::NEG_INFINITY, f32::INFINITY);
+            for (k, o) in [a.x_m, a.y_m].into_iter().enumerate() {
+                let (lo, hi, v) = (
+                    area.min_m.get(k).copied().unwrap_or(0.0),
+                    area.max_m.get(k).copied().unwrap_or(0.0),
+                    d.get(k).copied().unwrap_or(0.0),
+                );
+                if v != 0.0 {
+                    let (p, q) = ((lo - o) / v, (hi - o) / v);
+                    tin = tin.max(p.min(q));
+                    tout = tout.min(p.max(q));
+                } else if !(lo <= o && o <= hi) {
+                    tin = f32::INFINITY;
+                }
+            }
+            if tin <= tout {
+                take(tin);
+                take(tout);
+            }
+            if let AreaBand::Depth { min_m, .. } = area.band
+                && d[2] != 0.0
+            {
+                take((min_m - a.depth_m) / d[2]);
+            }
+        }
+        next
+    }
+
     /// Altitude (m) of a vehicle at `depth_m` above the seafloor at (x, y).
     #[inline]
     pub fn altitude_m(&self, x_m: f32, y_m: f32, depth_m: f32) -> f32 {
@@ -60,11 +150,11 @@ impl<'a> World<'a> {
         params.altitude_min_m + self.seafloor_uncertainty_m()
     }
 
-    /// Whether `s` is inside its altitude band.
+    /// Whether `s` is inside its altitude band ([`World::band_here`]).
     #[inline]
     pub fn in_band(&self, params: &VehicleParams, s: &VehicleState) -> bool {
         let alt = self.altitude_m(s.x_m, s.y_m, s.depth_m);
-        alt >= self.band_altitude_min_m(params) && alt <= params.altitude_max_m
+        self.band_here(params, s.x_m, s.y_m).holds(alt, s.depth_m)
     }
 
     /// `band_reached` after a path reaches `s`: once inside the band, it binds.
@@ -81,12 +171,16 @@ impl<'a> World<'a> {
     /// Vehicle depths `(shallowest, deepest)` the band allows at (x, y), clamped to the
     /// workspace depth range. `shallowest > deepest` means no depth is allowed there
     /// (the seafloor is too shallow for the band, or too deep for the workspace).
+    /// Inside an area with its own band, the hull of both ([`World::band_here`]).
     #[inline]
     pub fn band_depth_range_m(&self, params: &VehicleParams, x_m: f32, y_m: f32) -> (f32, f32) {
         let floor = self.seafloor_depth_m(x_m, y_m);
         let b = self.bounds();
-        let lo = (floor - params.altitude_max_m).max(b.depth_m[0]);
-        let hi = (floor - self.band_altitude_min_m(params)).min(b.depth_m[1]);
+        let band = self.band_here(params, x_m, y_m);
+        let lo = (floor - band.alt_hi_m)
+            .min(band.depth_lo_m)
+            .max(b.depth_m[0]);
+        let hi = (floor - band.alt_lo_m).min(b.depth_m[1]);
         (lo, hi)
     }
 
@@ -101,10 +195,11 @@ impl<'a> World<'a> {
         self.check_bounds(s)?;
         let (x, y, d) = (s.x_m, s.y_m, s.depth_m);
         let alt = self.altitude_m(x, y, d);
-        if alt < self.band_altitude_min_m(params) {
+        let band = self.band_here(params, x, y);
+        if alt < band.alt_lo_m {
             return Err(Violation::AltitudeLow { altitude_m: alt });
         }
-        if band_reached && alt > params.altitude_max_m {
+        if band_reached && alt > band.alt_hi_m && d < band.depth_lo_m {
             return Err(Violation::AltitudeHigh { altitude_m: alt });
         }
         if let Some(c) = self.obstacle_within_m(x, y, d, params.obstacle_margin_m()) {
@@ -150,7 +245,7 @@ impl<'a> World<'a> {
         self.check_bounds(b)?;
         let alt_b = self.band_along(params, a, b, band_reached, true, f32::INFINITY)?;
         self.obstacles_along(a, b, params.obstacle_margin_m())?;
-        let in_band = alt_b >= self.band_altitude_min_m(params) && alt_b <= params.altitude_max_m;
+        let in_band = self.band_here(params, b.x_m, b.y_m).holds(alt_b, b.depth_m);
         Ok(band_reached || in_band)
     }
 
@@ -240,8 +335,12 @@ impl<'a> World<'a> {
         floor_cap_m: f32,
     ) -> Result<f32, Violation> {
         let g = &self.seafloor;
-        let lo_alt = self.band_altitude_min_m(params).min(floor_cap_m);
-        let hi_alt = params.altitude_max_m;
+        let global = BandHere {
+            alt_lo_m: self.band_altitude_min_m(params),
+            alt_hi_m: params.altitude_max_m,
+            depth_lo_m: f32::INFINITY,
+        };
+        let own = self.band_areas() != 0;
         let (dx, dy, dd) = (b.x_m - a.x_m, b.y_m - a.y_m, b.depth_m - a.depth_m);
         let alt_at =
             |t: f32| self.seafloor_depth_m(a.x_m + dx * t, a.y_m + dy * t) - (a.depth_m + dd * t);
@@ -249,11 +348,18 @@ impl<'a> World<'a> {
         let mut ys = Lines::new(a.y_m, dy, g.y0_m, g.dy_m, g.ny);
         let mut reached = band_reached;
         let (mut t0, mut h0) = (0.0f32, self.altitude_m(a.x_m, a.y_m, a.depth_m));
-        // Each piece ends at a grid line or at b; the lines are finite in number.
-        let pieces = g.nx as usize + g.ny as usize + 2;
+        // Each piece ends at a grid line, at b, or (with own bands) where the band may
+        // change: 3 breaks per own-band area at most. All are finite in number.
+        let pieces =
+            g.nx as usize + g.ny as usize + 2 + 3 * self.band_areas().count_ones() as usize;
         for _ in 0..pieces {
             let (tx, ty) = (xs.peek(), ys.peek());
-            let t1 = tx.min(ty).min(1.0);
+            let brk = if own {
+                self.next_band_break(a, [dx, dy, dd], t0)
+            } else {
+                f32::INFINITY
+            };
+            let t1 = tx.min(ty).min(1.0).min(brk);
             if tx <= t1 {
                 xs.advance();
             }
@@ -268,11 +374,22 @@ impl<'a> World<'a> {
                     alt_at(t1)
                 };
                 let (mn, mx) = quad_range(h0, hm, h1);
+                // The band holds one shape over the piece (its breaks are pieces' ends).
+                let tm = 0.5 * (t0 + t1);
+                let band = if own {
+                    self.band_here(params, a.x_m + dx * tm, a.y_m + dy * tm)
+                } else {
+                    global
+                };
+                let (lo_alt, hi_alt) = (band.alt_lo_m.min(floor_cap_m), band.alt_hi_m);
                 if mn < lo_alt {
                     return Err(Violation::AltitudeLow { altitude_m: mn });
                 }
                 if !top {
                     // The floor alone.
+                } else if a.depth_m + dd * tm >= band.depth_lo_m {
+                    // Deep enough for an own depth band all over the piece: in the hull.
+                    reached = true;
                 } else if reached || h0 <= hi_alt {
                     reached = true;
                     if mx > hi_alt {

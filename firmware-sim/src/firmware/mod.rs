@@ -228,7 +228,10 @@ impl MissionModel for Mission<'_> {
     fn label(&self, s: &VehicleState) -> u64 {
         self.full
             .as_ref()
-            .map_or(0, |m| m.world.label(s.x_m, s.y_m, s.depth_m))
+            // Late visits (past an area's `by`) do not count, as the planner labels.
+            .map_or(0, |m| {
+                m.world.label(s.x_m, s.y_m, s.depth_m) & !m.world.late_areas(s.t_s)
+            })
     }
     fn visit_margin(&self) -> Option<(f32, u64, f32)> {
         let v = &self.full.as_ref()?.vehicle;

@@ -158,7 +158,10 @@ impl Free<'_> {
                 && x <= a.max_m[0] - m
                 && y >= a.min_m[1] + m
                 && y <= a.max_m[1] - m;
-            if inside && lo <= a.max_m[2] && hi >= a.min_m[2] && i < 64 {
+            // An area with its own band holds where that band (within its box)
+            // meets the depths allowed here.
+            let (amin, amax) = self.world.area_depth_range_m(i, x, y);
+            if inside && lo <= amax && hi >= amin && amin <= amax && i < 64 {
                 l |= 1 << i;
             }
         }
@@ -180,6 +183,12 @@ impl Free<'_> {
             let (ox0, ox1) = (x0.max(a.min_m[0] + m), x1.min(a.max_m[0] - m));
             let (oy0, oy1) = (y0.max(a.min_m[1] + m), y1.min(a.max_m[1] - m));
             if ox0 > ox1 || oy0 > oy1 {
+                continue;
+            }
+            // An area with its own band: its depths are allowed in its footprint by
+            // construction (the hull); counted as reachable (a harmless over-reach).
+            if self.world.band_areas() & (1u64 << i) != 0 {
+                l |= 1 << i;
                 continue;
             }
             let (lo, hi) = self.band_over(ox0, ox1, oy0, oy1);

@@ -81,6 +81,32 @@ pub fn area_reach(
     (reach, sf_range)
 }
 
+/// Whether an area with its own band (`altitude` when `is_altitude`, else
+/// `depth_band`) is reachable: somewhere in its footprint, its band's depths, its box's
+/// depths and the depths allowed there (the hull of the global band and the area's)
+/// share a depth.
+pub fn own_band_reach(
+    world: &dyn WorldQuery,
+    params: &VehicleParams,
+    min: [f64; 3],
+    max: [f64; 3],
+    is_altitude: bool,
+    band: [f64; 2],
+) -> bool {
+    footprint_samples(min[0], max[0]).any(|x| {
+        footprint_samples(min[1], max[1]).any(|y| {
+            let [lo, hi] = world.band_depth_range_m(params, x, y);
+            let [olo, ohi] = if is_altitude {
+                let sf = world.seafloor_depth_m(x, y);
+                [sf - band[1], sf - band[0]]
+            } else {
+                band
+            };
+            lo.max(olo).max(min[2]) <= hi.min(ohi).min(max[2])
+        })
+    })
+}
+
 /// The core's obstacle for a spec (f32, as the tables carry it).
 pub fn core_obstacle(o: &ObstacleSpec) -> Obstacle {
     let p = |v: [f64; 3]| v.map(|c| c as f32);
@@ -214,6 +240,7 @@ pub fn validate_world(file: &MissionFile, q: &dyn WorldQuery) -> Vec<Problem> {
         check_start_depth(&mut r, w, v, &params, q);
         check_reach(&mut r, m, w, v, &params, q);
     }
+    check_deadlines(&mut r, m, v, q);
     let max_c = q.max_current_mps();
     if max_c.is_finite() && v.max_speed.is_finite() && max_c >= v.max_speed {
         let field = match w.currents {
@@ -269,6 +296,45 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
                     ),
                 );
             }
+        }
+        check_area_band(r, &field, a.depth_band, a.altitude);
+        if let Some(by) = a.by {
+            r.non_negative(&format!("{field}.by"), by);
+        }
+    }
+}
+
+/// An area's own band: `depth_band` or `altitude`, not both, each `[lo, hi]` m with
+/// `0 <= lo <= hi`.
+fn check_area_band(
+    r: &mut Report<'_>,
+    field: &str,
+    depth_band: Option<[f64; 2]>,
+    altitude: Option<[f64; 2]>,
+) {
+    if depth_band.is_some() && altitude.is_some() {
+        r.add(
+            field,
+            "expected either `depth_band` (m below the surface) or `altitude` (m above the \
+             seafloor) for this area, not both",
+        );
+        return;
+    }
+    for (key, what, band) in [
+        ("depth_band", "depths below the surface", depth_band),
+        ("altitude", "altitudes above the seafloor", altitude),
+    ] {
+        let Some([lo, hi]) = band else { continue };
+        let k = format!("{field}.{key}");
+        let ok = r.finite(&format!("{k}[0]"), lo) & r.finite(&format!("{k}[1]"), hi);
+        if !ok {
+            continue;
+        }
+        if lo < 0.0 || lo > hi {
+            r.add(
+                &k,
+                format!("expected [min, max] {what} in m with 0 <= min <= max, found [{lo}, {hi}]"),
+            );
         }
     }
 }
@@ -449,6 +515,9 @@ fn check_world(r: &mut Report<'_>, w: &WorldSpec, file: &MissionFile) -> bool {
 }
 
 fn check_vehicle(r: &mut Report<'_>, v: &VehicleSpec) {
+    if let Some(by) = v.recovery.as_ref().and_then(|rec| rec.by) {
+        r.non_negative("vehicle.recovery.by", by);
+    }
     r.positive("vehicle.max_speed", v.max_speed);
     r.positive("vehicle.cruise_speed", v.cruise_speed);
     if v.cruise_speed > v.max_speed {
@@ -659,6 +728,24 @@ fn check_reach(
         if !(a.min.iter().chain(&a.max).all(|c| c.is_finite())) {
             continue;
         }
+        if let Some((key, band)) = a
+            .depth_band
+            .map(|b| ("depth_band", b))
+            .or(a.altitude.map(|b| ("altitude", b)))
+        {
+            if !own_band_reach(q, params, a.min, a.max, key == "altitude", band) {
+                r.add(
+                    &format!("areas.{name}.{key}"),
+                    format!(
+                        "no depth inside this area's own {key} [{}, {}] m reaches its box \
+                         (depths {}..{} m) anywhere in its footprint; expected a band that \
+                         meets the box's depths above the seafloor",
+                        band[0], band[1], a.min[2], a.max[2]
+                    ),
+                );
+            }
+            continue;
+        }
         let (reach, sf) = area_reach(q, params, a.min, a.max);
         if !reach {
             r.add(
@@ -678,6 +765,70 @@ fn check_reach(
                 ),
             );
         }
+    }
+}
+
+/// The straight-line lower bound (s) on the time from the start to a point set at
+/// most `dist_m` away: at max speed with the fastest current behind the vehicle.
+pub fn deadline_bound_s(dist_m: f64, v: &VehicleSpec, max_current_mps: f64) -> f64 {
+    dist_m / (v.max_speed + max_current_mps.max(0.0))
+}
+
+/// Horizontal distance (m) from (x, y) to a box's footprint (0 inside).
+pub fn footprint_distance_m(x: f64, y: f64, min: [f64; 3], max: [f64; 3]) -> f64 {
+    let dx = (min[0] - x).max(x - max[0]).max(0.0);
+    let dy = (min[1] - y).max(y - max[1]).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Deadlines (`areas.<name>.by`, `vehicle.recovery.by`) no plan can meet: the start's
+/// straight-line distance to the area's footprint (or the recovery point) at max speed
+/// plus the fastest current takes longer than the deadline allows.
+fn check_deadlines(r: &mut Report<'_>, m: &Mission, v: &VehicleSpec, q: &dyn WorldQuery) {
+    let c = q.max_current_mps();
+    if !(c.is_finite() && v.max_speed > 0.0) {
+        return;
+    }
+    let (sx, sy) = (v.start.x, v.start.y);
+    let late = |r: &mut Report<'_>, field: String, what: String, dist: f64, by: f64| {
+        let bound = deadline_bound_s(dist, v, c);
+        if bound > by {
+            r.add(
+                &field,
+                format!(
+                    "the deadline {by} s for {what} cannot be met: it is {dist:.1} m from the \
+                     start in a straight line, at least {bound:.1} s at max_speed {} m/s plus \
+                     the fastest current {c:.3} m/s; expected by >= {bound:.1}",
+                    v.max_speed
+                ),
+            );
+        }
+    };
+    for (name, a) in &m.areas {
+        if let Some(by) = a.by
+            && a.min.iter().chain(&a.max).all(|x| x.is_finite())
+        {
+            let d = footprint_distance_m(sx, sy, a.min, a.max);
+            late(
+                r,
+                format!("areas.{name}.by"),
+                format!("area `{name}`"),
+                d,
+                by,
+            );
+        }
+    }
+    if let Some(rec) = &v.recovery
+        && let Some(by) = rec.by
+    {
+        let d = (rec.x - sx).hypot(rec.y - sy);
+        late(
+            r,
+            "vehicle.recovery.by".into(),
+            format!("the recovery point ({}, {})", rec.x, rec.y),
+            d,
+            by,
+        );
     }
 }
 

@@ -14,7 +14,7 @@ use std::fmt;
 
 use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
 use auvplan_core::vehicle::{VehicleParams, VehicleState, wrap_heading_rad};
-use auvplan_core::world::{AreaBox, Bounds, Obstacle, World, WorldParts};
+use auvplan_core::world::{AreaBand, AreaBox, Bounds, Obstacle, World, WorldParts};
 use auvplan_core::{DecodeError, Section};
 
 pub use crate::grid::{CurrentData, GridData};
@@ -166,6 +166,40 @@ fn range(path: &str, r: [f64; 2], min_first: Option<f64>) -> Result<[f32; 2], Wo
     Ok([a, b])
 }
 
+/// An area's own band (`depth_band` or `altitude`, not both): `[lo, hi]`, finite,
+/// `0 <= lo <= hi`.
+fn area_band(path: &str, a: &AreaSpec) -> Result<AreaBand, WorldError> {
+    let pair = |key: &str, r: [f64; 2]| -> Result<[f32; 2], WorldError> {
+        let k = format!("{path}.{key}");
+        let lo = non_negative(&format!("{k}[0]"), r[0])?;
+        let hi = non_negative(&format!("{k}[1]"), r[1])?;
+        if lo > hi {
+            return Err(WorldError::new(
+                k,
+                format!(
+                    "expected [low, high] m with low <= high, found [{}, {}]",
+                    r[0], r[1]
+                ),
+            ));
+        }
+        Ok([lo, hi])
+    };
+    match (a.depth_band, a.altitude) {
+        (Some(_), Some(_)) => Err(WorldError::new(
+            path,
+            "expected either `depth_band` (m below the surface) or `altitude` (m above \
+             the seafloor), not both",
+        )),
+        (Some(r), None) => {
+            pair("depth_band", r).map(|[min_m, max_m]| AreaBand::Depth { min_m, max_m })
+        }
+        (None, Some(r)) => {
+            pair("altitude", r).map(|[min_m, max_m]| AreaBand::Altitude { min_m, max_m })
+        }
+        (None, None) => Ok(AreaBand::None),
+    }
+}
+
 /// Worlds built in this process (every [`WorldData::from_spec_in`] call).
 static WORLD_BUILDS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
@@ -266,8 +300,17 @@ impl WorldData {
         let mut boxes = Vec::with_capacity(areas.len());
         let mut area_names = Vec::with_capacity(areas.len());
         for (name, a) in areas {
-            let (min_m, max_m) = ordered_box(&format!("areas.{name}"), a.min, a.max)?;
-            boxes.push(AreaBox { min_m, max_m });
+            let path = format!("areas.{name}");
+            let (min_m, max_m) = ordered_box(&path, a.min, a.max)?;
+            boxes.push(AreaBox {
+                band: area_band(&path, a)?,
+                by_s: a
+                    .by
+                    .map(|b| non_negative(&format!("{path}.by"), b))
+                    .transpose()?
+                    .unwrap_or(f32::INFINITY),
+                ..AreaBox::new(min_m, max_m)
+            });
             area_names.push(name.clone());
         }
         Ok(WorldData {
@@ -413,6 +456,12 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
                 ])
             })
             .transpose()?,
+        recovery_by_s: v
+            .recovery
+            .as_ref()
+            .and_then(|r| r.by)
+            .map(|b| non_negative(&p("recovery.by"), b))
+            .transpose()?,
         start: VehicleState {
             x_m: finite(&p("start.x"), v.start.x)?,
             y_m: finite(&p("start.y"), v.start.y)?,
@@ -462,6 +511,7 @@ fn mission_key(core_field: &str) -> &str {
         "nav_uncertainty_m" => "nav_uncertainty",
         "endurance_s" => "endurance",
         "recovery_m" => "recovery",
+        "recovery_by_s" => "recovery.by",
         "min_control_speed_mps" => "min_control_speed",
         "buoyancy_rate_mps" => "buoyancy_rate",
         "nav_gap_s" => "nav_gap_s",
