@@ -526,7 +526,7 @@ fn capacity_overflow_is_rejected_before_reading_arrays() {
     let many = [AREAS[0]; MAX_AREAS + 1];
     let mut p = parts();
     p.areas = &many;
-    let mut big = [0u8; 2048];
+    let mut big = [0u8; 4096];
     let n = emit(&p, &mut big);
     assert!(matches!(
         decode_err(&big[..n]).kind,
