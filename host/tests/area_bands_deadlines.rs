@@ -226,3 +226,50 @@ fn the_verifier_rejects_a_plan_reaching_recovery_after_its_deadline() {
         }
     }
 }
+
+#[test]
+fn a_deadline_makes_the_plan_visit_its_area_earlier() {
+    let spec = |s: String| {
+        s.replace(
+            "spec = \"F reef & F (wreck & F outfall)\"",
+            "spec = \"F reef & F outfall\"",
+        )
+    };
+    let (steps, names) = solve_and_verify(&starter_with(spec), 1);
+    let t = |steps: &[PlanStep], names: &[String], n: &str| {
+        first_visit(steps, names, n).unwrap().state.t_s
+    };
+    let (t_reef, t_out) = (t(&steps, &names, "reef"), t(&steps, &names, "outfall"));
+    // The area visited second, its box line, and its straight-line distance.
+    let (late, late_t, box_line, dist_m) = if t_reef > t_out {
+        (
+            "reef",
+            t_reef,
+            "reef = { min = [150.0, 650.0, 0.0], max = [300.0, 800.0, 200.0] }",
+            90.0f32.hypot(590.0),
+        )
+    } else {
+        (
+            "outfall",
+            t_out,
+            "outfall = { min = [820.0, 380.0, 0.0], max = [940.0, 500.0, 200.0] }",
+            760.0f32.hypot(320.0),
+        )
+    };
+    // Straight there at cruise speed, with slack for the launch dive and currents.
+    let by = dist_m / 1.5 * 1.2 + 60.0;
+    assert!(
+        by < late_t,
+        "{late} at {late_t} s already meets {by} s: no test"
+    );
+    let with_by = box_line.replace(" }", &format!(", by = {by:.1} }}"));
+    let m = starter_with(|s| spec(s).replace(box_line, &with_by));
+    assert!(m.areas[late].by.is_some());
+    let (steps, names) = solve_and_verify(&m, 1);
+    let t_late = t(&steps, &names, late);
+    assert!(
+        t_late <= by,
+        "{late} visited at {t_late} s, after its deadline {by} s"
+    );
+    assert!(t_late < late_t);
+}
