@@ -230,7 +230,7 @@ impl Verifier {
                 return fail(last, VerifyErrorKind::MissedRecovery);
             }
             if let Some(by) = params.recovery_by_s
-                && !(s.t_s <= by)
+                && (s.t_s > by || s.t_s.is_nan())
             {
                 return fail(last, VerifyErrorKind::RecoveryLate);
             }
