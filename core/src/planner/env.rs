@@ -41,6 +41,15 @@ pub trait Env {
     fn clear_by(&self, _a: &VehicleState, _b: &VehicleState, _margin_m: f32) -> bool {
         true
     }
+    /// The areas (bit `i`) with a visit deadline; none by default.
+    fn deadline_areas(&self) -> Label {
+        0
+    }
+    /// Area `i`'s (x, y) footprint `[x0, y0, x1, y1]` and deadline `by_s`, for the
+    /// deadline cut.
+    fn area_deadline(&self, _i: usize) -> Option<([f32; 4], f32)> {
+        None
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).

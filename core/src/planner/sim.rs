@@ -172,6 +172,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         self.dfa.is_accepting(c.z)
             && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
             && c.fix.can_surface_in_time(self.params, c.state.depth_m)
+            && self.params.recovery_by_s.is_none_or(|by| c.state.t_s <= by)
     }
 
     #[inline]

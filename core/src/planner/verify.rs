@@ -47,6 +47,8 @@ pub enum VerifyErrorKind {
     /// The time under water since the last fix passes `surface_every` (at the end:
     /// no ascent from the last state fits in it).
     FixOverdue,
+    /// The plan reaches the recovery point after `recovery_by_s`.
+    RecoveryLate,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -267,6 +269,11 @@ impl Verifier {
             let (dx, dy) = (s.x_m - rx, s.y_m - ry);
             if dx * dx + dy * dy > recovery_radius_m * recovery_radius_m {
                 return fail(last, VerifyErrorKind::MissedRecovery);
+            }
+            if let Some(by) = params.recovery_by_s
+                && (s.t_s > by || s.t_s.is_nan())
+            {
+                return fail(last, VerifyErrorKind::RecoveryLate);
             }
         }
         Ok(true)
