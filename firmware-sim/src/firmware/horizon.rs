@@ -24,6 +24,7 @@ pub struct Prediction {
 /// state or segment is invalid, the DFA dies on the predicted labels, or the time under
 /// water passes `surface_every`. Steps the plan commands to the surface are held to
 /// the ascent rule and leave the band, as the planner's surfacings are.
+#[allow(clippy::too_many_arguments)]
 pub fn predict<M: MissionModel + ?Sized>(
     mission: &M,
     plan: &[PlanPoint],
