@@ -808,3 +808,49 @@ fn qgc_changes_speed_where_the_plan_does() {
         .count();
     assert_eq!(n178, 2);
 }
+
+#[test]
+fn a_surfacing_stay_holds_for_its_fix_in_qgc_and_geojson() {
+    let mut v = plan_json(true);
+    // The second waypoint is a surfacing's stay.
+    v["waypoints"][1]["depth"] = json!(0.0);
+    v["surfacing"] = json!({"surface_for_s": 30.0, "surface_depth_m": 0.5, "fixes": []});
+    let plan = parse_plan(&v.to_string()).unwrap();
+    let wpl = export(&plan, Format::QgcWpl).unwrap().text;
+    let holds: Vec<(String, String)> = wpl
+        .lines()
+        .skip(2)
+        .filter_map(|l| {
+            let c: Vec<&str> = l.split('\t').collect();
+            (c[3] == "16").then(|| (c[4].to_string(), c[10].to_string()))
+        })
+        .collect();
+    let held: Vec<_> = holds.iter().filter(|h| h.0 != "0").collect();
+    assert_eq!(held.len(), 1, "{holds:?}");
+    assert_eq!(held[0], &("30".to_string(), "0".to_string()));
+    let plan_doc: Value =
+        serde_json::from_str(&export(&plan, Format::QgcPlan).unwrap().text).unwrap();
+    let n_held = plan_doc["mission"]["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["command"] == 16 && i["params"][0] == 30.0)
+        .count();
+    assert_eq!(n_held, 1);
+    let gj: Value = serde_json::from_str(&export(&plan, Format::Geojson).unwrap().text).unwrap();
+    let n_gj = gj["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["hold_s"] == 30.0)
+        .count();
+    assert_eq!(n_gj, 1);
+    // Without surfacing nothing holds.
+    let plain = parse_plan(&plan_json(true).to_string()).unwrap();
+    let wpl = export(&plain, Format::QgcWpl).unwrap().text;
+    assert!(
+        wpl.lines()
+            .skip(2)
+            .all(|l| l.split('\t').nth(4) == Some("0"))
+    );
+}

@@ -29,11 +29,18 @@ pub fn to_geojson(plan: &PlanFile, frame: &LocalFrame) -> String {
             "heading_deg": plan.states.iter().map(|s| s.heading).collect::<Vec<_>>(),
         },
     })];
-    for (i, leg) in legs(plan).iter().enumerate() {
+    let all = legs(plan);
+    for (i, leg) in all.iter().enumerate() {
+        let mut props = json!({ "kind": "waypoint", "index": i + 1, "depth_m": leg.depth, "speed_mps": leg.speed });
+        let hold = plan.hold_s(&all, i);
+        if hold > 0.0 {
+            // The first waypoint of a surfacing's stay: held for the GPS fix.
+            props["hold_s"] = json!(hold);
+        }
         features.push(json!({
             "type": "Feature",
             "geometry": { "type": "Point", "coordinates": pos(leg.x, leg.y) },
-            "properties": { "kind": "waypoint", "index": i + 1, "depth_m": leg.depth, "speed_mps": leg.speed },
+            "properties": props,
         }));
     }
     for a in &plan.areas {

@@ -68,6 +68,30 @@ pub struct PlanFile {
     /// The world's bounds (absent in older files).
     #[serde(default)]
     pub workspace: Option<PlanWorkspace>,
+    /// Periodic surfacing, when the mission has it.
+    #[serde(default)]
+    pub surfacing: Option<PlanSurfacing>,
+}
+
+/// plan.json's `surfacing`: what the exports need to hold a fix.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct PlanSurfacing {
+    pub surface_for_s: f64,
+    pub surface_depth_m: f64,
+}
+
+impl PlanFile {
+    /// The hold at leg `k`, s: the fix's `surface_for` at the first leg of each stay at
+    /// the surface (the leg before it ends deeper), under periodic surfacing; else 0.
+    pub fn hold_s(&self, legs: &[Leg], k: usize) -> f64 {
+        let Some(s) = self.surfacing else { return 0.0 };
+        let at = |i: usize| legs.get(i).is_some_and(|l| l.depth <= s.surface_depth_m);
+        if at(k) && k > 0 && !at(k - 1) {
+            s.surface_for_s
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The workspace the plan keeps to: [min, max] x and y (m, local frame) and depth (m,

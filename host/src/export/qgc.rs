@@ -6,7 +6,8 @@
 //! the first waypoint and before every waypoint whose leg's planned speed differs from
 //! the one in force by more than [`SPEED_CHANGE_TOLERANCE_MPS`]: PARAM1 speed type 0
 //! (through the medium, here the water; ArduSub takes any type as horizontal speed),
-//! PARAM2 the speed in m/s, PARAM3 -1 (throttle unchanged).
+//! PARAM2 the speed in m/s, PARAM3 -1 (throttle unchanged). Under periodic surfacing
+//! the first waypoint of each stay at the surface holds for the fix (PARAM1, s).
 
 use std::fmt::Write;
 
@@ -28,20 +29,22 @@ const MAV_TYPE_SUBMARINE: u32 = 12;
 /// One mission item after home.
 enum Item {
     Speed(f64),
-    Waypoint(Leg),
+    /// A waypoint and its hold, s.
+    Waypoint(Leg, f64),
 }
 
 /// The waypoints, with a speed change before the first and wherever the speed changes.
 fn items(plan: &PlanFile) -> Vec<Item> {
     let mut out = Vec::new();
     let mut current: Option<f64> = None;
-    for leg in legs(plan) {
+    let all = legs(plan);
+    for (k, leg) in all.iter().enumerate() {
         let speed = (leg.speed * 100.0).round() / 100.0;
         if current.is_none_or(|c| (speed - c).abs() > SPEED_CHANGE_TOLERANCE_MPS) {
             out.push(Item::Speed(speed));
             current = Some(speed);
         }
-        out.push(Item::Waypoint(leg));
+        out.push(Item::Waypoint(leg.clone(), plan.hold_s(&all, k)));
     }
     out
 }
@@ -71,11 +74,11 @@ pub fn to_wpl(plan: &PlanFile, frame: &LocalFrame) -> String {
                     i + 1
                 );
             }
-            Item::Waypoint(leg) => {
+            Item::Waypoint(leg, hold) => {
                 let (lat, lon) = frame.to_geo(leg.x, leg.y);
                 let _ = writeln!(
                     s,
-                    "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t0\t{}\t0\t0\t{}\t{}\t{}\t1",
+                    "{}\t0\t{MAV_FRAME_GLOBAL_RELATIVE_ALT}\t{MAV_CMD_NAV_WAYPOINT}\t{hold}\t{}\t0\t0\t{}\t{}\t{}\t1",
                     i + 1,
                     leg.capture_radius,
                     deg8(lat),
@@ -110,14 +113,14 @@ pub fn to_plan(plan: &PlanFile, frame: &LocalFrame) -> String {
                 "params": [0, v, -1, 0, 0, 0, 0],
                 "type": "SimpleItem",
             }),
-            Item::Waypoint(leg) => {
+            Item::Waypoint(leg, hold) => {
                 let (lat, lon) = frame.to_geo(leg.x, leg.y);
                 json!({
                     "autoContinue": true,
                     "command": MAV_CMD_NAV_WAYPOINT,
                     "doJumpId": i + 1,
                     "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                    "params": [0, leg.capture_radius, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
+                    "params": [hold, leg.capture_radius, 0, null, deg8(lat), deg8(lon), alt(leg.depth)],
                     "type": "SimpleItem",
                 })
             }
