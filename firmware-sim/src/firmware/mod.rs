@@ -191,6 +191,7 @@ pub fn endurance_left_s(params: &auvplan_core::vehicle::VehicleParams, t_s: f32)
 }
 
 mod buffers;
+mod fix_watch;
 mod gate;
 pub mod horizon;
 mod slices;
@@ -1478,50 +1479,20 @@ impl Firmware {
         }
     }
 
-    /// Periodic surfacing on the vehicle: the plan was made for the time under water
-    /// it expected here; when the vehicle is later than that (a current held it back,
-    /// a surfacing took longer) and the excess would carry the plan's longest stretch
-    /// ahead past `surface_every`, re-plan from here with the vehicle's own count.
+    /// Periodic surfacing on the vehicle ([`fix_watch::late_past_limit`]): re-plan from
+    /// here with the vehicle's own count when its lag would break `surface_every`.
     fn watch_fix<M: MissionModel + ?Sized>(&mut self, mission: &M, plan: &[PlanPoint]) {
         if self.ascent.is_some() {
             return;
         }
         let Some(env) = mission.env() else { return };
-        let Some(every) = env.params.surfacing.every_s else {
-            return;
-        };
-        let Some(here) = plan.get(self.step_index) else {
-            return;
-        };
-        // At the surface (the plan's or the vehicle's) the counts differ by the lag of
-        // the stay itself; they are compared under water.
-        if here.fix.surface_s > 0.0 || self.fix.surface_s > 0.0 {
-            return;
-        }
-        let late_s = self.fix.underwater_s - here.fix.underwater_s;
-        if late_s <= 0.0 {
-            return;
-        }
-        // The plan's stretch ahead, up to its next fix (bounded by the stretch's own
-        // length in steps, so the scan fits in the loop's deadline).
-        let max_steps = (every / env.params.dt_s.max(1.0e-3)) as usize + 2;
-        let peak_s = plan
-            .iter()
-            .skip(self.step_index)
-            .take(max_steps)
-            .map(|p| p.fix)
-            .take_while(|f| !f.complete(env.params))
-            .map(|f| f.underwater_s)
-            .fold(here.fix.underwater_s, f32::max);
-        if peak_s + late_s > every {
+        if fix_watch::late_past_limit(env.params, plan, self.step_index, &self.fix) {
             self.replan(StatusError::None);
         }
     }
 
-    /// The follower tracks the plan by position, and at the surface the vehicle may
-    /// run ahead of the plan's clock: a surfacing's stay is held at the surface until
-    /// the vehicle's own fix is complete, so a fix is never cut short (the lag this
-    /// costs is what [`Firmware::watch_fix`] weighs).
+    /// A surfacing's stay is held at the surface until the vehicle's own fix is
+    /// complete ([`fix_watch::holds_stay`]).
     fn hold_stay<M: MissionModel + ?Sized>(
         &self,
         mission: &M,
@@ -1529,17 +1500,7 @@ impl Firmware {
         helm: &mut Helm,
     ) {
         let Some(env) = mission.env() else { return };
-        let p = env.params;
-        if p.surfacing.every_s.is_none() || self.fix.surface_s <= 0.0 || self.fix.complete(p) {
-            return;
-        }
-        let back = (p.surfacing.for_s / p.dt_s.max(1.0e-3)) as usize + 2;
-        let surfacing = plan
-            .iter()
-            .skip(self.step_index.saturating_sub(back))
-            .take(back + 1)
-            .any(|q| q.helm.depth_m <= 0.0);
-        if surfacing {
+        if fix_watch::holds_stay(env.params, plan, self.step_index, &self.fix) {
             helm.depth_m = 0.0;
         }
     }
