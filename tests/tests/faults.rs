@@ -232,6 +232,12 @@ impl MissionPlanner for Planner<'_, '_> {
         self.inner
             .begin(start, dfa_before, attempt, endurance_left_s);
     }
+    fn set_energy_left_j(&mut self, energy_left_j: Option<f32>) {
+        self.inner.set_energy_left_j(energy_left_j);
+    }
+    fn set_start_fix(&mut self, fix: auvplan_core::vehicle::Fix) {
+        self.inner.set_start_fix(fix);
+    }
     fn failed_on_endurance(&self) -> bool {
         self.inner.failed_on_endurance()
     }

@@ -1238,7 +1238,12 @@ impl Firmware {
                     Some(mut v) => {
                         // The gate's verification, in slices like the search.
                         let before = v.checked();
-                        let fix_ok = v.checked() > 0
+                        // Only periodic surfacing and drift read the fix accounting.
+                        let counts = mission
+                            .and_then(|m| m.env())
+                            .is_some_and(|e| e.params.surfacing.active());
+                        let fix_ok = !counts
+                            || v.checked() > 0
                             || planner
                                 .plan()
                                 .first()
