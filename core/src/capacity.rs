@@ -38,10 +38,15 @@ pub const MAX_CURRENT_SAMPLES: usize = 1 << 18;
 pub const MAX_CURRENT_DEPTHS: usize = 64;
 /// Time slices of the current field.
 pub const MAX_CURRENT_TIMES: usize = 1024;
-/// Obstacles (spheres and boxes) in the world.
+/// Obstacles (spheres, boxes and prisms) in the world.
 pub const MAX_OBSTACLES: usize = 64;
 /// Areas of interest: one per proposition.
 pub const MAX_AREAS: usize = MAX_PROPS;
+/// Vertices of one polygon footprint (an area's or a prism obstacle's). A polygon is
+/// stored inline (8 B a vertex), so this also sizes every `AreaBox` and `Obstacle`.
+pub const MAX_POLYGON_VERTICES: usize = 32;
+/// Polygon vertices in one world, all footprints together.
+pub const MAX_POLYGON_POOL: usize = 1024;
 /// Regions of the decomposition; region ids are `u16` (`u16::MAX` means "none").
 pub const MAX_REGIONS: usize = 8192;
 /// Directed adjacency entries of the decomposition (twice the undirected edges).

@@ -184,6 +184,12 @@ fn world_lines(s: &mut String, m: &Mission, model: Option<&WorldModel>) {
                 range(min[1], max[1]),
                 range(min[2], max[2])
             ),
+            ObstacleSpec::Prism { polygon, depth } => writeln!(
+                s,
+                "  [{i}] polygon of {} vertices, depth {}",
+                polygon.len(),
+                range(depth[0], depth[1])
+            ),
         };
     }
 }

@@ -315,7 +315,14 @@ pub fn plan_json(
     let tour = tour_of(d, &areas);
     let mut v = json!({
         "mission": mission,
-        "areas": areas.iter().map(|(n, a)| json!({"name": n, "min": a.min_m, "max": a.max_m})).collect::<Vec<_>>(),
+        "areas": areas.iter().map(|(n, a)| {
+            let mut j = json!({"name": n, "min": a.min_m, "max": a.max_m});
+            if let Some(f) = &a.footprint {
+                // The true outline; min/max stay its bounding box for older readers.
+                j["polygon"] = json!(f.vertices());
+            }
+            j
+        }).collect::<Vec<_>>(),
         "status": status_text(run),
         "planning_time_s": planning_time_s,
         "cost": {

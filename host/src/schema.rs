@@ -191,12 +191,24 @@ impl Default for CurrentsSpec {
     }
 }
 
-/// A sphere (`center`, `radius`) or a box (`min`, `max`); the keys tell which.
+/// A sphere (`center`, `radius`), a box (`min`, `max`) or a polygon extruded over a
+/// depth range (`polygon` or `polygon_latlon`, and `depth`); the keys tell which.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ObstacleSpec {
-    Sphere { center: [f64; 3], radius: f64 },
-    Box { min: [f64; 3], max: [f64; 3] },
+    Sphere {
+        center: [f64; 3],
+        radius: f64,
+    },
+    Box {
+        min: [f64; 3],
+        max: [f64; 3],
+    },
+    /// `polygon`: [x, y] m, local frame; `depth`: [min, max] m.
+    Prism {
+        polygon: Vec<[f64; 2]>,
+        depth: [f64; 2],
+    },
 }
 
 /// Both shapes' keys, so that an unknown key or a wrong type names its field (an
@@ -208,12 +220,26 @@ struct ObstacleKeys {
     radius: Option<f64>,
     min: Option<Position3>,
     max: Option<Position3>,
+    polygon: Option<Vec<[f64; 2]>>,
+    polygon_latlon: Option<Vec<[f64; 2]>>,
+    depth: Option<[f64; 2]>,
 }
 
 impl<'de> Deserialize<'de> for ObstacleSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::Error;
         let k = ObstacleKeys::deserialize(d)?;
+        if k.polygon.is_some() || k.polygon_latlon.is_some() || k.depth.is_some() {
+            let only =
+                k.center.is_none() && k.radius.is_none() && k.min.is_none() && k.max.is_none();
+            let polygon = polygon_form(k.polygon, k.polygon_latlon).map_err(D::Error::custom)?;
+            return match (only, polygon, k.depth) {
+                (true, Some(polygon), Some(depth)) => Ok(ObstacleSpec::Prism { polygon, depth }),
+                _ => Err(D::Error::custom(
+                    "expected a polygon obstacle as `polygon` = [[x, y], ...] m (or                      `polygon_latlon` = [[lat, lon], ...]) with `depth` = [min, max] m, and no                      sphere or box keys",
+                )),
+            };
+        }
         match (k.center, k.radius, k.min, k.max) {
             (Some(center), Some(radius), None, None) => Ok(ObstacleSpec::Sphere {
                 center: center.local(),
@@ -245,8 +271,9 @@ impl<'de> Deserialize<'de> for ObstacleSpec {
                  { lat, lon, depth }, not one of each",
             )),
             _ => Err(D::Error::custom(
-                "expected a sphere (`center` = [x, y, depth] and `radius`) or a box \
-                 (`min` and `max` = [x, y, depth]), not a mix or a part of either",
+                "expected a sphere (`center` = [x, y, depth] and `radius`), a box \
+                 (`min` and `max` = [x, y, depth]) or a polygon (`polygon` and `depth`), not a \
+                 mix or a part of any",
             )),
         }
     }
@@ -347,6 +374,35 @@ fn chart_origin() -> Option<Origin> {
 const NEEDS_ORIGIN: &str = "a chart position ({ lat, lon }) needs `world.origin = { lat, lon }` \
      (the chart point of local (0, 0)): set world.origin in [world], or give x and y in metres";
 
+/// A polygon outline from `polygon` ([x, y] m) or `polygon_latlon` ([lat, lon] degrees,
+/// through `world.origin`); `None` when neither is given. A closing vertex equal to the
+/// first is dropped (GeoJSON rings repeat it).
+fn polygon_form(
+    local: Option<Vec<[f64; 2]>>,
+    chart: Option<Vec<[f64; 2]>>,
+) -> Result<Option<Vec<[f64; 2]>>, String> {
+    let mut v = match (local, chart) {
+        (None, None) => return Ok(None),
+        (Some(_), Some(_)) => {
+            return Err("give `polygon` ([x, y] m) or `polygon_latlon`, not both".to_string());
+        }
+        (Some(v), None) => v,
+        (None, Some(c)) => c
+            .iter()
+            .enumerate()
+            .map(|(i, [lat, lon])| {
+                chart_to_local(*lat, *lon)
+                    .map(|(x, y)| [x, y])
+                    .map_err(|e| format!("polygon_latlon[{i}]: {e}"))
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    if v.len() > 1 && v.first() == v.last() {
+        v.pop();
+    }
+    Ok(Some(v))
+}
+
 /// A chart position through the loader's context (see [`chart_point_to_local`]).
 fn chart_to_local(lat: f64, lon: f64) -> Result<(f64, f64), String> {
     CHART.with(|c| match c.borrow().as_ref() {
@@ -438,16 +494,20 @@ pub fn chart_point_to_local(ctx: &ChartContext, lat: f64, lon: f64) -> Result<(f
     Ok((x, y))
 }
 
-/// An area of interest: a box in the local frame. Written either as `min`/`max` =
-/// [x, y, depth] in metres, or from the chart as `lat`/`lon` = [min, max] degrees with
-/// `depth` = [min, max] m, which the loader maps into the local frame through
-/// `world.origin` (the bounding box of the projected outline).
+/// An area of interest: a box in the local frame, or a polygon over a depth range.
+/// Written as `min`/`max` = [x, y, depth] in metres; from the chart as `lat`/`lon` =
+/// [min, max] degrees with `depth` = [min, max] m, which the loader maps into the local
+/// frame through `world.origin` (the bounding box of the projected outline); or as
+/// `polygon` = [[x, y], ...] m or `polygon_latlon` = [[lat, lon], ...] with `depth`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "AreaForm")]
 pub struct AreaSpec {
-    /// [x, y, depth] m.
+    /// [x, y, depth] m; a polygon area's bounding box.
     pub min: [f64; 3],
     pub max: [f64; 3],
+    /// The (x, y) outline, m, when the area is a polygon (checked by the validator).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<[f64; 2]>>,
     /// The chart box it came from, when given in latitude and longitude; `min`/`max`
     /// are NaN until the loader resolves it.
     #[serde(skip)]
@@ -468,10 +528,31 @@ impl AreaSpec {
         AreaSpec {
             min,
             max,
+            polygon: None,
             geo: None,
             depth_band: None,
             altitude: None,
             by: None,
+        }
+    }
+}
+
+impl AreaSpec {
+    /// A polygon area over `depth` = [min, max] m; `min`/`max` are its bounding box
+    /// (NaN for an empty outline, which the validator rejects).
+    pub fn polygon(polygon: Vec<[f64; 2]>, depth: [f64; 2]) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &polygon {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let nan_if_empty = |v: f64| if v.is_finite() { v } else { f64::NAN };
+        AreaSpec {
+            polygon: Some(polygon),
+            ..AreaSpec::local(
+                [nan_if_empty(lo[0]), nan_if_empty(lo[1]), depth[0]],
+                [nan_if_empty(hi[0]), nan_if_empty(hi[1]), depth[1]],
+            )
         }
     }
 }
@@ -493,6 +574,8 @@ struct AreaForm {
     lat: Option<[f64; 2]>,
     lon: Option<[f64; 2]>,
     depth: Option<[f64; 2]>,
+    polygon: Option<Vec<[f64; 2]>>,
+    polygon_latlon: Option<Vec<[f64; 2]>>,
     depth_band: Option<[f64; 2]>,
     altitude: Option<[f64; 2]>,
     by: Option<f64>,
@@ -509,6 +592,24 @@ impl TryFrom<AreaForm> for AreaSpec {
             by,
             ..a
         };
+        if let Some(polygon) = polygon_form(f.polygon.take(), f.polygon_latlon.take())? {
+            return match f {
+                AreaForm {
+                    min: None,
+                    max: None,
+                    lat: None,
+                    lon: None,
+                    depth: Some(depth),
+                    ..
+                } => Ok(with(AreaSpec::polygon(polygon, depth))),
+                _ => Err(
+                    "expected a polygon area as `polygon` = [[x, y], ...] m (or \
+                          `polygon_latlon` = [[lat, lon], ...]) with `depth` = [min, max] m, \
+                          and no `min`, `max`, `lat` or `lon`"
+                        .to_string(),
+                ),
+            };
+        }
         match f {
             AreaForm {
                 min: Some(min),
@@ -543,9 +644,10 @@ impl TryFrom<AreaForm> for AreaSpec {
     }
 }
 
-/// Areas read from a GeoJSON file of polygons (`[[area_files]]`): each Polygon or
-/// MultiPolygon feature becomes the bounding box of its outline, named by its `name`
-/// property, in file order after the `[areas]` table.
+/// Areas read from a GeoJSON file of polygons (`[[area_files]]`): each Polygon feature
+/// becomes a polygon area (its outer ring), named by its `name` property, in file
+/// order after the `[areas]` table. A MultiPolygon, or a ring past the vertex capacity,
+/// becomes the bounding box of its outline, with a warning.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AreaFileSpec {

@@ -75,18 +75,20 @@ fn chart_areas_resolve_to_local_boxes_in_file_order() {
         "{min:?} {max:?}"
     );
     let from_file = areas_from_geojson(&d.join("charts/areas.geojson"), &O, [0.0, 150.0]).unwrap();
-    assert_eq!(m.areas["reef"].min, from_file[0].1);
-    assert_eq!(m.areas["reef"].max, from_file[0].2);
+    assert_eq!(m.areas["reef"].min, from_file[0].min);
+    assert_eq!(m.areas["reef"].max, from_file[0].max);
+    assert_eq!(m.areas["reef"].polygon, from_file[0].polygon);
     assert_eq!(m.areas["reef"].max[2], 80.0, "the feature's own depth wins");
     assert_eq!(m.areas["wreck"].max[2], 150.0, "the file's default depth");
-    // Bounding boxes are an approximation the operator is told about.
-    let boxes: Vec<&String> = m
-        .warnings
-        .iter()
-        .filter(|w| w.contains("bounding box"))
-        .collect();
-    assert_eq!(boxes.len(), 2, "{:?}", m.warnings);
-    assert!(boxes[0].contains("area `reef`"));
+    // Polygon features are their true outlines (5 and 3 vertices, the closing position
+    // dropped): nothing is approximated, so nothing is warned about.
+    assert_eq!(m.areas["reef"].polygon.as_ref().map(Vec::len), Some(5));
+    assert_eq!(m.areas["wreck"].polygon.as_ref().map(Vec::len), Some(3));
+    assert!(
+        !m.warnings.iter().any(|w| w.contains("bounding box")),
+        "{:?}",
+        m.warnings
+    );
     // A charted mission without a navigation uncertainty is warned about too.
     assert!(
         m.warnings

@@ -3,6 +3,8 @@
 //! from geometry in f64, independently of the core's segment tests: the signed distance
 //! to a sphere or a box is convex in the point, so along a segment it is a convex
 //! function of the parameter, minimised by ternary search to far below f32 rounding.
+//! A polygon prism (possibly concave) is not convex: its segment minimum is found by
+//! dense sampling, then refined by ternary search around the best sample.
 
 use auvplan::mission::{Mission, ObstacleSpec};
 use auvplan::plan::{build_tables, plan_tables};
@@ -11,8 +13,38 @@ use proptest::prelude::*;
 
 #[derive(Debug, Clone, Copy)]
 enum Shape {
-    Sphere { c: [f64; 3], r: f64 },
-    Box { lo: [f64; 3], hi: [f64; 3] },
+    Sphere {
+        c: [f64; 3],
+        r: f64,
+    },
+    Box {
+        lo: [f64; 3],
+        hi: [f64; 3],
+    },
+    Prism {
+        poly: [[f64; 2]; 8],
+        n: usize,
+        depth: [f64; 2],
+    },
+}
+
+/// Winding-number membership and edge distance in f64, written apart from the core's.
+fn polygon_signed_distance(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let mut wn = 0i32;
+    let mut d2 = f64::INFINITY;
+    for (i, a) in poly.iter().enumerate() {
+        let b = poly[(i + 1) % poly.len()];
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let t = (((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
+        d2 = d2.min((p[0] - a[0] - t * ex).powi(2) + (p[1] - a[1] - t * ey).powi(2));
+        let side = ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
+        if a[1] <= p[1] && b[1] > p[1] && side > 0.0 {
+            wn += 1;
+        } else if a[1] > p[1] && b[1] <= p[1] && side < 0.0 {
+            wn -= 1;
+        }
+    }
+    if wn != 0 { -d2.sqrt() } else { d2.sqrt() }
 }
 
 fn signed_distance(s: &Shape, p: [f64; 3]) -> f64 {
@@ -29,6 +61,15 @@ fn signed_distance(s: &Shape, p: [f64; 3]) -> f64 {
                 e.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             }
         }
+        Shape::Prism { poly, n, depth } => {
+            let dxy = polygon_signed_distance(&poly[..n], [p[0], p[1]]);
+            let dz = (depth[0] - p[2]).max(p[2] - depth[1]);
+            if dxy <= 0.0 && dz <= 0.0 {
+                dxy.max(dz)
+            } else {
+                (dxy.max(0.0).powi(2) + dz.max(0.0).powi(2)).sqrt()
+            }
+        }
     }
 }
 
@@ -36,6 +77,14 @@ fn signed_distance(s: &Shape, p: [f64; 3]) -> f64 {
 fn segment_min(s: &Shape, a: [f64; 3], b: [f64; 3]) -> f64 {
     let at = |t: f64| signed_distance(s, [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * t));
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    if matches!(s, Shape::Prism { .. }) {
+        const N: usize = 4000;
+        let best = (0..=N)
+            .min_by(|&i, &j| at(i as f64 / N as f64).total_cmp(&at(j as f64 / N as f64)))
+            .unwrap_or(0);
+        lo = (best.saturating_sub(1)) as f64 / N as f64;
+        hi = ((best + 1).min(N)) as f64 / N as f64;
+    }
     for _ in 0..200 {
         let m1 = lo + (hi - lo) / 3.0;
         let m2 = hi - (hi - lo) / 3.0;
@@ -80,6 +129,15 @@ fn shapes_of(m: &Mission) -> Vec<Shape> {
                 r: radius,
             },
             ObstacleSpec::Box { min, max } => Shape::Box { lo: min, hi: max },
+            ObstacleSpec::Prism { ref polygon, depth } => {
+                let mut poly = [[0.0; 2]; 8];
+                poly[..polygon.len()].copy_from_slice(polygon);
+                Shape::Prism {
+                    poly,
+                    n: polygon.len(),
+                    depth,
+                }
+            }
         })
         .collect()
 }
@@ -91,13 +149,36 @@ fn lcg(s: &mut u64) -> f64 {
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// A random 120 m world: flat seafloor at 40 m, six boxes (some not full depth)
-/// and three spheres, two 10 m areas clear of them, start in the south-west corner.
-fn random_world(seed: u64, clearance: f64) -> (Mission, Vec<Shape>) {
+/// A random 120 m world: flat seafloor at 40 m, `polygons` star-shaped prisms, then
+/// boxes (up to six; some not full depth) and three spheres, nine obstacles in all,
+/// two 10 m areas clear of them, start in the south-west corner.
+fn random_world(seed: u64, clearance: f64, polygons: usize) -> (Mission, Vec<Shape>) {
     let mut s = seed ^ 0x5eed;
     let mut shapes = Vec::new();
     let mut obs = String::new();
-    for i in 0..9 {
+    for _ in 0..polygons {
+        // A star-shaped outline of 5 to 8 vertices about (x, y), concave where the
+        // radii alternate: simple by construction (angles increase).
+        let (x, y) = (25.0 + lcg(&mut s) * 70.0, 25.0 + lcg(&mut s) * 70.0);
+        let n = 5 + (lcg(&mut s) * 4.0) as usize;
+        let pts: Vec<String> = (0..n)
+            .map(|k| {
+                let ang = (k as f64 + 0.3 * lcg(&mut s)) / n as f64 * std::f64::consts::TAU;
+                let r = 4.0 + lcg(&mut s) * 10.0;
+                format!("[{:.3}, {:.3}]", x + r * ang.cos(), y + r * ang.sin())
+            })
+            .collect();
+        let top = if lcg(&mut s) < 0.5 {
+            0.0
+        } else {
+            10.0 + lcg(&mut s) * 15.0
+        };
+        obs += &format!(
+            "[[world.obstacles]]\npolygon = [{}]\ndepth = [{top:.3}, 40.0]\n",
+            pts.join(", ")
+        );
+    }
+    for i in 0..9usize.saturating_sub(polygons) {
         let (x, y) = (20.0 + lcg(&mut s) * 80.0, 20.0 + lcg(&mut s) * 80.0);
         if i < 6 {
             let (w, h) = (5.0 + lcg(&mut s) * 20.0, 5.0 + lcg(&mut s) * 20.0);
@@ -176,7 +257,7 @@ proptest! {
     #[test]
     fn accepted_plans_keep_clearance_on_the_swept_path(seed in any::<u64>(), c in 0.0f64..1.5) {
         let clearance = (c * 10.0).round() / 10.0;
-        let (m, shapes) = random_world(seed, clearance);
+        let (m, shapes) = random_world(seed, clearance, 0);
         if m.areas.len() < 2 {
             return Ok(());
         }
@@ -184,6 +265,38 @@ proptest! {
             prop_assert!(got >= clearance - 1e-3, "seed {seed}: swept clearance {got} < {clearance}");
         }
     }
+
+    #[test]
+    fn accepted_plans_keep_clearance_from_polygon_obstacles(seed in any::<u64>(), c in 0.0f64..1.5) {
+        let clearance = (c * 10.0).round() / 10.0;
+        let (m, shapes) = random_world(seed, clearance, 4);
+        let prisms = shapes.iter().filter(|s| matches!(s, Shape::Prism { .. })).count();
+        prop_assert_eq!(prisms, 4);
+        if m.areas.len() < 2 {
+            return Ok(());
+        }
+        if let Some(got) = solved_clearance(&m, &shapes, seed % 7 + 1) {
+            prop_assert!(got >= clearance - 1e-3, "seed {seed}: swept clearance {got} < {clearance}");
+        }
+    }
+}
+
+/// Not vacuous: most random polygon worlds are solved, and each solved plan keeps its
+/// clearance from the true (concave) outlines.
+#[test]
+fn polygon_worlds_are_solved_and_keep_clearance() {
+    let mut solved = 0;
+    for seed in 1..=10u64 {
+        let (m, shapes) = random_world(seed * 7919, 1.0, 4);
+        if m.areas.len() < 2 {
+            continue;
+        }
+        if let Some(got) = solved_clearance(&m, &shapes, seed) {
+            solved += 1;
+            assert!(got >= 1.0 - 1e-3, "seed {seed}: swept clearance {got} < 1");
+        }
+    }
+    assert!(solved >= 6, "only {solved} of 10 polygon worlds solved");
 }
 
 /// The cases: with `clearance = 0` on the OMPL comparison worlds, coverage

@@ -318,6 +318,8 @@ fn distance_f64(o: &auvplan_core::world::Obstacle, p: [f64; 3]) -> f64 {
                 inside.min(0.0)
             }
         }
+        // The bench's worlds have none; the core's own (f32) distance stands in.
+        Obstacle::Prism { .. } => f64::from(o.signed_distance_m(p.map(|c| c as f32))),
     }
 }
 

@@ -14,11 +14,16 @@
 //!   `(0, MAX_CURRENT_MPS]`, every decoded component within `MAX_CURRENT_MPS`. The host
 //!   picks [`current_scale_mps`] (0.001 m/s, HYCOM's own, whenever the largest
 //!   component fits in an `i16` at that step) and rounds with [`quantise_current`].
-//! - obstacles: `count: u16`, `kinds: [u8; count]` (0 sphere, 1 box),
-//!   `values: [f32; 6*count]` (sphere: centre, radius, 0, 0; box: min, max)
+//! - obstacles: `count: u16`, `kinds: [u8; count]` (0 sphere, 1 box, 2 prism),
+//!   `values: [f32; 6*count]` (sphere: centre, radius, 0, 0; box: min, max; prism:
+//!   its footprint's bounding box, min and max, the depths being its depth range)
 //! - areas: `count: u8`, `values: [f32; 6*count]` (min, max), `band_kinds: [u8; count]`
 //!   (0 none, 1 depth, 2 altitude; see [`AreaBand`]), `bands: [f32; 2*count]` (the
 //!   band's `[lo, hi]`, zeros for none), `by_s: [f32; count]` (deadline, `+inf` for none)
+//! - polygons (format 6): `areas.polygon_n: [u8; areas]`, `obstacles.polygon_n: [u8;
+//!   obstacles]` (0 for a box or sphere, else 3 to `MAX_POLYGON_VERTICES`; every prism
+//!   has one), then `xy_m: [f32; 2*sum]`, the areas' footprints first, in order. A
+//!   polygon area's or prism's `values` are its footprint's bounding box.
 //!
 //! Queries (total once decoded; NaN inputs give some finite answer, never a panic):
 //! - [`World::seafloor_depth_m`]: bilinear, clamped at the grid edges.
@@ -32,16 +37,18 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod interp;
+pub mod polygon;
 pub mod segment;
 mod validity;
 
+pub use polygon::{Polygon, PolygonError};
 pub use validity::Violation;
 
 use serde::{Deserialize, Serialize};
 
 use crate::capacity::{
     MAX_AREAS, MAX_CURRENT_DEPTHS, MAX_CURRENT_SAMPLES, MAX_CURRENT_TIMES, MAX_GRID_CELLS,
-    MAX_OBSTACLES,
+    MAX_OBSTACLES, MAX_POLYGON_POOL, MAX_POLYGON_VERTICES,
 };
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, LeScalar, LeView, Reader, Sink, SinkExt};
@@ -144,10 +151,26 @@ impl CurrentParts<'static> {
 }
 
 /// An obstacle in (x, y, depth).
+// The prism's inline footprint keeps obstacles `Copy` and allocation-free; they are
+// read one at a time from the tables, never stored in bulk on the vehicle.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Obstacle {
-    Sphere { center_m: [f32; 3], radius_m: f32 },
-    Box { min_m: [f32; 3], max_m: [f32; 3] },
+    Sphere {
+        center_m: [f32; 3],
+        radius_m: f32,
+    },
+    Box {
+        min_m: [f32; 3],
+        max_m: [f32; 3],
+    },
+    /// A polygon footprint extruded over depths `[min_m[2], max_m[2]]`; `min_m` and
+    /// `max_m` are its bounding box.
+    Prism {
+        min_m: [f32; 3],
+        max_m: [f32; 3],
+        footprint: Polygon,
+    },
 }
 
 impl Obstacle {
@@ -160,6 +183,40 @@ impl Obstacle {
                 crate::math::sqrtf(dx * dx + dy * dy + dz * dz) - radius_m
             }
             Obstacle::Box { min_m, max_m } => box_signed_distance(min_m, max_m, p),
+            Obstacle::Prism {
+                min_m,
+                max_m,
+                ref footprint,
+            } => footprint.prism_signed_distance_m([min_m[2], max_m[2]], p),
+        }
+    }
+
+    /// A prism over `depth_m` with `footprint`, its bounding box filled in.
+    pub fn prism(footprint: Polygon, depth_m: [f32; 2]) -> Obstacle {
+        let (lo, hi) = footprint.bbox();
+        Obstacle::Prism {
+            min_m: [lo[0], lo[1], depth_m[0]],
+            max_m: [hi[0], hi[1], depth_m[1]],
+            footprint,
+        }
+    }
+
+    /// The axis-aligned box that holds it.
+    pub fn bounding_box(&self) -> ([f32; 3], [f32; 3]) {
+        match *self {
+            Obstacle::Sphere { center_m, radius_m } => (
+                [
+                    center_m[0] - radius_m,
+                    center_m[1] - radius_m,
+                    center_m[2] - radius_m,
+                ],
+                [
+                    center_m[0] + radius_m,
+                    center_m[1] + radius_m,
+                    center_m[2] + radius_m,
+                ],
+            ),
+            Obstacle::Box { min_m, max_m } | Obstacle::Prism { min_m, max_m, .. } => (min_m, max_m),
         }
     }
 }
@@ -253,8 +310,9 @@ impl AreaBand {
     }
 }
 
-/// An area of interest: a closed box in (x, y, depth), optionally with its own band
-/// and a deadline. Area `i` is proposition `i`.
+/// An area of interest: a closed box in (x, y, depth), or a polygon footprint over a
+/// depth range (the box is then its bounding box), optionally with its own band and a
+/// deadline. Area `i` is proposition `i`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AreaBox {
     pub min_m: [f32; 3],
@@ -263,6 +321,8 @@ pub struct AreaBox {
     /// Mission time (s from the start state's `t_s = 0`) by which the visit must
     /// happen: the proposition holds only at steps with `t_s <= by_s`. `+inf` for none.
     pub by_s: f32,
+    /// The true (x, y) footprint, when it is a polygon.
+    pub footprint: Option<Polygon>,
 }
 
 impl AreaBox {
@@ -273,12 +333,48 @@ impl AreaBox {
             max_m,
             band: AreaBand::None,
             by_s: f32::INFINITY,
+            footprint: None,
         }
     }
 
+    /// A polygon area over depths `depth_m`, its box the footprint's bounding box.
+    pub fn polygon(footprint: Polygon, depth_m: [f32; 2]) -> AreaBox {
+        let (lo, hi) = footprint.bbox();
+        AreaBox {
+            footprint: Some(footprint),
+            ..AreaBox::new([lo[0], lo[1], depth_m[0]], [hi[0], hi[1], depth_m[1]])
+        }
+    }
+
+    /// Whether the closed area (box, or footprint over the depth range) holds `p`.
     #[inline]
     pub fn contains(&self, p: [f32; 3]) -> bool {
         box_contains(self.min_m, self.max_m, p)
+            && self.footprint.is_none_or(|f| f.contains(p[0], p[1]))
+    }
+
+    /// Whether (x, y) is in the footprint at least `inset_m` inside its edges.
+    #[inline]
+    pub fn footprint_contains_inset(&self, x_m: f32, y_m: f32, inset_m: f32) -> bool {
+        match self.footprint {
+            Some(f) => f.contains_inset(x_m, y_m, inset_m),
+            None => {
+                let i = inset_m.max(0.0);
+                self.min_m[0] + i <= x_m
+                    && x_m <= self.max_m[0] - i
+                    && self.min_m[1] + i <= y_m
+                    && y_m <= self.max_m[1] - i
+            }
+        }
+    }
+
+    /// Whether the footprint and the rectangle `[x0, x1] x [y0, y1]` share a point.
+    pub fn footprint_meets_rect(&self, x0: f32, y0: f32, x1: f32, y1: f32) -> bool {
+        let boxes = x0 <= self.max_m[0]
+            && self.min_m[0] <= x1
+            && y0 <= self.max_m[1]
+            && self.min_m[1] <= y1;
+        boxes && self.footprint.is_none_or(|f| f.meets_rect(x0, y0, x1, y1))
     }
 }
 
@@ -296,6 +392,7 @@ pub struct WorldParts<'p> {
 
 const OBSTACLE_SPHERE: u8 = 0;
 const OBSTACLE_BOX: u8 = 1;
+const OBSTACLE_PRISM: u8 = 2;
 
 impl WorldParts<'_> {
     /// Writes the section body. Lengths are written as given; `World::decode` checks
@@ -331,6 +428,7 @@ impl WorldParts<'_> {
             sink.scalar(match o {
                 Obstacle::Sphere { .. } => OBSTACLE_SPHERE,
                 Obstacle::Box { .. } => OBSTACLE_BOX,
+                Obstacle::Prism { .. } => OBSTACLE_PRISM,
             })?;
         }
         for o in self.obstacles {
@@ -339,7 +437,7 @@ impl WorldParts<'_> {
                     sink.array(center_m)?;
                     sink.array([radius_m, 0.0, 0.0])?;
                 }
-                Obstacle::Box { min_m, max_m } => {
+                Obstacle::Box { min_m, max_m } | Obstacle::Prism { min_m, max_m, .. } => {
                     sink.array(min_m)?;
                     sink.array(max_m)?;
                 }
@@ -358,6 +456,26 @@ impl WorldParts<'_> {
             sink.array(a.band.kind_values().1)?;
         }
         sink.array(self.areas.iter().map(|a| a.by_s))?;
+        let area_poly = |a: &AreaBox| a.footprint.map(|f| f.vertices().len() as u8);
+        let obstacle_poly = |o: &Obstacle| match o {
+            Obstacle::Prism { footprint, .. } => Some(footprint.vertices().len() as u8),
+            _ => None,
+        };
+        sink.array(self.areas.iter().map(|a| area_poly(a).unwrap_or(0)))?;
+        sink.array(self.obstacles.iter().map(|o| obstacle_poly(o).unwrap_or(0)))?;
+        let footprints =
+            self.areas
+                .iter()
+                .filter_map(|a| a.footprint)
+                .chain(self.obstacles.iter().filter_map(|o| match o {
+                    Obstacle::Prism { footprint, .. } => Some(*footprint),
+                    _ => None,
+                }));
+        for f in footprints {
+            for v in f.vertices() {
+                sink.array(*v)?;
+            }
+        }
         Ok(())
     }
 }
@@ -403,6 +521,13 @@ pub struct World<'a> {
     area_band_kinds: LeView<'a, u8>,
     area_bands: LeView<'a, f32>,
     area_by_s: LeView<'a, f32>,
+    area_polygon_n: LeView<'a, u8>,
+    obstacle_polygon_n: LeView<'a, u8>,
+    polygon_xy: LeView<'a, f32>,
+    /// Areas (bit `i`) with a polygon footprint.
+    polygon_areas: u64,
+    /// Vertices of all the areas' footprints (where the obstacles' start in the pool).
+    area_polygon_vertices: usize,
     /// Areas (bit `i`) with a band of their own: only these change validity.
     band_areas: u64,
     /// Areas (bit `i`) with a deadline: only these are time-gated.
@@ -466,6 +591,76 @@ fn coord_array<'a>(
         return Err(range_err(r, field, x, -MAX_COORD_M, MAX_COORD_M).at(i));
     }
     Ok(v)
+}
+
+/// `n` vertices from vertex `off` of the pool (as far as it has them).
+fn pool_vertices(
+    xy: &LeView<'_, f32>,
+    off: usize,
+    n: usize,
+) -> ([[f32; 2]; MAX_POLYGON_VERTICES], usize) {
+    let mut v = [[0.0f32; 2]; MAX_POLYGON_VERTICES];
+    let n = n.min(MAX_POLYGON_VERTICES);
+    for (k, slot) in v.iter_mut().take(n).enumerate() {
+        let i = 2 * (off + k);
+        *slot = [
+            xy.get(i).unwrap_or(f32::NAN),
+            xy.get(i + 1).unwrap_or(f32::NAN),
+        ];
+    }
+    (v, n)
+}
+
+/// Checks the footprints of `counts` (for the records `values`, 6 per item) from vertex
+/// `off` of the pool; returns the mask of items with one and the vertices used.
+#[allow(clippy::too_many_arguments)]
+fn check_footprints(
+    r: &Reader<'_>,
+    counts: &LeView<'_, u8>,
+    values: &LeView<'_, f32>,
+    xy: &LeView<'_, f32>,
+    mut off: usize,
+    count_field: &'static str,
+    polygon_field: &'static str,
+) -> Result<(u64, usize), DecodeError> {
+    let mut mask = 0u64;
+    for (i, n) in counts.iter().enumerate() {
+        let n = n as usize;
+        if n == 0 {
+            continue;
+        }
+        if !(3..=MAX_POLYGON_VERTICES).contains(&n) {
+            return Err(r
+                .err(
+                    count_field,
+                    K::OutOfRange {
+                        value: n as i64,
+                        min: 3,
+                        max: MAX_POLYGON_VERTICES as i64,
+                    },
+                )
+                .at(i));
+        }
+        let (v, n) = pool_vertices(xy, off, n);
+        let verts = v.get(..n).unwrap_or(&[]);
+        if Polygon::new(verts).is_err() {
+            return Err(r.err(polygon_field, K::Inconsistent).at(i));
+        }
+        let val = |k: usize| values.get(i * 6 + k).unwrap_or(f32::NAN);
+        let (x0, y0, x1, y1) = (val(0), val(1), val(3), val(4));
+        if !verts
+            .iter()
+            .all(|p| x0 <= p[0] && p[0] <= x1 && y0 <= p[1] && p[1] <= y1)
+        {
+            // The record must be a box that holds the footprint: it is the fast test.
+            return Err(r.err(polygon_field, K::Inconsistent).at(i));
+        }
+        if i < 64 {
+            mask |= 1u64 << i;
+        }
+        off += n;
+    }
+    Ok((mask, off))
 }
 
 fn strictly_increasing(
@@ -637,7 +832,7 @@ impl<'a> World<'a> {
                         return Err(r.err("obstacles.values", K::Inconsistent).at(i));
                     }
                 }
-                Some(OBSTACLE_BOX) => {
+                Some(OBSTACLE_BOX | OBSTACLE_PRISM) => {
                     if !(0..3).all(|a| val(a) <= val(a + 3)) {
                         return Err(r.err("obstacles.max_m", K::Inconsistent).at(i));
                     }
@@ -649,7 +844,7 @@ impl<'a> World<'a> {
                             K::OutOfRange {
                                 value: k.unwrap_or(0) as i64,
                                 min: 0,
-                                max: 1,
+                                max: OBSTACLE_PRISM as i64,
                             },
                         )
                         .at(i));
@@ -720,6 +915,50 @@ impl<'a> World<'a> {
                 deadline_areas |= 1u64 << i;
             }
         }
+        let area_polygon_n: LeView<'a, u8> = r.array("areas.polygon_n", na, MAX_AREAS)?;
+        let obstacle_polygon_n: LeView<'a, u8> =
+            r.array("obstacles.polygon_n", no, MAX_OBSTACLES)?;
+        let total: usize = area_polygon_n
+            .iter()
+            .chain(obstacle_polygon_n.iter())
+            .map(usize::from)
+            .sum();
+        if total > MAX_POLYGON_POOL {
+            return Err(r.err(
+                "polygons.xy_m",
+                K::ExceedsCapacity {
+                    value: total as u64,
+                    capacity: MAX_POLYGON_POOL as u64,
+                },
+            ));
+        }
+        let polygon_xy = coord_array(&mut r, "polygons.xy_m", total * 2, MAX_POLYGON_POOL * 2)?;
+        let (polygon_areas, area_polygon_vertices) = check_footprints(
+            &r,
+            &area_polygon_n,
+            &area_values,
+            &polygon_xy,
+            0,
+            "areas.polygon_n",
+            "areas.polygon",
+        )?;
+        let (prisms, _) = check_footprints(
+            &r,
+            &obstacle_polygon_n,
+            &obstacle_values,
+            &polygon_xy,
+            area_polygon_vertices,
+            "obstacles.polygon_n",
+            "obstacles.polygon",
+        )?;
+        for i in 0..no {
+            let prism = obstacle_kinds.get(i) == Some(OBSTACLE_PRISM);
+            let has = i < 64 && prisms & (1u64 << i) != 0;
+            if prism != has {
+                // A prism needs its footprint, and only a prism has one.
+                return Err(r.err("obstacles.polygon_n", K::Inconsistent).at(i));
+            }
+        }
         r.finish()?;
         Ok(World {
             bounds,
@@ -732,6 +971,11 @@ impl<'a> World<'a> {
             area_band_kinds,
             area_bands,
             area_by_s,
+            area_polygon_n,
+            obstacle_polygon_n,
+            polygon_xy,
+            polygon_areas,
+            area_polygon_vertices,
             band_areas,
             deadline_areas,
         })
@@ -847,32 +1091,38 @@ impl<'a> World<'a> {
 
     /// Obstacle `i`.
     pub fn obstacle(&self, i: usize) -> Option<Obstacle> {
-        let kind = self.obstacle_kinds.get(i)?;
-        let base = i.checked_mul(6)?;
-        let v = |k: usize| self.obstacle_values.get(base + k).unwrap_or(0.0);
-        Some(match kind {
-            OBSTACLE_SPHERE => Obstacle::Sphere {
-                center_m: [v(0), v(1), v(2)],
-                radius_m: v(3),
-            },
-            _ => Obstacle::Box {
-                min_m: [v(0), v(1), v(2)],
-                max_m: [v(3), v(4), v(5)],
-            },
-        })
+        self.obstacles().nth(i)
+    }
+
+    /// The footprint of `n` vertices from vertex `off` of the pool.
+    fn pool_polygon(&self, off: usize, n: usize) -> Polygon {
+        let (v, n) = pool_vertices(&self.polygon_xy, off, n);
+        Polygon::from_trusted(v.get(..n).unwrap_or(&[]))
     }
 
     pub fn obstacles(&self) -> impl Iterator<Item = Obstacle> + '_ {
+        let mut off = self.area_polygon_vertices;
         self.obstacle_kinds
             .iter()
             .zip(self.obstacle_values.as_bytes().chunks_exact(24))
-            .map(|(kind, rec)| {
+            .enumerate()
+            .map(move |(i, (kind, rec))| {
                 let [a, b, c, d, e, f] = record6(rec);
                 match kind {
                     OBSTACLE_SPHERE => Obstacle::Sphere {
                         center_m: [a, b, c],
                         radius_m: d,
                     },
+                    OBSTACLE_PRISM => {
+                        let n = self.obstacle_polygon_n.get(i).unwrap_or(0) as usize;
+                        let footprint = self.pool_polygon(off, n);
+                        off += n;
+                        Obstacle::Prism {
+                            min_m: [a, b, c],
+                            max_m: [d, e, f],
+                            footprint,
+                        }
+                    }
                     _ => Obstacle::Box {
                         min_m: [a, b, c],
                         max_m: [d, e, f],
@@ -911,8 +1161,9 @@ impl<'a> World<'a> {
                     reach > 0.0 && dx * dx + dy * dy + dz * dz < reach * reach
                 }
                 // The signed distance is at least the largest per-axis one, so a
-                // point that far from the slab on any axis cannot be within margin.
-                Obstacle::Box { min_m, max_m } => min_m
+                // point that far from the slab on any axis cannot be within margin
+                // (a prism's bounding box is no further than the prism).
+                Obstacle::Box { min_m, max_m } | Obstacle::Prism { min_m, max_m, .. } => min_m
                     .into_iter()
                     .zip(max_m)
                     .zip(p)
@@ -942,7 +1193,42 @@ impl<'a> World<'a> {
             max_m: [v(3), v(4), v(5)],
             band: self.area_band(i),
             by_s: self.area_by_s.get(i).unwrap_or(f32::INFINITY),
+            footprint: self.area_polygon(i),
         })
+    }
+
+    /// Area `i`'s polygon footprint, if it has one.
+    pub fn area_polygon(&self, i: usize) -> Option<Polygon> {
+        if i >= 64 || self.polygon_areas & (1u64 << i) == 0 {
+            return None;
+        }
+        let n = self.area_polygon_n.get(i)? as usize;
+        let off: usize = self.area_polygon_n.iter().take(i).map(usize::from).sum();
+        Some(self.pool_polygon(off, n))
+    }
+
+    /// The areas (bit `i`) with a polygon footprint.
+    #[inline]
+    pub fn polygon_areas(&self) -> u64 {
+        self.polygon_areas
+    }
+
+    /// The areas of `mask` whose polygon footprints hold (x, y) at least `inset_m`
+    /// inside (box areas of `mask` are kept as they are).
+    fn in_own_footprints(&self, mask: u64, x_m: f32, y_m: f32, inset_m: f32) -> u64 {
+        let mut keep = mask;
+        let mut m = mask & self.polygon_areas;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if !self
+                .area_polygon(i)
+                .is_some_and(|f| f.contains_inset(x_m, y_m, inset_m))
+            {
+                keep &= !(1u64 << i);
+            }
+        }
+        keep
     }
 
     /// Area `i`'s own band ([`AreaBand::None`] past the end).
@@ -1047,6 +1333,9 @@ impl<'a> World<'a> {
                 label |= 1u64 << i;
             }
         }
+        if label & self.polygon_areas != 0 {
+            label = self.in_own_footprints(label, x_m, y_m, inset_m);
+        }
         self.in_own_bands(label, x_m, y_m, depth_m)
     }
 
@@ -1123,7 +1412,10 @@ impl<'a> World<'a> {
             let near = if segment::far_apart(&o, pa, pb, margin_m) {
                 false
             } else {
-                let d = segment::segment_box_distance_m([x0, y0, d0], [x1, y1, d1], pa, pb);
+                let d = match self.area_polygon(i) {
+                    Some(f) => f.segment_prism_distance_m([d0, d1], pa, pb).max(0.0),
+                    None => segment::segment_box_distance_m([x0, y0, d0], [x1, y1, d1], pa, pb),
+                };
                 d < margin_m || (margin_m <= 0.0 && d <= 0.0)
             };
             if near {
@@ -1133,7 +1425,8 @@ impl<'a> World<'a> {
         label
     }
 
-    /// The label at (x, y, depth): bit `i` set when area `i`'s closed box holds it.
+    /// The label at (x, y, depth): bit `i` set when area `i` (its closed box, or its
+    /// footprint over its depths) holds it.
     #[inline]
     pub fn label(&self, x_m: f32, y_m: f32, depth_m: f32) -> u64 {
         // Every propagation step asks this: read the boxes straight off their records
@@ -1145,6 +1438,9 @@ impl<'a> World<'a> {
             if i < 64 && box_contains([x0, y0, d0], [x1, y1, d1], p) {
                 label |= 1u64 << i;
             }
+        }
+        if label & self.polygon_areas != 0 {
+            label = self.in_own_footprints(label, x_m, y_m, 0.0);
         }
         if label & self.band_areas != 0 {
             label = self.in_own_bands(label, x_m, y_m, depth_m);

@@ -121,7 +121,7 @@ pub fn segment_box_distance_m(min: [f32; 3], max: [f32; 3], a: [f32; 3], b: [f32
 
 /// Insertion sort of a few values (NaN last), written with slice patterns so that no
 /// bounds check or comparator panic is left for the link-time panic proof.
-fn sort_small(v: &mut [f32]) {
+pub(crate) fn sort_small(v: &mut [f32]) {
     for i in 1..v.len() {
         let mut j = i;
         while j > 0 {
@@ -135,9 +135,9 @@ fn sort_small(v: &mut [f32]) {
 }
 
 /// Smallest signed distance from the segment `a -> b` to the obstacle's surface
-/// (negative when it passes inside), exact for spheres; for boxes exact outside and,
-/// when the segment enters the box, the signed distance at the middle of its chord
-/// (inside, which is all that a margin test needs).
+/// (negative when it passes inside), exact for spheres; for boxes and prisms exact
+/// outside and, when the segment enters, the signed distance at the middle of a chord
+/// inside (negative, which is all that a margin test needs).
 pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f32 {
     let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     match *o {
@@ -157,6 +157,11 @@ pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f3
             Some((t0, t1)) => box_signed_distance(min_m, max_m, along(a, d, 0.5 * (t0 + t1))),
             None => segment_box_distance_m(min_m, max_m, a, b),
         },
+        Obstacle::Prism {
+            min_m,
+            max_m,
+            ref footprint,
+        } => footprint.segment_prism_distance_m([min_m[2], max_m[2]], a, b),
     }
 }
 
@@ -164,21 +169,7 @@ pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f3
 /// some axis: then the segment is at least that far from it (an exact reject).
 #[inline]
 pub(crate) fn far_apart(o: &Obstacle, a: [f32; 3], b: [f32; 3], margin_m: f32) -> bool {
-    let (lo, hi) = match *o {
-        Obstacle::Sphere { center_m, radius_m } => (
-            [
-                center_m[0] - radius_m,
-                center_m[1] - radius_m,
-                center_m[2] - radius_m,
-            ],
-            [
-                center_m[0] + radius_m,
-                center_m[1] + radius_m,
-                center_m[2] + radius_m,
-            ],
-        ),
-        Obstacle::Box { min_m, max_m } => (min_m, max_m),
-    };
+    let (lo, hi) = o.bounding_box();
     lo.into_iter()
         .zip(hi)
         .zip(a)

@@ -73,7 +73,7 @@ const OFF_CUR_U: usize = 116;
 const OFF_OBST_KINDS: usize = 182;
 const OFF_OBST_VALUES: usize = 184;
 const OFF_AREA_VALUES: usize = 233;
-const TOTAL: usize = 307;
+const TOTAL: usize = 311;
 
 fn emit(p: &WorldParts<'_>, buf: &mut [u8]) -> usize {
     let mut s = SliceSink::new(buf);
@@ -858,8 +858,9 @@ fn area_band_and_deadline_decode_errors() {
         &mut buf,
     );
     assert_eq!(World::decode(&buf[..n]).unwrap().deadline_areas(), 1);
-    // Layout tail: kind (1), band (8), by_s (4).
-    let (kind_at, band_at, by_at) = (n - 13, n - 12, n - 4);
+    // Layout tail: kind (1), band (8), by_s (4), then the polygon counts (1 area,
+    // 2 obstacles) and no vertices.
+    let (kind_at, band_at, by_at) = (n - 16, n - 15, n - 7);
     let mut bad = buf;
     bad[kind_at] = 3;
     assert!(World::decode(&bad[..n]).is_err(), "unknown band kind");
@@ -873,4 +874,112 @@ fn area_band_and_deadline_decode_errors() {
     assert!(World::decode(&bad[..n]).is_err(), "NaN deadline");
     bad[by_at..by_at + 4].copy_from_slice(&f32::INFINITY.to_le_bytes());
     assert!(World::decode(&bad[..n]).is_ok(), "no deadline");
+}
+
+/// The L of `polygon::tests`: 20 x 20 without its north-east quarter.
+fn ell(dx: f32, dy: f32) -> Polygon {
+    Polygon::new(&[
+        [dx, dy],
+        [dx + 20.0, dy],
+        [dx + 20.0, dy + 10.0],
+        [dx + 10.0, dy + 10.0],
+        [dx + 10.0, dy + 20.0],
+        [dx, dy + 20.0],
+    ])
+    .unwrap()
+}
+
+fn polygon_world(buf: &mut [u8]) -> usize {
+    let areas = [
+        AreaBox::polygon(ell(0.0, 0.0), [0.0, 50.0]),
+        AreaBox::new([60.0, 60.0, 0.0], [70.0, 70.0, 50.0]),
+    ];
+    let obstacles = [Obstacle::prism(ell(40.0, 0.0), [10.0, 30.0])];
+    emit(
+        &WorldParts {
+            areas: &areas,
+            obstacles: &obstacles,
+            ..parts()
+        },
+        buf,
+    )
+}
+
+#[test]
+fn polygon_areas_and_prisms_round_trip_and_use_the_true_outline() {
+    let mut buf = [0u8; 1024];
+    let n = polygon_world(&mut buf);
+    let w = World::decode(&buf[..n]).unwrap();
+    assert_eq!(w.polygon_areas(), 0b01);
+    assert_eq!(w.area(0).and_then(|a| a.footprint), Some(ell(0.0, 0.0)));
+    assert_eq!(w.area(1).and_then(|a| a.footprint), None);
+    // Inside the L, and inside its bounding box but in the missing quarter.
+    assert_eq!(w.label(5.0, 15.0, 20.0), 0b01);
+    assert_eq!(
+        w.label(15.0, 15.0, 20.0),
+        0,
+        "the bounding box is not the area"
+    );
+    assert_eq!(w.label(65.0, 65.0, 20.0), 0b10);
+    // The inset follows the outline: 3 m from the inner corner's edges is not 4 m.
+    assert_eq!(w.label_inset(7.0, 13.0, 20.0, 2.5, 0b01), 0b01);
+    assert_eq!(w.label_inset(7.0, 13.0, 20.0, 3.5, 0b01), 0);
+    // The prism: clearance to its notch, and inside it.
+    let c = w.obstacle_clearance_m(55.0, 15.0, 20.0);
+    assert!((c - 5.0).abs() < 1e-4, "{c}");
+    assert!(w.obstacle_clearance_m(45.0, 5.0, 20.0) < 0.0);
+    assert!(w.obstacle_clearance_m(45.0, 5.0, 5.0) > 4.9, "above it");
+    assert!(matches!(w.obstacle(0), Some(Obstacle::Prism { .. })));
+    // A keep-out step along the notch, clear of the outline by 2 m, is near at a
+    // 3 m margin and not at 1 m.
+    let (a, b) = (at(52.0, 12.0, 20.0), at(58.0, 12.0, 20.0));
+    assert_eq!(w.areas_near(&a, &b, 1.0, 0b01), 0);
+    let (a, b) = (at(12.0, 12.0, 20.0), at(18.0, 12.0, 20.0));
+    assert_eq!(w.areas_near(&a, &b, 1.0, 0b01), 0);
+    assert_eq!(w.areas_near(&a, &b, 3.0, 0b01), 0b01);
+}
+
+#[test]
+fn corrupted_polygons_are_rejected_naming_the_field() {
+    let mut buf = [0u8; 1024];
+    let n = polygon_world(&mut buf);
+    // Tail: area counts (2), obstacle count (1), then 12 vertices (96 B).
+    let (area_n_at, obst_n_at, xy_at) = (n - 99, n - 97, n - 96);
+    let field = |b: &[u8]| World::decode(b).err().map(|e| e.field);
+    let mut bad = buf;
+    bad[area_n_at] = 2;
+    assert_eq!(field(&bad[..n]), Some("areas.polygon_n"), "two vertices");
+    let mut bad = buf;
+    bad[obst_n_at] = 0;
+    assert!(
+        World::decode(&bad[..n]).is_err(),
+        "a prism without its footprint"
+    );
+    let mut bad = buf;
+    bad[area_n_at + 1] = 3;
+    assert!(
+        World::decode(&bad[..n]).is_err(),
+        "a box area that claims vertices"
+    );
+    // Vertex 1 of the area's L moved onto vertex 4's far side: the outline crosses.
+    let mut bad = buf;
+    bad[xy_at + 8..xy_at + 12].copy_from_slice(&5.0f32.to_le_bytes());
+    bad[xy_at + 12..xy_at + 16].copy_from_slice(&25.0f32.to_le_bytes());
+    assert_eq!(
+        field(&bad[..n]),
+        Some("areas.polygon"),
+        "not simple, or off its box"
+    );
+    // A vertex outside the record's box.
+    let mut bad = buf;
+    bad[xy_at..xy_at + 4].copy_from_slice(&(-1.0f32).to_le_bytes());
+    assert_eq!(field(&bad[..n]), Some("areas.polygon"));
+    // Every byte flip of the polygon tail decodes or is rejected; none panics.
+    for i in area_n_at..n {
+        for bit in 0..8 {
+            let mut bad = buf;
+            bad[i] ^= 1 << bit;
+            let _ = World::decode(&bad[..n]);
+        }
+    }
 }

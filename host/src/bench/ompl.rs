@@ -54,6 +54,12 @@ pub fn ompl_input(m: &Mission, kind: Kind, seed: u64, time_limit_s: f64, grid: u
                 crate::mission::ObstacleSpec::Box { min, max } => {
                     let _ = writeln!(s, "box {} {} {} {}", min[0], min[1], max[0], max[1]);
                 }
+                // The peer harness knows circles and boxes: a polygon is its bounding
+                // box there (conservative).
+                o @ crate::mission::ObstacleSpec::Prism { .. } => {
+                    let (min, max) = crate::mission::validate::obstacle_bounds(o);
+                    let _ = writeln!(s, "box {} {} {} {}", min[0], min[1], max[0], max[1]);
+                }
             }
         }
     }

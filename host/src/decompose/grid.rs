@@ -94,10 +94,7 @@ fn cell_label(free: &Free<'_>, grid: auvplan_core::decomposition::RegionGrid, p:
     };
     let (hx, hy) = (0.5 * grid.dx_m, 0.5 * grid.dy_m);
     world.areas().enumerate().fold(0u64, |l, (i, a)| {
-        let overlap = a.min_m[0] <= p[0] + hx
-            && a.max_m[0] >= p[0] - hx
-            && a.min_m[1] <= p[1] + hy
-            && a.max_m[1] >= p[1] - hy;
+        let overlap = a.footprint_meets_rect(p[0] - hx, p[1] - hy, p[0] + hx, p[1] + hy);
         if overlap && lo <= a.max_m[2] && hi >= a.min_m[2] && i < 64 {
             l | 1 << i
         } else {

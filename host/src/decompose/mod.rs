@@ -131,6 +131,7 @@ impl Free<'_> {
                         || y > a.max_m[1] + m
                         || hi < a.min_m[2] - m
                         || lo > a.max_m[2] + m
+                        || a.footprint.is_some_and(|f| f.signed_distance_m(x, y) >= m)
                 }))
     }
 
@@ -154,10 +155,7 @@ impl Free<'_> {
         let mut l = 0u64;
         for (i, a) in self.world.areas().enumerate() {
             let m = self.inset_m(i);
-            let inside = x >= a.min_m[0] + m
-                && x <= a.max_m[0] - m
-                && y >= a.min_m[1] + m
-                && y <= a.max_m[1] - m;
+            let inside = a.footprint_contains_inset(x, y, m);
             // An area with its own band holds where that band (within its box)
             // meets the depths allowed here.
             let (amin, amax) = self.world.area_depth_range_m(i, x, y);
@@ -182,7 +180,8 @@ impl Free<'_> {
             let m = self.inset_m(i);
             let (ox0, ox1) = (x0.max(a.min_m[0] + m), x1.min(a.max_m[0] - m));
             let (oy0, oy1) = (y0.max(a.min_m[1] + m), y1.min(a.max_m[1] - m));
-            if ox0 > ox1 || oy0 > oy1 {
+            // A polygon's own test ignores the inset: reach may over-approximate.
+            if ox0 > ox1 || oy0 > oy1 || !a.footprint_meets_rect(x0, y0, x1, y1) {
                 continue;
             }
             // An area with its own band: its depths are allowed in its footprint by

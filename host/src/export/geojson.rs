@@ -45,10 +45,23 @@ pub fn to_geojson(plan: &PlanFile, frame: &LocalFrame) -> String {
     }
     for a in &plan.areas {
         let (x0, y0, x1, y1) = (a.min[0], a.min[1], a.max[0], a.max[1]);
-        let ring: Vec<Value> = [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]
+        let mut outline: Vec<(f64, f64)> = match &a.polygon {
+            Some(p) => p.iter().map(|v| (v[0], v[1])).collect(),
+            None => vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
+        };
+        // RFC 7946: exterior rings counterclockwise, closed.
+        let area2: f64 = outline
             .iter()
-            .map(|&(x, y)| pos(x, y))
-            .collect();
+            .zip(outline.iter().cycle().skip(1))
+            .map(|(a, b)| a.0 * b.1 - b.0 * a.1)
+            .sum();
+        if area2 < 0.0 {
+            outline.reverse();
+        }
+        if let Some(&first) = outline.first() {
+            outline.push(first);
+        }
+        let ring: Vec<Value> = outline.iter().map(|&(x, y)| pos(x, y)).collect();
         features.push(json!({
             "type": "Feature",
             "geometry": { "type": "Polygon", "coordinates": [ring] },

@@ -121,9 +121,12 @@ pub struct PlanOrigin {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct PlanArea {
     pub name: String,
-    /// [x, y, depth] m.
+    /// [x, y, depth] m; a polygon area's bounding box.
     pub min: [f64; 3],
     pub max: [f64; 3],
+    /// The (x, y) outline, m, of a polygon area.
+    #[serde(default)]
+    pub polygon: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -518,11 +521,17 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
     // One target per area visit (a run of states whose label holds the area).
     for (ai, area) in plan.areas.iter().enumerate() {
         let inside = |s: &PlanState| s.label.iter().any(|l| l == &area.name);
-        let margin = |x: f64, y: f64| {
-            (x - area.min[0])
+        let footprint = area.polygon.as_ref().and_then(|p| {
+            let xy: Vec<[f32; 2]> = p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect();
+            auvplan_core::world::Polygon::new(&xy).ok()
+        });
+        // How far inside the footprint (x, y) is (negative outside).
+        let margin = |x: f64, y: f64| match &footprint {
+            Some(f) => -f64::from(f.signed_distance_m(x as f32, y as f32)),
+            None => (x - area.min[0])
                 .min(area.max[0] - x)
                 .min(y - area.min[1])
-                .min(area.max[1] - y)
+                .min(area.max[1] - y),
         };
         let mut i = 0;
         while i < states.len() {

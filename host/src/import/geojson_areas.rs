@@ -1,5 +1,6 @@
 //! Areas from the chart: boxes given in latitude/longitude, or the polygons of a
-//! GeoJSON file, mapped into the local frame as (x, y, depth) boxes.
+//! GeoJSON file, mapped into the local frame as polygons over a depth range (or, where
+//! the core cannot hold the outline, its bounding box, with a warning).
 
 use std::path::Path;
 
@@ -12,13 +13,26 @@ use crate::geo::Origin;
 /// Largest GeoJSON area file read, bytes.
 const MAX_GEOJSON_BYTES: u64 = 16 << 20;
 
-/// One area read from a GeoJSON file: its name, local box and what was approximated.
-pub type GeoJsonArea = (String, [f64; 3], [f64; 3], Vec<String>);
+/// One area read from a GeoJSON file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeoJsonArea {
+    pub name: String,
+    /// Local bounding box, [x, y, depth] m.
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    /// The outer ring in the local frame, [x, y] m, without the closing vertex; `None`
+    /// when the area is taken as its bounding box.
+    pub polygon: Option<Vec<[f64; 2]>>,
+    /// What was approximated.
+    pub warnings: Vec<String>,
+}
 
 /// The Polygon / MultiPolygon features of a GeoJSON file (a FeatureCollection, one
-/// Feature or one geometry) as local boxes: each polygon's bounding box (said in a
-/// warning), named by its `name` property, its depth range from a `depth` = [min, max]
-/// property or else `default_depth`.
+/// Feature or one geometry) as local areas, named by their `name` property, with the
+/// depth range of a `depth` = [min, max] property or else `default_depth`. A Polygon
+/// is its outer ring (holes are dropped, with a warning); a MultiPolygon, or a ring
+/// that is not simple or has more vertices than the core's capacity, is the bounding
+/// box of its outline, with a warning saying why.
 pub fn areas_from_geojson(
     path: &Path,
     origin: &Origin,
@@ -120,6 +134,10 @@ pub fn areas_from_geojson(
             ));
         }
         let gtype = geom.get("type").and_then(Value::as_str);
+        let holes = match (gtype, geom.get("coordinates").and_then(Value::as_array)) {
+            (Some("Polygon"), Some(rings)) => rings.len().saturating_sub(1),
+            _ => 0,
+        };
         let coords = geom.get("coordinates");
         let rings: Vec<&Value> = match (gtype, coords.and_then(Value::as_array)) {
             (Some("Polygon"), Some(rings)) => rings.iter().take(1).collect(),
@@ -137,6 +155,8 @@ pub fn areas_from_geojson(
         };
         let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         let mut vertices = 0usize;
+        let n_rings = rings.len();
+        let mut outline: Vec<[f64; 2]> = Vec::new();
         for ring in rings {
             let pts = ring.as_array().ok_or_else(|| {
                 ImportError::new(
@@ -167,6 +187,7 @@ pub fn areas_from_geojson(
                 min = [min[0].min(x), min[1].min(y)];
                 max = [max[0].max(x), max[1].max(y)];
                 vertices += 1;
+                outline.push([x, y]);
             }
         }
         if vertices < 3 {
@@ -176,21 +197,47 @@ pub fn areas_from_geojson(
                 format!("expected a polygon of at least 3 positions, found {vertices}"),
             ));
         }
-        let warnings = vec![format!(
-            "{}: area `{name}`: polygon of {vertices} positions taken as its bounding box \
-             x {:.0}..{:.0} m, y {:.0}..{:.0} m",
-            path.display(),
-            min[0],
-            max[0],
-            min[1],
-            max[1]
-        )];
-        out.push((
+        if outline.len() > 1 && outline.first() == outline.last() {
+            outline.pop();
+        }
+        let mut warnings = Vec::new();
+        let as_box = |why: String| {
+            format!(
+                "{}: area `{name}`: {why}; taken as its bounding box x {:.0}..{:.0} m, \
+                 y {:.0}..{:.0} m",
+                path.display(),
+                min[0],
+                max[0],
+                min[1],
+                max[1]
+            )
+        };
+        let polygon = if n_rings > 1 {
+            warnings.push(as_box(format!("a MultiPolygon of {n_rings} parts")));
+            None
+        } else {
+            let xy: Vec<[f32; 2]> = outline.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
+            match auvplan_core::world::Polygon::new(&xy) {
+                Ok(_) => Some(outline),
+                Err(e) => {
+                    warnings.push(as_box(format!("the outline ({e})")));
+                    None
+                }
+            }
+        };
+        if polygon.is_some() && holes > 0 {
+            warnings.push(format!(
+                "{}: area `{name}`: {holes} hole(s) dropped; the area is its outer ring",
+                path.display()
+            ));
+        }
+        out.push(GeoJsonArea {
             name,
-            [min[0], min[1], depth[0]],
-            [max[0], max[1], depth[1]],
+            min: [min[0], min[1], depth[0]],
+            max: [max[0], max[1], depth[1]],
+            polygon,
             warnings,
-        ));
+        });
     }
     Ok(out)
 }

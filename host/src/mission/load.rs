@@ -391,7 +391,14 @@ fn resolve_chart_areas(file: &mut MissionFile) -> Vec<Problem> {
                 continue;
             }
         };
-        for (name, min, max, warnings) in areas {
+        for crate::import::geojson_areas::GeoJsonArea {
+            name,
+            min,
+            max,
+            polygon,
+            warnings,
+        } in areas
+        {
             if file.mission.areas.contains_key(&name) {
                 problems.push(file.problem(
                     &field,
@@ -404,9 +411,11 @@ fn resolve_chart_areas(file: &mut MissionFile) -> Vec<Problem> {
                 continue;
             }
             file.mission.warnings.extend(warnings);
-            file.mission
-                .areas
-                .insert(name, crate::mission::AreaSpec::local(min, max));
+            let spec = match polygon {
+                Some(p) => crate::mission::AreaSpec::polygon(p, [min[2], max[2]]),
+                None => crate::mission::AreaSpec::local(min, max),
+            };
+            file.mission.areas.insert(name, spec);
         }
     }
     problems

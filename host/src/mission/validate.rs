@@ -119,6 +119,20 @@ pub fn core_obstacle(o: &ObstacleSpec) -> Obstacle {
             min_m: p(*min),
             max_m: p(*max),
         },
+        ObstacleSpec::Prism { polygon, depth } => {
+            let xy: Vec<[f32; 2]> = polygon.iter().map(|v| [v[0] as f32, v[1] as f32]).collect();
+            match auvplan_core::world::Polygon::new(&xy) {
+                Ok(f) => Obstacle::prism(f, [depth[0] as f32, depth[1] as f32]),
+                // The validator reports the outline; until then, its bounding box.
+                Err(_) => {
+                    let (min, max) = obstacle_bounds(o);
+                    Obstacle::Box {
+                        min_m: p(min),
+                        max_m: p(max),
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -136,6 +150,14 @@ pub fn obstacle_bounds(o: &ObstacleSpec) -> ([f64; 3], [f64; 3]) {
             [center[0] + radius, center[1] + radius, center[2] + radius],
         ),
         ObstacleSpec::Box { min, max } => (*min, *max),
+        ObstacleSpec::Prism { polygon, depth } => {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for v in polygon {
+                lo = [lo[0].min(v[0]), lo[1].min(v[1])];
+                hi = [hi[0].max(v[0]), hi[1].max(v[1])];
+            }
+            ([lo[0], lo[1], depth[0]], [hi[0], hi[1], depth[1]])
+        }
     }
 }
 
@@ -283,6 +305,15 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
                 format!("area name `{name}` {why}; expected a lower-case identifier that is not one of {LTL_KEYWORDS:?}"),
             );
         }
+        if let Some(outline) = &a.polygon {
+            check_outline(r, &format!("{field}.polygon"), outline);
+            check_depth_range(r, &format!("{field}.depth"), [a.min[2], a.max[2]]);
+            check_area_band(r, &field, a.depth_band, a.altitude);
+            if let Some(by) = a.by {
+                r.non_negative(&format!("{field}.by"), by);
+            }
+            continue;
+        }
         for (i, axis) in ["x", "y", "depth"].iter().enumerate() {
             let (lo, hi) = (a.min[i], a.max[i]);
             if r.finite(&format!("{field}.min[{i}]"), lo)
@@ -301,6 +332,40 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
         if let Some(by) = a.by {
             r.non_negative(&format!("{field}.by"), by);
         }
+    }
+}
+
+/// A polygon outline: finite, simple, within the core's vertex capacity.
+fn check_outline(r: &mut Report<'_>, field: &str, outline: &[[f64; 2]]) {
+    let mut finite = true;
+    for (k, v) in outline.iter().enumerate() {
+        finite &= r.finite(&format!("{field}[{k}][0]"), v[0]);
+        finite &= r.finite(&format!("{field}[{k}][1]"), v[1]);
+    }
+    if !finite {
+        return;
+    }
+    let xy: Vec<[f32; 2]> = outline.iter().map(|v| [v[0] as f32, v[1] as f32]).collect();
+    if let Err(e) = auvplan_core::world::Polygon::new(&xy) {
+        r.add(
+            field,
+            format!("{e}; expected [[x, y], ...] m around a simple outline"),
+        );
+    }
+}
+
+/// A `[min, max]` depth range, m, with `min < max`.
+fn check_depth_range(r: &mut Report<'_>, field: &str, d: [f64; 2]) {
+    if r.finite(&format!("{field}[0]"), d[0]) & r.finite(&format!("{field}[1]"), d[1])
+        && d[0] >= d[1]
+    {
+        r.add(
+            field,
+            format!(
+                "expected [min, max] depth in m with min < max, found [{}, {}]",
+                d[0], d[1]
+            ),
+        );
     }
 }
 
@@ -495,6 +560,10 @@ fn check_world(r: &mut Report<'_>, w: &WorldSpec, file: &MissionFile) -> bool {
                         );
                     }
                 }
+            }
+            ObstacleSpec::Prism { polygon, depth } => {
+                check_outline(r, &format!("{field}.polygon"), polygon);
+                check_depth_range(r, &format!("{field}.depth"), *depth);
             }
         }
         if ok {

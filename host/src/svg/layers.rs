@@ -311,9 +311,31 @@ pub fn obstacles(svg: &mut Svg, obstacles: &[ObstacleSpec]) {
                     f(b[1] - a[1])
                 ));
             }
+            ObstacleSpec::Prism { polygon, .. } => {
+                svg.raw(&format!(
+                    "<path d=\"{}\" {style}/>",
+                    outline_path(svg, polygon)
+                ));
+            }
         }
     }
     svg.end_layer();
+}
+
+/// An SVG path `d` for a closed outline in local metres.
+fn outline_path(svg: &Svg, outline: &[[f64; 2]]) -> String {
+    let mut d = String::new();
+    for (k, v) in outline.iter().enumerate() {
+        let [x, y] = svg.frame.px(*v);
+        d.push_str(&format!(
+            "{}{} {}",
+            if k == 0 { "M" } else { "L" },
+            f(x),
+            f(y)
+        ));
+    }
+    d.push('z');
+    d
 }
 
 /// Areas of interest: red boxes labelled by proposition name.
@@ -325,14 +347,20 @@ pub fn areas(svg: &mut Svg, m: &Mission) {
     for (name, a) in &m.areas {
         let p = svg.frame.px([a.min[0], a.max[1]]);
         let q = svg.frame.px([a.max[0], a.min[1]]);
-        svg.raw(&format!(
-            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#e0302f\" fill-opacity=\"0.18\" \
-             stroke=\"#c81e1e\" stroke-width=\"2\"/>",
-            f(p[0]),
-            f(p[1]),
-            f(q[0] - p[0]),
-            f(q[1] - p[1])
-        ));
+        let style = "fill=\"#e0302f\" fill-opacity=\"0.18\" stroke=\"#c81e1e\" stroke-width=\"2\"";
+        match &a.polygon {
+            Some(outline) => svg.raw(&format!(
+                "<path d=\"{}\" {style}/>",
+                outline_path(svg, outline)
+            )),
+            None => svg.raw(&format!(
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" {style}/>",
+                f(p[0]),
+                f(p[1]),
+                f(q[0] - p[0]),
+                f(q[1] - p[1])
+            )),
+        }
         svg.label_px(
             (p[0] + q[0]) / 2.0,
             p[1] - 5.0,

@@ -63,9 +63,23 @@ pub fn tables_plan_svg(v: &TablesView<'_>) -> String {
                     (max_m[1] - min_m[1]) * scale
                 );
             }
+            Obstacle::Prism { footprint, .. } => {
+                let _ = writeln!(
+                    s,
+                    r##"<polygon points="{}" fill="#555"/>"##,
+                    points(&footprint, &px, &py)
+                );
+            }
         }
     }
     for (n, a) in v.areas {
+        if let Some(fp) = &a.footprint {
+            let _ = writeln!(
+                s,
+                r##"<polygon points="{}" fill="none" stroke="#d22" stroke-width="1.5"/>"##,
+                points(fp, &px, &py)
+            );
+        }
         let _ = writeln!(
             s,
             r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#d22" stroke-width="1.5"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#d22">{n}</text>"##,
@@ -101,4 +115,17 @@ pub fn tables_plan_svg(v: &TablesView<'_>) -> String {
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// SVG `points` for a footprint.
+fn points(
+    p: &auvplan_core::world::Polygon,
+    px: &dyn Fn(f32) -> f32,
+    py: &dyn Fn(f32) -> f32,
+) -> String {
+    p.vertices()
+        .iter()
+        .map(|v| format!("{:.1},{:.1}", px(v[0]), py(v[1])))
+        .collect::<Vec<_>>()
+        .join(" ")
 }

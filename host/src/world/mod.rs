@@ -14,7 +14,7 @@ use std::fmt;
 
 use auvplan_core::capacity::{MAX_AREAS, MAX_OBSTACLES};
 use auvplan_core::vehicle::{Fix, Surfacing, VehicleParams, VehicleState, wrap_heading_rad};
-use auvplan_core::world::{AreaBand, AreaBox, Bounds, Obstacle, World, WorldParts};
+use auvplan_core::world::{AreaBand, AreaBox, Bounds, Obstacle, Polygon, World, WorldParts};
 use auvplan_core::{DecodeError, Section};
 
 pub use crate::grid::{CurrentData, GridData};
@@ -123,6 +123,29 @@ fn point3(path: &str, p: [f64; 3]) -> Result<[f32; 3], WorldError> {
         finite(&format!("{path}[1]"), p[1])?,
         finite(&format!("{path}[2]"), p[2])?,
     ])
+}
+
+/// The core's polygon for an outline at `path`, checked (simple, finite, within the
+/// vertex capacity).
+pub(crate) fn polygon(path: &str, outline: &[[f64; 2]]) -> Result<Polygon, WorldError> {
+    let xy: Vec<[f32; 2]> = outline.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
+    Polygon::new(&xy).map_err(|e| WorldError::new(path, format!("{e}")))
+}
+
+/// An ordered [min, max] depth range at `path`.
+fn depth_range(path: &str, d: [f64; 2]) -> Result<[f32; 2], WorldError> {
+    let lo = finite(&format!("{path}[0]"), d[0])?;
+    let hi = finite(&format!("{path}[1]"), d[1])?;
+    if lo > hi {
+        return Err(WorldError::new(
+            path,
+            format!(
+                "expected [min, max] depth with min <= max, found [{}, {}]",
+                d[0], d[1]
+            ),
+        ));
+    }
+    Ok([lo, hi])
 }
 
 fn ordered_box(
@@ -288,6 +311,10 @@ impl WorldData {
                     let (min_m, max_m) = ordered_box(&path, *min, *max)?;
                     Obstacle::Box { min_m, max_m }
                 }
+                ObstacleSpec::Prism { polygon: p, depth } => Obstacle::prism(
+                    polygon(&format!("{path}.polygon"), p)?,
+                    depth_range(&format!("{path}.depth"), *depth)?,
+                ),
             });
         }
 
@@ -301,7 +328,16 @@ impl WorldData {
         let mut area_names = Vec::with_capacity(areas.len());
         for (name, a) in areas {
             let path = format!("areas.{name}");
-            let (min_m, max_m) = ordered_box(&path, a.min, a.max)?;
+            let shape = match &a.polygon {
+                Some(p) => AreaBox::polygon(
+                    polygon(&format!("{path}.polygon"), p)?,
+                    depth_range(&format!("{path}.depth"), [a.min[2], a.max[2]])?,
+                ),
+                None => {
+                    let (min_m, max_m) = ordered_box(&path, a.min, a.max)?;
+                    AreaBox::new(min_m, max_m)
+                }
+            };
             boxes.push(AreaBox {
                 band: area_band(&path, a)?,
                 by_s: a
@@ -309,7 +345,7 @@ impl WorldData {
                     .map(|b| non_negative(&format!("{path}.by"), b))
                     .transpose()?
                     .unwrap_or(f32::INFINITY),
-                ..AreaBox::new(min_m, max_m)
+                ..shape
             });
             area_names.push(name.clone());
         }

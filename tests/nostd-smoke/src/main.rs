@@ -144,7 +144,8 @@ fn world_checks(w: &World<'_>, p: &VehicleParams, bias: f32) -> i32 {
     };
     let centre = match o {
         auvplan_core::world::Obstacle::Sphere { center_m, .. } => center_m,
-        auvplan_core::world::Obstacle::Box { min_m, .. } => min_m,
+        auvplan_core::world::Obstacle::Box { min_m, .. }
+        | auvplan_core::world::Obstacle::Prism { min_m, .. } => min_m,
     };
     if w.obstacle_clearance_m(centre[0] + bias, centre[1], centre[2]) >= 0.0 {
         return 27;
