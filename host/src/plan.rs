@@ -384,6 +384,12 @@ fn tour_of(d: &Decoded<'_>, areas: &[(String, AreaBox)]) -> Option<crate::tour::
         .map(|(_, a)| Rect {
             min_m: [f64::from(a.min_m[0]), f64::from(a.min_m[1])],
             max_m: [f64::from(a.max_m[0]), f64::from(a.max_m[1])],
+            polygon: a.footprint.map(|f| {
+                f.vertices()
+                    .iter()
+                    .map(|v| [f64::from(v[0]), f64::from(v[1])])
+                    .collect()
+            }),
         })
         .collect();
     let start = [f64::from(d.params.start.x_m), f64::from(d.params.start.y_m)];

@@ -236,7 +236,9 @@ impl<'de> Deserialize<'de> for ObstacleSpec {
             return match (only, polygon, k.depth) {
                 (true, Some(polygon), Some(depth)) => Ok(ObstacleSpec::Prism { polygon, depth }),
                 _ => Err(D::Error::custom(
-                    "expected a polygon obstacle as `polygon` = [[x, y], ...] m (or                      `polygon_latlon` = [[lat, lon], ...]) with `depth` = [min, max] m, and no                      sphere or box keys",
+                    "expected a polygon obstacle as `polygon` = [[x, y], ...] m (or \
+                     `polygon_latlon` = [[lat, lon], ...]) with `depth` = [min, max] m, and \
+                     no sphere or box keys",
                 )),
             };
         }

@@ -14,26 +14,47 @@ use auvplan_core::dfa::{Dfa, Label, StateId};
 /// Boundary samples per side of an area's footprint (corners included).
 pub const SAMPLES_PER_SIDE: usize = 8;
 
-/// An area's horizontal footprint, m.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// An area's horizontal footprint, m: its bounding box, and its outline when it is a
+/// polygon.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Rect {
     pub min_m: [f64; 2],
     pub max_m: [f64; 2],
+    pub polygon: Option<Vec<[f64; 2]>>,
 }
 
 impl Rect {
     fn contains(&self, p: [f64; 2]) -> bool {
-        (0..2).all(|k| p[k] >= self.min_m[k] && p[k] <= self.max_m[k])
+        let in_box = (0..2).all(|k| p[k] >= self.min_m[k] && p[k] <= self.max_m[k]);
+        in_box
+            && self.polygon.as_ref().is_none_or(|poly| {
+                // Even-odd crossing test.
+                let mut inside = false;
+                for (i, a) in poly.iter().enumerate() {
+                    let b = poly[(i + 1) % poly.len()];
+                    if (a[1] > p[1]) != (b[1] > p[1])
+                        && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0])
+                    {
+                        inside = !inside;
+                    }
+                }
+                inside
+            })
     }
 
-    /// Points on the boundary, every side cut into `SAMPLES_PER_SIDE` pieces.
+    /// Points on the boundary, every side (or polygon edge) cut into
+    /// `SAMPLES_PER_SIDE` pieces.
     fn samples(&self) -> Vec<[f64; 2]> {
         let [x0, y0] = self.min_m;
         let [x1, y1] = self.max_m;
-        let corners = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
-        let mut out = Vec::with_capacity(4 * SAMPLES_PER_SIDE);
-        for i in 0..4 {
-            let (a, b) = (corners[i], corners[(i + 1) % 4]);
+        let corners = match &self.polygon {
+            Some(p) => p.clone(),
+            None => vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+        };
+        let n = corners.len();
+        let mut out = Vec::with_capacity(n * SAMPLES_PER_SIDE);
+        for i in 0..n {
+            let (a, b) = (corners[i], corners[(i + 1) % n]);
             for s in 0..SAMPLES_PER_SIDE {
                 let f = s as f64 / SAMPLES_PER_SIDE as f64;
                 out.push([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]);
@@ -336,6 +357,7 @@ mod tests {
 
     fn square(x: f64, y: f64, side: f64) -> Rect {
         Rect {
+            polygon: None,
             min_m: [x, y],
             max_m: [x + side, y + side],
         }
