@@ -1,8 +1,9 @@
 //! The vehicle computer's non-volatile storage, emulated by files in `--state-dir`.
 //!
 //! Two files: `tables.auvt` (the accepted tables, written once per upload) and
-//! `progress.bin` (a 64-byte record: mission id, mode, DFA state, counters, last nav
-//! time; written whenever one of them changes). Each is written to a temporary file,
+//! `progress.bin` (a 72-byte record: mission id, mode, DFA state, counters, last nav
+//! time, the energy used and the GPS-fix accounting at that time; written whenever one
+//! of the first ones changes). Each is written to a temporary file,
 //! synced and renamed over the old one, so a crash at any moment leaves either the old
 //! or the new file, never a torn one. The progress record carries a CRC and the
 //! mission id of the tables it belongs to; a record that fails either check is ignored.
@@ -16,10 +17,13 @@ use std::path::{Path, PathBuf};
 
 use auvplan_core::link::{Mode, StatusError};
 use auvplan_core::tables::crc32;
+use auvplan_core::vehicle::Fix;
 
 const MAGIC: [u8; 4] = *b"AUVP";
-const VERSION: u32 = 1;
-pub const PROGRESS_LEN: usize = 64;
+/// 2 added the energy and the fix accounting; a version-1 record is ignored (the
+/// mission resumes as after a restart without one).
+const VERSION: u32 = 2;
+pub const PROGRESS_LEN: usize = 72;
 
 /// What the vehicle needs to resume a mission after a restart. The plan itself is not
 /// kept: the vehicle re-plans from its navigation and this DFA state.
@@ -39,12 +43,16 @@ pub struct Progress {
     pub uploads_rejected: u32,
     pub restarts: u32,
     pub last_nav_t_s: f32,
+    /// Energy used by `last_nav_t_s`, J.
+    pub energy_used_j: f32,
+    /// The GPS-fix accounting at `last_nav_t_s`.
+    pub fix: Fix,
 }
 
 impl Progress {
     pub fn encode(&self) -> [u8; PROGRESS_LEN] {
         let mut b = [0u8; PROGRESS_LEN];
-        let words: [u32; 13] = [
+        let words: [u32; 16] = [
             u32::from_le_bytes(MAGIC),
             VERSION,
             self.mission_id,
@@ -58,6 +66,9 @@ impl Progress {
             self.restarts,
             self.last_nav_t_s.to_bits(),
             u32::from(self.dfa_before),
+            self.energy_used_j.to_bits(),
+            self.fix.underwater_s.to_bits(),
+            self.fix.surface_s.to_bits(),
         ];
         for (chunk, w) in b.chunks_exact_mut(4).zip(words) {
             chunk.copy_from_slice(&w.to_le_bytes());
@@ -84,6 +95,11 @@ impl Progress {
             return None;
         }
         let last_nav_t_s = f32::from_bits(w(11)?);
+        // A broken number is no record: resuming from it could hide a late fix.
+        let finite = |i: usize| {
+            w(i).map(f32::from_bits)
+                .filter(|v| v.is_finite() && *v >= 0.0)
+        };
         Some(Progress {
             mission_id: w(2)?,
             mode: Mode::from_code(w(3)?)?,
@@ -104,6 +120,11 @@ impl Progress {
                 0.0
             },
             dfa_before: u16::try_from(w(12)?).ok()?,
+            energy_used_j: finite(13)?,
+            fix: Fix {
+                underwater_s: finite(14)?,
+                surface_s: finite(15)?,
+            },
         })
     }
 }
@@ -206,6 +227,11 @@ mod tests {
             uploads_rejected: 4,
             restarts: 1,
             last_nav_t_s: 123.5,
+            energy_used_j: 4.5e4,
+            fix: Fix {
+                underwater_s: 310.0,
+                surface_s: 0.0,
+            },
         }
     }
 
@@ -220,6 +246,22 @@ mod tests {
             assert_eq!(Progress::decode(&c), None, "byte {i}");
         }
         assert_eq!(Progress::decode(&b[..10]), None);
+        // A record whose fix is not a number is refused, even with a good CRC.
+        let bad = Progress {
+            fix: Fix {
+                underwater_s: f32::NAN,
+                surface_s: 0.0,
+            },
+            ..p
+        };
+        assert_eq!(Progress::decode(&bad.encode()), None);
+        // A version-1 record (64 bytes) is not read as this one.
+        let mut v1 = [0u8; 64];
+        v1[..4].copy_from_slice(&MAGIC);
+        v1[4..8].copy_from_slice(&1u32.to_le_bytes());
+        let crc = crc32(&v1[..60]);
+        v1[60..].copy_from_slice(&crc.to_le_bytes());
+        assert_eq!(Progress::decode(&v1), None);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Periodic surfacing on the vehicle: the vehicle's own GPS-fix count ([`Fix`], from
 //! navigation) weighed against the plan's, which each plan step carries.
 
-use auvplan_core::vehicle::{Fix, VehicleParams};
+use auvplan_core::vehicle::{Fix, VehicleParams, VehicleState};
 
 use crate::follow::PlanPoint;
 
@@ -63,10 +63,35 @@ pub(crate) fn holds_stay(
         .any(|q| q.helm.depth_m <= 0.0)
 }
 
+/// The fix accounting and the energy used (J) after the vehicle was off from the
+/// checkpoint's navigation time `from_t_s` to `now`: the gap is counted as under
+/// water, at `now`'s power. Nobody saw the vehicle surface meanwhile, so its own count
+/// may run late, never early (a restart costs a fix, never hides a missed one). A time
+/// going back (a restarted simulator) counts nothing.
+pub(crate) fn after_restart(
+    p: &VehicleParams,
+    fix: Fix,
+    energy_used_j: f32,
+    from_t_s: f32,
+    now: &VehicleState,
+) -> (Fix, f32) {
+    let g = now.t_s - from_t_s;
+    if !(g > 0.0 && g.is_finite()) {
+        return (fix, energy_used_j);
+    }
+    (
+        Fix {
+            underwater_s: fix.underwater_s + g,
+            surface_s: 0.0,
+        },
+        energy_used_j + p.power_w(now.speed_mps) * g,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use auvplan_core::vehicle::{Helm, Surfacing, VehicleState};
+    use auvplan_core::vehicle::{Helm, Surfacing};
 
     fn params() -> VehicleParams {
         VehicleParams {
@@ -176,5 +201,35 @@ mod tests {
         // Under water, or far from any surfacing: never held.
         assert!(!holds_stay(&p, &plan, 95, &under(80.0)));
         assert!(!holds_stay(&p, &plan, 40, &mid));
+    }
+
+    #[test]
+    fn a_restart_counts_the_time_off_as_under_water() {
+        let p = params();
+        let at = |t_s: f32, depth_m: f32| VehicleState {
+            t_s,
+            depth_m,
+            speed_mps: 1.5,
+            ..Default::default()
+        };
+        // 40 s under water at the checkpoint, 25 s off: 65 s, even when the vehicle is
+        // found at the surface (a stay seen only from now on).
+        let (f, e) = after_restart(&p, under(40.0), 1000.0, 100.0, &at(125.0, 0.0));
+        assert_eq!(f, under(65.0));
+        assert!((e - (1000.0 + p.power_w(1.5) * 25.0)).abs() < 1e-3, "{e}");
+        // A stay in progress at the checkpoint is lost: the stay starts again.
+        let stay = Fix {
+            underwater_s: 70.0,
+            surface_s: 8.0,
+        };
+        assert_eq!(
+            after_restart(&p, stay, 0.0, 10.0, &at(11.0, 0.0)).0,
+            under(71.0)
+        );
+        // A clock that went back counts nothing.
+        assert_eq!(
+            after_restart(&p, under(40.0), 5.0, 100.0, &at(90.0, 20.0)),
+            (under(40.0), 5.0)
+        );
     }
 }

@@ -514,6 +514,9 @@ pub struct Firmware {
     /// The GPS-fix accounting over the navigated trace: the time under water since
     /// the last complete fix ([`Fix`]), what periodic surfacing bounds.
     fix: Fix,
+    /// After a restore: the navigation time of the checkpoint, until the first
+    /// navigation counts the time since.
+    resumed_at_t_s: Option<f32>,
     /// What the vehicle counts and reports.
     counters: Counters,
     /// The search in progress, and the attempts of this start.
@@ -555,6 +558,7 @@ impl Firmware {
             abandoned: false,
             energy_used_j: 0.0,
             fix: Fix::FRESH,
+            resumed_at_t_s: None,
             counters: Counters::default(),
             search: SearchState::default(),
             slicer: Slicer::new(settings.plan_share, settings.plan_budget),
@@ -661,6 +665,10 @@ impl Firmware {
                 self.counters.uploads_accepted = p.uploads_accepted;
                 self.counters.uploads_rejected = p.uploads_rejected;
                 self.counters.restarts = p.restarts.saturating_add(1);
+                // The time the vehicle was off is counted at the first navigation.
+                self.energy_used_j = p.energy_used_j;
+                self.fix = p.fix;
+                self.resumed_at_t_s = Some(p.last_nav_t_s);
             }
             None => {
                 self.mode = Mode::Planning;
@@ -722,6 +730,8 @@ impl Firmware {
             uploads_rejected: self.counters.uploads_rejected,
             restarts: self.counters.restarts,
             last_nav_t_s: self.nav.map_or(0.0, |n| n.state.t_s),
+            energy_used_j: self.energy_used_j,
+            fix: self.fix,
         }
     }
 
@@ -910,6 +920,11 @@ impl Firmware {
         let Some(mission) = mission else { return };
         if matches!(self.mode, Mode::Idle | Mode::Done | Mode::Aborted) {
             return;
+        }
+        // The first navigation after a restore counts the time the vehicle was off.
+        if let (None, Some(t0), Some(env)) = (prev_nav, self.resumed_at_t_s.take(), mission.env()) {
+            (self.fix, self.energy_used_j) =
+                fix_watch::after_restart(env.params, self.fix, self.energy_used_j, t0, &nav.state);
         }
         // The energy since the last navigation: the trapezoid of the power model at
         // both speeds (a time going back is a restarted simulator: nothing counted).
