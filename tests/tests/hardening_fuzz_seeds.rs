@@ -12,7 +12,9 @@ use std::path::PathBuf;
 use auvplan::world::VecSink;
 use auvplan_core::le::SinkExt;
 use auvplan_core::vehicle::VehicleParams;
-use auvplan_core::world::{AreaBox, Bounds, CurrentParts, GridParts, Obstacle, World, WorldParts};
+use auvplan_core::world::{
+    AreaBox, Bounds, CurrentParts, GridParts, Obstacle, Polygon, World, WorldParts,
+};
 use smoke_world::{smoke_world_sections, smoke_world_tables};
 
 fn corpus(target: &str) -> PathBuf {
@@ -37,8 +39,8 @@ fn seed(target: &str, name: &str, bytes: &[u8]) {
     );
 }
 
-/// A world with a non-trivial current grid (3 x 2 plane, 2 depths, 3 times) and
-/// every obstacle kind, built from the core's parts directly.
+/// A world with a non-trivial current grid (3 x 2 plane, 2 depths, 3 times), every
+/// obstacle kind and both area kinds, built from the core's parts directly.
 fn gridded_world() -> Vec<u8> {
     let floor: Vec<f32> = (0..9).map(|i| 40.0 + 3.0 * i as f32).collect();
     let n = 3 * 2 * 2 * 3;
@@ -83,11 +85,26 @@ fn gridded_world() -> Vec<u8> {
                 min_m: [50.0, 20.0, 0.0],
                 max_m: [70.0, 60.0, 80.0],
             },
+            Obstacle::prism(
+                Polygon::new(&[[-80.0, 40.0], [-40.0, 50.0], [-60.0, 90.0]]).unwrap(),
+                [10.0, 60.0],
+            ),
         ],
         areas: &[
             AreaBox::new([-90.0, 250.0, 0.0], [-50.0, 290.0, 80.0]),
             AreaBox::new([-60.0, 240.0, 10.0], [0.0, 280.0, 50.0]),
             AreaBox::new([40.0, 200.0, 0.0], [90.0, 260.0, 80.0]),
+            AreaBox::polygon(
+                Polygon::new(&[
+                    [0.0, 100.0],
+                    [40.0, 110.0],
+                    [20.0, 130.0],
+                    [30.0, 160.0],
+                    [0.0, 150.0],
+                ])
+                .unwrap(),
+                [0.0, 80.0],
+            ),
         ],
     };
     let mut out = VecSink::default();
