@@ -33,6 +33,29 @@ pub struct Decoded<'a> {
     pub settings: PlannerSettings,
 }
 
+/// Re-verifies `steps` with the core's verifier against the decoded tables, from
+/// `params.start` under `params` (the tables' own, or a variant a test probes): the
+/// check a plan gets apart from the planner that made it.
+pub fn verify_plan(
+    d: &Decoded<'_>,
+    params: &VehicleParams,
+    steps: &[PlanStep],
+) -> Result<(), auvplan_core::planner::VerifyError> {
+    let env = WorldEnv {
+        world: &d.world,
+        params,
+        max_current_mps: d.settings.max_current_mps,
+    };
+    auvplan_core::planner::verify(
+        &env,
+        &d.dfa,
+        params,
+        &params.start,
+        steps,
+        d.settings.reach_radius_m,
+    )
+}
+
 /// Decodes, validates and cross-checks every section, as the vehicle does.
 pub fn decode_tables(bytes: &[u8]) -> Result<Decoded<'_>, PlanError> {
     let m = auvplan_core::tables::MissionTables::decode(bytes)

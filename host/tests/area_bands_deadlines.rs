@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use auvplan::mission::{Mission, load_valid_mission};
 use auvplan::plan::{build_tables, decode_tables, plan_tables};
-use auvplan_core::planner::{PlanStep, PlannerStatus, VerifyErrorKind, WorldEnv, verify};
+use auvplan_core::planner::{PlanStep, PlannerStatus, VerifyErrorKind};
 
 fn starter_text() -> String {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/starter.toml");
@@ -34,20 +34,7 @@ fn solve_and_verify(m: &Mission, seed: u64) -> (Vec<PlanStep>, Vec<String>) {
     let run = plan_tables(&t.bytes, Some(seed), 60.0).unwrap();
     assert_eq!(run.status, PlannerStatus::Solved, "{:?}", run.stats);
     let d = decode_tables(&t.bytes).unwrap();
-    let env = WorldEnv {
-        world: &d.world,
-        params: &d.params,
-        max_current_mps: d.settings.max_current_mps,
-    };
-    verify(
-        &env,
-        &d.dfa,
-        &d.params,
-        &d.params.start,
-        &run.steps,
-        d.settings.reach_radius_m,
-    )
-    .unwrap();
+    auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
     let names = m.areas.keys().cloned().collect();
     (run.steps, names)
 }
@@ -205,19 +192,7 @@ fn the_verifier_rejects_a_plan_reaching_recovery_after_its_deadline() {
     let mut params = d.params;
     for (by, ok) in [(end_s + 1.0, true), (end_s - 10.0, false)] {
         params.recovery_by_s = Some(by);
-        let env = WorldEnv {
-            world: &d.world,
-            params: &params,
-            max_current_mps: d.settings.max_current_mps,
-        };
-        let r = verify(
-            &env,
-            &d.dfa,
-            &params,
-            &params.start,
-            &run.steps,
-            d.settings.reach_radius_m,
-        );
+        let r = auvplan::plan::verify_plan(&d, &params, &run.steps);
         if ok {
             r.unwrap();
         } else {

@@ -5,7 +5,7 @@
 mod plan_common;
 
 use auvplan::plan::{build_tables, decode_tables, plan_tables};
-use auvplan_core::planner::{PlannerStatus, WorldEnv, verify};
+use auvplan_core::planner::PlannerStatus;
 use plan_common::{Spec, ompl, paper};
 
 fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
@@ -19,20 +19,7 @@ fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
         run.stats
     );
     let d = decode_tables(&t.bytes).unwrap();
-    let env = WorldEnv {
-        world: &d.world,
-        params: &d.params,
-        max_current_mps: d.settings.max_current_mps,
-    };
-    verify(
-        &env,
-        &d.dfa,
-        &d.params,
-        &d.params.start,
-        &run.steps,
-        d.settings.reach_radius_m,
-    )
-    .unwrap();
+    auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
     assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
     t.build_s + run.planner_s
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use auvplan::plan::{PlanRun, build_tables, decode_tables, plan_tables, status_text};
 use auvplan::schema::ObjectiveKind;
-use auvplan_core::planner::{OBJECTIVE_ENERGY, OBJECTIVE_TIME, PlannerStatus, WorldEnv, verify};
+use auvplan_core::planner::{OBJECTIVE_ENERGY, OBJECTIVE_TIME, PlannerStatus};
 
 const STARTER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/starter.toml");
 
@@ -37,20 +37,7 @@ fn plan_verified(path: &Path) -> (PlanRun, u8) {
     let run = plan_tables(&t.bytes, None, 120.0).unwrap();
     assert_eq!(run.status, PlannerStatus::Solved, "{}", status_text(&run));
     let d = decode_tables(&t.bytes).unwrap();
-    let env = WorldEnv {
-        world: &d.world,
-        params: &d.params,
-        max_current_mps: d.settings.max_current_mps,
-    };
-    verify(
-        &env,
-        &d.dfa,
-        &d.params,
-        &d.params.start,
-        &run.steps,
-        d.settings.reach_radius_m,
-    )
-    .unwrap();
+    auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
     assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
     // The reported energy is the power model over the plan's speeds.
     let e: f64 = run

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use auvplan::plan::{PlanRun, build_tables, decode_tables, plan_tables, status_text};
-use auvplan_core::planner::{PlanStep, PlannerStatus, VerifyErrorKind, WorldEnv, verify};
+use auvplan_core::planner::{PlanStep, PlannerStatus, VerifyErrorKind};
 
 const STARTER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/starter.toml");
 
@@ -31,20 +31,7 @@ fn plan_verified(path: &Path) -> (PlanRun, auvplan::plan::Decoded<'static>) {
     assert_eq!(run.status, PlannerStatus::Solved, "{}", status_text(&run));
     let bytes: &'static [u8] = Box::leak(t.bytes.into_boxed_slice());
     let d = decode_tables(bytes).unwrap();
-    let env = WorldEnv {
-        world: &d.world,
-        params: &d.params,
-        max_current_mps: d.settings.max_current_mps,
-    };
-    verify(
-        &env,
-        &d.dfa,
-        &d.params,
-        &d.params.start,
-        &run.steps,
-        d.settings.reach_radius_m,
-    )
-    .unwrap();
+    auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
     assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
     (run, d)
 }
@@ -103,12 +90,7 @@ fn the_planner_places_surfacings_that_keep_every_stretch_within_the_limit() {
     // The same plan against a tighter limit is refused by the verifier, naming it.
     let mut tight = d.params;
     tight.surfacing.every_s = Some(under.iter().copied().fold(0.0, f32::max) - 5.0);
-    let env = WorldEnv {
-        world: &d.world,
-        params: &tight,
-        max_current_mps: d.settings.max_current_mps,
-    };
-    let e = verify(&env, &d.dfa, &tight, &tight.start, &run.steps, 3.0).unwrap_err();
+    let e = auvplan::plan::verify_plan(&d, &tight, &run.steps).unwrap_err();
     assert_eq!(e.kind, VerifyErrorKind::FixOverdue);
 }
 
