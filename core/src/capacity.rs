@@ -47,6 +47,8 @@ pub const MAX_AREAS: usize = MAX_PROPS;
 pub const MAX_POLYGON_VERTICES: usize = 32;
 /// Polygon vertices in one world, all footprints together.
 pub const MAX_POLYGON_POOL: usize = 1024;
+/// Lanes of one survey pattern ([`crate::world::lanes`]); 8 B an end, 1 KiB a pattern.
+pub const MAX_SURVEY_LANES: usize = 64;
 /// Regions of the decomposition; region ids are `u16` (`u16::MAX` means "none").
 pub const MAX_REGIONS: usize = 8192;
 /// Directed adjacency entries of the decomposition (twice the undirected edges).

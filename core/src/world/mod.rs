@@ -37,6 +37,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod interp;
+pub mod lanes;
 pub mod polygon;
 pub mod segment;
 mod validity;
