@@ -222,6 +222,31 @@ impl Obstacle {
     }
 }
 
+/// An obstacle as its tables record, before a prism's footprint is read: what the
+/// per-step queries scan, since building every [`Obstacle`] would move a footprint's
+/// worth of bytes for each one, prism or not.
+#[derive(Debug, Clone, Copy)]
+struct ObstacleRecord {
+    kind: u8,
+    v: [f32; 6],
+    /// A prism's footprint: `n` vertices from vertex `off` of the pool.
+    off: usize,
+    n: usize,
+}
+
+impl ObstacleRecord {
+    /// The axis-aligned box that holds it.
+    #[inline]
+    fn bounding_box(&self) -> ([f32; 3], [f32; 3]) {
+        let [a, b, c, d, e, f] = self.v;
+        if self.kind == OBSTACLE_SPHERE {
+            ([a - d, b - d, c - d], [a + d, b + d, c + d])
+        } else {
+            ([a, b, c], [d, e, f])
+        }
+    }
+}
+
 /// Six little-endian f32 of an obstacle or area record (24 bytes).
 #[inline]
 fn record6(rec: &[u8]) -> [f32; 6] {
@@ -527,6 +552,8 @@ pub struct World<'a> {
     polygon_xy: LeView<'a, f32>,
     /// Areas (bit `i`) with a polygon footprint.
     polygon_areas: u64,
+    /// Whether any obstacle is a prism (the per-step queries scan them apart).
+    has_prisms: bool,
     /// Vertices of all the areas' footprints (where the obstacles' start in the pool).
     area_polygon_vertices: usize,
     /// Areas (bit `i`) with a band of their own: only these change validity.
@@ -976,6 +1003,7 @@ impl<'a> World<'a> {
             obstacle_polygon_n,
             polygon_xy,
             polygon_areas,
+            has_prisms: prisms != 0,
             area_polygon_vertices,
             band_areas,
             deadline_areas,
@@ -1101,35 +1129,75 @@ impl<'a> World<'a> {
         Polygon::from_trusted(v.get(..n).unwrap_or(&[]))
     }
 
-    pub fn obstacles(&self) -> impl Iterator<Item = Obstacle> + '_ {
+    /// The obstacles' records with their footprints' places in the pool, in order.
+    fn obstacle_records(&self) -> impl Iterator<Item = ObstacleRecord> + '_ {
         let mut off = self.area_polygon_vertices;
         self.obstacle_kinds
             .iter()
             .zip(self.obstacle_values.as_bytes().chunks_exact(24))
             .enumerate()
             .map(move |(i, (kind, rec))| {
-                let [a, b, c, d, e, f] = record6(rec);
-                match kind {
-                    OBSTACLE_SPHERE => Obstacle::Sphere {
-                        center_m: [a, b, c],
-                        radius_m: d,
-                    },
-                    OBSTACLE_PRISM => {
-                        let n = self.obstacle_polygon_n.get(i).unwrap_or(0) as usize;
-                        let footprint = self.pool_polygon(off, n);
-                        off += n;
-                        Obstacle::Prism {
-                            min_m: [a, b, c],
-                            max_m: [d, e, f],
-                            footprint,
-                        }
-                    }
-                    _ => Obstacle::Box {
-                        min_m: [a, b, c],
-                        max_m: [d, e, f],
-                    },
-                }
+                let n = if kind == OBSTACLE_PRISM {
+                    self.obstacle_polygon_n.get(i).unwrap_or(0) as usize
+                } else {
+                    0
+                };
+                let r = ObstacleRecord {
+                    kind,
+                    v: record6(rec),
+                    off,
+                    n,
+                };
+                off += n;
+                r
             })
+    }
+
+    /// The obstacle of a record (a prism's footprint read from the pool).
+    fn obstacle_of(&self, r: &ObstacleRecord) -> Obstacle {
+        let [a, b, c, d, e, f] = r.v;
+        match r.kind {
+            OBSTACLE_SPHERE => Obstacle::Sphere {
+                center_m: [a, b, c],
+                radius_m: d,
+            },
+            OBSTACLE_PRISM => Obstacle::Prism {
+                min_m: [a, b, c],
+                max_m: [d, e, f],
+                footprint: self.pool_polygon(r.off, r.n),
+            },
+            _ => Obstacle::Box {
+                min_m: [a, b, c],
+                max_m: [d, e, f],
+            },
+        }
+    }
+
+    /// [`Obstacle::signed_distance_m`] of a record, without building the obstacle.
+    #[inline]
+    fn record_distance_m(&self, r: &ObstacleRecord, p: [f32; 3]) -> f32 {
+        let [a, b, c, d, e, f] = r.v;
+        match r.kind {
+            OBSTACLE_SPHERE => {
+                let [dx, dy, dz] = sub(p, [a, b, c]);
+                crate::math::sqrtf(dx * dx + dy * dy + dz * dz) - d
+            }
+            OBSTACLE_PRISM => self.prism_distance_m(r, p),
+            _ => box_signed_distance([a, b, c], [d, e, f], p),
+        }
+    }
+
+    /// A prism record's signed distance: out of line, so that the loops over spheres
+    /// and boxes stay as small as they were before prisms.
+    #[cold]
+    #[inline(never)]
+    fn prism_distance_m(&self, r: &ObstacleRecord, p: [f32; 3]) -> f32 {
+        self.pool_polygon(r.off, r.n)
+            .prism_signed_distance_m([r.v[2], r.v[5]], p)
+    }
+
+    pub fn obstacles(&self) -> impl Iterator<Item = Obstacle> + '_ {
+        self.obstacle_records().map(|r| self.obstacle_of(&r))
     }
 
     /// Distance from (x, y, depth) to the nearest obstacle surface: negative (or 0 on
@@ -1137,8 +1205,38 @@ impl<'a> World<'a> {
     #[inline]
     pub fn obstacle_clearance_m(&self, x_m: f32, y_m: f32, depth_m: f32) -> f32 {
         let p = [x_m, y_m, depth_m];
-        self.obstacles()
-            .map(|o| o.signed_distance_m(p))
+        // Spheres and boxes straight off their records (every step asks this); the
+        // prisms, if any, in a pass of their own.
+        let mut best = f32::INFINITY;
+        for (kind, rec) in self
+            .obstacle_kinds
+            .iter()
+            .zip(self.obstacle_values.as_bytes().chunks_exact(24))
+        {
+            let [a, b, c, d, e, f] = record6(rec);
+            let dist = match kind {
+                OBSTACLE_SPHERE => {
+                    let [dx, dy, dz] = sub(p, [a, b, c]);
+                    crate::math::sqrtf(dx * dx + dy * dy + dz * dz) - d
+                }
+                OBSTACLE_PRISM => continue,
+                _ => box_signed_distance([a, b, c], [d, e, f], p),
+            };
+            best = best.min(dist);
+        }
+        if self.has_prisms {
+            best = best.min(self.prisms_clearance_m(p));
+        }
+        best
+    }
+
+    /// The least signed distance from `p` to a prism.
+    #[cold]
+    #[inline(never)]
+    fn prisms_clearance_m(&self, p: [f32; 3]) -> f32 {
+        self.obstacle_records()
+            .filter(|r| r.kind == OBSTACLE_PRISM)
+            .map(|r| self.record_distance_m(&r, p))
             .fold(f32::INFINITY, f32::min)
     }
 
@@ -1154,29 +1252,68 @@ impl<'a> World<'a> {
         margin_m: f32,
     ) -> Option<f32> {
         let p = [x_m, y_m, depth_m];
-        self.obstacles().find_map(|o| {
-            let near = match o {
-                Obstacle::Sphere { center_m, radius_m } => {
-                    let [dx, dy, dz] = sub(p, center_m);
-                    let reach = radius_m + margin_m;
-                    reach > 0.0 && dx * dx + dy * dy + dz * dz < reach * reach
-                }
-                // The signed distance is at least the largest per-axis one, so a
-                // point that far from the slab on any axis cannot be within margin
-                // (a prism's bounding box is no further than the prism).
-                Obstacle::Box { min_m, max_m } | Obstacle::Prism { min_m, max_m, .. } => min_m
+        // As for the clearance: spheres and boxes off their records, prisms apart.
+        let found = self
+            .obstacle_kinds
+            .iter()
+            .zip(self.obstacle_values.as_bytes().chunks_exact(24))
+            .find_map(|(kind, rec)| {
+                let [a, b, c, d, e, f] = record6(rec);
+                let dist = match kind {
+                    OBSTACLE_SPHERE => {
+                        let [dx, dy, dz] = sub(p, [a, b, c]);
+                        let reach = d + margin_m;
+                        let d2 = dx * dx + dy * dy + dz * dz;
+                        if !(reach > 0.0 && d2 < reach * reach) {
+                            return None;
+                        }
+                        crate::math::sqrtf(d2) - d
+                    }
+                    OBSTACLE_PRISM => return None,
+                    _ => {
+                        // The signed distance is at least the largest per-axis one, so
+                        // a point that far from the slab on any axis is not within.
+                        let (lo, hi) = ([a, b, c], [d, e, f]);
+                        if !lo
+                            .into_iter()
+                            .zip(hi)
+                            .zip(p)
+                            .all(|((lo, hi), v)| (lo - v).max(v - hi) < margin_m)
+                        {
+                            return None;
+                        }
+                        box_signed_distance(lo, hi, p)
+                    }
+                };
+                (dist < margin_m).then_some(dist)
+            });
+        if found.is_some() || !self.has_prisms {
+            return found;
+        }
+        self.prism_within_m(p, margin_m)
+    }
+
+    /// The clearance of the first prism closer than `margin_m` to `p`, if any.
+    #[cold]
+    #[inline(never)]
+    fn prism_within_m(&self, p: [f32; 3], margin_m: f32) -> Option<f32> {
+        self.obstacle_records()
+            .filter(|r| r.kind == OBSTACLE_PRISM)
+            .find_map(|r| {
+                let (lo, hi) = r.bounding_box();
+                // A prism's bounding box is no further than the prism.
+                let near = lo
                     .into_iter()
-                    .zip(max_m)
+                    .zip(hi)
                     .zip(p)
-                    .all(|((lo, hi), v)| (lo - v).max(v - hi) < margin_m),
-            };
-            let d = if near {
-                o.signed_distance_m(p)
-            } else {
-                f32::INFINITY
-            };
-            (d < margin_m).then_some(d)
-        })
+                    .all(|((lo, hi), v)| (lo - v).max(v - hi) < margin_m);
+                let d = if near {
+                    self.record_distance_m(&r, p)
+                } else {
+                    f32::INFINITY
+                };
+                (d < margin_m).then_some(d)
+            })
     }
 
     pub fn num_areas(&self) -> usize {
@@ -1215,7 +1352,10 @@ impl<'a> World<'a> {
     }
 
     /// The areas of `mask` whose polygon footprints hold (x, y) at least `inset_m`
-    /// inside (box areas of `mask` are kept as they are).
+    /// inside (box areas of `mask` are kept as they are). Out of line: `label` runs
+    /// every step, and most worlds have no polygon.
+    #[cold]
+    #[inline(never)]
     fn in_own_footprints(&self, mask: u64, x_m: f32, y_m: f32, inset_m: f32) -> u64 {
         let mut keep = mask;
         let mut m = mask & self.polygon_areas;
@@ -1406,11 +1546,7 @@ impl<'a> World<'a> {
                 continue;
             }
             let [x0, y0, d0, x1, y1, d1] = record6(rec);
-            let o = Obstacle::Box {
-                min_m: [x0, y0, d0],
-                max_m: [x1, y1, d1],
-            };
-            let near = if segment::far_apart(&o, pa, pb, margin_m) {
+            let near = if segment::far_apart_box([x0, y0, d0], [x1, y1, d1], pa, pb, margin_m) {
                 false
             } else {
                 let d = match self.area_polygon(i) {

@@ -165,11 +165,17 @@ pub fn segment_obstacle_distance_m(o: &Obstacle, a: [f32; 3], b: [f32; 3]) -> f3
     }
 }
 
-/// Whether the segment's bounding box is at least `margin_m` from the obstacle's on
-/// some axis: then the segment is at least that far from it (an exact reject).
+/// Whether the segment's bounding box is at least `margin_m` from the box `lo..hi`
+/// on some axis: then the segment is at least that far from what the box holds (an
+/// exact reject).
 #[inline]
-pub(crate) fn far_apart(o: &Obstacle, a: [f32; 3], b: [f32; 3], margin_m: f32) -> bool {
-    let (lo, hi) = o.bounding_box();
+pub(crate) fn far_apart_box(
+    lo: [f32; 3],
+    hi: [f32; 3],
+    a: [f32; 3],
+    b: [f32; 3],
+    margin_m: f32,
+) -> bool {
     lo.into_iter()
         .zip(hi)
         .zip(a)

@@ -1,7 +1,7 @@
 //! The hard constraints: workspace bounds, the surface, the altitude band above the
 //! seafloor (with the launch-dive rule) and obstacle clearance.
 
-use super::segment::{far_apart, quad_first_at_most, quad_range, segment_obstacle_distance_m};
+use super::segment::{far_apart_box, quad_first_at_most, quad_range, segment_obstacle_distance_m};
 use super::{AreaBand, World};
 use crate::vehicle::{VehicleParams, VehicleState};
 
@@ -311,11 +311,13 @@ impl<'a> World<'a> {
     ) -> Result<(), Violation> {
         let pa = [a.x_m, a.y_m, a.depth_m];
         let pb = [b.x_m, b.y_m, b.depth_m];
-        for o in self.obstacles() {
-            if far_apart(&o, pa, pb, margin_m) {
+        for r in self.obstacle_records() {
+            let (lo, hi) = r.bounding_box();
+            if far_apart_box(lo, hi, pa, pb, margin_m) {
                 continue;
             }
-            let d = segment_obstacle_distance_m(&o, pa, pb);
+            // Only an obstacle this close is built (a prism's footprint read).
+            let d = segment_obstacle_distance_m(&self.obstacle_of(&r), pa, pb);
             if d < margin_m {
                 return Err(Violation::Obstacle { clearance_m: d });
             }
