@@ -4,6 +4,8 @@
 //! the true outline by the navigation margin; the drawings and the GeoJSON carry the
 //! outlines.
 
+mod plan_common;
+
 use std::path::{Path, PathBuf};
 
 use auvplan::export::PlanFile;
@@ -62,25 +64,6 @@ fn mission_text() -> String {
         )
 }
 
-/// Signed distance to the outline in f64 (negative inside), by winding number.
-fn signed_distance(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
-    let mut wn = 0i32;
-    let mut d2 = f64::INFINITY;
-    for (i, a) in poly.iter().enumerate() {
-        let b = poly[(i + 1) % poly.len()];
-        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-        let t = (((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
-        d2 = d2.min((p[0] - a[0] - t * ex).powi(2) + (p[1] - a[1] - t * ey).powi(2));
-        let side = ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
-        if a[1] <= p[1] && b[1] > p[1] && side > 0.0 {
-            wn += 1;
-        } else if a[1] > p[1] && b[1] <= p[1] && side < 0.0 {
-            wn -= 1;
-        }
-    }
-    if wn != 0 { -d2.sqrt() } else { d2.sqrt() }
-}
-
 #[test]
 fn visits_lie_inside_the_true_outlines_by_the_navigation_margin() {
     let path = mission_dir().join("polygons.toml");
@@ -107,7 +90,7 @@ fn visits_lie_inside_the_true_outlines_by_the_navigation_margin() {
                     "tri" => (1, &TRI),
                     other => panic!("unexpected label {other}"),
                 };
-                let d = signed_distance(poly, p);
+                let d = plan_common::polygon_signed_distance(poly, p);
                 // f32 tables and f64 here: a millimetre of rounding.
                 assert!(
                     d <= -1.5 + 5e-3,

@@ -6,6 +6,8 @@
 //! A polygon prism (possibly concave) is not convex: its segment minimum is found by
 //! dense sampling, then refined by ternary search around the best sample.
 
+mod plan_common;
+
 use auvplan::mission::{Mission, ObstacleSpec};
 use auvplan::plan::{build_tables, plan_tables};
 use auvplan_core::planner::{PlanStep, PlannerStatus};
@@ -28,25 +30,6 @@ enum Shape {
     },
 }
 
-/// Winding-number membership and edge distance in f64, written apart from the core's.
-fn polygon_signed_distance(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
-    let mut wn = 0i32;
-    let mut d2 = f64::INFINITY;
-    for (i, a) in poly.iter().enumerate() {
-        let b = poly[(i + 1) % poly.len()];
-        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-        let t = (((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / (ex * ex + ey * ey)).clamp(0.0, 1.0);
-        d2 = d2.min((p[0] - a[0] - t * ex).powi(2) + (p[1] - a[1] - t * ey).powi(2));
-        let side = ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
-        if a[1] <= p[1] && b[1] > p[1] && side > 0.0 {
-            wn += 1;
-        } else if a[1] > p[1] && b[1] <= p[1] && side < 0.0 {
-            wn -= 1;
-        }
-    }
-    if wn != 0 { -d2.sqrt() } else { d2.sqrt() }
-}
-
 fn signed_distance(s: &Shape, p: [f64; 3]) -> f64 {
     match *s {
         Shape::Sphere { c, r } => {
@@ -62,7 +45,7 @@ fn signed_distance(s: &Shape, p: [f64; 3]) -> f64 {
             }
         }
         Shape::Prism { poly, n, depth } => {
-            let dxy = polygon_signed_distance(&poly[..n], [p[0], p[1]]);
+            let dxy = plan_common::polygon_signed_distance(&poly[..n], [p[0], p[1]]);
             let dz = (depth[0] - p[2]).max(p[2] - depth[1]);
             if dxy <= 0.0 && dz <= 0.0 {
                 dxy.max(dz)
