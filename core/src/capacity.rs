@@ -195,7 +195,7 @@ pub const MEDIUM: Profile = Profile {
     current_samples: 1 << 16,
     obstacles: MAX_OBSTACLES,
     areas: 16,
-    abstract_states: 720_896,
+    abstract_states: 712_704,
     layer_states: 1 << 14,
     tree_vertices: 8192,
     classes: 4096,

@@ -27,7 +27,7 @@ use crate::vehicle::VehicleParams;
 use crate::world::World;
 
 pub const MAGIC: [u8; 4] = *b"AUVT";
-pub const FORMAT_VERSION: u16 = 6;
+pub const FORMAT_VERSION: u16 = 7;
 const PREAMBLE_LEN: usize = 10;
 const CRC_LEN: usize = 4;
 /// Capacity declarations one header can hold.

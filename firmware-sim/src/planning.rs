@@ -139,6 +139,8 @@ pub struct VehiclePlanner<'m, 't> {
     energy_left_j: Option<Option<f32>>,
     /// The fix accounting at the next search's start, as the firmware last set it.
     start_fix: Fix,
+    /// The dwell accounting at the next search's start, as the firmware last set it.
+    start_dwell: auvplan_core::world::Dwell,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -158,6 +160,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             last_units: 0,
             energy_left_j: None,
             start_fix: Fix::FRESH,
+            start_dwell: auvplan_core::world::Dwell::OUTSIDE,
         })
     }
 
@@ -236,6 +239,7 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         let mut params = self.params;
         params.start = *start;
         params.start_fix = self.start_fix;
+        params.start_dwell = self.start_dwell;
         // The endurance left, counted from the mission's start (not this search's).
         params.endurance_s = endurance_left_s;
         // The energy left after what the vehicle used so far, all of it usable (the
@@ -264,6 +268,10 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
 
     fn set_start_fix(&mut self, fix: Fix) {
         self.start_fix = fix;
+    }
+
+    fn set_start_dwell(&mut self, dwell: auvplan_core::world::Dwell) {
+        self.start_dwell = dwell;
     }
 
     fn failed_on_endurance(&self) -> bool {

@@ -204,13 +204,16 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
     for (i, (name, a)) in m.areas.iter().enumerate() {
         let _ = writeln!(
             s,
-            "  p{i:<2} {name:<width$}  x {}  y {}  depth {}{}",
+            "  p{i:<2} {name:<width$}  x {}  y {}  depth {}{}{}",
             range(a.min[0], a.max[0]),
             range(a.min[1], a.max[1]),
             range(a.min[2], a.max[2]),
             a.polygon.as_ref().map_or(String::new(), |p| format!(
                 "  (polygon of {} vertices; x, y are its bounds)",
                 p.len()
+            )),
+            a.dwell.map_or(String::new(), |d| format!(
+                "  dwell {d} s (holds once, at the step the stay reaches it)"
             ))
         );
     }

@@ -344,6 +344,9 @@ pub fn plan_json(
                 // The true outline; min/max stay its bounding box for older readers.
                 j["polygon"] = json!(f.vertices());
             }
+            if a.dwell_s > 0.0 {
+                j["dwell_s"] = json!(a.dwell_s);
+            }
             j
         }).collect::<Vec<_>>(),
         "status": status_text(run),

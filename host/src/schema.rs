@@ -523,6 +523,10 @@ pub struct AreaSpec {
     /// Deadline: the visit counts only by this mission time, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub by: Option<f64>,
+    /// Dwell task: the proposition holds once the vehicle has been inside this long
+    /// without leaving, s (and `<name>_inside` holds while it is inside).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dwell: Option<f64>,
 }
 
 impl AreaSpec {
@@ -535,6 +539,7 @@ impl AreaSpec {
             depth_band: None,
             altitude: None,
             by: None,
+            dwell: None,
         }
     }
 }
@@ -581,6 +586,7 @@ struct AreaForm {
     depth_band: Option<[f64; 2]>,
     altitude: Option<[f64; 2]>,
     by: Option<f64>,
+    dwell: Option<f64>,
 }
 
 impl TryFrom<AreaForm> for AreaSpec {
@@ -588,10 +594,12 @@ impl TryFrom<AreaForm> for AreaSpec {
     fn try_from(mut f: AreaForm) -> Result<Self, String> {
         // Checked, with the area's name, by the validator.
         let (depth_band, altitude, by) = (f.depth_band.take(), f.altitude.take(), f.by.take());
+        let dwell = f.dwell.take();
         let with = |a: AreaSpec| AreaSpec {
             depth_band,
             altitude,
             by,
+            dwell,
             ..a
         };
         if let Some(polygon) = polygon_form(f.polygon.take(), f.polygon_latlon.take())? {

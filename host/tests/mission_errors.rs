@@ -43,6 +43,15 @@ struct Case {
 
 const CASES: &[Case] = &[
     Case {
+        name: "dwell_not_positive",
+        from: "wreck = { min = [650.0, 700.0, 0.0], max = [780.0, 830.0, 200.0] }",
+        to: "wreck = { min = [650.0, 700.0, 0.0], max = [780.0, 830.0, 200.0], dwell = -30.0 }",
+        field: "areas.wreck.dwell",
+        says: "expected a dwell time above 0 and at most 86400 s, found -30",
+        line_at: "wreck = ",
+        col: None,
+    },
+    Case {
         name: "polygon_area_not_simple",
         from: "reef = { min = [150.0, 650.0, 0.0], max = [300.0, 800.0, 200.0] }",
         to: "reef = { polygon = [[150.0, 650.0], [300.0, 800.0], [300.0, 650.0], [150.0, 780.0]], depth = [0.0, 200.0] }",

@@ -1,7 +1,8 @@
 //! [`Env`]: the world and vehicle as the planner queries them.
 
 use crate::dfa::Label;
-use crate::vehicle::{Helm, VehicleState};
+use crate::vehicle::{Helm, VehicleParams, VehicleState};
+use crate::world::{Dwell, DwellAreas};
 
 /// The world and vehicle as the planner queries them.
 pub trait Env {
@@ -50,6 +51,19 @@ pub trait Env {
     fn area_deadline(&self, _i: usize) -> Option<([f32; 4], f32)> {
         None
     }
+    /// The areas (bit `i`) with a dwell task ([`crate::world::dwell`]); none by default.
+    fn dwell_areas(&self) -> Label {
+        0
+    }
+    /// Area `i`'s dwell time, s.
+    fn dwell_s(&self, _i: usize) -> f32 {
+        0.0
+    }
+    /// Where a loiter in area `i` circles: an (x, y) point inside its footprint and
+    /// the distance from it to the footprint's edge, m.
+    fn dwell_site(&self, _i: usize) -> Option<([f32; 2], f32)> {
+        None
+    }
     /// Whether the state is inside its altitude band.
     fn in_band(&self, s: &VehicleState) -> bool;
     /// Whether the state is valid (bounds, band or launch dive, obstacles).
@@ -76,4 +90,42 @@ pub trait Env {
     fn ascent_valid(&self, a: &VehicleState, b: &VehicleState) -> bool {
         b.depth_m <= a.depth_m && self.valid(b, false)
     }
+}
+
+/// An [`Env`]'s dwell areas, for [`Dwell`]'s accounting.
+#[derive(Debug, Clone, Copy)]
+pub struct Dwells<'e, E: Env + ?Sized>(pub &'e E);
+
+impl<E: Env + ?Sized> DwellAreas for Dwells<'_, E> {
+    #[inline]
+    fn dwell_areas(&self) -> Label {
+        self.0.dwell_areas()
+    }
+    #[inline]
+    fn dwell_s(&self, i: usize) -> f32 {
+        self.0.dwell_s(i)
+    }
+}
+
+/// The trace label at the plan's first step: the start's step label, its dwell areas
+/// read from the accounting the plan starts with (`params.start_dwell`).
+pub fn start_label<E: Env + ?Sized>(
+    env: &E,
+    params: &VehicleParams,
+    start: &VehicleState,
+) -> Label {
+    let raw = env.step_label(None, start);
+    params.start_dwell.label(&Dwells(env), raw)
+}
+
+/// The dwell accounting after the step to `next` with step label `label`, and the
+/// trace label there.
+#[inline]
+pub fn dwell_step<E: Env + ?Sized>(
+    env: &E,
+    dwell: Dwell,
+    next: &VehicleState,
+    label: Label,
+) -> (Dwell, Label) {
+    dwell.after(&Dwells(env), next.t_s, label)
 }

@@ -428,7 +428,10 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
         } else {
             self.ctx.params.cruise_speed_mps
         };
-        let (added, goal) = self.extend(v, target, speed, false)?;
+        let (added, goal) = match self.pending_dwell(v) {
+            Some(area) => self.loiter(v, area)?,
+            None => self.extend(v, target, speed, false)?,
+        };
         self.tree.charge(class, if added == 0 { 2 } else { 0 });
         if added == 0 {
             self.lead.fails += 1;

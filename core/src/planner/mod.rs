@@ -53,7 +53,7 @@ pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{Verifier, VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
 
-pub use env::Env;
+pub use env::{Dwells, Env, dwell_step, start_label};
 use sim::Counting;
 pub use sim::{Ctx, Cursor, Sim, StepFail};
 pub use status::{PlannerStatus, StartProblem, Stats, TablesProblem};
@@ -69,6 +69,10 @@ pub const SHORTCUT_MAX_SEGMENTS: u64 = 32;
 /// So a unit is about the same CPU time in every phase (about 50 us on the bench
 /// machine, as is a unit of the heuristic build), and a slice's time follows its budget.
 pub const STEPS_PER_UNIT: u32 = 32;
+
+/// Most legs one loiter flies (a quarter circle each): 64 legs of even a small circle
+/// hold a dwell of minutes.
+pub const LOITER_MAX_LEGS: u32 = 64;
 
 /// All storage the planner needs, handed in by the caller.
 #[derive(Debug)]
@@ -264,7 +268,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let r0 = dec
             .region_at(start.x_m, start.y_m)
             .ok_or(P::InfeasibleStart(StartProblem::OutsideRoadmap))?;
-        let label = env.step_label(None, &start);
+        let label = env::start_label(env, params, &start);
         let letter = dfa
             .letter_index(label)
             .ok_or(P::BadTables(TablesProblem::StartLabelNotInAlphabet))?;
@@ -352,13 +356,16 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             band_reached: band,
             energy_j: 0.0,
             fix: params.start_fix,
+            dwell: params.start_dwell,
             surface: false,
         };
         let root_id = planner
             .tree
             .add(&mut planner.abs, root)
             .map_err(P::CapacityExhausted)?;
-        let c = planner.ctx.cursor(start, z0, band, label, params.start_fix);
+        let c = planner
+            .ctx
+            .cursor(start, z0, band, label, params.start_fix, params.start_dwell);
         if planner.ctx.is_goal(&c) {
             planner.found(root_id);
         }
@@ -652,6 +659,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let (added, goal) = if self.wants_surface(v) {
             let speed = self.ctx.params.cruise_speed_mps;
             self.extend(v, target, speed, true)?
+        } else if let Some(area) = self.pending_dwell(v) {
+            self.loiter(v, area)?
         } else {
             let speed = self.extension_speed();
             self.extend(v, target, speed, false)?
@@ -683,6 +692,67 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             return true;
         }
         due >= 0.5 && self.unit() < 0.3 * (due - 0.5) / 0.35
+    }
+
+    /// The dwell area `v` is inside and timing, when its completion there would move
+    /// the DFA on (to a live state): the vertex a loiter should grow from.
+    fn pending_dwell(&self, v: u32) -> Option<usize> {
+        let vert = self.tree.vertex(v)?;
+        let d = vert.dwell;
+        if !d.inside() || d.done || d.area >= 64 {
+            return None;
+        }
+        let env = self.ctx.env;
+        let s = &vert.state;
+        let plain = env.label(s.x_m, s.y_m, s.depth_m) & !env.dwell_areas();
+        let dfa = self.ctx.dfa;
+        let z = dfa.step_letter(vert.z, dfa.letter_index(plain | (1u64 << d.area))?)?;
+        (z != vert.z && !dfa.is_dead(z)).then_some(usize::from(d.area))
+    }
+
+    /// A loiter, the dwell task's macro-extension: legs at cruise a quarter turn
+    /// apart on a circle inside the area, from `v` until the dwell completes (the DFA
+    /// moves), the vehicle leaves the area or a leg fails. An AUV holds depth only
+    /// under way, so a dwell is flown, never hovered; every step is simulated and
+    /// checked like any extension's, so its time and energy are real.
+    fn loiter(&mut self, v: u32, area: usize) -> Result<(u32, Option<u32>), PlannerStatus> {
+        let (Some(from), Some((c, r_in))) =
+            (self.tree.vertex(v).copied(), self.ctx.env.dwell_site(area))
+        else {
+            return Ok((0, None));
+        };
+        let p = self.ctx.params;
+        // Inside the visit margin, with room for the reach radius at each corner.
+        let room_m = r_in - p.nav_uncertainty_m - self.ctx.settings.reach_radius_m;
+        let r_m = (0.7 * room_m).max(0.0);
+        let speed = p.cruise_speed_mps;
+        let left_s = (self.ctx.env.dwell_s(area) - from.dwell.held_s(from.state.t_s)).max(0.0);
+        let leg_m = (r_m * core::f32::consts::SQRT_2).max(self.ctx.settings.reach_radius_m);
+        let legs = ((left_s * speed / leg_m) as u32)
+            .saturating_add(8)
+            .min(LOITER_MAX_LEGS);
+        let mut theta = crate::math::atan2f(from.state.y_m - c[1], from.state.x_m - c[0]);
+        let (mut tip, mut total) = (v, 0u32);
+        for _ in 0..legs {
+            theta += core::f32::consts::FRAC_PI_2;
+            let target = [
+                c[0] + r_m * crate::math::cosf(theta),
+                c[1] + r_m * crate::math::sinf(theta),
+            ];
+            let (added, goal) = self.extend(tip, target, speed, false)?;
+            total += added;
+            if goal.is_some() || added == 0 {
+                return Ok((total, goal));
+            }
+            tip = (self.tree.len as u32).saturating_sub(1);
+            let Some(t) = self.tree.vertex(tip) else {
+                break;
+            };
+            if t.z != from.z || usize::from(t.dwell.area) != area {
+                break;
+            }
+        }
+        Ok((total, None))
     }
 
     /// A target point on the class's shortest abstract path, `lookahead_regions` ahead
@@ -748,9 +818,14 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .ctx
             .env
             .label(from.state.x_m, from.state.y_m, from.state.depth_m);
-        let mut cur = self
-            .ctx
-            .cursor(from.state, from.z, from.band_reached, label, from.fix);
+        let mut cur = self.ctx.cursor(
+            from.state,
+            from.z,
+            from.band_reached,
+            label,
+            from.fix,
+            from.dwell,
+        );
         let (mut parent, mut pz, mut pr) = (v, from.z, from.region);
         let mut since = 0u16;
         let mut added = 0u32;
@@ -846,6 +921,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                             band_reached: cur.band_reached,
                             energy_j,
                             fix: cur.fix,
+                            dwell: cur.dwell,
                             surface,
                         },
                     )
@@ -896,13 +972,13 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             x = vert.parent;
         }
         let p = self.ctx.params.start;
-        let label = self.ctx.env.step_label(None, &p);
+        let label = env::start_label(self.ctx.env, self.ctx.params, &p);
         let Some(root) = self.tree.vertex(0).copied() else {
             return;
         };
         let start = self
             .ctx
-            .cursor(p, root.z, root.band_reached, label, root.fix);
+            .cursor(p, root.z, root.band_reached, label, root.fix, root.dwell);
         let extracted = self.plan.extract(&self.ctx, start, n);
         self.steps = self.steps.saturating_add(self.plan.num_steps as u32);
         self.phase = match extracted {

@@ -3,6 +3,7 @@
 
 use crate::dfa::{Label, StateId};
 use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
+use crate::world::Dwell;
 
 use super::abstraction::Capacity;
 use super::{Cursor, Sim, StepFail};
@@ -42,6 +43,8 @@ pub struct PlanStep {
     pub band_reached: bool,
     /// The GPS-fix accounting at `state`.
     pub fix: Fix,
+    /// The dwell accounting at `state`.
+    pub dwell: Dwell,
 }
 
 impl PlanStep {
@@ -53,6 +56,7 @@ impl PlanStep {
         dfa_state: 0,
         band_reached: false,
         fix: Fix::FRESH,
+        dwell: Dwell::OUTSIDE,
     };
 }
 
@@ -278,7 +282,14 @@ impl<'s> PlanBuf<'s> {
     /// The cursor at plan step `k`.
     pub fn cursor_at<S: Sim + ?Sized>(&self, sim: &S, k: usize) -> Option<Cursor> {
         let p = self.st.steps.get(..self.num_steps)?.get(k)?;
-        Some(sim.cursor(p.state, p.dfa_state, p.band_reached, p.label, p.fix))
+        Some(sim.cursor(
+            p.state,
+            p.dfa_state,
+            p.band_reached,
+            p.label,
+            p.fix,
+            p.dwell,
+        ))
     }
 
     /// Tries replacing segments `i..=j` by one segment steering straight to where
@@ -585,6 +596,7 @@ fn step_of(c: &Cursor, helm: Helm) -> PlanStep {
         dfa_state: c.z,
         band_reached: c.band_reached,
         fix: c.fix,
+        dwell: c.dwell,
     }
 }
 
@@ -636,7 +648,14 @@ mod tests {
                 scratch: &mut scratch,
             });
             let p0 = plan.steps[0];
-            let start = ctx.cursor(p0.state, p0.dfa_state, p0.band_reached, p0.label, p0.fix);
+            let start = ctx.cursor(
+                p0.state,
+                p0.dfa_state,
+                p0.band_reached,
+                p0.label,
+                p0.fix,
+                p0.dwell,
+            );
             buf.extract(&ctx, start, n).unwrap();
             let fresh = buf.plan();
             assert_eq!(fresh.steps, plan.steps);

@@ -5,6 +5,7 @@ use core::cell::Cell;
 
 use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
+use crate::world::Dwell;
 
 use super::{Env, PlannerSettings, steer};
 
@@ -38,6 +39,8 @@ pub struct Cursor {
     pub area_depths_m: Option<[f32; 2]>,
     /// The GPS-fix accounting at `state`.
     pub fix: Fix,
+    /// The dwell accounting at `state`.
+    pub dwell: Dwell,
 }
 
 /// Stepping a cursor: what plan extraction and shortcutting need.
@@ -63,6 +66,7 @@ pub trait Sim {
         band_reached: bool,
         label: Label,
         fix: Fix,
+        dwell: Dwell,
     ) -> Cursor;
     fn fast_speed(&self) -> f32;
     /// The vehicle (its power model prices the steps).
@@ -141,6 +145,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         } else {
             self.env.step_label(Some(&c.state), &next)
         };
+        let (dwell, label) = super::env::dwell_step(self.env, c.dwell, &next, label);
         let letter = if label == c.label {
             c.letter
         } else {
@@ -162,6 +167,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             label,
             letter,
             fix,
+            dwell,
             ..*c
         };
         Ok(helm)
@@ -190,9 +196,11 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         band_reached: bool,
         label: Label,
         fix: Fix,
+        dwell: Dwell,
     ) -> Cursor {
         Cursor {
             fix,
+            dwell,
             state,
             z,
             band_reached,
@@ -249,8 +257,9 @@ impl<S: Sim + ?Sized> Sim for Counting<'_, S> {
         band_reached: bool,
         label: Label,
         fix: Fix,
+        dwell: Dwell,
     ) -> Cursor {
-        self.sim.cursor(state, z, band_reached, label, fix)
+        self.sim.cursor(state, z, band_reached, label, fix, dwell)
     }
     fn fast_speed(&self) -> f32 {
         self.sim.fast_speed()

@@ -45,6 +45,8 @@ pub struct Vertex {
     pub energy_j: f32,
     /// The GPS-fix accounting at `state`.
     pub fix: Fix,
+    /// The dwell accounting at `state`.
+    pub dwell: crate::world::Dwell,
     /// The edge into this vertex is (part of) a surfacing.
     pub surface: bool,
 }
@@ -63,6 +65,7 @@ impl Vertex {
         band_reached: false,
         energy_j: 0.0,
         fix: Fix::FRESH,
+        dwell: crate::world::Dwell::OUTSIDE,
         surface: false,
     };
 }

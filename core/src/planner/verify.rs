@@ -10,6 +10,7 @@
 
 use crate::dfa::{Dfa, StateId};
 use crate::vehicle::{Fix, VehicleParams, VehicleState};
+use crate::world::Dwell;
 
 use super::Env;
 use super::plan::PlanStep;
@@ -118,6 +119,8 @@ pub struct Verifier {
     energy_j: f32,
     /// The fix accounting at the last step checked.
     fix: Fix,
+    /// The dwell accounting at the last step checked.
+    dwell: Dwell,
 }
 
 impl Verifier {
@@ -155,6 +158,7 @@ impl Verifier {
         if self.next == 0 {
             self.energy_j = 0.0;
             self.fix = params.start_fix;
+            self.dwell = params.start_dwell;
             if first.state != *start {
                 return fail(0, VerifyErrorKind::WrongStart);
             }
@@ -170,6 +174,7 @@ impl Verifier {
         let mut z = self.z;
         let mut energy_j = self.energy_j;
         let mut fix = self.fix;
+        let mut dwell = self.dwell;
         let budget_j = params.energy_budget_j();
         let surfacing = params.surfacing;
         for k in self.next..end {
@@ -226,10 +231,21 @@ impl Verifier {
                 .and_then(|j| steps.get(j))
                 .map(|q| &q.state);
             let drift_m = fix.drift_m(params);
-            let label = if drift_m > 0.0 && prev.is_some() {
+            let label = if prev.is_none() {
+                super::env::start_label(env, params, &p.state)
+            } else if drift_m > 0.0 {
                 env.step_label_drift(prev, &p.state, drift_m)
             } else {
                 env.step_label(prev, &p.state)
+            };
+            // The dwell accounting reads the step label; the plan's first step reads
+            // the accounting it starts with.
+            let label = if prev.is_none() {
+                label
+            } else {
+                let (d, l) = super::env::dwell_step(env, dwell, &p.state, label);
+                dwell = d;
+                l
             };
             if label != p.label {
                 return fail(k, VerifyErrorKind::WrongLabel);
@@ -253,7 +269,14 @@ impl Verifier {
                 return fail(k, VerifyErrorKind::Endurance);
             }
         }
-        (self.next, self.band, self.z, self.energy_j, self.fix) = (end, band, z, energy_j, fix);
+        (
+            self.next,
+            self.band,
+            self.z,
+            self.energy_j,
+            self.fix,
+            self.dwell,
+        ) = (end, band, z, energy_j, fix, dwell);
         if end < steps.len() {
             return Ok(false);
         }

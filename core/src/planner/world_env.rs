@@ -72,6 +72,17 @@ impl Env for WorldEnv<'_> {
     fn deadline_areas(&self) -> Label {
         self.world.deadline_areas()
     }
+    #[inline]
+    fn dwell_areas(&self) -> Label {
+        crate::world::DwellAreas::dwell_areas(self.world)
+    }
+    #[inline]
+    fn dwell_s(&self, i: usize) -> f32 {
+        crate::world::DwellAreas::dwell_s(self.world, i)
+    }
+    fn dwell_site(&self, i: usize) -> Option<([f32; 2], f32)> {
+        self.world.area(i).map(|a| a.dwell_site())
+    }
     fn area_deadline(&self, i: usize) -> Option<([f32; 4], f32)> {
         let a = self.world.area(i)?;
         Some(([a.min_m[0], a.min_m[1], a.max_m[0], a.max_m[1]], a.by_s))

@@ -20,6 +20,9 @@
 //! - areas: `count: u8`, `values: [f32; 6*count]` (min, max), `band_kinds: [u8; count]`
 //!   (0 none, 1 depth, 2 altitude; see [`AreaBand`]), `bands: [f32; 2*count]` (the
 //!   band's `[lo, hi]`, zeros for none), `by_s: [f32; count]` (deadline, `+inf` for none)
+//! - dwell times (format 7): `areas.dwell_s: [f32; count]`, 0 for an area without a
+//!   dwell task, else the time (s) inside it that makes its proposition hold
+//!   ([`dwell`]).
 //! - polygons (format 6): `areas.polygon_n: [u8; areas]`, `obstacles.polygon_n: [u8;
 //!   obstacles]` (0 for a box or sphere, else 3 to `MAX_POLYGON_VERTICES`; every prism
 //!   has one), then `xy_m: [f32; 2*sum]`, the areas' footprints first, in order. A
@@ -36,12 +39,14 @@
 // Negated float comparisons (`!(a < b)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod dwell;
 mod interp;
 pub mod lanes;
 pub mod polygon;
 pub mod segment;
 mod validity;
 
+pub use dwell::{Dwell, DwellAreas, NO_DWELL_AREA};
 pub use polygon::{Polygon, PolygonError};
 pub use validity::Violation;
 
@@ -58,6 +63,9 @@ use interp::{bilinear, bilinear_raw, irregular, lerp, regular};
 
 /// Largest coordinate magnitude (m) a world may use; keeps every distance finite in f32.
 pub const MAX_COORD_M: f32 = 1.0e7;
+
+/// Longest dwell an area may ask for, s (a day).
+pub const MAX_DWELL_S: f32 = 86_400.0;
 /// Largest current component (m/s) accepted; anything faster is a units mistake.
 pub const MAX_CURRENT_MPS: f32 = 20.0;
 /// The preferred quantum of a stored current component (m/s): HYCOM's `scale_factor`.
@@ -347,6 +355,9 @@ pub struct AreaBox {
     /// Mission time (s from the start state's `t_s = 0`) by which the visit must
     /// happen: the proposition holds only at steps with `t_s <= by_s`. `+inf` for none.
     pub by_s: f32,
+    /// Dwell task: seconds inside without leaving that make the proposition hold
+    /// ([`dwell`]); 0 for a plain visit.
+    pub dwell_s: f32,
     /// The true (x, y) footprint, when it is a polygon.
     pub footprint: Option<Polygon>,
 }
@@ -359,8 +370,38 @@ impl AreaBox {
             max_m,
             band: AreaBand::None,
             by_s: f32::INFINITY,
+            dwell_s: 0.0,
             footprint: None,
         }
+    }
+
+    /// Where a loiter circles: the footprint's centre for a box; for a polygon the
+    /// point of a 16 x 16 grid over its box farthest inside. With the distance from it
+    /// to the footprint's edge, m.
+    pub fn dwell_site(&self) -> ([f32; 2], f32) {
+        let (lo, hi) = (
+            [self.min_m[0], self.min_m[1]],
+            [self.max_m[0], self.max_m[1]],
+        );
+        let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let Some(f) = &self.footprint else {
+            let r = 0.5 * (hi[0] - lo[0]).min(hi[1] - lo[1]);
+            return (centre, r.max(0.0));
+        };
+        let mut best = (centre, -f.signed_distance_m(centre[0], centre[1]));
+        for i in 0..16 {
+            for j in 0..16 {
+                let p = [
+                    lo[0] + (i as f32 + 0.5) / 16.0 * (hi[0] - lo[0]),
+                    lo[1] + (j as f32 + 0.5) / 16.0 * (hi[1] - lo[1]),
+                ];
+                let inside_m = -f.signed_distance_m(p[0], p[1]);
+                if inside_m > best.1 {
+                    best = (p, inside_m);
+                }
+            }
+        }
+        (best.0, best.1.max(0.0))
     }
 
     /// A polygon area over depths `depth_m`, its box the footprint's bounding box.
@@ -482,6 +523,7 @@ impl WorldParts<'_> {
             sink.array(a.band.kind_values().1)?;
         }
         sink.array(self.areas.iter().map(|a| a.by_s))?;
+        sink.array(self.areas.iter().map(|a| a.dwell_s))?;
         let area_poly = |a: &AreaBox| a.footprint.map(|f| f.vertices().len() as u8);
         let obstacle_poly = |o: &Obstacle| match o {
             Obstacle::Prism { footprint, .. } => Some(footprint.vertices().len() as u8),
@@ -547,6 +589,7 @@ pub struct World<'a> {
     area_band_kinds: LeView<'a, u8>,
     area_bands: LeView<'a, f32>,
     area_by_s: LeView<'a, f32>,
+    area_dwell_s: LeView<'a, f32>,
     area_polygon_n: LeView<'a, u8>,
     obstacle_polygon_n: LeView<'a, u8>,
     polygon_xy: LeView<'a, f32>,
@@ -560,6 +603,8 @@ pub struct World<'a> {
     band_areas: u64,
     /// Areas (bit `i`) with a deadline: only these are time-gated.
     deadline_areas: u64,
+    /// Areas (bit `i`) with a dwell task.
+    dwell_areas: u64,
 }
 
 fn range_err(r: &Reader<'_>, field: &'static str, v: f32, min: f32, max: f32) -> DecodeError {
@@ -704,6 +749,17 @@ fn strictly_increasing(
         prev = x;
     }
     Ok(())
+}
+
+impl DwellAreas for World<'_> {
+    #[inline]
+    fn dwell_areas(&self) -> u64 {
+        self.dwell_areas
+    }
+    #[inline]
+    fn dwell_s(&self, i: usize) -> f32 {
+        self.area_dwell_s.get(i).unwrap_or(0.0)
+    }
 }
 
 impl<'a> World<'a> {
@@ -943,6 +999,17 @@ impl<'a> World<'a> {
                 deadline_areas |= 1u64 << i;
             }
         }
+        let area_dwell_s = coord_array(&mut r, "areas.dwell_s", na, MAX_AREAS)?;
+        let mut dwell_areas = 0u64;
+        for i in 0..na.min(64) {
+            let d = area_dwell_s.get(i).unwrap_or(0.0);
+            if !(0.0..=MAX_DWELL_S).contains(&d) {
+                return Err(range_err(&r, "areas.dwell_s", d, 0.0, MAX_DWELL_S).at(i));
+            }
+            if d > 0.0 {
+                dwell_areas |= 1u64 << i;
+            }
+        }
         let area_polygon_n: LeView<'a, u8> = r.array("areas.polygon_n", na, MAX_AREAS)?;
         let obstacle_polygon_n: LeView<'a, u8> =
             r.array("obstacles.polygon_n", no, MAX_OBSTACLES)?;
@@ -999,6 +1066,7 @@ impl<'a> World<'a> {
             area_band_kinds,
             area_bands,
             area_by_s,
+            area_dwell_s,
             area_polygon_n,
             obstacle_polygon_n,
             polygon_xy,
@@ -1007,6 +1075,7 @@ impl<'a> World<'a> {
             area_polygon_vertices,
             band_areas,
             deadline_areas,
+            dwell_areas,
         })
     }
 
@@ -1331,6 +1400,7 @@ impl<'a> World<'a> {
             max_m: [v(3), v(4), v(5)],
             band: self.area_band(i),
             by_s: self.area_by_s.get(i).unwrap_or(f32::INFINITY),
+            dwell_s: self.area_dwell_s.get(i).unwrap_or(0.0),
             footprint: self.area_polygon(i),
         })
     }

@@ -73,7 +73,7 @@ const OFF_CUR_U: usize = 116;
 const OFF_OBST_KINDS: usize = 182;
 const OFF_OBST_VALUES: usize = 184;
 const OFF_AREA_VALUES: usize = 233;
-const TOTAL: usize = 311;
+const TOTAL: usize = 319;
 
 fn emit(p: &WorldParts<'_>, buf: &mut [u8]) -> usize {
     let mut s = SliceSink::new(buf);
@@ -115,6 +115,7 @@ fn params() -> VehicleParams {
         propulsion_w_at_cruise: 15.0,
         surfacing: Surfacing::OFF,
         start_fix: Fix::FRESH,
+        start_dwell: crate::world::Dwell::OUTSIDE,
     }
 }
 
@@ -858,9 +859,9 @@ fn area_band_and_deadline_decode_errors() {
         &mut buf,
     );
     assert_eq!(World::decode(&buf[..n]).unwrap().deadline_areas(), 1);
-    // Layout tail: kind (1), band (8), by_s (4), then the polygon counts (1 area,
-    // 2 obstacles) and no vertices.
-    let (kind_at, band_at, by_at) = (n - 16, n - 15, n - 7);
+    // Layout tail: kind (1), band (8), by_s (4), dwell_s (4), then the polygon counts
+    // (1 area, 2 obstacles) and no vertices.
+    let (kind_at, band_at, by_at) = (n - 20, n - 19, n - 11);
     let mut bad = buf;
     bad[kind_at] = 3;
     assert!(World::decode(&bad[..n]).is_err(), "unknown band kind");
@@ -981,5 +982,46 @@ fn corrupted_polygons_are_rejected_naming_the_field() {
             bad[i] ^= 1 << bit;
             let _ = World::decode(&bad[..n]);
         }
+    }
+}
+
+#[test]
+fn dwell_times_round_trip_and_a_corrupted_one_is_rejected_naming_the_field() {
+    let areas = [
+        AreaBox {
+            dwell_s: 90.0,
+            ..AreaBox::new([0.0, 0.0, 0.0], [20.0, 20.0, 50.0])
+        },
+        AreaBox::new([30.0, 0.0, 0.0], [40.0, 10.0, 50.0]),
+    ];
+    let mut buf = [0u8; 1024];
+    let n = emit(
+        &WorldParts {
+            areas: &areas,
+            ..parts()
+        },
+        &mut buf,
+    );
+    let w = World::decode(&buf[..n]).unwrap();
+    assert_eq!(w.area(0).map(|a| a.dwell_s), Some(90.0));
+    assert_eq!(DwellAreas::dwell_areas(&w), 0b01);
+    assert_eq!(
+        w.area(0).map(|a| a.dwell_site()),
+        Some(([10.0, 10.0], 10.0))
+    );
+    // The dwell times follow the deadlines: find area 0's 90.0 after them.
+    let at = (0..n - 4)
+        .rev()
+        .find(|&i| buf[i..i + 4] == 90.0f32.to_le_bytes())
+        .unwrap();
+    for bad_s in [-1.0f32, f32::NAN, 1.0e6] {
+        let mut bad = buf;
+        bad[at..at + 4].copy_from_slice(&bad_s.to_le_bytes());
+        let e = World::decode(&bad[..n]).unwrap_err();
+        assert_eq!(
+            (e.field, e.index),
+            ("areas.dwell_s", Some(0)),
+            "{bad_s}: {e}"
+        );
     }
 }

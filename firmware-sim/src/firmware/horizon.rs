@@ -15,6 +15,8 @@ pub struct Prediction {
     pub steps: usize,
     /// The fix accounting at `state`.
     pub fix: Fix,
+    /// The dwell accounting at `state` (its label read).
+    pub dwell: Dwell,
 }
 
 /// Runs the vehicle model along `plan` from `nav` (the follower's set-points, clamped
@@ -32,6 +34,7 @@ pub fn predict<M: MissionModel + ?Sized>(
     nav: &VehicleState,
     dfa_state: StateId,
     fix: Fix,
+    dwell: Dwell,
     horizon_s: f32,
     follow_settings: &FollowSettings,
 ) -> Option<Prediction> {
@@ -49,6 +52,7 @@ pub fn predict<M: MissionModel + ?Sized>(
     let mut before = dfa_state;
     let mut index = from_index;
     let mut fix = fix;
+    let mut dwell = dwell;
     let surfacing = env.params.surfacing;
     for _ in 0..n {
         let f = follow(plan, index, &s, follow_settings)?;
@@ -80,9 +84,13 @@ pub fn predict<M: MissionModel + ?Sized>(
             return None;
         }
         before = z;
-        z = dfa
-            .step(z, env.step_label_drift(Some(&s), &next, drift_m))
-            .ok()?;
+        let (d, label) = dwell.after(
+            env.world,
+            next.t_s,
+            env.step_label_drift(Some(&s), &next, drift_m),
+        );
+        dwell = d;
+        z = dfa.step(z, label).ok()?;
         if dfa.is_dead(z) {
             return None;
         }
@@ -93,5 +101,6 @@ pub fn predict<M: MissionModel + ?Sized>(
         dfa_before: before,
         steps: n,
         fix,
+        dwell,
     })
 }

@@ -32,10 +32,17 @@ pub fn to_geojson(plan: &PlanFile, frame: &LocalFrame) -> String {
     let all = legs(plan);
     for (i, leg) in all.iter().enumerate() {
         let mut props = json!({ "kind": "waypoint", "index": i + 1, "depth_m": leg.depth, "speed_mps": leg.speed });
-        let hold = plan.hold_s(&all, i);
+        let hold = plan
+            .hold_s(&all, i)
+            .max(all.get(i).map_or(0.0, |l| l.hold_s));
         if hold > 0.0 {
-            // The first waypoint of a surfacing's stay: held for the GPS fix.
+            // The first waypoint of a surfacing's stay (held for the GPS fix), or a
+            // dwell's station (held, loitering, for the dwell time).
             props["hold_s"] = json!(hold);
+        }
+        if leg.loiter_radius_m > 0.0 {
+            props["kind"] = json!("loiter");
+            props["loiter_radius_m"] = json!(leg.loiter_radius_m);
         }
         features.push(json!({
             "type": "Feature",

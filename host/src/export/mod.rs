@@ -127,6 +127,9 @@ pub struct PlanArea {
     /// The (x, y) outline, m, of a polygon area.
     #[serde(default)]
     pub polygon: Option<Vec<[f64; 2]>>,
+    /// A dwell task's time, s.
+    #[serde(default)]
+    pub dwell_s: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -458,6 +461,10 @@ pub struct Leg {
     /// The plan state the leg's end was placed on (the state it moves ahead of, for
     /// an area target).
     pub state_index: usize,
+    /// A dwell's station: the time to hold there, s (0 for a plain point).
+    pub hold_s: f64,
+    /// A dwell's loiter radius about the point, m (the plan's own circle).
+    pub loiter_radius_m: f64,
 }
 
 /// The legs of the plan, from the first state on: every waypoint of plan.json (the
@@ -514,6 +521,8 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
                 capture_radius: CAPTURE_RADIUS_M,
                 area: None,
                 state_index: hit,
+                hold_s: 0.0,
+                loiter_radius_m: 0.0,
             },
         ));
     }
@@ -567,6 +576,8 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
                     capture_radius: (0.5 * m).clamp(0.5, CAPTURE_RADIUS_M),
                     area: Some(ai),
                     state_index: best,
+                    hold_s: 0.0,
+                    loiter_radius_m: 0.0,
                 },
             ));
             i = run_end;
@@ -600,7 +611,7 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
             kept.push((idx, leg));
         }
     }
-    let targets = kept;
+    let targets = with_dwell_stations(plan, kept);
 
     // Speeds per leg, over the states since the previous target.
     let mut out = Vec::with_capacity(targets.len());
@@ -628,6 +639,74 @@ pub fn legs(plan: &PlanFile) -> Vec<Leg> {
         out.push(leg);
     }
     out
+}
+
+/// Each dwell's loiter as one station: the targets on the states of a stay in a dwell
+/// area (from the first state inside its footprint to the state its dwell completes,
+/// the one its label holds) are replaced by one point at the area's loiter site, held
+/// for the dwell time, with the loiter circle's radius as the plan flew it. A helm
+/// then flies the dwell as a loiter (MOOS `BHV_Loiter`, a QGC hold), not as the
+/// plan's corner points.
+fn with_dwell_stations(plan: &PlanFile, mut targets: Vec<(usize, Leg)>) -> Vec<(usize, Leg)> {
+    let states = &plan.states;
+    for (ai, area) in plan.areas.iter().enumerate() {
+        let Some(dwell_s) = area.dwell_s.filter(|d| *d > 0.0) else {
+            continue;
+        };
+        let shape = area_box(area);
+        let (site, _) = shape.dwell_site();
+        let inside = |s: &PlanState| shape.footprint_contains_inset(s.x as f32, s.y as f32, 0.0);
+        for (e, s) in states.iter().enumerate() {
+            if !s.label.iter().any(|l| l == &area.name) {
+                continue;
+            }
+            let s0 = (0..=e)
+                .rev()
+                .take_while(|&i| inside(&states[i]))
+                .last()
+                .unwrap_or(e);
+            let stay = &states[s0..=e];
+            let mut r: Vec<f64> = stay
+                .iter()
+                .map(|q| (q.x - f64::from(site[0])).hypot(q.y - f64::from(site[1])))
+                .collect();
+            r.sort_by(f64::total_cmp);
+            let radius = r.get(r.len() / 2).copied().unwrap_or(0.0);
+            targets.retain(|(i, _)| *i < s0 || *i > e);
+            let at = targets.partition_point(|(i, _)| *i < s0);
+            targets.insert(
+                at,
+                (
+                    s0,
+                    Leg {
+                        x: f64::from(site[0]),
+                        y: f64::from(site[1]),
+                        depth: s.depth,
+                        speed: s.speed,
+                        capture_radius: CAPTURE_RADIUS_M,
+                        area: Some(ai),
+                        state_index: s0,
+                        hold_s: dwell_s,
+                        loiter_radius_m: radius,
+                    },
+                ),
+            );
+        }
+    }
+    targets
+}
+
+/// A plan.json area as the core's area (its box, and its polygon when it has one).
+fn area_box(a: &PlanArea) -> auvplan_core::world::AreaBox {
+    let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
+    let polygon = a.polygon.as_ref().and_then(|p| {
+        let xy: Vec<[f32; 2]> = p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect();
+        auvplan_core::world::Polygon::new(&xy).ok()
+    });
+    match polygon {
+        Some(p) => auvplan_core::world::AreaBox::polygon(p, [a.min[2] as f32, a.max[2] as f32]),
+        None => auvplan_core::world::AreaBox::new(f(a.min), f(a.max)),
+    }
 }
 
 /// Degrees rounded to 1e-8 (about a millimetre), as text.

@@ -5,7 +5,10 @@
 //! planned depths stay within `depth_tolerance_m` of one set-point (the middle of
 //! their range). Each stretch is one `BHV_Waypoint` carrying all of its points and one
 //! `BHV_ConstantDepth`, both active while `AUVPLAN_STRETCH` holds the stretch's number;
-//! the waypoint behaviour's `endflag` advances it. Points closer than [`MIN_LEG_M`] to
+//! the waypoint behaviour's `endflag` advances it. A dwell's station is a stretch of
+//! its own, flown by a `BHV_Loiter` on the plan's circle for the dwell time (its
+//! `duration`, plus the time to acquire the circle) whose `endflag` advances the
+//! stretch in the same way. Points closer than [`MIN_LEG_M`] to
 //! the previous one are dropped (a helm has nothing to fly on a zero-length leg). A
 //! `BHV_OpRegion` keeps the workspace and a `BHV_MaxDepth` its deepest depth.
 //!
@@ -42,6 +45,9 @@ pub struct Stretch {
     pub speed_mps: f64,
     /// The smallest of its points' capture radii, m (MOOS has one per behaviour).
     pub capture_radius_m: f64,
+    /// A dwell's station: its loiter radius, m, and hold, s; the stretch is its one
+    /// point.
+    pub loiter: Option<(f64, f64)>,
 }
 
 /// The route's legs without zero-length ones: a leg ending within [`MIN_LEG_M`] of the
@@ -55,6 +61,8 @@ pub fn without_short_legs(start: (f64, f64), legs: &[Leg]) -> Vec<Leg> {
             if let Some(last) = out.last_mut() {
                 last.capture_radius = last.capture_radius.min(leg.capture_radius);
                 last.area = last.area.or(leg.area);
+                last.hold_s = last.hold_s.max(leg.hold_s);
+                last.loiter_radius_m = last.loiter_radius_m.max(leg.loiter_radius_m);
             }
             continue;
         }
@@ -92,18 +100,25 @@ pub fn stretches(start: (f64, f64), legs: &[Leg], depth_tolerance_m: f64) -> Vec
                 .iter()
                 .map(|l| l.capture_radius)
                 .fold(f64::INFINITY, f64::min);
+            let loiter = match cur.as_slice() {
+                [l] if l.hold_s > 0.0 => Some((l.loiter_radius_m, l.hold_s)),
+                _ => None,
+            };
             out.push(Stretch {
                 points: std::mem::take(cur),
                 depth_m: 0.5 * (lo + hi),
                 planned_depth_m: [lo, hi],
                 speed_mps,
                 capture_radius_m,
+                loiter,
             });
         };
     let mut from = start;
     for leg in legs {
         let (nlo, nhi) = (lo.min(leg.depth), hi.max(leg.depth));
-        if !cur.is_empty() && nhi - nlo > 2.0 * depth_tolerance_m {
+        // A dwell's station is a stretch of its own, and so ends the one before it.
+        let station = leg.hold_s > 0.0 || cur.last().is_some_and(|l| l.hold_s > 0.0);
+        if !cur.is_empty() && (station || nhi - nlo > 2.0 * depth_tolerance_m) {
             let next_from = cur.last().map_or(from, |l| (l.x, l.y));
             finish(&mut cur, &mut out, lo, hi, from);
             from = next_from;
@@ -203,6 +218,46 @@ pub fn to_bhv(
                 format!("{mx:.3},{my:.3}")
             })
             .collect();
+        let endflags = if k < n {
+            format!("{STRETCH_VAR} = {}", k + 1)
+        } else {
+            format!("{STRETCH_VAR} = 0")
+        };
+        if let (Some((radius_m, hold_s)), Some(p)) = (st.loiter, st.points.first()) {
+            let (mx, my) = to_moos(p.x, p.y);
+            // BHV_Loiter's clock runs from activation: the time to acquire the circle
+            // (from its edge, at the stretch's speed) is added to the hold.
+            let acquire_s = (2.0 * radius_m.max(LEAD_M) / st.speed_mps.max(0.1)).ceil();
+            let _ = writeln!(s, "Behavior = BHV_Loiter");
+            let _ = writeln!(s, "{{");
+            let _ = writeln!(s, "  name           = auvplan_dwell_{k}");
+            let _ = writeln!(s, "  pwt            = 100");
+            let _ = writeln!(s, "  condition      = DEPLOY = true");
+            let _ = writeln!(s, "  condition      = {STRETCH_VAR} = {k}");
+            let _ = writeln!(s, "  endflag        = {endflags}");
+            if k == n {
+                let _ = writeln!(s, "  endflag        = AUVPLAN_DONE = true");
+            }
+            let _ = writeln!(s, "  perpetual      = true");
+            let _ = writeln!(s, "  duration       = {}", hold_s.ceil() + acquire_s);
+            let _ = writeln!(s, "  duration_idle_decay = false");
+            let _ = writeln!(s, "  speed          = {:.2}", st.speed_mps);
+            let _ = writeln!(s, "  clockwise      = false");
+            let _ = writeln!(s, "  capture_radius = {:.1}", st.capture_radius_m);
+            let _ = writeln!(
+                s,
+                "  slip_radius    = {:.1}",
+                SLIP_FACTOR * st.capture_radius_m
+            );
+            let _ = writeln!(
+                s,
+                "  polygon        = format=radial, x={mx:.3}, y={my:.3}, radius={:.1}, pts=8",
+                radius_m.max(LEAD_M)
+            );
+            let _ = writeln!(s, "}}");
+            write_depth(&mut s, k, st.depth_m);
+            continue;
+        }
         let _ = writeln!(s, "Behavior = BHV_Waypoint");
         let _ = writeln!(s, "{{");
         let _ = writeln!(s, "  name           = auvplan_stretch_{k}");
@@ -229,19 +284,24 @@ pub fn to_bhv(
         let _ = writeln!(s, "  repeat         = 0");
         let _ = writeln!(s, "  points         = {}", points.join(":"));
         let _ = writeln!(s, "}}");
-        let _ = writeln!(s);
-        let _ = writeln!(s, "Behavior = BHV_ConstantDepth");
-        let _ = writeln!(s, "{{");
-        let _ = writeln!(s, "  name      = auvplan_depth_{k}");
-        let _ = writeln!(s, "  pwt       = 100");
-        let _ = writeln!(s, "  condition = DEPLOY = true");
-        let _ = writeln!(s, "  condition = {STRETCH_VAR} = {k}");
-        let _ = writeln!(s, "  duration  = no-time-limit");
-        let _ = writeln!(s, "  perpetual = true");
-        let _ = writeln!(s, "  depth     = {:.2}", st.depth_m);
-        let _ = writeln!(s, "}}");
+        write_depth(&mut s, k, st.depth_m);
     }
     Ok(s)
+}
+
+/// Stretch `k`'s `BHV_ConstantDepth`.
+fn write_depth(s: &mut String, k: usize, depth_m: f64) {
+    let _ = writeln!(s);
+    let _ = writeln!(s, "Behavior = BHV_ConstantDepth");
+    let _ = writeln!(s, "{{");
+    let _ = writeln!(s, "  name      = auvplan_depth_{k}");
+    let _ = writeln!(s, "  pwt       = 100");
+    let _ = writeln!(s, "  condition = DEPLOY = true");
+    let _ = writeln!(s, "  condition = {STRETCH_VAR} = {k}");
+    let _ = writeln!(s, "  duration  = no-time-limit");
+    let _ = writeln!(s, "  perpetual = true");
+    let _ = writeln!(s, "  depth     = {depth_m:.2}");
+    let _ = writeln!(s, "}}");
 }
 
 /// BHV_OpRegion over the workspace's (x, y) rectangle and BHV_MaxDepth at its deepest

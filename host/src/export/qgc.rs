@@ -44,7 +44,7 @@ fn items(plan: &PlanFile) -> Vec<Item> {
             out.push(Item::Speed(speed));
             current = Some(speed);
         }
-        out.push(Item::Waypoint(*leg, plan.hold_s(&all, k)));
+        out.push(Item::Waypoint(*leg, plan.hold_s(&all, k).max(leg.hold_s)));
     }
     out
 }

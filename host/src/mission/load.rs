@@ -307,6 +307,7 @@ pub fn parse_mission(path: &Path, src: &str) -> Result<MissionFile, MissionError
         locations,
     };
     let problems = resolve_chart_areas(&mut file);
+    super::tasks::resolve(&mut file.mission);
     if !problems.is_empty() {
         return Err(MissionError::Invalid {
             path: path.to_path_buf(),

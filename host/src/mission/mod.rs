@@ -5,6 +5,7 @@
 
 pub mod generate;
 pub mod load;
+pub mod tasks;
 pub mod validate;
 
 pub use crate::schema;

@@ -312,6 +312,7 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
             if let Some(by) = a.by {
                 r.non_negative(&format!("{field}.by"), by);
             }
+            check_dwell(r, &field, a.dwell);
             continue;
         }
         for (i, axis) in ["x", "y", "depth"].iter().enumerate() {
@@ -332,6 +333,20 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
         if let Some(by) = a.by {
             r.non_negative(&format!("{field}.by"), by);
         }
+        check_dwell(r, &field, a.dwell);
+    }
+}
+
+/// A dwell time: positive and at most the core's `MAX_DWELL_S`.
+fn check_dwell(r: &mut Report<'_>, field: &str, dwell: Option<f64>) {
+    let Some(d) = dwell else { return };
+    let field = format!("{field}.dwell");
+    let max = f64::from(auvplan_core::world::MAX_DWELL_S);
+    if r.finite(&field, d) && !(d > 0.0 && d <= max) {
+        r.add(
+            &field,
+            format!("expected a dwell time above 0 and at most {max} s, found {d}"),
+        );
     }
 }
 

@@ -345,6 +345,11 @@ impl WorldData {
                     .map(|b| non_negative(&format!("{path}.by"), b))
                     .transpose()?
                     .unwrap_or(f32::INFINITY),
+                dwell_s: a
+                    .dwell
+                    .map(|d| non_negative(&format!("{path}.dwell"), d))
+                    .transpose()?
+                    .unwrap_or(0.0),
                 ..shape
             });
             area_names.push(name.clone());
@@ -531,6 +536,7 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
             nav_drift_mps: non_negative(&p("nav_drift"), v.nav_drift)?,
         },
         start_fix: Fix::FRESH,
+        start_dwell: auvplan_core::world::Dwell::OUTSIDE,
     };
     // The core's checks are the last word (limits such as the largest rates).
     params.validate().map_err(|e| {

@@ -1,0 +1,74 @@
+//! A re-plan inside a dwell area goes on timing the stay: the vehicle's planner,
+//! started mid-dwell with the vehicle's own dwell accounting, completes the dwell
+//! after only the time left of it (the stay is not started over), and its plan passes
+//! the vehicle's gate verification from that accounting. Started with none, the same
+//! search needs the whole dwell.
+
+use auvplan_core::planner::Verifier;
+use auvplan_core::world::Dwell;
+use auvplan_firmware_sim::firmware::{Mission, MissionModel, MissionPlanner, PlanProgress};
+use auvplan_firmware_sim::follow::PlanPoint;
+use auvplan_firmware_sim::planning::{PlannerMemory, VehiclePlanner};
+
+const MISSION: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/wreck-dwell.toml");
+const WRECK: u8 = 1;
+const DWELL_S: f32 = 90.0;
+
+fn run(planner: &mut VehiclePlanner<'_, '_>) -> Vec<PlanPoint> {
+    match planner.step(u32::MAX) {
+        PlanProgress::Found => planner.plan().to_vec(),
+        other => panic!("no plan: {other:?}"),
+    }
+}
+
+/// The time of the plan's step where the wreck's dwell completes.
+fn wreck_done_s(plan: &[PlanPoint]) -> f32 {
+    plan.iter()
+        .find(|p| p.dwell.fired && p.dwell.area == WRECK)
+        .map(|p| p.state.t_s)
+        .expect("the plan completes the wreck's dwell")
+}
+
+#[test]
+fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
+    let m = auvplan::plan::load_mission(MISSION).expect("mission");
+    let built = auvplan::plan::build_tables(&m, None).expect("tables");
+    let mission = Mission::decode(&built.bytes, false).expect("decodes");
+    let start = mission.full.expect("full").vehicle.start;
+    let mut mem = PlannerMemory::new(&auvplan_core::capacity::MEDIUM);
+    let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
+    planner.begin(&start, mission.tables.dfa.initial(), 0, None);
+    let first = run(&mut planner);
+    let done_s = wreck_done_s(&first);
+
+    // Half way through the stay.
+    let k = first
+        .iter()
+        .position(|p| p.dwell.area == WRECK && !p.dwell.done && p.dwell.held_s(p.state.t_s) >= 45.0)
+        .expect("a step half way through the wreck's stay");
+    let (from, before, dwell) = (first[k].state, first[k - 1].dfa_state, first[k].dwell);
+    let left_s = DWELL_S - dwell.held_s(from.t_s);
+
+    planner.set_start_fix(first[k].fix);
+    planner.set_start_dwell(dwell);
+    planner.begin(&from, before, 1, None);
+    let replan = run(&mut planner);
+    assert_eq!(replan.first().map(|p| p.dwell), Some(dwell));
+    let took_s = wreck_done_s(&replan) - from.t_s;
+    assert!(
+        took_s <= left_s + 1.0e-3 + 20.0,
+        "completed {took_s} s after the re-plan, with {left_s} s of the dwell left \
+         (the first plan at {done_s} s)"
+    );
+    // The gate's own check of the plan, from the accounting it starts with.
+    let mut v = Verifier::new();
+    let ok = mission.verify_plan_slice(&replan, &from, before, None, &mut v, usize::MAX);
+    assert_eq!(ok, Ok(true));
+
+    // Without the vehicle's accounting the stay starts over: the whole dwell again.
+    planner.set_start_dwell(Dwell::OUTSIDE);
+    planner.begin(&from, before, 1, None);
+    let fresh = run(&mut planner);
+    let took_s = wreck_done_s(&fresh) - from.t_s;
+    assert!(took_s >= DWELL_S - 1.0, "{took_s} s");
+}
