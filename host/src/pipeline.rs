@@ -43,8 +43,12 @@ pub struct Spec {
     pub dense: Result<DenseDfa, LtlError>,
     /// Areas the formula mentions only positively (bit `i` = area `i`).
     pub visit_areas: u64,
-    /// Areas the automaton keeps the vehicle out of.
+    /// Areas labelled within the margin: the automaton's keep-outs and the areas the
+    /// formula mentions only negatively (lapsing guards).
     pub avoid_areas: u64,
+    /// Areas the automaton keeps the vehicle out of for good: the decomposition holds
+    /// them off like obstacles.
+    pub keep_out_areas: u64,
     /// Seconds to compile the DFA (and its dense table).
     pub compile_s: f64,
 }
@@ -202,7 +206,8 @@ impl Pipeline {
             let formula = ltl::parse(&self.mission.spec)?;
             let visit_areas = ltl::positive_only_areas(&formula, &names)?;
             let dfa = ltl::compile_over(&formula, &names, &letters, &Default::default())?;
-            let avoid_areas = ltl::keep_out_areas(&dfa, names.len());
+            let keep_out_areas = ltl::keep_out_areas(&dfa, names.len());
+            let avoid_areas = keep_out_areas | ltl::negative_only_areas(&formula, &names)?;
             let dense = dfa.dense_parts();
             Ok(Spec {
                 formula,
@@ -211,6 +216,7 @@ impl Pipeline {
                 dense,
                 visit_areas,
                 avoid_areas,
+                keep_out_areas,
                 compile_s: t.elapsed().as_secs_f64(),
             })
         });
@@ -298,9 +304,15 @@ impl Pipeline {
             .compiled()
             .world()
             .map_err(|e| PlanError::input(e.to_string()))?;
+        // The roadmap holds off only the keep-outs: a lapsing guard's area may be
+        // crossed once the guard lapses (the steps' labels keep its margin before).
+        let roadmap_params = auvplan_core::vehicle::VehicleParams {
+            avoid_areas: spec.keep_out_areas,
+            ..params
+        };
         let free = Free {
             world: &core_world,
-            params: &params,
+            params: &roadmap_params,
             letters: dense.letters(),
         };
         let settings = self.settings()?;

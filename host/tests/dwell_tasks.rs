@@ -11,7 +11,9 @@ const WRECK: ([f64; 2], [f64; 2], f64) = ([650.0, 700.0], [780.0, 830.0], 90.0);
 const OUTFALL: ([f64; 2], [f64; 2], f64) = ([820.0, 380.0], [940.0, 500.0], 30.0);
 const MARGIN_M: f64 = 1.5;
 
-fn mission() -> PathBuf {
+/// The mission with the margin, written as `tag`.toml (one file per test: they run
+/// in parallel).
+fn mission(tag: &str) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let text = std::fs::read_to_string(root.join("missions/wreck-dwell.toml")).unwrap();
     for line in [
@@ -26,7 +28,7 @@ fn mission() -> PathBuf {
     );
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("dwell_tasks");
     std::fs::create_dir_all(&d).unwrap();
-    let path = d.join("wreck-dwell.toml");
+    let path = d.join(format!("{tag}.toml"));
     std::fs::write(&path, text).unwrap();
     path
 }
@@ -52,7 +54,7 @@ fn longest_stay_s(states: &[(f64, [f64; 2])], b: &([f64; 2], [f64; 2], f64), ins
 
 #[test]
 fn plans_hold_each_dwell_inside_the_box_and_keep_the_order() {
-    let path = mission();
+    let path = mission("plans");
     for seed in 1..=3 {
         let out = auvplan::plan::plan_file(&path.to_string_lossy(), Some(seed), None)
             .unwrap_or_else(|e| panic!("{}", e.message));
@@ -124,7 +126,7 @@ fn plans_hold_each_dwell_inside_the_box_and_keep_the_order() {
 #[test]
 fn exports_fly_each_dwell_as_a_loiter_or_a_hold() {
     use auvplan::export::{Format, export, parse_plan};
-    let path = mission();
+    let path = mission("exports");
     let out = auvplan::plan::plan_file(&path.to_string_lossy(), Some(1), None)
         .unwrap_or_else(|e| panic!("{}", e.message));
     let plan = parse_plan(&out.json.to_string()).unwrap();
@@ -184,4 +186,44 @@ fn exports_fly_each_dwell_as_a_loiter_or_a_hold() {
             "{st:?}"
         );
     }
+}
+
+#[test]
+fn check_warns_of_a_dwell_area_too_small_to_loiter_in_and_of_a_dwell_name_as_a_guard() {
+    let shipped = mission("check");
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    let small = text.replace(
+        "wreck = { min = [650.0, 700.0, 0.0], max = [780.0, 830.0, 200.0], dwell = 90.0 }",
+        "wreck = { min = [650.0, 700.0, 0.0], max = [662.0, 712.0, 200.0], dwell = 90.0 }",
+    );
+    let guard = text.replace("(!outfall_inside U wreck)", "(!outfall U wreck)");
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("dwell_tasks");
+    for (name, text, want) in [
+        (
+            "small.toml",
+            small,
+            "areas.wreck.dwell: the area's deepest inside point",
+        ),
+        (
+            "guard.toml",
+            guard,
+            "dwell area `outfall` holds only at the step",
+        ),
+    ] {
+        let path = d.join(name);
+        std::fs::write(&path, text).unwrap();
+        let m = auvplan::mission::load_valid_mission(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            m.file.mission.warnings.iter().any(|w| w.contains(want)),
+            "{name}: {:?}",
+            m.file.mission.warnings
+        );
+    }
+    // The mission as shipped draws neither.
+    let m = auvplan::mission::load_valid_mission(&shipped).unwrap();
+    assert!(
+        !m.file.mission.warnings.iter().any(|w| w.contains("dwell")),
+        "{:?}",
+        m.file.mission.warnings
+    );
 }

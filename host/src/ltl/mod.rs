@@ -320,6 +320,22 @@ mod tests {
 /// count its visits conservatively. An area under `!`, on the left of `->` or in
 /// `<->` is not one.
 pub fn positive_only_areas(f: &Formula, names: &[&str]) -> Result<u64, LtlError> {
+    let (pos, neg) = polarities(f, names)?;
+    Ok(pos & !neg)
+}
+
+/// The areas the formula mentions only negatively, in negation normal form: making
+/// such an area hold at more positions can only falsify the formula, so the planner
+/// may label it wherever the vehicle comes within the margin of it. A lapsing guard
+/// (`!p U q` with `p` nowhere else) is one; its area is then kept at the margin while
+/// the guard binds, as a keep-out is.
+pub fn negative_only_areas(f: &Formula, names: &[&str]) -> Result<u64, LtlError> {
+    let (pos, neg) = polarities(f, names)?;
+    Ok(neg & !pos)
+}
+
+/// The areas occurring positively and negatively in negation normal form.
+fn polarities(f: &Formula, names: &[&str]) -> Result<(u64, u64), LtlError> {
     let bits = f.bind(names)?;
     let (mut pos, mut neg) = (0u64, 0u64);
     let mut stack = vec![(f.root(), true)];
@@ -340,7 +356,7 @@ pub fn positive_only_areas(f: &Formula, names: &[&str]) -> Result<u64, LtlError>
             }
         }
     }
-    Ok(pos & !neg)
+    Ok((pos, neg))
 }
 
 /// The keep-out areas of a compiled spec (bit `i` = area `i`): those whose entry

@@ -140,8 +140,40 @@ pub fn load_valid_mission(path: &Path) -> Result<CheckedMission, MissionError> {
                 .into(),
         );
     }
+    if let Some(v) = &file.mission.vehicle {
+        let warnings = loiter_room_warnings(&model.data.areas, &model.data.area_names, v);
+        file.mission.warnings.extend(warnings);
+    }
     Ok(CheckedMission {
         file,
         world: Some(model),
     })
+}
+
+/// Dwell areas too small for the vehicle's loiter: the planner circles inside the area
+/// by the navigation margin, and a circle tighter than the vehicle's turn at cruise
+/// cannot be flown.
+fn loiter_room_warnings(
+    areas: &[auvplan_core::world::AreaBox],
+    names: &[String],
+    v: &crate::schema::VehicleSpec,
+) -> Vec<String> {
+    let turn_rad_s = v.max_turn_rate.to_radians();
+    if turn_rad_s.is_nan() || turn_rad_s <= 0.0 {
+        return Vec::new();
+    }
+    let turn_m = v.cruise_speed / turn_rad_s;
+    areas
+        .iter()
+        .zip(names)
+        .filter(|(a, _)| a.dwell_s > 0.0)
+        .filter_map(|(a, name)| {
+            let room_m = f64::from(a.dwell_site().1) - v.nav_uncertainty;
+            (room_m < 1.5 * turn_m).then(|| {
+                format!(
+                    "areas.{name}.dwell: the area's deepest inside point is {room_m:.1} m from                      its edge (less the navigation margin), and the vehicle turns on a                      circle of {turn_m:.1} m radius at cruise: a loiter inside it may not                      be found; make the area larger or the turn tighter"
+                )
+            })
+        })
+        .collect()
 }
