@@ -390,7 +390,7 @@ pub fn plan_json(
         v["surfacing"] = surfacing_json(&d.params, &run.steps);
     }
     if !run.steps.is_empty() {
-        let route = match safe_route(d, &mut wp_steps, |steps| {
+        let route = match safe_route(d, &run.steps, &mut wp_steps, |steps| {
             v["waypoints"] = json!(waypoints_of(steps));
             crate::export::legs(&serde_json::from_value(v.clone()).unwrap_or_default())
         }) {
@@ -400,6 +400,28 @@ pub fn plan_json(
         v["route"] = route;
     }
     v
+}
+
+/// The areas of `mask` whose entry from DFA state `z` leaves the spec no way to hold:
+/// every letter with the area's bit leads to a dead state.
+fn forbidden_areas(
+    dfa: &auvplan_core::dfa::Dfa<'_>,
+    z: auvplan_core::dfa::StateId,
+    mask: u64,
+) -> u64 {
+    let mut out = 0u64;
+    let mut m = mask;
+    while m != 0 {
+        let bit = 1u64 << m.trailing_zeros();
+        m &= m - 1;
+        let fatal = (0..dfa.num_letters())
+            .filter(|&l| dfa.letter(l).is_some_and(|label| label & bit != 0))
+            .all(|l| dfa.step_letter(z, l).is_none_or(|n| dfa.is_dead(n)));
+        if fatal {
+            out |= bit;
+        }
+    }
+    out
 }
 
 /// The tour reference of the decoded mission (see [`crate::tour`]).
@@ -440,6 +462,7 @@ const ROUTE_ROUNDS: usize = 64;
 /// the number of legs, or what stays wrong (an area target ahead of the path, say).
 fn safe_route(
     d: &Decoded<'_>,
+    plan: &[PlanStep],
     wp_steps: &mut Vec<usize>,
     mut legs_for: impl FnMut(&[usize]) -> Vec<crate::export::Leg>,
 ) -> Result<usize, String> {
@@ -455,13 +478,14 @@ fn safe_route(
         let mut mids = Vec::new();
         for (k, leg) in legs.iter().enumerate() {
             let to = at(leg.x, leg.y, leg.depth);
-            // Keep-out areas (the spec's `G !p`) are held off like obstacles.
-            let keep_out = d.world.areas_near(
-                &from.0,
-                &to,
-                d.params.obstacle_margin_m(),
-                d.params.avoid_areas,
-            );
+            // Keep-out areas (the spec's `G !p`, and lapsing guards while they bind
+            // at the leg's start) are held off like obstacles.
+            let binding = plan.get(from.1).map_or(d.params.avoid_areas, |p| {
+                forbidden_areas(&d.dfa, p.dfa_state, d.params.avoid_areas)
+            });
+            let keep_out = d
+                .world
+                .areas_near(&from.0, &to, d.params.obstacle_margin_m(), binding);
             let checked = d
                 .world
                 .check_leg(&d.params, &from.0, &to)
