@@ -7,6 +7,9 @@ use crate::world::World;
 
 use super::Env;
 
+/// Steps a plan holds each dwell beyond its time ([`Env::dwell_s`]).
+pub const DWELL_PLAN_SLACK_STEPS: f32 = 3.0;
+
 /// The world and the vehicle parameters, as the planner sees them.
 #[derive(Debug, Clone, Copy)]
 pub struct WorldEnv<'a> {
@@ -78,7 +81,16 @@ impl Env for WorldEnv<'_> {
     }
     #[inline]
     fn dwell_s(&self, i: usize) -> f32 {
-        crate::world::DwellAreas::dwell_s(self.world, i)
+        // Plans hold a dwell a few steps longer than asked, as they keep a margin
+        // inside areas: a vehicle that enters a step or two behind its plan still
+        // completes the stay before the plan leaves (the vehicle computer and the
+        // judge on the truth count the dwell itself, [`World`]'s own).
+        let d = crate::world::DwellAreas::dwell_s(self.world, i);
+        if d > 0.0 {
+            d + DWELL_PLAN_SLACK_STEPS * self.params.dt_s
+        } else {
+            d
+        }
     }
     fn dwell_site(&self, i: usize) -> Option<([f32; 2], f32)> {
         self.world.area(i).map(|a| a.dwell_site())
