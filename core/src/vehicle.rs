@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, Reader, Sink, SinkExt};
-use crate::world::{Dwell, MAX_COORD_M, NO_DWELL_AREA, World};
+use crate::world::{Task, MAX_COORD_M, NO_TASK_AREA, World};
 
 /// Vehicle state in the local frame. Heading is compass (0 = north, clockwise).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -128,9 +128,9 @@ pub struct VehicleParams {
     /// The fix accounting at `start` ([`Fix::FRESH`] at a launch from the surface; a
     /// re-plan carries the vehicle's own).
     pub start_fix: Fix,
-    /// The dwell accounting at `start` ([`Dwell::OUTSIDE`] at a launch; a re-plan
+    /// The dwell accounting at `start` ([`Task::OUTSIDE`] at a launch; a re-plan
     /// inside a dwell area carries the vehicle's own, so the stay goes on counting).
-    pub start_dwell: Dwell,
+    pub start_task: Task,
 }
 
 /// `[vehicle] min_control_speed` when a mission does not set it, m/s.
@@ -376,11 +376,11 @@ impl VehicleParams {
             0.0,
             f32::MAX,
         )?;
-        let d = &self.start_dwell;
-        if d.area != NO_DWELL_AREA {
+        let d = &self.start_task;
+        if d.area != NO_TASK_AREA {
             if d.area >= 64 {
                 return Err(e(
-                    "start_dwell.area",
+                    "start_task.area",
                     K::OutOfRange {
                         value: i64::from(d.area),
                         min: 0,
@@ -388,7 +388,7 @@ impl VehicleParams {
                     },
                 ));
             }
-            range("start_dwell.since_s", d.since_s, -MAX_COORD_M, MAX_COORD_M)?;
+            range("start_task.since_s", d.since_s, -MAX_COORD_M, MAX_COORD_M)?;
         }
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;

@@ -140,7 +140,7 @@ pub struct VehiclePlanner<'m, 't> {
     /// The fix accounting at the next search's start, as the firmware last set it.
     start_fix: Fix,
     /// The dwell accounting at the next search's start, as the firmware last set it.
-    start_dwell: auvplan_core::world::Dwell,
+    start_task: auvplan_core::world::Task,
 }
 
 impl<'m, 't> VehiclePlanner<'m, 't> {
@@ -160,7 +160,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
             last_units: 0,
             energy_left_j: None,
             start_fix: Fix::FRESH,
-            start_dwell: auvplan_core::world::Dwell::OUTSIDE,
+            start_task: auvplan_core::world::Task::OUTSIDE,
         })
     }
 
@@ -239,7 +239,7 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         let mut params = self.params;
         params.start = *start;
         params.start_fix = self.start_fix;
-        params.start_dwell = self.start_dwell;
+        params.start_task = self.start_task;
         // The endurance left, counted from the mission's start (not this search's).
         params.endurance_s = endurance_left_s;
         // The energy left after what the vehicle used so far, all of it usable (the
@@ -270,8 +270,8 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         self.start_fix = fix;
     }
 
-    fn set_start_dwell(&mut self, dwell: auvplan_core::world::Dwell) {
-        self.start_dwell = dwell;
+    fn set_start_task(&mut self, task: auvplan_core::world::Task) {
+        self.start_task = task;
     }
 
     fn failed_on_endurance(&self) -> bool {

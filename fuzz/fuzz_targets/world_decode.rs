@@ -45,7 +45,7 @@ const FALLBACK: VehicleParams = VehicleParams {
     propulsion_w_at_cruise: 15.0,
     surfacing: Surfacing::OFF,
     start_fix: Fix::FRESH,
-    start_dwell: auvplan_core::world::Dwell::OUTSIDE,
+    start_task: auvplan_core::world::Task::OUTSIDE,
 };
 
 /// Query values: each 4 bytes are either a raw f32 (any bit pattern) or, when the

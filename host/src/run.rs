@@ -304,7 +304,7 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
     let min_control = f64::from(tables.vehicle.min_control_speed_mps);
     let mut under_way = false;
     let mut time_at_zero_speed_s = 0.0;
-    let mut dwell_acc = auvplan_core::world::Dwell::OUTSIDE;
+    let mut dwell_acc = auvplan_core::world::Task::OUTSIDE;
     for (i, r) in rows.iter().enumerate() {
         under_way |= r.speed >= min_control;
         if under_way
@@ -323,7 +323,8 @@ fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judge
         }
         // A visit after its deadline is no visit, as the planner labels steps; a dwell
         // area holds at the row its stay in the box reaches the dwell time.
-        let (acc, label) = dwell_acc.after(w, r.t as f32, boxes & !w.late_areas(r.t as f32));
+        let xy = [r.x as f32, r.y as f32];
+        let (acc, label) = dwell_acc.after(w, xy, r.t as f32, boxes & !w.late_areas(r.t as f32));
         dwell_acc = acc;
         // A letter outside the alphabet cannot happen for a label of this world; keep
         // the state rather than guess if it ever does.

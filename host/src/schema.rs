@@ -527,6 +527,21 @@ pub struct AreaSpec {
     /// without leaving, s (and `<name>_inside` holds while it is inside).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dwell: Option<f64>,
+    /// Survey task: a lawnmower pattern over the footprint; the proposition holds once
+    /// its last lane is flown (and `<name>_inside` while inside).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub survey: Option<SurveySpec>,
+}
+
+/// `survey = { spacing = .., heading = .. }`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurveySpec {
+    /// Lane spacing, m: every point of the footprint lies within half of it of a lane.
+    pub spacing: f64,
+    /// The lanes' direction, degrees (compass); the planner's choice when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
 }
 
 impl AreaSpec {
@@ -540,6 +555,7 @@ impl AreaSpec {
             altitude: None,
             by: None,
             dwell: None,
+            survey: None,
         }
     }
 }
@@ -587,6 +603,7 @@ struct AreaForm {
     altitude: Option<[f64; 2]>,
     by: Option<f64>,
     dwell: Option<f64>,
+    survey: Option<SurveySpec>,
 }
 
 impl TryFrom<AreaForm> for AreaSpec {
@@ -594,12 +611,13 @@ impl TryFrom<AreaForm> for AreaSpec {
     fn try_from(mut f: AreaForm) -> Result<Self, String> {
         // Checked, with the area's name, by the validator.
         let (depth_band, altitude, by) = (f.depth_band.take(), f.altitude.take(), f.by.take());
-        let dwell = f.dwell.take();
+        let (dwell, survey) = (f.dwell.take(), f.survey.take());
         let with = |a: AreaSpec| AreaSpec {
             depth_band,
             altitude,
             by,
             dwell,
+            survey,
             ..a
         };
         if let Some(polygon) = polygon_form(f.polygon.take(), f.polygon_latlon.take())? {

@@ -5,7 +5,7 @@
 //! search needs the whole dwell.
 
 use auvplan_core::planner::Verifier;
-use auvplan_core::world::Dwell;
+use auvplan_core::world::Task;
 use auvplan_firmware_sim::firmware::{Mission, MissionModel, MissionPlanner, PlanProgress};
 use auvplan_firmware_sim::follow::PlanPoint;
 use auvplan_firmware_sim::planning::{PlannerMemory, VehiclePlanner};
@@ -24,7 +24,7 @@ fn run(planner: &mut VehiclePlanner<'_, '_>) -> Vec<PlanPoint> {
 /// The time of the plan's step where the wreck's dwell completes.
 fn wreck_done_s(plan: &[PlanPoint]) -> f32 {
     plan.iter()
-        .find(|p| p.dwell.fired && p.dwell.area == WRECK)
+        .find(|p| p.task.fired && p.task.area == WRECK)
         .map(|p| p.state.t_s)
         .expect("the plan completes the wreck's dwell")
 }
@@ -44,16 +44,16 @@ fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
     // Half way through the stay.
     let k = first
         .iter()
-        .position(|p| p.dwell.area == WRECK && !p.dwell.done && p.dwell.held_s(p.state.t_s) >= 45.0)
+        .position(|p| p.task.area == WRECK && !p.task.done() && p.task.held_s(p.state.t_s) >= 45.0)
         .expect("a step half way through the wreck's stay");
-    let (from, before, dwell) = (first[k].state, first[k - 1].dfa_state, first[k].dwell);
+    let (from, before, dwell) = (first[k].state, first[k - 1].dfa_state, first[k].task);
     let left_s = DWELL_S - dwell.held_s(from.t_s);
 
     planner.set_start_fix(first[k].fix);
-    planner.set_start_dwell(dwell);
+    planner.set_start_task(dwell);
     planner.begin(&from, before, 1, None);
     let replan = run(&mut planner);
-    assert_eq!(replan.first().map(|p| p.dwell), Some(dwell));
+    assert_eq!(replan.first().map(|p| p.task), Some(dwell));
     let took_s = wreck_done_s(&replan) - from.t_s;
     assert!(
         took_s <= left_s + 1.0e-3 + 20.0,
@@ -66,7 +66,7 @@ fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
     assert_eq!(ok, Ok(true));
 
     // Without the vehicle's accounting the stay starts over: the whole dwell again.
-    planner.set_start_dwell(Dwell::OUTSIDE);
+    planner.set_start_task(Task::OUTSIDE);
     planner.begin(&from, before, 1, None);
     let fresh = run(&mut planner);
     let took_s = wreck_done_s(&fresh) - from.t_s;

@@ -238,8 +238,8 @@ impl MissionPlanner for Planner<'_, '_> {
     fn set_start_fix(&mut self, fix: auvplan_core::vehicle::Fix) {
         self.inner.set_start_fix(fix);
     }
-    fn set_start_dwell(&mut self, dwell: auvplan_core::world::Dwell) {
-        self.inner.set_start_dwell(dwell);
+    fn set_start_task(&mut self, task: auvplan_core::world::Task) {
+        self.inner.set_start_task(dwell);
     }
     fn failed_on_endurance(&self) -> bool {
         self.inner.failed_on_endurance()

@@ -43,7 +43,7 @@ fn valid() -> VehicleParams {
         propulsion_w_at_cruise: 15.0,
         surfacing: Surfacing::OFF,
         start_fix: Fix::FRESH,
-        start_dwell: auvplan_core::world::Dwell::OUTSIDE,
+        start_task: auvplan_core::world::Task::OUTSIDE,
     }
 }
 

@@ -2,7 +2,10 @@
 
 use crate::dfa::Label;
 use crate::vehicle::{Helm, VehicleParams, VehicleState};
-use crate::world::{Dwell, DwellAreas};
+use crate::world::lanes::Entry;
+use crate::world::{Task, TaskAreas};
+#[cfg(doc)]
+use crate::world::task::SURVEY_REACH_M;
 
 /// The world and vehicle as the planner queries them.
 pub trait Env {
@@ -51,12 +54,33 @@ pub trait Env {
     fn area_deadline(&self, _i: usize) -> Option<([f32; 4], f32)> {
         None
     }
-    /// The areas (bit `i`) with a dwell task ([`crate::world::dwell`]); none by default.
+    /// The areas (bit `i`) with a task task ([`crate::world::task`]); none by default.
     fn dwell_areas(&self) -> Label {
         0
     }
-    /// Area `i`'s dwell time, s.
+    /// Area `i`'s task time, s.
     fn dwell_s(&self, _i: usize) -> f32 {
+        0.0
+    }
+    /// The areas (bit `i`) with a survey task; none by default.
+    fn survey_areas(&self) -> Label {
+        0
+    }
+    /// Waypoint `k` of area `i`'s survey pattern from `entry` (the plan's rule: the
+    /// world's pattern, reached within [`SURVEY_REACH_M`]).
+    fn survey_waypoint(&self, _i: usize, _entry: Entry, _k: usize) -> Option<[f32; 2]> {
+        None
+    }
+    /// Waypoints of area `i`'s pattern.
+    fn survey_waypoints(&self, _i: usize) -> usize {
+        0
+    }
+    /// Whether an entry corner of area `i`'s pattern may be in reach of (x, y).
+    fn survey_near(&self, _i: usize, _xy: [f32; 2]) -> bool {
+        false
+    }
+    /// How far off a lane's line a plan may fly it, m.
+    fn survey_tolerance_m(&self, _i: usize) -> f32 {
         0.0
     }
     /// Where a loiter in area `i` circles: an (x, y) point inside its footprint and
@@ -92,11 +116,11 @@ pub trait Env {
     }
 }
 
-/// An [`Env`]'s dwell areas, for [`Dwell`]'s accounting.
+/// An [`Env`]'s task areas, for [`Task`]'s accounting.
 #[derive(Debug, Clone, Copy)]
-pub struct Dwells<'e, E: Env + ?Sized>(pub &'e E);
+pub struct Tasks<'e, E: Env + ?Sized>(pub &'e E);
 
-impl<E: Env + ?Sized> DwellAreas for Dwells<'_, E> {
+impl<E: Env + ?Sized> TaskAreas for Tasks<'_, E> {
     #[inline]
     fn dwell_areas(&self) -> Label {
         self.0.dwell_areas()
@@ -105,27 +129,43 @@ impl<E: Env + ?Sized> DwellAreas for Dwells<'_, E> {
     fn dwell_s(&self, i: usize) -> f32 {
         self.0.dwell_s(i)
     }
+    #[inline]
+    fn survey_areas(&self) -> Label {
+        self.0.survey_areas()
+    }
+    fn survey_waypoint(&self, i: usize, entry: Entry, k: usize) -> Option<[f32; 2]> {
+        self.0.survey_waypoint(i, entry, k)
+    }
+    fn survey_waypoints(&self, i: usize) -> usize {
+        self.0.survey_waypoints(i)
+    }
+    fn survey_near(&self, i: usize, xy: [f32; 2]) -> bool {
+        self.0.survey_near(i, xy)
+    }
+    fn survey_tolerance_m(&self, i: usize) -> f32 {
+        self.0.survey_tolerance_m(i)
+    }
 }
 
-/// The trace label at the plan's first step: the start's step label, its dwell areas
-/// read from the accounting the plan starts with (`params.start_dwell`).
+/// The trace label at the plan's first step: the start's step label, its task areas
+/// read from the accounting the plan starts with (`params.start_task`).
 pub fn start_label<E: Env + ?Sized>(
     env: &E,
     params: &VehicleParams,
     start: &VehicleState,
 ) -> Label {
     let raw = env.step_label(None, start);
-    params.start_dwell.label(&Dwells(env), raw)
+    params.start_task.label(&Tasks(env), raw)
 }
 
-/// The dwell accounting after the step to `next` with step label `label`, and the
+/// The task accounting after the step to `next` with step label `label`, and the
 /// trace label there.
 #[inline]
-pub fn dwell_step<E: Env + ?Sized>(
+pub fn task_step<E: Env + ?Sized>(
     env: &E,
-    dwell: Dwell,
+    task: Task,
     next: &VehicleState,
     label: Label,
-) -> (Dwell, Label) {
-    dwell.after(&Dwells(env), next.t_s, label)
+) -> (Task, Label) {
+    task.after(&Tasks(env), [next.x_m, next.y_m], next.t_s, label)
 }

@@ -35,6 +35,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::{self, VehicleParams};
+use crate::world::lanes::Entry;
 
 pub use abstraction::{
     Abstraction, AbstractionBuild, AbstractionError, AbstractionStorage, BUILD_POPS_PER_UNIT,
@@ -53,7 +54,7 @@ pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{Verifier, VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
 
-pub use env::{Dwells, Env, dwell_step, start_label};
+pub use env::{Tasks, Env, task_step, start_label};
 use sim::Counting;
 pub use sim::{Ctx, Cursor, Sim, StepFail};
 pub use status::{PlannerStatus, StartProblem, Stats, TablesProblem};
@@ -73,6 +74,10 @@ pub const STEPS_PER_UNIT: u32 = 32;
 /// Most legs one loiter flies (a quarter circle each): 64 legs of even a small circle
 /// hold a dwell of minutes.
 pub const LOITER_MAX_LEGS: u32 = 64;
+
+/// Most extensions one survey macro runs: a lead-in and a lane start and end per lane,
+/// several extensions for a long lane.
+pub const SURVEY_MAX_LEGS: u32 = 8 * crate::capacity::MAX_SURVEY_LANES as u32;
 
 /// All storage the planner needs, handed in by the caller.
 #[derive(Debug)]
@@ -356,7 +361,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             band_reached: band,
             energy_j: 0.0,
             fix: params.start_fix,
-            dwell: params.start_dwell,
+            task: params.start_task,
             surface: false,
         };
         let root_id = planner
@@ -365,7 +370,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .map_err(P::CapacityExhausted)?;
         let c = planner
             .ctx
-            .cursor(start, z0, band, label, params.start_fix, params.start_dwell);
+            .cursor(start, z0, band, label, params.start_fix, params.start_task);
         if planner.ctx.is_goal(&c) {
             planner.found(root_id);
         }
@@ -661,6 +666,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             self.extend(v, target, speed, true)?
         } else if let Some(area) = self.pending_dwell(v) {
             self.loiter(v, area)?
+        } else if let Some(area) = self.pending_survey(v) {
+            self.survey(v, area)?
         } else {
             let speed = self.extension_speed();
             self.extend(v, target, speed, false)?
@@ -698,16 +705,130 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// the DFA on (to a live state): the vertex a loiter should grow from.
     fn pending_dwell(&self, v: u32) -> Option<usize> {
         let vert = self.tree.vertex(v)?;
-        let d = vert.dwell;
-        if !d.inside() || d.done || d.area >= 64 {
+        let d = vert.task;
+        let env = self.ctx.env;
+        if !d.inside() || d.done() || d.area >= 64 || env.dwell_areas() & (1u64 << d.area) == 0 {
             return None;
         }
-        let env = self.ctx.env;
         let s = &vert.state;
         let plain = env.label(s.x_m, s.y_m, s.depth_m) & !env.dwell_areas();
         let dfa = self.ctx.dfa;
         let z = dfa.step_letter(vert.z, dfa.letter_index(plain | (1u64 << d.area))?)?;
         (z != vert.z && !dfa.is_dead(z)).then_some(usize::from(d.area))
+    }
+
+    /// The survey area whose pattern `v` is flying, or whose pattern is near `v`, when
+    /// its completion would move the DFA on (to a live state).
+    fn pending_survey(&self, v: u32) -> Option<usize> {
+        let vert = self.tree.vertex(v)?;
+        let env = self.ctx.env;
+        let surveys = env.survey_areas();
+        if surveys == 0 {
+            return None;
+        }
+        let d = vert.task;
+        let s = &vert.state;
+        let xy = [s.x_m, s.y_m];
+        let dfa = self.ctx.dfa;
+        let plain = env.label(s.x_m, s.y_m, s.depth_m) & !(surveys | env.dwell_areas());
+        let wanted = |a: usize| {
+            dfa.letter_index(plain | (1u64 << a))
+                .and_then(|l| dfa.step_letter(vert.z, l))
+                .is_some_and(|z| z != vert.z && !dfa.is_dead(z))
+        };
+        if d.inside() && !d.fired && d.area < 64 && surveys & (1u64 << d.area) != 0 {
+            let a = usize::from(d.area);
+            return wanted(a).then_some(a);
+        }
+        let mut m = surveys;
+        while m != 0 {
+            let a = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if env.survey_near(a, xy) && wanted(a) {
+                return Some(a);
+            }
+        }
+        None
+    }
+
+    /// A survey, the survey task's macro-extension: from `v`, the pattern's waypoints
+    /// in order (from the entry corner nearest `v`, or on from where the survey in
+    /// progress is), each lane entered from a lead-in point two turning radii before
+    /// its start so the vehicle turns onto the lane's line before it, until the survey
+    /// completes (the DFA moves), it is dropped or a leg fails. Every step is simulated
+    /// and checked like any extension's, and the accounting counts the waypoints.
+    fn survey(&mut self, v: u32, area: usize) -> Result<(u32, Option<u32>), PlannerStatus> {
+        let Some(from) = self.tree.vertex(v).copied() else {
+            return Ok((0, None));
+        };
+        let env = self.ctx.env;
+        let p = self.ctx.params;
+        let n = env.survey_waypoints(area);
+        let at = |e: Entry, k: usize| env.survey_waypoint(area, e, k);
+        let xy = [from.state.x_m, from.state.y_m];
+        let d2 = |q: [f32; 2]| (q[0] - xy[0]) * (q[0] - xy[0]) + (q[1] - xy[1]) * (q[1] - xy[1]);
+        let (mut entry, mut k) = if usize::from(from.task.area) == area && from.task.inside() {
+            (Entry::from_code(from.task.entry), usize::from(from.task.next))
+        } else {
+            let nearest = Entry::ALL
+                .iter()
+                .copied()
+                .min_by(|a, b| {
+                    let (da, db) = (at(*a, 0).map_or(f32::INFINITY, d2), at(*b, 0).map_or(f32::INFINITY, d2));
+                    da.total_cmp(&db)
+                })
+                .unwrap_or(Entry::ALL[0]);
+            (nearest, 0)
+        };
+        let speed = p.cruise_speed_mps;
+        let lead_m = 2.0 * speed / p.max_turn_rate_rad_s.max(1.0e-3);
+        let (mut tip, mut total) = (v, 0u32);
+        let mut led = false;
+        for _ in 0..SURVEY_MAX_LEGS {
+            if k >= n {
+                break;
+            }
+            let Some(target) = at(entry, k) else { break };
+            // A lane's start (even waypoints): first its lead-in point, on the lane's
+            // line extended back.
+            let aim = match (k % 2 == 0 && !led, at(entry, k + 1)) {
+                (true, Some(end)) => {
+                    let (ex, ey) = (end[0] - target[0], end[1] - target[1]);
+                    let len = crate::math::sqrtf(ex * ex + ey * ey).max(1.0e-3);
+                    [target[0] - lead_m * ex / len, target[1] - lead_m * ey / len]
+                }
+                _ => target,
+            };
+            let (added, goal) = self.extend(tip, aim, speed, false)?;
+            total += added;
+            if goal.is_some() || added == 0 {
+                return Ok((total, goal));
+            }
+            tip = (self.tree.len as u32).saturating_sub(1);
+            let Some(t) = self.tree.vertex(tip) else {
+                break;
+            };
+            if t.z != from.z {
+                break;
+            }
+            if aim != target {
+                // The lead-in flown: now the lane's start.
+                led = true;
+                continue;
+            }
+            if usize::from(t.task.area) == area && t.task.inside() {
+                // The accounting counts the waypoints (and fixes the entry it began at).
+                entry = Entry::from_code(t.task.entry);
+                if usize::from(t.task.next) != k {
+                    k = usize::from(t.task.next);
+                    led = false;
+                }
+            } else if k > 0 {
+                // Dropped: off a lane's line.
+                break;
+            }
+        }
+        Ok((total, None))
     }
 
     /// A loiter, the dwell task's macro-extension: legs at cruise a quarter turn
@@ -726,7 +847,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let room_m = r_in - p.nav_uncertainty_m - self.ctx.settings.reach_radius_m;
         let r_m = (0.7 * room_m).max(0.0);
         let speed = p.cruise_speed_mps;
-        let left_s = (self.ctx.env.dwell_s(area) - from.dwell.held_s(from.state.t_s)).max(0.0);
+        let left_s = (self.ctx.env.dwell_s(area) - from.task.held_s(from.state.t_s)).max(0.0);
         let leg_m = (r_m * core::f32::consts::SQRT_2).max(self.ctx.settings.reach_radius_m);
         let legs = ((left_s * speed / leg_m) as u32)
             .saturating_add(8)
@@ -748,7 +869,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             let Some(t) = self.tree.vertex(tip) else {
                 break;
             };
-            if t.z != from.z || usize::from(t.dwell.area) != area {
+            if t.z != from.z || usize::from(t.task.area) != area {
                 break;
             }
         }
@@ -824,7 +945,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             from.band_reached,
             label,
             from.fix,
-            from.dwell,
+            from.task,
         );
         let (mut parent, mut pz, mut pr) = (v, from.z, from.region);
         let mut since = 0u16;
@@ -921,7 +1042,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                             band_reached: cur.band_reached,
                             energy_j,
                             fix: cur.fix,
-                            dwell: cur.dwell,
+                            task: cur.task,
                             surface,
                         },
                     )
@@ -978,7 +1099,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         };
         let start = self
             .ctx
-            .cursor(p, root.z, root.band_reached, label, root.fix, root.dwell);
+            .cursor(p, root.z, root.band_reached, label, root.fix, root.task);
         let extracted = self.plan.extract(&self.ctx, start, n);
         self.steps = self.steps.saturating_add(self.plan.num_steps as u32);
         self.phase = match extracted {

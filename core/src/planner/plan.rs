@@ -3,7 +3,7 @@
 
 use crate::dfa::{Label, StateId};
 use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
-use crate::world::Dwell;
+use crate::world::Task;
 
 use super::abstraction::Capacity;
 use super::{Cursor, Sim, StepFail};
@@ -43,8 +43,8 @@ pub struct PlanStep {
     pub band_reached: bool,
     /// The GPS-fix accounting at `state`.
     pub fix: Fix,
-    /// The dwell accounting at `state`.
-    pub dwell: Dwell,
+    /// The task accounting at `state`.
+    pub task: Task,
 }
 
 impl PlanStep {
@@ -56,7 +56,7 @@ impl PlanStep {
         dfa_state: 0,
         band_reached: false,
         fix: Fix::FRESH,
-        dwell: Dwell::OUTSIDE,
+        task: Task::OUTSIDE,
     };
 }
 
@@ -288,7 +288,7 @@ impl<'s> PlanBuf<'s> {
             p.band_reached,
             p.label,
             p.fix,
-            p.dwell,
+            p.task,
         ))
     }
 
@@ -596,7 +596,7 @@ fn step_of(c: &Cursor, helm: Helm) -> PlanStep {
         dfa_state: c.z,
         band_reached: c.band_reached,
         fix: c.fix,
-        dwell: c.dwell,
+        task: c.task,
     }
 }
 
@@ -654,7 +654,7 @@ mod tests {
                 p0.band_reached,
                 p0.label,
                 p0.fix,
-                p0.dwell,
+                p0.task,
             );
             buf.extract(&ctx, start, n).unwrap();
             let fresh = buf.plan();

@@ -5,7 +5,7 @@ use core::cell::Cell;
 
 use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
-use crate::world::Dwell;
+use crate::world::Task;
 
 use super::{Env, PlannerSettings, steer};
 
@@ -39,8 +39,8 @@ pub struct Cursor {
     pub area_depths_m: Option<[f32; 2]>,
     /// The GPS-fix accounting at `state`.
     pub fix: Fix,
-    /// The dwell accounting at `state`.
-    pub dwell: Dwell,
+    /// The task accounting at `state`.
+    pub task: Task,
 }
 
 /// Stepping a cursor: what plan extraction and shortcutting need.
@@ -66,7 +66,7 @@ pub trait Sim {
         band_reached: bool,
         label: Label,
         fix: Fix,
-        dwell: Dwell,
+        task: Task,
     ) -> Cursor;
     fn fast_speed(&self) -> f32;
     /// The vehicle (its power model prices the steps).
@@ -145,7 +145,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         } else {
             self.env.step_label(Some(&c.state), &next)
         };
-        let (dwell, label) = super::env::dwell_step(self.env, c.dwell, &next, label);
+        let (task, label) = super::env::task_step(self.env, c.task, &next, label);
         let letter = if label == c.label {
             c.letter
         } else {
@@ -167,7 +167,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             label,
             letter,
             fix,
-            dwell,
+            task,
             ..*c
         };
         Ok(helm)
@@ -196,11 +196,11 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         band_reached: bool,
         label: Label,
         fix: Fix,
-        dwell: Dwell,
+        task: Task,
     ) -> Cursor {
         Cursor {
             fix,
-            dwell,
+            task,
             state,
             z,
             band_reached,
@@ -257,9 +257,9 @@ impl<S: Sim + ?Sized> Sim for Counting<'_, S> {
         band_reached: bool,
         label: Label,
         fix: Fix,
-        dwell: Dwell,
+        task: Task,
     ) -> Cursor {
-        self.sim.cursor(state, z, band_reached, label, fix, dwell)
+        self.sim.cursor(state, z, band_reached, label, fix, task)
     }
     fn fast_speed(&self) -> f32 {
         self.sim.fast_speed()

@@ -135,7 +135,7 @@ pub(crate) fn params() -> VehicleParams {
         propulsion_w_at_cruise: 15.0,
         surfacing: Surfacing::OFF,
         start_fix: Fix::FRESH,
-        start_dwell: crate::world::Dwell::OUTSIDE,
+        start_task: crate::world::Task::OUTSIDE,
     }
 }
 

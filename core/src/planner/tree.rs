@@ -45,8 +45,8 @@ pub struct Vertex {
     pub energy_j: f32,
     /// The GPS-fix accounting at `state`.
     pub fix: Fix,
-    /// The dwell accounting at `state`.
-    pub dwell: crate::world::Dwell,
+    /// The task accounting at `state`.
+    pub task: crate::world::Task,
     /// The edge into this vertex is (part of) a surfacing.
     pub surface: bool,
 }
@@ -65,7 +65,7 @@ impl Vertex {
         band_reached: false,
         energy_j: 0.0,
         fix: Fix::FRESH,
-        dwell: crate::world::Dwell::OUTSIDE,
+        task: crate::world::Task::OUTSIDE,
         surface: false,
     };
 }

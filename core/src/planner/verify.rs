@@ -10,7 +10,7 @@
 
 use crate::dfa::{Dfa, StateId};
 use crate::vehicle::{Fix, VehicleParams, VehicleState};
-use crate::world::Dwell;
+use crate::world::Task;
 
 use super::Env;
 use super::plan::PlanStep;
@@ -119,8 +119,8 @@ pub struct Verifier {
     energy_j: f32,
     /// The fix accounting at the last step checked.
     fix: Fix,
-    /// The dwell accounting at the last step checked.
-    dwell: Dwell,
+    /// The task accounting at the last step checked.
+    task: Task,
 }
 
 impl Verifier {
@@ -158,7 +158,7 @@ impl Verifier {
         if self.next == 0 {
             self.energy_j = 0.0;
             self.fix = params.start_fix;
-            self.dwell = params.start_dwell;
+            self.task = params.start_task;
             if first.state != *start {
                 return fail(0, VerifyErrorKind::WrongStart);
             }
@@ -174,7 +174,7 @@ impl Verifier {
         let mut z = self.z;
         let mut energy_j = self.energy_j;
         let mut fix = self.fix;
-        let mut dwell = self.dwell;
+        let mut task = self.task;
         let budget_j = params.energy_budget_j();
         let surfacing = params.surfacing;
         for k in self.next..end {
@@ -238,13 +238,13 @@ impl Verifier {
             } else {
                 env.step_label(prev, &p.state)
             };
-            // The dwell accounting reads the step label; the plan's first step reads
+            // The task accounting reads the step label; the plan's first step reads
             // the accounting it starts with.
             let label = if prev.is_none() {
                 label
             } else {
-                let (d, l) = super::env::dwell_step(env, dwell, &p.state, label);
-                dwell = d;
+                let (d, l) = super::env::task_step(env, task, &p.state, label);
+                task = d;
                 l
             };
             if label != p.label {
@@ -275,8 +275,8 @@ impl Verifier {
             self.z,
             self.energy_j,
             self.fix,
-            self.dwell,
-        ) = (end, band, z, energy_j, fix, dwell);
+            self.task,
+        ) = (end, band, z, energy_j, fix, task);
         if end < steps.len() {
             return Ok(false);
         }

@@ -77,7 +77,7 @@ impl Env for WorldEnv<'_> {
     }
     #[inline]
     fn dwell_areas(&self) -> Label {
-        crate::world::DwellAreas::dwell_areas(self.world)
+        crate::world::TaskAreas::dwell_areas(self.world)
     }
     #[inline]
     fn dwell_s(&self, i: usize) -> f32 {
@@ -85,12 +85,34 @@ impl Env for WorldEnv<'_> {
         // inside areas: a vehicle that enters a step or two behind its plan still
         // completes the stay before the plan leaves (the vehicle computer and the
         // judge on the truth count the dwell itself, [`World`]'s own).
-        let d = crate::world::DwellAreas::dwell_s(self.world, i);
+        let d = crate::world::TaskAreas::dwell_s(self.world, i);
         if d > 0.0 {
             d + DWELL_PLAN_SLACK_STEPS * self.params.dt_s
         } else {
             d
         }
+    }
+    #[inline]
+    fn survey_areas(&self) -> Label {
+        crate::world::TaskAreas::survey_areas(self.world)
+    }
+    fn survey_waypoint(
+        &self,
+        i: usize,
+        entry: crate::world::lanes::Entry,
+        k: usize,
+    ) -> Option<[f32; 2]> {
+        crate::world::TaskAreas::survey_waypoint(self.world, i, entry, k)
+    }
+    fn survey_waypoints(&self, i: usize) -> usize {
+        crate::world::TaskAreas::survey_waypoints(self.world, i)
+    }
+    fn survey_near(&self, i: usize, xy: [f32; 2]) -> bool {
+        self.world
+            .survey_box_near(i, xy, crate::world::task::SURVEY_REACH_M)
+    }
+    fn survey_tolerance_m(&self, i: usize) -> f32 {
+        self.world.survey_plan_tolerance_m(i)
     }
     fn dwell_site(&self, i: usize) -> Option<([f32; 2], f32)> {
         self.world.area(i).map(|a| a.dwell_site())

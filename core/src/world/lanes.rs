@@ -62,6 +62,18 @@ pub struct Entry {
 }
 
 impl Entry {
+    /// The entry as 2 bits (bit 0 flipped, bit 1 reversed), for the task accounting.
+    pub fn code(self) -> u8 {
+        u8::from(self.flipped) | (u8::from(self.reversed) << 1)
+    }
+
+    pub fn from_code(c: u8) -> Entry {
+        Entry {
+            flipped: c & 1 != 0,
+            reversed: c & 2 != 0,
+        }
+    }
+
     /// The four corners.
     pub const ALL: [Entry; 4] = [
         Entry {
@@ -88,21 +100,26 @@ fn dot(a: [f32; 2], b: [f32; 2]) -> f32 {
     a[0] * b[0] + a[1] * b[1]
 }
 
-impl Lanes {
-    /// The lanes over `footprint` along `heading_rad`, `spacing_m` apart.
-    pub fn along(
-        footprint: &Polygon,
-        spacing_m: f32,
-        heading_rad: f32,
-    ) -> Result<Lanes, LaneError> {
+/// A survey pattern without its lanes: enough to compute any one lane or waypoint in
+/// O(edges), for the per-step task accounting (no 1 KB [`Lanes`] on every step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pattern {
+    pub heading_rad: f32,
+    pub spacing_m: f32,
+    n: u8,
+    /// Offset across the heading of the first lane, m.
+    first_s: f32,
+}
+
+impl Pattern {
+    /// The pattern over `footprint` along `heading_rad`, `spacing_m` apart.
+    pub fn new(footprint: &Polygon, spacing_m: f32, heading_rad: f32) -> Result<Pattern, LaneError> {
         if !(spacing_m > 0.0 && spacing_m.is_finite()) {
             return Err(LaneError::Spacing);
         }
-        let (sin_h, cos_h) = (libm::sinf(heading_rad), libm::cosf(heading_rad));
-        let u = [sin_h, cos_h];
-        let n = [cos_h, -sin_h];
-        let v = footprint.vertices();
-        let (smin, smax) = v
+        let n = normal(heading_rad);
+        let (smin, smax) = footprint
+            .vertices()
             .iter()
             .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
                 let s = dot(*p, n);
@@ -114,46 +131,108 @@ impl Lanes {
         if needed > MAX_SURVEY_LANES {
             return Err(LaneError::TooMany { needed });
         }
-        let first = smin + 0.5 * (width - (needed - 1) as f32 * spacing_m);
-        let mut out = Lanes {
+        Ok(Pattern {
             heading_rad,
             spacing_m,
             n: needed as u8,
+            first_s: smin + 0.5 * (width - (needed - 1) as f32 * spacing_m),
+        })
+    }
+
+    /// Lanes.
+    pub fn len(&self) -> usize {
+        self.n as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Waypoints (2 per lane).
+    pub fn num_waypoints(&self) -> usize {
+        2 * self.len()
+    }
+
+    /// Lane `k` (in offset order) over `footprint`, which must be the one the pattern
+    /// was made for: it spans the footprint's extent along the heading over its whole
+    /// strip.
+    pub fn lane(&self, footprint: &Polygon, k: usize) -> Option<Lane> {
+        if k >= self.len() {
+            return None;
+        }
+        let (sin_h, cos_h) = (libm::sinf(self.heading_rad), libm::cosf(self.heading_rad));
+        let u = [sin_h, cos_h];
+        let n = [cos_h, -sin_h];
+        let s = self.first_s + k as f32 * self.spacing_m;
+        let (lo_s, hi_s) = (s - 0.5 * self.spacing_m, s + 0.5 * self.spacing_m);
+        // The extent along u of the footprint within the strip: its vertices in the
+        // strip and its edges' crossings of the strip's two sides.
+        let (mut umin, mut umax) = (f32::INFINITY, f32::NEG_INFINITY);
+        let mut take = |p: [f32; 2]| {
+            let t = dot(p, u);
+            umin = umin.min(t);
+            umax = umax.max(t);
+        };
+        for p in footprint.vertices() {
+            let sp = dot(*p, n);
+            if lo_s <= sp && sp <= hi_s {
+                take(*p);
+            }
+        }
+        for (a, b) in footprint.edges() {
+            let (sa, sb) = (dot(a, n), dot(b, n));
+            for side in [lo_s, hi_s] {
+                if (sa - side) * (sb - side) < 0.0 {
+                    let f = (side - sa) / (sb - sa);
+                    take([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]);
+                }
+            }
+        }
+        if !(umin <= umax) {
+            // A strip the footprint only touches: a point lane at its offset.
+            umin = 0.0;
+            umax = 0.0;
+        }
+        let at = |t: f32| [n[0] * s + u[0] * t, n[1] * s + u[1] * t];
+        Some([at(umin), at(umax)])
+    }
+
+    /// Waypoint `i` of the pattern flown from `entry`: each lane's two ends, alternate
+    /// lanes flown the other way.
+    pub fn waypoint(&self, footprint: &Polygon, entry: Entry, i: usize) -> Option<[f32; 2]> {
+        let n = self.len();
+        let lane = i / 2;
+        if lane >= n {
+            return None;
+        }
+        let k = if entry.reversed { n - 1 - lane } else { lane };
+        let [a, b] = self.lane(footprint, k)?;
+        let forward = (lane % 2 == 0) != entry.flipped;
+        let (first, second) = if forward { (a, b) } else { (b, a) };
+        Some(if i % 2 == 0 { first } else { second })
+    }
+}
+
+fn normal(heading_rad: f32) -> [f32; 2] {
+    [libm::cosf(heading_rad), -libm::sinf(heading_rad)]
+}
+
+impl Lanes {
+    /// The lanes over `footprint` along `heading_rad`, `spacing_m` apart.
+    pub fn along(
+        footprint: &Polygon,
+        spacing_m: f32,
+        heading_rad: f32,
+    ) -> Result<Lanes, LaneError> {
+        let p = Pattern::new(footprint, spacing_m, heading_rad)?;
+        let mut out = Lanes {
+            heading_rad,
+            spacing_m,
+            n: p.n,
             lanes: [[[0.0; 2]; 2]; MAX_SURVEY_LANES],
         };
-        for (k, lane) in out.lanes.iter_mut().take(needed).enumerate() {
-            let s = first + k as f32 * spacing_m;
-            let (lo_s, hi_s) = (s - 0.5 * spacing_m, s + 0.5 * spacing_m);
-            // The extent along u of the footprint within the strip: its vertices in
-            // the strip and its edges' crossings of the strip's two sides.
-            let (mut umin, mut umax) = (f32::INFINITY, f32::NEG_INFINITY);
-            let mut take = |p: [f32; 2]| {
-                let t = dot(p, u);
-                umin = umin.min(t);
-                umax = umax.max(t);
-            };
-            for p in v {
-                let sp = dot(*p, n);
-                if lo_s <= sp && sp <= hi_s {
-                    take(*p);
-                }
-            }
-            for (a, b) in footprint.edges() {
-                let (sa, sb) = (dot(a, n), dot(b, n));
-                for side in [lo_s, hi_s] {
-                    if (sa - side) * (sb - side) < 0.0 {
-                        let f = (side - sa) / (sb - sa);
-                        take([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]);
-                    }
-                }
-            }
-            if !(umin <= umax) {
-                // A strip the footprint only touches: a point lane at its offset.
-                umin = 0.0;
-                umax = 0.0;
-            }
-            let at = |t: f32| [n[0] * s + u[0] * t, n[1] * s + u[1] * t];
-            *lane = [at(umin), at(umax)];
+        for (k, lane) in out.lanes.iter_mut().take(p.len()).enumerate() {
+            *lane = p.lane(footprint, k).unwrap_or([[0.0; 2]; 2]);
         }
         Ok(out)
     }

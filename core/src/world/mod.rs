@@ -20,9 +20,12 @@
 //! - areas: `count: u8`, `values: [f32; 6*count]` (min, max), `band_kinds: [u8; count]`
 //!   (0 none, 1 depth, 2 altitude; see [`AreaBand`]), `bands: [f32; 2*count]` (the
 //!   band's `[lo, hi]`, zeros for none), `by_s: [f32; count]` (deadline, `+inf` for none)
-//! - dwell times (format 7): `areas.dwell_s: [f32; count]`, 0 for an area without a
-//!   dwell task, else the time (s) inside it that makes its proposition hold
-//!   ([`dwell`]).
+//! - tasks (format 7): `areas.dwell_s: [f32; count]`, 0 for an area without a dwell
+//!   task, else the time (s) inside it that makes its proposition hold;
+//!   `areas.survey_spacing_m: [f32; count]`, 0 for no survey, else its lane spacing;
+//!   `areas.survey_heading_rad: [f32; count]`, the lanes' direction (compass). An area
+//!   has at most one task ([`task`]); a survey's pattern fits `MAX_SURVEY_LANES`
+//!   (checked after the polygons).
 //! - polygons (format 6): `areas.polygon_n: [u8; areas]`, `obstacles.polygon_n: [u8;
 //!   obstacles]` (0 for a box or sphere, else 3 to `MAX_POLYGON_VERTICES`; every prism
 //!   has one), then `xy_m: [f32; 2*sum]`, the areas' footprints first, in order. A
@@ -39,14 +42,14 @@
 // Negated float comparisons (`!(a < b)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod dwell;
+pub mod task;
 mod interp;
 pub mod lanes;
 pub mod polygon;
 pub mod segment;
 mod validity;
 
-pub use dwell::{Dwell, DwellAreas, NO_DWELL_AREA};
+pub use task::{Task, TaskAreas, NO_TASK_AREA};
 pub use polygon::{Polygon, PolygonError};
 pub use validity::Violation;
 
@@ -54,7 +57,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::capacity::{
     MAX_AREAS, MAX_CURRENT_DEPTHS, MAX_CURRENT_SAMPLES, MAX_CURRENT_TIMES, MAX_GRID_CELLS,
-    MAX_OBSTACLES, MAX_POLYGON_POOL, MAX_POLYGON_VERTICES,
+    MAX_OBSTACLES, MAX_POLYGON_POOL, MAX_POLYGON_VERTICES, MAX_SURVEY_LANES,
 };
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, LeScalar, LeView, Reader, Sink, SinkExt};
@@ -66,6 +69,9 @@ pub const MAX_COORD_M: f32 = 1.0e7;
 
 /// Longest dwell an area may ask for, s (a day).
 pub const MAX_DWELL_S: f32 = 86_400.0;
+
+/// Widest survey lane spacing, m.
+pub const MAX_SURVEY_SPACING_M: f32 = 10_000.0;
 /// Largest current component (m/s) accepted; anything faster is a units mistake.
 pub const MAX_CURRENT_MPS: f32 = 20.0;
 /// The preferred quantum of a stored current component (m/s): HYCOM's `scale_factor`.
@@ -356,8 +362,12 @@ pub struct AreaBox {
     /// happen: the proposition holds only at steps with `t_s <= by_s`. `+inf` for none.
     pub by_s: f32,
     /// Dwell task: seconds inside without leaving that make the proposition hold
-    /// ([`dwell`]); 0 for a plain visit.
+    /// ([`task`]); 0 for a plain visit.
     pub dwell_s: f32,
+    /// Survey task: lane spacing, m (0 for none), and the lanes' direction, rad
+    /// (compass), of its lawnmower pattern ([`lanes::Pattern`]).
+    pub survey_spacing_m: f32,
+    pub survey_heading_rad: f32,
     /// The true (x, y) footprint, when it is a polygon.
     pub footprint: Option<Polygon>,
 }
@@ -371,6 +381,8 @@ impl AreaBox {
             band: AreaBand::None,
             by_s: f32::INFINITY,
             dwell_s: 0.0,
+            survey_spacing_m: 0.0,
+            survey_heading_rad: 0.0,
             footprint: None,
         }
     }
@@ -524,6 +536,8 @@ impl WorldParts<'_> {
         }
         sink.array(self.areas.iter().map(|a| a.by_s))?;
         sink.array(self.areas.iter().map(|a| a.dwell_s))?;
+        sink.array(self.areas.iter().map(|a| a.survey_spacing_m))?;
+        sink.array(self.areas.iter().map(|a| a.survey_heading_rad))?;
         let area_poly = |a: &AreaBox| a.footprint.map(|f| f.vertices().len() as u8);
         let obstacle_poly = |o: &Obstacle| match o {
             Obstacle::Prism { footprint, .. } => Some(footprint.vertices().len() as u8),
@@ -590,6 +604,8 @@ pub struct World<'a> {
     area_bands: LeView<'a, f32>,
     area_by_s: LeView<'a, f32>,
     area_dwell_s: LeView<'a, f32>,
+    area_survey_spacing_m: LeView<'a, f32>,
+    area_survey_heading_rad: LeView<'a, f32>,
     area_polygon_n: LeView<'a, u8>,
     obstacle_polygon_n: LeView<'a, u8>,
     polygon_xy: LeView<'a, f32>,
@@ -605,6 +621,8 @@ pub struct World<'a> {
     deadline_areas: u64,
     /// Areas (bit `i`) with a dwell task.
     dwell_areas: u64,
+    /// Areas (bit `i`) with a survey task.
+    survey_areas: u64,
 }
 
 fn range_err(r: &Reader<'_>, field: &'static str, v: f32, min: f32, max: f32) -> DecodeError {
@@ -751,7 +769,10 @@ fn strictly_increasing(
     Ok(())
 }
 
-impl DwellAreas for World<'_> {
+/// The vehicle's rule for a survey, looser than a plan's: a waypoint within twice the
+/// planner's reach, a lane within its tolerance plus that reach (as visits are counted
+/// on the bare areas, plans inside the navigation margin).
+impl TaskAreas for World<'_> {
     #[inline]
     fn dwell_areas(&self) -> u64 {
         self.dwell_areas
@@ -759,6 +780,26 @@ impl DwellAreas for World<'_> {
     #[inline]
     fn dwell_s(&self, i: usize) -> f32 {
         self.area_dwell_s.get(i).unwrap_or(0.0)
+    }
+    #[inline]
+    fn survey_areas(&self) -> u64 {
+        self.survey_areas
+    }
+    fn survey_waypoint(&self, i: usize, entry: lanes::Entry, k: usize) -> Option<[f32; 2]> {
+        let (f, p) = self.survey_pattern(i)?;
+        p.waypoint(&f, entry, k)
+    }
+    fn survey_waypoints(&self, i: usize) -> usize {
+        self.survey_pattern(i).map_or(0, |(_, p)| p.num_waypoints())
+    }
+    fn survey_near(&self, i: usize, xy: [f32; 2]) -> bool {
+        self.survey_box_near(i, xy, 2.0 * task::SURVEY_REACH_M)
+    }
+    fn survey_reach_m(&self) -> f32 {
+        2.0 * task::SURVEY_REACH_M
+    }
+    fn survey_tolerance_m(&self, i: usize) -> f32 {
+        self.survey_plan_tolerance_m(i) + task::SURVEY_REACH_M
     }
 }
 
@@ -1010,6 +1051,28 @@ impl<'a> World<'a> {
                 dwell_areas |= 1u64 << i;
             }
         }
+        let area_survey_spacing_m = coord_array(&mut r, "areas.survey_spacing_m", na, MAX_AREAS)?;
+        let area_survey_heading_rad =
+            coord_array(&mut r, "areas.survey_heading_rad", na, MAX_AREAS)?;
+        let mut survey_areas = 0u64;
+        for i in 0..na.min(64) {
+            let sp = area_survey_spacing_m.get(i).unwrap_or(0.0);
+            if !(0.0..=MAX_SURVEY_SPACING_M).contains(&sp) {
+                return Err(range_err(&r, "areas.survey_spacing_m", sp, 0.0, MAX_SURVEY_SPACING_M).at(i));
+            }
+            let h = area_survey_heading_rad.get(i).unwrap_or(0.0);
+            if !(h.abs() <= 2.0 * core::f32::consts::TAU) {
+                let tau2 = 2.0 * core::f32::consts::TAU;
+                return Err(range_err(&r, "areas.survey_heading_rad", h, -tau2, tau2).at(i));
+            }
+            if sp > 0.0 {
+                if dwell_areas & (1u64 << i) != 0 {
+                    // One task an area.
+                    return Err(r.err("areas.survey_spacing_m", K::Inconsistent).at(i));
+                }
+                survey_areas |= 1u64 << i;
+            }
+        }
         let area_polygon_n: LeView<'a, u8> = r.array("areas.polygon_n", na, MAX_AREAS)?;
         let obstacle_polygon_n: LeView<'a, u8> =
             r.array("obstacles.polygon_n", no, MAX_OBSTACLES)?;
@@ -1055,7 +1118,7 @@ impl<'a> World<'a> {
             }
         }
         r.finish()?;
-        Ok(World {
+        let world = World {
             bounds,
             uncertainty_m,
             seafloor,
@@ -1067,6 +1130,8 @@ impl<'a> World<'a> {
             area_bands,
             area_by_s,
             area_dwell_s,
+            area_survey_spacing_m,
+            area_survey_heading_rad,
             area_polygon_n,
             obstacle_polygon_n,
             polygon_xy,
@@ -1076,7 +1141,26 @@ impl<'a> World<'a> {
             band_areas,
             deadline_areas,
             dwell_areas,
-        })
+            survey_areas,
+        };
+        // Every survey's pattern fits: the per-step accounting can always lay it.
+        let mut m = survey_areas;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            if world.survey_pattern(i).is_none() {
+                return Err(DecodeError::new(
+                    Section::World,
+                    "areas.survey_spacing_m",
+                    K::ExceedsCapacity {
+                        value: u64::from(u8::MAX),
+                        capacity: MAX_SURVEY_LANES as u64,
+                    },
+                )
+                .at(i));
+            }
+        }
+        Ok(world)
     }
 
     pub fn bounds(&self) -> Bounds {
@@ -1401,8 +1485,42 @@ impl<'a> World<'a> {
             band: self.area_band(i),
             by_s: self.area_by_s.get(i).unwrap_or(f32::INFINITY),
             dwell_s: self.area_dwell_s.get(i).unwrap_or(0.0),
+            survey_spacing_m: self.area_survey_spacing_m.get(i).unwrap_or(0.0),
+            survey_heading_rad: self.area_survey_heading_rad.get(i).unwrap_or(0.0),
             footprint: self.area_polygon(i),
         })
+    }
+
+    /// Area `i`'s (x, y) footprint as a polygon: its own, or its box's four corners.
+    pub fn area_footprint(&self, i: usize) -> Option<Polygon> {
+        if let Some(p) = self.area_polygon(i) {
+            return Some(p);
+        }
+        let v = |k: usize| self.area_values.get(i * 6 + k);
+        let (x0, y0, x1, y1) = (v(0)?, v(1)?, v(3)?, v(4)?);
+        Polygon::new(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1]]).ok()
+    }
+
+    /// Area `i`'s survey: its footprint and pattern (`None` without a survey).
+    pub fn survey_pattern(&self, i: usize) -> Option<(Polygon, lanes::Pattern)> {
+        let spacing = self.area_survey_spacing_m.get(i).filter(|s| *s > 0.0)?;
+        let heading = self.area_survey_heading_rad.get(i)?;
+        let f = self.area_footprint(i)?;
+        let p = lanes::Pattern::new(&f, spacing, heading).ok()?;
+        Some((f, p))
+    }
+
+    /// How far off a lane's line a plan may fly it: a quarter of the spacing, m.
+    pub fn survey_plan_tolerance_m(&self, i: usize) -> f32 {
+        0.25 * self.area_survey_spacing_m.get(i).unwrap_or(0.0)
+    }
+
+    /// Whether (x, y) lies within `reach_m` of area `i`'s box (lane ends may poke a
+    /// little past a slanted edge: the spacing is added).
+    pub fn survey_box_near(&self, i: usize, xy: [f32; 2], reach_m: f32) -> bool {
+        let v = |k: usize| self.area_values.get(i * 6 + k).unwrap_or(0.0);
+        let r = reach_m + self.area_survey_spacing_m.get(i).unwrap_or(0.0);
+        xy[0] >= v(0) - r && xy[0] <= v(3) + r && xy[1] >= v(1) - r && xy[1] <= v(4) + r
     }
 
     /// Area `i`'s polygon footprint, if it has one.

@@ -115,7 +115,7 @@ fn params() -> VehicleParams {
         propulsion_w_at_cruise: 15.0,
         surfacing: Surfacing::OFF,
         start_fix: Fix::FRESH,
-        start_dwell: crate::world::Dwell::OUTSIDE,
+        start_task: crate::world::Task::OUTSIDE,
     }
 }
 
@@ -1004,7 +1004,7 @@ fn dwell_times_round_trip_and_a_corrupted_one_is_rejected_naming_the_field() {
     );
     let w = World::decode(&buf[..n]).unwrap();
     assert_eq!(w.area(0).map(|a| a.dwell_s), Some(90.0));
-    assert_eq!(DwellAreas::dwell_areas(&w), 0b01);
+    assert_eq!(TaskAreas::dwell_areas(&w), 0b01);
     assert_eq!(
         w.area(0).map(|a| a.dwell_site()),
         Some(([10.0, 10.0], 10.0))

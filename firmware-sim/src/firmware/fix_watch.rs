@@ -126,7 +126,7 @@ mod tests {
                 nav_drift_mps: 0.0,
             },
             start_fix: Fix::FRESH,
-            start_dwell: auvplan_core::world::Dwell::OUTSIDE,
+            start_task: auvplan_core::world::Task::OUTSIDE,
         }
     }
 

@@ -15,8 +15,8 @@ pub struct Prediction {
     pub steps: usize,
     /// The fix accounting at `state`.
     pub fix: Fix,
-    /// The dwell accounting at `state` (its label read).
-    pub dwell: Dwell,
+    /// The task accounting at `state` (its label read).
+    pub task: Task,
 }
 
 /// Runs the vehicle model along `plan` from `nav` (the follower's set-points, clamped
@@ -34,7 +34,7 @@ pub fn predict<M: MissionModel + ?Sized>(
     nav: &VehicleState,
     dfa_state: StateId,
     fix: Fix,
-    dwell: Dwell,
+    task: Task,
     horizon_s: f32,
     follow_settings: &FollowSettings,
 ) -> Option<Prediction> {
@@ -52,7 +52,7 @@ pub fn predict<M: MissionModel + ?Sized>(
     let mut before = dfa_state;
     let mut index = from_index;
     let mut fix = fix;
-    let mut dwell = dwell;
+    let mut task = task;
     let surfacing = env.params.surfacing;
     for _ in 0..n {
         let f = follow(plan, index, &s, follow_settings)?;
@@ -84,12 +84,13 @@ pub fn predict<M: MissionModel + ?Sized>(
             return None;
         }
         before = z;
-        let (d, label) = dwell.after(
+        let (d, label) = task.after(
             env.world,
+            [next.x_m, next.y_m],
             next.t_s,
             env.step_label_drift(Some(&s), &next, drift_m),
         );
-        dwell = d;
+        task = d;
         z = dfa.step(z, label).ok()?;
         if dfa.is_dead(z) {
             return None;
@@ -101,6 +102,6 @@ pub fn predict<M: MissionModel + ?Sized>(
         dfa_before: before,
         steps: n,
         fix,
-        dwell,
+        task,
     })
 }

@@ -77,7 +77,7 @@ use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
 use auvplan_core::planner::{Env, Verifier, VerifyError, WorldEnv};
 use auvplan_core::tables::{MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Fix, Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
-use auvplan_core::world::Dwell;
+use auvplan_core::world::Task;
 use auvplan_core::{DecodeError, Section};
 
 use crate::checkpoint::{Checkpoint, Progress};
@@ -117,7 +117,7 @@ pub trait MissionPlanner {
     fn set_start_fix(&mut self, _fix: Fix) {}
     /// The dwell accounting at the next [`MissionPlanner::begin`]'s start: a re-plan
     /// inside a dwell area goes on timing the stay. Kept until set again.
-    fn set_start_dwell(&mut self, _dwell: Dwell) {}
+    fn set_start_task(&mut self, _dwell: Task) {}
     /// Whether the last search failed because no plan fits in the endurance (in time
     /// or in energy).
     fn failed_on_endurance(&self) -> bool {
@@ -302,7 +302,7 @@ impl MissionModel for Mission<'_> {
         // The time under water counts on from the search's start (the firmware checked
         // the plan's first step carries the search's own count).
         params.start_fix = plan.first().map_or(params.start_fix, |p| p.fix);
-        params.start_dwell = plan.first().map_or(params.start_dwell, |p| p.dwell);
+        params.start_task = plan.first().map_or(params.start_task, |p| p.task);
         let env = WorldEnv {
             world: &full.world,
             params: &params,
@@ -449,7 +449,7 @@ struct SearchState {
     start_fix: Fix,
     /// The dwell accounting it started from (the plan's first step must carry it: the
     /// gate times the stay on from there).
-    start_dwell: Dwell,
+    start_task: Task,
     /// The endurance the running search's plan must fit in (what the gate checks).
     endurance_s: Option<f32>,
     attempt: u32,
@@ -491,9 +491,9 @@ pub struct Firmware {
     /// margin inside its footprint (NaN when it is not): a visit counts after a full
     /// step there, as the planner counts it.
     inside_since_s: [f32; 64],
-    /// The dwell accounting over the navigated trace ([`Dwell`]), as the planner
+    /// The dwell accounting over the navigated trace ([`Task`]), as the planner
     /// counts it: a re-plan mid-dwell starts from it.
-    dwell: Dwell,
+    task: Task,
     nav: Option<Nav>,
     nav_wall_s: f64,
     /// Sequence number of the navigation message still owed a helm answer.
@@ -550,7 +550,7 @@ impl Firmware {
             dfa_started: false,
             dfa_distance: UNREACHABLE,
             inside_since_s: [f32::NAN; 64],
-            dwell: Dwell::OUTSIDE,
+            task: Task::OUTSIDE,
             nav: None,
             nav_wall_s: 0.0,
             owed: None,
@@ -701,7 +701,7 @@ impl Firmware {
         self.dfa_before = self.dfa_state;
         self.dfa_started = false;
         self.inside_since_s = [f32::NAN; 64];
-        self.dwell = Dwell::OUTSIDE;
+        self.task = Task::OUTSIDE;
         self.dfa_distance = mission
             .tables()
             .dfa
@@ -1000,7 +1000,7 @@ impl Firmware {
     fn nav_label<M: MissionModel + ?Sized>(&mut self, mission: &M, s: &VehicleState) -> u64 {
         let raw = mission.label(s);
         let Some((u, mask, dt_s)) = mission.visit_margin() else {
-            return self.dwell_label(mission, s, raw);
+            return self.task_label(mission, s, raw);
         };
         let inside = mission.label_inset(s, u, mask);
         let mut sure = 0u64;
@@ -1018,13 +1018,13 @@ impl Firmware {
                 sure |= bit;
             }
         }
-        self.dwell_label(mission, s, (raw & !mask) | (sure & mask))
+        self.task_label(mission, s, (raw & !mask) | (sure & mask))
     }
 
     /// The dwell accounting's step at navigation `s` with step label `label`, and the
     /// trace label: a dwell area's proposition holds at the navigation its stay
     /// reaches the dwell time, as on the planner's steps.
-    fn dwell_label<M: MissionModel + ?Sized>(
+    fn task_label<M: MissionModel + ?Sized>(
         &mut self,
         mission: &M,
         s: &VehicleState,
@@ -1033,24 +1033,25 @@ impl Firmware {
         let Some(env) = mission.env() else {
             return label;
         };
-        let (d, l) = self.dwell.after(env.world, s.t_s, label);
-        self.dwell = d;
+        let (d, l) = self.task.after(env.world, [s.x_m, s.y_m], s.t_s, label);
+        self.task = d;
         l
     }
 
-    /// Whether the plan at `index` is in a stay whose dwell completes later in the
-    /// same stay in the DFA state the vehicle is in now.
-    fn dwell_came_early(&self, plan: &[PlanPoint], index: usize) -> bool {
+    /// Whether the plan at `index` is in a task (a dwell's stay, a survey) that it
+    /// completes later, in the DFA state the vehicle is in now: the vehicle's own
+    /// count, by the vehicle's rule, completed it first.
+    fn task_came_early(&self, plan: &[PlanPoint], index: usize) -> bool {
         let Some(p) = plan.get(index) else {
             return false;
         };
-        if !p.dwell.inside() || p.dwell.done {
+        if !p.task.inside() || p.task.fired {
             return false;
         }
         plan.iter()
             .skip(index)
-            .take_while(|q| q.dwell.area == p.dwell.area)
-            .find(|q| q.dwell.fired)
+            .take_while(|q| q.task.area == p.task.area)
+            .find(|q| q.task.fired)
             .is_some_and(|q| q.dfa_state == self.dfa_state)
     }
 
@@ -1066,10 +1067,10 @@ impl Firmware {
         let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
             .filter_map(|i| plan.get(i))
             .any(|p| p.dfa_state == self.dfa_state);
-        // A stay that began before the plan's completes its dwell first: the vehicle
-        // is then in the state the plan's loiter moves to at its completion, and the
-        // rest of the loiter flies on.
-        let expected = expected || self.dwell_came_early(plan, f.index);
+        // A task the vehicle began before the plan did (a stay), or finished within its
+        // looser reach (a survey's last waypoint), completes first: the vehicle is then
+        // in the state the plan moves to at the completion, and the plan flies on.
+        let expected = expected || self.task_came_early(plan, f.index);
         // The end of a plan after the spec held (or the tasks were abandoned): the
         // final ascent takes over.
         if f.at_end && (self.accepted || self.abandoned) {
@@ -1261,7 +1262,7 @@ impl Firmware {
                     &nav.state,
                     self.dfa_state,
                     self.fix,
-                    self.dwell,
+                    self.task,
                     horizon_s,
                     &self.settings.follow,
                 ),
@@ -1284,9 +1285,9 @@ impl Firmware {
             };
             let start_fix = predicted.map_or(self.fix, |p| p.fix);
             planner.set_start_fix(start_fix);
-            let start_dwell = predicted.map_or(self.dwell, |p| p.dwell);
-            planner.set_start_dwell(start_dwell);
-            self.search.start_dwell = start_dwell;
+            let start_task = predicted.map_or(self.task, |p| p.task);
+            planner.set_start_task(start_task);
+            self.search.start_task = start_task;
             planner.begin(&start, root, self.search.attempt, left);
             self.search.start_fix = start_fix;
             self.search.start = start;
@@ -1321,7 +1322,7 @@ impl Firmware {
                             || planner
                                 .plan()
                                 .first()
-                                .is_some_and(|p| p.dwell == self.search.start_dwell);
+                                .is_some_and(|p| p.task == self.search.start_task);
                         let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
                             if !fix_ok || !dwell_ok {
                                 return Err(PlanRejected::WrongStart);

@@ -20,7 +20,7 @@ pub fn resolve(mission: &mut Mission) {
     let tasks: Vec<String> = mission
         .areas
         .iter()
-        .filter(|(_, a)| a.dwell.is_some())
+        .filter(|(_, a)| a.dwell.is_some() || a.survey.is_some())
         .map(|(n, _)| n.clone())
         .collect();
     for name in &tasks {
@@ -40,6 +40,7 @@ pub fn resolve(mission: &mut Mission) {
         };
         let copy = crate::schema::AreaSpec {
             dwell: None,
+            survey: None,
             by: None,
             ..a.clone()
         };

@@ -313,6 +313,7 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
                 r.non_negative(&format!("{field}.by"), by);
             }
             check_dwell(r, &field, a.dwell);
+            check_survey(r, &field, a);
             continue;
         }
         for (i, axis) in ["x", "y", "depth"].iter().enumerate() {
@@ -334,6 +335,36 @@ fn check_areas_names(r: &mut Report<'_>, m: &Mission) {
             r.non_negative(&format!("{field}.by"), by);
         }
         check_dwell(r, &field, a.dwell);
+        check_survey(r, &field, a);
+    }
+}
+
+/// A survey: a positive spacing, a finite heading, no dwell beside it, and a pattern
+/// within the core's lane capacity.
+fn check_survey(r: &mut Report<'_>, field: &str, a: &crate::schema::AreaSpec) {
+    let Some(s) = a.survey else { return };
+    if a.dwell.is_some() {
+        r.add(
+            &format!("{field}.survey"),
+            "an area has one task: a `dwell` or a `survey`, not both".to_string(),
+        );
+    }
+    let spacing_field = format!("{field}.survey.spacing");
+    let max = f64::from(auvplan_core::world::MAX_SURVEY_SPACING_M);
+    if !(r.finite(&spacing_field, s.spacing) && s.spacing > 0.0 && s.spacing <= max) {
+        if s.spacing.is_finite() {
+            r.add(
+                &spacing_field,
+                format!("expected a lane spacing above 0 and at most {max} m, found {}", s.spacing),
+            );
+        }
+        return;
+    }
+    if let Some(h) = s.heading {
+        r.finite(&format!("{field}.survey.heading"), h);
+    }
+    if let Err(e) = crate::world::survey_heading_rad(a) {
+        r.add(&spacing_field, e);
     }
 }
 

@@ -350,6 +350,10 @@ impl WorldData {
                     .map(|d| non_negative(&format!("{path}.dwell"), d))
                     .transpose()?
                     .unwrap_or(0.0),
+                survey_spacing_m: a.survey.map_or(0.0, |s| s.spacing as f32),
+                survey_heading_rad: survey_heading_rad(a)
+                    .map_err(|e| WorldError::new(format!("{path}.survey.spacing"), e))?
+                    .unwrap_or(0.0),
                 ..shape
             });
             area_names.push(name.clone());
@@ -536,7 +540,7 @@ pub fn vehicle_params(v: &VehicleSpec) -> Result<VehicleParams, WorldError> {
             nav_drift_mps: non_negative(&p("nav_drift"), v.nav_drift)?,
         },
         start_fix: Fix::FRESH,
-        start_dwell: auvplan_core::world::Dwell::OUTSIDE,
+        start_task: auvplan_core::world::Task::OUTSIDE,
     };
     // The core's checks are the last word (limits such as the largest rates).
     params.validate().map_err(|e| {
@@ -590,3 +594,34 @@ pub fn vehicle_section(p: &VehicleParams) -> Vec<u8> {
 
 #[cfg(test)]
 mod tests;
+
+/// A survey area's lane direction, rad (compass): the mission's `heading`, or the
+/// planner's choice, the footprint edge direction with the fewest lanes
+/// ([`auvplan_core::world::lanes::Lanes::fewest`]). `None` without a survey; `Err` when
+/// the pattern does not fit the core's lane capacity.
+pub fn survey_heading_rad(a: &crate::schema::AreaSpec) -> Result<Option<f32>, String> {
+    use auvplan_core::world::lanes::{Lanes, Pattern};
+    let Some(s) = a.survey else {
+        return Ok(None);
+    };
+    let outline: Vec<[f32; 2]> = match &a.polygon {
+        Some(p) => p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect(),
+        None => {
+            let (x0, y0, x1, y1) = (a.min[0] as f32, a.min[1] as f32, a.max[0] as f32, a.max[1] as f32);
+            vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+        }
+    };
+    let footprint = auvplan_core::world::Polygon::new(&outline)
+        .map_err(|e| format!("the survey needs a valid footprint: {e:?}"))?;
+    let spacing = s.spacing as f32;
+    match s.heading {
+        Some(h) => {
+            let h = (h as f32).to_radians();
+            Pattern::new(&footprint, spacing, h).map_err(|e| e.to_string())?;
+            Ok(Some(h))
+        }
+        None => Lanes::fewest(&footprint, spacing)
+            .map(|l| Some(l.heading_rad))
+            .map_err(|e| e.to_string()),
+    }
+}
