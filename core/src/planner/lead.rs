@@ -428,9 +428,12 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
         } else {
             self.ctx.params.cruise_speed_mps
         };
-        let (added, goal) = match self.pending_dwell(v) {
-            Some(area) => self.loiter(v, area)?,
-            None => self.extend(v, target, speed, false)?,
+        let (added, goal) = if let Some(area) = self.pending_dwell(v) {
+            self.loiter(v, area)?
+        } else if let Some(area) = self.survey_to_fly(v) {
+            self.survey(v, area)?
+        } else {
+            self.extend(v, target, speed, false)?
         };
         self.tree.charge(class, if added == 0 { 2 } else { 0 });
         if added == 0 {

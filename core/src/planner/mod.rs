@@ -666,7 +666,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             self.extend(v, target, speed, true)?
         } else if let Some(area) = self.pending_dwell(v) {
             self.loiter(v, area)?
-        } else if let Some(area) = self.pending_survey(v) {
+        } else if let Some(area) = self.survey_to_fly(v) {
             self.survey(v, area)?
         } else {
             let speed = self.extension_speed();
@@ -751,6 +751,18 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         None
     }
 
+    /// [`Planner::pending_survey`], for a survey not yet begun only half the time (a
+    /// draw from the stream only near a survey area): a whole pattern from every
+    /// vertex the tree grows near the area would crowd out the rest of the search.
+    fn survey_to_fly(&mut self, v: u32) -> Option<usize> {
+        let a = self.pending_survey(v)?;
+        let begun = self
+            .tree
+            .vertex(v)
+            .is_some_and(|t| t.task.inside() && usize::from(t.task.area) == a);
+        (begun || self.unit() < 0.5).then_some(a)
+    }
+
     /// A survey, the survey task's macro-extension: from `v`, the pattern's waypoints
     /// in order (from the entry corner nearest `v`, or on from where the survey in
     /// progress is), each lane entered from a lead-in point two turning radii before
@@ -799,7 +811,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 }
                 _ => target,
             };
-            let (added, goal) = self.extend(tip, aim, speed, false)?;
+            let (added, goal) = self.extend_with(tip, aim, speed, false, true)?;
             total += added;
             if goal.is_some() || added == 0 {
                 return Ok((total, goal));
@@ -931,6 +943,21 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         speed: f32,
         surface: bool,
     ) -> Result<(u32, Option<u32>), PlannerStatus> {
+        self.extend_with(v, target, speed, surface, false)
+    }
+
+    /// [`Planner::extend`]; `sparse` adds vertices only where the product state or
+    /// the region changes, at the target and at the end (a survey's legs: its
+    /// progress lives in the accounting, and a vertex every few steps along hundreds
+    /// of metres of lanes would fill the tree).
+    fn extend_with(
+        &mut self,
+        v: u32,
+        target: [f32; 2],
+        speed: f32,
+        surface: bool,
+        sparse: bool,
+    ) -> Result<(u32, Option<u32>), PlannerStatus> {
         let Some(&from) = self.tree.vertex(v) else {
             return Ok((0, None));
         };
@@ -1019,7 +1046,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             };
             // A surfacing is one macro-extension: vertices only where the product
             // state changes and at the fix.
-            if (since >= s.vertex_every_steps && !surface)
+            if (since >= s.vertex_every_steps && !surface && !sparse)
                 || z_changed
                 || region != pr
                 || goal
