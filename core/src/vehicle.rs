@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
 use crate::le::{Full, Reader, Sink, SinkExt};
-use crate::world::{Task, MAX_COORD_M, NO_TASK_AREA, World};
+use crate::world::{MAX_COORD_M, NO_TASK_AREA, Task, World};
 
 /// Vehicle state in the local frame. Heading is compass (0 = north, clockwise).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

@@ -194,6 +194,46 @@ fn world_lines(s: &mut String, m: &Mission, model: Option<&WorldModel>) {
     }
 }
 
+/// A survey area's pattern, as `check` lists it.
+fn survey_line(a: &crate::schema::AreaSpec) -> String {
+    let Some(s) = a.survey else {
+        return String::new();
+    };
+    let Ok(Some(h)) = crate::world::survey_heading_rad(a) else {
+        return String::new();
+    };
+    let outline: Vec<[f32; 2]> = match &a.polygon {
+        Some(p) => p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect(),
+        None => {
+            let (x0, y0, x1, y1) = (
+                a.min[0] as f32,
+                a.min[1] as f32,
+                a.max[0] as f32,
+                a.max[1] as f32,
+            );
+            vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+        }
+    };
+    let Ok(f) = auvplan_core::world::Polygon::new(&outline) else {
+        return String::new();
+    };
+    let Ok(l) = auvplan_core::world::lanes::Lanes::along(&f, s.spacing as f32, h) else {
+        return String::new();
+    };
+    format!(
+        "  survey {} lanes {} m apart along {:.0} deg ({}), {:.0} m of lanes (holds once, at the step the last lane is flown)",
+        l.len(),
+        s.spacing,
+        h.to_degrees().rem_euclid(360.0),
+        if s.heading.is_some() {
+            "given"
+        } else {
+            "fewest lanes"
+        },
+        l.lanes_length_m()
+    )
+}
+
 fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
     let m = &c.file.mission;
     let mut s = String::new();
@@ -214,7 +254,7 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             )),
             a.dwell.map_or(String::new(), |d| format!(
                 "  dwell {d} s (holds once, at the step the stay reaches it)"
-            ))
+            )) + &survey_line(a)
         );
     }
     for w in &m.warnings {

@@ -347,6 +347,33 @@ pub fn plan_json(
             if a.dwell_s > 0.0 {
                 j["dwell_s"] = json!(a.dwell_s);
             }
+            if a.survey_spacing_m > 0.0 {
+                // The pattern's lanes, for the exports and the drawings.
+                let lanes = a
+                    .footprint
+                    .or_else(|| {
+                        auvplan_core::world::Polygon::new(&[
+                            [a.min_m[0], a.min_m[1]],
+                            [a.max_m[0], a.min_m[1]],
+                            [a.max_m[0], a.max_m[1]],
+                            [a.min_m[0], a.max_m[1]],
+                        ])
+                        .ok()
+                    })
+                    .and_then(|f| {
+                        auvplan_core::world::lanes::Lanes::along(
+                            &f,
+                            a.survey_spacing_m,
+                            a.survey_heading_rad,
+                        )
+                        .ok()
+                    });
+                j["survey"] = json!({
+                    "spacing_m": a.survey_spacing_m,
+                    "heading_deg": a.survey_heading_rad.to_degrees(),
+                    "lanes": lanes.map(|l| l.lanes().to_vec()).unwrap_or_default(),
+                });
+            }
             j
         }).collect::<Vec<_>>(),
         "status": status_text(run),

@@ -207,7 +207,7 @@ fn check_warns_of_a_dwell_area_too_small_to_loiter_in_and_of_a_dwell_name_as_a_g
         (
             "guard.toml",
             guard,
-            "dwell area `outfall` holds only at the step",
+            "task area `outfall` holds only at the step",
         ),
     ] {
         let path = d.join(name);

@@ -65,7 +65,10 @@ fn coverage(poly: &[[f64; 2]], track: &[Point], band: [f64; 2], reach_m: f64) ->
                 continue;
             }
             n += 1;
-            if segs.iter().any(|(a, b)| segment_distance(p, *a, *b) <= reach_m) {
+            if segs
+                .iter()
+                .any(|(a, b)| segment_distance(p, *a, *b) <= reach_m)
+            {
                 hit += 1;
             }
         }

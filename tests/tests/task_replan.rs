@@ -130,5 +130,8 @@ fn a_replan_mid_survey_flies_on_from_the_lane_it_is_on() {
     planner.begin(&from, before, 1, None);
     let fresh = run(&mut planner);
     let fresh_s = bank_done_s(&fresh) - from.t_s;
-    assert!(fresh_s > took_s + 200.0, "{fresh_s} s from scratch against {took_s} s");
+    assert!(
+        fresh_s > took_s + 200.0,
+        "{fresh_s} s from scratch against {took_s} s"
+    );
 }

@@ -3,9 +3,9 @@
 use crate::dfa::Label;
 use crate::vehicle::{Helm, VehicleParams, VehicleState};
 use crate::world::lanes::Entry;
-use crate::world::{Task, TaskAreas};
 #[cfg(doc)]
 use crate::world::task::SURVEY_REACH_M;
+use crate::world::{Task, TaskAreas};
 
 /// The world and vehicle as the planner queries them.
 pub trait Env {

@@ -54,7 +54,7 @@ pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{Verifier, VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
 
-pub use env::{Tasks, Env, task_step, start_label};
+pub use env::{Env, Tasks, start_label, task_step};
 use sim::Counting;
 pub use sim::{Ctx, Cursor, Sim, StepFail};
 pub use status::{PlannerStatus, StartProblem, Stats, TablesProblem};
@@ -780,13 +780,19 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let xy = [from.state.x_m, from.state.y_m];
         let d2 = |q: [f32; 2]| (q[0] - xy[0]) * (q[0] - xy[0]) + (q[1] - xy[1]) * (q[1] - xy[1]);
         let (mut entry, mut k) = if usize::from(from.task.area) == area && from.task.inside() {
-            (Entry::from_code(from.task.entry), usize::from(from.task.next))
+            (
+                Entry::from_code(from.task.entry),
+                usize::from(from.task.next),
+            )
         } else {
             let nearest = Entry::ALL
                 .iter()
                 .copied()
                 .min_by(|a, b| {
-                    let (da, db) = (at(*a, 0).map_or(f32::INFINITY, d2), at(*b, 0).map_or(f32::INFINITY, d2));
+                    let (da, db) = (
+                        at(*a, 0).map_or(f32::INFINITY, d2),
+                        at(*b, 0).map_or(f32::INFINITY, d2),
+                    );
                     da.total_cmp(&db)
                 })
                 .unwrap_or(Entry::ALL[0]);

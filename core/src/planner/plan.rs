@@ -282,14 +282,7 @@ impl<'s> PlanBuf<'s> {
     /// The cursor at plan step `k`.
     pub fn cursor_at<S: Sim + ?Sized>(&self, sim: &S, k: usize) -> Option<Cursor> {
         let p = self.st.steps.get(..self.num_steps)?.get(k)?;
-        Some(sim.cursor(
-            p.state,
-            p.dfa_state,
-            p.band_reached,
-            p.label,
-            p.fix,
-            p.task,
-        ))
+        Some(sim.cursor(p.state, p.dfa_state, p.band_reached, p.label, p.fix, p.task))
     }
 
     /// Tries replacing segments `i..=j` by one segment steering straight to where

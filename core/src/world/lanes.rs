@@ -113,18 +113,23 @@ pub struct Pattern {
 
 impl Pattern {
     /// The pattern over `footprint` along `heading_rad`, `spacing_m` apart.
-    pub fn new(footprint: &Polygon, spacing_m: f32, heading_rad: f32) -> Result<Pattern, LaneError> {
+    pub fn new(
+        footprint: &Polygon,
+        spacing_m: f32,
+        heading_rad: f32,
+    ) -> Result<Pattern, LaneError> {
         if !(spacing_m > 0.0 && spacing_m.is_finite()) {
             return Err(LaneError::Spacing);
         }
         let n = normal(heading_rad);
-        let (smin, smax) = footprint
-            .vertices()
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
-                let s = dot(*p, n);
-                (lo.min(s), hi.max(s))
-            });
+        let (smin, smax) =
+            footprint
+                .vertices()
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
+                    let s = dot(*p, n);
+                    (lo.min(s), hi.max(s))
+                });
         let width = (smax - smin).max(0.0);
         // A width of exactly k spacings is k lanes, whatever the rounding of sin/cos.
         let needed = (libm::ceilf(width / spacing_m - 1.0e-4) as usize).max(1);

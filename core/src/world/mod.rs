@@ -42,15 +42,15 @@
 // Negated float comparisons (`!(a < b)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod task;
 mod interp;
 pub mod lanes;
 pub mod polygon;
 pub mod segment;
+pub mod task;
 mod validity;
 
-pub use task::{Task, TaskAreas, NO_TASK_AREA};
 pub use polygon::{Polygon, PolygonError};
+pub use task::{NO_TASK_AREA, Task, TaskAreas};
 pub use validity::Violation;
 
 use serde::{Deserialize, Serialize};
@@ -1058,7 +1058,9 @@ impl<'a> World<'a> {
         for i in 0..na.min(64) {
             let sp = area_survey_spacing_m.get(i).unwrap_or(0.0);
             if !(0.0..=MAX_SURVEY_SPACING_M).contains(&sp) {
-                return Err(range_err(&r, "areas.survey_spacing_m", sp, 0.0, MAX_SURVEY_SPACING_M).at(i));
+                return Err(
+                    range_err(&r, "areas.survey_spacing_m", sp, 0.0, MAX_SURVEY_SPACING_M).at(i),
+                );
             }
             let h = area_survey_heading_rad.get(i).unwrap_or(0.0);
             if !(h.abs() <= 2.0 * core::f32::consts::TAU) {

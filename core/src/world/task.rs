@@ -205,7 +205,9 @@ impl Task {
                 continue;
             }
             for e in Entry::ALL {
-                if w.survey_waypoint(i, e, 0).is_some_and(|p| within(p, xy, reach)) {
+                if w.survey_waypoint(i, e, 0)
+                    .is_some_and(|p| within(p, xy, reach))
+                {
                     let t = Task {
                         area: i as u8,
                         next: 1,
@@ -235,7 +237,10 @@ impl Task {
         };
         // On a lane (from its first end to its second): held to its line.
         if k % 2 == 1 {
-            let Some(from) = k.checked_sub(1).and_then(|j| w.survey_waypoint(i, entry, j)) else {
+            let Some(from) = k
+                .checked_sub(1)
+                .and_then(|j| w.survey_waypoint(i, entry, j))
+            else {
                 return Task::OUTSIDE;
             };
             if !(line_distance(from, target, xy) <= w.survey_tolerance_m(i)) {

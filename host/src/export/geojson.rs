@@ -51,6 +51,24 @@ pub fn to_geojson(plan: &PlanFile, frame: &LocalFrame) -> String {
         }));
     }
     for a in &plan.areas {
+        if let Some(s) = &a.survey {
+            // The survey's lanes, as one MultiLineString.
+            let lines: Vec<Vec<Value>> = s
+                .lanes
+                .iter()
+                .map(|l| l.iter().map(|p| pos(p[0], p[1])).collect())
+                .collect();
+            features.push(json!({
+                "type": "Feature",
+                "geometry": { "type": "MultiLineString", "coordinates": lines },
+                "properties": {
+                    "kind": "survey_lanes",
+                    "name": a.name,
+                    "spacing_m": s.spacing_m,
+                    "heading_deg": s.heading_deg,
+                },
+            }));
+        }
         let (x0, y0, x1, y1) = (a.min[0], a.min[1], a.max[0], a.max[1]);
         let mut outline: Vec<(f64, f64)> = match &a.polygon {
             Some(p) => p.iter().map(|v| (v[0], v[1])).collect(),

@@ -130,6 +130,19 @@ pub struct PlanArea {
     /// A dwell task's time, s.
     #[serde(default)]
     pub dwell_s: Option<f64>,
+    /// A survey task's pattern.
+    #[serde(default)]
+    pub survey: Option<PlanSurvey>,
+}
+
+/// plan.json's `areas[].survey`: the lawnmower pattern the plan flies.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct PlanSurvey {
+    pub spacing_m: f64,
+    pub heading_deg: f64,
+    /// Each lane's two ends, [x, y] m, in offset order.
+    #[serde(default)]
+    pub lanes: Vec<[[f64; 2]; 2]>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]

@@ -59,9 +59,9 @@ pub fn resolve(mission: &mut Mission) {
                 .any(|w| w.contains(&format!("`{name}`")))
         {
             mission.warnings.push(format!(
-                "spec: dwell area `{name}` holds only at the step its dwell completes, so \
-                 {why} it constrains almost nothing; for \"while inside\" write \
-                 `{name}{INSIDE_SUFFIX}`"
+                "spec: task area `{name}` holds only at the step its task (dwell or \
+                 survey) completes, so {why} it constrains almost nothing; for \"while \
+                 inside\" write `{name}{INSIDE_SUFFIX}`"
             ));
         }
     }

@@ -355,7 +355,10 @@ fn check_survey(r: &mut Report<'_>, field: &str, a: &crate::schema::AreaSpec) {
         if s.spacing.is_finite() {
             r.add(
                 &spacing_field,
-                format!("expected a lane spacing above 0 and at most {max} m, found {}", s.spacing),
+                format!(
+                    "expected a lane spacing above 0 and at most {max} m, found {}",
+                    s.spacing
+                ),
             );
         }
         return;

@@ -607,7 +607,12 @@ pub fn survey_heading_rad(a: &crate::schema::AreaSpec) -> Result<Option<f32>, St
     let outline: Vec<[f32; 2]> = match &a.polygon {
         Some(p) => p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect(),
         None => {
-            let (x0, y0, x1, y1) = (a.min[0] as f32, a.min[1] as f32, a.max[0] as f32, a.max[1] as f32);
+            let (x0, y0, x1, y1) = (
+                a.min[0] as f32,
+                a.min[1] as f32,
+                a.max[0] as f32,
+                a.max[1] as f32,
+            );
             vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
         }
     };
