@@ -239,7 +239,7 @@ impl MissionPlanner for Planner<'_, '_> {
         self.inner.set_start_fix(fix);
     }
     fn set_start_task(&mut self, task: auvplan_core::world::Task) {
-        self.inner.set_start_task(dwell);
+        self.inner.set_start_task(task);
     }
     fn failed_on_endurance(&self) -> bool {
         self.inner.failed_on_endurance()

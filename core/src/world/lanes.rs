@@ -212,9 +212,9 @@ impl Pattern {
         }
         let k = if entry.reversed { n - 1 - lane } else { lane };
         let [a, b] = self.lane(footprint, k)?;
-        let forward = (lane % 2 == 0) != entry.flipped;
+        let forward = lane.is_multiple_of(2) != entry.flipped;
         let (first, second) = if forward { (a, b) } else { (b, a) };
-        Some(if i % 2 == 0 { first } else { second })
+        Some(if i.is_multiple_of(2) { first } else { second })
     }
 }
 
@@ -320,6 +320,7 @@ impl Lanes {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     fn poly(v: &[[f32; 2]]) -> Polygon {
@@ -424,5 +425,30 @@ mod tests {
             Lanes::along(&square, 0.5, 0.0),
             Err(LaneError::TooMany { needed: 200 })
         );
+    }
+
+    #[test]
+    fn a_pattern_lays_the_same_waypoints_as_its_lanes() {
+        let f = poly(&[
+            [0.0, 0.0],
+            [120.0, -10.0],
+            [150.0, 90.0],
+            [20.0, 110.0],
+            [40.0, 50.0],
+        ]);
+        for h in [0.0f32, 0.5, 1.3, 2.9] {
+            let l = Lanes::along(&f, 17.0, h).unwrap();
+            let p = Pattern::new(&f, 17.0, h).unwrap();
+            assert_eq!(p.num_waypoints(), 2 * l.len());
+            for e in Entry::ALL {
+                let want: std::vec::Vec<[f32; 2]> = l.waypoints(e).collect();
+                let got: std::vec::Vec<[f32; 2]> = (0..p.num_waypoints())
+                    .map(|i| p.waypoint(&f, e, i).unwrap())
+                    .collect();
+                assert_eq!(got, want);
+                assert_eq!(Entry::from_code(e.code()), e);
+            }
+            assert!(p.waypoint(&f, Entry::ALL[0], p.num_waypoints()).is_none());
+        }
     }
 }

@@ -354,4 +354,119 @@ mod tests {
         let (d, l) = Task::OUTSIDE.after(&None_, [0.0, 0.0], 3.0, 0b111);
         assert_eq!((d, l), (Task::OUTSIDE, 0b111));
     }
+
+    /// A survey area 0 with two lanes, y = 0 and y = 20, x 0..100 (entry reversed
+    /// starts at y = 20, flipped at x = 100); tolerance 5 m, reach 3 m.
+    struct Lawn;
+    impl TaskAreas for Lawn {
+        fn dwell_areas(&self) -> Label {
+            0
+        }
+        fn dwell_s(&self, _: usize) -> f32 {
+            0.0
+        }
+        fn survey_areas(&self) -> Label {
+            0b1
+        }
+        fn survey_waypoint(&self, _: usize, e: Entry, k: usize) -> Option<[f32; 2]> {
+            let lanes = [[[0.0, 0.0], [100.0, 0.0]], [[0.0, 20.0], [100.0, 20.0]]];
+            let lane = k / 2;
+            let [a, b] = *lanes.get(if e.reversed { 1 - lane.min(1) } else { lane })?;
+            if lane > 1 {
+                return None;
+            }
+            let forward = lane.is_multiple_of(2) != e.flipped;
+            let (p, q) = if forward { (a, b) } else { (b, a) };
+            Some(if k.is_multiple_of(2) { p } else { q })
+        }
+        fn survey_waypoints(&self, _: usize) -> usize {
+            4
+        }
+        fn survey_near(&self, _: usize, _: [f32; 2]) -> bool {
+            true
+        }
+        fn survey_tolerance_m(&self, _: usize) -> f32 {
+            5.0
+        }
+    }
+
+    /// Flies straight legs through `points` in 1 m steps; the times the survey fired.
+    fn fly(points: &[[f32; 2]]) -> std::vec::Vec<usize> {
+        let mut d = Task::OUTSIDE;
+        let mut fired = std::vec::Vec::new();
+        let mut k = 0usize;
+        for w in points.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let n = libm::hypotf(b[0] - a[0], b[1] - a[1]).ceil() as usize;
+            for i in 0..=n {
+                let f = i as f32 / n.max(1) as f32;
+                let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
+                let (next, label) = d.after(&Lawn, p, k as f32, 0);
+                d = next;
+                if label & 1 != 0 {
+                    fired.push(k);
+                }
+                k += 1;
+            }
+        }
+        fired
+    }
+
+    #[test]
+    fn a_survey_holds_once_when_its_last_lane_is_flown_in_order() {
+        // From the start corner: lane 1 east, a turn outside, lane 2 west.
+        let path = [
+            [-30.0, -10.0],
+            [0.0, 0.0],
+            [100.0, 0.0],
+            [115.0, 10.0],
+            [100.0, 20.0],
+            [0.0, 20.0],
+            [-20.0, 20.0],
+        ];
+        assert_eq!(fly(&path).len(), 1);
+        // From the far corner (reversed and flipped): lane 2 west first.
+        let path = [
+            [130.0, 30.0],
+            [100.0, 20.0],
+            [0.0, 20.0],
+            [-15.0, 10.0],
+            [0.0, 0.0],
+            [100.0, 0.0],
+        ];
+        assert_eq!(fly(&path).len(), 1);
+    }
+
+    #[test]
+    fn a_lane_flown_off_its_line_or_skipped_never_counts() {
+        // Lane 1 bowed 8 m off its line (tolerance 5 m): dropped.
+        let bowed = [
+            [0.0, 0.0],
+            [50.0, 8.0],
+            [100.0, 0.0],
+            [115.0, 10.0],
+            [100.0, 20.0],
+            [0.0, 20.0],
+        ];
+        assert!(fly(&bowed).is_empty());
+        // Lane 1 only half flown, then lane 2: its start is never reached in order.
+        let short = [
+            [0.0, 0.0],
+            [50.0, 0.0],
+            [50.0, 20.0],
+            [100.0, 20.0],
+            [0.0, 20.0],
+        ];
+        assert!(fly(&short).is_empty());
+        // Within the tolerance it counts.
+        let wobbly = [
+            [0.0, 0.0],
+            [50.0, 4.0],
+            [100.0, 0.0],
+            [115.0, 10.0],
+            [100.0, 20.0],
+            [0.0, 20.0],
+        ];
+        assert_eq!(fly(&wobbly).len(), 1);
+    }
 }

@@ -73,7 +73,7 @@ const OFF_CUR_U: usize = 116;
 const OFF_OBST_KINDS: usize = 182;
 const OFF_OBST_VALUES: usize = 184;
 const OFF_AREA_VALUES: usize = 233;
-const TOTAL: usize = 319;
+const TOTAL: usize = 335;
 
 fn emit(p: &WorldParts<'_>, buf: &mut [u8]) -> usize {
     let mut s = SliceSink::new(buf);
@@ -859,9 +859,9 @@ fn area_band_and_deadline_decode_errors() {
         &mut buf,
     );
     assert_eq!(World::decode(&buf[..n]).unwrap().deadline_areas(), 1);
-    // Layout tail: kind (1), band (8), by_s (4), dwell_s (4), then the polygon counts
-    // (1 area, 2 obstacles) and no vertices.
-    let (kind_at, band_at, by_at) = (n - 20, n - 19, n - 11);
+    // Layout tail: kind (1), band (8), by_s (4), dwell_s (4), the survey's spacing and
+    // heading (8), then the polygon counts (1 area, 2 obstacles) and no vertices.
+    let (kind_at, band_at, by_at) = (n - 28, n - 27, n - 19);
     let mut bad = buf;
     bad[kind_at] = 3;
     assert!(World::decode(&bad[..n]).is_err(), "unknown band kind");
@@ -1024,4 +1024,47 @@ fn dwell_times_round_trip_and_a_corrupted_one_is_rejected_naming_the_field() {
             "{bad_s}: {e}"
         );
     }
+}
+
+#[test]
+fn a_survey_decodes_with_its_pattern_and_bad_ones_are_rejected_naming_the_field() {
+    let survey = |spacing_m: f32, dwell_s: f32| {
+        [AreaBox {
+            survey_spacing_m: spacing_m,
+            survey_heading_rad: 0.0,
+            dwell_s,
+            ..AreaBox::new([0.0, 0.0, 0.0], [20.0, 20.0, 50.0])
+        }]
+    };
+    let decode = |areas: &[AreaBox], buf: &mut [u8]| {
+        let n = emit(&WorldParts { areas, ..parts() }, buf);
+        World::decode(&buf[..n]).map(|w| {
+            (
+                TaskAreas::survey_areas(&w),
+                TaskAreas::survey_waypoints(&w, 0),
+                TaskAreas::survey_waypoint(&w, 0, lanes::Entry::ALL[0], 0),
+            )
+        })
+    };
+    let mut buf = [0u8; 1024];
+    // 20 m wide at 5 m: 4 lanes along north, the first 2.5 m in from x = 0.
+    assert_eq!(
+        decode(&survey(5.0, 0.0), &mut buf),
+        Ok((1, 8, Some([2.5, 0.0])))
+    );
+    let field = |r: Result<_, DecodeError>| r.err().map(|e| (e.field, e.index));
+    assert_eq!(
+        field(decode(&survey(-1.0, 0.0), &mut buf)),
+        Some(("areas.survey_spacing_m", Some(0)))
+    );
+    assert_eq!(
+        field(decode(&survey(5.0, 30.0), &mut buf)),
+        Some(("areas.survey_spacing_m", Some(0))),
+        "a dwell and a survey on one area"
+    );
+    assert_eq!(
+        field(decode(&survey(0.1, 0.0), &mut buf)),
+        Some(("areas.survey_spacing_m", Some(0))),
+        "200 lanes do not fit"
+    );
 }
