@@ -377,19 +377,24 @@ impl VehicleParams {
             f32::MAX,
         )?;
         let d = &self.start_task;
-        if d.area != NO_TASK_AREA {
-            if d.area >= 64 {
-                return Err(e(
-                    "start_task.area",
-                    K::OutOfRange {
-                        value: i64::from(d.area),
-                        min: 0,
-                        max: 63,
-                    },
-                ));
-            }
-            range("start_task.since_s", d.since_s, -MAX_COORD_M, MAX_COORD_M)?;
+        let out_of = |field, v: u8, max: i64| {
+            Err(e(
+                field,
+                K::OutOfRange {
+                    value: i64::from(v),
+                    min: 0,
+                    max,
+                },
+            ))
+        };
+        if d.area != NO_TASK_AREA && d.area >= 64 {
+            return out_of("start_task.area", d.area, 63);
         }
+        if d.entry > 3 {
+            return out_of("start_task.entry", d.entry, 3);
+        }
+        // Finite whatever the area: a NaN would make equal params compare unequal.
+        range("start_task.since_s", d.since_s, -MAX_COORD_M, MAX_COORD_M)?;
         let s = &self.start;
         range("start.x_m", s.x_m, -MAX_COORD_M, MAX_COORD_M)?;
         range("start.y_m", s.y_m, -MAX_COORD_M, MAX_COORD_M)?;

@@ -386,3 +386,39 @@ fn least_energy_per_metre_is_at_cruise_in_still_water_and_lower_with_a_current()
     assert_eq!(q.energy_budget_j(), Some(100.0 * 0.8 * 3600.0));
     assert_eq!(p.energy_budget_j(), None);
 }
+
+#[test]
+fn a_start_task_with_a_nan_time_or_a_bad_entry_is_rejected_naming_the_field() {
+    // A NaN time without an area too: equal parameters must compare equal (found by
+    // the vehicle_decode fuzz target).
+    for (task, field) in [
+        (
+            crate::world::Task {
+                since_s: f32::NAN,
+                ..crate::world::Task::OUTSIDE
+            },
+            "start_task.since_s",
+        ),
+        (
+            crate::world::Task {
+                entry: 4,
+                ..crate::world::Task::OUTSIDE
+            },
+            "start_task.entry",
+        ),
+        (
+            crate::world::Task {
+                area: 64,
+                ..crate::world::Task::OUTSIDE
+            },
+            "start_task.area",
+        ),
+    ] {
+        let p = VehicleParams {
+            start_task: task,
+            ..params()
+        };
+        assert_eq!(p.validate().map_err(|e| e.field), Err(field));
+    }
+    assert!(params().validate().is_ok());
+}
