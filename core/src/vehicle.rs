@@ -128,8 +128,8 @@ pub struct VehicleParams {
     /// The fix accounting at `start` ([`Fix::FRESH`] at a launch from the surface; a
     /// re-plan carries the vehicle's own).
     pub start_fix: Fix,
-    /// The dwell accounting at `start` ([`Task::OUTSIDE`] at a launch; a re-plan
-    /// inside a dwell area carries the vehicle's own, so the stay goes on counting).
+    /// The task accounting at `start` ([`Task::OUTSIDE`] at a launch; a re-plan in
+    /// the middle of a dwell or a survey carries the vehicle's own, so it goes on).
     pub start_task: Task,
 }
 

@@ -139,7 +139,7 @@ pub struct VehiclePlanner<'m, 't> {
     energy_left_j: Option<Option<f32>>,
     /// The fix accounting at the next search's start, as the firmware last set it.
     start_fix: Fix,
-    /// The dwell accounting at the next search's start, as the firmware last set it.
+    /// The task accounting at the next search's start, as the firmware last set it.
     start_task: auvplan_core::world::Task,
 }
 

@@ -54,11 +54,11 @@ pub trait Env {
     fn area_deadline(&self, _i: usize) -> Option<([f32; 4], f32)> {
         None
     }
-    /// The areas (bit `i`) with a task task ([`crate::world::task`]); none by default.
+    /// The areas (bit `i`) with a dwell task ([`crate::world::task`]); none by default.
     fn dwell_areas(&self) -> Label {
         0
     }
-    /// Area `i`'s task time, s.
+    /// Area `i`'s dwell time, s.
     fn dwell_s(&self, _i: usize) -> f32 {
         0.0
     }

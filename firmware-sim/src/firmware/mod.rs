@@ -115,9 +115,9 @@ pub trait MissionPlanner {
     /// The fix accounting at the next [`MissionPlanner::begin`]'s start (the vehicle's
     /// own count, carried along the old plan to a commit point). Kept until set again.
     fn set_start_fix(&mut self, _fix: Fix) {}
-    /// The dwell accounting at the next [`MissionPlanner::begin`]'s start: a re-plan
-    /// inside a dwell area goes on timing the stay. Kept until set again.
-    fn set_start_task(&mut self, _dwell: Task) {}
+    /// The task accounting at the next [`MissionPlanner::begin`]'s start: a re-plan
+    /// in the middle of a dwell or a survey goes on from there. Kept until set again.
+    fn set_start_task(&mut self, _task: Task) {}
     /// Whether the last search failed because no plan fits in the endurance (in time
     /// or in energy).
     fn failed_on_endurance(&self) -> bool {
@@ -447,8 +447,8 @@ struct SearchState {
     /// The fix accounting the running search started from (the plan's first step must
     /// carry it: the gate counts the time under water on from there).
     start_fix: Fix,
-    /// The dwell accounting it started from (the plan's first step must carry it: the
-    /// gate times the stay on from there).
+    /// The task accounting it started from (the plan's first step must carry it: the
+    /// gate counts the task on from there).
     start_task: Task,
     /// The endurance the running search's plan must fit in (what the gate checks).
     endurance_s: Option<f32>,
@@ -491,8 +491,8 @@ pub struct Firmware {
     /// margin inside its footprint (NaN when it is not): a visit counts after a full
     /// step there, as the planner counts it.
     inside_since_s: [f32; 64],
-    /// The dwell accounting over the navigated trace ([`Task`]), as the planner
-    /// counts it: a re-plan mid-dwell starts from it.
+    /// The task accounting over the navigated trace ([`Task`]), by the vehicle's rule
+    /// (the world's own): a re-plan mid-task starts from it.
     task: Task,
     nav: Option<Nav>,
     nav_wall_s: f64,
@@ -1021,9 +1021,9 @@ impl Firmware {
         self.task_label(mission, s, (raw & !mask) | (sure & mask))
     }
 
-    /// The dwell accounting's step at navigation `s` with step label `label`, and the
-    /// trace label: a dwell area's proposition holds at the navigation its stay
-    /// reaches the dwell time, as on the planner's steps.
+    /// The task accounting's step at navigation `s` with step label `label`, and the
+    /// trace label: a task area's proposition holds at the navigation its task
+    /// completes (a stay reaches its dwell, a survey its last waypoint).
     fn task_label<M: MissionModel + ?Sized>(
         &mut self,
         mission: &M,
