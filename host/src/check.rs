@@ -202,19 +202,7 @@ fn survey_line(a: &crate::schema::AreaSpec) -> String {
     let Ok(Some(h)) = crate::world::survey_heading_rad(a) else {
         return String::new();
     };
-    let outline: Vec<[f32; 2]> = match &a.polygon {
-        Some(p) => p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect(),
-        None => {
-            let (x0, y0, x1, y1) = (
-                a.min[0] as f32,
-                a.min[1] as f32,
-                a.max[0] as f32,
-                a.max[1] as f32,
-            );
-            vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
-        }
-    };
-    let Ok(f) = auvplan_core::world::Polygon::new(&outline) else {
+    let Ok(f) = crate::world::area_footprint(a) else {
         return String::new();
     };
     let Ok(l) = auvplan_core::world::lanes::Lanes::along(&f, s.spacing as f32, h) else {

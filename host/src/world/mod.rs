@@ -595,15 +595,10 @@ pub fn vehicle_section(p: &VehicleParams) -> Vec<u8> {
 #[cfg(test)]
 mod tests;
 
-/// A survey area's lane direction, rad (compass): the mission's `heading`, or the
-/// planner's choice, the footprint edge direction with the fewest lanes
-/// ([`auvplan_core::world::lanes::Lanes::fewest`]). `None` without a survey; `Err` when
-/// the pattern does not fit the core's lane capacity.
-pub fn survey_heading_rad(a: &crate::schema::AreaSpec) -> Result<Option<f32>, String> {
-    use auvplan_core::world::lanes::{Lanes, Pattern};
-    let Some(s) = a.survey else {
-        return Ok(None);
-    };
+/// An area's (x, y) footprint as the core's polygon: its outline, or its box's corners.
+pub fn area_footprint(
+    a: &crate::schema::AreaSpec,
+) -> Result<auvplan_core::world::Polygon, auvplan_core::world::PolygonError> {
     let outline: Vec<[f32; 2]> = match &a.polygon {
         Some(p) => p.iter().map(|v| [v[0] as f32, v[1] as f32]).collect(),
         None => {
@@ -616,8 +611,20 @@ pub fn survey_heading_rad(a: &crate::schema::AreaSpec) -> Result<Option<f32>, St
             vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
         }
     };
-    let footprint = auvplan_core::world::Polygon::new(&outline)
-        .map_err(|e| format!("the survey needs a valid footprint: {e:?}"))?;
+    auvplan_core::world::Polygon::new(&outline)
+}
+
+/// A survey area's lane direction, rad (compass): the mission's `heading`, or the
+/// planner's choice, the footprint edge direction with the fewest lanes
+/// ([`auvplan_core::world::lanes::Lanes::fewest`]). `None` without a survey; `Err` when
+/// the pattern does not fit the core's lane capacity.
+pub fn survey_heading_rad(a: &crate::schema::AreaSpec) -> Result<Option<f32>, String> {
+    use auvplan_core::world::lanes::{Lanes, Pattern};
+    let Some(s) = a.survey else {
+        return Ok(None);
+    };
+    let footprint =
+        area_footprint(a).map_err(|e| format!("the survey needs a valid footprint: {e:?}"))?;
     let spacing = s.spacing as f32;
     match s.heading {
         Some(h) => {
