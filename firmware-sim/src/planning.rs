@@ -25,7 +25,7 @@ use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::{Dfa, StateId};
 use auvplan_core::planner::{
     AbstractionBuild, OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes,
-    StartProblem, Suspended, world_env::WorldEnv,
+    StartProblem, Suspended, task_costs, world_env::WorldEnv,
 };
 use auvplan_core::vehicle::{Fix, VehicleParams, VehicleState};
 use auvplan_core::world::World;
@@ -188,7 +188,10 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
                 )?),
                 None => None,
             };
-            let b = job.build.get_or_insert_with(|| AbstractionBuild::new(goal));
+            let tasks = task_costs(&env, params);
+            let b = job
+                .build
+                .get_or_insert_with(|| AbstractionBuild::new(goal, tasks));
             let before = b.units();
             let built = b.step(&rerooted, &self.dec, storage.abstraction, budget)?;
             build_units = u32::try_from(b.units() - before).unwrap_or(u32::MAX);

@@ -118,6 +118,57 @@ fn exports_carry_the_lanes_and_stay_within_the_behaviour_bound() {
     );
 }
 
+/// The `tasks` layer of an SVG: its dashed lane paths' moves per path, its labels and
+/// its circles.
+fn tasks_layer(svg: &str) -> (Vec<usize>, Vec<String>, usize) {
+    let start = svg.find("<g id=\"tasks\">").expect("a tasks layer");
+    let body = &svg[start..];
+    let body = &body[..body.find("</g>").unwrap()];
+    let lanes = body
+        .lines()
+        .filter(|l| l.starts_with("<path d=\"M") && l.contains("stroke-dasharray"))
+        .map(|l| l.matches('M').count())
+        .collect();
+    let labels = body
+        .split("</text>")
+        .filter_map(|t| t.rsplit('>').next())
+        .filter(|t| !t.trim().is_empty())
+        .map(str::to_string)
+        .collect();
+    (lanes, labels, body.matches("<circle").count())
+}
+
+#[test]
+fn render_and_plan_svg_draw_the_lanes_and_the_dwell_site() {
+    let path = mission();
+    let checked = auvplan::mission::load_valid_mission(&path).unwrap_or_else(|e| panic!("{e}"));
+    let rendered = auvplan::render::render_svg(&checked, 0.0).unwrap();
+    let out = auvplan::plan::plan_file(&path.to_string_lossy(), Some(1), None)
+        .unwrap_or_else(|e| panic!("{}", e.message));
+    // The lanes drawn are the plan's own (plan.json `areas[].survey.lanes`).
+    let planned: Vec<usize> = out.json["areas"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|a| a["survey"]["lanes"].as_array().map(Vec::len))
+        .collect();
+    assert_eq!(planned, [8, 6]);
+    for svg in [&rendered, &out.svg] {
+        let (lanes, labels, circles) = tasks_layer(svg);
+        assert_eq!(lanes, planned);
+        assert!(
+            labels.iter().any(|l| l == "bank: 8 lanes, 20 m apart"),
+            "{labels:?}"
+        );
+        assert!(
+            labels.iter().any(|l| l == "wreck: dwell 60 s"),
+            "{labels:?}"
+        );
+        // The one dwell's loiter circle.
+        assert_eq!(circles, 1);
+    }
+}
+
 #[test]
 fn bad_survey_keys_are_refused_naming_the_field() {
     let text = std::fs::read_to_string(mission()).unwrap();

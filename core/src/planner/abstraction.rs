@@ -19,13 +19,74 @@
 //! `z * num_regions + r`.
 
 pub use crate::capacity::Capacity;
+use crate::capacity::MAX_AREAS;
 use crate::decomposition::{Decomposition, RegionId};
-use crate::dfa::{ComponentStorage, Components, Dfa, StateId};
+use crate::dfa::{ComponentStorage, Components, Dfa, Label, StateId};
 
 /// Heap slot of a state not in the heap.
 const NOT_QUEUED: u32 = u32::MAX;
 /// Marker of a settled state.
 const SETTLED: u32 = u32::MAX - 1;
+
+/// What each task area's task costs, in metres of path, as a lower bound: producing a
+/// letter that holds a task area's proposition means its task completed there, so the
+/// abstraction charges the task on that edge. Areas without a task cost nothing, and a
+/// mission without tasks gets the heuristic it always had.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskCosts {
+    mask: Label,
+    cost_m: [f32; MAX_AREAS],
+}
+
+impl Default for TaskCosts {
+    fn default() -> Self {
+        Self::NONE
+    }
+}
+
+impl TaskCosts {
+    /// No tasks.
+    pub const NONE: TaskCosts = TaskCosts {
+        mask: 0,
+        cost_m: [0.0; MAX_AREAS],
+    };
+
+    /// Sets area `i`'s task cost; a negative, non-finite or out-of-range one is ignored
+    /// (the area then costs nothing extra, which keeps the bound a lower bound).
+    pub fn set(&mut self, i: usize, cost_m: f32) {
+        if let Some(c) = self.cost_m.get_mut(i)
+            && cost_m.is_finite()
+            && cost_m > 0.0
+        {
+            *c = cost_m;
+            self.mask |= 1 << i;
+        }
+    }
+
+    /// Area `i`'s task cost, m (0 without a task).
+    #[inline]
+    pub fn of_area(&self, i: usize) -> f32 {
+        self.cost_m.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// The tasks a letter holding `label` completes, m.
+    #[inline]
+    pub fn of_label(&self, label: Label) -> f32 {
+        let mut m = label & self.mask;
+        let mut c = 0.0;
+        while m != 0 {
+            c += self.of_area(m.trailing_zeros() as usize);
+            m &= m - 1;
+        }
+        c
+    }
+
+    /// Whether any area has a task cost.
+    #[inline]
+    pub fn any(&self) -> bool {
+        self.mask != 0
+    }
+}
 
 /// Storage the heuristic needs, all handed in by the caller.
 #[derive(Debug)]
@@ -64,6 +125,8 @@ pub struct Abstraction<'s> {
     pub h: &'s mut [f32],
     pub slot: &'s mut [u32],
     pub region_letter: &'s mut [u16],
+    /// The task costs the heuristic charges ([`TaskCosts`]).
+    pub tasks: TaskCosts,
 }
 
 impl<'s> Abstraction<'s> {
@@ -76,6 +139,7 @@ impl<'s> Abstraction<'s> {
     pub fn reuse(
         dfa: &Dfa<'_>,
         dec: &Decomposition<'_>,
+        tasks: TaskCosts,
         st: AbstractionStorage<'s>,
     ) -> Result<Self, AbstractionError> {
         let nz = dfa.num_states();
@@ -93,6 +157,7 @@ impl<'s> Abstraction<'s> {
                 .region_letter
                 .get_mut(..nr)
                 .ok_or(cap(Capacity::Regions))?,
+            tasks,
         })
     }
 
@@ -103,10 +168,11 @@ impl<'s> Abstraction<'s> {
         dfa: &Dfa<'_>,
         dec: &Decomposition<'_>,
         goal_region: Option<RegionId>,
+        tasks: TaskCosts,
         st: AbstractionStorage<'s>,
     ) -> Result<Self, AbstractionError> {
         // u32::MAX units are more work than any build within the capacities needs.
-        AbstractionBuild::new(goal_region)
+        AbstractionBuild::new(goal_region, tasks)
             .step(dfa, dec, st, u32::MAX)?
             .ok_or(AbstractionError::Capacity(Capacity::AbstractStates))
     }
@@ -127,14 +193,26 @@ impl<'s> Abstraction<'s> {
         self.region_letter.get(r as usize).copied().unwrap_or(0) as usize
     }
 
-    /// The cost of entering `r` over an edge of `len` producing letter `l`.
+    /// The cost of entering `r` over an edge of `len` producing letter `l`: the edge
+    /// (times [`OFF_LABEL_FACTOR`] off the region point's label) and the tasks the
+    /// letter completes.
     #[inline]
-    pub fn letter_cost(&self, r: RegionId, l: usize, len: f32) -> f32 {
-        if l == self.region_letter(r) {
+    pub fn letter_cost(&self, dfa: &Dfa<'_>, r: RegionId, l: usize, len: f32) -> f32 {
+        let edge = if l == self.region_letter(r) {
             len
         } else {
             OFF_LABEL_FACTOR * len
+        };
+        edge + self.task_cost(dfa, l)
+    }
+
+    /// What letter `l` completes in tasks, m.
+    #[inline]
+    pub fn task_cost(&self, dfa: &Dfa<'_>, l: usize) -> f32 {
+        if !self.tasks.any() {
+            return 0.0;
         }
+        dfa.letter(l).map_or(0.0, |x| self.tasks.of_label(x))
     }
 
     /// The successor of <z, r> on its shortest abstract path: the neighbour minimising
@@ -152,7 +230,7 @@ impl<'s> Abstraction<'s> {
                 let Some(z2) = dfa.step_letter(z, l) else {
                     continue;
                 };
-                let c = self.letter_cost(r2, l, len) + self.h(z2, r2);
+                let c = self.letter_cost(dfa, r2, l, len) + self.h(z2, r2);
                 if c.is_finite() && best.is_none_or(|b| c < b.2) {
                     best = Some((z2, r2, c));
                 }
@@ -225,6 +303,7 @@ enum BuildPhase {
 #[derive(Debug, Clone)]
 pub struct AbstractionBuild {
     goal_region: Option<RegionId>,
+    tasks: TaskCosts,
     phase: BuildPhase,
     ring: bool,
     q: f32,
@@ -236,9 +315,10 @@ pub struct AbstractionBuild {
 }
 
 impl AbstractionBuild {
-    pub fn new(goal_region: Option<RegionId>) -> Self {
+    pub fn new(goal_region: Option<RegionId>, tasks: TaskCosts) -> Self {
         AbstractionBuild {
             goal_region,
+            tasks,
             phase: BuildPhase::Setup,
             ring: false,
             q: 1.0,
@@ -305,6 +385,7 @@ impl AbstractionBuild {
             .get_mut(..npl + 1)
             .ok_or(cap(Capacity::DfaTransitions))?;
         let pred = pred.get_mut(..npl).ok_or(cap(Capacity::DfaTransitions))?;
+        let tasks = self.tasks;
         let mut left = u64::from(work.max(1));
         loop {
             if self.phase == BuildPhase::Done {
@@ -314,6 +395,7 @@ impl AbstractionBuild {
                     h,
                     slot,
                     region_letter: rl,
+                    tasks: self.tasks,
                 }));
             }
             if left == 0 {
@@ -344,7 +426,8 @@ impl AbstractionBuild {
                     } else {
                         1.0
                     };
-                    self.ring = heap.len() >= na;
+                    // Task costs span more than the ring's buckets: the heap takes any.
+                    self.ring = heap.len() >= na && !self.tasks.any();
                     self.phase = BuildPhase::Fill(0);
                     1 + (2 * npl as u64 + nr as u64) / TRANSITIONS_PER_UNIT
                 }
@@ -446,12 +529,25 @@ impl AbstractionBuild {
                         let Some(a) = queue.pop() else { break true };
                         pops += 1;
                         let d = queue.key.get(a).copied().unwrap_or(f32::INFINITY);
-                        relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
-                            let base = z1 as usize * nr;
-                            for (r1, len) in dec.neighbors(r2) {
-                                queue.push_or_decrease(base + r1 as usize, d + k * len.max(q));
-                            }
-                        });
+                        relax_preds(
+                            dfa,
+                            dec,
+                            rl,
+                            pred_start,
+                            pred,
+                            &tasks,
+                            a,
+                            nr,
+                            |z1, k, t, r2| {
+                                let base = z1 as usize * nr;
+                                for (r1, len) in dec.neighbors(r2) {
+                                    queue.push_or_decrease(
+                                        base + r1 as usize,
+                                        d + t + k * len.max(q),
+                                    );
+                                }
+                            },
+                        );
                     };
                     (self.cur, self.len) = (queue.cur, queue.len);
                     if emptied {
@@ -502,10 +598,29 @@ impl AbstractionBuild {
                         let Some(a) = queue.pop() else { break true };
                         pops += 1;
                         let d = queue.key(a);
-                        relax_preds(dfa, dec, rl, pred_start, pred, a, nr, |z1, k, r2| {
-                            let base = z1 as usize * nr;
-                            queue.relax_from(c, comps.of(z1), base, dec, r2 as usize, d, k, q);
-                        });
+                        relax_preds(
+                            dfa,
+                            dec,
+                            rl,
+                            pred_start,
+                            pred,
+                            &tasks,
+                            a,
+                            nr,
+                            |z1, k, t, r2| {
+                                let base = z1 as usize * nr;
+                                queue.relax_from(
+                                    c,
+                                    comps.of(z1),
+                                    base,
+                                    dec,
+                                    r2 as usize,
+                                    d + t,
+                                    k,
+                                    q,
+                                );
+                            },
+                        );
                     };
                     self.len = queue.len;
                     self.phase = if emptied {
@@ -526,11 +641,13 @@ impl AbstractionBuild {
     }
 }
 
-/// Calls `f(z1, factor, r2)` for each DFA predecessor z1 through which the popped
-/// abstract state `a` = <z2, r2> is reached: those on r2's point label at factor 1, then
-/// those on every other letter within r2's reach (so a region straddling an area's
-/// faces lets the abstraction reach what a path there can; h is never above the point
-/// labels' h) at [`OFF_LABEL_FACTOR`], skipping ones the point label already gave.
+/// Calls `f(z1, factor, task_m, r2)` for each DFA predecessor z1 through which the
+/// popped abstract state `a` = <z2, r2> is reached: those on r2's point label at factor
+/// 1, then those on every other letter within r2's reach (so a region straddling an
+/// area's faces lets the abstraction reach what a path there can; h is never above the
+/// point labels' h) at [`OFF_LABEL_FACTOR`], skipping ones the point label already gave
+/// unless that label completes a task (another letter may then be the cheaper one).
+/// `task_m` is what the letter completes in tasks ([`TaskCosts`]).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn relax_preds(
@@ -539,9 +656,10 @@ fn relax_preds(
     rl: &[u16],
     pred_start: &[u32],
     pred: &[u16],
+    tasks: &TaskCosts,
     a: usize,
     nr: usize,
-    mut f: impl FnMut(u16, f32, RegionId),
+    mut f: impl FnMut(u16, f32, f32, RegionId),
 ) {
     let nl = dfa.num_letters();
     let (z2, r2) = (a / nr.max(1), a % nr.max(1));
@@ -551,10 +669,18 @@ fn relax_preds(
         let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
         pred.get(ps..pe).unwrap_or(&[])
     };
+    let task_m = |l: usize| {
+        if tasks.any() {
+            dfa.letter(l).map_or(0.0, |x| tasks.of_label(x))
+        } else {
+            0.0
+        }
+    };
     let own = rl.get(r2).copied().unwrap_or(0) as usize;
     let own_preds = preds_of(own);
+    let own_task = task_m(own);
     for &z1 in own_preds {
-        f(z1, 1.0, r2 as RegionId);
+        f(z1, 1.0, own_task, r2 as RegionId);
     }
     if dec.reach(r2 as RegionId).unwrap_or(0) == 0 {
         return;
@@ -563,9 +689,10 @@ fn relax_preds(
         if l == own {
             continue;
         }
+        let t = task_m(l);
         for &z1 in preds_of(l) {
-            if !own_preds.contains(&z1) {
-                f(z1, OFF_LABEL_FACTOR, r2 as RegionId);
+            if own_task > 0.0 || !own_preds.contains(&z1) {
+                f(z1, OFF_LABEL_FACTOR, t, r2 as RegionId);
             }
         }
     }
@@ -960,6 +1087,39 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn task_costs_are_charged_where_the_task_completes() {
+        // The strip of the test below; a (bit 0) a task of 100 m, b (bit 1) of 7 m.
+        let mut db = [0u8; 1024];
+        let n = strip(&mut db, &[0, 1, 0, 0, 0, 2]);
+        let dec = Decomposition::decode(&db[..n]).unwrap();
+        let mut fb = [0u8; 256];
+        let m = coverage2(&mut fb);
+        let dfa = Dfa::decode(&fb[..m]).unwrap();
+        let mut tasks = TaskCosts::NONE;
+        tasks.set(0, 100.0);
+        tasks.set(1, 7.0);
+        // Ignored: they would make the bound more than the task.
+        tasks.set(2, f32::NAN);
+        tasks.set(3, -5.0);
+        tasks.set(MAX_AREAS, 5.0);
+        assert_eq!(tasks.of_label(0b1111), 107.0);
+        let mut o = Owned::new();
+        let a = Abstraction::build(&dfa, &dec, None, tasks, o.storage()).unwrap();
+        // Each task once, on top of the 50 m and 60 m tours.
+        assert_eq!(a.h(0, 0), 157.0);
+        assert_eq!(a.h(0, 3), 167.0);
+        // a done: b's task and the 30 m to it.
+        assert_eq!(a.h(1, 2), 37.0);
+        assert_eq!(a.h(3, 4), 0.0);
+        // The path's sums carry the task too.
+        let (z, r, c) = a.next_on_path(&dfa, &dec, 0, 0).unwrap();
+        assert_eq!((z, r, c), (1, 1, 157.0));
+        // Without tasks the same storage gives the plain heuristic again.
+        let a = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
+        assert_eq!(a.h(0, 0), 50.0);
+    }
+
+    #[test]
     fn heuristic_is_the_shortest_tour_on_a_strip() {
         // Regions 0..6 in a chain 10 m apart; a at region 1, b at region 5.
         let mut db = [0u8; 1024];
@@ -969,7 +1129,7 @@ pub(crate) mod tests {
         let m = coverage2(&mut fb);
         let dfa = Dfa::decode(&fb[..m]).unwrap();
         let mut o = Owned::new();
-        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let a = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         // From region 0 with nothing seen: 0 -> 1 (a) -> ... -> 5 (b): 50 m.
         assert_eq!(a.h(0, 0), 50.0);
         // From region 3 with nothing seen: visit a (20 m) then b (40 m) = 60, or b (20)
@@ -995,14 +1155,14 @@ pub(crate) mod tests {
         let m = coverage2(&mut fb);
         let dfa = Dfa::decode(&fb[..m]).unwrap();
         let mut o = Owned::new();
-        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let a = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         assert!(a.h(0, 0).is_infinite());
         assert!(a.next_on_path(&dfa, &dec, 0, 0).is_none());
 
         let n = strip(&mut db, &[0, 1, 0, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
         let mut o = Owned::new();
-        let a = Abstraction::build(&dfa, &dec, Some(0), o.storage()).unwrap();
+        let a = Abstraction::build(&dfa, &dec, Some(0), TaskCosts::NONE, o.storage()).unwrap();
         // a at 1, b at 3, then back to region 0: 10 + 20 + 30.
         assert_eq!(a.h(0, 0), 60.0);
         assert_eq!(a.h(3, 3), 30.0);
@@ -1033,7 +1193,7 @@ pub(crate) mod tests {
             // The queue over every abstract state (Dial's ring), and the one-layer queue
             // when the storage is too short for that (a heap of the largest layer).
             let mut o = Owned::new();
-            let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+            let a = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
             let mut ol = Owned::new();
             let layer = {
                 let st = ol.storage();
@@ -1046,7 +1206,7 @@ pub(crate) mod tests {
                     heap: &mut st.heap[..layer],
                     ..st
                 };
-                let b = Abstraction::build(&dfa, &dec, None, st).unwrap();
+                let b = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, st).unwrap();
                 (0..nz * nr).map(|i| b.h[i]).collect::<vec::Vec<f32>>()
             });
             // Value iteration to the fixed point, independently of any queue.
@@ -1088,7 +1248,7 @@ pub(crate) mod tests {
             let fine = Grain { pops: 1, fills: 3 };
             let sliced = |heap_len: Option<usize>| {
                 let mut os = Owned::new();
-                let mut b = AbstractionBuild::new(None);
+                let mut b = AbstractionBuild::new(None, TaskCosts::NONE);
                 let mut calls = 0u64;
                 loop {
                     calls += 1;
@@ -1146,14 +1306,14 @@ pub(crate) mod tests {
         let n = strip(&mut db, &[0, 0, 0, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
         let mut o = Owned::new();
-        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let a = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         assert!(a.h(0, 0).is_infinite());
         // With region 2's reach {a}: 10 m to 1, into 2 producing a (off its point's
         // label: 8 x 10 m), then 10 m into 3 (b).
         let n = strip_reach(&mut db, &[0, 0, 0, 2], &[0, 0, 1, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
         let mut o = Owned::new();
-        let a = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let a = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         assert_eq!(a.h(0, 0), 10.0 + 80.0 + 10.0);
         // Region 2 still produces its own label at the edge length.
         assert_eq!(a.h(1, 1), 20.0);
@@ -1165,7 +1325,7 @@ pub(crate) mod tests {
         let n = strip_reach(&mut db, &[0, 1, 0, 2], &[1, 1, 1, 2]);
         let dec = Decomposition::decode(&db[..n]).unwrap();
         let mut o = Owned::new();
-        let b = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let b = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         assert_eq!(b.h(0, 0), 30.0);
         assert_eq!(b.h(0, 3), 40.0);
     }
@@ -1185,7 +1345,7 @@ pub(crate) mod tests {
             ..st
         };
         assert_eq!(
-            Abstraction::build(&dfa, &dec, None, st).unwrap_err(),
+            Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, st).unwrap_err(),
             AbstractionError::Capacity(Capacity::AbstractStates)
         );
         let mut o = Owned::new();
@@ -1195,7 +1355,7 @@ pub(crate) mod tests {
             ..st
         };
         assert_eq!(
-            Abstraction::build(&dfa, &dec, None, st).unwrap_err(),
+            Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, st).unwrap_err(),
             AbstractionError::Capacity(Capacity::DfaTransitions)
         );
     }

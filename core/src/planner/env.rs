@@ -1,9 +1,11 @@
 //! [`Env`]: the world and vehicle as the planner queries them.
 
+use super::abstraction::TaskCosts;
+use super::settings::min_energy_speed_mps;
 use crate::dfa::Label;
+use crate::math::sqrtf;
 use crate::vehicle::{Helm, VehicleParams, VehicleState};
 use crate::world::lanes::Entry;
-#[cfg(doc)]
 use crate::world::task::SURVEY_REACH_M;
 use crate::world::{Task, TaskAreas};
 
@@ -145,6 +147,47 @@ impl<E: Env + ?Sized> TaskAreas for Tasks<'_, E> {
     fn survey_tolerance_m(&self, i: usize) -> f32 {
         self.0.survey_tolerance_m(i)
     }
+}
+
+/// What each task costs the heuristic, m of path, as a lower bound on any plan's:
+/// - a survey, its pattern's legs from the cheapest entry, each shortened by the reach
+///   at both ends (a leg is flown from within reach of one waypoint to within reach of
+///   the next);
+/// - a dwell, its time at the slowest speed the planner flies, so that at the cuts'
+///   speeds it is never more time or energy than the stay takes.
+pub fn task_costs<E: Env + ?Sized>(env: &E, params: &VehicleParams) -> TaskCosts {
+    let mut costs = TaskCosts::NONE;
+    let mut m = env.survey_areas();
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let n = env.survey_waypoints(i);
+        let mut best = f32::INFINITY;
+        for entry in Entry::ALL {
+            let mut len = 0.0;
+            let mut prev: Option<[f32; 2]> = None;
+            for k in 0..n {
+                let Some(w) = env.survey_waypoint(i, entry, k) else {
+                    break;
+                };
+                if let Some(p) = prev {
+                    let (dx, dy) = (w[0] - p[0], w[1] - p[1]);
+                    len += (sqrtf(dx * dx + dy * dy) - 2.0 * SURVEY_REACH_M).max(0.0);
+                }
+                prev = Some(w);
+            }
+            best = best.min(len);
+        }
+        costs.set(i, best);
+    }
+    let v = min_energy_speed_mps(params).min(params.cruise_speed_mps);
+    let mut m = env.dwell_areas();
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        costs.set(i, env.dwell_s(i) * v);
+    }
+    costs
 }
 
 /// The trace label at the plan's first step: the start's step label, its task areas

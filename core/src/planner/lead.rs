@@ -227,7 +227,7 @@ impl<'s> Lead<'s> {
                 if pb == SETTLED {
                     continue;
                 }
-                let nd = da + abs.letter_cost(r2, l, len) / ell * weight(abs, tree, b);
+                let nd = da + abs.letter_cost(dfa, r2, l, len) / ell * weight(abs, tree, b);
                 if nd >= self.d(b) {
                     continue;
                 }
@@ -449,6 +449,7 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
 mod tests {
     use super::*;
     use crate::decomposition::tests::strip;
+    use crate::planner::TaskCosts;
     use crate::planner::abstraction::tests::{Owned, coverage2};
     use crate::planner::tree::{Class, Vertex};
     use crate::vehicle::VehicleState;
@@ -463,7 +464,7 @@ mod tests {
         let m = coverage2(&mut fb);
         let dfa = Dfa::decode(&fb[..m]).unwrap();
         let mut o = Owned::new();
-        let mut abs = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let mut abs = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         abs.slot.fill(NONE);
         let na = abs.num_states * abs.num_regions;
         let mut vs = [Vertex::default(); 8];

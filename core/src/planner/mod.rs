@@ -39,7 +39,7 @@ use crate::world::lanes::Entry;
 
 pub use abstraction::{
     Abstraction, AbstractionBuild, AbstractionError, AbstractionStorage, BUILD_POPS_PER_UNIT,
-    Capacity,
+    Capacity, TaskCosts,
 };
 pub use lead::{LEAD_WORDS_PER_STATE, Lead};
 pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
@@ -54,7 +54,7 @@ pub use tree::{Class, NONE, Tree, Vertex};
 pub use verify::{Verifier, VerifyError, VerifyErrorKind, verify};
 pub use world_env::WorldEnv;
 
-pub use env::{Env, Tasks, start_label, task_step};
+pub use env::{Env, Tasks, start_label, task_costs, task_step};
 use sim::Counting;
 pub use sim::{Ctx, Cursor, Sim, StepFail};
 pub use status::{PlannerStatus, StartProblem, Stats, TablesProblem};
@@ -290,16 +290,25 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             ),
             None => None,
         };
+        let tasks = env::task_costs(env, params);
         let abs = if reuse_abstraction {
-            Abstraction::reuse(dfa, dec, storage.abstraction)
+            Abstraction::reuse(dfa, dec, tasks, storage.abstraction)
         } else {
-            Abstraction::build(dfa, dec, goal_region, storage.abstraction)
+            Abstraction::build(dfa, dec, goal_region, tasks, storage.abstraction)
         }
         .map_err(PlannerStatus::from)?;
         let h0 = abs.h(z0, r0);
         if !h0.is_finite() {
             return Err(P::Unsatisfiable);
         }
+        // The start's cuts, like every vertex's ([`Planner::bound_h`]): a task under way
+        // at a re-plan's start is partly flown.
+        let t0 = params.start_task;
+        let h0 = if t0.inside() && !t0.fired {
+            (h0 - tasks.of_area(t0.area as usize)).max(0.0)
+        } else {
+            h0
+        };
         if let Some(e) = params.endurance_s {
             // Roadmap paths can be longer than the best path, but not twice as long.
             let v = params.max_speed_mps + env.max_current_mps();
@@ -407,7 +416,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         s: &Suspended,
     ) -> Result<Self, PlannerStatus> {
         use PlannerStatus as P;
-        let abs = Abstraction::reuse(dfa, dec, storage.abstraction).map_err(PlannerStatus::from)?;
+        let tasks = env::task_costs(env, params);
+        let abs = Abstraction::reuse(dfa, dec, tasks, storage.abstraction)
+            .map_err(PlannerStatus::from)?;
         let lead_states = if settings.guide == GUIDE_LEAD {
             abs.num_states * abs.num_regions
         } else {
@@ -581,7 +592,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             return true;
         };
         let v = self.ctx.params.max_speed_mps + self.ctx.env.max_current_mps();
-        let left_s = 0.5 * self.abs.h(c.z, region) / v.max(1.0e-3);
+        let left_s = 0.5 * self.bound_h(c, region) / v.max(1.0e-3);
         c.state.t_s - self.ctx.params.start.t_s + left_s <= e
     }
 
@@ -592,7 +603,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     fn within_deadlines(&self, c: &Cursor, region: RegionId, needed: Label) -> bool {
         let v = (self.ctx.params.max_speed_mps + self.ctx.env.max_current_mps()).max(1.0e-3);
         if let Some(by) = self.ctx.params.recovery_by_s
-            && c.state.t_s + 0.5 * self.abs.h(c.z, region) / v > by
+            && c.state.t_s + 0.5 * self.bound_h(c, region) / v > by
         {
             return false;
         }
@@ -615,11 +626,22 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
 
     /// Whether a vertex in `region` with DFA state `z` that used `energy_j` can still
     /// reach the goal within the energy budget, by the lower bound of [`Planner::new`].
-    fn within_energy(&self, z: StateId, region: RegionId, energy_j: f32) -> bool {
+    fn within_energy(&self, c: &Cursor, region: RegionId, energy_j: f32) -> bool {
         let Some(b) = self.ctx.params.energy_budget_j() else {
             return true;
         };
-        energy_j + 0.5 * self.abs.h(z, region) * self.energy_per_m <= b
+        energy_j + 0.5 * self.bound_h(c, region) * self.energy_per_m <= b
+    }
+
+    /// h at `c` as the cuts' lower bound: h charges a task in full when it completes,
+    /// so a task already under way (part of it flown) is left out.
+    fn bound_h(&self, c: &Cursor, region: RegionId) -> f32 {
+        let h = self.abs.h(c.z, region);
+        if c.task.inside() && !c.task.fired {
+            (h - self.abs.tasks.of_area(c.task.area as usize)).max(0.0)
+        } else {
+            h
+        }
     }
 
     /// The speed of a new extension: under time `max_speed` with probability
@@ -1038,7 +1060,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             }
             energy_j += self.ctx.params.step_energy_j(speed0, cur.state.speed_mps);
             // Nor beyond the energy budget.
-            if !self.within_energy(cur.z, region, energy_j) {
+            if !self.within_energy(&cur, region, energy_j) {
                 self.stats.energy_cuts += 1;
                 break;
             }

@@ -366,6 +366,7 @@ mod tests {
     use crate::decomposition::Decomposition;
     use crate::decomposition::tests::strip;
     use crate::dfa::Dfa;
+    use crate::planner::TaskCosts;
     use crate::planner::abstraction::tests::{Owned, coverage2};
 
     #[test]
@@ -377,7 +378,7 @@ mod tests {
         let m = coverage2(&mut fb);
         let dfa = Dfa::decode(&fb[..m]).unwrap();
         let mut o = Owned::new();
-        let mut abs = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let mut abs = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         abs.slot.fill(NONE);
         let mut vs = [Vertex::default(); 8];
         let mut cs = [Class::default(); 3];
@@ -437,7 +438,7 @@ mod tests {
         let m = coverage2(&mut fb);
         let dfa = Dfa::decode(&fb[..m]).unwrap();
         let mut o = Owned::new();
-        let mut abs = Abstraction::build(&dfa, &dec, None, o.storage()).unwrap();
+        let mut abs = Abstraction::build(&dfa, &dec, None, TaskCosts::NONE, o.storage()).unwrap();
         abs.slot.fill(NONE);
         let mut vs = [Vertex::default(); 64];
         let mut cs = [Class::default(); 32];

@@ -373,6 +373,86 @@ pub fn areas(svg: &mut Svg, m: &Mission) {
     svg.end_layer();
 }
 
+/// The areas' tasks: a survey's lanes (the pattern the planner flies, at its heading,
+/// dashed, with the lanes' count and spacing), and a dwell's loiter circle at the site
+/// the planner circles (the vehicle's turn circle at cruise, or the room the area
+/// leaves when that is less), with the dwell time.
+pub fn tasks(svg: &mut Svg, m: &Mission) {
+    use auvplan_core::world::AreaBox;
+    use auvplan_core::world::lanes::Lanes;
+    let with_task = |a: &&crate::schema::AreaSpec| a.survey.is_some() || a.dwell.is_some();
+    if !m.areas.values().any(|a| with_task(&a)) {
+        return;
+    }
+    let turn_m = m.vehicle.as_ref().and_then(|v| {
+        let w = v.max_turn_rate.to_radians();
+        (w.is_finite() && w > 0.0).then(|| v.cruise_speed / w)
+    });
+    svg.begin_layer("tasks");
+    for (name, a) in &m.areas {
+        // A footprint the world refuses is reported by `check`; there is nothing to draw.
+        let Ok(footprint) = crate::world::area_footprint(a) else {
+            continue;
+        };
+        if let Some(spec) = a.survey {
+            let Ok(Some(heading)) = crate::world::survey_heading_rad(a) else {
+                continue;
+            };
+            let Ok(lanes) = Lanes::along(&footprint, spec.spacing as f32, heading) else {
+                continue;
+            };
+            let pairs: Vec<([f64; 2], [f64; 2])> = lanes
+                .lanes()
+                .iter()
+                .map(|[p, q]| {
+                    (
+                        [f64::from(p[0]), f64::from(p[1])],
+                        [f64::from(q[0]), f64::from(q[1])],
+                    )
+                })
+                .collect();
+            svg.segments(&pairs, &Style::stroke("#7a1010", 1.4).dashed("6 3"));
+            let [px, py] = svg.frame.px([a.max[0], a.min[1]]);
+            svg.label_px(
+                px,
+                py + 14.0,
+                11.0,
+                "end",
+                "#7a1010",
+                &format!(
+                    "{name}: {} lanes, {} m apart",
+                    lanes.lanes().len(),
+                    spec.spacing
+                ),
+            );
+        }
+        if let Some(dwell_s) = a.dwell {
+            let shape = AreaBox::polygon(footprint, [a.min[2] as f32, a.max[2] as f32]);
+            let (site, room_m) = shape.dwell_site();
+            let r_m = turn_m.map_or(f64::from(room_m), |t| t.min(f64::from(room_m)));
+            let c = [f64::from(site[0]), f64::from(site[1])];
+            let [cx, cy] = svg.frame.px(c);
+            let r_px = (r_m * svg.frame.scale()).max(3.0);
+            svg.raw(&format!(
+                "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"none\" stroke=\"#7a1010\" stroke-width=\"1.6\" stroke-dasharray=\"4 2\"/>",
+                f(cx),
+                f(cy),
+                f(r_px)
+            ));
+            svg.markers(&[c], Marker::Cross, 7.0, &Style::stroke("#7a1010", 1.6));
+            svg.label_px(
+                cx,
+                cy + r_px + 13.0,
+                11.0,
+                "middle",
+                "#7a1010",
+                &format!("{name}: dwell {dwell_s} s"),
+            );
+        }
+    }
+    svg.end_layer();
+}
+
 /// The start: a circled vehicle symbol pointing along the start heading (degrees,
 /// compass), labelled.
 pub fn start_marker(svg: &mut Svg, x: f64, y: f64, heading_deg: f64, label: &str) {

@@ -75,6 +75,7 @@ pub fn plan_view(m: &Mission, q: &dyn WorldQuery, opts: &PlanViewOptions) -> Opt
     let drawn = current_arrows(&mut svg, w, q, &depth_at, opts.t_s, 22, 0.0);
     obstacles(&mut svg, &w.obstacles);
     areas(&mut svg, m);
+    tasks(&mut svg, m);
     if let Some(v) = &m.vehicle {
         if let Some(r) = &v.recovery {
             svg.markers(
