@@ -151,10 +151,13 @@ fn surveys_cover_their_areas_and_the_dwell_holds_on_the_truth() {
     for (name, poly, spacing) in &surveys {
         for (what, track) in [("truth", &truth), ("plan", &planned)] {
             let c = coverage(poly, track, band, spacing / 2.0 + 1.0);
+            // The figures the README quotes (`--nocapture`).
+            eprintln!("{what}: {name} covered {:.1}%", 100.0 * c);
             assert!(c >= 0.95, "{what}: {name} covered {:.1}%", 100.0 * c);
         }
     }
     let (min, max) = (pair(&wreck["min"]), pair(&wreck["max"]));
     let held = longest_stay_s(&truth, min, max);
+    eprintln!("truth: held the wreck {held} s of {dwell_s} s");
     assert!(held >= dwell_s, "held the wreck {held} s of {dwell_s} s");
 }
