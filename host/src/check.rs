@@ -308,6 +308,27 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             w.letters().len()
         );
     }
+    match &spec.composition {
+        Some(Ok(c)) => {
+            let _ = writeln!(
+                s,
+                "           splits into {} parts over disjoint propositions (largest {} states): a \
+                 tuple of {} bits for a product of up to 2^{:.1} states; the planner uses \
+                 the DFA over the world alphabet",
+                c.parts.len(),
+                c.largest(),
+                c.tuple_bits(),
+                c.product_log2()
+            );
+        }
+        Some(Err(e)) => {
+            let _ = writeln!(
+                s,
+                "           parts over disjoint propositions: not built ({e})"
+            );
+        }
+        None => {}
+    }
     let _ = writeln!(
         s,
         "           {}",

@@ -22,6 +22,7 @@
 
 mod alphabet;
 mod bdd;
+mod compose;
 mod dfa;
 mod dot;
 #[doc(hidden)]
@@ -36,6 +37,7 @@ mod text;
 use std::fmt;
 
 pub use alphabet::{AlphabetDfa, DenseDfa, VecSink, world_alphabet};
+pub use compose::{Composition, Part};
 pub use dfa::{Cube, Dfa, DfaState, Edge, Limits};
 pub use parse::{Ast, AstId, Formula, MAX_DEPTH, PropRef, parse};
 
@@ -74,6 +76,16 @@ pub enum LtlError {
     /// The given alphabet is malformed.
     Alphabet {
         reason: String,
+    },
+    /// The monolithic automaton is too large ([`LtlError::TooLarge`] or
+    /// [`LtlError::Capacity`], `inner`) for a spec that splits into `parts` parts over
+    /// disjoint propositions ([`Composition`]), whose product has up to 2^`product_bits`
+    /// states.
+    Product {
+        inner: Box<LtlError>,
+        parts: usize,
+        largest: usize,
+        product_bits: u32,
     },
 }
 
@@ -128,6 +140,19 @@ impl fmt::Display for LtlError {
                 write!(f, "{value} {what}, more than the core's limit of {limit}")
             }
             LtlError::Alphabet { reason } => write!(f, "bad alphabet: {reason}"),
+            LtlError::Product {
+                inner,
+                parts,
+                largest,
+                product_bits,
+            } => write!(
+                f,
+                "{inner}: the spec is {parts} parts over disjoint propositions (the largest \
+                 {largest} states), which as one DFA have up to 2^{product_bits} states, \
+                 past the vehicle's {} (MAX_DFA_STATES): plan the mission in legs of fewer \
+                 areas",
+                auvplan_core::capacity::MAX_DFA_STATES
+            ),
         }
     }
 }
@@ -170,6 +195,24 @@ pub fn compile_over(
         names.iter().map(|s| s.to_string()).collect(),
         letters,
     )
+    .map_err(|e| too_large_product(f, names, e))
+}
+
+/// `e`, and when it is a size limit of a spec made of parts over disjoint propositions,
+/// how large their product is ([`LtlError::Product`]).
+fn too_large_product(f: &Formula, names: &[&str], e: LtlError) -> LtlError {
+    if !matches!(e, LtlError::TooLarge { .. } | LtlError::Capacity { .. }) {
+        return e;
+    }
+    match Composition::of(f, names, &REPORT_FULL_LIMITS) {
+        Ok(c) if c.parts.len() > 1 => LtlError::Product {
+            inner: Box::new(e),
+            parts: c.parts.len(),
+            largest: c.largest(),
+            product_bits: c.product_log2().ceil() as u32,
+        },
+        _ => e,
+    }
 }
 
 /// Parses and compiles `text` over all letters, with its propositions in order of
@@ -194,6 +237,9 @@ pub struct SpecReport {
     pub world: Option<AlphabetDfa>,
     /// Some trace over the world's alphabet (all letters without one) is accepted.
     pub satisfiable: bool,
+    /// The spec's parts over disjoint propositions ([`Composition`]), when it has
+    /// more than one; `Err` when a part did not compile within the report's limits.
+    pub composition: Option<Result<Composition, LtlError>>,
 }
 
 /// Limits for the informational full-alphabet DFA in [`check_spec`]: small, so a
@@ -242,11 +288,16 @@ pub fn spec_report(
         (None, Ok(d)) => d.is_satisfiable(),
         (None, Err(e)) => return Err(e.clone()),
     };
+    let composition = match Composition::of(f, names, &REPORT_FULL_LIMITS) {
+        Ok(c) if c.parts.len() < 2 => None,
+        r => Some(r),
+    };
     Ok(SpecReport {
         propositions,
         full,
         world,
         satisfiable,
+        composition,
     })
 }
 
@@ -261,6 +312,56 @@ mod tests {
         let msg = e.to_string();
         assert!(msg.contains("zone_b") && msg.contains("column 9"), "{msg}");
         assert!(msg.ends_with("\n  F a & F zone_b\n          ^"), "{msg}");
+    }
+
+    #[test]
+    fn a_product_too_large_says_how_the_spec_splits() {
+        let names: Vec<String> = (1..=16).map(|i| format!("a{i}")).collect();
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        let text = refs
+            .iter()
+            .map(|n| format!("F {n}"))
+            .collect::<Vec<_>>()
+            .join(" & ");
+        let f = parse(&text).unwrap();
+        // Disjoint areas: nothing, or one area at a time.
+        let letters: Vec<u64> = std::iter::once(0).chain((0..16).map(|i| 1 << i)).collect();
+        let small = Limits {
+            max_states: 1 << 12,
+            ..Limits::default()
+        };
+        let e = compile_over(&f, &refs, &letters, &small).unwrap_err();
+        let LtlError::Product {
+            parts,
+            largest,
+            product_bits,
+            ..
+        } = &e
+        else {
+            panic!("{e:?}");
+        };
+        assert_eq!((*parts, *largest, *product_bits), (16, 2, 16));
+        let msg = e.to_string();
+        assert!(msg.contains("16 parts over disjoint propositions"), "{msg}");
+        assert!(msg.contains("MAX_DFA_STATES"), "{msg}");
+        // A spec of one part keeps the plain limit error.
+        let one = parse(&format!("F ({})", refs.join(" & F "))).unwrap();
+        let tiny = Limits {
+            max_states: 2,
+            ..Limits::default()
+        };
+        let e = compile_over(&one, &refs, &letters, &tiny).unwrap_err();
+        assert!(matches!(e, LtlError::TooLarge { .. }), "{e:?}");
+        // `check` reports the split of a spec it can build.
+        let r = check_spec("F a & G !k & F (b & F c)", &["a", "b", "c", "k"], None).unwrap();
+        let c = r.composition.unwrap().unwrap();
+        assert_eq!(c.parts.len(), 3);
+        assert!(
+            check_spec("F (a & F b)", &["a", "b"], None)
+                .unwrap()
+                .composition
+                .is_none()
+        );
     }
 
     #[test]

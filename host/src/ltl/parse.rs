@@ -420,6 +420,62 @@ impl Parser<'_> {
     }
 }
 
+impl Formula {
+    /// The formula's top-level conjuncts: the operands of its root `&` (nested `&`s
+    /// flattened), or the root alone.
+    pub fn conjuncts(&self) -> Vec<AstId> {
+        let mut out = Vec::new();
+        let mut stack = vec![self.root];
+        while let Some(id) = stack.pop() {
+            match self.node(id) {
+                Ast::And(xs) => stack.extend(xs.iter().rev().copied()),
+                _ => out.push(id),
+            }
+        }
+        out
+    }
+
+    /// The propositions (indices into [`Formula::props`]) under `id`, as a bit mask.
+    pub fn props_under(&self, id: AstId) -> u64 {
+        let mut mask = 0u64;
+        let mut stack = vec![id];
+        while let Some(id) = stack.pop() {
+            match self.node(id) {
+                Ast::True | Ast::False => {}
+                Ast::Prop(p) => mask |= 1u64.checked_shl(*p).unwrap_or(0),
+                Ast::Not(a) | Ast::X(a) | Ast::WX(a) | Ast::F(a) | Ast::G(a) => stack.push(*a),
+                Ast::And(xs) | Ast::Or(xs) => stack.extend(xs.iter().copied()),
+                Ast::Implies(a, b)
+                | Ast::Equiv(a, b)
+                | Ast::U(a, b)
+                | Ast::R(a, b)
+                | Ast::W(a, b)
+                | Ast::M(a, b) => stack.extend([*a, *b]),
+            }
+        }
+        mask
+    }
+
+    /// The conjunction of `ids` (nodes of this formula) as a formula of its own, over
+    /// the same propositions (so it binds to the same label bits).
+    pub fn conjunction_of(&self, ids: &[AstId]) -> Formula {
+        let mut nodes = self.nodes.clone();
+        let root = match ids {
+            [one] => *one,
+            _ => {
+                nodes.push(Ast::And(ids.to_vec()));
+                (nodes.len() - 1) as AstId
+            }
+        };
+        Formula {
+            text: self.text.clone(),
+            nodes,
+            root,
+            props: self.props.clone(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
