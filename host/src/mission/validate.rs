@@ -60,23 +60,49 @@ fn footprint_samples(min: f64, max: f64) -> impl Iterator<Item = f64> {
     (0..=n).map(move |i| min + (max - min) * i as f64 / n as f64)
 }
 
-/// Seafloor depth range over an area's footprint and whether any band depth there meets
-/// the area's depth range.
+/// Whether (x, y) is inside the closed outline (even-odd rule).
+fn in_outline(outline: &[[f64; 2]], x: f64, y: f64) -> bool {
+    let mut inside = false;
+    let n = outline.len();
+    for i in 0..n {
+        let ([xi, yi], [xj, yj]) = (outline[i], outline[(i + n - 1) % n]);
+        if (yi > y) != (yj > y) && x < xi + (y - yi) * (xj - xi) / (yj - yi) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// The footprint's sample points: the box's grid, or for a polygon (`outline`) the
+/// grid points inside it and its vertices (a thin polygon may hold no grid point).
+fn footprint_points(min: [f64; 3], max: [f64; 3], outline: Option<&[[f64; 2]]>) -> Vec<[f64; 2]> {
+    let grid = footprint_samples(min[0], max[0])
+        .flat_map(|x| footprint_samples(min[1], max[1]).map(move |y| [x, y]));
+    match outline {
+        None => grid.collect(),
+        Some(o) => grid
+            .filter(|p| in_outline(o, p[0], p[1]))
+            .chain(o.iter().copied())
+            .collect(),
+    }
+}
+
+/// Seafloor depth range over an area's footprint (its box, or its polygon `outline`)
+/// and whether any band depth there meets the area's depth range.
 pub fn area_reach(
     world: &dyn WorldQuery,
     params: &VehicleParams,
     min: [f64; 3],
     max: [f64; 3],
+    outline: Option<&[[f64; 2]]>,
 ) -> (bool, [f64; 2]) {
     let mut reach = false;
     let mut sf_range = [f64::INFINITY, f64::NEG_INFINITY];
-    for x in footprint_samples(min[0], max[0]) {
-        for y in footprint_samples(min[1], max[1]) {
-            let sf = world.seafloor_depth_m(x, y);
-            sf_range = [sf_range[0].min(sf), sf_range[1].max(sf)];
-            let [lo, hi] = world.band_depth_range_m(params, x, y);
-            reach |= lo <= hi && lo <= max[2] && hi >= min[2];
-        }
+    for [x, y] in footprint_points(min, max, outline) {
+        let sf = world.seafloor_depth_m(x, y);
+        sf_range = [sf_range[0].min(sf), sf_range[1].max(sf)];
+        let [lo, hi] = world.band_depth_range_m(params, x, y);
+        reach |= lo <= hi && lo <= max[2] && hi >= min[2];
     }
     (reach, sf_range)
 }
@@ -90,11 +116,13 @@ pub fn own_band_reach(
     params: &VehicleParams,
     min: [f64; 3],
     max: [f64; 3],
+    outline: Option<&[[f64; 2]]>,
     is_altitude: bool,
     band: [f64; 2],
 ) -> bool {
-    footprint_samples(min[0], max[0]).any(|x| {
-        footprint_samples(min[1], max[1]).any(|y| {
+    footprint_points(min, max, outline)
+        .into_iter()
+        .any(|[x, y]| {
             let [lo, hi] = world.band_depth_range_m(params, x, y);
             let [olo, ohi] = if is_altitude {
                 let sf = world.seafloor_depth_m(x, y);
@@ -104,7 +132,6 @@ pub fn own_band_reach(
             };
             lo.max(olo).max(min[2]) <= hi.min(ohi).min(max[2])
         })
-    })
 }
 
 /// The core's obstacle for a spec (f32, as the tables carry it).
@@ -851,7 +878,8 @@ fn check_reach(
             .map(|b| ("depth_band", b))
             .or(a.altitude.map(|b| ("altitude", b)))
         {
-            if !own_band_reach(q, params, a.min, a.max, key == "altitude", band) {
+            let outline = a.polygon.as_deref();
+            if !own_band_reach(q, params, a.min, a.max, outline, key == "altitude", band) {
                 r.add(
                     &format!("areas.{name}.{key}"),
                     format!(
@@ -864,7 +892,7 @@ fn check_reach(
             }
             continue;
         }
-        let (reach, sf) = area_reach(q, params, a.min, a.max);
+        let (reach, sf) = area_reach(q, params, a.min, a.max, a.polygon.as_deref());
         if !reach {
             r.add(
                 &format!("areas.{name}"),
@@ -1011,14 +1039,92 @@ dt = 0.5
     fn reach_needs_one_footprint_point_only() {
         // Footprint x 0..100: seafloor 100..110, band depths 70..105.
         let v = band_5_30();
-        let (reach, sf) = area_reach(&Slope(0.0), &v, [0.0, 0.0, 104.0], [100.0, 10.0, 120.0]);
+        let (reach, sf) = area_reach(
+            &Slope(0.0),
+            &v,
+            [0.0, 0.0, 104.0],
+            [100.0, 10.0, 120.0],
+            None,
+        );
         assert!(reach);
         assert_eq!(sf, [100.0, 110.0]);
         // Only the east edge reaches 104.5; with 1 m uncertainty nothing does.
-        let (reach, _) = area_reach(&Slope(1.0), &v, [0.0, 0.0, 104.5], [100.0, 10.0, 120.0]);
+        let (reach, _) = area_reach(
+            &Slope(1.0),
+            &v,
+            [0.0, 0.0, 104.5],
+            [100.0, 10.0, 120.0],
+            None,
+        );
         assert!(!reach);
-        let (reach, _) = area_reach(&Slope(0.0), &v, [0.0, 0.0, 0.0], [100.0, 10.0, 60.0]);
+        let (reach, _) = area_reach(&Slope(0.0), &v, [0.0, 0.0, 0.0], [100.0, 10.0, 60.0], None);
         assert!(!reach, "too shallow everywhere");
+    }
+
+    /// Seafloor 100 + (x + y) / 10 m, band as [`Slope`]'s.
+    struct Ridge;
+
+    impl WorldQuery for Ridge {
+        fn seafloor_depth_m(&self, x: f64, y: f64) -> f64 {
+            100.0 + (x + y) / 10.0
+        }
+        fn current_mps(&self, _x: f64, _y: f64, _d: f64, _t: f64) -> [f64; 2] {
+            [0.0, 0.0]
+        }
+        fn max_current_mps(&self) -> f64 {
+            0.0
+        }
+        fn band_depth_range_m(&self, p: &VehicleParams, x: f64, y: f64) -> [f64; 2] {
+            let sf = self.seafloor_depth_m(x, y);
+            [
+                sf - f64::from(p.altitude_max_m),
+                sf - f64::from(p.altitude_min_m),
+            ]
+        }
+    }
+
+    #[test]
+    fn a_polygon_is_reached_inside_its_outline_not_its_bounding_box() {
+        // The triangle's deepest band depth is 105 m (on its hypotenuse, x + y = 100);
+        // its box's far corner (100, 100) would allow 115 m.
+        let v = band_5_30();
+        let tri = [[0.0, 0.0], [100.0, 0.0], [0.0, 100.0]];
+        let (min, max) = ([0.0, 0.0, 108.0], [100.0, 100.0, 120.0]);
+        assert!(area_reach(&Ridge, &v, min, max, None).0);
+        let (reach, sf) = area_reach(&Ridge, &v, min, max, Some(&tri));
+        assert!(!reach);
+        assert!((sf[1] - 110.0).abs() < 1e-9, "{sf:?}");
+        assert!(area_reach(&Ridge, &v, [0.0, 0.0, 104.0], max, Some(&tri)).0);
+        assert!(!own_band_reach(
+            &Ridge,
+            &v,
+            min,
+            max,
+            Some(&tri),
+            false,
+            [0.0, 250.0]
+        ));
+        assert!(own_band_reach(
+            &Ridge,
+            &v,
+            min,
+            max,
+            None,
+            false,
+            [0.0, 250.0]
+        ));
+        // A sliver holding no grid point still reaches through its vertices.
+        let sliver = [[0.0, 0.0], [100.0, 0.5], [100.0, 0.6]];
+        assert!(
+            area_reach(
+                &Ridge,
+                &v,
+                [0.0, 0.0, 104.0],
+                [100.0, 0.6, 120.0],
+                Some(&sliver)
+            )
+            .0
+        );
     }
 
     #[test]
