@@ -73,3 +73,12 @@ fn too_many_propositions_exits_2_naming_the_limit() {
     assert_eq!(code, 2);
     assert!(err.contains("MAX_PROPS") && err.contains("64"), "{err}");
 }
+
+#[test]
+fn a_product_too_large_exits_2_saying_how_the_spec_splits() {
+    let text: Vec<String> = (1..=20).map(|i| format!("F a{i}")).collect();
+    let (code, out, err) = run(&["dfa", "--format", "hoa", &text.join(" & ")]);
+    assert_eq!(code, 2, "{out}");
+    assert!(err.contains("20 parts over disjoint propositions"), "{err}");
+    assert!(err.contains("2^20 states"), "{err}");
+}

@@ -220,7 +220,8 @@ fn too_large_product(f: &Formula, names: &[&str], e: LtlError) -> LtlError {
 pub fn compile(text: &str) -> Result<Dfa, LtlError> {
     let f = parse(text)?;
     let names = f.prop_names();
-    let mut d = compile_formula(&f, &names, &Limits::default())?;
+    let mut d = compile_formula(&f, &names, &Limits::default())
+        .map_err(|e| too_large_product(&f, &names, e))?;
     d.compact_guards()?;
     Ok(d)
 }
