@@ -86,6 +86,15 @@ impl TaskCosts {
     pub fn any(&self) -> bool {
         self.mask != 0
     }
+
+    /// The tasks `dfa`'s letter `l` completes, m.
+    #[inline]
+    pub fn of_letter(&self, dfa: &Dfa<'_>, l: usize) -> f32 {
+        if !self.any() {
+            return 0.0;
+        }
+        dfa.letter(l).map_or(0.0, |x| self.of_label(x))
+    }
 }
 
 /// Storage the heuristic needs, all handed in by the caller.
@@ -209,10 +218,7 @@ impl<'s> Abstraction<'s> {
     /// What letter `l` completes in tasks, m.
     #[inline]
     pub fn task_cost(&self, dfa: &Dfa<'_>, l: usize) -> f32 {
-        if !self.tasks.any() {
-            return 0.0;
-        }
-        dfa.letter(l).map_or(0.0, |x| self.tasks.of_label(x))
+        self.tasks.of_letter(dfa, l)
     }
 
     /// The successor of <z, r> on its shortest abstract path: the neighbour minimising
@@ -669,16 +675,9 @@ fn relax_preds(
         let pe = pred_start.get(pl + 1).copied().unwrap_or(0) as usize;
         pred.get(ps..pe).unwrap_or(&[])
     };
-    let task_m = |l: usize| {
-        if tasks.any() {
-            dfa.letter(l).map_or(0.0, |x| tasks.of_label(x))
-        } else {
-            0.0
-        }
-    };
     let own = rl.get(r2).copied().unwrap_or(0) as usize;
     let own_preds = preds_of(own);
-    let own_task = task_m(own);
+    let own_task = tasks.of_letter(dfa, own);
     for &z1 in own_preds {
         f(z1, 1.0, own_task, r2 as RegionId);
     }
@@ -689,7 +688,7 @@ fn relax_preds(
         if l == own {
             continue;
         }
-        let t = task_m(l);
+        let t = tasks.of_letter(dfa, l);
         for &z1 in preds_of(l) {
             if own_task > 0.0 || !own_preds.contains(&z1) {
                 f(z1, OFF_LABEL_FACTOR, t, r2 as RegionId);

@@ -130,12 +130,7 @@ mod tests {
     fn coverage_splits_into_one_part_per_area() {
         let ns = names(30);
         let refs: Vec<&str> = ns.iter().map(String::as_str).collect();
-        let text = refs
-            .iter()
-            .map(|n| format!("F {n}"))
-            .collect::<Vec<_>>()
-            .join(" & ");
-        let f = parse(&text).unwrap();
+        let f = parse(&crate::mission::generate::coverage_spec(30)).unwrap();
         let c = Composition::of(&f, &refs, &Limits::default()).unwrap();
         assert_eq!(c.parts.len(), 30);
         assert_eq!(c.largest(), 2);

@@ -319,12 +319,7 @@ mod tests {
     fn a_product_too_large_says_how_the_spec_splits() {
         let names: Vec<String> = (1..=16).map(|i| format!("a{i}")).collect();
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        let text = refs
-            .iter()
-            .map(|n| format!("F {n}"))
-            .collect::<Vec<_>>()
-            .join(" & ");
-        let f = parse(&text).unwrap();
+        let f = parse(&crate::mission::generate::coverage_spec(16)).unwrap();
         // Disjoint areas: nothing, or one area at a time.
         let letters: Vec<u64> = std::iter::once(0).chain((0..16).map(|i| 1 << i)).collect();
         let small = Limits {
