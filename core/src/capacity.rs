@@ -22,6 +22,9 @@ pub const MAX_PROPS: usize = 64;
 pub const MAX_NAME_LEN: usize = 32;
 /// DFA states; state ids are `u16`.
 pub const MAX_DFA_STATES: usize = 8192;
+/// Parts of a compositional automaton ([`crate::composite`]); a tuple packs their
+/// states into one `u64`.
+pub const MAX_PARTS: usize = 64;
 /// Letters (label bit sets) in the world's alphabet.
 pub const MAX_LETTERS: usize = 4096;
 /// Entries of the dense DFA transition table (states x letters).

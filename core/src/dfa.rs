@@ -284,6 +284,11 @@ impl<'a> Dfa<'a> {
             .filter(|d| *d != UNREACHABLE)
     }
 
+    /// The propositions' names as encoded (length-prefixed), for comparing DFAs.
+    pub fn names_bytes(&self) -> &'a [u8] {
+        self.names
+    }
+
     /// The name of proposition `i`.
     pub fn prop_name(&self, i: usize) -> Option<&'a str> {
         let mut rest = self.names;

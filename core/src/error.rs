@@ -22,6 +22,8 @@ wire_enum! {
         Vehicle = 4 => "vehicle",
         /// Planner settings.
         Planner = 5 => "planner",
+        /// The mission automaton as parts over disjoint propositions.
+        Composite = 6 => "composite",
     }
 }
 

@@ -24,6 +24,7 @@
 )]
 
 pub mod capacity;
+pub mod composite;
 pub mod decomposition;
 pub mod dfa;
 pub mod error;

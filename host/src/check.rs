@@ -36,10 +36,14 @@ pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
     let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
     let report = match pipeline.file() {
         // The world's DFA is the one the tables carry: compiled once, here.
-        Some(file) if m.world.is_some() => {
-            let spec = pipeline.spec_in_file(file)?;
-            ltl::spec_report(&spec.formula, &names, Some(spec.dfa.clone()))
-        }
+        Some(file) if m.world.is_some() => match pipeline.spec_in_file(file) {
+            Ok(spec) => ltl::spec_report(&spec.formula, &names, Some(spec.dfa.clone())),
+            // Past the single DFA's limits: the compiler takes the parts, if it splits.
+            Err(e) => match pipeline.composite_spec(names.as_slice()) {
+                Some(r) => r,
+                None => return Err(e),
+            },
+        },
         _ => ltl::check_spec(&m.spec, &names, None),
     };
     let spec = match (report, pipeline.file()) {
@@ -295,6 +299,11 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             "           {} states over the full alphabet (2^{n} letters)",
             d.num_states()
         ),
+        // The split is said below, once.
+        Err(ltl::LtlError::Product { inner, .. }) => writeln!(
+            s,
+            "           full alphabet (2^{n} letters): not built ({inner})"
+        ),
         Err(e) => writeln!(
             s,
             "           full alphabet (2^{n} letters): not built ({e})"
@@ -308,31 +317,55 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             w.letters().len()
         );
     }
-    match &spec.composition {
-        Some(Ok(c)) => {
+    match (&spec.composition, &spec.composite) {
+        (Some(Ok(c)), Some(k)) => {
+            let _ = writeln!(
+                s,
+                "           automaton: composite, since the single DFA is past the limits \
+                 ({}): {} parts over disjoint propositions (largest {} states), stepped \
+                 together as a tuple of {} bits; the core's section is {} bytes",
+                match &k.why {
+                    ltl::LtlError::Product { inner, .. } => inner.to_string(),
+                    e => e.to_string(),
+                },
+                k.parts,
+                c.largest(),
+                k.tuple_bits,
+                k.section.len()
+            );
+            let _ = writeln!(
+                s,
+                "warning    `plan` and `run` cannot fly a composite automaton yet: the \
+                 planner over tuples is still being built (issue 19); plan the mission in \
+                 legs of at most 12 areas"
+            );
+        }
+        (Some(Ok(c)), None) => {
             let _ = writeln!(
                 s,
                 "           splits into {} parts over disjoint propositions (largest {} states): a \
-                 tuple of {} bits for a product of up to 2^{:.1} states; the planner uses \
-                 the DFA over the world alphabet",
+                 tuple of {} bits for a product of up to 2^{:.1} states; automaton: the \
+                 single DFA over the world alphabet, which fits",
                 c.parts.len(),
                 c.largest(),
                 c.tuple_bits(),
                 c.product_log2()
             );
         }
-        Some(Err(e)) => {
+        (Some(Err(e)), _) => {
             let _ = writeln!(
                 s,
                 "           parts over disjoint propositions: not built ({e})"
             );
         }
-        None => {}
+        (None, _) => {}
     }
     let _ = writeln!(
         s,
         "           {}",
-        if spec.satisfiable {
+        if spec.satisfiable && spec.composite.is_some() {
+            "satisfiable part by part (each part over the world's labels of its own areas)"
+        } else if spec.satisfiable {
             "satisfiable"
         } else {
             "UNSATISFIABLE: no trace of the world's labels is accepted"

@@ -90,6 +90,10 @@ enum Command {
         formula: String,
         #[arg(long, value_enum, default_value_t = DfaFormat::Text)]
         format: DfaFormat,
+        /// Print each part over disjoint propositions as its own automaton (the
+        /// composite form, for specs too large as one DFA).
+        #[arg(long)]
+        parts: bool,
     },
     /// Plan a mission (MISSION.toml, or a compiled FILE.auvt) and write plan.json.
     Plan {
@@ -155,7 +159,11 @@ enum DfaFormat {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Dfa { formula, format } => dfa(&formula, format),
+        Command::Dfa {
+            formula,
+            format,
+            parts,
+        } => dfa(&formula, format, parts),
         Command::Sim(a) => auvplan::sim::main(a),
         Command::Run(a) => auvplan::run::main(a),
         Command::Upload(a) => auvplan::link_host::main_upload(a),
@@ -266,22 +274,35 @@ fn plan(
     }
 }
 
-fn dfa(formula: &str, format: DfaFormat) -> ExitCode {
-    let d = match ltl::compile(formula) {
+fn dfa(formula: &str, format: DfaFormat, parts: bool) -> ExitCode {
+    let compiled = if parts {
+        ltl::compile_parts(formula)
+    } else {
+        ltl::compile(formula).map(|d| vec![(formula.to_string(), d)])
+    };
+    let automata = match compiled {
         Ok(d) => d,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    let out = match format {
-        DfaFormat::Text => d.to_text(),
-        DfaFormat::Hoa => d.to_hoa(formula),
-        DfaFormat::Dot => d.to_dot(formula),
-    };
+    let mut out = String::new();
+    for (name, d) in &automata {
+        match format {
+            DfaFormat::Text if parts => {
+                out.push_str(&format!("{name}\n"));
+                out.push_str(&d.to_text());
+            }
+            DfaFormat::Text => out.push_str(&d.to_text()),
+            // HOA streams hold automata one after another, each ending `--END--`.
+            DfaFormat::Hoa => out.push_str(&d.to_hoa(name)),
+            DfaFormat::Dot => out.push_str(&d.to_dot(name)),
+        }
+    }
     // A closed pipe (`| head`) is not an error worth a panic.
     let _ = std::io::stdout().lock().write_all(out.as_bytes());
-    if d.is_satisfiable() {
+    if automata.iter().all(|(_, d)| d.is_satisfiable()) {
         ExitCode::SUCCESS
     } else {
         eprintln!("the spec is unsatisfiable: no trace is accepted");

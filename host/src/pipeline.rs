@@ -193,16 +193,35 @@ impl Pipeline {
             .map_err(Clone::clone)
     }
 
+    /// The labels the world's areas can produce together.
+    fn letters(data: &WorldData) -> Result<Vec<u64>, LtlError> {
+        let boxes: Vec<([f64; 3], [f64; 3])> = data
+            .areas
+            .iter()
+            .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
+            .collect();
+        ltl::world_alphabet(&boxes)
+    }
+
+    /// When the spec's single DFA over the world is past the limits and the spec
+    /// splits into parts over disjoint propositions: the report on the composite
+    /// automaton the compiler takes instead. `None` when that does not apply.
+    pub fn composite_spec(&self, names: &[&str]) -> Option<Result<ltl::SpecReport, LtlError>> {
+        let data = &self.world().ok()?.data;
+        let why = match self.spec_result(data) {
+            Err(e @ LtlError::Product { .. }) => e,
+            _ => return None,
+        };
+        let letters = Self::letters(data).ok()?;
+        let formula = ltl::parse(&self.mission.spec).ok()?;
+        Some(ltl::composite_report(&formula, names, &letters, why))
+    }
+
     fn spec_result(&self, data: &WorldData) -> Result<&Spec, LtlError> {
         let built = self.spec.get_or_init(|| {
             let t = Instant::now();
             let names: Vec<&str> = data.area_names.iter().map(String::as_str).collect();
-            let boxes: Vec<([f64; 3], [f64; 3])> = data
-                .areas
-                .iter()
-                .map(|a| (a.min_m.map(f64::from), a.max_m.map(f64::from)))
-                .collect();
-            let letters = ltl::world_alphabet(&boxes)?;
+            let letters = Self::letters(data)?;
             let formula = ltl::parse(&self.mission.spec)?;
             let visit_areas = ltl::positive_only_areas(&formula, &names)?;
             let dfa = ltl::compile_over(&formula, &names, &letters, &Default::default())?;

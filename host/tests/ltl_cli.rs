@@ -82,3 +82,51 @@ fn a_product_too_large_exits_2_saying_how_the_spec_splits() {
     assert!(err.contains("20 parts over disjoint propositions"), "{err}");
     assert!(err.contains("2^20 states"), "{err}");
 }
+
+#[test]
+fn parts_print_one_automaton_each_that_step_as_the_whole_spec() {
+    let text: Vec<String> = (1..=20).map(|i| format!("F a{i}")).collect();
+    let (code, out, err) = run(&["dfa", "--parts", "--format", "hoa", &text.join(" & ")]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.matches("--END--").count(), 20, "{out}");
+    assert!(out.contains("name: \"part 20 of 20, over a20\""), "{out}");
+    // Each `F ai` part: waiting, done, and the LTLf end-of-word sink.
+    assert_eq!(out.matches("States: 3").count(), 20);
+    let (code, out, _) = run(&["dfa", "--parts", "F a & G !k & F (b & F c)"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("part 3 of 3, over b c"), "{out}");
+    // An unsatisfiable part makes the whole spec unsatisfiable.
+    let (code, _, err) = run(&["dfa", "--parts", "F a & (b & !b)"]);
+    assert_eq!(code, 1, "{err}");
+}
+
+/// `check` on 30 areas in a 3 km world: the compiler takes the composite automaton,
+/// says so, and builds the core's section in well under the single DFA's BDD blow-up.
+#[test]
+fn check_says_the_compiler_takes_the_parts_for_thirty_areas() {
+    let dir = std::env::temp_dir().join(format!("auvplan-wide-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("coverage-30.toml");
+    std::fs::write(&path, auvplan::mission::generate::wide_coverage_mission(30)).unwrap();
+    let p = path.to_str().unwrap();
+    let (code, out, err) = run(&["check", p]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("automaton: composite"), "{out}");
+    assert!(out.contains("30 parts over disjoint propositions"), "{out}");
+    assert!(out.contains("a tuple of 30 bits"), "{out}");
+    assert!(
+        out.contains("cannot fly a composite automaton yet"),
+        "{out}"
+    );
+    // Planning still refuses, naming the split.
+    let (code, _, err) = run(&["plan", p, "--out", dir.join("p.json").to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("30 parts over disjoint propositions"), "{err}");
+    // Ten areas fit one DFA, and check says that too.
+    let ten = dir.join("coverage-10.toml");
+    std::fs::write(&ten, auvplan::mission::generate::wide_coverage_mission(10)).unwrap();
+    let (code, out, err) = run(&["check", ten.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("automaton: the single DFA"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -24,7 +24,7 @@ use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{ComponentStorage, Components, Dfa, Label, StateId};
 
 /// Heap slot of a state not in the heap.
-const NOT_QUEUED: u32 = u32::MAX;
+pub(super) const NOT_QUEUED: u32 = u32::MAX;
 /// Marker of a settled state.
 const SETTLED: u32 = u32::MAX - 1;
 
@@ -799,7 +799,7 @@ impl Buckets<'_> {
     }
 
     #[inline]
-    fn push_or_decrease(&mut self, a: usize, d: f32) {
+    pub(super) fn push_or_decrease(&mut self, a: usize, d: f32) {
         // Key first: most relaxations fail here, and a settled state's key is below any
         // new `d` (it left a bucket no later than the one being emptied, and every edge
         // costs at least a bucket width), so settled states fail here too.
@@ -862,17 +862,34 @@ impl Buckets<'_> {
 /// A binary min-heap of abstract states keyed by `key`, with each state's heap index
 /// (or `NOT_QUEUED` / `SETTLED`) in `pos`: a settled state is never queued again, so
 /// the heap holds at most one layer's states.
-struct Heap<'h> {
+pub(super) struct Heap<'h> {
     heap: &'h mut [u32],
     len: usize,
     pos: &'h mut [u32],
     key: &'h mut [f32],
 }
 
-impl Heap<'_> {
+impl<'h> Heap<'h> {
+    /// An empty heap over states `0..key.len()`; `pos` must hold `NOT_QUEUED` for
+    /// every state and `key` each state's key (`INFINITY` for unreached).
+    pub(super) fn new(heap: &'h mut [u32], pos: &'h mut [u32], key: &'h mut [f32]) -> Self {
+        Heap {
+            heap,
+            len: 0,
+            pos,
+            key,
+        }
+    }
+
     #[inline]
     fn key(&self, a: usize) -> f32 {
         self.key.get(a).copied().unwrap_or(f32::INFINITY)
+    }
+
+    /// State `a`'s key: final once popped.
+    #[inline]
+    pub(super) fn key_of(&self, a: usize) -> f32 {
+        self.key(a)
     }
 
     #[inline]
@@ -928,7 +945,7 @@ impl Heap<'_> {
     }
 
     #[inline]
-    fn push_or_decrease(&mut self, a: usize, d: f32) {
+    pub(super) fn push_or_decrease(&mut self, a: usize, d: f32) {
         // Key first: most relaxations fail here, settled states included (their key is
         // final and no larger than any key still to come).
         let Some(&k) = self.key.get(a) else { return };
@@ -998,7 +1015,7 @@ impl Heap<'_> {
         }
     }
 
-    fn pop(&mut self) -> Option<usize> {
+    pub(super) fn pop(&mut self) -> Option<usize> {
         if self.len == 0 {
             return None;
         }

@@ -15,6 +15,7 @@
 //! and vehicle (and by small synthetic worlds in tests).
 
 pub mod abstraction;
+pub mod area_distance;
 pub mod ascent;
 pub mod lead;
 pub mod plan;

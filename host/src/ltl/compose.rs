@@ -7,9 +7,14 @@
 //!
 //! `check` reports the split. The planner runs on the monolithic DFA.
 
+use auvplan_core::capacity::MAX_PARTS;
+use auvplan_core::composite::CompositeParts;
+use auvplan_core::dfa::DfaParts;
+
+use super::alphabet::VecSink;
 use super::dfa::{Dfa, Limits};
 use super::parse::Formula;
-use super::{LtlError, compile_formula};
+use super::{LtlError, compile_formula, compile_over};
 
 /// One part: conjuncts sharing propositions, transitively.
 #[derive(Debug, Clone)]
@@ -26,42 +31,97 @@ pub struct Composition {
     pub parts: Vec<Part>,
 }
 
+/// The top-level conjuncts of `f` grouped by shared propositions (transitively), as
+/// (conjunct ids, label mask); a conjunct with no proposition is a group of its own.
+/// Groups are in the order of their first conjunct.
+fn groups(f: &Formula, names: &[&str]) -> Result<Vec<(Vec<u32>, u64)>, LtlError> {
+    let bits = f.bind(names)?;
+    let to_labels = |mask: u64| {
+        bits.iter()
+            .enumerate()
+            .filter(|(i, _)| mask >> i & 1 == 1)
+            .fold(0u64, |acc, (_, &b)| acc | 1u64 << b)
+    };
+    let mut groups: Vec<(Vec<u32>, u64)> = Vec::new();
+    for c in f.conjuncts() {
+        let mask = to_labels(f.props_under(c));
+        let (touching, rest): (Vec<_>, Vec<_>) =
+            groups.into_iter().partition(|(_, m)| m & mask != 0);
+        let mut merged = (vec![c], mask);
+        for (ids, m) in touching {
+            merged.0.extend(ids);
+            merged.1 |= m;
+        }
+        groups = rest;
+        groups.push(merged);
+    }
+    for (ids, _) in &mut groups {
+        ids.sort_unstable();
+    }
+    groups.sort_by_key(|(ids, _)| ids.first().copied());
+    Ok(groups)
+}
+
+/// How many parts `f` splits into, without compiling any.
+pub fn group_count(f: &Formula, names: &[&str]) -> Result<usize, LtlError> {
+    Ok(groups(f, names)?.len())
+}
+
+/// The core's composite section for `f` over the world's `letters`: each part
+/// compiled over the letters restricted to its propositions.
+pub fn section_over(
+    f: &Formula,
+    names: &[&str],
+    letters: &[u64],
+    limits: &Limits,
+) -> Result<Vec<u8>, LtlError> {
+    let mut dense = Vec::new();
+    for (ids, props) in groups(f, names)? {
+        let mut own: Vec<u64> = letters.iter().map(|l| l & props).collect();
+        own.sort_unstable();
+        own.dedup();
+        let dfa = compile_over(&f.conjunction_of(&ids), names, &own, limits)?;
+        dense.push((props, dfa.dense_parts()?));
+    }
+    let too_many = || LtlError::Capacity {
+        what: "parts of the composite automaton",
+        value: dense.len(),
+        limit: MAX_PARTS,
+    };
+    if dense.len() > MAX_PARTS {
+        return Err(too_many());
+    }
+    let names_owned: Vec<&str> = names.to_vec();
+    let parts: Vec<(u64, DfaParts<'_>)> = dense
+        .iter()
+        .map(|(props, d)| {
+            (
+                *props,
+                DfaParts {
+                    initial: d.initial(),
+                    names: &names_owned,
+                    letters: d.letters(),
+                    flags: d.flags(),
+                    distance: d.distance(),
+                    next: d.next(),
+                },
+            )
+        })
+        .collect();
+    let mut sink = VecSink::default();
+    CompositeParts { parts: &parts }
+        .emit(&mut sink)
+        .map_err(|_| too_many())?;
+    Ok(sink.0)
+}
+
 impl Composition {
     /// Splits `f` (bound to `names`) into parts over disjoint propositions, each
     /// compiled within `limits`.
     pub fn of(f: &Formula, names: &[&str], limits: &Limits) -> Result<Self, LtlError> {
-        let bits = f.bind(names)?;
-        let to_labels = |mask: u64| {
-            bits.iter()
-                .enumerate()
-                .filter(|(i, _)| mask >> i & 1 == 1)
-                .fold(0u64, |acc, (_, &b)| acc | 1u64 << b)
-        };
-        // Conjuncts with their label masks; one with no proposition is a part of its
-        // own (`true` or `false` whatever the labels).
-        let conjuncts: Vec<(u32, u64)> = f
-            .conjuncts()
+        let parts = groups(f, names)?
             .into_iter()
-            .map(|c| (c, to_labels(f.props_under(c))))
-            .collect();
-        // Group by shared propositions: merge a conjunct into every group it touches.
-        let mut groups: Vec<(Vec<u32>, u64)> = Vec::new();
-        for (c, mask) in conjuncts {
-            let (touching, rest): (Vec<_>, Vec<_>) =
-                groups.into_iter().partition(|(_, m)| m & mask != 0);
-            let mut merged = (vec![c], mask);
-            for (ids, m) in touching {
-                merged.0.extend(ids);
-                merged.1 |= m;
-            }
-            groups = rest;
-            groups.push(merged);
-        }
-        groups.sort_by_key(|(ids, _)| ids.iter().min().copied());
-        let parts = groups
-            .into_iter()
-            .map(|(mut ids, props)| {
-                ids.sort_unstable();
+            .map(|(ids, props)| {
                 let dfa = compile_formula(&f.conjunction_of(&ids), names, limits)?;
                 Ok(Part { props, dfa })
             })
@@ -183,5 +243,88 @@ mod tests {
                 assert_eq!(accepted, c.accepts(&t), "{spec}");
             }
         }
+    }
+
+    /// The core's tuple automaton, decoded from the emitted section, reads random
+    /// traces as the monolithic DFA over the same alphabet does. Over every letter the
+    /// two agree on dead states too; over a world alphabet, which can couple parts (no
+    /// letter holds both `a` and `c`), a dead tuple is dead for the monolithic DFA but
+    /// not always the other way round.
+    #[test]
+    fn the_core_composite_agrees_with_the_monolithic_dfa() {
+        use auvplan_core::composite::Composite;
+        let refs = ["a", "b", "c", "d", "e", "k"];
+        let every: Vec<u64> = (0..64).collect();
+        // A world alphabet: singletons, a few overlaps, k over a and e.
+        let world: Vec<u64> = vec![
+            0, 0b1, 0b10, 0b11, 0b100, 0b1000, 0b1100, 0b10000, 0b100000, 0b100001, 0b110000,
+        ];
+        let specs = [
+            "F a & F b & F c & F d & F e",
+            "G !k & F (a & F b) & F c & (!e U d)",
+            "(a | b) & G (c -> F d) & X e & !k",
+            "F a & G (k -> X !k) & (b R c) & F e",
+        ];
+        let mut rng = 0x2545f4914f6cdd1du64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            rng
+        };
+        let limits = Limits::default();
+        let (mut coupled, mut traces) = (0, 0);
+        for (letters, exact_dead) in [(&every, true), (&world, false)] {
+            for spec in specs {
+                let f = parse(spec).unwrap();
+                let mono = compile_over(&f, &refs, letters, &limits).unwrap();
+                let bytes = section_over(&f, &refs, letters, &limits).unwrap();
+                let c = Composite::decode(&bytes).unwrap();
+                assert!(c.num_parts() > 1, "{spec}");
+                assert_eq!(c.prop_name(5), Some("k"));
+                for _ in 0..1_000 {
+                    let len = 1 + next() as usize % 14;
+                    let (mut z, mut t) = (mono.initial(), c.initial());
+                    for _ in 0..len {
+                        // Mostly sparse letters, as areas rarely overlap.
+                        let l = letters[(next() & next()) as usize % letters.len()];
+                        z = mono.step(z, l).unwrap();
+                        t = c.step(t, l).unwrap();
+                    }
+                    traces += 1;
+                    assert_eq!(mono.is_accepting(z), c.is_accepting(t), "{spec}");
+                    if exact_dead {
+                        assert_eq!(mono.is_dead(z), c.is_dead(t), "{spec}");
+                    } else {
+                        assert!(!c.is_dead(t) || mono.is_dead(z), "{spec}");
+                        coupled += usize::from(mono.is_dead(z) != c.is_dead(t));
+                    }
+                }
+            }
+        }
+        assert_eq!(traces, 8_000);
+        // The world alphabet does couple `F a` and `b R c`: the case is exercised.
+        assert!(coupled > 0);
+    }
+
+    #[test]
+    fn thirty_areas_pack_into_thirty_bits() {
+        use auvplan_core::composite::Composite;
+        let ns = names(30);
+        let refs: Vec<&str> = ns.iter().map(String::as_str).collect();
+        let f = parse(&crate::mission::generate::coverage_spec(30)).unwrap();
+        let letters: Vec<u64> = std::iter::once(0)
+            .chain((0..30).map(|i| 1u64 << i))
+            .collect();
+        let bytes = section_over(&f, &refs, &letters, &Limits::default()).unwrap();
+        let c = Composite::decode(&bytes).unwrap();
+        assert_eq!((c.num_parts(), c.tuple_bits()), (30, 30));
+        let mut t = c.initial();
+        for i in 0..30 {
+            assert!(!c.is_accepting(t));
+            assert_eq!(c.open_parts(t).count_ones(), 30 - i);
+            t = c.step(t, 1 << i).unwrap();
+        }
+        assert!(c.is_accepting(t));
     }
 }

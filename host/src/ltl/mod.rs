@@ -37,7 +37,7 @@ mod text;
 use std::fmt;
 
 pub use alphabet::{AlphabetDfa, DenseDfa, VecSink, world_alphabet};
-pub use compose::{Composition, Part};
+pub use compose::{Composition, Part, section_over};
 pub use dfa::{Cube, Dfa, DfaState, Edge, Limits};
 pub use parse::{Ast, AstId, Formula, MAX_DEPTH, PropRef, parse};
 
@@ -185,6 +185,9 @@ pub fn compile_over(
     letters: &[u64],
     limits: &Limits,
 ) -> Result<AlphabetDfa, LtlError> {
+    if let Some(e) = past_single(f, names) {
+        return Err(e);
+    }
     let mut arena = nnf::Arena::default();
     let root = prepare(f, names, &mut arena)?;
     let mut b = dfa::Builder::new(&arena, *limits);
@@ -215,15 +218,74 @@ fn too_large_product(f: &Formula, names: &[&str], e: LtlError) -> LtlError {
     }
 }
 
+/// Specs whose parts' product bound is more than this many times the core's DFA
+/// states go to the composite form without trying the single DFA: the minimal DFA of
+/// such a product is rarely that much smaller, and building it to find out takes
+/// seconds of BDD work before the limit stops it.
+const PRODUCT_SLACK: f64 = 4.0;
+
+/// [`LtlError::Product`] when `f` splits and its parts' product bound is past
+/// [`PRODUCT_SLACK`] x `MAX_DFA_STATES`: the single DFA is not worth attempting.
+fn past_single(f: &Formula, names: &[&str]) -> Option<LtlError> {
+    let max = auvplan_core::capacity::MAX_DFA_STATES;
+    if compose::group_count(f, names).ok()? < 2 {
+        return None;
+    }
+    let c = Composition::of(f, names, &REPORT_FULL_LIMITS).ok()?;
+    let bits = c.product_log2();
+    (bits > (max as f64 * PRODUCT_SLACK).log2()).then(|| LtlError::Product {
+        inner: Box::new(LtlError::Capacity {
+            what: "DFA states in the parts' product bound",
+            value: 2f64.powf(bits).min(usize::MAX as f64) as usize,
+            limit: max,
+        }),
+        parts: c.parts.len(),
+        largest: c.largest(),
+        product_bits: bits.ceil() as u32,
+    })
+}
+
 /// Parses and compiles `text` over all letters, with its propositions in order of
 /// first appearance and compact guards (as `auvplan dfa` prints it).
 pub fn compile(text: &str) -> Result<Dfa, LtlError> {
     let f = parse(text)?;
     let names = f.prop_names();
+    if let Some(e) = past_single(&f, &names) {
+        return Err(e);
+    }
     let mut d = compile_formula(&f, &names, &Limits::default())
         .map_err(|e| too_large_product(&f, &names, e))?;
     d.compact_guards()?;
     Ok(d)
+}
+
+/// [`compile`] part by part: each group of conjuncts over disjoint propositions as
+/// its own DFA (over all of the spec's propositions, so the guards read alike), named
+/// by the propositions it covers. A spec that does not split is one part.
+pub fn compile_parts(text: &str) -> Result<Vec<(String, Dfa)>, LtlError> {
+    let f = parse(text)?;
+    let names = f.prop_names();
+    let c = Composition::of(&f, &names, &Limits::default())?;
+    let count = c.parts.len();
+    c.parts
+        .into_iter()
+        .enumerate()
+        .map(|(i, mut p)| {
+            p.dfa.compact_guards()?;
+            let props: Vec<&str> = names
+                .iter()
+                .enumerate()
+                .filter(|(b, _)| p.props >> b & 1 == 1)
+                .map(|(_, n)| *n)
+                .collect();
+            let over = if props.is_empty() {
+                "no proposition".to_string()
+            } else {
+                props.join(" ")
+            };
+            Ok((format!("part {} of {count}, over {over}", i + 1), p.dfa))
+        })
+        .collect()
 }
 
 /// What `auvplan check` reports about a mission's spec.
@@ -241,6 +303,20 @@ pub struct SpecReport {
     /// The spec's parts over disjoint propositions ([`Composition`]), when it has
     /// more than one; `Err` when a part did not compile within the report's limits.
     pub composition: Option<Result<Composition, LtlError>>,
+    /// The core's composite section over the world's alphabet, when the compiler
+    /// chose it: the single DFA was past the limits (`why`) and the spec splits.
+    pub composite: Option<CompositeChoice>,
+}
+
+/// The compiler's choice of the composite automaton, as `check` reports it.
+#[derive(Debug, Clone)]
+pub struct CompositeChoice {
+    /// Why not the single DFA.
+    pub why: LtlError,
+    /// The section as the core reads it.
+    pub section: Vec<u8>,
+    pub parts: usize,
+    pub tuple_bits: u32,
 }
 
 /// Limits for the informational full-alphabet DFA in [`check_spec`]: small, so a
@@ -283,7 +359,10 @@ pub fn spec_report(
         .iter()
         .map(|&i| names[i as usize].to_string())
         .collect();
-    let full = compile_formula(f, names, &REPORT_FULL_LIMITS);
+    let full = match past_single(f, names) {
+        Some(e) => Err(e),
+        None => compile_formula(f, names, &REPORT_FULL_LIMITS),
+    };
     let satisfiable = match (&world, &full) {
         (Some(w), _) => w.is_satisfiable(),
         (None, Ok(d)) => d.is_satisfiable(),
@@ -299,6 +378,56 @@ pub fn spec_report(
         world,
         satisfiable,
         composition,
+        composite: None,
+    })
+}
+
+/// The report for a spec whose single DFA over the world's `letters` is past the
+/// limits (`why`): the compiler takes the composite automaton, built here as the
+/// core's section and decoded by the core. Satisfiable here means every part is,
+/// over the world's letters restricted to its propositions (the world can still
+/// couple parts: no label holding two propositions two parts need together).
+pub fn composite_report(
+    f: &Formula,
+    names: &[&str],
+    letters: &[u64],
+    why: LtlError,
+) -> Result<SpecReport, LtlError> {
+    let bits = f.bind(names)?;
+    let mut used: Vec<u8> = bits.clone();
+    used.sort_unstable();
+    used.dedup();
+    let propositions = used
+        .iter()
+        .map(|&i| names[i as usize].to_string())
+        .collect();
+    let composition = Composition::of(f, names, &Limits::default())?;
+    if composition.parts.len() < 2 {
+        return Err(why);
+    }
+    let section = compose::section_over(f, names, letters, &Limits::default())?;
+    let core =
+        auvplan_core::composite::Composite::decode(&section).map_err(|e| LtlError::Alphabet {
+            reason: format!("the composite section does not decode: {e}"),
+        })?;
+    let satisfiable = (0..core.num_parts()).all(|i| {
+        core.part(i)
+            .is_some_and(|(_, d)| d.distance(d.initial()).is_some())
+    });
+    let (parts, tuple_bits) = (core.num_parts(), core.tuple_bits());
+    drop(core);
+    Ok(SpecReport {
+        propositions,
+        full: Err(why.clone()),
+        world: None,
+        satisfiable,
+        composition: Some(Ok(composition)),
+        composite: Some(CompositeChoice {
+            why,
+            section,
+            parts,
+            tuple_bits,
+        }),
     })
 }
 

@@ -89,11 +89,20 @@ struct Sphere {
 /// The paper world's obstacles and ten areas (mission N uses the first N areas, so the
 /// experiments compare the same places).
 fn paper_layout() -> (Vec<Sphere>, Vec<Rect>) {
-    let mut rng = Rng(0x5EED_2014);
+    layout(0x5EED_2014, 2000.0, 10)
+}
+
+/// Eight sphere obstacles and `n` boxes 100-150 m a side, at least 100 m apart, in a
+/// `size_m` square world (the paper's is 2 km with ten).
+fn layout(seed: u64, size_m: f64, n: usize) -> (Vec<Sphere>, Vec<Rect>) {
+    let mut rng = Rng(seed);
     let mut spheres: Vec<Sphere> = Vec::new();
     while spheres.len() < 8 {
         let r = rng.range(40.0, 90.0);
-        let c = [rng.range(250.0, 1750.0), rng.range(250.0, 1750.0)];
+        let c = [
+            rng.range(250.0, size_m - 250.0),
+            rng.range(250.0, size_m - 250.0),
+        ];
         // Centred about the band over the mean seafloor (150 m - altitude 5..30 m), so
         // they stand where the vehicle travels; away from the start and each other.
         let depth = rng.range(115.0, 145.0);
@@ -109,9 +118,12 @@ fn paper_layout() -> (Vec<Sphere>, Vec<Rect>) {
         }
     }
     let mut areas: Vec<Rect> = Vec::new();
-    while areas.len() < 10 {
+    while areas.len() < n {
         let (w, h) = (rng.range(100.0, 150.0), rng.range(100.0, 150.0));
-        let (x0, y0) = (rng.range(100.0, 1900.0 - w), rng.range(100.0, 1900.0 - h));
+        let (x0, y0) = (
+            rng.range(100.0, size_m - 100.0 - w),
+            rng.range(100.0, size_m - 100.0 - h),
+        );
         let a = [x0, y0, x0 + w, y0 + h];
         let disjoint = areas.iter().all(|b| rect_gap(&a, b) > 100.0);
         let clear = spheres
@@ -132,12 +144,34 @@ fn paper_mission(
     spheres: &[Sphere],
     areas: &[Rect],
 ) -> String {
+    mission_in(name, about, spec, 2000.0, spheres, areas)
+}
+
+/// The coverage mission of `n` areas in a 3 km x 3 km world of the paper's kind
+/// (peaks seafloor, gyres, eight spheres): issue 19's `coverage-20` and `coverage-30`.
+pub fn wide_coverage_mission(n: usize) -> String {
+    let (spheres, areas) = layout(0x5EED_2019, 3000.0, n);
+    let name = format!("coverage-{n}");
+    let about =
+        format!("Coverage of {n} areas in a 3 km x 3 km world: visit every area, in any order.");
+    mission_in(&name, &about, &coverage_spec(n), 3000.0, &spheres, &areas)
+}
+
+fn mission_in(
+    name: &str,
+    about: &str,
+    spec: &str,
+    size_m: f64,
+    spheres: &[Sphere],
+    areas: &[Rect],
+) -> String {
     let mut s = header(name, about, spec);
+    let _ = write!(
+        s,
+        "[world]\nx = [0.0, {size_m:.1}]\ny = [0.0, {size_m:.1}]\n"
+    );
     s.push_str(
-        "[world]\n\
-         x = [0.0, 2000.0]\n\
-         y = [0.0, 2000.0]\n\
-         depth = [0.0, 250.0]\n\n\
+        "depth = [0.0, 250.0]\n\n\
          [world.seafloor]\n\
          kind = \"peaks\"\n\
          seed = 7\n\
@@ -354,6 +388,17 @@ mod tests {
             }
             for s in &spheres {
                 assert!(circle_rect_gap([s.c[0], s.c[1]], s.r, a) > 5.0);
+            }
+        }
+        let (spheres, areas) = layout(0x5EED_2019, 3000.0, 30);
+        assert_eq!((spheres.len(), areas.len()), (8, 30));
+        for (i, a) in areas.iter().enumerate() {
+            assert!(a[0] >= 100.0 && a[2] <= 2900.0 && a[1] >= 100.0 && a[3] <= 2900.0);
+            for b in &areas[i + 1..] {
+                assert!(rect_gap(a, b) > 100.0);
+            }
+            for s in &spheres {
+                assert!(circle_rect_gap([s.c[0], s.c[1]], s.r, a) > 30.0);
             }
         }
         let (boxes, areas) = ompl_layout();
