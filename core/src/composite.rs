@@ -373,6 +373,29 @@ mod tests {
     }
 
     #[test]
+    fn arbitrary_bytes_never_panic() {
+        let base = sample();
+        let mut x: u32 = 7;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            let mut b = base.clone();
+            let i = x as usize % b.len();
+            b[i] = (x >> 8) as u8;
+            if let Ok(c) = Composite::decode(&b) {
+                let mut t = c.initial();
+                for l in 0..8u64 {
+                    if let Ok(n) = c.step(t, l) {
+                        t = n;
+                    }
+                    let _ = (c.is_accepting(t), c.is_dead(t), c.distance_bound(t));
+                }
+            }
+        }
+    }
+
+    #[test]
     fn every_truncation_is_an_error() {
         let bytes = sample();
         for n in 0..bytes.len() {

@@ -161,6 +161,24 @@ fn tables_decode_seeds() {
     seed("tables_decode", "smoke-world", &smoke_world_tables());
 }
 
+/// Composite sections as the host builds them over a world alphabet: coverage of
+/// five areas, and parts with a keep-out and an ordered pair.
+#[test]
+fn composite_decode_seeds() {
+    let names = ["a", "b", "c", "d", "e", "k"];
+    let letters: Vec<u64> = vec![0, 1, 2, 3, 4, 8, 16, 32, 33];
+    for (name, spec) in [
+        ("coverage5", "F a & F b & F c & F d & F e"),
+        ("keep-out-ordered", "G !k & F (a & F b) & F c & (!e U d)"),
+    ] {
+        let f = auvplan::ltl::parse(spec).unwrap();
+        let bytes =
+            auvplan::ltl::section_over(&f, &names, &letters, &Default::default()).unwrap();
+        auvplan_core::composite::Composite::decode(&bytes).unwrap();
+        seed("composite_decode", name, &bytes);
+    }
+}
+
 /// Formulas over every operator and alias the parser knows; the first byte of a
 /// seed picks the evaluator's trace.
 const FORMULAS: &[(&str, &str)] = &[
