@@ -172,8 +172,7 @@ fn composite_decode_seeds() {
         ("keep-out-ordered", "G !k & F (a & F b) & F c & (!e U d)"),
     ] {
         let f = auvplan::ltl::parse(spec).unwrap();
-        let bytes =
-            auvplan::ltl::section_over(&f, &names, &letters, &Default::default()).unwrap();
+        let bytes = auvplan::ltl::section_over(&f, &names, &letters, &Default::default()).unwrap();
         auvplan_core::composite::Composite::decode(&bytes).unwrap();
         seed("composite_decode", name, &bytes);
     }

@@ -344,6 +344,17 @@ pub fn check_spec(
     spec_report(&f, names, world)
 }
 
+/// The names `f` uses, in `names`' order.
+fn used_names(f: &Formula, names: &[&str]) -> Result<Vec<String>, LtlError> {
+    let mut used: Vec<u8> = f.bind(names)?;
+    used.sort_unstable();
+    used.dedup();
+    Ok(used
+        .iter()
+        .filter_map(|&i| names.get(i as usize).map(|n| n.to_string()))
+        .collect())
+}
+
 /// [`check_spec`] for a parsed formula whose DFA over the world's alphabet (when it
 /// has a world) is already built.
 pub fn spec_report(
@@ -351,14 +362,7 @@ pub fn spec_report(
     names: &[&str],
     world: Option<AlphabetDfa>,
 ) -> Result<SpecReport, LtlError> {
-    let bits = f.bind(names)?;
-    let mut used: Vec<u8> = bits.clone();
-    used.sort_unstable();
-    used.dedup();
-    let propositions = used
-        .iter()
-        .map(|&i| names[i as usize].to_string())
-        .collect();
+    let propositions = used_names(f, names)?;
     let full = match past_single(f, names) {
         Some(e) => Err(e),
         None => compile_formula(f, names, &REPORT_FULL_LIMITS),
@@ -393,14 +397,7 @@ pub fn composite_report(
     letters: &[u64],
     why: LtlError,
 ) -> Result<SpecReport, LtlError> {
-    let bits = f.bind(names)?;
-    let mut used: Vec<u8> = bits.clone();
-    used.sort_unstable();
-    used.dedup();
-    let propositions = used
-        .iter()
-        .map(|&i| names[i as usize].to_string())
-        .collect();
+    let propositions = used_names(f, names)?;
     let composition = Composition::of(f, names, &Limits::default())?;
     if composition.parts.len() < 2 {
         return Err(why);
