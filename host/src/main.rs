@@ -139,8 +139,10 @@ enum Command {
         /// Comma-separated numbers of areas to sweep (1..=10).
         #[arg(long, value_delimiter = ',')]
         n: Option<Vec<usize>>,
-        /// Comma-separated approaches: new, prior, ompl (OMPL's LTLPlanner, compiled
-        /// from bench/ompl_peer.cpp when libompl-dev is installed; skipped otherwise).
+        /// Comma-separated approaches: new, prior (random controls), prior+steering
+        /// (the prior's grid and lead with our steering), ompl (OMPL's LTLPlanner,
+        /// compiled from bench/ompl_peer.cpp when libompl-dev is installed; skipped
+        /// otherwise).
         #[arg(long, value_delimiter = ',')]
         approaches: Option<Vec<String>>,
         /// Redraw fig3.svg in --out from these results.csv files instead of running.

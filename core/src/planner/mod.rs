@@ -19,6 +19,7 @@ pub mod area_distance;
 pub mod ascent;
 pub mod lead;
 pub mod plan;
+pub mod random_control;
 pub mod settings;
 pub mod steer;
 pub mod storage;
@@ -45,8 +46,8 @@ pub use abstraction::{
 pub use lead::{LEAD_WORDS_PER_STATE, Lead};
 pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
 pub use settings::{
-    GUIDE_CLASSES, GUIDE_LEAD, OBJECTIVE_ENERGY, OBJECTIVE_TIME, Objective, PlannerSettings,
-    energy_speeds, min_energy_speed_mps,
+    EXTENSION_RANDOM, EXTENSION_STEER, GUIDE_CLASSES, GUIDE_LEAD, OBJECTIVE_ENERGY, OBJECTIVE_TIME,
+    Objective, PlannerSettings, energy_speeds, min_energy_speed_mps,
 };
 #[cfg(any(test, feature = "alloc"))]
 pub use storage::OwnedStorage as OwnedPlannerStorage;
@@ -840,7 +841,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 }
                 _ => target,
             };
-            let (added, goal) = self.extend_with(tip, aim, speed, false, true)?;
+            let (added, goal) = self.extend_with(tip, aim, speed, false, true, None)?;
             total += added;
             if goal.is_some() || added == 0 {
                 return Ok((total, goal));
@@ -901,7 +902,8 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 c[0] + r_m * crate::math::cosf(theta),
                 c[1] + r_m * crate::math::sinf(theta),
             ];
-            let (added, goal) = self.extend(tip, target, speed, false)?;
+            // Steered under either extension: a loiter is a macro flown to its corners.
+            let (added, goal) = self.extend_with(tip, target, speed, false, false, None)?;
             total += added;
             if goal.is_some() || added == 0 {
                 return Ok((total, goal));
@@ -964,7 +966,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
 
     /// Extends the tree from `v` toward `target`; returns the vertices added and the
     /// goal vertex if one was reached. With `surface` the extension is a surfacing:
-    /// the ascent and the stay at the surface until the fix is complete.
+    /// the ascent and the stay at the surface until the fix is complete. Under
+    /// [`EXTENSION_RANDOM`] a plain extension (not a surfacing) ignores `target` and
+    /// `speed` and holds a random control instead ([`Planner::extend_random`]).
     pub(super) fn extend(
         &mut self,
         v: u32,
@@ -972,13 +976,44 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         speed: f32,
         surface: bool,
     ) -> Result<(u32, Option<u32>), PlannerStatus> {
-        self.extend_with(v, target, speed, surface, false)
+        if !surface && self.ctx.settings.extension == EXTENSION_RANDOM {
+            return self.extend_random(v);
+        }
+        self.extend_with(v, target, speed, surface, false, None)
+    }
+
+    /// The prior work's extension ([`random_control`]): from `v`, a random control
+    /// drawn from the planner's stream within the vehicle's limits (the depth within
+    /// the band at `v`), held for its random duration through the same steps, checks
+    /// and vertex rules as a steered extension; the valid prefix is kept.
+    fn extend_random(&mut self, v: u32) -> Result<(u32, Option<u32>), PlannerStatus> {
+        let Some(from) = self.tree.vertex(v).copied() else {
+            return Ok((0, None));
+        };
+        let s = self.ctx.settings;
+        let band = self
+            .ctx
+            .env
+            .band_depth_range_m(from.state.x_m, from.state.y_m);
+        let c = random_control::sample(
+            &mut self.rng,
+            self.ctx.params,
+            band,
+            from.state.depth_m,
+            s.vertex_every_steps,
+            s.extend_steps,
+        );
+        let (target, speed) = random_control::encode(&c.helm);
+        self.extend_with(v, target, speed, false, false, Some(c.steps))
     }
 
     /// [`Planner::extend`]; `sparse` adds vertices only where the product state or
     /// the region changes, at the target and at the end (a survey's legs: its
     /// progress lives in the accounting, and a vertex every few steps along hundreds
-    /// of metres of lanes would fill the tree).
+    /// of metres of lanes would fill the tree). At most `steps` propagation steps
+    /// (`None`: the settings' `extend_steps`, and a surfacing's stay). A held control
+    /// ([`random_control::held`]) has no target to reach: it runs its steps.
+    #[allow(clippy::too_many_arguments)]
     fn extend_with(
         &mut self,
         v: u32,
@@ -986,6 +1021,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         speed: f32,
         surface: bool,
         sparse: bool,
+        steps: Option<u16>,
     ) -> Result<(u32, Option<u32>), PlannerStatus> {
         let Some(&from) = self.tree.vertex(v) else {
             return Ok((0, None));
@@ -1007,7 +1043,10 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let mut since = 0u16;
         let mut added = 0u32;
         let mut energy_j = from.energy_j;
-        let max_steps = if surface {
+        let held = random_control::held(target, speed).is_some();
+        let max_steps = if let Some(n) = steps {
+            n
+        } else if surface {
             let p = self.ctx.params;
             let stay = (p.surfacing.for_s + vehicle::ascent_time_s(p, cur.state.depth_m))
                 / p.dt_s.max(1.0e-3);
@@ -1071,7 +1110,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             let reached = if surface {
                 cur.fix.complete(self.ctx.params)
             } else {
-                self.ctx.reached(&cur, target)
+                !held && self.ctx.reached(&cur, target)
             };
             // A surfacing is one macro-extension: vertices only where the product
             // state changes and at the fix.

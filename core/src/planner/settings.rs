@@ -51,6 +51,14 @@ pub struct PlannerSettings {
     /// energy of the power model; each extension picks its speed from
     /// [`energy_speeds`]).
     pub objective: u8,
+    /// How a plain tree extension moves the vehicle: [`EXTENSION_STEER`] (helm
+    /// steering toward a sampled target, [`super::steer`]) or [`EXTENSION_RANDOM`]
+    /// (the prior work's random controls, [`super::random_control`]). In process
+    /// only, for comparison runs (`auvplan bench`): not in the tables (postcard skips
+    /// it, so the planner section's bytes are as before), decoded as
+    /// [`EXTENSION_STEER`].
+    #[serde(skip)]
+    pub extension: u8,
 }
 
 wire_enum! {
@@ -74,6 +82,22 @@ wire_enum! {
         Energy = 1,
     }
 }
+
+wire_enum! {
+    /// How a plain tree extension moves the vehicle, as the `extension` byte says.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Extension: u8 (code, from_code) {
+        /// Helm steering toward a sampled target (crab, seafloor tracking).
+        Steer = 0,
+        /// A random control held for a random duration (Plaku 2012, Syclop).
+        Random = 1,
+    }
+}
+
+/// `extension`: steer toward a sampled target.
+pub const EXTENSION_STEER: u8 = Extension::Steer.code();
+/// `extension`: a random control for a random duration.
+pub const EXTENSION_RANDOM: u8 = Extension::Random.code();
 
 /// `objective`: minimise the duration.
 pub const OBJECTIVE_TIME: u8 = Objective::Time.code();
@@ -121,6 +145,7 @@ impl Default for PlannerSettings {
             guide: GUIDE_CLASSES,
             lead_every: 100,
             objective: OBJECTIVE_TIME,
+            extension: EXTENSION_STEER,
         }
     }
 }
@@ -157,6 +182,12 @@ impl PlannerSettings {
             return e(
                 "objective",
                 range(self.objective as i64, 0, OBJECTIVE_ENERGY as i64),
+            );
+        }
+        if Extension::from_code(self.extension).is_none() {
+            return e(
+                "extension",
+                range(self.extension as i64, 0, EXTENSION_RANDOM as i64),
             );
         }
         if self.lead_every == 0 {
@@ -206,6 +237,12 @@ mod tests {
     use super::*;
     use crate::le::SliceSink;
 
+    fn emit(set: &PlannerSettings, buf: &mut [u8]) -> usize {
+        let mut s = SliceSink::new(buf);
+        set.emit(&mut s).unwrap();
+        s.len
+    }
+
     #[test]
     fn round_trips_and_rejects_bad_values() {
         let mut buf = [0u8; 128];
@@ -244,9 +281,27 @@ mod tests {
             guide: GUIDE_LEAD,
             ..set
         };
-        let mut s = SliceSink::new(&mut buf);
-        lead.emit(&mut s).unwrap();
-        let n = s.len;
+        let n = emit(&lead, &mut buf);
         assert_eq!(PlannerSettings::decode(&buf[..n]).unwrap(), lead);
+        let bad = PlannerSettings {
+            extension: 2,
+            ..set
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "extension");
+    }
+
+    #[test]
+    fn the_extension_is_not_in_the_tables() {
+        let (mut a, mut b) = ([0u8; 128], [0u8; 128]);
+        let set = PlannerSettings::default();
+        let random = PlannerSettings {
+            extension: EXTENSION_RANDOM,
+            ..set
+        };
+        let n = emit(&set, &mut a);
+        let m = emit(&random, &mut b);
+        assert_eq!((&a[..n], n), (&b[..m], m));
+        let back = PlannerSettings::decode(&b[..n]).unwrap();
+        assert_eq!((back.extension, back), (EXTENSION_STEER, set));
     }
 }

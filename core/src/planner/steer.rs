@@ -20,6 +20,9 @@ use super::Env;
 /// is not in, the depth aims at the middle of that area's depth range intersected with
 /// the band at the target (an area whose depths miss mid-band is otherwise never
 /// entered), still clamped to the band at the vehicle and ahead.
+///
+/// A segment of a random control ([`super::random_control::encode`]: a negative
+/// speed) is not steered: its held set-point is returned as it is.
 pub fn steer<E: Env + ?Sized>(
     env: &E,
     s: &VehicleState,
@@ -29,6 +32,9 @@ pub fn steer<E: Env + ?Sized>(
     area_depths_m: Option<[f32; 2]>,
     current_mps: [f32; 2],
 ) -> Helm {
+    if let Some(h) = super::random_control::held(target, speed_mps) {
+        return h;
+    }
     let dx = target[0] - s.x_m;
     let dy = target[1] - s.y_m;
     let dist = crate::math::sqrtf(dx * dx + dy * dy);

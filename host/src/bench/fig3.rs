@@ -213,7 +213,8 @@ pub fn fig3_svg(rows: &[Row], time_limit_s: f64) -> String {
         ));
         let label = match a.as_str() {
             "new" => format!("new (PRM + classes), {}", k.name()),
-            "prior" => format!("prior (grid + lead), {}", k.name()),
+            "prior" => format!("prior (grid + lead), random controls, {}", k.name()),
+            PRIOR_STEERED => format!("prior (grid + lead), our steering, {}", k.name()),
             "ompl" => match k {
                 Kind::Coverage => "OMPL LTLPlanner (2-D), coverage".to_string(),
                 Kind::Ordered => "OMPL LTLPlanner (2-D), sequence".to_string(),

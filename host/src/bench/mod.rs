@@ -4,19 +4,29 @@
 //! (`mission::generate`), N areas out of the same ten. Each run builds the tables for
 //! a seed (the seed drives the PRM samples and the planner) and plans under a wall-time
 //! limit covering the whole run (tables and planner). Approaches:
-//! - `new`: the paper, PRM decomposition + equivalence-class selection;
-//! - `prior`: the prior work, uniform grid + lead following (`planner::lead`).
+//! - `new`: the paper, PRM decomposition + equivalence-class selection, extensions by
+//!   helm steering toward sampled targets;
+//! - `prior`: the prior work (Plaku 2012, as Syclop and OMPL's LTLPlanner), uniform
+//!   grid + lead following (`planner::lead`) + random controls
+//!   (`planner::random_control`: a random helm set-point held for a random duration);
+//! - `prior + our steering`: the prior work's grid and lead with `new`'s steering, so
+//!   the figure separates what steering buys (prior against it) from what the PRM and
+//!   equivalence classes buy (it against new).
 //!
 //! Ablations change one factor of `new` at a time: the decomposition (grid), the guide
-//! (lead), the currents (none), the seafloor (flat). Outputs: results.csv (or
-//! ablations.csv), one row per run, and fig3.svg (mean and sd of time against N).
+//! (lead), the currents (none), the seafloor (flat); both priors for reference.
+//! Outputs: results.csv (or ablations.csv), one row per run, and fig3.svg (mean and sd
+//! of time against N).
 
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use auvplan_core::planner::{GUIDE_CLASSES, GUIDE_LEAD, Planner, PlannerStatus, Stats, WorldEnv};
+use auvplan_core::planner::{
+    EXTENSION_RANDOM, EXTENSION_STEER, GUIDE_CLASSES, GUIDE_LEAD, Planner, PlannerStatus, Stats,
+    WorldEnv,
+};
 
 use crate::mission::Mission;
 use crate::pipeline::Pipeline;
@@ -56,6 +66,9 @@ pub struct Variant {
     pub name: String,
     pub grid: bool,
     pub guide: u8,
+    /// How plain extensions move the vehicle: `EXTENSION_STEER` or `EXTENSION_RANDOM`
+    /// (set on the planner in process; the tables are the same).
+    pub extension: u8,
     pub currents: bool,
     pub peaks: bool,
     /// Run OMPL's LTLPlanner (the compiled peer) instead of auvplan's planner.
@@ -69,19 +82,53 @@ impl Variant {
             name: "new".into(),
             grid: false,
             guide: GUIDE_CLASSES,
+            extension: EXTENSION_STEER,
             currents: true,
             peaks: true,
             ompl: false,
         }
     }
-    /// The prior work: uniform grid + lead following.
+    /// The prior work (Plaku 2012 / Syclop): uniform grid + lead following + random
+    /// controls.
     pub fn prior() -> Self {
         Variant {
             name: "prior".into(),
             grid: true,
             guide: GUIDE_LEAD,
+            extension: EXTENSION_RANDOM,
             ..Self::new_approach()
         }
+    }
+    /// The prior work's grid and lead with `new`'s helm steering (what `prior` was
+    /// before it extended by random controls).
+    pub fn prior_steered() -> Self {
+        Variant {
+            name: PRIOR_STEERED.into(),
+            extension: EXTENSION_STEER,
+            ..Self::prior()
+        }
+    }
+    /// The approach `name` (`new`, `prior`, `prior + our steering` or its short forms
+    /// `prior+steering` and `prior-steering`, `ompl`).
+    pub fn by_name(name: &str) -> Option<Self> {
+        match name.trim() {
+            "new" => Some(Self::new_approach()),
+            "prior" => Some(Self::prior()),
+            PRIOR_STEERED | "prior+steering" | "prior-steering" | "prior+our-steering" => {
+                Some(Self::prior_steered())
+            }
+            "ompl" => Some(Self::ompl()),
+            _ => None,
+        }
+    }
+    /// The approaches `auvplan bench` runs by default: new, prior (random controls),
+    /// prior + our steering and, with `ompl`, OMPL's LTLPlanner.
+    pub fn approaches(ompl: bool) -> Vec<Self> {
+        let mut v = vec![Self::new_approach(), Self::prior(), Self::prior_steered()];
+        if ompl {
+            v.push(Self::ompl());
+        }
+        v
     }
     /// OMPL's LTLPlanner on the mission projected to the plane (see bench/ompl_peer.cpp).
     pub fn ompl() -> Self {
@@ -93,7 +140,7 @@ impl Variant {
             ..Self::new_approach()
         }
     }
-    /// `new` with one factor changed at a time, and `prior` for reference.
+    /// `new` with one factor changed at a time, and both priors for reference.
     pub fn ablations() -> Vec<Self> {
         let new = Self::new_approach();
         vec![
@@ -118,6 +165,7 @@ impl Variant {
                 peaks: false,
                 ..new
             },
+            Self::prior_steered(),
             Self::prior(),
         ]
     }
@@ -138,7 +186,8 @@ pub struct Config {
 }
 
 impl Config {
-    /// The paper's sweep: both approaches, both kinds, n = 1..10.
+    /// The paper's sweep: new and prior, both kinds, n = 1..10 (`auvplan bench` runs
+    /// [`Variant::approaches`]: prior + our steering too).
     pub fn full(seeds: u64, time_limit_s: f64) -> Self {
         Config {
             variants: vec![Variant::new_approach(), Variant::prior()],
@@ -181,6 +230,9 @@ pub struct Row {
     /// `solved`, `timeout` or the planner's final status.
     pub status: String,
 }
+
+/// The name of the `prior + our steering` approach.
+pub const PRIOR_STEERED: &str = "prior + our steering";
 
 pub const CSV_HEADER: &str = "approach,mission,n,seed,solved,time_s,decomposition_s,dfa_s,planner_s,iterations,vertices,cost_s,length_m,status";
 
@@ -339,6 +391,7 @@ pub fn run_one(
     let mut settings = d.settings;
     settings.seed = seed;
     settings.guide = v.guide;
+    settings.extension = v.extension;
     // The wall-time limit ends a run, not an iteration count.
     settings.max_iterations = u32::MAX;
     let env = WorldEnv {
@@ -477,8 +530,8 @@ pub struct BenchArgs {
     pub time_limit_s: Option<f64>,
     /// Comma-separated n values overriding the sweep's.
     pub ns: Option<Vec<usize>>,
-    /// Approaches to run (`new`, `prior`, `ompl`); default new, prior and (full sweep,
-    /// when libompl-dev is installed) ompl.
+    /// Approaches to run (`new`, `prior`, `prior + our steering`, `ompl`); default new,
+    /// prior, prior + our steering and (full sweep, when libompl-dev is installed) ompl.
     pub approaches: Option<Vec<String>>,
     /// Instead of running: redraw fig3.svg (and the tables) from these results files.
     pub replot: Option<Vec<PathBuf>>,
@@ -533,26 +586,21 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
         cfg.ns = ns.clone();
     }
     let mut notes = String::new();
-    let names = a.approaches.clone().unwrap_or_else(|| {
-        let mut v = vec!["new".to_string(), "prior".to_string()];
-        if !a.quick && !a.ablations {
-            v.push("ompl".into());
-        }
-        v
-    });
-    let mut variants = Vec::new();
-    for name in &names {
-        variants.push(match name.as_str() {
-            "new" => Variant::new_approach(),
-            "prior" => Variant::prior(),
-            "ompl" => Variant::ompl(),
-            other => {
-                return Err(PlanError::input(format!(
-                    "--approaches: unknown {other:?}, expected new, prior or ompl"
-                )));
+    let variants = match &a.approaches {
+        None => Variant::approaches(!a.quick && !a.ablations),
+        Some(names) => {
+            let mut variants = Vec::new();
+            for name in names {
+                variants.push(Variant::by_name(name).ok_or_else(|| {
+                    PlanError::input(format!(
+                        "--approaches: unknown {name:?}, expected new, prior, \
+                         prior+steering (prior + our steering) or ompl"
+                    ))
+                })?);
             }
-        });
-    }
+            variants
+        }
+    };
     if variants.iter().any(|v| v.ompl) {
         match build_ompl_peer(&a.out) {
             Ok(exe) => cfg.ompl_exe = Some(exe),
@@ -700,6 +748,43 @@ mod tests {
         let w = |m: &Mission| format!("{:?}", m.world.as_ref().unwrap());
         assert!(w(&flat).contains("Flat") && !w(&flat).contains("Peaks"));
         assert!(!w(&still).contains("Gyres") && w(&still).contains("Peaks"));
-        assert_eq!(v.iter().filter(|x| x.guide == GUIDE_LEAD).count(), 2);
+        assert_eq!(v.iter().filter(|x| x.guide == GUIDE_LEAD).count(), 3);
+    }
+
+    #[test]
+    fn the_approaches_have_prior_by_random_controls_and_prior_with_our_steering() {
+        let all = Variant::approaches(false);
+        let names: Vec<&str> = all.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["new", "prior", "prior + our steering"]);
+        assert_eq!(Config::quick(1.0).variants, all[..2]);
+        let prior = &all[1];
+        let steered = &all[2];
+        assert!(prior.grid && prior.guide == GUIDE_LEAD);
+        assert_eq!(prior.extension, EXTENSION_RANDOM);
+        // One factor apart: the extension.
+        assert_eq!(
+            Variant {
+                name: prior.name.clone(),
+                extension: EXTENSION_RANDOM,
+                ..steered.clone()
+            },
+            *prior
+        );
+        assert_eq!(all[0].extension, EXTENSION_STEER);
+        assert_eq!(Variant::approaches(true).last().map(|v| v.ompl), Some(true));
+        for n in ["prior + our steering", "prior+steering", "prior-steering"] {
+            assert_eq!(Variant::by_name(n).as_ref(), Some(steered));
+        }
+        assert_eq!(Variant::by_name("prior").as_ref(), Some(prior));
+        assert!(Variant::by_name("steering").is_none());
+        // Both priors are in the ablations, and the CSV keeps the name with spaces.
+        let ab = Variant::ablations();
+        assert!(ab.contains(prior) && ab.contains(steered));
+        let r = Row {
+            approach: steered.name.clone(),
+            ..row("x", Kind::Coverage, 2, true, 0.5)
+        };
+        let text = format!("{CSV_HEADER}\n{}\n", r.csv());
+        assert_eq!(parse_csv(&text).unwrap(), vec![r]);
     }
 }

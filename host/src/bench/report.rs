@@ -60,7 +60,8 @@ pub fn ablation_table(rows: &[Row], time_limit_s: f64) -> String {
     s
 }
 
-/// Ratios of mean times (solved runs) of `prior` and `ompl` to `new`, per kind and n.
+/// Ratios of mean times (solved runs) of `prior`, `prior + our steering` and `ompl` to
+/// `new`, per kind and n.
 pub fn ratio_table(rows: &[Row]) -> String {
     let cs = cells(rows);
     let mean = |a: &str, k: Kind, n: usize| {
@@ -68,7 +69,7 @@ pub fn ratio_table(rows: &[Row]) -> String {
             .find(|c| c.approach == a && c.kind == k && c.n == n && !c.solved_times.is_empty())
             .map(|c| mean_sd(&c.solved_times).0)
     };
-    let others: Vec<&str> = ["prior", "ompl"]
+    let others: Vec<&str> = ["prior", PRIOR_STEERED, "ompl"]
         .into_iter()
         .filter(|o| rows.iter().any(|r| r.approach == *o))
         .collect();
