@@ -54,14 +54,15 @@ pub fn sample<R: Rng + ?Sized>(
     let heading_rad = wrap_2pi(unit(rng) * core::f32::consts::TAU);
     let lo = p.min_control_speed_mps.max(0.0);
     let hi = p.max_speed_mps.max(lo);
-    let speed_mps = (lo + unit(rng) * (hi - lo)).clamp(lo, hi);
+    // min/max, not clamp: clamp's NaN and order asserts are panic paths.
+    let speed_mps = (lo + unit(rng) * (hi - lo)).max(lo).min(hi);
     let u = unit(rng);
     let depth_m = match band_m {
-        Some([a, b]) if a <= b => (a + u * (b - a)).clamp(a, b),
+        Some([a, b]) if a <= b => (a + u * (b - a)).max(a).min(b),
         _ => depth_now_m,
     };
     let max = max_steps.max(1);
-    let min = min_steps.clamp(1, max);
+    let min = min_steps.max(1).min(max);
     let span = u64::from(max - min) + 1;
     let k = rng.next_u64().checked_rem(span).unwrap_or(0);
     let steps = min.saturating_add(u16::try_from(k).unwrap_or(0)).min(max);
