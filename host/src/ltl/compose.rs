@@ -91,7 +91,6 @@ pub fn section_over(
     if dense.len() > MAX_PARTS {
         return Err(too_many());
     }
-    let names_owned: Vec<&str> = names.to_vec();
     let parts: Vec<(u64, DfaParts<'_>)> = dense
         .iter()
         .map(|(props, d)| {
@@ -99,7 +98,7 @@ pub fn section_over(
                 *props,
                 DfaParts {
                     initial: d.initial(),
-                    names: &names_owned,
+                    names,
                     letters: d.letters(),
                     flags: d.flags(),
                     distance: d.distance(),
@@ -186,6 +185,16 @@ mod tests {
         (1..=n).map(|i| format!("a{i}")).collect()
     }
 
+    /// A seeded xorshift64 stream for the random traces.
+    fn xorshift(mut x: u64) -> impl FnMut() -> u64 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        }
+    }
+
     #[test]
     fn coverage_splits_into_one_part_per_area() {
         let ns = names(30);
@@ -218,13 +227,7 @@ mod tests {
             "(a | b) & G (c -> F d) & X e & !k",
             "F a & G (k -> X !k) & (b R c) & F e",
         ];
-        let mut rng = 0x9e3779b97f4a7c15u64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            rng
-        };
+        let mut next = xorshift(0x9e3779b97f4a7c15u64);
         for spec in specs {
             let f = parse(spec).unwrap();
             let mono = compile_formula(&f, &refs, &Limits::default()).unwrap();
@@ -265,13 +268,7 @@ mod tests {
             "(a | b) & G (c -> F d) & X e & !k",
             "F a & G (k -> X !k) & (b R c) & F e",
         ];
-        let mut rng = 0x2545f4914f6cdd1du64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            rng
-        };
+        let mut next = xorshift(0x2545f4914f6cdd1du64);
         let limits = Limits::default();
         let (mut coupled, mut traces) = (0, 0);
         for (letters, exact_dead) in [(&every, true), (&world, false)] {
