@@ -68,6 +68,8 @@ pub const MAX_CLASSES: usize = 1 << 15;
 pub const MAX_PLAN_STEPS: usize = 1 << 16;
 /// Steering segments (tree edges) of one plan.
 pub const MAX_PLAN_SEGMENTS: usize = 4096;
+/// Composite tuples one search can reach: ids are `u16`, one value kept for "empty".
+pub const MAX_TUPLES: usize = u16::MAX as usize;
 
 wire_enum! {
     /// A capacity: of the tables (checked at upload) or of the planner's working storage
@@ -98,6 +100,8 @@ wire_enum! {
         PlanSteps = 16 => "plan_steps",
         PlanSegments = 17 => "plan_segments",
         TablesBytes = 18 => "tables_bytes",
+        /// Composite tuples the search reached, interned ([`crate::automaton`]).
+        Tuples = 19 => "tuples",
     }
 }
 
@@ -158,6 +162,8 @@ pub struct Profile {
     /// copied into and validated in the second, so it never touches the mission in
     /// the first until it is accepted.
     pub tables_bytes: usize,
+    /// Composite tuples one search can reach ([`Capacity::Tuples`]).
+    pub tuples: usize,
 }
 
 /// Today's ceilings: every limit at its `MAX_*`.
@@ -181,6 +187,7 @@ pub const LARGE: Profile = Profile {
     plan_steps: MAX_PLAN_STEPS,
     plan_segments: MAX_PLAN_SEGMENTS,
     tables_bytes: MAX_TABLES_BYTES,
+    tuples: MAX_TUPLES,
 };
 
 /// A Linux single-board computer's share, at most 8 MiB in all: a 10-area coverage
@@ -205,6 +212,7 @@ pub const MEDIUM: Profile = Profile {
     plan_steps: 8192,
     plan_segments: 1024,
     tables_bytes: 256 << 10,
+    tuples: 8192,
 };
 
 /// An STM32H743-class computer, at most 1 MiB in all: up to 5 areas.
@@ -228,6 +236,7 @@ pub const SMALL: Profile = Profile {
     plan_steps: 2560,
     plan_segments: 512,
     tables_bytes: 180 << 10,
+    tuples: 1024,
 };
 
 /// The shipped profiles, smallest first.
@@ -300,6 +309,7 @@ impl Profile {
             Capacity::PlanSteps => self.plan_steps,
             Capacity::PlanSegments => self.plan_segments,
             Capacity::TablesBytes => self.tables_bytes,
+            Capacity::Tuples => self.tuples,
         }
     }
 

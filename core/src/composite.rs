@@ -175,6 +175,11 @@ impl<'a> Composite<'a> {
         self.initial
     }
 
+    /// Part `i`'s place in a tuple: its shift and width in bits.
+    pub fn layout(&self, i: usize) -> Option<(u8, u8)> {
+        self.parts.get(i).map(|p| (p.shift, p.width))
+    }
+
     /// Part `i`'s state in `t`.
     pub fn state_of(&self, t: Tuple, i: usize) -> Option<StateId> {
         self.parts.get(i).map(|p| p.state(t))

@@ -23,6 +23,7 @@
     )
 )]
 
+pub mod automaton;
 pub mod capacity;
 pub mod composite;
 pub mod decomposition;

@@ -18,8 +18,10 @@
 //! the recovery point's region when the mission has one). Abstract state ids are
 //! `z * num_regions + r`.
 
+use super::tour_guide::TourGuide;
 pub use crate::capacity::Capacity;
 use crate::capacity::MAX_AREAS;
+use crate::composite::Composite;
 use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{ComponentStorage, Components, Dfa, Label, StateId};
 
@@ -136,7 +138,13 @@ pub struct Abstraction<'s> {
     pub region_letter: &'s mut [u16],
     /// The task costs the heuristic charges ([`TaskCosts`]).
     pub tasks: TaskCosts,
+    /// Over a composite automaton: the tour heuristic; `h` is then unused and `slot`
+    /// is a hash table of the classes the tree has ([`Abstraction::slot_of`]).
+    pub tour: Option<TourGuide<'s>>,
 }
+
+/// An empty slot of the composite's class hash table.
+const FREE_SLOT: u32 = u32::MAX;
 
 impl<'s> Abstraction<'s> {
     /// The abstraction a previous [`Abstraction::build`] left in `st`, without
@@ -167,7 +175,84 @@ impl<'s> Abstraction<'s> {
                 .get_mut(..nr)
                 .ok_or(cap(Capacity::Regions))?,
             tasks,
+            tour: None,
         })
+    }
+
+    /// The abstraction of a composite automaton: the tour heuristic over `st`'s
+    /// buffers and a class hash table in `st.slot` (as many slots as the largest power
+    /// of two it holds, cleared unless `keep_classes`, which a resumed search sets).
+    /// Abstract state ids are `interned tuple x regions + region`, up to `tuples`
+    /// tuples.
+    #[allow(clippy::too_many_arguments)]
+    pub fn composite(
+        comp: &Composite<'_>,
+        tuples: usize,
+        dec: &Decomposition<'_>,
+        goal_region: Option<RegionId>,
+        tasks: TaskCosts,
+        ell: f32,
+        st: AbstractionStorage<'s>,
+        keep_classes: bool,
+    ) -> Result<Self, AbstractionError> {
+        let cap = AbstractionError::Capacity;
+        let nr = dec.num_regions();
+        tuples
+            .checked_mul(nr)
+            .filter(|&n| n < u32::MAX as usize)
+            .ok_or(cap(Capacity::Tuples))?;
+        let AbstractionStorage {
+            h,
+            slot,
+            heap,
+            pred,
+            region_letter,
+            ..
+        } = st;
+        let pow = match slot.len() {
+            0 => 0,
+            n => 1usize << (usize::BITS - 1 - n.leading_zeros()),
+        };
+        let slot = slot.get_mut(..pow).ok_or(cap(Capacity::Classes))?;
+        if !keep_classes {
+            slot.fill(FREE_SLOT);
+        }
+        let tour =
+            TourGuide::build(comp, dec, goal_region, tasks, ell, h, heap, pred).map_err(cap)?;
+        Ok(Abstraction {
+            num_states: tuples,
+            num_regions: nr,
+            h: &mut [],
+            slot,
+            region_letter: region_letter.get_mut(..0).ok_or(cap(Capacity::Regions))?,
+            tasks,
+            tour: Some(tour),
+        })
+    }
+
+    /// Where abstract state `a`'s class slot is. Over a single DFA, `slot[a]` (a
+    /// sparse set: `is_class(slot[a])` tells whether it names `a`'s class). Over a
+    /// composite, open addressing from a hash of `a`: the first slot that is free or
+    /// names `a`'s class; `None` when the table is full.
+    #[inline]
+    pub fn slot_of(&self, a: usize, is_class: impl Fn(u32) -> bool) -> Option<usize> {
+        if self.tour.is_none() {
+            return (a < self.slot.len()).then_some(a);
+        }
+        let n = self.slot.len();
+        if n == 0 {
+            return None;
+        }
+        let mask = n - 1;
+        let mut i = ((a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+        for _ in 0..n {
+            let c = *self.slot.get(i)?;
+            if c == FREE_SLOT || is_class(c) {
+                return Some(i);
+            }
+            i = (i + 1) & mask;
+        }
+        None
     }
 
     /// Builds the abstraction and runs the backward Dijkstra, all at once: an
@@ -402,6 +487,7 @@ impl AbstractionBuild {
                     slot,
                     region_letter: rl,
                     tasks: self.tasks,
+                    tour: None,
                 }));
             }
             if left == 0 {

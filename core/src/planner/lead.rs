@@ -294,7 +294,7 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
             };
             let nr = self.abs.num_regions.max(1);
             let z = (c.id as usize / nr) as StateId;
-            let Some(dz) = self.ctx.dfa.distance(z) else {
+            let Some(dz) = self.ctx.aut.dfa().and_then(|d| d.distance(z)) else {
                 continue;
             };
             match best {
@@ -315,6 +315,9 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
     }
 
     fn recompute_lead(&mut self) -> Result<(), PlannerStatus> {
+        let dfa = self.ctx.aut.dfa().ok_or(PlannerStatus::BadTables(
+            super::TablesProblem::LeadNeedsSingleDfa,
+        ))?;
         let goal_region = self
             .ctx
             .params
@@ -324,7 +327,7 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
             && self.lead.compute(
                 &self.abs,
                 &self.tree,
-                self.ctx.dfa,
+                dfa,
                 self.dec,
                 goal_region,
                 src,
@@ -343,7 +346,7 @@ impl<E: Env + ?Sized> Planner<'_, '_, E> {
         if self.lead.compute(
             &self.abs,
             &self.tree,
-            self.ctx.dfa,
+            dfa,
             self.dec,
             goal_region,
             src,

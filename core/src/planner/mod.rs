@@ -23,6 +23,7 @@ pub mod random_control;
 pub mod settings;
 pub mod steer;
 pub mod storage;
+pub mod tour_guide;
 pub mod tree;
 pub mod verify;
 pub mod world_env;
@@ -34,6 +35,7 @@ mod status;
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use crate::automaton::{Automaton, AutomatonFail};
 use crate::decomposition::{Decomposition, RegionId};
 use crate::dfa::{Dfa, Label, StateId};
 use crate::vehicle::{self, VehicleParams};
@@ -234,26 +236,49 @@ pub fn energy_per_m_bound<E: Env + ?Sized>(env: &E, params: &VehicleParams) -> f
     params.min_energy_per_m(min_energy_speed_mps(params), env.max_current_mps())
 }
 
+/// Mean roadmap edge length, m: the heuristic's unit in class weights.
+fn mean_edge_m(dec: &Decomposition<'_>) -> f32 {
+    let (sum, n) = (0..dec.num_regions() as u16)
+        .flat_map(|r| dec.neighbors(r))
+        .fold((0.0f32, 0u32), |(s, n), (_, l)| (s + l, n + 1));
+    if n > 0 {
+        (sum / n as f32).max(1.0e-3)
+    } else {
+        1.0
+    }
+}
+
+/// h at `<z, r>`: the abstraction's table over a single DFA, the tour heuristic of
+/// `z`'s tuple over a composite.
+fn h_of(abs: &Abstraction<'_>, aut: &Automaton<'_>, z: StateId, r: RegionId) -> f32 {
+    match (&abs.tour, aut.composite()) {
+        (Some(g), Some((_, interner))) => interner.tuple(z).map_or(f32::INFINITY, |t| g.h(t, r)),
+        _ => abs.h(z, r),
+    }
+}
+
 impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// Builds the abstraction and heuristic and plants the tree at `params.start`. Fails
     /// with the final status when planning cannot start.
     pub fn new(
         env: &'a E,
-        dfa: &'a Dfa<'a>,
+        aut: impl Into<Automaton<'a>>,
         dec: &'a Decomposition<'a>,
         params: &'a VehicleParams,
         settings: &'a PlannerSettings,
         storage: PlannerStorage<'s>,
     ) -> Result<Self, PlannerStatus> {
-        Self::new_reusing(env, dfa, dec, params, settings, storage, false)
+        Self::new_reusing(env, aut, dec, params, settings, storage, false)
     }
 
     /// [`Planner::new`]; with `reuse_abstraction`, the abstraction and heuristic a
     /// previous search of the same mission left in `storage` are used as they are
     /// ([`Abstraction::reuse`]): a re-plan then skips the largest part of its work.
+    /// Over a composite automaton the heuristic is rebuilt (n Dijkstra runs), and its
+    /// interner must be fresh.
     pub fn new_reusing(
         env: &'a E,
-        dfa: &'a Dfa<'a>,
+        aut: impl Into<Automaton<'a>>,
         dec: &'a Decomposition<'a>,
         params: &'a VehicleParams,
         settings: &'a PlannerSettings,
@@ -261,9 +286,10 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         reuse_abstraction: bool,
     ) -> Result<Self, PlannerStatus> {
         use PlannerStatus as P;
+        let aut: Automaton<'a> = aut.into();
         let ctx = Ctx {
             env,
-            dfa,
+            aut,
             params,
             settings,
         };
@@ -276,13 +302,15 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .region_at(start.x_m, start.y_m)
             .ok_or(P::InfeasibleStart(StartProblem::OutsideRoadmap))?;
         let label = env::start_label(env, params, &start);
-        let letter = dfa
-            .letter_index(label)
-            .ok_or(P::BadTables(TablesProblem::StartLabelNotInAlphabet))?;
-        let z0 = dfa
-            .step_letter(dfa.initial(), letter)
-            .ok_or(P::BadTables(TablesProblem::StartLabelNotInAlphabet))?;
-        if dfa.is_dead(z0) {
+        let automaton_fail = |e| match e {
+            AutomatonFail::UnknownLetter => P::BadTables(TablesProblem::StartLabelNotInAlphabet),
+            AutomatonFail::Full => P::CapacityExhausted(Capacity::Tuples),
+        };
+        let z0 = aut
+            .initial()
+            .and_then(|z| aut.step_label(z, label))
+            .map_err(automaton_fail)?;
+        if aut.is_dead(z0) {
             return Err(P::InfeasibleStart(StartProblem::DeadDfaState));
         }
         let goal_region = match params.recovery_m {
@@ -293,13 +321,26 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             None => None,
         };
         let tasks = env::task_costs(env, params);
-        let abs = if reuse_abstraction {
-            Abstraction::reuse(dfa, dec, tasks, storage.abstraction)
-        } else {
-            Abstraction::build(dfa, dec, goal_region, tasks, storage.abstraction)
+        let ell = mean_edge_m(dec);
+        let abs = match aut {
+            Automaton::Single(dfa) if reuse_abstraction => {
+                Abstraction::reuse(dfa, dec, tasks, storage.abstraction)
+            }
+            Automaton::Single(dfa) => {
+                Abstraction::build(dfa, dec, goal_region, tasks, storage.abstraction)
+            }
+            Automaton::Composite(comp, interner) => {
+                if settings.guide == GUIDE_LEAD {
+                    return Err(P::BadTables(TablesProblem::LeadNeedsSingleDfa));
+                }
+                let (goal, tuples) = (goal_region, interner.capacity());
+                let st = storage.abstraction;
+                Abstraction::composite(comp, tuples, dec, goal, tasks, ell, st, false)
+            }
         }
         .map_err(PlannerStatus::from)?;
-        let h0 = abs.h(z0, r0);
+        let h_root = h_of(&abs, &aut, z0, r0);
+        let h0 = h_root;
         if !h0.is_finite() {
             return Err(P::Unsatisfiable);
         }
@@ -331,14 +372,6 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         {
             return Err(P::EnergyExceeded);
         }
-        let (sum, n) = (0..dec.num_regions() as u16)
-            .flat_map(|r| dec.neighbors(r))
-            .fold((0.0f32, 0u32), |(s, n), (_, l)| (s + l, n + 1));
-        let ell = if n > 0 {
-            (sum / n as f32).max(1.0e-3)
-        } else {
-            1.0
-        };
         let lead_states = if settings.guide == GUIDE_LEAD {
             abs.num_states * abs.num_regions
         } else {
@@ -377,7 +410,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         };
         let root_id = planner
             .tree
-            .add(&mut planner.abs, root)
+            .add_with(&mut planner.abs, root, h_root)
             .map_err(P::CapacityExhausted)?;
         let c = planner
             .ctx
@@ -410,7 +443,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// counts beyond the storage are a capacity status.
     pub fn resume(
         env: &'a E,
-        dfa: &'a Dfa<'a>,
+        aut: impl Into<Automaton<'a>>,
         dec: &'a Decomposition<'a>,
         params: &'a VehicleParams,
         settings: &'a PlannerSettings,
@@ -418,9 +451,18 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         s: &Suspended,
     ) -> Result<Self, PlannerStatus> {
         use PlannerStatus as P;
+        let aut: Automaton<'a> = aut.into();
         let tasks = env::task_costs(env, params);
-        let abs = Abstraction::reuse(dfa, dec, tasks, storage.abstraction)
-            .map_err(PlannerStatus::from)?;
+        let abs = match aut {
+            Automaton::Single(dfa) => Abstraction::reuse(dfa, dec, tasks, storage.abstraction),
+            Automaton::Composite(comp, interner) => {
+                let goal = params.recovery_m.and_then(|[x, y]| dec.region_at(x, y));
+                let st = storage.abstraction;
+                let tuples = interner.capacity();
+                Abstraction::composite(comp, tuples, dec, goal, tasks, s.ell, st, true)
+            }
+        }
+        .map_err(PlannerStatus::from)?;
         let lead_states = if settings.guide == GUIDE_LEAD {
             abs.num_states * abs.num_regions
         } else {
@@ -448,7 +490,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         Ok(Planner {
             ctx: Ctx {
                 env,
-                dfa,
+                aut,
                 params,
                 settings,
             },
@@ -587,6 +629,23 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         }
     }
 
+    /// h at `<z, r>` ([`h_of`]).
+    fn h(&self, z: StateId, r: RegionId) -> f32 {
+        h_of(&self.abs, &self.ctx.aut, z, r)
+    }
+
+    /// The areas of `mask` that every accepting continuation from `z` still visits:
+    /// [`needed_areas`] over a single DFA, the open visits over a composite.
+    fn needed(&self, z: StateId, mask: Label) -> Label {
+        match (self.ctx.aut, &self.abs.tour) {
+            (Automaton::Single(dfa), _) => needed_areas(dfa, z, mask),
+            (Automaton::Composite(_, interner), Some(g)) => {
+                interner.tuple(z).map_or(0, |t| g.open_areas(t)) & mask
+            }
+            (Automaton::Composite(..), None) => 0,
+        }
+    }
+
     /// Whether a vertex at `c` in `region` can still reach the goal within the
     /// endurance, by the same lower bound as the start's check in [`Planner::new`].
     fn within_endurance(&self, c: &Cursor, region: RegionId) -> bool {
@@ -638,7 +697,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// h at `c` as the cuts' lower bound: h charges a task in full when it completes,
     /// so a task already under way (part of it flown) is left out.
     fn bound_h(&self, c: &Cursor, region: RegionId) -> f32 {
-        let h = self.abs.h(c.z, region);
+        let h = self.h(c.z, region);
         if c.task.inside() && !c.task.fired {
             (h - self.abs.tasks.of_area(c.task.area as usize)).max(0.0)
         } else {
@@ -736,9 +795,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         }
         let s = &vert.state;
         let plain = env.label(s.x_m, s.y_m, s.depth_m) & !env.dwell_areas();
-        let dfa = self.ctx.dfa;
-        let z = dfa.step_letter(vert.z, dfa.letter_index(plain | (1u64 << d.area))?)?;
-        (z != vert.z && !dfa.is_dead(z)).then_some(usize::from(d.area))
+        let aut = self.ctx.aut;
+        let z = aut.step_label(vert.z, plain | (1u64 << d.area)).ok()?;
+        (z != vert.z && !aut.is_dead(z)).then_some(usize::from(d.area))
     }
 
     /// The survey area whose pattern `v` is flying, or whose pattern is near `v`, when
@@ -753,12 +812,11 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let d = vert.task;
         let s = &vert.state;
         let xy = [s.x_m, s.y_m];
-        let dfa = self.ctx.dfa;
+        let aut = self.ctx.aut;
         let plain = env.label(s.x_m, s.y_m, s.depth_m) & !(surveys | env.dwell_areas());
         let wanted = |a: usize| {
-            dfa.letter_index(plain | (1u64 << a))
-                .and_then(|l| dfa.step_letter(vert.z, l))
-                .is_some_and(|z| z != vert.z && !dfa.is_dead(z))
+            aut.step_label(vert.z, plain | (1u64 << a))
+                .is_ok_and(|z| z != vert.z && !aut.is_dead(z))
         };
         if d.inside() && !d.fired && d.area < 64 && surveys & (1u64 << d.area) != 0 {
             let a = usize::from(d.area);
@@ -931,13 +989,38 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 let k = (self.rng.next_u64() % n as u64) as usize;
                 to = self.dec.neighbors(r).nth(k).map_or(r, |(q, _)| q);
             }
+        } else if let (Some(g), Some((_, interner))) = (&self.abs.tour, self.ctx.aut.composite()) {
+            // The composite's lead: toward the area that starts the best tour bound,
+            // or, with every visit made, toward the recovery.
+            let area = interner.tuple(z).and_then(|t| g.next_area(t, r));
+            let mut rr = r;
+            for _ in 0..s.lookahead_regions {
+                let next = match area {
+                    Some(j) => g.toward(self.dec, j, rr),
+                    None => g.toward_goal(self.dec, rr),
+                };
+                match next {
+                    Some(n) => rr = n,
+                    None => break,
+                }
+            }
+            if area.is_none()
+                && self.h(z, rr) <= 0.0
+                && let Some(p) = self.ctx.params.recovery_m
+            {
+                return p;
+            }
+            to = rr;
         } else {
             let (mut zz, mut rr) = (z, r);
             for _ in 0..s.lookahead_regions {
                 if self.abs.h(zz, rr) <= 0.0 {
                     break;
                 }
-                match self.abs.next_on_path(self.ctx.dfa, self.dec, zz, rr) {
+                let Some(dfa) = self.ctx.aut.dfa() else {
+                    break;
+                };
+                match self.abs.next_on_path(dfa, self.dec, zz, rr) {
                     Some((z2, r2, _)) => {
                         zz = z2;
                         rr = r2;
@@ -1056,7 +1139,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         };
         let deadlines =
             self.ctx.params.recovery_by_s.is_some() || self.ctx.env.deadline_areas() != 0;
-        let mut needed = needed_areas(self.ctx.dfa, from.z, self.ctx.env.deadline_areas());
+        let mut needed = self.needed(from.z, self.ctx.env.deadline_areas());
         let mut needed_z = from.z;
         for k in 0..max_steps {
             self.steps = self.steps.saturating_add(1);
@@ -1066,6 +1149,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 Err(StepFail::Endurance) => {
                     self.stats.endurance_cuts += 1;
                     break;
+                }
+                Err(StepFail::TuplesFull) => {
+                    return Err(PlannerStatus::CapacityExhausted(Capacity::Tuples));
                 }
                 Err(_) => break,
             }
@@ -1089,7 +1175,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             }
             if deadlines {
                 if cur.z != needed_z {
-                    needed = needed_areas(self.ctx.dfa, cur.z, self.ctx.env.deadline_areas());
+                    needed = self.needed(cur.z, self.ctx.env.deadline_areas());
                     needed_z = cur.z;
                 }
                 // Nor where a deadline can no longer be met.
@@ -1121,9 +1207,10 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 || reached
                 || k + 1 == max_steps
             {
+                let h = h_of(&self.abs, &self.ctx.aut, cur.z, region);
                 let id = self
                     .tree
-                    .add(
+                    .add_with(
                         &mut self.abs,
                         Vertex {
                             state: cur.state,
@@ -1140,6 +1227,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                             task: cur.task,
                             surface,
                         },
+                        h,
                     )
                     .map_err(PlannerStatus::CapacityExhausted)?;
                 added += 1;
@@ -1253,7 +1341,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         let radius = self.ctx.settings.reach_radius_m;
         let s = match verify(
             self.ctx.env,
-            self.ctx.dfa,
+            self.ctx.aut,
             self.ctx.params,
             &self.ctx.params.start,
             p.steps,

@@ -627,7 +627,7 @@ mod tests {
             let plan = p.plan().unwrap();
             let ctx = Ctx {
                 env: &env,
-                dfa: &dfa,
+                aut: (&dfa).into(),
                 params: &env.p,
                 settings: &settings,
             };

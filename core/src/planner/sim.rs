@@ -3,7 +3,8 @@
 
 use core::cell::Cell;
 
-use crate::dfa::{Dfa, Label, StateId};
+use crate::automaton::{Automaton, AutomatonFail};
+use crate::dfa::{Label, StateId};
 use crate::vehicle::{Fix, Helm, VehicleParams, VehicleState};
 use crate::world::Task;
 
@@ -21,6 +22,8 @@ pub enum StepFail {
     UnknownLetter,
     /// The time under water since the last fix would pass `surface_every`.
     FixOverdue,
+    /// The composite automaton's interner is full ([`crate::automaton`]).
+    TuplesFull,
 }
 
 /// A simulation cursor: the state, its DFA state, the band flag, and the last label
@@ -79,7 +82,7 @@ pub trait Sim {
 #[derive(Debug, Clone, Copy)]
 pub struct Ctx<'a, E: Env + ?Sized> {
     pub env: &'a E,
-    pub dfa: &'a Dfa<'a>,
+    pub aut: Automaton<'a>,
     pub params: &'a VehicleParams,
     pub settings: &'a PlannerSettings,
 }
@@ -149,15 +152,13 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
         let letter = if label == c.label {
             c.letter
         } else {
-            self.dfa
-                .letter_index(label)
-                .ok_or(StepFail::UnknownLetter)? as u16
+            self.aut.letter_of(label).ok_or(StepFail::UnknownLetter)?
         };
-        let z = self
-            .dfa
-            .step_letter(c.z, letter as usize)
-            .ok_or(StepFail::UnknownLetter)?;
-        if self.dfa.is_dead(z) {
+        let z = self.aut.step(c.z, label, letter).map_err(|e| match e {
+            AutomatonFail::UnknownLetter => StepFail::UnknownLetter,
+            AutomatonFail::Full => StepFail::TuplesFull,
+        })?;
+        if self.aut.is_dead(z) {
             return Err(StepFail::Dead);
         }
         *c = Cursor {
@@ -175,7 +176,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
 
     #[inline]
     fn is_goal(&self, c: &Cursor) -> bool {
-        self.dfa.is_accepting(c.z)
+        self.aut.is_accepting(c.z)
             && self.params.recovery_m.is_none_or(|p| self.reached(c, p))
             && c.fix.can_surface_in_time(self.params, c.state.depth_m)
             && self.params.recovery_by_s.is_none_or(|by| c.state.t_s <= by)
@@ -205,7 +206,7 @@ impl<E: Env + ?Sized> Sim for Ctx<'_, E> {
             z,
             band_reached,
             label,
-            letter: self.dfa.letter_index(label).unwrap_or(0) as u16,
+            letter: self.aut.letter_of(label).unwrap_or(0),
             area_for: [f32::NAN; 2],
             area_label: 0,
             area_depths_m: None,

@@ -23,6 +23,9 @@ pub enum TablesProblem {
     RegionLabelNotInAlphabet(RegionId),
     /// The start's label is not a letter of the DFA.
     StartLabelNotInAlphabet,
+    /// The prior work's lead (`guide = GUIDE_LEAD`) needs the single DFA; a composite
+    /// automaton is planned with the class guide.
+    LeadNeedsSingleDfa,
 }
 
 /// What a call to [`Planner::step`] (or [`Planner::new`]) ended with.

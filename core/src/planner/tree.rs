@@ -146,15 +146,43 @@ impl<'s> Tree<'s> {
     /// pass.
     #[inline]
     pub fn class_of(&self, abs: &Abstraction<'_>, a: usize) -> Option<usize> {
-        let c = *abs.slot.get(a)? as usize;
+        let i = abs.slot_of(a, |c| self.names(c, a))?;
+        let c = *abs.slot.get(i)? as usize;
         let class = self.classes.get(..self.num_classes)?.get(c)?;
         (class.id == a as u32).then_some(c)
     }
 
+    /// Whether class index `c` is abstract state `a`'s class.
+    #[inline]
+    fn names(&self, c: u32, a: usize) -> bool {
+        self.classes
+            .get(..self.num_classes)
+            .and_then(|cs| cs.get(c as usize))
+            .is_some_and(|x| x.id == a as u32)
+    }
+
     /// Adds `vert` and files it in its class; returns its id.
-    pub fn add(&mut self, abs: &mut Abstraction<'_>, mut vert: Vertex) -> Result<u32, Capacity> {
+    pub fn add(&mut self, abs: &mut Abstraction<'_>, vert: Vertex) -> Result<u32, Capacity> {
+        let h = abs.h(vert.z, vert.region);
+        self.add_with(abs, vert, h)
+    }
+
+    /// [`Tree::add`], with `h` the heuristic at the vertex's abstract state (read
+    /// only when the vertex opens a class).
+    pub fn add_with(
+        &mut self,
+        abs: &mut Abstraction<'_>,
+        mut vert: Vertex,
+        h: f32,
+    ) -> Result<u32, Capacity> {
         let a = abs.id(vert.z, vert.region);
-        let slot = abs.slot.get_mut(a).ok_or(Capacity::AbstractStates)?;
+        let capacity = if abs.tour.is_some() {
+            Capacity::Classes
+        } else {
+            Capacity::AbstractStates
+        };
+        let i = abs.slot_of(a, |c| self.names(c, a)).ok_or(capacity)?;
+        let slot = abs.slot.get_mut(i).ok_or(capacity)?;
         let id = self.len as u32;
         let known = self
             .classes
@@ -169,7 +197,6 @@ impl<'s> Tree<'s> {
             if self.len >= self.vertices.len() {
                 return Err(Capacity::TreeVertices);
             }
-            let h = abs.h.get(a).copied().unwrap_or(f32::INFINITY);
             if h < self.h_min {
                 self.h_min = h;
                 self.reweigh();

@@ -8,7 +8,8 @@
 //! `surface_every`, the end included (the final ascent must fit); with drift, it keeps
 //! the grown navigation margin from obstacles and keep-outs and in visits.
 
-use crate::dfa::{Dfa, StateId};
+use crate::automaton::Automaton;
+use crate::dfa::StateId;
 use crate::vehicle::{Fix, VehicleParams, VehicleState};
 use crate::world::Task;
 
@@ -77,9 +78,9 @@ fn same_state(a: &VehicleState, b: &VehicleState) -> bool {
 
 /// Verifies `steps` as a plan from `start`. `recovery_radius_m` is how close the last
 /// state must be to the recovery point.
-pub fn verify<E: Env + ?Sized>(
+pub fn verify<'d, E: Env + ?Sized>(
     env: &E,
-    dfa: &Dfa<'_>,
+    aut: impl Into<Automaton<'d>>,
     params: &VehicleParams,
     start: &VehicleState,
     steps: &[PlanStep],
@@ -88,7 +89,7 @@ pub fn verify<E: Env + ?Sized>(
     let mut v = Verifier::new();
     let done = v.step(
         env,
-        dfa,
+        aut,
         params,
         start,
         steps,
@@ -136,16 +137,17 @@ impl Verifier {
     /// Checks up to `max_steps` more steps (at least one): `Ok(true)` once the whole
     /// plan verified, `Ok(false)` while steps remain.
     #[allow(clippy::too_many_arguments)]
-    pub fn step<E: Env + ?Sized>(
+    pub fn step<'d, E: Env + ?Sized>(
         &mut self,
         env: &E,
-        dfa: &Dfa<'_>,
+        aut: impl Into<Automaton<'d>>,
         params: &VehicleParams,
         start: &VehicleState,
         steps: &[PlanStep],
         recovery_radius_m: f32,
         max_steps: usize,
     ) -> Result<bool, VerifyError> {
+        let aut: Automaton<'d> = aut.into();
         let fail = |step: usize, kind| {
             Err(VerifyError {
                 step: step as u32,
@@ -166,7 +168,10 @@ impl Verifier {
             if !env.valid(start, self.band) {
                 return fail(0, VerifyErrorKind::Invalid);
             }
-            self.z = dfa.initial();
+            self.z = match aut.initial() {
+                Ok(z) => z,
+                Err(_) => return fail(0, VerifyErrorKind::WrongDfaState),
+            };
         }
         let last = steps.len() - 1;
         let end = steps.len().min(self.next.saturating_add(max_steps.max(1)));
@@ -250,17 +255,17 @@ impl Verifier {
             if label != p.label {
                 return fail(k, VerifyErrorKind::WrongLabel);
             }
-            let Some(l) = dfa.letter_index(label) else {
+            let Some(l) = aut.letter_of(label) else {
                 return fail(k, VerifyErrorKind::UnknownLetter);
             };
-            z = match dfa.step_letter(z, l) {
-                Some(z) => z,
-                None => return fail(k, VerifyErrorKind::WrongDfaState),
+            z = match aut.step(z, label, l) {
+                Ok(z) => z,
+                Err(_) => return fail(k, VerifyErrorKind::WrongDfaState),
             };
             if z != p.dfa_state {
                 return fail(k, VerifyErrorKind::WrongDfaState);
             }
-            if params.recovery_m.is_none() && k < last && dfa.is_accepting(z) {
+            if params.recovery_m.is_none() && k < last && aut.is_accepting(z) {
                 return fail(k, VerifyErrorKind::AcceptedEarly);
             }
             if let Some(e) = params.endurance_s
@@ -280,7 +285,7 @@ impl Verifier {
         if end < steps.len() {
             return Ok(false);
         }
-        if !dfa.is_accepting(z) {
+        if !aut.is_accepting(z) {
             return fail(last, VerifyErrorKind::NotAccepting);
         }
         let depth_m = steps.get(last).map_or(start.depth_m, |p| p.state.depth_m);

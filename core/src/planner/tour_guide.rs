@@ -1,0 +1,326 @@
+//! The heuristic over a composite automaton: h(tuple, region) from the region-to-area
+//! distances and a tour bound over the areas still open, in place of the paper's
+//! <DFA state, region> abstraction, which would enumerate 2^n states for n areas.
+//!
+//! A part whose propositions are one area `a` and whose open states wait for `a` (no
+//! `a`: stay; `a`: accept), as `F a` compiles, is a *visit*: while open, its area
+//! joins the tour ([`AreaDistances::tour_bound`]: nearest open area plus a minimum
+//! spanning tree over the open ones) with its task's cost, then the way from the
+//! last area to the recovery region. Any other part (`G !keepout` is accepting from
+//! the start; a small ordered piece is not) weighs its DFA distance in mean roadmap
+//! edges; h is the larger of the two bounds. A dead part makes h infinite.
+//!
+//! The guide borrows the abstraction's buffers (see [`guide_sizes`]): `h` holds the
+//! distances, `heap` the Dijkstra queue, `pred` each part state's DFA distance.
+
+use heapless::Vec;
+
+use crate::capacity::{Capacity, MAX_AREAS, MAX_PARTS};
+use crate::composite::{Composite, Tuple};
+use crate::decomposition::{Decomposition, RegionId};
+use crate::dfa::Label;
+
+use super::abstraction::{Heap, NOT_QUEUED, TaskCosts};
+use super::area_distance::{AreaDistanceStorage, AreaDistances};
+
+/// No area: a part that is not a visit.
+const NO_AREA: u8 = u8::MAX;
+
+#[derive(Debug, Clone, Copy)]
+struct PartInfo {
+    shift: u8,
+    width: u8,
+    /// First of the part's states in `part_dist`.
+    offset: u32,
+    states: u16,
+    props: Label,
+    /// The area a visit part waits for, else `NO_AREA`.
+    area: u8,
+}
+
+/// The composite heuristic (see the module docs).
+#[derive(Debug)]
+pub struct TourGuide<'s> {
+    dist: AreaDistances<'s>,
+    parts: Vec<PartInfo, MAX_PARTS>,
+    /// DFA distance per part state, `u16::MAX` when dead.
+    part_dist: &'s [u16],
+    /// Roadmap distance from each region to the recovery region (empty without one).
+    goal_m: &'s [f32],
+    /// Least distance from each area to the recovery region.
+    area_goal_m: [f32; MAX_AREAS],
+    /// Mean roadmap edge length, m: the unit of a part's DFA distance.
+    ell: f32,
+    tasks: TaskCosts,
+}
+
+/// How long each borrowed buffer must be: (`h` f32s, `heap` u32s, `pred` u16s).
+pub fn guide_sizes(comp: &Composite<'_>, regions: usize) -> (usize, usize, usize) {
+    let n = comp.num_props().min(MAX_AREAS);
+    let states: usize = (0..comp.num_parts())
+        .filter_map(|i| comp.part(i))
+        .map(|(_, d)| d.num_states())
+        .sum();
+    (n * regions + n * n + regions, 2 * regions, states)
+}
+
+impl<'s> TourGuide<'s> {
+    /// Runs the Dijkstra searches and reads the parts. `h`, `heap` and `pred` are the
+    /// abstraction's buffers, at least [`guide_sizes`] long.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        comp: &Composite<'_>,
+        dec: &Decomposition<'_>,
+        goal_region: Option<RegionId>,
+        tasks: TaskCosts,
+        ell: f32,
+        h: &'s mut [f32],
+        heap: &'s mut [u32],
+        pred: &'s mut [u16],
+    ) -> Result<Self, Capacity> {
+        let regions = dec.num_regions();
+        let n = comp.num_props();
+        if n > MAX_AREAS {
+            return Err(Capacity::Areas);
+        }
+        let (nh, nq, np) = guide_sizes(comp, regions);
+        let h = h.get_mut(..nh).ok_or(Capacity::AbstractStates)?;
+        let (heap, pos) = heap
+            .get_mut(..nq)
+            .ok_or(Capacity::LayerStates)?
+            .split_at_mut(regions);
+        let part_dist = pred.get_mut(..np).ok_or(Capacity::DfaTransitions)?;
+        let (dist_m, rest) = h.split_at_mut(n * regions);
+        let (between_m, goal_m) = rest.split_at_mut(n * n);
+
+        let goal_m: &'s [f32] = match goal_region {
+            Some(g) => {
+                goal_m.fill(f32::INFINITY);
+                pos.fill(NOT_QUEUED);
+                let mut q = Heap::new(heap, pos, goal_m);
+                q.push_or_decrease(usize::from(g), 0.0);
+                while let Some(r) = q.pop() {
+                    let d = q.key_of(r);
+                    for (nb, len_m) in dec.neighbors(r as RegionId) {
+                        q.push_or_decrease(usize::from(nb), d + len_m);
+                    }
+                }
+                goal_m
+            }
+            None => &[],
+        };
+        let mut area_goal_m = [f32::INFINITY; MAX_AREAS];
+        if !goal_m.is_empty() {
+            for r in 0..regions {
+                let reach = dec.reach(r as RegionId).unwrap_or(0);
+                let d = goal_m.get(r).copied().unwrap_or(f32::INFINITY);
+                for (i, best) in area_goal_m.iter_mut().enumerate().take(n) {
+                    if reach >> i & 1 == 1 && d < *best {
+                        *best = d;
+                    }
+                }
+            }
+        }
+
+        let mut parts: Vec<PartInfo, MAX_PARTS> = Vec::new();
+        let mut offset = 0usize;
+        for i in 0..comp.num_parts() {
+            let (Some((props, dfa)), Some((shift, width))) = (comp.part(i), comp.layout(i)) else {
+                return Err(Capacity::DfaStates);
+            };
+            let states = dfa.num_states();
+            for s in 0..states {
+                let d = dfa.distance(s as u16).unwrap_or(u16::MAX);
+                if let Some(x) = part_dist.get_mut(offset + s) {
+                    *x = d;
+                }
+            }
+            let visit = props.count_ones() == 1 && {
+                let (none, bit) = (dfa.letter_index(0), dfa.letter_index(props));
+                (0..states as u16)
+                    .filter(|&s| !dfa.is_accepting(s) && !dfa.is_dead(s))
+                    .all(|s| {
+                        let stay = none.and_then(|l| dfa.step_letter(s, l));
+                        let go = bit.and_then(|l| dfa.step_letter(s, l));
+                        stay == Some(s) && go.is_some_and(|t| dfa.is_accepting(t))
+                    })
+            };
+            let area = if visit {
+                props.trailing_zeros() as u8
+            } else {
+                NO_AREA
+            };
+            parts
+                .push(PartInfo {
+                    shift,
+                    width,
+                    offset: offset as u32,
+                    states: states as u16,
+                    props,
+                    area,
+                })
+                .map_err(|_| Capacity::DfaStates)?;
+            offset += states;
+        }
+        let dist = AreaDistances::build(
+            dec,
+            n,
+            AreaDistanceStorage {
+                dist_m,
+                between_m,
+                pos,
+                heap,
+            },
+        )?;
+        Ok(TourGuide {
+            dist,
+            parts,
+            part_dist,
+            goal_m,
+            area_goal_m,
+            ell,
+            tasks,
+        })
+    }
+
+    /// The visits still open in `t` and the largest other part's bound, m; `None`
+    /// when a part is dead.
+    fn open(&self, t: Tuple) -> Option<(Label, f32, Label)> {
+        let (mut open, mut other, mut other_props) = (0u64, 0.0f32, 0u64);
+        for p in &self.parts {
+            let mask = if p.width == 0 {
+                0
+            } else {
+                u64::MAX >> (64 - u32::from(p.width))
+            };
+            let s = ((t.0 >> p.shift) & mask) as usize;
+            if s >= usize::from(p.states) {
+                return None;
+            }
+            let d = *self.part_dist.get(p.offset as usize + s)?;
+            if d == u16::MAX {
+                return None;
+            }
+            if d == 0 {
+                continue;
+            }
+            if p.area == NO_AREA {
+                other = other.max(f32::from(d) * self.ell);
+                other_props |= p.props;
+            } else {
+                open |= 1u64 << p.area;
+            }
+        }
+        Some((open, other, other_props))
+    }
+
+    /// The visits open in `t` (bit `i` = area `i`).
+    pub fn open_areas(&self, t: Tuple) -> Label {
+        self.open(t).map_or(0, |o| o.0)
+    }
+
+    /// The heuristic at `(t, r)`, m; infinite when no goal can be reached.
+    pub fn h(&self, t: Tuple, r: RegionId) -> f32 {
+        let Some((open, other, _)) = self.open(t) else {
+            return f32::INFINITY;
+        };
+        let tail = self.tail(open, r);
+        let tour = self.dist.tour_bound(r, open) + tail + self.tasks.of_label(open);
+        tour.max(other)
+    }
+
+    /// The way on to the recovery region after the last open area (0 without one).
+    fn tail(&self, open: Label, r: RegionId) -> f32 {
+        if self.goal_m.is_empty() {
+            0.0
+        } else if open == 0 {
+            self.goal_m
+                .get(usize::from(r))
+                .copied()
+                .unwrap_or(f32::INFINITY)
+        } else {
+            bits(open)
+                .map(|i| self.area_goal_m.get(i).copied().unwrap_or(f32::INFINITY))
+                .fold(f32::INFINITY, f32::min)
+        }
+    }
+
+    /// The area to head for from `r` in `t`: among the open visits, the one that
+    /// starts the cheapest bound on the rest (to it, then on through a spanning tree
+    /// of the others, then to the recovery); failing those, the nearest area an
+    /// unfinished other part names. `None` when nothing is left to visit.
+    pub fn next_area(&self, t: Tuple, r: RegionId) -> Option<usize> {
+        let (open, _, other_props) = self.open(t)?;
+        let d = &self.dist;
+        if open != 0 {
+            return bits(open)
+                .map(|j| {
+                    let rest = open & !(1u64 << j);
+                    let link = bits(rest)
+                        .map(|k| d.between(j, k))
+                        .fold(f32::INFINITY, f32::min);
+                    let on = if rest == 0 {
+                        if self.goal_m.is_empty() {
+                            0.0
+                        } else {
+                            self.area_goal_m.get(j).copied().unwrap_or(f32::INFINITY)
+                        }
+                    } else {
+                        link + d.spanning_tree(rest) + self.tail(rest, r)
+                    };
+                    (j, d.to_area(j, r) + on)
+                })
+                .filter(|(_, c)| c.is_finite())
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(j, _)| j);
+        }
+        bits(other_props & mask(d.areas()))
+            .map(|j| (j, d.to_area(j, r)))
+            .filter(|(_, c)| c.is_finite() && *c > 0.0)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(j, _)| j)
+    }
+
+    /// The neighbour of `r` one edge closer to area `i` (see [`AreaDistances::toward`]).
+    pub fn toward(&self, dec: &Decomposition<'_>, i: usize, r: RegionId) -> Option<RegionId> {
+        self.dist.toward(dec, i, r)
+    }
+
+    /// The neighbour of `r` one edge closer to the recovery region.
+    pub fn toward_goal(&self, dec: &Decomposition<'_>, r: RegionId) -> Option<RegionId> {
+        let g = |q: RegionId| {
+            self.goal_m
+                .get(usize::from(q))
+                .copied()
+                .unwrap_or(f32::INFINITY)
+        };
+        let here = g(r);
+        if here <= 0.0 || !here.is_finite() {
+            return None;
+        }
+        dec.neighbors(r)
+            .map(|(n, len_m)| (n, g(n) + len_m))
+            .filter(|(_, d)| d.is_finite())
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(n, _)| n)
+    }
+
+    /// The region-to-area distances.
+    pub fn distances(&self) -> &AreaDistances<'s> {
+        &self.dist
+    }
+}
+
+fn mask(n: usize) -> Label {
+    if n >= 64 { u64::MAX } else { (1u64 << n) - 1 }
+}
+
+fn bits(mut m: Label) -> impl Iterator<Item = usize> {
+    core::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            i
+        })
+    })
+}
