@@ -324,3 +324,136 @@ fn bits(mut m: Label) -> impl Iterator<Item = usize> {
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use std::vec;
+    use std::vec::Vec;
+
+    use super::*;
+    use crate::automaton::{Automaton, Interner, InternerStorage};
+    use crate::composite::CompositeParts;
+    use crate::dfa::{DfaParts, FLAG_ACCEPTING};
+    use crate::le::{CountingSink, SliceSink};
+    use crate::planner::tests::{Fixture, TestEnv, owned};
+    use crate::planner::{Planner, PlannerSettings, PlannerStatus, verify};
+
+    const NAMES: [&str; 2] = ["a", "b"];
+    const LETTERS: [[u64; 2]; 2] = [[0, 1], [0, 2]];
+
+    /// `F a` and `F b` of the planner's test world, as a composite section.
+    fn visits() -> Vec<u8> {
+        let part = |i: usize| DfaParts {
+            initial: 0,
+            names: &NAMES,
+            letters: &LETTERS[i],
+            flags: &[0, FLAG_ACCEPTING],
+            distance: &[1, 0],
+            next: &[0, 1, 1, 1],
+        };
+        let parts = [(1u64, part(0)), (2u64, part(1))];
+        let mut count = CountingSink::default();
+        CompositeParts { parts: &parts }.emit(&mut count).unwrap();
+        let mut out = vec![0u8; count.len];
+        CompositeParts { parts: &parts }
+            .emit(&mut SliceSink::new(&mut out))
+            .unwrap();
+        out
+    }
+
+    #[test]
+    fn h_is_the_tour_bound_and_zero_once_both_areas_are_visited() {
+        let env = TestEnv::with_current([0.0, 0.0]);
+        let fx = Fixture::new(&env);
+        let dec = fx.dec();
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
+        let g = TourGuide::build(
+            &comp,
+            &dec,
+            None,
+            TaskCosts::NONE,
+            10.0,
+            &mut h,
+            &mut heap,
+            &mut pred,
+        )
+        .unwrap();
+        let r = dec.region_at(5.0, 5.0).unwrap();
+        let t0 = comp.initial();
+        assert_eq!(g.open_areas(t0), 0b11);
+        let d = g.distances();
+        let both = d.to_area(0, r).min(d.to_area(1, r)) + d.between(0, 1);
+        assert!((g.h(t0, r) - both).abs() < 1e-3, "{} vs {both}", g.h(t0, r));
+        let t1 = comp.step(t0, 0b01).unwrap();
+        assert_eq!(g.open_areas(t1), 0b10);
+        assert!((g.h(t1, r) - d.to_area(1, r)).abs() < 1e-3);
+        assert_eq!(g.next_area(t1, r), Some(1));
+        let t2 = comp.step(t1, 0b10).unwrap();
+        assert_eq!(g.h(t2, r), 0.0);
+        assert_eq!(g.next_area(t2, r), None);
+    }
+
+    #[test]
+    fn the_planner_flies_a_composite_and_the_single_dfa_accepts_the_plan() {
+        let env = TestEnv::with_current([0.05, 0.0]);
+        let fx = Fixture::new(&env);
+        let (dec, single) = (fx.dec(), fx.dfa());
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        for seed in 1..=5 {
+            let (mut tuples, mut index, mut len) = (vec![0u64; 256], vec![0u16; 512], 0u32);
+            let interner = Interner::new(InternerStorage {
+                tuples: &mut tuples,
+                index: &mut index,
+                len: &mut len,
+            })
+            .unwrap();
+            let aut = Automaton::Composite(&comp, interner);
+            let settings = PlannerSettings {
+                seed,
+                max_iterations: 20_000,
+                ..Default::default()
+            };
+            let mut st = owned(4096, 20_000, 4000, 4000, 1000);
+            let mut p = Planner::new(&env, aut, &dec, &env.p, &settings, st.storage()).unwrap();
+            assert_eq!(p.run(), PlannerStatus::Solved, "seed {seed}");
+            let steps = p.plan().unwrap().steps.to_vec();
+            verify(&env, aut, &env.p, &env.p.start, &steps, 3.0).unwrap();
+            // The monolithic DFA, stepped on the plan's labels alone, accepts it.
+            let mut z = single.initial();
+            for s in &steps {
+                z = single.step(z, s.label).unwrap();
+            }
+            assert!(single.is_accepting(z), "seed {seed}");
+            assert!(interner.len() >= 3, "initial, one area, both");
+        }
+    }
+
+    #[test]
+    fn a_full_interner_is_a_capacity_status() {
+        let env = TestEnv::with_current([0.0, 0.0]);
+        let fx = Fixture::new(&env);
+        let dec = fx.dec();
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        let (mut tuples, mut index, mut len) = (vec![0u64; 1], vec![0u16; 2], 0u32);
+        let interner = Interner::new(InternerStorage {
+            tuples: &mut tuples,
+            index: &mut index,
+            len: &mut len,
+        })
+        .unwrap();
+        let aut = Automaton::Composite(&comp, interner);
+        let settings = PlannerSettings {
+            seed: 1,
+            max_iterations: 20_000,
+            ..Default::default()
+        };
+        let mut st = owned(4096, 20_000, 4000, 4000, 1000);
+        let mut p = Planner::new(&env, aut, &dec, &env.p, &settings, st.storage()).unwrap();
+        assert_eq!(p.run(), PlannerStatus::CapacityExhausted(Capacity::Tuples));
+    }
+}
