@@ -87,11 +87,15 @@ impl<'s> TourGuide<'s> {
         let h = h.get_mut(..nh).ok_or(Capacity::AbstractStates)?;
         let (heap, pos) = heap
             .get_mut(..nq)
-            .ok_or(Capacity::LayerStates)?
-            .split_at_mut(regions);
+            .and_then(|q| q.split_at_mut_checked(regions))
+            .ok_or(Capacity::LayerStates)?;
         let part_dist = pred.get_mut(..np).ok_or(Capacity::DfaTransitions)?;
-        let (dist_m, rest) = h.split_at_mut(n * regions);
-        let (between_m, goal_m) = rest.split_at_mut(n * n);
+        let (dist_m, rest) = h
+            .split_at_mut_checked(n * regions)
+            .ok_or(Capacity::AbstractStates)?;
+        let (between_m, goal_m) = rest
+            .split_at_mut_checked(n * n)
+            .ok_or(Capacity::AbstractStates)?;
 
         let goal_m: &'s [f32] = match goal_region {
             Some(g) => {
@@ -193,7 +197,7 @@ impl<'s> TourGuide<'s> {
             } else {
                 u64::MAX >> (64 - u32::from(p.width))
             };
-            let s = ((t.0 >> p.shift) & mask) as usize;
+            let s = (t.0.checked_shr(u32::from(p.shift)).unwrap_or(0) & mask) as usize;
             if s >= usize::from(p.states) {
                 return None;
             }
