@@ -60,6 +60,8 @@ pub enum DecodeErrorKind {
     Inconsistent,
     /// Text that must be an identifier `[a-z_][a-z0-9_]*` is not.
     BadName,
+    /// A valid section this build does not fly yet (the vehicle refuses it).
+    NotFlown,
 }
 
 /// A decode error: the section, the field path inside it and the problem.
@@ -141,6 +143,9 @@ impl fmt::Display for DecodeErrorKind {
             }
             DecodeErrorKind::Inconsistent => f.write_str("inconsistent with the rest of the table"),
             DecodeErrorKind::BadName => f.write_str("expected an identifier [a-z_][a-z0-9_]*"),
+            DecodeErrorKind::NotFlown => {
+                f.write_str("valid, but this vehicle build does not fly it yet")
+            }
         }
     }
 }

@@ -18,6 +18,7 @@ use heapless::Vec;
 use serde::{Deserialize, Serialize};
 
 use crate::capacity::{Capacity, LARGE, MAX_SECTIONS, MAX_TABLES_BYTES, Profile};
+use crate::composite::Composite;
 use crate::decomposition::Decomposition;
 use crate::dfa::Dfa;
 use crate::error::{DecodeError, DecodeErrorKind as K, Section};
@@ -27,7 +28,8 @@ use crate::vehicle::VehicleParams;
 use crate::world::World;
 
 pub const MAGIC: [u8; 4] = *b"AUVT";
-pub const FORMAT_VERSION: u16 = 7;
+/// 8: the mission automaton is a `dfa` or a `composite` section.
+pub const FORMAT_VERSION: u16 = 8;
 const PREAMBLE_LEN: usize = 10;
 const CRC_LEN: usize = 4;
 /// Capacity declarations one header can hold.
@@ -282,28 +284,128 @@ impl<'a> Container<'a> {
     }
 }
 
-/// A tables file with its DFA decoded; other sections are decoded on demand.
+/// The mission automaton a tables file carries: one DFA (`dfa` section), or the
+/// parts of a composite (`composite` section), kept as its validated bytes so the
+/// tables stay `Copy`; [`MissionAutomaton::composite`] decodes the view again.
+#[derive(Debug, Clone, Copy)]
+pub enum MissionAutomaton<'a> {
+    Dfa(Dfa<'a>),
+    Composite(&'a [u8]),
+}
+
+/// What a composite needs of the DFA capacities: the largest part's states and
+/// letters, and the parts' transitions together.
+fn composite_needs(c: &Composite<'_>) -> (usize, usize, usize) {
+    (0..c.num_parts())
+        .filter_map(|i| c.part(i))
+        .fold((0, 0, 0), |(s, l, t), (_, d)| {
+            (
+                s.max(d.num_states()),
+                l.max(d.num_letters()),
+                t + d.num_states() * d.num_letters(),
+            )
+        })
+}
+
+impl<'a> MissionAutomaton<'a> {
+    /// The single DFA, if that is what the tables carry.
+    pub fn dfa(&self) -> Option<&Dfa<'a>> {
+        match self {
+            MissionAutomaton::Dfa(d) => Some(d),
+            MissionAutomaton::Composite(_) => None,
+        }
+    }
+
+    /// The composite, if that is what the tables carry (validated on decode).
+    pub fn composite(&self) -> Option<Composite<'a>> {
+        match *self {
+            MissionAutomaton::Dfa(_) => None,
+            MissionAutomaton::Composite(b) => Composite::decode(b).ok(),
+        }
+    }
+
+    /// The section it came in.
+    pub fn section(&self) -> Section {
+        match self {
+            MissionAutomaton::Dfa(_) => Section::Dfa,
+            MissionAutomaton::Composite(_) => Section::Composite,
+        }
+    }
+
+    pub fn num_props(&self) -> usize {
+        match self {
+            MissionAutomaton::Dfa(d) => d.num_props(),
+            MissionAutomaton::Composite(_) => self.composite().map_or(0, |c| c.num_props()),
+        }
+    }
+
+    /// (states, letters, transitions) as the DFA capacities count them.
+    pub fn dfa_needs(&self) -> (usize, usize, usize) {
+        match self {
+            MissionAutomaton::Dfa(d) => (
+                d.num_states(),
+                d.num_letters(),
+                d.num_states().saturating_mul(d.num_letters()),
+            ),
+            MissionAutomaton::Composite(_) => {
+                self.composite().map_or((0, 0, 0), |c| composite_needs(&c))
+            }
+        }
+    }
+}
+
+/// A tables file with its automaton decoded; other sections are decoded on demand.
 #[derive(Debug, Clone)]
 pub struct Tables<'a> {
     pub container: Container<'a>,
-    pub dfa: Dfa<'a>,
+    pub automaton: MissionAutomaton<'a>,
 }
 
 impl<'a> Tables<'a> {
-    /// Decodes the container and the DFA section, checking the DFA against the
-    /// capacities the header declares.
+    /// Decodes the container and the automaton section (exactly one of `dfa` and
+    /// `composite`), checking it against the capacities the header declares.
     pub fn decode(bytes: &'a [u8]) -> Result<Self, DecodeError> {
         let container = Container::decode(bytes)?;
-        let dfa = Dfa::decode(container.require(Section::Dfa)?)?;
-        container.check_need(Capacity::DfaStates, dfa.num_states(), Section::Dfa)?;
-        container.check_need(Capacity::Letters, dfa.num_letters(), Section::Dfa)?;
-        container.check_need(Capacity::Props, dfa.num_props(), Section::Dfa)?;
-        container.check_need(
-            Capacity::DfaTransitions,
-            dfa.num_states() * dfa.num_letters(),
-            Section::Dfa,
-        )?;
-        Ok(Tables { container, dfa })
+        let (automaton, props, (states, letters, transitions)) = match (
+            container.section(Section::Dfa),
+            container.section(Section::Composite),
+        ) {
+            (Some(_), Some(_)) => {
+                return Err(DecodeError::new(
+                    Section::Composite,
+                    "(section)",
+                    K::Inconsistent,
+                ));
+            }
+            (None, Some(b)) => {
+                let c = Composite::decode(b)?;
+                let n = composite_needs(&c);
+                (MissionAutomaton::Composite(b), c.num_props(), n)
+            }
+            (_, None) => {
+                let dfa = Dfa::decode(container.require(Section::Dfa)?)?;
+                let n = (
+                    dfa.num_states(),
+                    dfa.num_letters(),
+                    dfa.num_states() * dfa.num_letters(),
+                );
+                (MissionAutomaton::Dfa(dfa), dfa.num_props(), n)
+            }
+        };
+        let sec = automaton.section();
+        container.check_need(Capacity::DfaStates, states, sec)?;
+        container.check_need(Capacity::Letters, letters, sec)?;
+        container.check_need(Capacity::Props, props, sec)?;
+        container.check_need(Capacity::DfaTransitions, transitions, sec)?;
+        Ok(Tables {
+            container,
+            automaton,
+        })
+    }
+
+    /// The single DFA, if that is what the tables carry.
+    pub fn dfa(&self) -> Option<&Dfa<'a>> {
+        self.automaton.dfa()
     }
 
     /// Decodes every other section and checks that they fit together.
@@ -313,24 +415,30 @@ impl<'a> Tables<'a> {
         let decomposition = Decomposition::decode(c.require(Section::Decomposition)?)?;
         let vehicle = VehicleParams::decode(c.require(Section::Vehicle)?)?;
         let planner = PlannerSettings::decode(c.require(Section::Planner)?)?;
-        let dfa = self.dfa;
-        if world.num_areas() != dfa.num_props() {
+        let automaton = self.automaton;
+        let composite = automaton.composite();
+        if world.num_areas() != automaton.num_props() {
             return Err(DecodeError::new(Section::World, "areas", K::Inconsistent));
         }
-        // Every region label must be a letter the DFA was compiled for, so that
+        let knows = |label| match (&automaton, &composite) {
+            (MissionAutomaton::Dfa(d), _) => d.letter_index(label).is_some(),
+            (MissionAutomaton::Composite(_), Some(c)) => c.knows(label),
+            (MissionAutomaton::Composite(_), None) => false,
+        };
+        // Every region label must be a letter the automaton was compiled for, so that
         // stepping on a region's label can never fail on the vehicle.
         for r in 0..decomposition.num_regions() {
             let label = decomposition
                 .label(r as u16)
                 .ok_or(DecodeError::new(Section::Decomposition, "labels", K::Malformed).at(r))?;
-            if dfa.letter_index(label).is_none() {
+            if !knows(label) {
                 return Err(
                     DecodeError::new(Section::Decomposition, "labels", K::Inconsistent).at(r),
                 );
             }
         }
         Ok(MissionTables {
-            dfa,
+            automaton,
             world,
             decomposition,
             vehicle,
@@ -342,7 +450,7 @@ impl<'a> Tables<'a> {
 /// Everything the planner needs, decoded, validated and cross-checked.
 #[derive(Debug, Clone, Copy)]
 pub struct MissionTables<'a> {
-    pub dfa: Dfa<'a>,
+    pub automaton: MissionAutomaton<'a>,
     pub world: World<'a>,
     pub decomposition: Decomposition<'a>,
     pub vehicle: VehicleParams,
@@ -356,23 +464,31 @@ impl<'a> MissionTables<'a> {
         Tables::decode(bytes)?.mission()
     }
 
+    /// The single DFA, if that is what the tables carry.
+    pub fn dfa(&self) -> Option<&Dfa<'a>> {
+        self.automaton.dfa()
+    }
+
     /// What these tables need of each capacity known from the tables alone
     /// (`tables_len`: the file's length), in [`Capacity::ALL`] order. The layer states
     /// need the DFA's components, which the planner measures when it builds the
     /// heuristic (and the host before upload).
     pub fn needs(&self, tables_len: usize) -> [(Capacity, usize); 13] {
-        let (d, w) = (&self.dfa, &self.world);
+        let w = &self.world;
         let dec = &self.decomposition;
+        let (states, letters, transitions) = self.automaton.dfa_needs();
+        let abstract_states = match self.automaton.composite() {
+            // The tour guide's distances live in the abstraction's buffer.
+            Some(c) => crate::planner::tour_guide::guide_sizes(&c, dec.num_regions()).0,
+            None => states.saturating_mul(dec.num_regions()),
+        };
         let (nx, ny, ..) = w.seafloor_grid();
         let g = dec.grid();
         [
-            (Capacity::Props, d.num_props()),
-            (Capacity::DfaStates, d.num_states()),
-            (Capacity::Letters, d.num_letters()),
-            (
-                Capacity::DfaTransitions,
-                d.num_states().saturating_mul(d.num_letters()),
-            ),
+            (Capacity::Props, self.automaton.num_props()),
+            (Capacity::DfaStates, states),
+            (Capacity::Letters, letters),
+            (Capacity::DfaTransitions, transitions),
             (Capacity::Regions, dec.num_regions()),
             (Capacity::RegionEdges, dec.num_edges()),
             (Capacity::RegionGridCells, g.nx as usize * g.ny as usize),
@@ -380,10 +496,7 @@ impl<'a> MissionTables<'a> {
             (Capacity::CurrentSamples, w.current_samples()),
             (Capacity::Obstacles, w.num_obstacles()),
             (Capacity::Areas, w.num_areas()),
-            (
-                Capacity::AbstractStates,
-                d.num_states().saturating_mul(dec.num_regions()),
-            ),
+            (Capacity::AbstractStates, abstract_states),
             (Capacity::TablesBytes, tables_len),
         ]
     }

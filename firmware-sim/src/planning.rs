@@ -149,7 +149,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         let full = mission.full?;
         Some(VehiclePlanner {
             mem,
-            dfa: mission.tables.dfa,
+            dfa: mission.dfa,
             world: full.world,
             dec: full.decomposition,
             params: full.vehicle,

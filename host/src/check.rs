@@ -37,7 +37,17 @@ pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
     let report = match pipeline.file() {
         // The world's DFA is the one the tables carry: compiled once, here.
         Some(file) if m.world.is_some() => match pipeline.spec_in_file(file) {
-            Ok(spec) => ltl::spec_report(&spec.formula, &names, Some(spec.dfa.clone())),
+            Ok(spec) => match &spec.automaton {
+                crate::pipeline::SpecAutomaton::Single { dfa, .. } => {
+                    ltl::spec_report(&spec.formula, &names, Some(dfa.clone()))
+                }
+                crate::pipeline::SpecAutomaton::Composite { why, .. } => {
+                    match pipeline.composite_spec(names.as_slice()) {
+                        Some(r) => r,
+                        None => Err(why.clone()),
+                    }
+                }
+            },
             // Past the single DFA's limits: the compiler takes the parts, if it splits.
             Err(e) => match pipeline.composite_spec(names.as_slice()) {
                 Some(r) => r,
@@ -335,8 +345,8 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             );
             let _ = writeln!(
                 s,
-                "warning    `plan` and `run` cannot fly a composite automaton yet: the \
-                 planner over tuples is still being built (issue 19); plan the mission in \
+                "warning    `run` cannot fly a composite automaton yet: the vehicle tracks \
+                 and re-plans over a single DFA (issue 19); `plan` plans it, and `run` flies \
                  legs of at most 12 areas"
             );
         }

@@ -60,28 +60,58 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8], profile: &Profile) -> Result<Str
     for (sec, len) in container.sections() {
         let _ = writeln!(s, "  {:<14} {:>10} bytes", sec.name(), len);
     }
-    let dfa = tables.dfa;
-    let _ = writeln!(
-        s,
-        "\ndfa: {} states (initial {}), {} letters, {} propositions: {}",
-        dfa.num_states(),
-        dfa.initial(),
-        dfa.num_letters(),
-        dfa.num_props(),
-        (0..dfa.num_props())
-            .filter_map(|i| dfa.prop_name(i))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let accepting = (0..dfa.num_states() as u16)
-        .filter(|&z| dfa.is_accepting(z))
-        .count();
-    let _ = writeln!(
-        s,
-        "  accepting states {accepting}; initial distance to acceptance {}",
-        dfa.distance(dfa.initial())
-            .map_or("unreachable (spec unsatisfiable)".into(), |d| d.to_string())
-    );
+    match (tables.dfa(), tables.automaton.composite()) {
+        (Some(dfa), _) => {
+            let _ = writeln!(
+                s,
+                "\ndfa: {} states (initial {}), {} letters, {} propositions: {}",
+                dfa.num_states(),
+                dfa.initial(),
+                dfa.num_letters(),
+                dfa.num_props(),
+                (0..dfa.num_props())
+                    .filter_map(|i| dfa.prop_name(i))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            let accepting = (0..dfa.num_states() as u16)
+                .filter(|&z| dfa.is_accepting(z))
+                .count();
+            let _ = writeln!(
+                s,
+                "  accepting states {accepting}; initial distance to acceptance {}",
+                dfa.distance(dfa.initial())
+                    .map_or("unreachable (spec unsatisfiable)".into(), |d| d.to_string())
+            );
+        }
+        (None, Some(c)) => {
+            let largest = (0..c.num_parts())
+                .filter_map(|i| c.part(i))
+                .map(|(_, d)| d.num_states())
+                .max()
+                .unwrap_or(0);
+            let _ = writeln!(
+                s,
+                "\ncomposite: {} parts (largest {largest} states), a tuple of {} bits, {} propositions: {}",
+                c.num_parts(),
+                c.tuple_bits(),
+                c.num_props(),
+                (0..c.num_props())
+                    .filter_map(|i| c.prop_name(i))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            let _ = writeln!(
+                s,
+                "  initial distance to acceptance {}",
+                c.distance_bound(c.initial())
+                    .map_or("unreachable (a part is dead)".into(), |d| format!(
+                        "{d} (largest part's)"
+                    ))
+            );
+        }
+        (None, None) => {}
+    }
 
     let mut usage: Vec<(Capacity, usize)> = container
         .needs()

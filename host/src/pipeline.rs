@@ -37,10 +37,8 @@ pub struct Spec {
     pub formula: Formula,
     /// Area names in proposition order (the file order of `[areas]`).
     pub names: Vec<String>,
-    /// The minimal DFA over the world's letters.
-    pub dfa: AlphabetDfa,
-    /// Its dense table for the `dfa` section, or why it does not fit the core.
-    pub dense: Result<DenseDfa, LtlError>,
+    /// The automaton the tables carry: the single DFA, or the parts of a composite.
+    pub automaton: SpecAutomaton,
     /// Areas the formula mentions only positively (bit `i` = area `i`).
     pub visit_areas: u64,
     /// Areas labelled within the margin: the automaton's keep-outs and the areas the
@@ -51,6 +49,63 @@ pub struct Spec {
     pub keep_out_areas: u64,
     /// Seconds to compile the DFA (and its dense table).
     pub compile_s: f64,
+}
+
+/// The automaton a spec compiles to (the compiler picks, see `ltl::compile_over`).
+#[derive(Debug, Clone)]
+pub enum SpecAutomaton {
+    Single {
+        /// The minimal DFA over the world's letters.
+        dfa: AlphabetDfa,
+        /// Its dense table for the `dfa` section, or why it does not fit the core.
+        dense: Result<DenseDfa, LtlError>,
+    },
+    /// Past the single DFA's limits, a conjunction of parts over disjoint
+    /// propositions: the `composite` section.
+    Composite {
+        section: Vec<u8>,
+        /// Why the single DFA was not taken.
+        why: LtlError,
+    },
+}
+
+impl SpecAutomaton {
+    /// The single DFA, if the spec compiled to one.
+    pub fn dfa(&self) -> Option<&AlphabetDfa> {
+        match self {
+            SpecAutomaton::Single { dfa, .. } => Some(dfa),
+            SpecAutomaton::Composite { .. } => None,
+        }
+    }
+}
+
+/// The keep-out areas of a composite (see `ltl::keep_out_areas`), part by part: an
+/// area whose every letter leads each live state of its part to a dead one.
+fn composite_keep_outs(c: &auvplan_core::composite::Composite<'_>) -> u64 {
+    let mut mask = 0u64;
+    for i in 0..c.num_parts() {
+        let Some((props, d)) = c.part(i) else {
+            continue;
+        };
+        let mut m = props;
+        while m != 0 {
+            let bit = 1u64 << m.trailing_zeros();
+            m &= m - 1;
+            let with: Vec<usize> = (0..d.num_letters())
+                .filter(|&l| d.letter(l).is_some_and(|x| x & bit != 0))
+                .collect();
+            let all_dead = (0..d.num_states() as u16)
+                .filter(|&z| !d.is_dead(z))
+                .all(|z| {
+                    with.iter()
+                        .all(|&l| d.step_letter(z, l).is_none_or(|n| d.is_dead(n)))
+                });
+            if !with.is_empty() && all_dead {
+                mask |= bit;
+            }
+        }
+    }
+    mask
 }
 
 /// Planner settings from the mission's `[planner]` table (`seed` overrides its seed).
@@ -210,6 +265,10 @@ impl Pipeline {
         let data = &self.world().ok()?.data;
         let why = match self.spec_result(data) {
             Err(e @ LtlError::Product { .. }) => e,
+            Ok(Spec {
+                automaton: SpecAutomaton::Composite { why, .. },
+                ..
+            }) => why.clone(),
             _ => return None,
         };
         let letters = Self::letters(data).ok()?;
@@ -218,27 +277,45 @@ impl Pipeline {
     }
 
     fn spec_result(&self, data: &WorldData) -> Result<&Spec, LtlError> {
-        let built = self.spec.get_or_init(|| {
-            let t = Instant::now();
-            let names: Vec<&str> = data.area_names.iter().map(String::as_str).collect();
-            let letters = Self::letters(data)?;
-            let formula = ltl::parse(&self.mission.spec)?;
-            let visit_areas = ltl::positive_only_areas(&formula, &names)?;
-            let dfa = ltl::compile_over(&formula, &names, &letters, &Default::default())?;
-            let keep_out_areas = ltl::keep_out_areas(&dfa, names.len());
-            let avoid_areas = keep_out_areas | ltl::negative_only_areas(&formula, &names)?;
-            let dense = dfa.dense_parts();
-            Ok(Spec {
-                formula,
-                names: data.area_names.clone(),
-                dfa,
-                dense,
-                visit_areas,
-                avoid_areas,
-                keep_out_areas,
-                compile_s: t.elapsed().as_secs_f64(),
-            })
-        });
+        let built =
+            self.spec.get_or_init(|| {
+                let t = Instant::now();
+                let names: Vec<&str> = data.area_names.iter().map(String::as_str).collect();
+                let letters = Self::letters(data)?;
+                let formula = ltl::parse(&self.mission.spec)?;
+                let visit_areas = ltl::positive_only_areas(&formula, &names)?;
+                let (automaton, keep_out_areas) =
+                    match ltl::compile_over(&formula, &names, &letters, &Default::default()) {
+                        Ok(dfa) => {
+                            let keep_out = ltl::keep_out_areas(&dfa, names.len());
+                            let dense = dfa.dense_parts();
+                            (SpecAutomaton::Single { dfa, dense }, keep_out)
+                        }
+                        // Past the single DFA's limits: the parts, when the spec splits.
+                        Err(why @ LtlError::Product { .. }) => {
+                            let section =
+                                ltl::section_over(&formula, &names, &letters, &Default::default())?;
+                            let core = auvplan_core::composite::Composite::decode(&section)
+                                .map_err(|e| LtlError::Alphabet {
+                                    reason: format!("the composite section does not decode: {e}"),
+                                })?;
+                            let keep_out = composite_keep_outs(&core);
+                            drop(core);
+                            (SpecAutomaton::Composite { section, why }, keep_out)
+                        }
+                        Err(e) => return Err(e),
+                    };
+                let avoid_areas = keep_out_areas | ltl::negative_only_areas(&formula, &names)?;
+                Ok(Spec {
+                    formula,
+                    names: data.area_names.clone(),
+                    automaton,
+                    visit_areas,
+                    avoid_areas,
+                    keep_out_areas,
+                    compile_s: t.elapsed().as_secs_f64(),
+                })
+            });
         built.as_ref().map_err(Clone::clone)
     }
 
@@ -270,7 +347,19 @@ impl Pipeline {
     /// Some trace of the world's labels (every letter, without a world) is accepted.
     pub fn satisfiable(&self) -> Result<bool, PlanError> {
         if self.mission.world.is_some() {
-            return Ok(self.spec()?.dfa.is_satisfiable());
+            return Ok(match &self.spec()?.automaton {
+                SpecAutomaton::Single { dfa, .. } => dfa.is_satisfiable(),
+                // Part by part (the world can still couple parts; the planner's
+                // heuristic, infinite there, catches that).
+                SpecAutomaton::Composite { section, .. } => {
+                    auvplan_core::composite::Composite::decode(section).is_ok_and(|c| {
+                        (0..c.num_parts()).all(|i| {
+                            c.part(i)
+                                .is_some_and(|(_, d)| d.distance(d.initial()).is_some())
+                        })
+                    })
+                }
+            });
         }
         let names: Vec<&str> = self.mission.areas.keys().map(String::as_str).collect();
         let report = ltl::check_spec(&self.mission.spec, &names, None)
@@ -316,8 +405,44 @@ impl Pipeline {
         params.visit_areas = spec.visit_areas;
         params.avoid_areas = spec.avoid_areas;
         let ltl_err = |e: &LtlError| PlanError::input(format!("spec: {e}"));
-        let dense = spec.dense.as_ref().map_err(ltl_err)?;
-        let dfa_section = dense.emit_section();
+        let world_letters;
+        let (automaton_section, letters, needs) = match &spec.automaton {
+            SpecAutomaton::Single { dfa, dense } => {
+                let dense = dense.as_ref().map_err(ltl_err)?;
+                let needs = [
+                    (Capacity::Props, spec.names.len() as u32),
+                    (Capacity::DfaStates, dfa.num_states() as u32),
+                    (Capacity::Letters, dense.letters().len() as u32),
+                    (Capacity::DfaTransitions, dense.next().len() as u32),
+                ];
+                ((Section::Dfa, dense.emit_section()), dense.letters(), needs)
+            }
+            SpecAutomaton::Composite { section, .. } => {
+                let c = auvplan_core::composite::Composite::decode(section)
+                    .map_err(|e| PlanError::input(format!("spec: composite section: {e}")))?;
+                let (states, letters, transitions) = (0..c.num_parts())
+                    .filter_map(|i| c.part(i))
+                    .fold((0, 0, 0), |(s, l, t), (_, d)| {
+                        (
+                            s.max(d.num_states()),
+                            l.max(d.num_letters()),
+                            t + d.num_states() * d.num_letters(),
+                        )
+                    });
+                let needs = [
+                    (Capacity::Props, spec.names.len() as u32),
+                    (Capacity::DfaStates, states as u32),
+                    (Capacity::Letters, letters as u32),
+                    (Capacity::DfaTransitions, transitions as u32),
+                ];
+                world_letters = Self::letters(&model.data).map_err(|e| ltl_err(&e))?;
+                (
+                    (Section::Composite, section.clone()),
+                    world_letters.as_slice(),
+                    needs,
+                )
+            }
+        };
 
         let core_world = model
             .compiled()
@@ -332,7 +457,7 @@ impl Pipeline {
         let free = Free {
             world: &core_world,
             params: &roadmap_params,
-            letters: dense.letters(),
+            letters,
         };
         let settings = self.settings()?;
         let td = Instant::now();
@@ -368,14 +493,8 @@ impl Pipeline {
         settings
             .emit(&mut planner_section)
             .map_err(|_| PlanError::input("planner section too large"))?;
-        let needs = [
-            (Capacity::Props, spec.names.len() as u32),
-            (Capacity::DfaStates, spec.dfa.num_states() as u32),
-            (Capacity::Letters, dense.letters().len() as u32),
-            (Capacity::DfaTransitions, dense.next().len() as u32),
-        ];
         let sections = [
-            (Section::Dfa, dfa_section),
+            automaton_section,
             (Section::World, model.compiled().bytes().to_vec()),
             (Section::Decomposition, dec.section()),
             (Section::Vehicle, vehicle_section(&params)),

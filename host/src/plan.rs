@@ -5,12 +5,15 @@
 
 use std::time::Instant;
 
+use auvplan_core::automaton::{Automaton, Interner, InternerStorage};
 use auvplan_core::capacity::{LARGE, Profile};
+use auvplan_core::composite::{Composite, Tuple};
 use auvplan_core::decomposition::Decomposition;
 use auvplan_core::dfa::Dfa;
 use auvplan_core::planner::{
     Cost, PlanStep, Planner, PlannerSettings, PlannerStatus, Segment, Sizes, Stats, WorldEnv,
 };
+use auvplan_core::tables::MissionAutomaton;
 use auvplan_core::vehicle::{VehicleParams, VehicleState};
 use auvplan_core::world::{AreaBox, World};
 use serde_json::{Value, json};
@@ -26,11 +29,69 @@ pub use crate::pipeline::{BuiltTables, build_tables, settings_for};
 /// Decoded tables, borrowed from the file bytes.
 #[derive(Debug)]
 pub struct Decoded<'a> {
-    pub dfa: Dfa<'a>,
+    pub automaton: MissionAutomaton<'a>,
+    /// The composite, decoded once (`None` for a single DFA).
+    pub composite: Option<Composite<'a>>,
     pub world: World<'a>,
     pub dec: Decomposition<'a>,
     pub params: VehicleParams,
     pub settings: PlannerSettings,
+}
+
+impl<'a> Decoded<'a> {
+    /// The single DFA, if that is what the tables carry.
+    pub fn dfa(&self) -> Option<&Dfa<'a>> {
+        self.automaton.dfa()
+    }
+
+    pub fn num_props(&self) -> usize {
+        match (&self.composite, self.dfa()) {
+            (Some(c), _) => c.num_props(),
+            (None, Some(d)) => d.num_props(),
+            (None, None) => 0,
+        }
+    }
+
+    pub fn prop_name(&self, i: usize) -> Option<&'a str> {
+        match (&self.composite, self.dfa()) {
+            (Some(c), _) => c.prop_name(i),
+            (None, Some(d)) => d.prop_name(i),
+            (None, None) => None,
+        }
+    }
+
+    /// Runs `f` on the automaton the planner steps: over a composite, with an
+    /// interner of `capacity` tuples holding `tuples` first, in order (so the ids a
+    /// plan of those tuples holds mean the same).
+    pub fn with_automaton<R>(
+        &self,
+        tuples: &[u64],
+        capacity: usize,
+        f: impl FnOnce(Automaton<'_>) -> R,
+    ) -> Result<R, PlanError> {
+        match (&self.composite, self.dfa()) {
+            (Some(c), _) => {
+                let cap = capacity.max(tuples.len()).max(1);
+                let mut store = vec![0u64; cap];
+                let mut index = vec![0u16; (cap + 1).next_power_of_two()];
+                let mut len = 0u32;
+                let interner = Interner::new(InternerStorage {
+                    tuples: &mut store,
+                    index: &mut index,
+                    len: &mut len,
+                })
+                .map_err(|e| PlanError::input(format!("composite interner: {e}")))?;
+                for &t in tuples {
+                    interner
+                        .intern(Tuple(t))
+                        .ok_or_else(|| PlanError::input("composite interner: full"))?;
+                }
+                Ok(f(Automaton::Composite(c, interner)))
+            }
+            (None, Some(d)) => Ok(f(Automaton::Single(d))),
+            (None, None) => Err(PlanError::input("tables: no automaton")),
+        }
+    }
 }
 
 /// Re-verifies `steps` with the core's verifier against the decoded tables, from
@@ -41,19 +102,37 @@ pub fn verify_plan(
     params: &VehicleParams,
     steps: &[PlanStep],
 ) -> Result<(), auvplan_core::planner::VerifyError> {
+    verify_plan_with(d, params, steps, &[])
+}
+
+/// [`verify_plan`] of a composite's plan whose steps name the interned `tuples`
+/// ([`PlanRun::tuples`]): a fresh interner holds them in the same order.
+pub fn verify_plan_with(
+    d: &Decoded<'_>,
+    params: &VehicleParams,
+    steps: &[PlanStep],
+    tuples: &[u64],
+) -> Result<(), auvplan_core::planner::VerifyError> {
     let env = WorldEnv {
         world: &d.world,
         params,
         max_current_mps: d.settings.max_current_mps,
     };
-    auvplan_core::planner::verify(
-        &env,
-        &d.dfa,
-        params,
-        &params.start,
-        steps,
-        d.settings.reach_radius_m,
-    )
+    let wrong = Err(auvplan_core::planner::VerifyError {
+        step: 0,
+        kind: auvplan_core::planner::VerifyErrorKind::WrongDfaState,
+    });
+    d.with_automaton(tuples, tuples.len(), |aut| {
+        auvplan_core::planner::verify(
+            &env,
+            aut,
+            params,
+            &params.start,
+            steps,
+            d.settings.reach_radius_m,
+        )
+    })
+    .unwrap_or(wrong)
 }
 
 /// Decodes, validates and cross-checks every section, as the vehicle does.
@@ -61,7 +140,8 @@ pub fn decode_tables(bytes: &[u8]) -> Result<Decoded<'_>, PlanError> {
     let m = auvplan_core::tables::MissionTables::decode(bytes)
         .map_err(|e| PlanError::input(format!("tables: {e}")))?;
     Ok(Decoded {
-        dfa: m.dfa,
+        automaton: m.automaton,
+        composite: m.automaton.composite(),
         world: m.world,
         dec: m.decomposition,
         params: m.vehicle,
@@ -72,21 +152,41 @@ pub fn decode_tables(bytes: &[u8]) -> Result<Decoded<'_>, PlanError> {
 /// Planner storage in host memory: the core's one owner of planner buffers.
 pub type PlannerBuffers = auvplan_core::planner::OwnedPlannerStorage;
 
-/// Buffers for `dfa` x `dec` on a vehicle of `profile`: the abstraction exactly (the
-/// fit is checked before), the search at the profile's capacities, and the lead
-/// storage when `settings` ask for that guide.
+/// Buffers for the tables' automaton x `dec` on a vehicle of `profile`: the
+/// abstraction exactly (the fit is checked before), the search at the profile's
+/// capacities, and the lead storage when `settings` ask for that guide.
 pub fn planner_buffers(
-    dfa: &Dfa<'_>,
-    dec: &Decomposition<'_>,
+    d: &Decoded<'_>,
     profile: &Profile,
     settings: &PlannerSettings,
 ) -> PlannerBuffers {
-    let sizes = Sizes::for_tables(dfa, dec, profile);
+    let sizes = match (&d.composite, d.dfa()) {
+        (Some(c), _) => Sizes::for_composite(c, &d.dec, profile),
+        (None, Some(dfa)) => Sizes::for_tables(dfa, &d.dec, profile),
+        (None, None) => Sizes::of(profile),
+    };
     PlannerBuffers::new(if settings.guide == auvplan_core::planner::GUIDE_LEAD {
         sizes.with_lead()
     } else {
         sizes
     })
+}
+
+/// The automaton the planner steps over `d`, and a composite's fresh interner in
+/// `storage` (the planner buffers' own, [`PlannerBuffers::split`]).
+pub fn automaton<'b>(
+    d: &'b Decoded<'_>,
+    storage: InternerStorage<'b>,
+) -> Result<(Automaton<'b>, Option<Interner<'b>>), PlanError> {
+    match (&d.composite, d.dfa()) {
+        (Some(c), _) => {
+            let i = Interner::new(storage)
+                .map_err(|e| PlanError::input(format!("composite interner: {e}")))?;
+            Ok((Automaton::Composite(c, i), Some(i)))
+        }
+        (None, Some(dfa)) => Ok((Automaton::Single(dfa), None)),
+        (None, None) => Err(PlanError::input("tables: no automaton")),
+    }
 }
 
 /// What a planning run produced.
@@ -104,6 +204,9 @@ pub struct PlanRun {
     /// Roadmap distance from the start to the goal (the heuristic at the start), m.
     pub roadmap_bound_m: Option<f32>,
     pub timed_out: bool,
+    /// Over a composite: the tuples the search interned, by id (a plan step's
+    /// `dfa_state` names one); empty for a single DFA.
+    pub tuples: Vec<u64>,
 }
 
 /// Plans from tables bytes. `seed` overrides the tables' planner seed; `time_limit_s`
@@ -134,7 +237,9 @@ pub fn plan_tables_in(
         params: &d.params,
         max_current_mps: settings.max_current_mps,
     };
-    let mut buf = planner_buffers(&d.dfa, &d.dec, profile, &settings);
+    let mut buf = planner_buffers(&d, profile, &settings);
+    let (storage, interner_storage) = buf.split();
+    let (aut, interner) = automaton(&d, interner_storage)?;
     let empty = |status| PlanRun {
         status,
         steps: Vec::new(),
@@ -145,9 +250,9 @@ pub fn plan_tables_in(
         planner_s: t0.elapsed().as_secs_f64(),
         roadmap_bound_m: None,
         timed_out: false,
+        tuples: Vec::new(),
     };
-    let mut planner = match Planner::new(&env, &d.dfa, &d.dec, &d.params, &settings, buf.storage())
-    {
+    let mut planner = match Planner::new(&env, aut, &d.dec, &d.params, &settings, storage) {
         Ok(p) => p,
         Err(s) => return Ok(empty(s)),
     };
@@ -172,7 +277,7 @@ pub fn plan_tables_in(
         })
         .collect();
     let root = t.vertex(0).copied();
-    let bound = root.map(|r| planner.abstraction().h(r.z, r.region));
+    let bound = root.map(|r| planner.heuristic(r.z, r.region));
     let (steps, segments, cost) = match planner.plan() {
         Some(p) => (p.steps.to_vec(), p.segments.to_vec(), p.cost),
         None => (Vec::new(), Vec::new(), Cost::default()),
@@ -187,6 +292,11 @@ pub fn plan_tables_in(
         planner_s,
         roadmap_bound_m: bound.filter(|b| b.is_finite()),
         timed_out,
+        tuples: interner.map_or_else(Vec::new, |i| {
+            (0..i.len())
+                .filter_map(|z| i.tuple(z as u16).map(|t| t.0))
+                .collect()
+        }),
     })
 }
 
@@ -259,7 +369,7 @@ pub fn areas_of(d: &Decoded<'_>) -> Vec<(String, AreaBox)> {
     d.world
         .areas()
         .enumerate()
-        .map(|(i, a)| (d.dfa.prop_name(i).unwrap_or("?").to_string(), a))
+        .map(|(i, a)| (d.prop_name(i).unwrap_or("?").to_string(), a))
         .collect()
 }
 
@@ -288,7 +398,9 @@ pub fn plan_json(
             json!({
                 "t": p.state.t_s, "x": p.state.x_m, "y": p.state.y_m, "depth": p.state.depth_m,
                 "heading": deg(p.state.heading_rad), "speed": p.state.speed_mps,
-                "label": names_of(p.label), "dfa_state": p.dfa_state,
+                "label": names_of(p.label),
+                "dfa_state": run.tuples.get(usize::from(p.dfa_state)).copied()
+                    .unwrap_or(u64::from(p.dfa_state)),
             })
         })
         .collect();
@@ -472,11 +584,23 @@ fn tour_of(d: &Decoded<'_>, areas: &[(String, AreaBox)]) -> Option<crate::tour::
         .params
         .recovery_m
         .map(|[x, y]| [f64::from(x), f64::from(y)]);
-    let order = DfaOrder {
-        dfa: &d.dfa,
-        areas: rects.len(),
-    };
-    tour_reference(start, &rects, end, &order)
+    match (&d.composite, d.dfa()) {
+        (Some(c), _) => {
+            let order = crate::tour::CompositeOrder {
+                comp: c,
+                areas: rects.len(),
+            };
+            tour_reference(start, &rects, end, &order)
+        }
+        (None, Some(dfa)) => {
+            let order = DfaOrder {
+                dfa,
+                areas: rects.len(),
+            };
+            tour_reference(start, &rects, end, &order)
+        }
+        (None, None) => None,
+    }
 }
 
 /// Most refinement rounds of the exported route (each halves every failing leg).
@@ -507,9 +631,11 @@ fn safe_route(
             let to = at(leg.x, leg.y, leg.depth);
             // Keep-out areas (the spec's `G !p`, and lapsing guards while they bind
             // at the leg's start) are held off like obstacles.
-            let binding = plan.get(from.1).map_or(d.params.avoid_areas, |p| {
-                forbidden_areas(&d.dfa, p.dfa_state, d.params.avoid_areas)
-            });
+            // A composite's keep-outs (`G !k` parts) bind for the whole mission.
+            let binding = match (plan.get(from.1), d.dfa()) {
+                (Some(p), Some(dfa)) => forbidden_areas(dfa, p.dfa_state, d.params.avoid_areas),
+                _ => d.params.avoid_areas,
+            };
             let keep_out = d
                 .world
                 .areas_near(&from.0, &to, d.params.obstacle_margin_m(), binding);
@@ -522,7 +648,7 @@ fn safe_route(
                 i => Err(format!(
                     "it passes within {:.1} m of keep-out area `{}`",
                     d.params.obstacle_margin_m(),
-                    d.dfa.prop_name(i as usize).unwrap_or("?")
+                    d.prop_name(i as usize).unwrap_or("?")
                 )),
             });
             if let Err(e) = checked {

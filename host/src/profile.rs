@@ -33,7 +33,8 @@ pub fn largest_component(dfa: &Dfa<'_>) -> usize {
 /// [`Capacity::ALL`] order.
 pub fn needs(m: &MissionTables<'_>, tables_len: usize) -> Vec<(Capacity, usize)> {
     let mut v: Vec<(Capacity, usize)> = m.needs(tables_len).to_vec();
-    let layer = largest_component(&m.dfa) * m.decomposition.num_regions();
+    // A composite's heuristic queues regions twice over (Dijkstra's heap and positions).
+    let layer = m.dfa().map_or(2, largest_component) * m.decomposition.num_regions();
     v.push((Capacity::LayerStates, layer));
     v.sort_by_key(|(c, _)| Capacity::ALL.iter().position(|d| d == c));
     v

@@ -16,6 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use auvplan_core::dfa::Dfa;
 use auvplan_core::link::{Ack, Command, Mode, Status};
 use auvplan_core::tables::MissionTables;
 use auvplan_firmware_sim::transport::LinkName;
@@ -287,8 +288,7 @@ fn driven_energy_wh(p: &auvplan_core::vehicle::VehicleParams, rows: &[NavRow]) -
         / 3600.0
 }
 
-fn judge(tables: &MissionTables<'_>, names: &[String], rows: &[NavRow]) -> Judged {
-    let dfa = &tables.dfa;
+fn judge(tables: &MissionTables<'_>, dfa: &Dfa<'_>, names: &[String], rows: &[NavRow]) -> Judged {
     let w = &tables.world;
     let mut z = dfa.initial();
     let mut accepted_at_s = None;
@@ -470,8 +470,15 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     crate::profile::check_fit(&path, &built.bytes, a.profile)?;
     let auvt = write("mission.auvt", &built.bytes)?;
     let tables = MissionTables::decode(&built.bytes).map_err(|e| err2(format!("tables: {e}")))?;
-    let names: Vec<String> = (0..tables.dfa.num_props())
-        .map(|i| tables.dfa.prop_name(i).unwrap_or("?").to_string())
+    let Some(&dfa) = tables.dfa() else {
+        return Err(PlanError::input(format!(
+            "{path}: the spec compiled to a composite automaton, which the vehicle does not \
+             fly yet (issue 19): `auvplan plan` plans it; fly the mission in legs of at most \
+             12 areas"
+        )));
+    };
+    let names: Vec<String> = (0..dfa.num_props())
+        .map(|i| dfa.prop_name(i).unwrap_or("?").to_string())
         .collect();
 
     // The vehicle's first plan, computed here from the same tables and seed.
@@ -587,9 +594,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let mut sim =
         ChildGuard::spawn("simulator", &me, &sim_args, &a.out.join("sim.log")).map_err(err2)?;
 
-    let bar = indicatif::ProgressBar::new(u64::from(
-        tables.dfa.distance(tables.dfa.initial()).unwrap_or(1),
-    ));
+    let bar = indicatif::ProgressBar::new(u64::from(dfa.distance(dfa.initial()).unwrap_or(1)));
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] DFA {pos}/{len} {bar:30} {msg}",
@@ -684,7 +689,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     if let Some(t) = done_at_s {
         rows.retain(|r| r.t <= t + 1.0e-3);
     }
-    let j = judge(&tables, &names, &rows);
+    let j = judge(&tables, &dfa, &names, &rows);
     write("trace.csv", j.csv.as_bytes())?;
     let duration_s = rows.last().map_or(0.0, |r| r.t) - rows.first().map_or(0.0, |r| r.t);
     let energy_wh = driven_energy_wh(&tables.vehicle, &rows);

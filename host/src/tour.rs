@@ -9,6 +9,7 @@
 //! area, from the start through one point of each area in turn (a point already inside
 //! the next area touches it at no cost), then to the recovery point if there is one.
 
+use auvplan_core::composite::{Composite, Tuple};
 use auvplan_core::dfa::{Dfa, Label, StateId};
 
 /// Boundary samples per side of an area's footprint (corners included).
@@ -95,28 +96,161 @@ pub fn order_length(
     order: &[usize],
     end: Option<[f64; 2]>,
 ) -> f64 {
-    let mut layer: Vec<([f64; 2], f64)> = vec![(start, 0.0)];
-    for &a in order {
-        let (Some(rect), Some(pts)) = (areas.get(a), samples.get(a)) else {
-            return f64::INFINITY;
-        };
-        let mut next: Vec<([f64; 2], f64)> = pts
+    Points::new(start, areas, samples, end).length(order, end.is_some())
+}
+
+/// Most points whose pairwise distances are kept (8 MiB of them); past it the
+/// distances are computed as needed.
+const MAX_CACHED_POINTS: usize = 1024;
+
+/// The start and every area's samples, with their distances: the local search
+/// evaluates thousands of orders over the same points.
+struct Points {
+    /// The start, then each area's samples.
+    pts: Vec<[f64; 2]>,
+    /// Area `a`'s samples are `first[a]..first[a + 1]`.
+    first: Vec<usize>,
+    /// `inside[a][p]`: point `p` touches area `a` already.
+    inside: Vec<Vec<bool>>,
+    /// Pairwise distances, row-major, when there are few enough points.
+    dist: Option<Vec<f64>>,
+    /// Distance from each point to the end, when there is one.
+    to_end: Vec<f64>,
+    /// `gap[(a + 1) * (areas + 1) + b + 1]`: the least distance between a point
+    /// touching area `a` (index -1: the start) and one touching `b`; a tour through
+    /// `a` then `b` covers at least that much on its way.
+    gap: Vec<f64>,
+    /// The least distance from a point touching each area to the end.
+    end_gap: Vec<f64>,
+}
+
+impl Points {
+    fn new(
+        start: [f64; 2],
+        areas: &[Rect],
+        samples: &[Vec<[f64; 2]>],
+        end: Option<[f64; 2]>,
+    ) -> Self {
+        let mut pts = vec![start];
+        let mut first = Vec::with_capacity(samples.len() + 1);
+        for s in samples {
+            first.push(pts.len());
+            pts.extend_from_slice(s);
+        }
+        first.push(pts.len());
+        let inside = areas
             .iter()
-            .map(|&s| {
-                let c = layer
+            .map(|r| pts.iter().map(|&p| r.contains(p)).collect())
+            .collect();
+        let n = pts.len();
+        let table = (n <= MAX_CACHED_POINTS).then(|| {
+            let mut d = vec![0.0; n * n];
+            for (i, &a) in pts.iter().enumerate() {
+                for (j, &b) in pts.iter().enumerate() {
+                    d[i * n + j] = dist(a, b);
+                }
+            }
+            d
+        });
+        let to_end = end.map_or_else(Vec::new, |e| pts.iter().map(|&p| dist(p, e)).collect());
+        let mut points = Points {
+            pts,
+            first,
+            inside,
+            dist: table,
+            to_end,
+            gap: Vec::new(),
+            end_gap: Vec::new(),
+        };
+        let m = areas.len();
+        // Points touching each area (its samples and any point inside it); the start.
+        let touch: Vec<Vec<usize>> = std::iter::once(vec![0])
+            .chain((0..m).map(|a| {
+                (0..points.pts.len())
+                    .filter(|&p| {
+                        (points.first[a]..points.first[a + 1]).contains(&p) || points.inside[a][p]
+                    })
+                    .collect()
+            }))
+            .collect();
+        let mut gap = vec![0.0; (m + 1) * (m + 1)];
+        for (i, ti) in touch.iter().enumerate() {
+            for (j, tj) in touch.iter().enumerate() {
+                gap[i * (m + 1) + j] = ti
                     .iter()
-                    .map(|&(p, c)| c + dist(p, s))
+                    .flat_map(|&p| tj.iter().map(move |&q| (p, q)))
+                    .map(|(p, q)| points.d(p, q))
                     .fold(f64::INFINITY, f64::min);
-                (s, c)
+            }
+        }
+        points.end_gap = touch
+            .iter()
+            .skip(1)
+            .map(|t| {
+                t.iter()
+                    .map(|&p| points.to_end.get(p).copied().unwrap_or(0.0))
+                    .fold(f64::INFINITY, f64::min)
             })
             .collect();
-        next.extend(layer.iter().copied().filter(|&(p, _)| rect.contains(p)));
-        layer = next;
+        points.gap = gap;
+        points
     }
-    layer
-        .iter()
-        .map(|&(p, c)| c + end.map_or(0.0, |e| dist(p, e)))
-        .fold(f64::INFINITY, f64::min)
+
+    /// A lower bound on [`Points::length`]: the gaps between consecutive areas.
+    fn lower_bound(&self, order: &[usize], to_end: bool) -> f64 {
+        let m1 = self.first.len();
+        let mut prev = 0usize;
+        let mut sum = 0.0;
+        for &a in order {
+            sum += self.gap.get(prev * m1 + a + 1).copied().unwrap_or(0.0);
+            prev = a + 1;
+        }
+        if to_end && prev > 0 {
+            sum += self.end_gap.get(prev - 1).copied().unwrap_or(0.0);
+        }
+        sum
+    }
+
+    fn d(&self, i: usize, j: usize) -> f64 {
+        match &self.dist {
+            Some(d) => d[i * self.pts.len() + j],
+            None => dist(self.pts[i], self.pts[j]),
+        }
+    }
+
+    /// The layered shortest path through `order` (see [`order_length`]), on to the
+    /// end when `to_end`.
+    fn length(&self, order: &[usize], to_end: bool) -> f64 {
+        let mut layer: Vec<(usize, f64)> = vec![(0, 0.0)];
+        let mut next = Vec::new();
+        for &a in order {
+            let (Some(&lo), Some(&hi), Some(inside)) =
+                (self.first.get(a), self.first.get(a + 1), self.inside.get(a))
+            else {
+                return f64::INFINITY;
+            };
+            next.clear();
+            for s in lo..hi {
+                let c = layer
+                    .iter()
+                    .map(|&(p, c)| c + self.d(p, s))
+                    .fold(f64::INFINITY, f64::min);
+                next.push((s, c));
+            }
+            next.extend(layer.iter().copied().filter(|&(p, _)| inside[p]));
+            std::mem::swap(&mut layer, &mut next);
+        }
+        layer
+            .iter()
+            .map(|&(p, c)| {
+                c + if to_end {
+                    self.to_end.get(p).copied().unwrap_or(0.0)
+                } else {
+                    0.0
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// The tour reference, or `None` when the spec needs no area or no order of its
@@ -128,6 +262,7 @@ pub fn tour_reference(
     spec: &dyn VisitOrder,
 ) -> Option<TourReference> {
     let samples: Vec<Vec<[f64; 2]>> = areas.iter().map(Rect::samples).collect();
+    let points = Points::new(start, areas, &samples, end);
     let required = spec.required();
     if required.is_empty() {
         return None;
@@ -137,7 +272,7 @@ pub fn tour_reference(
     // local optimum on about one world in five).
     let mut by_distance = required.clone();
     by_distance.sort_by(|&a, &b| {
-        let d = |i: usize| order_length(start, areas, &samples, &[i], None);
+        let d = |i: usize| points.length(&[i], false);
         d(a).total_cmp(&d(b))
     });
     let firsts: Vec<Option<usize>> = std::iter::once(None)
@@ -146,13 +281,13 @@ pub fn tour_reference(
         .collect();
     let mut best: Option<TourReference> = None;
     for first in firsts {
-        let Some(order) = nearest_next(start, areas, &samples, &required, first, spec) else {
+        let Some(order) = nearest_next(&points, &required, first, spec) else {
             continue;
         };
         if !spec.accepts(&order) {
             continue;
         }
-        let t = improve(start, areas, &samples, order, end, spec);
+        let t = improve(&points, order, end.is_some(), spec);
         if best.as_ref().is_none_or(|b| t.length_m < b.length_m - 1e-9) {
             best = Some(t);
         }
@@ -166,9 +301,7 @@ const RESTARTS: usize = 4;
 /// The order that always goes on to the nearest area the spec can still go on from,
 /// beginning with `first` when given (and allowed).
 fn nearest_next(
-    start: [f64; 2],
-    areas: &[Rect],
-    samples: &[Vec<[f64; 2]>],
+    points: &Points,
     required: &[usize],
     first: Option<usize>,
     spec: &dyn VisitOrder,
@@ -187,7 +320,7 @@ fn nearest_next(
             if !spec.can_continue(&prefix, &rest) {
                 continue;
             }
-            let l = order_length(start, areas, samples, &prefix, None);
+            let l = points.length(&prefix, false);
             if best.is_none_or(|(b, _)| l < b) {
                 best = Some((l, k));
             }
@@ -201,14 +334,12 @@ fn nearest_next(
 /// 2-opt (reverse a stretch) and or-opt (move a run of 1..=3 elsewhere, either way
 /// round) until no move both shortens the tour and keeps it accepted.
 fn improve(
-    start: [f64; 2],
-    areas: &[Rect],
-    samples: &[Vec<[f64; 2]>],
+    points: &Points,
     mut order: Vec<usize>,
-    end: Option<[f64; 2]>,
+    to_end: bool,
     spec: &dyn VisitOrder,
 ) -> TourReference {
-    let len = |o: &[usize]| order_length(start, areas, samples, o, end);
+    let len = |o: &[usize]| points.length(o, to_end);
     let mut length_m = len(&order);
     let n = order.len();
     let mut improved = true;
@@ -243,6 +374,10 @@ fn improve(
             }
         }
         for o in candidates {
+            // Most moves lengthen the tour past even their lower bound.
+            if points.lower_bound(&o, to_end) >= length_m - 1e-6 {
+                continue;
+            }
             let l = len(&o);
             if l < length_m - 1e-6 && spec.accepts(&o) {
                 order = o;
@@ -279,6 +414,11 @@ impl DfaOrder<'_, '_> {
         let labels: Vec<Label> = std::iter::once(0)
             .chain(allowed.iter().map(|&a| 1u64 << a))
             .collect();
+        self.reachable_on(z, &labels)
+    }
+
+    /// Whether acceptance is reachable from `z` on `labels`.
+    fn reachable_on(&self, z: StateId, labels: &[Label]) -> bool {
         let mut seen = vec![false; self.dfa.num_states()];
         let mut stack = vec![z];
         while let Some(s) = stack.pop() {
@@ -318,6 +458,65 @@ impl VisitOrder for DfaOrder<'_, '_> {
     fn can_continue(&self, prefix: &[usize], remaining: &[usize]) -> bool {
         self.run(prefix)
             .is_some_and(|z| !self.dfa.is_dead(z) && self.reachable(z, remaining))
+    }
+}
+
+/// A composite's visit orders: [`DfaOrder`]'s reading, on the tuple. Its parts are
+/// over disjoint propositions, so acceptance is reachable from a tuple exactly when
+/// every part can reach it on its own, which keeps the search per part.
+#[derive(Debug)]
+pub struct CompositeOrder<'a, 'd> {
+    pub comp: &'a Composite<'d>,
+    pub areas: usize,
+}
+
+impl CompositeOrder<'_, '_> {
+    fn run(&self, order: &[usize]) -> Option<Tuple> {
+        let c = self.comp;
+        let mut t = c.step(c.initial(), 0).ok()?;
+        for &a in order {
+            t = c.step(t, 1 << a).ok()?;
+            t = c.step(t, 0).ok()?;
+        }
+        Some(t)
+    }
+
+    fn reachable(&self, t: Tuple, allowed: &[usize]) -> bool {
+        (0..self.comp.num_parts()).all(|i| {
+            let (Some((props, dfa)), Some(z)) = (self.comp.part(i), self.comp.state_of(t, i))
+            else {
+                return false;
+            };
+            let labels: Vec<Label> = std::iter::once(0)
+                .chain(allowed.iter().map(|&a| (1u64 << a) & props))
+                .collect();
+            DfaOrder { dfa, areas: 0 }.reachable_on(z, &labels)
+        })
+    }
+}
+
+impl VisitOrder for CompositeOrder<'_, '_> {
+    fn required(&self) -> Vec<usize> {
+        let all: Vec<usize> = (0..self.areas.min(64)).collect();
+        let Some(t) = self.run(&[]) else {
+            return Vec::new();
+        };
+        all.iter()
+            .copied()
+            .filter(|&a| {
+                let others: Vec<usize> = all.iter().copied().filter(|&b| b != a).collect();
+                !self.reachable(t, &others)
+            })
+            .collect()
+    }
+
+    fn accepts(&self, order: &[usize]) -> bool {
+        self.run(order).is_some_and(|t| self.comp.is_accepting(t))
+    }
+
+    fn can_continue(&self, prefix: &[usize], remaining: &[usize]) -> bool {
+        self.run(prefix)
+            .is_some_and(|t| !self.comp.is_dead(t) && self.reachable(t, remaining))
     }
 }
 

@@ -20,7 +20,11 @@ fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
     );
     let d = decode_tables(&t.bytes).unwrap();
     auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
-    assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
+    assert!(
+        d.dfa()
+            .unwrap()
+            .is_accepting(run.steps.last().unwrap().dfa_state)
+    );
     t.build_s + run.planner_s
 }
 
@@ -122,14 +126,18 @@ fn the_tour_reference_follows_the_spec_and_plans_are_near_it() {
             .map(|s| s.as_str().unwrap().to_string())
             .collect();
         // Run the DFA on the order, one area's label at a time.
-        let mut z = d.dfa.step(d.dfa.initial(), 0).unwrap();
+        let mut z = d
+            .dfa()
+            .unwrap()
+            .step(d.dfa().unwrap().initial(), 0)
+            .unwrap();
         for name in &order {
-            let i = d.dfa.prop_index(name).unwrap();
-            z = d.dfa.step(z, 1 << i).unwrap();
-            z = d.dfa.step(z, 0).unwrap();
+            let i = d.dfa().unwrap().prop_index(name).unwrap();
+            z = d.dfa().unwrap().step(z, 1 << i).unwrap();
+            z = d.dfa().unwrap().step(z, 0).unwrap();
         }
         assert!(
-            d.dfa.is_accepting(z),
+            d.dfa().unwrap().is_accepting(z),
             "{file}: order {order:?} not accepted"
         );
         if ordered {

@@ -41,7 +41,7 @@ fn recovery_on_near_and_inside_the_start_region_compiles_and_plans() {
             run.stats
         );
         let last = run.steps.last().unwrap();
-        assert!(d.dfa.is_accepting(last.dfa_state));
+        assert!(d.dfa().unwrap().is_accepting(last.dfa_state));
         let gap =
             ((last.state.x_m as f64 - r.x).powi(2) + (last.state.y_m as f64 - r.y).powi(2)).sqrt();
         assert!(

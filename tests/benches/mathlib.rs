@@ -406,7 +406,7 @@ fn validity(name: &str) -> (Vec<u8>, Vec<VehicleState>, Vec<Helm>) {
     let fnv = built.bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     });
-    let dfa = mission.tables.dfa;
+    let dfa = mission.dfa;
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("planner");
     let start = params.start;

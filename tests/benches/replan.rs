@@ -51,7 +51,7 @@ fn main() {
     let m = auvplan::plan::load_mission(MISSION).expect("mission");
     let built = auvplan::plan::build_tables(&m, None).expect("tables");
     let mission = Mission::decode(&built.bytes, false).expect("decodes");
-    let dfa = mission.tables.dfa;
+    let dfa = mission.dfa;
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
 

@@ -38,7 +38,11 @@ fn plan_verified(path: &Path) -> (PlanRun, u8) {
     assert_eq!(run.status, PlannerStatus::Solved, "{}", status_text(&run));
     let d = decode_tables(&t.bytes).unwrap();
     auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
-    assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
+    assert!(
+        d.dfa()
+            .unwrap()
+            .is_accepting(run.steps.last().unwrap().dfa_state)
+    );
     // The reported energy is the power model over the plan's speeds.
     let e: f64 = run
         .steps

@@ -427,7 +427,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
             out.missions.push(fw.mission_id());
             let full = mission.full.unwrap();
             let (world, params) = (full.world, full.vehicle);
-            let dfa = mission.tables.dfa;
+            let dfa = mission.dfa;
             let env = WorldEnv {
                 world: &world,
                 params: &params,

@@ -464,7 +464,7 @@ fn mode(s: &Value) -> &str {
 fn satisfied_on_truth(tables: &[u8], trace: &Path) -> (bool, usize, Vec<String>) {
     let t = MissionTables::decode(tables).expect("tables decode");
     let csv = std::fs::read_to_string(trace).expect("sim trace");
-    let mut z = t.dfa.initial();
+    let mut z = t.dfa().unwrap().initial();
     let mut accepted = false;
     let mut rows = 0;
     let mut modes = Vec::new();
@@ -472,8 +472,8 @@ fn satisfied_on_truth(tables: &[u8], trace: &Path) -> (bool, usize, Vec<String>)
         let f: Vec<&str> = line.split(',').collect();
         let num = |i: usize| f[i].parse::<f32>().expect("number");
         let label = t.world.label(num(1), num(2), num(3));
-        z = t.dfa.step(z, label).unwrap_or(z);
-        accepted |= t.dfa.is_accepting(z);
+        z = t.dfa().unwrap().step(z, label).unwrap_or(z);
+        accepted |= t.dfa().unwrap().is_accepting(z);
         rows += 1;
         let m = f[8].to_string();
         if modes.last() != Some(&m) {

@@ -45,7 +45,7 @@ fn smoke_table_matches_the_compiler() {
     let fresh = auvplan_tests::dfa_only_tables("F a & F b", &["a", "b"]);
     let committed = check_golden("coverage2.auvt", &fresh);
     let t = Tables::decode(&committed).unwrap();
-    assert_eq!(t.dfa.num_states(), 4);
+    assert_eq!(t.dfa().unwrap().num_states(), 4);
 }
 
 #[test]
@@ -57,7 +57,10 @@ fn smoke_world_table_matches_the_builder() {
     let w = World::decode(c.require(Section::World).unwrap()).unwrap();
     let p = VehicleParams::decode(c.require(Section::Vehicle).unwrap()).unwrap();
     assert_eq!(
-        (t.dfa.prop_index("a"), t.dfa.prop_index("b")),
+        (
+            t.dfa().unwrap().prop_index("a"),
+            t.dfa().unwrap().prop_index("b")
+        ),
         (Some(0), Some(1))
     );
     assert_eq!(w.num_obstacles(), 2);
@@ -97,7 +100,7 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
     let fresh = smoke_mission_tables();
     let committed = check_golden("mission.auvt", &fresh);
     let m = MissionTables::decode(&committed).unwrap();
-    let na = m.dfa.num_states() * m.decomposition.num_regions();
+    let na = m.dfa().unwrap().num_states() * m.decomposition.num_regions();
     assert!(na <= SMOKE_ABSTRACT_STATES, "{na} abstract states");
     assert_eq!(
         m.check_profile(committed.len(), &auvplan_core::capacity::SMALL),
@@ -117,7 +120,7 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
         });
         let mut p = Planner::new(
             &env,
-            &m.dfa,
+            m.dfa().unwrap(),
             &m.decomposition,
             &m.vehicle,
             &settings,
@@ -132,7 +135,15 @@ fn smoke_mission_table_matches_the_builder_and_plans_in_the_smoke_storage() {
         );
         let plan = p.plan().unwrap();
         let r = settings.reach_radius_m;
-        verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).unwrap();
+        verify(
+            &env,
+            m.dfa().unwrap(),
+            &m.vehicle,
+            &m.vehicle.start,
+            plan.steps,
+            r,
+        )
+        .unwrap();
         eprintln!(
             "smoke mission, guide {guide}: {} bytes, {} regions, {na} abstract states, \
              {} steps, {} segments, {:?}",

@@ -26,7 +26,7 @@ fn a_sliced_search_finds_the_unsliced_plan_first_plan_and_replan() {
     let m = auvplan::plan::load_mission(MISSION).expect("mission");
     let built = auvplan::plan::build_tables(&m, None).expect("tables");
     let mission = Mission::decode(&built.bytes, false).expect("decodes");
-    let dfa = mission.tables.dfa;
+    let dfa = mission.dfa;
     let start = mission.full.expect("full").vehicle.start;
 
     let mut whole_mem = PlannerMemory::new(&auvplan_core::capacity::MEDIUM);

@@ -32,7 +32,11 @@ fn plan_verified(path: &Path) -> (PlanRun, auvplan::plan::Decoded<'static>) {
     let bytes: &'static [u8] = Box::leak(t.bytes.into_boxed_slice());
     let d = decode_tables(bytes).unwrap();
     auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
-    assert!(d.dfa.is_accepting(run.steps.last().unwrap().dfa_state));
+    assert!(
+        d.dfa()
+            .unwrap()
+            .is_accepting(run.steps.last().unwrap().dfa_state)
+    );
     (run, d)
 }
 

@@ -14,7 +14,7 @@ fn fix_crc(bytes: &mut [u8]) {
 }
 
 fn exercise(t: &Tables<'_>, trace: &[u64]) {
-    let dfa = &t.dfa;
+    let dfa = t.dfa().unwrap();
     let mut z = dfa.initial();
     for &l in trace {
         let letter = dfa.letter(l as usize % dfa.num_letters()).unwrap();

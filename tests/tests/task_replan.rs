@@ -38,7 +38,7 @@ fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
     let start = mission.full.expect("full").vehicle.start;
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::MEDIUM);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
-    planner.begin(&start, mission.tables.dfa.initial(), 0, None);
+    planner.begin(&start, mission.dfa.initial(), 0, None);
     let first = run(&mut planner);
     let done_s = wreck_done_s(&first);
 
@@ -93,7 +93,7 @@ fn a_replan_mid_survey_flies_on_from_the_lane_it_is_on() {
     let start = mission.full.expect("full").vehicle.start;
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
-    planner.begin(&start, mission.tables.dfa.initial(), 0, None);
+    planner.begin(&start, mission.dfa.initial(), 0, None);
     let first = run(&mut planner);
     let done_s = bank_done_s(&first);
     let waypoints = first

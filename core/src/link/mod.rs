@@ -252,13 +252,14 @@ mod tests {
             K::NotSorted { index: 4 },
             K::Inconsistent,
             K::BadName,
+            K::NotFlown,
         ];
         for k in kinds {
             let (c, v) = kind_code(k);
             assert_eq!(kind_from_code(c, v), Some(k));
         }
         assert_eq!(kind_from_code(0, [0; 3]), None);
-        assert_eq!(kind_from_code(16, [0; 3]), None);
+        assert_eq!(kind_from_code(17, [0; 3]), None);
     }
 
     #[test]

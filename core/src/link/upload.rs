@@ -210,6 +210,7 @@ pub(super) fn kind_code(k: DecodeErrorKind) -> (u32, [i64; 3]) {
         K::NotSorted { index } => (13, [index as i64, 0, 0]),
         K::Inconsistent => (14, [0; 3]),
         K::BadName => (15, [0; 3]),
+        K::NotFlown => (16, [0; 3]),
     }
 }
 
@@ -250,6 +251,7 @@ pub(super) fn kind_from_code(code: u32, v: [i64; 3]) -> Option<DecodeErrorKind> 
         13 => K::NotSorted { index: a as u64 },
         14 => K::Inconsistent,
         15 => K::BadName,
+        16 => K::NotFlown,
         _ => return None,
     })
 }

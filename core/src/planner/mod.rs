@@ -634,6 +634,12 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         h_of(&self.abs, &self.ctx.aut, z, r)
     }
 
+    /// The heuristic at `<z, r>`, m: the abstraction's over a single DFA, the tour
+    /// guide's over a composite.
+    pub fn heuristic(&self, z: StateId, r: RegionId) -> f32 {
+        self.h(z, r)
+    }
+
     /// The areas of `mask` that every accepting continuation from `z` still visits:
     /// [`needed_areas`] over a single DFA, the open visits over a composite.
     fn needed(&self, z: StateId, mask: Label) -> Label {

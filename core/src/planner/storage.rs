@@ -4,6 +4,7 @@
 //! emulated vehicle computer and tests: one owner, one budget.
 
 use crate::capacity::Profile;
+use crate::composite::Composite;
 use crate::decomposition::Decomposition;
 use crate::dfa::Dfa;
 
@@ -26,6 +27,8 @@ pub struct Sizes {
     pub plan_segments: usize,
     /// Words of lead-following storage (0 for the class guide).
     pub lead_words: usize,
+    /// Composite tuples the interner holds (0 for a single DFA's tables).
+    pub tuples: usize,
 }
 
 impl Sizes {
@@ -42,6 +45,30 @@ impl Sizes {
             plan_steps: p.plan_steps,
             plan_segments: p.plan_segments,
             lead_words: 0,
+            tuples: p.tuples,
+        }
+    }
+
+    /// The interner's hash index: the least power of two above `tuples` (0 without).
+    pub const fn tuple_index(&self) -> usize {
+        if self.tuples == 0 {
+            0
+        } else {
+            (self.tuples + 1).next_power_of_two()
+        }
+    }
+
+    /// The buffers `comp` x `dec` need (the tour guide's in the abstraction's, the
+    /// class hash table twice the classes), the search at `p`'s capacities.
+    pub fn for_composite(comp: &Composite<'_>, dec: &Decomposition<'_>, p: &Profile) -> Sizes {
+        let (h, queue, part_states) = super::tour_guide::guide_sizes(comp, dec.num_regions());
+        Sizes {
+            abstract_states: h.max((2 * p.classes).next_power_of_two()),
+            layer_states: queue,
+            regions: 0,
+            dfa_states: 0,
+            dfa_transitions: part_states,
+            ..Sizes::of(p)
         }
     }
 
@@ -57,6 +84,7 @@ impl Sizes {
             regions: dec.num_regions(),
             dfa_states: dfa.num_states(),
             dfa_transitions: dfa.num_states().saturating_mul(dfa.num_letters()),
+            tuples: 0,
             ..Sizes::of(p)
         }
     }
@@ -70,7 +98,7 @@ impl Sizes {
     }
 
     /// (what, count, bytes) of every buffer.
-    pub const fn rows(&self) -> [(&'static str, usize, usize); 15] {
+    pub const fn rows(&self) -> [(&'static str, usize, usize); 17] {
         use core::mem::size_of;
         let s = self;
         [
@@ -145,6 +173,12 @@ impl Sizes {
                 s.lead_words,
                 s.lead_words * 4,
             ),
+            ("composite tuples (tuples)", s.tuples, s.tuples * 8),
+            (
+                "composite tuple index (tuple index)",
+                s.tuple_index(),
+                s.tuple_index() * 2,
+            ),
         ]
     }
 
@@ -161,6 +195,7 @@ mod owned {
     use alloc::vec::Vec;
 
     use super::Sizes;
+    use crate::automaton::InternerStorage;
     use crate::dfa::ComponentStorage;
     use crate::planner::{
         AbstractionStorage, Class, PlanStep, PlanStorage, PlannerStorage, Segment, Vertex,
@@ -186,6 +221,9 @@ mod owned {
         pub segments: Vec<Segment>,
         pub scratch: Vec<Segment>,
         pub lead: Vec<u32>,
+        pub tuples: Vec<u64>,
+        pub tuple_index: Vec<u16>,
+        pub tuples_len: u32,
     }
 
     impl OwnedStorage {
@@ -208,12 +246,25 @@ mod owned {
                 segments: vec![Segment::default(); s.plan_segments],
                 scratch: vec![Segment::default(); s.plan_segments],
                 lead: vec![0; s.lead_words],
+                tuples: vec![0; s.tuples],
+                tuple_index: vec![0; s.tuple_index()],
+                tuples_len: 0,
             }
         }
 
         /// The storage the planner borrows.
         pub fn storage(&mut self) -> PlannerStorage<'_> {
-            PlannerStorage {
+            self.split().0
+        }
+
+        /// The planner's storage and the composite interner's, borrowed together.
+        pub fn split(&mut self) -> (PlannerStorage<'_>, InternerStorage<'_>) {
+            let interner = InternerStorage {
+                tuples: &mut self.tuples,
+                index: &mut self.tuple_index,
+                len: &mut self.tuples_len,
+            };
+            let planner = PlannerStorage {
                 abstraction: AbstractionStorage {
                     h: &mut self.h,
                     slot: &mut self.slot,
@@ -236,7 +287,8 @@ mod owned {
                     scratch: &mut self.scratch,
                 },
                 lead: &mut self.lead,
-            }
+            };
+            (planner, interner)
         }
 
         /// Bytes held (the same as `sizes.bytes()`).
@@ -272,7 +324,9 @@ mod tests {
                 + core::mem::size_of_val(&o.steps[..])
                 + core::mem::size_of_val(&o.segments[..])
                 + core::mem::size_of_val(&o.scratch[..])
-                + o.lead.len() * 4;
+                + o.lead.len() * 4
+                + o.tuples.len() * 8
+                + o.tuple_index.len() * 2;
             assert_eq!(held, s.bytes(), "{}", p.name);
         }
     }

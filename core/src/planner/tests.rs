@@ -263,6 +263,7 @@ pub(crate) fn owned(
         plan_steps: steps,
         plan_segments: segs,
         lead_words: LEAD_WORDS_PER_STATE * abstract_states,
+        tuples: 0,
     })
 }
 

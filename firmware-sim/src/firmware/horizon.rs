@@ -39,7 +39,7 @@ pub fn predict<M: MissionModel + ?Sized>(
     follow_settings: &FollowSettings,
 ) -> Option<Prediction> {
     let env = mission.env()?;
-    let dfa = &mission.tables().dfa;
+    let dfa = mission.dfa();
     let dt_s = env.params.dt_s;
     if !(dt_s > 0.0 && horizon_s.is_finite() && horizon_s > 0.0) {
         return None;

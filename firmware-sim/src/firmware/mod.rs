@@ -68,7 +68,7 @@
 //!   in `[0, 2pi)`), a last line of defence behind the verifier.
 
 use auvplan_core::capacity::{LARGE, Profile};
-use auvplan_core::dfa::{StateId, UNREACHABLE};
+use auvplan_core::dfa::{Dfa, StateId, UNREACHABLE};
 use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
     UploadRequest, mission_id,
@@ -154,6 +154,8 @@ pub trait MissionPlanner {
 /// What the firmware reads from the mission's tables.
 pub trait MissionModel {
     fn tables(&self) -> &Tables<'_>;
+    /// The mission's DFA (a vehicle refuses tables without one, see [`Mission::decode`]).
+    fn dfa(&self) -> &Dfa<'_>;
     /// The areas holding a position.
     fn label(&self, s: &VehicleState) -> u64;
     /// The navigation margin of visits: `(nav_uncertainty_m, visit_areas, dt_s)`
@@ -209,6 +211,8 @@ pub use slices::Slicer;
 #[derive(Debug, Clone)]
 pub struct Mission<'t> {
     pub tables: Tables<'t>,
+    /// The single DFA the tables carry.
+    pub dfa: Dfa<'t>,
     /// `None` only for a spec-only file accepted under `Settings::accept_spec_only`.
     pub full: Option<MissionTables<'t>>,
 }
@@ -219,19 +223,29 @@ impl<'t> Mission<'t> {
     /// every area, and no plan can be made: for link tests).
     pub fn decode(bytes: &'t [u8], accept_spec_only: bool) -> Result<Self, DecodeError> {
         let tables = Tables::decode(bytes)?;
+        // The planner over tuples is in the core; the vehicle's DFA tracking, its
+        // persisted state and its re-plans are not yet (issue 19).
+        let dfa = *tables.dfa().ok_or(DecodeError::new(
+            Section::Composite,
+            "(section)",
+            auvplan_core::DecodeErrorKind::NotFlown,
+        ))?;
         let spec_only = tables.container.sections().all(|(s, _)| s == Section::Dfa);
         let full = if accept_spec_only && spec_only {
             None
         } else {
             Some(tables.mission()?)
         };
-        Ok(Mission { tables, full })
+        Ok(Mission { tables, dfa, full })
     }
 }
 
 impl MissionModel for Mission<'_> {
     fn tables(&self) -> &Tables<'_> {
         &self.tables
+    }
+    fn dfa(&self) -> &Dfa<'_> {
+        &self.dfa
     }
     fn label(&self, s: &VehicleState) -> u64 {
         self.full
@@ -291,7 +305,6 @@ impl MissionModel for Mission<'_> {
             return Ok(true);
         };
         let dfa = self
-            .tables
             .dfa
             .with_initial(dfa_before)
             .ok_or(PlanRejected::BadDfaState)?;
@@ -665,14 +678,10 @@ impl Firmware {
                 }
                 self.last_error = p.last_error;
                 self.dfa_state = p.dfa_state;
-                self.dfa_distance = mission
-                    .tables
-                    .dfa
-                    .distance(p.dfa_state)
-                    .unwrap_or(UNREACHABLE);
+                self.dfa_distance = mission.dfa.distance(p.dfa_state).unwrap_or(UNREACHABLE);
                 self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
-                self.accepted = p.dfa_started && mission.tables.dfa.is_accepting(p.dfa_state);
+                self.accepted = p.dfa_started && mission.dfa.is_accepting(p.dfa_state);
                 self.counters.replans = p.replans;
                 self.counters.uploads_accepted = p.uploads_accepted;
                 self.counters.uploads_rejected = p.uploads_rejected;
@@ -697,14 +706,13 @@ impl Firmware {
         self.mode = Mode::Planning;
         self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
         self.last_error = StatusError::None;
-        self.dfa_state = mission.tables().dfa.initial();
+        self.dfa_state = mission.dfa().initial();
         self.dfa_before = self.dfa_state;
         self.dfa_started = false;
         self.inside_since_s = [f32::NAN; 64];
         self.task = Task::OUTSIDE;
         self.dfa_distance = mission
-            .tables()
-            .dfa
+            .dfa()
             .distance(self.dfa_state)
             .unwrap_or(UNREACHABLE);
         self.counters.replans = 0;
@@ -951,7 +959,7 @@ impl Firmware {
                 self.fix = self.fix.after_dt(env.params, &nav.state, g);
             }
         }
-        let dfa = &mission.tables().dfa;
+        let dfa = mission.dfa();
         let label = self.nav_label(mission, &nav.state);
         let from = if self.dfa_started {
             self.dfa_state
@@ -1240,7 +1248,7 @@ impl Firmware {
                 (true, Some(e)) => (
                     e.params
                         .recovery_m
-                        .and(mission.and_then(|m| m.tables().dfa.absorbing_accepting()))
+                        .and(mission.and_then(|m| m.dfa().absorbing_accepting()))
                         .unwrap_or(self.dfa_before),
                     None,
                 ),

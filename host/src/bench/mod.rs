@@ -400,30 +400,31 @@ pub fn run_one(
         max_current_mps: settings.max_current_mps,
     };
     let tp = Instant::now();
-    let mut buf =
-        crate::plan::planner_buffers(&d.dfa, &d.dec, &auvplan_core::capacity::LARGE, &settings);
-    let (status, stats, cost) =
-        match Planner::new(&env, &d.dfa, &d.dec, &d.params, &settings, buf.storage()) {
-            Err(s) => (format!("{s:?}"), Stats::default(), None),
-            Ok(mut p) => {
-                let end = loop {
-                    let s = p.step(128);
-                    if s.is_final() {
-                        break Some(s);
-                    }
-                    if t0.elapsed().as_secs_f64() > time_limit_s {
-                        break None;
-                    }
-                };
-                let cost = p.plan().map(|pl| pl.cost);
-                let status = match end {
-                    None => "timeout".to_string(),
-                    Some(PlannerStatus::Solved) => "solved".to_string(),
-                    Some(s) => format!("{s:?}"),
-                };
-                (status, p.stats(), cost)
-            }
-        };
+    let mut buf = crate::plan::planner_buffers(&d, &auvplan_core::capacity::LARGE, &settings);
+    let (storage, interner) = buf.split();
+    let (aut, _) = crate::plan::automaton(&d, interner)?;
+    let (status, stats, cost) = match Planner::new(&env, aut, &d.dec, &d.params, &settings, storage)
+    {
+        Err(s) => (format!("{s:?}"), Stats::default(), None),
+        Ok(mut p) => {
+            let end = loop {
+                let s = p.step(128);
+                if s.is_final() {
+                    break Some(s);
+                }
+                if t0.elapsed().as_secs_f64() > time_limit_s {
+                    break None;
+                }
+            };
+            let cost = p.plan().map(|pl| pl.cost);
+            let status = match end {
+                None => "timeout".to_string(),
+                Some(PlannerStatus::Solved) => "solved".to_string(),
+                Some(s) => format!("{s:?}"),
+            };
+            (status, p.stats(), cost)
+        }
+    };
     let planner_s = tp.elapsed().as_secs_f64();
     let time_s = t0.elapsed().as_secs_f64();
     let solved = status == "solved";

@@ -65,7 +65,9 @@ fn dfa_checks(table: &[u8]) -> i32 {
         Ok(t) => t,
         Err(_) => return 10,
     };
-    let dfa = tables.dfa;
+    let Some(&dfa) = tables.dfa() else {
+        return 12;
+    };
     let (Some(a), Some(b)) = (dfa.prop_index("a"), dfa.prop_index("b")) else {
         return 11;
     };
@@ -169,7 +171,9 @@ fn world_checks(w: &World<'_>, p: &VehicleParams, bias: f32) -> i32 {
 /// checking every state and segment and stepping the DFA on the labels; the spec must
 /// be accepted before `MAX_STEPS`.
 fn drive(tables: &Tables<'_>, w: &World<'_>, p: &VehicleParams, depth_m: f32) -> i32 {
-    let dfa = &tables.dfa;
+    let Some(dfa) = tables.dfa() else {
+        return 31;
+    };
     let (Some(a), Some(b)) = (w.area(0), w.area(1)) else {
         return 30;
     };
@@ -270,9 +274,12 @@ fn plan_checks(
         params: &m.vehicle,
         max_current_mps: settings.max_current_mps,
     };
+    let Some(dfa) = m.dfa() else {
+        return 19;
+    };
     let mut p = match Planner::new(
         &env,
-        &m.dfa,
+        dfa,
         &m.decomposition,
         &m.vehicle,
         &settings,
@@ -296,13 +303,13 @@ fn plan_checks(
         return 4;
     };
     let r = settings.reach_radius_m;
-    if verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).is_err() {
+    if verify(&env, dfa, &m.vehicle, &m.vehicle.start, plan.steps, r).is_err() {
         return 5;
     }
     // The plan visits both areas and ends accepting.
     let seen = plan.steps.iter().fold(0u64, |acc, s| acc | s.label);
     match plan.steps.last() {
-        Some(last) if m.dfa.is_accepting(last.dfa_state) && seen & areas == areas => {}
+        Some(last) if dfa.is_accepting(last.dfa_state) && seen & areas == areas => {}
         _ => return 6,
     }
     let d = plan.cost.duration_s;
@@ -314,7 +321,7 @@ fn plan_checks(
         .steps
         .get(..plan.steps.len().saturating_sub(1))
         .unwrap_or(&[]);
-    match verify(&env, &m.dfa, &m.vehicle, &m.vehicle.start, cut, r) {
+    match verify(&env, dfa, &m.vehicle, &m.vehicle.start, cut, r) {
         Err(e) if e.kind == VerifyErrorKind::NotAccepting => {}
         _ => return 8,
     }
