@@ -584,6 +584,7 @@ pub fn emit<S: Sink + ?Sized>(
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     use crate::le::SliceSink;
 
@@ -636,5 +637,107 @@ mod tests {
         buf[n - 4..n].copy_from_slice(&crc.to_le_bytes());
         let e = Container::decode(&buf[..n]).unwrap_err();
         assert_eq!(e.field, "version");
+    }
+
+    /// `F a & F b` as a composite section body.
+    fn composite_body() -> std::vec::Vec<u8> {
+        use crate::composite::CompositeParts;
+        use crate::dfa::{DfaParts, FLAG_ACCEPTING};
+        use crate::le::CountingSink;
+        const NAMES: [&str; 2] = ["a", "b"];
+        const LETTERS: [[u64; 2]; 2] = [[0, 1], [0, 2]];
+        let part = |i: usize| DfaParts {
+            initial: 0,
+            names: &NAMES,
+            letters: &LETTERS[i],
+            flags: &[0, FLAG_ACCEPTING],
+            distance: &[1, 0],
+            next: &[0, 1, 1, 1],
+        };
+        let parts = [(1u64, part(0)), (2u64, part(1))];
+        let mut count = CountingSink::default();
+        CompositeParts { parts: &parts }.emit(&mut count).unwrap();
+        let mut out = std::vec![0u8; count.len];
+        CompositeParts { parts: &parts }
+            .emit(&mut SliceSink::new(&mut out))
+            .unwrap();
+        out
+    }
+
+    fn with_sections(needs: &[(Capacity, u32)], sections: &[(Section, &[u8])]) -> std::vec::Vec<u8> {
+        let mut buf = std::vec![0u8; 4096];
+        let mut s = SliceSink::new(&mut buf);
+        emit(&mut s, needs, sections).unwrap();
+        let n = s.len;
+        buf.truncate(n);
+        buf
+    }
+
+    const NEEDS: [(Capacity, u32); 4] = [
+        (Capacity::Props, 2),
+        (Capacity::DfaStates, 2),
+        (Capacity::Letters, 2),
+        (Capacity::DfaTransitions, 8),
+    ];
+
+    #[test]
+    fn a_composite_section_is_the_tables_automaton() {
+        let body = composite_body();
+        let bytes = with_sections(&NEEDS, &[(Section::Composite, &body)]);
+        let t = Tables::decode(&bytes).unwrap();
+        assert!(t.dfa().is_none());
+        let c = t.automaton.composite().unwrap();
+        assert_eq!((c.num_parts(), c.num_props()), (2, 2));
+        assert_eq!(t.automaton.dfa_needs(), (2, 2, 8));
+        // A header that declares less than the parts need names the composite section.
+        let small = [(Capacity::DfaTransitions, 4), NEEDS[0], NEEDS[1], NEEDS[2]];
+        let bytes = with_sections(&small, &[(Section::Composite, &body)]);
+        let e = Tables::decode(&bytes).unwrap_err();
+        assert_eq!((e.section, e.field), (Section::Composite, "dfa_transitions"));
+    }
+
+    #[test]
+    fn a_dfa_and_a_composite_together_are_refused() {
+        let body = composite_body();
+        let bytes = with_sections(
+            &NEEDS,
+            &[(Section::Dfa, &body), (Section::Composite, &body)],
+        );
+        let e = Tables::decode(&bytes).unwrap_err();
+        assert_eq!((e.section, e.kind), (Section::Composite, K::Inconsistent));
+    }
+
+    #[test]
+    fn a_corrupted_part_is_named() {
+        let mut body = composite_body();
+        // Part 1's initial state (past part 0: num_parts, props, len, body) out of range.
+        let part0_len = u32::from_le_bytes(body[9..13].try_into().unwrap()) as usize;
+        let part1 = 1 + 8 + 4 + part0_len + 8 + 4;
+        let c = Composite::decode(&body).unwrap();
+        drop(c);
+        // The DFA body starts with num_props u8, num_states u16, num_letters u16, initial u16.
+        body[part1 + 5] = 0x7f;
+        let bytes = with_sections(&NEEDS, &[(Section::Composite, &body)]);
+        let e = Tables::decode(&bytes).unwrap_err();
+        assert_eq!(e.section, Section::Composite);
+        assert_eq!(e.index, Some(1), "{e:?}");
+    }
+
+    #[test]
+    fn a_file_of_the_previous_format_is_refused_by_its_version() {
+        let (mut buf, n) = tiny();
+        buf[4..6].copy_from_slice(&7u16.to_le_bytes());
+        let crc = crc32(&buf[..n - 4]);
+        buf[n - 4..n].copy_from_slice(&crc.to_le_bytes());
+        let e = Container::decode(&buf[..n]).unwrap_err();
+        assert_eq!(
+            e.kind,
+            K::UnsupportedVersion {
+                found: 7,
+                supported: 8
+            }
+        );
+        use std::string::ToString;
+        assert!(e.to_string().contains('7'), "{e}");
     }
 }

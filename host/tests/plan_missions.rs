@@ -19,12 +19,23 @@ fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
         run.stats
     );
     let d = decode_tables(&t.bytes).unwrap();
-    auvplan::plan::verify_plan(&d, &d.params, &run.steps).unwrap();
-    assert!(
-        d.dfa()
-            .unwrap()
-            .is_accepting(run.steps.last().unwrap().dfa_state)
-    );
+    auvplan::plan::verify_plan_with(&d, &d.params, &run.steps, &run.tuples).unwrap();
+    // The plan's labels satisfy the spec: stepped through the tables' automaton from
+    // its initial state (a composite's, tuple by tuple), it ends accepting.
+    match (d.dfa(), &d.composite) {
+        (Some(dfa), _) => {
+            let z = run.steps.iter().fold(dfa.initial(), |z, s| dfa.step(z, s.label).unwrap());
+            assert!(dfa.is_accepting(z), "{} seed {seed}", m.name);
+        }
+        (None, Some(c)) => {
+            let t = run
+                .steps
+                .iter()
+                .fold(c.initial(), |t, s| c.step(t, s.label).unwrap());
+            assert!(c.is_accepting(t), "{} seed {seed}", m.name);
+        }
+        (None, None) => panic!("no automaton"),
+    }
     t.build_s + run.planner_s
 }
 

@@ -356,6 +356,10 @@ pub fn generated_missions() -> Vec<(String, String)> {
             &oareas,
         ),
     ));
+    // Past the single DFA: the composite automaton's missions (issue 19).
+    for n in [20, 30] {
+        out.push((format!("coverage-{n}.toml"), wide_coverage_mission(n)));
+    }
     out
 }
 
