@@ -664,7 +664,10 @@ mod tests {
         out
     }
 
-    fn with_sections(needs: &[(Capacity, u32)], sections: &[(Section, &[u8])]) -> std::vec::Vec<u8> {
+    fn with_sections(
+        needs: &[(Capacity, u32)],
+        sections: &[(Section, &[u8])],
+    ) -> std::vec::Vec<u8> {
         let mut buf = std::vec![0u8; 4096];
         let mut s = SliceSink::new(&mut buf);
         emit(&mut s, needs, sections).unwrap();
@@ -693,7 +696,10 @@ mod tests {
         let small = [(Capacity::DfaTransitions, 4), NEEDS[0], NEEDS[1], NEEDS[2]];
         let bytes = with_sections(&small, &[(Section::Composite, &body)]);
         let e = Tables::decode(&bytes).unwrap_err();
-        assert_eq!((e.section, e.field), (Section::Composite, "dfa_transitions"));
+        assert_eq!(
+            (e.section, e.field),
+            (Section::Composite, "dfa_transitions")
+        );
     }
 
     #[test]

@@ -489,6 +489,15 @@ pub fn plan_json(
             j
         }).collect::<Vec<_>>(),
         "status": status_text(run),
+        "automaton": match (&d.composite, d.dfa()) {
+            (Some(c), _) => json!({
+                "kind": "composite", "parts": c.num_parts(), "tuple_bits": c.tuple_bits(),
+                "tuples_reached": run.tuples.len(),
+                "note": "dfa_state of each state is the packed tuple: part i's state in its bits",
+            }),
+            (None, Some(dfa)) => json!({"kind": "dfa", "states": dfa.num_states()}),
+            (None, None) => Value::Null,
+        },
         "planning_time_s": planning_time_s,
         "cost": {
             "duration_s": run.cost.duration_s,

@@ -118,10 +118,20 @@ fn check_says_the_compiler_takes_the_parts_for_thirty_areas() {
         out.contains("cannot fly a composite automaton yet"),
         "{out}"
     );
-    // Planning still refuses, naming the split.
-    let (code, _, err) = run(&["plan", p, "--out", dir.join("p.json").to_str().unwrap()]);
+    // `plan` flies it over the tuples (plan.json says so); `run` refuses it by name,
+    // before any process starts.
+    let json = dir.join("p.json");
+    let (code, _, err) = run(&["plan", p, "--out", json.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["status"], "solved", "{}", v["status"]);
+    assert_eq!(v["automaton"]["kind"], "composite");
+    assert_eq!(v["automaton"]["parts"], 30);
+    assert!(v["automaton"]["tuples_reached"].as_u64().unwrap() > 30);
+    let (code, _, err) = run(&["run", p, "--out", dir.join("run").to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("30 parts over disjoint propositions"), "{err}");
+    assert!(err.contains("composite automaton"), "{err}");
     // Ten areas fit one DFA, and check says that too.
     let ten = dir.join("coverage-10.toml");
     std::fs::write(&ten, auvplan::mission::generate::wide_coverage_mission(10)).unwrap();

@@ -24,7 +24,10 @@ fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
     // its initial state (a composite's, tuple by tuple), it ends accepting.
     match (d.dfa(), &d.composite) {
         (Some(dfa), _) => {
-            let z = run.steps.iter().fold(dfa.initial(), |z, s| dfa.step(z, s.label).unwrap());
+            let z = run
+                .steps
+                .iter()
+                .fold(dfa.initial(), |z, s| dfa.step(z, s.label).unwrap());
             assert!(dfa.is_accepting(z), "{} seed {seed}", m.name);
         }
         (None, Some(c)) => {

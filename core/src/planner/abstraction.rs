@@ -183,12 +183,14 @@ impl<'s> Abstraction<'s> {
     /// buffers and a class hash table in `st.slot` (as many slots as the largest power
     /// of two it holds, cleared unless `keep_classes`, which a resumed search sets).
     /// Abstract state ids are `interned tuple x regions + region`, up to `tuples`
-    /// tuples.
+    /// tuples. `start` is the search's start region (the guide orders the visits
+    /// from it).
     #[allow(clippy::too_many_arguments)]
     pub fn composite(
         comp: &Composite<'_>,
         tuples: usize,
         dec: &Decomposition<'_>,
+        start: RegionId,
         goal_region: Option<RegionId>,
         tasks: TaskCosts,
         ell: f32,
@@ -217,8 +219,8 @@ impl<'s> Abstraction<'s> {
         if !keep_classes {
             slot.fill(FREE_SLOT);
         }
-        let tour =
-            TourGuide::build(comp, dec, goal_region, tasks, ell, h, heap, pred).map_err(cap)?;
+        let tour = TourGuide::build(comp, dec, start, goal_region, tasks, ell, h, heap, pred)
+            .map_err(cap)?;
         Ok(Abstraction {
             num_states: tuples,
             num_regions: nr,

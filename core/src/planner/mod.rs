@@ -248,6 +248,17 @@ fn mean_edge_m(dec: &Decomposition<'_>) -> f32 {
     }
 }
 
+/// The lower bound the cuts use at `<z, r>`: h over a single DFA, the tour guide's
+/// bound over a composite (its h follows a planned order and is no bound).
+fn bound_of(abs: &Abstraction<'_>, aut: &Automaton<'_>, z: StateId, r: RegionId) -> f32 {
+    match (&abs.tour, aut.composite()) {
+        (Some(g), Some((_, interner))) => {
+            interner.tuple(z).map_or(f32::INFINITY, |t| g.bound(t, r))
+        }
+        _ => abs.h(z, r),
+    }
+}
+
 /// h at `<z, r>`: the abstraction's table over a single DFA, the tour heuristic of
 /// `z`'s tuple over a composite.
 fn h_of(abs: &Abstraction<'_>, aut: &Automaton<'_>, z: StateId, r: RegionId) -> f32 {
@@ -335,12 +346,12 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
                 }
                 let (goal, tuples) = (goal_region, interner.capacity());
                 let st = storage.abstraction;
-                Abstraction::composite(comp, tuples, dec, goal, tasks, ell, st, false)
+                Abstraction::composite(comp, tuples, dec, r0, goal, tasks, ell, st, false)
             }
         }
         .map_err(PlannerStatus::from)?;
         let h_root = h_of(&abs, &aut, z0, r0);
-        let h0 = h_root;
+        let h0 = bound_of(&abs, &aut, z0, r0);
         if !h0.is_finite() {
             return Err(P::Unsatisfiable);
         }
@@ -457,9 +468,12 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             Automaton::Single(dfa) => Abstraction::reuse(dfa, dec, tasks, storage.abstraction),
             Automaton::Composite(comp, interner) => {
                 let goal = params.recovery_m.and_then(|[x, y]| dec.region_at(x, y));
+                let r0 = dec
+                    .region_at(params.start.x_m, params.start.y_m)
+                    .ok_or(P::InfeasibleStart(StartProblem::OutsideRoadmap))?;
                 let st = storage.abstraction;
                 let tuples = interner.capacity();
-                Abstraction::composite(comp, tuples, dec, goal, tasks, s.ell, st, true)
+                Abstraction::composite(comp, tuples, dec, r0, goal, tasks, s.ell, st, true)
             }
         }
         .map_err(PlannerStatus::from)?;
@@ -703,7 +717,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
     /// h at `c` as the cuts' lower bound: h charges a task in full when it completes,
     /// so a task already under way (part of it flown) is left out.
     fn bound_h(&self, c: &Cursor, region: RegionId) -> f32 {
-        let h = self.h(c.z, region);
+        let h = bound_of(&self.abs, &self.ctx.aut, c.z, region);
         if c.task.inside() && !c.task.fired {
             (h - self.abs.tasks.of_area(c.task.area as usize)).max(0.0)
         } else {

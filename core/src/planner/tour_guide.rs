@@ -52,6 +52,9 @@ pub struct TourGuide<'s> {
     /// Mean roadmap edge length, m: the unit of a part's DFA distance.
     ell: f32,
     tasks: TaskCosts,
+    /// The visits in the order the search follows: a short open tour over the
+    /// roadmap distances from the start ([`plan_order`]).
+    order: Vec<u8, MAX_AREAS>,
 }
 
 /// How long each borrowed buffer must be: (`h` f32s, `heap` u32s, `pred` u16s).
@@ -65,12 +68,14 @@ pub fn guide_sizes(comp: &Composite<'_>, regions: usize) -> (usize, usize, usize
 }
 
 impl<'s> TourGuide<'s> {
-    /// Runs the Dijkstra searches and reads the parts. `h`, `heap` and `pred` are the
-    /// abstraction's buffers, at least [`guide_sizes`] long.
+    /// Runs the Dijkstra searches, reads the parts and orders the visits from
+    /// `start`. `h`, `heap` and `pred` are the abstraction's buffers, at least
+    /// [`guide_sizes`] long.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         comp: &Composite<'_>,
         dec: &Decomposition<'_>,
+        start: RegionId,
         goal_region: Option<RegionId>,
         tasks: TaskCosts,
         ell: f32,
@@ -176,7 +181,7 @@ impl<'s> TourGuide<'s> {
                 heap,
             },
         )?;
-        Ok(TourGuide {
+        let mut g = TourGuide {
             dist,
             parts,
             part_dist,
@@ -184,7 +189,11 @@ impl<'s> TourGuide<'s> {
             area_goal_m,
             ell,
             tasks,
-        })
+            order: Vec::new(),
+        };
+        let visits = g.open(comp.initial()).map_or(0, |o| o.0);
+        g.order = plan_order(&g.dist, start, visits, &g.area_goal_m, g.goal_m.is_empty());
+        Ok(g)
     }
 
     /// The visits still open in `t` and the largest other part's bound, m; `None`
@@ -223,14 +232,60 @@ impl<'s> TourGuide<'s> {
         self.open(t).map_or(0, |o| o.0)
     }
 
-    /// The heuristic at `(t, r)`, m; infinite when no goal can be reached.
+    /// The heuristic at `(t, r)`, m: the open visits toured in the planned order
+    /// ([`TourGuide::order`]), then to the recovery; infinite when no goal can be
+    /// reached. It guides; [`TourGuide::bound`] bounds.
     pub fn h(&self, t: Tuple, r: RegionId) -> f32 {
+        let Some((open, other, _)) = self.open(t) else {
+            return f32::INFINITY;
+        };
+        let d = &self.dist;
+        let mut at: Option<usize> = None;
+        let mut tour = 0.0f32;
+        for &a in self.order.iter().filter(|&&a| open >> a & 1 == 1) {
+            let a = usize::from(a);
+            tour += match at {
+                None => d.to_area(a, r),
+                Some(p) => d.between(p, a).min(d.between(a, p)),
+            };
+            at = Some(a);
+        }
+        // Visits the order does not hold (none, from the start's tuple) join by the
+        // bound.
+        let unordered = open & !self.ordered();
+        if unordered != 0 {
+            tour += d.tour_bound(r, unordered);
+        }
+        let tail = match at {
+            None => self.tail(0, r),
+            Some(last) if !self.goal_m.is_empty() => {
+                self.area_goal_m.get(last).copied().unwrap_or(f32::INFINITY)
+            }
+            Some(_) => 0.0,
+        };
+        (tour + tail + self.tasks.of_label(open)).max(other)
+    }
+
+    /// A lower bound on the rest of the mission at `(t, r)`, m, up to the roadmap:
+    /// the nearest open visit plus a spanning tree of them, the way on to the
+    /// recovery, the tasks; the planner's endurance, energy and deadline cuts use it.
+    pub fn bound(&self, t: Tuple, r: RegionId) -> f32 {
         let Some((open, other, _)) = self.open(t) else {
             return f32::INFINITY;
         };
         let tail = self.tail(open, r);
         let tour = self.dist.tour_bound(r, open) + tail + self.tasks.of_label(open);
         tour.max(other)
+    }
+
+    /// The visits the planned order holds.
+    fn ordered(&self) -> Label {
+        self.order.iter().fold(0, |m, &a| m | 1u64 << a)
+    }
+
+    /// The planned order of visits.
+    pub fn order(&self) -> &[u8] {
+        &self.order
     }
 
     /// The way on to the recovery region after the last open area (0 without one).
@@ -256,6 +311,9 @@ impl<'s> TourGuide<'s> {
     pub fn next_area(&self, t: Tuple, r: RegionId) -> Option<usize> {
         let (open, _, other_props) = self.open(t)?;
         let d = &self.dist;
+        if let Some(&a) = self.order.iter().find(|&&a| open >> a & 1 == 1) {
+            return Some(usize::from(a));
+        }
         if open != 0 {
             return bits(open)
                 .map(|j| {
@@ -315,6 +373,137 @@ impl<'s> TourGuide<'s> {
     }
 }
 
+/// A short open tour over the visits in `visits` from region `start`, on the roadmap
+/// distances: nearest-next, then 2-opt and or-opt moves (a run of 1 to 3 visits moved,
+/// either way round) while one shortens it, at most `ORDER_PASSES` passes. It ends at
+/// the recovery (`area_goal_m`) unless `open_end`. O(n^2) per pass for n visits.
+fn plan_order(
+    d: &AreaDistances<'_>,
+    start: RegionId,
+    visits: Label,
+    area_goal_m: &[f32; MAX_AREAS],
+    open_end: bool,
+) -> Vec<u8, MAX_AREAS> {
+    let leg = |a: u8, b: u8| {
+        let (a, b) = (usize::from(a), usize::from(b));
+        d.between(a, b).min(d.between(b, a))
+    };
+    let first = |a: u8| d.to_area(usize::from(a), start);
+    let last = |a: u8| {
+        if open_end {
+            0.0
+        } else {
+            area_goal_m
+                .get(usize::from(a))
+                .copied()
+                .unwrap_or(f32::INFINITY)
+        }
+    };
+    let length = |o: &[u8]| -> f32 {
+        let (Some(&h), Some(&t)) = (o.first(), o.last()) else {
+            return 0.0;
+        };
+        first(h)
+            + o.windows(2)
+                .map(|w| match w {
+                    [a, b] => leg(*a, *b),
+                    _ => 0.0,
+                })
+                .sum::<f32>()
+            + last(t)
+    };
+    // Nearest next.
+    let mut order: Vec<u8, MAX_AREAS> = Vec::new();
+    let mut left = visits & mask(d.areas());
+    let mut at: Option<u8> = None;
+    while left != 0 {
+        let next = bits(left).map(|j| j as u8).min_by(|&a, &b| {
+            let c = |x: u8| at.map_or_else(|| first(x), |p| leg(p, x));
+            c(a).total_cmp(&c(b))
+        });
+        let Some(j) = next else {
+            break;
+        };
+        if order.push(j).is_err() {
+            break;
+        }
+        left &= !(1u64 << j);
+        at = Some(j);
+    }
+    let n = order.len();
+    let mut best = length(&order);
+    let mut cand: Vec<u8, MAX_AREAS> = Vec::new();
+    for _ in 0..ORDER_PASSES {
+        let mut improved = false;
+        // 2-opt: reverse order[i..=j].
+        for i in 0..n {
+            for j in i + 1..n {
+                cand.clone_from(&order);
+                if let Some(s) = cand.get_mut(i..=j) {
+                    s.reverse();
+                }
+                let l = length(&cand);
+                if l < best - 1e-3 {
+                    (best, improved) = (l, true);
+                    order.clone_from(&cand);
+                }
+            }
+        }
+        // Or-opt: move order[i..i + run] to before position `at` of the rest.
+        for run in 1..=3usize.min(n.saturating_sub(1)) {
+            for i in 0..=n - run {
+                for at in 0..=n - run {
+                    for reversed in [false, true] {
+                        if (at == i && !reversed) || (reversed && run == 1) {
+                            continue;
+                        }
+                        let block = order.get(i..i + run).unwrap_or(&[]);
+                        cand.clear();
+                        let rest = order
+                            .iter()
+                            .enumerate()
+                            .filter(|(k, _)| *k < i || *k >= i + run)
+                            .map(|(_, &a)| a);
+                        for (k, a) in rest.enumerate() {
+                            if k == at {
+                                push_block(&mut cand, block, reversed);
+                            }
+                            let _ = cand.push(a);
+                        }
+                        if at == n - run {
+                            push_block(&mut cand, block, reversed);
+                        }
+                        let l = length(&cand);
+                        if l < best - 1e-3 {
+                            (best, improved) = (l, true);
+                            order.clone_from(&cand);
+                        }
+                    }
+                }
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    order
+}
+
+/// Most improvement passes of [`plan_order`] (each O(n^2) moves of O(n)).
+const ORDER_PASSES: usize = 16;
+
+fn push_block(out: &mut Vec<u8, MAX_AREAS>, block: &[u8], reversed: bool) {
+    if reversed {
+        for &a in block.iter().rev() {
+            let _ = out.push(a);
+        }
+    } else {
+        for &a in block {
+            let _ = out.push(a);
+        }
+    }
+}
+
 fn mask(n: usize) -> Label {
     if n >= 64 { u64::MAX } else { (1u64 << n) - 1 }
 }
@@ -367,16 +556,18 @@ mod tests {
     }
 
     #[test]
-    fn h_is_the_tour_bound_and_zero_once_both_areas_are_visited() {
+    fn h_tours_the_open_areas_and_is_zero_once_both_are_visited() {
         let env = TestEnv::with_current([0.0, 0.0]);
         let fx = Fixture::new(&env);
         let dec = fx.dec();
         let bytes = visits();
         let comp = Composite::decode(&bytes).unwrap();
         let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
+        let r = dec.region_at(5.0, 5.0).unwrap();
         let g = TourGuide::build(
             &comp,
             &dec,
+            r,
             None,
             TaskCosts::NONE,
             10.0,
@@ -385,12 +576,15 @@ mod tests {
             &mut pred,
         )
         .unwrap();
-        let r = dec.region_at(5.0, 5.0).unwrap();
         let t0 = comp.initial();
         assert_eq!(g.open_areas(t0), 0b11);
         let d = g.distances();
         let both = d.to_area(0, r).min(d.to_area(1, r)) + d.between(0, 1);
+        // Two areas: the planned order goes to the nearer first, so h is the bound.
         assert!((g.h(t0, r) - both).abs() < 1e-3, "{} vs {both}", g.h(t0, r));
+        assert!((g.bound(t0, r) - both).abs() < 1e-3);
+        let first = usize::from(g.order()[0]);
+        assert_eq!(g.next_area(t0, r), Some(first));
         let t1 = comp.step(t0, 0b01).unwrap();
         assert_eq!(g.open_areas(t1), 0b10);
         assert!((g.h(t1, r) - d.to_area(1, r)).abs() < 1e-3);
