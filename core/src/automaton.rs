@@ -9,12 +9,16 @@
 //! the heuristic and the verifier share it, and interning during a step needs no
 //! `&mut` through them. Only tuples the tree reaches are stored: a coverage mission of
 //! 30 areas has 2^30 tuples and its search meets a few thousand.
+//!
+//! Outside a search (the vehicle tracking its navigated trace, its checkpoint, a
+//! re-plan's root) a state is an [`AutState`] of a [`MissionAut`]: the DFA's state, or
+//! the packed tuple itself.
 
 use core::cell::Cell;
 
 use crate::capacity::Capacity;
 use crate::composite::{Composite, Tuple};
-use crate::dfa::{Dfa, Label, StateId};
+use crate::dfa::{Dfa, Label, StateId, UNREACHABLE};
 
 /// An empty slot of the interner's hash index.
 const EMPTY: u16 = u16::MAX;
@@ -219,10 +223,140 @@ impl<'a> Automaton<'a> {
     }
 }
 
+/// A state of a [`MissionAut`]: the single DFA's state id, or a composite's packed
+/// tuple. The vehicle tracks its navigated trace, checkpoints it and roots re-plans
+/// in these; only a search interns tuples to small ids, which never leave it.
+pub type AutState = u64;
+
+/// The automaton a mission's tables carry.
+#[derive(Debug, Clone)]
+pub enum MissionAut<'t> {
+    Dfa(Dfa<'t>),
+    Composite(Composite<'t>),
+}
+
+impl<'t> MissionAut<'t> {
+    fn dfa_state(z: AutState) -> Option<StateId> {
+        StateId::try_from(z).ok()
+    }
+
+    pub fn initial(&self) -> AutState {
+        match self {
+            MissionAut::Dfa(d) => AutState::from(d.initial()),
+            MissionAut::Composite(c) => c.initial().0,
+        }
+    }
+
+    pub fn is_state(&self, z: AutState) -> bool {
+        match self {
+            MissionAut::Dfa(d) => {
+                Self::dfa_state(z).is_some_and(|s| usize::from(s) < d.num_states())
+            }
+            MissionAut::Composite(c) => c.is_state(Tuple(z)),
+        }
+    }
+
+    /// The successor of `z` on `label`; `None` when the label is not a letter or `z`
+    /// is not a state.
+    pub fn step(&self, z: AutState, label: Label) -> Option<AutState> {
+        match self {
+            MissionAut::Dfa(d) => d.step(Self::dfa_state(z)?, label).ok().map(AutState::from),
+            MissionAut::Composite(c) => {
+                if !c.is_state(Tuple(z)) {
+                    return None;
+                }
+                c.step(Tuple(z), label).ok().map(|t| t.0)
+            }
+        }
+    }
+
+    pub fn is_accepting(&self, z: AutState) -> bool {
+        match self {
+            MissionAut::Dfa(d) => Self::dfa_state(z).is_some_and(|s| d.is_accepting(s)),
+            MissionAut::Composite(c) => c.is_state(Tuple(z)) && c.is_accepting(Tuple(z)),
+        }
+    }
+
+    /// Dead, or not a state.
+    pub fn is_dead(&self, z: AutState) -> bool {
+        match self {
+            MissionAut::Dfa(d) => Self::dfa_state(z).is_none_or(|s| d.is_dead(s)),
+            MissionAut::Composite(c) => !c.is_state(Tuple(z)) || c.is_dead(Tuple(z)),
+        }
+    }
+
+    /// How far acceptance is, in letters, for progress: the DFA's distance; over a
+    /// composite the parts' distances summed (thirty visits count down from thirty;
+    /// parts can advance on one letter together, so it is no bound). [`UNREACHABLE`]
+    /// when dead.
+    pub fn distance(&self, z: AutState) -> u16 {
+        let d = match self {
+            MissionAut::Dfa(d) => Self::dfa_state(z).and_then(|s| d.distance(s)),
+            MissionAut::Composite(c) if c.is_state(Tuple(z)) => {
+                (0..c.num_parts()).try_fold(0u16, |acc, i| {
+                    let (_, dfa) = c.part(i)?;
+                    let d = dfa.distance(c.state_of(Tuple(z), i)?)?;
+                    Some(acc.saturating_add(d).min(UNREACHABLE - 1))
+                })
+            }
+            MissionAut::Composite(_) => None,
+        };
+        d.unwrap_or(UNREACHABLE)
+    }
+
+    /// An accepting state every letter leads back to (see
+    /// [`Dfa::absorbing_accepting`]).
+    pub fn absorbing_accepting(&self) -> Option<AutState> {
+        match self {
+            MissionAut::Dfa(d) => d.absorbing_accepting().map(AutState::from),
+            MissionAut::Composite(c) => c.absorbing_accepting().map(|t| t.0),
+        }
+    }
+
+    /// The same automaton rooted at `z`; `None` when `z` is not a state.
+    pub fn rooted(&self, z: AutState) -> Option<MissionAut<'t>> {
+        match self {
+            MissionAut::Dfa(d) => d.with_initial(Self::dfa_state(z)?).map(MissionAut::Dfa),
+            MissionAut::Composite(c) => c.with_initial(Tuple(z)).map(MissionAut::Composite),
+        }
+    }
+
+    /// The propositions the automaton reads (a label's bit `i` is proposition `i`).
+    pub fn num_props(&self) -> usize {
+        match self {
+            MissionAut::Dfa(d) => d.num_props(),
+            MissionAut::Composite(c) => c.num_props(),
+        }
+    }
+
+    pub fn prop_name(&self, i: usize) -> Option<&'t str> {
+        match self {
+            MissionAut::Dfa(d) => d.prop_name(i),
+            MissionAut::Composite(c) => c.prop_name(i),
+        }
+    }
+
+    /// The single DFA, if this is one.
+    pub fn dfa(&self) -> Option<&Dfa<'t>> {
+        match self {
+            MissionAut::Dfa(d) => Some(d),
+            MissionAut::Composite(_) => None,
+        }
+    }
+
+    /// The core planner's view of a single DFA (a composite's needs an
+    /// [`Interner`]).
+    pub fn single(&self) -> Option<Automaton<'_>> {
+        self.dfa().map(Automaton::Single)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
     use super::*;
+    use crate::composite::CompositeParts;
+    use crate::dfa::{DfaParts, FLAG_ACCEPTING};
 
     #[test]
     fn interning_gives_dense_ids_and_finds_them_again() {
@@ -257,5 +391,45 @@ mod tests {
             len: &mut len,
         };
         assert_eq!(Interner::new(st).err(), Some(Capacity::Tuples));
+    }
+
+    const AB: [&str; 2] = ["a", "b"];
+
+    fn eventually(letters: &'static [u64]) -> DfaParts<'static> {
+        DfaParts {
+            initial: 0,
+            names: &AB,
+            letters,
+            flags: &[0, FLAG_ACCEPTING],
+            distance: &[1, 0],
+            next: &[0, 1, 1, 1],
+        }
+    }
+
+    #[test]
+    fn a_tuple_steps_roots_and_reaches_the_absorbing_goal() {
+        let parts = [
+            (0b01, eventually(&[0, 0b01])),
+            (0b10, eventually(&[0, 0b10])),
+        ];
+        let mut count = crate::le::CountingSink::default();
+        CompositeParts { parts: &parts }.emit(&mut count).unwrap();
+        let mut bytes = std::vec![0u8; count.len];
+        CompositeParts { parts: &parts }
+            .emit(&mut crate::le::SliceSink::new(&mut bytes))
+            .unwrap();
+        let a = MissionAut::Composite(Composite::decode(&bytes).unwrap());
+        let z0 = a.initial();
+        assert_eq!(a.distance(z0), 2);
+        let z1 = a.step(z0, 0b01).unwrap();
+        assert!(!a.is_accepting(z1) && !a.is_dead(z1));
+        let r = a.rooted(z1).unwrap();
+        assert_eq!(r.initial(), z1);
+        let z2 = r.step(z1, 0b10).unwrap();
+        assert!(a.is_accepting(z2));
+        assert_eq!(a.absorbing_accepting(), Some(z2));
+        // Beyond the tuple's bits: no state, so dead, and no step from it.
+        assert!(!a.is_state(1 << 2) && a.is_dead(1 << 2) && a.step(1 << 2, 0).is_none());
+        assert!(a.rooted(1 << 2).is_none());
     }
 }

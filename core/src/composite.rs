@@ -175,6 +175,28 @@ impl<'a> Composite<'a> {
         self.initial
     }
 
+    /// The same parts rooted at `initial`: a re-plan searches from the tuple the
+    /// vehicle is in. `None` when `initial` is not a state.
+    pub fn with_initial(&self, initial: Tuple) -> Option<Self> {
+        self.is_state(initial).then(|| Composite {
+            parts: self.parts.clone(),
+            initial,
+        })
+    }
+
+    /// The tuple of every part's absorbing accepting state
+    /// ([`Dfa::absorbing_accepting`]): rooted there, a search plans only the way to
+    /// the recovery point. `None` when a part has none.
+    pub fn absorbing_accepting(&self) -> Option<Tuple> {
+        self.parts
+            .iter()
+            .try_fold(0u64, |acc, p| {
+                let z = p.dfa.absorbing_accepting()?;
+                Some(acc | u64::from(z).checked_shl(u32::from(p.shift)).unwrap_or(0))
+            })
+            .map(Tuple)
+    }
+
     /// Part `i`'s place in a tuple: its shift and width in bits.
     pub fn layout(&self, i: usize) -> Option<(u8, u8)> {
         self.parts.get(i).map(|p| (p.shift, p.width))
@@ -342,6 +364,24 @@ mod tests {
         assert_eq!(c.distance_bound(dead), None);
         assert!(c.is_state(dead) && !c.is_state(Tuple(1 << 3)));
         assert!(c.knows(0b111));
+    }
+
+    #[test]
+    fn rerooted_at_a_tuple_and_the_absorbing_goal() {
+        let bytes = sample();
+        let c = Composite::decode(&bytes).unwrap();
+        let t1 = c.step(c.initial(), 0b001).unwrap();
+        let r = c.with_initial(t1).unwrap();
+        assert_eq!(r.initial(), t1);
+        assert_eq!(r.step(t1, 0b010), c.step(t1, 0b010));
+        assert!(c.with_initial(Tuple(1 << 3)).is_none());
+        // `G !k` leaves on k: no tuple takes every letter back to itself.
+        assert_eq!(c.absorbing_accepting(), None);
+        let visits = emit(&[(0b001, eventually(1)), (0b010, eventually(2))]);
+        let v = Composite::decode(&visits).unwrap();
+        let goal = v.absorbing_accepting().unwrap();
+        assert!(v.is_accepting(goal));
+        assert!((0..4u64).all(|l| v.step(goal, l) == Ok(goal)));
     }
 
     #[test]

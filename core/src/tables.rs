@@ -17,6 +17,7 @@
 use heapless::Vec;
 use serde::{Deserialize, Serialize};
 
+use crate::automaton::MissionAut;
 use crate::capacity::{Capacity, LARGE, MAX_SECTIONS, MAX_TABLES_BYTES, Profile};
 use crate::composite::Composite;
 use crate::decomposition::Decomposition;
@@ -321,6 +322,14 @@ impl<'a> MissionAutomaton<'a> {
         match *self {
             MissionAutomaton::Dfa(_) => None,
             MissionAutomaton::Composite(b) => Composite::decode(b).ok(),
+        }
+    }
+
+    /// The automaton as a trace is tracked in it ([`MissionAut`]).
+    pub fn tracked(&self) -> Option<MissionAut<'a>> {
+        match self {
+            MissionAutomaton::Dfa(d) => Some(MissionAut::Dfa(*d)),
+            MissionAutomaton::Composite(_) => self.composite().map(MissionAut::Composite),
         }
     }
 

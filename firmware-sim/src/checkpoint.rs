@@ -1,7 +1,7 @@
 //! The vehicle computer's non-volatile storage, emulated by files in `--state-dir`.
 //!
 //! Two files: `tables.auvt` (the accepted tables, written once per upload) and
-//! `progress.bin` (a 72-byte record: mission id, mode, DFA state, counters, last nav
+//! `progress.bin` (a 76-byte record: mission id, mode, automaton state, counters, last nav
 //! time, the energy used and the GPS-fix accounting at that time; written whenever one
 //! of the first ones changes). Each is written to a temporary file,
 //! synced and renamed over the old one, so a crash at any moment leaves either the old
@@ -20,22 +20,24 @@ use auvplan_core::tables::crc32;
 use auvplan_core::vehicle::Fix;
 
 const MAGIC: [u8; 4] = *b"AUVP";
-/// 2 added the energy and the fix accounting; a version-1 record is ignored (the
-/// mission resumes as after a restart without one).
-const VERSION: u32 = 2;
-pub const PROGRESS_LEN: usize = 72;
+/// 2 added the energy and the fix accounting, 3 widened the automaton states to a
+/// composite's 64-bit tuples; an older record is ignored (the mission resumes as
+/// after a restart without one).
+const VERSION: u32 = 3;
+pub const PROGRESS_LEN: usize = 76;
 
 /// What the vehicle needs to resume a mission after a restart. The plan itself is not
-/// kept: the vehicle re-plans from its navigation and this DFA state.
+/// kept: the vehicle re-plans from its navigation and this automaton state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
     /// CRC32 of the tables file this record belongs to.
     pub mission_id: u32,
     pub mode: Mode,
     pub last_error: StatusError,
-    pub dfa_state: u16,
-    /// The DFA state before the last label read (a re-plan roots the DFA there).
-    pub dfa_before: u16,
+    /// The automaton state: the DFA's, or a composite's packed tuple.
+    pub dfa_state: u64,
+    /// The state before the last label read (a re-plan roots the automaton there).
+    pub dfa_before: u64,
     /// The DFA has read the first navigated label.
     pub dfa_started: bool,
     pub replans: u32,
@@ -52,23 +54,25 @@ pub struct Progress {
 impl Progress {
     pub fn encode(&self) -> [u8; PROGRESS_LEN] {
         let mut b = [0u8; PROGRESS_LEN];
-        let words: [u32; 16] = [
+        let words: [u32; 18] = [
             u32::from_le_bytes(MAGIC),
             VERSION,
             self.mission_id,
             self.mode.code(),
             self.last_error.code(),
-            u32::from(self.dfa_state),
+            self.dfa_state as u32,
             u32::from(self.dfa_started),
             self.replans,
             self.uploads_accepted,
             self.uploads_rejected,
             self.restarts,
             self.last_nav_t_s.to_bits(),
-            u32::from(self.dfa_before),
+            self.dfa_before as u32,
             self.energy_used_j.to_bits(),
             self.fix.underwater_s.to_bits(),
             self.fix.surface_s.to_bits(),
+            (self.dfa_state >> 32) as u32,
+            (self.dfa_before >> 32) as u32,
         ];
         for (chunk, w) in b.chunks_exact_mut(4).zip(words) {
             chunk.copy_from_slice(&w.to_le_bytes());
@@ -104,7 +108,7 @@ impl Progress {
             mission_id: w(2)?,
             mode: Mode::from_code(w(3)?)?,
             last_error: StatusError::from_code(w(4)?)?,
-            dfa_state: u16::try_from(w(5)?).ok()?,
+            dfa_state: u64::from(w(5)?) | u64::from(w(16)?) << 32,
             dfa_started: match w(6)? {
                 0 => false,
                 1 => true,
@@ -119,7 +123,7 @@ impl Progress {
             } else {
                 0.0
             },
-            dfa_before: u16::try_from(w(12)?).ok()?,
+            dfa_before: u64::from(w(12)?) | u64::from(w(17)?) << 32,
             energy_used_j: finite(13)?,
             fix: Fix {
                 underwater_s: finite(14)?,
@@ -262,6 +266,23 @@ mod tests {
         let crc = crc32(&v1[..60]);
         v1[60..].copy_from_slice(&crc.to_le_bytes());
         assert_eq!(Progress::decode(&v1), None);
+        // Nor a version-2 one (72 bytes, 16-bit DFA states).
+        let mut v2 = [0u8; 72];
+        v2[..4].copy_from_slice(&MAGIC);
+        v2[4..8].copy_from_slice(&2u32.to_le_bytes());
+        let crc = crc32(&v2[..68]);
+        v2[68..].copy_from_slice(&crc.to_le_bytes());
+        assert_eq!(Progress::decode(&v2), None);
+    }
+
+    #[test]
+    fn a_composite_tuple_wider_than_32_bits_round_trips() {
+        let p = Progress {
+            dfa_state: 0x0000_0003_8000_0001,
+            dfa_before: 0x0000_0002_0000_0001,
+            ..sample()
+        };
+        assert_eq!(Progress::decode(&p.encode()), Some(p));
     }
 
     #[test]

@@ -1,13 +1,19 @@
 //! The core planner on the vehicle: its storage allocated once at the core's
 //! capacities, and the [`MissionPlanner`] the main loop drives.
 //!
-//! Re-planning mid-mission must start from the DFA state the vehicle is in, while the
-//! core planner starts from the DFA's initial state and the label at its start. So the
-//! planner gets the mission's DFA view re-rooted at the state before the current label
-//! (`Dfa::with_initial`: the same table, another initial state, no copy); state ids are
-//! unchanged, so the plan's DFA states are the ones the firmware tracks. The
-//! abstraction and heuristic the first search builds are reused by every re-plan of the
-//! mission (`Planner::new_reusing`): they do not depend on the start.
+//! Re-planning mid-mission must start from the automaton state the vehicle is in,
+//! while the core planner starts from the automaton's initial state and the label at
+//! its start. So the planner gets the mission's automaton re-rooted at the state before
+//! the current label (`Dfa::with_initial`, `Composite::with_initial`: the same tables,
+//! another initial state). Over a single DFA the state ids are unchanged, so the plan's
+//! states are the ones the firmware tracks, and the abstraction and heuristic the first
+//! search builds are reused by every re-plan of the mission (`Planner::new_reusing`):
+//! they do not depend on the start. Over a composite the search interns the tuples it
+//! reaches to small ids in its own interner, reset by the next search; so the gate
+//! checks the found plan with that interner ([`MissionPlanner::found`]), and the
+//! splice writes the followed plan's tuples beside it ([`MissionPlanner::followed_state`]).
+//! A composite's heuristic (the tour guide: a Dijkstra search per area) is built by
+//! each search, in its first slice.
 //!
 //! A search runs in slices of about `budget` work units, one slice a cycle. A unit is
 //! `STEPS_PER_UNIT` simulated vehicle steps of the search, the improvement, the plan's
@@ -20,9 +26,9 @@
 //! suspended (`Planner::suspend`, its scalars) and the next cycle resumes it over the
 //! same storage (`Planner::resume`), which continues the search exactly.
 
+use auvplan_core::automaton::{Automaton, Interner, InternerStorage};
 use auvplan_core::capacity::Profile;
 use auvplan_core::decomposition::Decomposition;
-use auvplan_core::dfa::{Dfa, StateId};
 use auvplan_core::planner::{
     AbstractionBuild, OwnedPlannerStorage, Planner, PlannerSettings, PlannerStatus, Sizes,
     StartProblem, Suspended, task_costs, world_env::WorldEnv,
@@ -30,7 +36,7 @@ use auvplan_core::planner::{
 use auvplan_core::vehicle::{Fix, VehicleParams, VehicleState};
 use auvplan_core::world::World;
 
-use crate::firmware::{Mission, MissionPlanner, PlanProgress};
+use crate::firmware::{AutState, Mission, MissionAut, MissionPlanner, PlanProgress};
 use crate::follow::PlanPoint;
 
 /// Every buffer the planner and the follower use, allocated once at start at the
@@ -42,6 +48,9 @@ use crate::follow::PlanPoint;
 pub struct PlannerMemory {
     planner: OwnedPlannerStorage,
     plan: Box<[PlanPoint]>,
+    /// The followed plan's automaton states: a composite's tuples (its steps' ids
+    /// were the search's, whose interner the next search resets).
+    plan_states: Box<[AutState]>,
     plan_len: usize,
     /// Steps of the found plan, at the start of the planner's plan buffer.
     found_len: usize,
@@ -52,6 +61,7 @@ impl PlannerMemory {
         PlannerMemory {
             planner: OwnedPlannerStorage::new(Sizes::of(p)),
             plan: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
+            plan_states: vec![0; p.plan_steps].into_boxed_slice(),
             plan_len: 0,
             found_len: 0,
         }
@@ -70,6 +80,11 @@ impl PlannerMemory {
             "followed plan (plan_steps)",
             self.plan.len(),
             std::mem::size_of_val(&self.plan[..]),
+        ));
+        rows.push((
+            "followed plan's automaton states (plan_steps)",
+            self.plan_states.len(),
+            std::mem::size_of_val(&self.plan_states[..]),
         ));
         rows
     }
@@ -106,11 +121,12 @@ pub fn static_budget(
 /// A search between two slices: its inputs, held by value so every slice plans with
 /// the same ones, and the planner's state once it has run a slice.
 #[derive(Debug)]
-struct Job {
+struct Job<'t> {
     params: VehicleParams,
     settings: PlannerSettings,
-    /// The DFA state the search is rooted at.
-    root: StateId,
+    /// The mission's automaton rooted where the search starts (`None`: the root is
+    /// not a state of it).
+    rooted: Option<MissionAut<'t>>,
     held: Option<Suspended>,
     /// The mission's heuristic build, while the first search runs it.
     build: Option<AbstractionBuild>,
@@ -120,13 +136,15 @@ struct Job {
 #[derive(Debug)]
 pub struct VehiclePlanner<'m, 't> {
     mem: &'m mut PlannerMemory,
-    dfa: Dfa<'t>,
+    aut: MissionAut<'t>,
     world: World<'t>,
     dec: Decomposition<'t>,
     params: VehicleParams,
     settings: PlannerSettings,
     /// The search in progress, between its slices.
-    job: Option<Job>,
+    job: Option<Job<'t>>,
+    /// The automaton the found plan was searched over (what its states mean).
+    found_over: Option<MissionAut<'t>>,
     /// The last search's final status.
     pub last_status: Option<PlannerStatus>,
     /// A search of this mission built the abstraction into the storage: re-plans reuse
@@ -149,12 +167,13 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         let full = mission.full?;
         Some(VehiclePlanner {
             mem,
-            dfa: mission.dfa,
+            aut: mission.automaton.clone(),
             world: full.world,
             dec: full.decomposition,
             params: full.vehicle,
             settings: full.planner,
             job: None,
+            found_over: None,
             last_status: None,
             abstraction_built: false,
             last_units: 0,
@@ -172,7 +191,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         };
         let bad =
             PlannerStatus::BadTables(auvplan_core::planner::TablesProblem::StartLabelNotInAlphabet);
-        let rerooted = self.dfa.with_initial(job.root).ok_or(bad)?;
+        let rooted = job.rooted.as_ref().ok_or(bad)?;
         let env = WorldEnv {
             world: &self.world,
             params: &job.params,
@@ -180,7 +199,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         };
         let (params, settings) = (&job.params, &job.settings);
         let mut build_units = 0u32;
-        if !self.abstraction_built {
+        if let (false, MissionAut::Dfa(rerooted)) = (self.abstraction_built, rooted) {
             let storage = self.mem.planner.storage();
             let goal = match params.recovery_m {
                 Some([x, y]) => Some(self.dec.region_at(x, y).ok_or(
@@ -193,7 +212,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
                 .build
                 .get_or_insert_with(|| AbstractionBuild::new(goal, tasks));
             let before = b.units();
-            let built = b.step(&rerooted, &self.dec, storage.abstraction, budget)?;
+            let built = b.step(rerooted, &self.dec, storage.abstraction, budget)?;
             build_units = u32::try_from(b.units() - before).unwrap_or(u32::MAX);
             self.last_units = build_units;
             if built.is_none() {
@@ -207,14 +226,21 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         }
         // The search, with what the build left of this slice's budget.
         let budget = budget - build_units;
-        let storage = self.mem.planner.storage();
+        let (storage, interner) = self.mem.planner.split();
+        let aut = match rooted {
+            MissionAut::Dfa(d) => Automaton::Single(d),
+            MissionAut::Composite(c) => {
+                // A new search's interner starts empty; a resumed one keeps its ids.
+                let i = match job.held {
+                    Some(_) => Interner::resume(interner),
+                    None => Interner::new(interner),
+                };
+                Automaton::Composite(c, i.map_err(PlannerStatus::CapacityExhausted)?)
+            }
+        };
         let mut p = match &job.held {
-            Some(held) => {
-                Planner::resume(&env, &rerooted, &self.dec, params, settings, storage, held)?
-            }
-            None => {
-                Planner::new_reusing(&env, &rerooted, &self.dec, params, settings, storage, true)?
-            }
+            Some(held) => Planner::resume(&env, aut, &self.dec, params, settings, storage, held)?,
+            None => Planner::new_reusing(&env, aut, &self.dec, params, settings, storage, true)?,
         };
         let status = p.step(budget.max(1));
         self.last_units = build_units.saturating_add(p.last_units());
@@ -227,6 +253,7 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
         }
         let found = p.plan().ok_or(status)?;
         self.mem.found_len = found.steps.len();
+        self.found_over = job.rooted.take();
         Ok(true)
     }
 }
@@ -235,7 +262,7 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     fn begin(
         &mut self,
         start: &VehicleState,
-        dfa_before: StateId,
+        dfa_before: AutState,
         attempt: u32,
         endurance_left_s: Option<f32>,
     ) {
@@ -256,10 +283,11 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
         // The next slice writes the planner's plan buffer: a found plan not yet
         // spliced is given up.
         self.mem.found_len = 0;
+        self.found_over = None;
         self.job = Some(Job {
             params,
             settings,
-            root: dfa_before,
+            rooted: self.aut.rooted(dfa_before),
             held: None,
             build: None,
         });
@@ -322,17 +350,56 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
 
     fn adopt(&mut self) {
         let m = &mut *self.mem;
+        let o = &mut m.planner;
+        // A composite's tuples, read from the search's interner while it holds them.
+        let interner = match &self.found_over {
+            Some(MissionAut::Composite(_)) => Interner::resume(InternerStorage {
+                tuples: &mut o.tuples,
+                index: &mut o.tuple_index,
+                len: &mut o.tuples_len,
+            })
+            .ok(),
+            _ => None,
+        };
         let mut len = 0;
-        for (d, s) in m
+        for ((d, z), s) in m
             .plan
             .iter_mut()
-            .zip(m.planner.steps.iter().take(m.found_len))
+            .zip(m.plan_states.iter_mut())
+            .zip(o.steps.iter().take(m.found_len))
         {
             *d = *s;
+            *z = match &interner {
+                Some(i) => i.tuple(s.dfa_state).map_or(AutState::MAX, |t| t.0),
+                None => AutState::from(s.dfa_state),
+            };
             len += 1;
         }
         m.plan_len = len;
         m.found_len = 0;
+    }
+
+    fn found(&mut self) -> (&[PlanPoint], Option<Automaton<'_>>) {
+        let o = &mut self.mem.planner;
+        let plan = o.steps.get(..self.mem.found_len).unwrap_or(&[]);
+        let aut = match &self.found_over {
+            Some(MissionAut::Dfa(d)) => Some(Automaton::Single(d)),
+            Some(MissionAut::Composite(c)) => Interner::resume(InternerStorage {
+                tuples: &mut o.tuples,
+                index: &mut o.tuple_index,
+                len: &mut o.tuples_len,
+            })
+            .ok()
+            .map(|i| Automaton::Composite(c, i)),
+            None => None,
+        };
+        (plan, aut)
+    }
+
+    fn followed_state(&self, k: usize) -> Option<AutState> {
+        (k < self.mem.plan_len)
+            .then(|| self.mem.plan_states.get(k).copied())
+            .flatten()
     }
 
     fn last_units(&self) -> u32 {

@@ -345,9 +345,8 @@ fn summarise(c: &CheckedMission, spec: &SpecReport) -> String {
             );
             let _ = writeln!(
                 s,
-                "warning    `run` cannot fly a composite automaton yet: the vehicle tracks \
-                 and re-plans over a single DFA (issue 19); `plan` plans it, and `run` flies \
-                 legs of at most 12 areas"
+                "           the planner's guide is the tour over the areas (distances from \
+                 every region to every area); the vehicle tracks the tuple and re-plans from it"
             );
         }
         (Some(Ok(c)), None) => {

@@ -16,7 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use auvplan_core::dfa::Dfa;
+use auvplan_core::automaton::MissionAut;
 use auvplan_core::link::{Ack, Command, Mode, Status};
 use auvplan_core::tables::MissionTables;
 use auvplan_firmware_sim::transport::LinkName;
@@ -288,7 +288,12 @@ fn driven_energy_wh(p: &auvplan_core::vehicle::VehicleParams, rows: &[NavRow]) -
         / 3600.0
 }
 
-fn judge(tables: &MissionTables<'_>, dfa: &Dfa<'_>, names: &[String], rows: &[NavRow]) -> Judged {
+fn judge(
+    tables: &MissionTables<'_>,
+    dfa: &MissionAut<'_>,
+    names: &[String],
+    rows: &[NavRow],
+) -> Judged {
     let w = &tables.world;
     let mut z = dfa.initial();
     let mut accepted_at_s = None;
@@ -470,13 +475,11 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     crate::profile::check_fit(&path, &built.bytes, a.profile)?;
     let auvt = write("mission.auvt", &built.bytes)?;
     let tables = MissionTables::decode(&built.bytes).map_err(|e| err2(format!("tables: {e}")))?;
-    let Some(&dfa) = tables.dfa() else {
-        return Err(PlanError::input(format!(
-            "{path}: the spec compiled to a composite automaton, which the vehicle does not \
-             fly yet (issue 19): `auvplan plan` plans it; fly the mission in legs of at most \
-             12 areas"
-        )));
-    };
+    // The single DFA, or a composite tracked tuple by tuple as the vehicle does.
+    let dfa = tables
+        .automaton
+        .tracked()
+        .ok_or_else(|| err2("tables: the automaton section does not decode"))?;
     let names: Vec<String> = (0..dfa.num_props())
         .map(|i| dfa.prop_name(i).unwrap_or("?").to_string())
         .collect();
@@ -594,7 +597,7 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
     let mut sim =
         ChildGuard::spawn("simulator", &me, &sim_args, &a.out.join("sim.log")).map_err(err2)?;
 
-    let bar = indicatif::ProgressBar::new(u64::from(dfa.distance(dfa.initial()).unwrap_or(1)));
+    let bar = indicatif::ProgressBar::new(u64::from(dfa.distance(dfa.initial()).max(1)));
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] DFA {pos}/{len} {bar:30} {msg}",

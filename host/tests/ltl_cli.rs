@@ -114,12 +114,8 @@ fn check_says_the_compiler_takes_the_parts_for_thirty_areas() {
     assert!(out.contains("automaton: composite"), "{out}");
     assert!(out.contains("30 parts over disjoint propositions"), "{out}");
     assert!(out.contains("a tuple of 30 bits"), "{out}");
-    assert!(
-        out.contains("cannot fly a composite automaton yet"),
-        "{out}"
-    );
-    // `plan` flies it over the tuples (plan.json says so); `run` refuses it by name,
-    // before any process starts.
+    assert!(out.contains("the vehicle tracks the tuple"), "{out}");
+    // `plan` flies it over the tuples (plan.json says so).
     let json = dir.join("p.json");
     let (code, _, err) = run(&["plan", p, "--out", json.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
@@ -129,9 +125,6 @@ fn check_says_the_compiler_takes_the_parts_for_thirty_areas() {
     assert_eq!(v["automaton"]["kind"], "composite");
     assert_eq!(v["automaton"]["parts"], 30);
     assert!(v["automaton"]["tuples_reached"].as_u64().unwrap() > 30);
-    let (code, _, err) = run(&["run", p, "--out", dir.join("run").to_str().unwrap()]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("composite automaton"), "{err}");
     // Ten areas fit one DFA, and check says that too.
     let ten = dir.join("coverage-10.toml");
     std::fs::write(&ten, auvplan::mission::generate::wide_coverage_mission(10)).unwrap();

@@ -406,7 +406,8 @@ fn validity(name: &str) -> (Vec<u8>, Vec<VehicleState>, Vec<Helm>) {
     let fnv = built.bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     });
-    let dfa = mission.dfa;
+    let aut = mission.automaton.clone();
+    let dfa = *aut.dfa().expect("a single-DFA mission");
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("planner");
     let start = params.start;
@@ -415,7 +416,7 @@ fn validity(name: &str) -> (Vec<u8>, Vec<VehicleState>, Vec<Helm>) {
     let mut plan = Vec::new();
     for seed in 0..3 {
         let t = Instant::now();
-        planner.begin(&start, dfa.initial(), seed, None);
+        planner.begin(&start, aut.initial(), seed, None);
         let found = loop {
             match planner.step(budget) {
                 PlanProgress::Working => {}

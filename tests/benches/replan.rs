@@ -51,13 +51,13 @@ fn main() {
     let m = auvplan::plan::load_mission(MISSION).expect("mission");
     let built = auvplan::plan::build_tables(&m, None).expect("tables");
     let mission = Mission::decode(&built.bytes, false).expect("decodes");
-    let dfa = mission.dfa;
+    let dfa = *mission.automaton.dfa().expect("a single-DFA mission");
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
 
     let start = mission.full.expect("full").vehicle.start;
     let t = Instant::now();
-    planner.begin(&start, dfa.initial(), 0, None);
+    planner.begin(&start, u64::from(dfa.initial()), 0, None);
     let (found, mut first) = sliced(&mut planner, budget);
     assert!(found);
     let first_s = t.elapsed().as_secs_f64();
@@ -68,7 +68,7 @@ fn main() {
         .iter()
         .position(|p| dfa.distance(p.dfa_state) == Some(half))
         .expect("a half-done state on the plan");
-    let (from, before) = (plan[i].state, plan[i - 1].dfa_state);
+    let (from, before) = (plan[i].state, u64::from(plan[i - 1].dfa_state));
 
     let mut slices = Vec::new();
     let mut counts = Vec::new();

@@ -223,7 +223,7 @@ impl MissionPlanner for Planner<'_, '_> {
     fn begin(
         &mut self,
         start: &VehicleState,
-        dfa_before: StateId,
+        dfa_before: u64,
         attempt: u32,
         endurance_left_s: Option<f32>,
     ) {
@@ -427,7 +427,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
             out.missions.push(fw.mission_id());
             let full = mission.full.unwrap();
             let (world, params) = (full.world, full.vehicle);
-            let dfa = mission.dfa;
+            let dfa = *mission.automaton.dfa().unwrap();
             let env = WorldEnv {
                 world: &world,
                 params: &params,
@@ -534,7 +534,7 @@ fn fly(case: Case, mut hook: impl FnMut(&mut Link)) -> Outcome {
                     oracle.read(&dfa, &world, m, io.wall);
                 }
                 if let Some(z) = oracle.z {
-                    assert_eq!(fw.dfa_state(), z, "step {step}: DFA state");
+                    assert_eq!(fw.dfa_state(), u64::from(z), "step {step}: DFA state");
                     let d = dfa.distance(z).unwrap_or(u16::MAX);
                     assert!(d <= best_distance, "step {step}: DFA regressed");
                     best_distance = d;

@@ -38,7 +38,7 @@ fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
     let start = mission.full.expect("full").vehicle.start;
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::MEDIUM);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
-    planner.begin(&start, mission.dfa.initial(), 0, None);
+    planner.begin(&start, mission.automaton.initial(), 0, None);
     let first = run(&mut planner);
     let done_s = wreck_done_s(&first);
 
@@ -47,7 +47,11 @@ fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
         .iter()
         .position(|p| p.task.area == WRECK && !p.task.done() && p.task.held_s(p.state.t_s) >= 45.0)
         .expect("a step half way through the wreck's stay");
-    let (from, before, dwell) = (first[k].state, first[k - 1].dfa_state, first[k].task);
+    let (from, before, dwell) = (
+        first[k].state,
+        u64::from(first[k - 1].dfa_state),
+        first[k].task,
+    );
     let left_s = DWELL_S - dwell.held_s(from.t_s);
 
     planner.set_start_fix(first[k].fix);
@@ -63,7 +67,9 @@ fn a_replan_mid_dwell_completes_the_stay_it_is_in() {
     );
     // The gate's own check of the plan, from the accounting it starts with.
     let mut v = Verifier::new();
-    let ok = mission.verify_plan_slice(&replan, &from, before, None, &mut v, usize::MAX);
+    let rooted = mission.automaton.rooted(before).unwrap();
+    let aut = rooted.single().unwrap();
+    let ok = mission.verify_plan_slice(&replan, &from, aut, None, &mut v, usize::MAX);
     assert_eq!(ok, Ok(true));
 
     // Without the vehicle's accounting the stay starts over: the whole dwell again.
@@ -93,7 +99,7 @@ fn a_replan_mid_survey_flies_on_from_the_lane_it_is_on() {
     let start = mission.full.expect("full").vehicle.start;
     let mut mem = PlannerMemory::new(&auvplan_core::capacity::LARGE);
     let mut planner = VehiclePlanner::new(&mut mem, &mission).expect("full tables");
-    planner.begin(&start, mission.dfa.initial(), 0, None);
+    planner.begin(&start, mission.automaton.initial(), 0, None);
     let first = run(&mut planner);
     let done_s = bank_done_s(&first);
     let waypoints = first
@@ -108,7 +114,11 @@ fn a_replan_mid_survey_flies_on_from_the_lane_it_is_on() {
         .iter()
         .position(|p| p.task.area == BANK && p.task.next >= waypoints / 2 && p.task.next % 2 == 1)
         .expect("a step half way through the bank's pattern");
-    let (from, before, task) = (first[k].state, first[k - 1].dfa_state, first[k].task);
+    let (from, before, task) = (
+        first[k].state,
+        u64::from(first[k - 1].dfa_state),
+        first[k].task,
+    );
     let planned_left_s = done_s - from.t_s;
 
     planner.set_start_fix(first[k].fix);
@@ -122,7 +132,9 @@ fn a_replan_mid_survey_flies_on_from_the_lane_it_is_on() {
         "completed {took_s} s after the re-plan; the first plan had {planned_left_s} s left"
     );
     let mut v = Verifier::new();
-    let ok = mission.verify_plan_slice(&replan, &from, before, None, &mut v, usize::MAX);
+    let rooted = mission.automaton.rooted(before).unwrap();
+    let aut = rooted.single().unwrap();
+    let ok = mission.verify_plan_slice(&replan, &from, aut, None, &mut v, usize::MAX);
     assert_eq!(ok, Ok(true));
 
     // Without the vehicle's accounting the pattern starts over from a corner.

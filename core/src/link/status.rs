@@ -68,6 +68,8 @@ pub struct StatusMsg {
     pub t_s: f32,
     /// [`Mode::code`].
     pub mode: u32,
+    /// The automaton state: the DFA's, or a composite's packed tuple (`u32::MAX` when
+    /// the tuple is wider).
     pub dfa_state: u32,
     /// Transitions to acceptance from `dfa_state` (`u16::MAX` when unreachable).
     pub dfa_distance: u32,

@@ -50,7 +50,8 @@ pub enum PlanRejected {
     OutOfLimits {
         step: usize,
     },
-    /// The search's DFA state is not a state of the mission's DFA.
+    /// The search's root is not a state of the mission's automaton, or no automaton
+    /// came with a composite's plan.
     BadDfaState,
     /// The core verifier refused it.
     Verify(VerifyError),
@@ -64,20 +65,27 @@ fn finite_state(s: &VehicleState) -> bool {
 
 /// The firmware's acceptance of a plan from any [`MissionPlanner`]: a plan is followed
 /// only when this holds. The core planner verifies its own plans too; this gate makes
-/// it a property of the firmware, not of one planner.
+/// it a property of the firmware, not of one planner. `dfa_before` roots the mission's
+/// single DFA (a composite's plan is checked with [`accept_plan_slice`] and the
+/// planner's interned tuples, [`MissionPlanner::found`]).
 pub fn accept_plan<M: MissionModel + ?Sized>(
     mission: &M,
     plan: &[PlanPoint],
     start: &VehicleState,
-    dfa_before: StateId,
+    dfa_before: AutState,
     endurance_left_s: Option<f32>,
 ) -> Result<(), PlanRejected> {
+    let rooted = mission
+        .automaton()
+        .rooted(dfa_before)
+        .ok_or(PlanRejected::BadDfaState)?;
+    let aut = rooted.single().ok_or(PlanRejected::BadDfaState)?;
     let mut v = Verifier::new();
     match accept_plan_slice(
         mission,
         plan,
         start,
-        dfa_before,
+        aut,
         endurance_left_s,
         &mut v,
         usize::MAX,
@@ -89,12 +97,13 @@ pub fn accept_plan<M: MissionModel + ?Sized>(
 
 /// [`accept_plan`] in slices of at most `max_steps` plan steps re-simulated (the
 /// limits are read in the first slice): `Ok(true)` once the plan is accepted,
-/// `Ok(false)` while steps remain for the next slice, which gets the same `v`.
+/// `Ok(false)` while steps remain for the next slice, which gets the same `v`. `aut`
+/// is the automaton rooted where the search started, the plan's states its ids.
 pub fn accept_plan_slice<M: MissionModel + ?Sized>(
     mission: &M,
     plan: &[PlanPoint],
     start: &VehicleState,
-    dfa_before: StateId,
+    aut: Automaton<'_>,
     endurance_left_s: Option<f32>,
     v: &mut Verifier,
     max_steps: usize,
@@ -112,5 +121,5 @@ pub fn accept_plan_slice<M: MissionModel + ?Sized>(
             return Err(PlanRejected::OutOfLimits { step });
         }
     }
-    mission.verify_plan_slice(plan, start, dfa_before, endurance_left_s, v, max_steps)
+    mission.verify_plan_slice(plan, start, aut, endurance_left_s, v, max_steps)
 }

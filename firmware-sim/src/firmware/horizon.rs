@@ -10,7 +10,7 @@ pub struct Prediction {
     /// The predicted state at the commit point (the new plan's first state).
     pub state: VehicleState,
     /// The DFA state before the label at `state` (what the search is rooted at).
-    pub dfa_before: StateId,
+    pub dfa_before: AutState,
     /// Vehicle-model steps simulated.
     pub steps: usize,
     /// The fix accounting at `state`.
@@ -32,14 +32,14 @@ pub fn predict<M: MissionModel + ?Sized>(
     plan: &[PlanPoint],
     from_index: usize,
     nav: &VehicleState,
-    dfa_state: StateId,
+    dfa_state: AutState,
     fix: Fix,
     task: Task,
     horizon_s: f32,
     follow_settings: &FollowSettings,
 ) -> Option<Prediction> {
     let env = mission.env()?;
-    let dfa = mission.dfa();
+    let dfa = mission.automaton();
     let dt_s = env.params.dt_s;
     if !(dt_s > 0.0 && horizon_s.is_finite() && horizon_s > 0.0) {
         return None;
@@ -91,7 +91,7 @@ pub fn predict<M: MissionModel + ?Sized>(
             env.step_label_drift(Some(&s), &next, drift_m),
         );
         task = d;
-        z = dfa.step(z, label).ok()?;
+        z = dfa.step(z, label)?;
         if dfa.is_dead(z) {
             return None;
         }

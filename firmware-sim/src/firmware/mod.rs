@@ -67,15 +67,17 @@
 //!   speed in `[0, max_speed]`, depth within the world's depth range, heading finite
 //!   in `[0, 2pi)`), a last line of defence behind the verifier.
 
+use auvplan_core::automaton::Automaton;
 use auvplan_core::capacity::{LARGE, Profile};
-use auvplan_core::dfa::{Dfa, StateId, UNREACHABLE};
+use auvplan_core::composite::Composite;
+use auvplan_core::dfa::UNREACHABLE;
 use auvplan_core::link::{
     Command, HelmMode, HelmMsg, Mode, Nav, NavMsg, StatusError, StatusMsg, UploadAck,
     UploadRequest, mission_id,
 };
 use auvplan_core::planner::ascent::{self, Ascent, SURFACE_DEPTH_M};
 use auvplan_core::planner::{Env, Verifier, VerifyError, WorldEnv};
-use auvplan_core::tables::{MissionTables, Tables, crc32};
+use auvplan_core::tables::{MissionAutomaton, MissionTables, Tables, crc32};
 use auvplan_core::vehicle::{Fix, Helm, MAX_SPEED_LIMIT_MPS, VehicleState, wrap_heading_rad};
 use auvplan_core::world::Task;
 use auvplan_core::{DecodeError, Section};
@@ -104,7 +106,7 @@ pub trait MissionPlanner {
     fn begin(
         &mut self,
         start: &VehicleState,
-        dfa_before: StateId,
+        dfa_before: AutState,
         attempt: u32,
         endurance_left_s: Option<f32>,
     );
@@ -145,6 +147,18 @@ pub trait MissionPlanner {
     /// Makes the found plan the followed one (the splice).
     fn adopt(&mut self) {}
 
+    /// The found plan and the automaton its steps' states are ids of, rooted where
+    /// its search started: a composite's tuples are interned by the search. `None`:
+    /// the states are the mission's single DFA's, checked against it rooted there.
+    fn found(&mut self) -> (&[PlanPoint], Option<Automaton<'_>>) {
+        (self.plan(), None)
+    }
+
+    /// The automaton state ([`AutState`]) the followed plan expects at step `k`.
+    fn followed_state(&self, k: usize) -> Option<AutState> {
+        self.followed().get(k).map(|p| AutState::from(p.dfa_state))
+    }
+
     /// Work units the last [`MissionPlanner::step`] did (see `planning`).
     fn last_units(&self) -> u32 {
         0
@@ -154,8 +168,8 @@ pub trait MissionPlanner {
 /// What the firmware reads from the mission's tables.
 pub trait MissionModel {
     fn tables(&self) -> &Tables<'_>;
-    /// The mission's DFA (a vehicle refuses tables without one, see [`Mission::decode`]).
-    fn dfa(&self) -> &Dfa<'_>;
+    /// The mission's automaton: the single DFA or the composite.
+    fn automaton(&self) -> &MissionAut<'_>;
     /// The areas holding a position.
     fn label(&self, s: &VehicleState) -> u64;
     /// The navigation margin of visits: `(nav_uncertainty_m, visit_areas, dt_s)`
@@ -175,15 +189,15 @@ pub trait MissionModel {
     /// How near the recovery point counts as there, m (the planner's reach radius plus
     /// the final ascent's circle).
     fn recovery_radius_m(&self) -> f32;
-    /// Checks `plan`, searched from `start` with the DFA at `dfa_before` and
-    /// `endurance_left_s`, with the core verifier against the mission's world and
-    /// vehicle, at most `max_steps` more plan steps this call (`v` holds where the last
-    /// call stopped): `Ok(true)` once all of it verified.
+    /// Checks `plan`, searched from `start` over `aut` (the automaton rooted where the
+    /// search started) and `endurance_left_s`, with the core verifier against the
+    /// mission's world and vehicle, at most `max_steps` more plan steps this call (`v`
+    /// holds where the last call stopped): `Ok(true)` once all of it verified.
     fn verify_plan_slice(
         &self,
         plan: &[PlanPoint],
         start: &VehicleState,
-        dfa_before: StateId,
+        aut: Automaton<'_>,
         endurance_left_s: Option<f32>,
         v: &mut Verifier,
         max_steps: usize,
@@ -202,6 +216,7 @@ mod gate;
 pub mod horizon;
 mod slices;
 
+pub use auvplan_core::automaton::{AutState, MissionAut};
 pub use buffers::{Buffers, TablesBuf};
 pub use gate::{HelmLimits, PlanRejected, accept_plan, accept_plan_slice};
 pub use slices::Slicer;
@@ -211,8 +226,8 @@ pub use slices::Slicer;
 #[derive(Debug, Clone)]
 pub struct Mission<'t> {
     pub tables: Tables<'t>,
-    /// The single DFA the tables carry.
-    pub dfa: Dfa<'t>,
+    /// The automaton the tables carry.
+    pub automaton: MissionAut<'t>,
     /// `None` only for a spec-only file accepted under `Settings::accept_spec_only`.
     pub full: Option<MissionTables<'t>>,
 }
@@ -223,20 +238,24 @@ impl<'t> Mission<'t> {
     /// every area, and no plan can be made: for link tests).
     pub fn decode(bytes: &'t [u8], accept_spec_only: bool) -> Result<Self, DecodeError> {
         let tables = Tables::decode(bytes)?;
-        // The planner over tuples is in the core; the vehicle's DFA tracking, its
-        // persisted state and its re-plans are not yet (issue 19).
-        let dfa = *tables.dfa().ok_or(DecodeError::new(
-            Section::Composite,
-            "(section)",
-            auvplan_core::DecodeErrorKind::NotFlown,
-        ))?;
-        let spec_only = tables.container.sections().all(|(s, _)| s == Section::Dfa);
+        let automaton = match &tables.automaton {
+            MissionAutomaton::Dfa(d) => MissionAut::Dfa(*d),
+            MissionAutomaton::Composite(body) => MissionAut::Composite(Composite::decode(body)?),
+        };
+        let spec_only = tables
+            .container
+            .sections()
+            .all(|(s, _)| s == Section::Dfa || s == Section::Composite);
         let full = if accept_spec_only && spec_only {
             None
         } else {
             Some(tables.mission()?)
         };
-        Ok(Mission { tables, dfa, full })
+        Ok(Mission {
+            tables,
+            automaton,
+            full,
+        })
     }
 }
 
@@ -244,8 +263,8 @@ impl MissionModel for Mission<'_> {
     fn tables(&self) -> &Tables<'_> {
         &self.tables
     }
-    fn dfa(&self) -> &Dfa<'_> {
-        &self.dfa
+    fn automaton(&self) -> &MissionAut<'_> {
+        &self.automaton
     }
     fn label(&self, s: &VehicleState) -> u64 {
         self.full
@@ -296,7 +315,7 @@ impl MissionModel for Mission<'_> {
         &self,
         plan: &[PlanPoint],
         start: &VehicleState,
-        dfa_before: StateId,
+        aut: Automaton<'_>,
         endurance_left_s: Option<f32>,
         v: &mut Verifier,
         max_steps: usize,
@@ -304,10 +323,6 @@ impl MissionModel for Mission<'_> {
         let Some(full) = &self.full else {
             return Ok(true);
         };
-        let dfa = self
-            .dfa
-            .with_initial(dfa_before)
-            .ok_or(PlanRejected::BadDfaState)?;
         // As the vehicle planner searched: the vehicle's start is the search's start.
         let mut params = full.vehicle;
         params.start = *start;
@@ -323,7 +338,7 @@ impl MissionModel for Mission<'_> {
         };
         v.step(
             &env,
-            &dfa,
+            aut,
             &params,
             start,
             plan,
@@ -456,7 +471,7 @@ struct SearchState {
     /// Where and in which DFA state the running search started (what its plan is
     /// checked against).
     start: VehicleState,
-    dfa_before: StateId,
+    dfa_before: AutState,
     /// The fix accounting the running search started from (the plan's first step must
     /// carry it: the gate counts the time under water on from there).
     start_fix: Fix,
@@ -495,9 +510,10 @@ pub struct Firmware {
     mode: Mode,
     last_error: StatusError,
     mission_id: u32,
-    dfa_state: StateId,
-    /// The DFA state before the last label read (what a re-plan roots the DFA at).
-    dfa_before: StateId,
+    /// The automaton state the navigated trace is in.
+    dfa_state: AutState,
+    /// The state before the last label read (what a re-plan roots the automaton at).
+    dfa_before: AutState,
     dfa_started: bool,
     dfa_distance: u16,
     /// Per area, the navigation time since when the vehicle has been the navigation
@@ -597,7 +613,7 @@ impl Firmware {
     pub fn last_error(&self) -> StatusError {
         self.last_error
     }
-    pub fn dfa_state(&self) -> StateId {
+    pub fn dfa_state(&self) -> AutState {
         self.dfa_state
     }
     pub fn replans(&self) -> u32 {
@@ -666,7 +682,11 @@ impl Firmware {
             return Ok(false);
         };
         self.mission_id = id;
-        match progress.filter(|p| p.mission_id == id) {
+        // A record of these tables whose states are not the automaton's is no record.
+        let a = &mission.automaton;
+        match progress
+            .filter(|p| p.mission_id == id && a.is_state(p.dfa_state) && a.is_state(p.dfa_before))
+        {
             Some(p) => {
                 self.mode = match p.mode {
                     // Resume from wherever the vehicle is now.
@@ -678,10 +698,10 @@ impl Firmware {
                 }
                 self.last_error = p.last_error;
                 self.dfa_state = p.dfa_state;
-                self.dfa_distance = mission.dfa.distance(p.dfa_state).unwrap_or(UNREACHABLE);
+                self.dfa_distance = mission.automaton.distance(p.dfa_state);
                 self.dfa_before = p.dfa_before;
                 self.dfa_started = p.dfa_started;
-                self.accepted = p.dfa_started && mission.dfa.is_accepting(p.dfa_state);
+                self.accepted = p.dfa_started && mission.automaton.is_accepting(p.dfa_state);
                 self.counters.replans = p.replans;
                 self.counters.uploads_accepted = p.uploads_accepted;
                 self.counters.uploads_rejected = p.uploads_rejected;
@@ -706,15 +726,12 @@ impl Firmware {
         self.mode = Mode::Planning;
         self.mode_since_t_s = self.nav.map_or(0.0, |n| n.state.t_s.max(0.0));
         self.last_error = StatusError::None;
-        self.dfa_state = mission.dfa().initial();
+        self.dfa_state = mission.automaton().initial();
         self.dfa_before = self.dfa_state;
         self.dfa_started = false;
         self.inside_since_s = [f32::NAN; 64];
         self.task = Task::OUTSIDE;
-        self.dfa_distance = mission
-            .dfa()
-            .distance(self.dfa_state)
-            .unwrap_or(UNREACHABLE);
+        self.dfa_distance = mission.automaton().distance(self.dfa_state);
         self.counters.replans = 0;
         self.accepted = false;
         self.ascent = None;
@@ -959,7 +976,7 @@ impl Firmware {
                 self.fix = self.fix.after_dt(env.params, &nav.state, g);
             }
         }
-        let dfa = mission.dfa();
+        let dfa = mission.automaton();
         let label = self.nav_label(mission, &nav.state);
         let from = if self.dfa_started {
             self.dfa_state
@@ -967,16 +984,16 @@ impl Firmware {
             dfa.initial()
         };
         match dfa.step(from, label) {
-            Ok(z) => {
+            Some(z) => {
                 if z != self.dfa_state || !self.dfa_started {
                     self.dirty = true;
                 }
                 self.dfa_before = from;
                 self.dfa_state = z;
                 self.dfa_started = true;
-                self.dfa_distance = dfa.distance(z).unwrap_or(UNREACHABLE);
+                self.dfa_distance = dfa.distance(z);
             }
-            Err(_) => self.last_error = StatusError::UnknownLabel,
+            None => self.last_error = StatusError::UnknownLabel,
         }
         // The spec held: the plan goes on to recovery, then the vehicle surfaces, and
         // only there is it done (see `final_ascent_helm`).
@@ -1049,7 +1066,8 @@ impl Firmware {
     /// Whether the plan at `index` is in a task (a dwell's stay, a survey) that it
     /// completes later, in the DFA state the vehicle is in now: the vehicle's own
     /// count, by the vehicle's rule, completed it first.
-    fn task_came_early(&self, plan: &[PlanPoint], index: usize) -> bool {
+    fn task_came_early<P: MissionPlanner + ?Sized>(&self, planner: &P, index: usize) -> bool {
+        let plan = planner.followed();
         let Some(p) = plan.get(index) else {
             return false;
         };
@@ -1057,14 +1075,16 @@ impl Firmware {
             return false;
         }
         plan.iter()
+            .enumerate()
             .skip(index)
-            .take_while(|q| q.task.area == p.task.area)
-            .find(|q| q.task.fired)
-            .is_some_and(|q| q.dfa_state == self.dfa_state)
+            .take_while(|(_, q)| q.task.area == p.task.area)
+            .find(|(_, q)| q.task.fired)
+            .is_some_and(|(k, _)| planner.followed_state(k) == Some(self.dfa_state))
     }
 
     /// Follows the plan from `nav`; `None` after starting a re-plan instead.
-    fn follow_plan(&mut self, plan: &[PlanPoint], nav: &Nav) -> Option<Helm> {
+    fn follow_plan<P: MissionPlanner + ?Sized>(&mut self, planner: &P, nav: &Nav) -> Option<Helm> {
+        let plan = planner.followed();
         let Some(f) = follow(plan, self.step_index, &nav.state, &self.settings.follow) else {
             self.replan(StatusError::None);
             return None;
@@ -1073,12 +1093,11 @@ impl Firmware {
         self.cross_track_m = f.cross_track_m;
         // The plan is still valid while it expects the DFA state we are in about here.
         let expected = (f.index.saturating_sub(2)..=f.index.saturating_add(2))
-            .filter_map(|i| plan.get(i))
-            .any(|p| p.dfa_state == self.dfa_state);
+            .any(|i| planner.followed_state(i) == Some(self.dfa_state));
         // A task the vehicle began before the plan did (a stay), or finished within its
         // looser reach (a survey's last waypoint), completes first: the vehicle is then
         // in the state the plan moves to at the completion, and the plan flies on.
-        let expected = expected || self.task_came_early(plan, f.index);
+        let expected = expected || self.task_came_early(planner, f.index);
         // The end of a plan after the spec held (or the tasks were abandoned): the
         // final ascent takes over.
         if f.at_end && (self.accepted || self.abandoned) {
@@ -1149,7 +1168,7 @@ impl Firmware {
             }
             if self.mode == Mode::Executing && self.owed.is_some() {
                 if self.ascent.is_none() {
-                    answer = self.follow_plan(planner.followed(), &nav);
+                    answer = self.follow_plan(&*planner, &nav);
                     if let (Some(h), Some(m)) = (answer.as_mut(), mission) {
                         self.hold_stay(m, planner.followed(), h);
                     }
@@ -1248,7 +1267,7 @@ impl Firmware {
                 (true, Some(e)) => (
                     e.params
                         .recovery_m
-                        .and(mission.and_then(|m| m.dfa().absorbing_accepting()))
+                        .and(mission.and_then(|m| m.automaton().absorbing_accepting()))
                         .unwrap_or(self.dfa_before),
                     None,
                 ),
@@ -1320,26 +1339,36 @@ impl Firmware {
                         let counts = mission
                             .and_then(|m| m.env())
                             .is_some_and(|e| e.params.surfacing.active());
+                        let (plan, found_aut) = planner.found();
                         let fix_ok = !counts
                             || v.checked() > 0
-                            || planner
-                                .plan()
-                                .first()
-                                .is_some_and(|p| p.fix == self.search.start_fix);
+                            || plan.first().is_some_and(|p| p.fix == self.search.start_fix);
                         let dwell_ok = v.checked() > 0
-                            || planner
-                                .plan()
+                            || plan
                                 .first()
                                 .is_some_and(|p| p.task == self.search.start_task);
                         let verdict = mission.ok_or(PlanRejected::Empty).and_then(|m| {
                             if !fix_ok || !dwell_ok {
                                 return Err(PlanRejected::WrongStart);
                             }
+                            // The planner's own view (a composite's interned tuples),
+                            // else the mission's DFA rooted where the search started.
+                            let rooted;
+                            let aut = match found_aut {
+                                Some(a) => a,
+                                None => {
+                                    rooted = m.automaton().rooted(self.search.dfa_before);
+                                    rooted
+                                        .as_ref()
+                                        .and_then(MissionAut::single)
+                                        .ok_or(PlanRejected::BadDfaState)?
+                                }
+                            };
                             accept_plan_slice(
                                 m,
-                                planner.plan(),
+                                plan,
                                 &self.search.start,
-                                self.search.dfa_before,
+                                aut,
                                 self.search.endurance_s,
                                 &mut v,
                                 (left as usize).saturating_mul(GATE_STEPS_PER_UNIT),
@@ -1430,7 +1459,7 @@ impl Firmware {
         {
             self.splice(planner, nav);
             // A plan that fails at once is followed next message.
-            *answer = self.follow_plan(planner.followed(), nav);
+            *answer = self.follow_plan(&*planner, nav);
             return;
         }
         // Until then, the old plan is flown on while it can be.
@@ -1680,7 +1709,8 @@ impl Firmware {
             seq: self.status_seq,
             t_s: nav_t,
             mode: self.mode.code(),
-            dfa_state: u32::from(self.dfa_state),
+            // A composite's tuple wider than 32 bits saturates (30 visits take 30).
+            dfa_state: u32::try_from(self.dfa_state).unwrap_or(u32::MAX),
             dfa_distance: u32::from(self.dfa_distance),
             replans: self.counters.replans,
             plan_steps: self.plan_len as u32,
@@ -1798,7 +1828,7 @@ mod tests {
     }
 
     impl MissionPlanner for StraightEast {
-        fn begin(&mut self, start: &VehicleState, _: StateId, _: u32, _: Option<f32>) {
+        fn begin(&mut self, start: &VehicleState, _: AutState, _: u32, _: Option<f32>) {
             self.start = Some(*start);
         }
         fn step(&mut self, _: u32) -> PlanProgress {
