@@ -191,10 +191,11 @@ pub const LARGE: Profile = Profile {
 };
 
 /// A Linux single-board computer's share, at most 8 MiB in all: a 10-area coverage
-/// mission (1,024 DFA states x about 640 regions).
+/// mission as one DFA (1,024 DFA states x about 640 regions), or 30 areas as a
+/// composite (tuples interned as the search meets them: a few dozen).
 pub const MEDIUM: Profile = Profile {
     name: "medium",
-    props: 16,
+    props: 32,
     dfa_states: 2048,
     letters: 256,
     dfa_transitions: 1 << 15,
@@ -204,15 +205,15 @@ pub const MEDIUM: Profile = Profile {
     seafloor_cells: 1 << 15,
     current_samples: 1 << 16,
     obstacles: MAX_OBSTACLES,
-    areas: 16,
-    abstract_states: 712_704,
+    areas: 32,
+    abstract_states: 704_512,
     layer_states: 1 << 14,
     tree_vertices: 8192,
     classes: 4096,
     plan_steps: 8192,
     plan_segments: 1024,
     tables_bytes: 256 << 10,
-    tuples: 8192,
+    tuples: 2048,
 };
 
 /// An STM32H743-class computer, at most 1 MiB in all: up to 5 areas.
