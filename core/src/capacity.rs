@@ -237,7 +237,9 @@ pub const SMALL: Profile = Profile {
     plan_steps: 2560,
     plan_segments: 512,
     tables_bytes: 180 << 10,
-    tuples: 1024,
+    // No composite reaches it: the compiler takes one only past 32,768 product
+    // states, more parts than its propositions can make.
+    tuples: 0,
 };
 
 /// The shipped profiles, smallest first.

@@ -61,7 +61,8 @@ impl PlannerMemory {
         PlannerMemory {
             planner: OwnedPlannerStorage::new(Sizes::of(p)),
             plan: vec![PlanPoint::default(); p.plan_steps].into_boxed_slice(),
-            plan_states: vec![0; p.plan_steps].into_boxed_slice(),
+            // Only a profile that can hold a composite keeps its tuples.
+            plan_states: vec![0; if p.tuples == 0 { 0 } else { p.plan_steps }].into_boxed_slice(),
             plan_len: 0,
             found_len: 0,
         }
@@ -362,17 +363,11 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
             _ => None,
         };
         let mut len = 0;
-        for ((d, z), s) in m
-            .plan
-            .iter_mut()
-            .zip(m.plan_states.iter_mut())
-            .zip(o.steps.iter().take(m.found_len))
-        {
+        for (d, s) in m.plan.iter_mut().zip(o.steps.iter().take(m.found_len)) {
             *d = *s;
-            *z = match &interner {
-                Some(i) => i.tuple(s.dfa_state).map_or(AutState::MAX, |t| t.0),
-                None => AutState::from(s.dfa_state),
-            };
+            if let (Some(i), Some(z)) = (&interner, m.plan_states.get_mut(len)) {
+                *z = i.tuple(s.dfa_state).map_or(AutState::MAX, |t| t.0);
+            }
             len += 1;
         }
         m.plan_len = len;
@@ -397,9 +392,13 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     }
 
     fn followed_state(&self, k: usize) -> Option<AutState> {
-        (k < self.mem.plan_len)
-            .then(|| self.mem.plan_states.get(k).copied())
-            .flatten()
+        if k >= self.mem.plan_len {
+            return None;
+        }
+        match self.aut {
+            MissionAut::Dfa(_) => self.mem.plan.get(k).map(|p| AutState::from(p.dfa_state)),
+            MissionAut::Composite(_) => self.mem.plan_states.get(k).copied(),
+        }
     }
 
     fn last_units(&self) -> u32 {

@@ -209,6 +209,10 @@ pub fn inspect_bytes(path: &Path, bytes: &[u8], profile: &Profile) -> Result<Str
                     "lead following (prior work), lead recomputed every {} iterations",
                     p.lead_every
                 ),
+                _ if tables.dfa().is_none() => "equivalence classes <tuple, region>, stored \
+                    sparsely; heuristic: the tour over the open areas (one Dijkstra search \
+                    per area)"
+                    .to_string(),
                 _ => "equivalence classes <DFA state, region> (the paper)".to_string(),
             }
         );

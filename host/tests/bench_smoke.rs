@@ -153,7 +153,7 @@ fn bad_options_exit_2() {
     for args in [
         &["bench", "--time-limit=-1"][..],
         &["bench", "--seeds", "0"],
-        &["bench", "--n", "11"],
+        &["bench", "--n", "31"],
         &["bench", "--approaches", "new,bogus"],
         &["bench", "--replot", "/nonexistent/results.csv"],
     ] {

@@ -12,7 +12,7 @@ fn missions_dir() -> PathBuf {
 #[test]
 fn committed_generated_missions_equal_generator_output() {
     let generated = generated_missions();
-    assert_eq!(generated.len(), 23);
+    assert_eq!(generated.len(), 25);
     for (name, text) in generated {
         let path = missions_dir().join(&name);
         let committed =
