@@ -229,6 +229,9 @@ impl<'a> Automaton<'a> {
 pub type AutState = u64;
 
 /// The automaton a mission's tables carry.
+// Without `alloc` a composite (6.6 KB of part views) is held by value: one per
+// mission, one per search's root.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum MissionAut<'t> {
     Dfa(Dfa<'t>),

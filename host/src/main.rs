@@ -116,9 +116,10 @@ enum Command {
         #[arg(long, default_value = "large", value_parser = auvplan::profile::parse)]
         profile: &'static Profile,
     },
-    /// Reproduce the paper's Fig. 3: coverage and ordered missions, n = 1..10, the new
-    /// approach (PRM + classes) against the prior one (grid + lead); results.csv and
-    /// fig3.svg in --out.
+    /// Reproduce the paper's Fig. 3: coverage and ordered missions, n = 1..10 (the
+    /// paper's world) and 12..30 (the 3 km world, the composite automaton past 12), the
+    /// new approach (PRM + classes) against the prior one (grid + lead); a planner stops
+    /// at the first n where every seed timed out; results.csv and fig3.svg in --out.
     Bench {
         /// A small sweep (n in 1, 3, 5; 2 seeds; 3 s limit) for smoke tests.
         #[arg(long)]
@@ -136,7 +137,7 @@ enum Command {
         /// Wall-time limit of one run in seconds (30 full, 3 quick).
         #[arg(long)]
         time_limit: Option<f64>,
-        /// Comma-separated numbers of areas to sweep (1..=10).
+        /// Comma-separated numbers of areas to sweep (1..=30; past 10, the 3 km world).
         #[arg(long, value_delimiter = ',')]
         n: Option<Vec<usize>>,
         /// Comma-separated approaches: new, prior (random controls), prior+steering

@@ -277,45 +277,57 @@ impl Pipeline {
     }
 
     fn spec_result(&self, data: &WorldData) -> Result<&Spec, LtlError> {
-        let built =
-            self.spec.get_or_init(|| {
-                let t = Instant::now();
-                let names: Vec<&str> = data.area_names.iter().map(String::as_str).collect();
-                let letters = Self::letters(data)?;
-                let formula = ltl::parse(&self.mission.spec)?;
-                let visit_areas = ltl::positive_only_areas(&formula, &names)?;
-                let (automaton, keep_out_areas) =
-                    match ltl::compile_over(&formula, &names, &letters, &Default::default()) {
-                        Ok(dfa) => {
-                            let keep_out = ltl::keep_out_areas(&dfa, names.len());
-                            let dense = dfa.dense_parts();
-                            (SpecAutomaton::Single { dfa, dense }, keep_out)
+        let built = self.spec.get_or_init(|| {
+            let t = Instant::now();
+            let names: Vec<&str> = data.area_names.iter().map(String::as_str).collect();
+            let letters = Self::letters(data)?;
+            let formula = ltl::parse(&self.mission.spec)?;
+            let visit_areas = ltl::positive_only_areas(&formula, &names)?;
+            // A single DFA the compiler holds but the core does not (2^13..2^15
+            // states for 13 to 15 visits) goes to the parts too, when the spec
+            // splits; otherwise its capacity error is the tables'.
+            let compiled = ltl::compile_over(&formula, &names, &letters, &Default::default())
+                .and_then(|dfa| match dfa.dense_parts() {
+                    Err(e @ LtlError::Capacity { .. }) => {
+                        match ltl::too_large_product(&formula, &names, e) {
+                            p @ LtlError::Product { .. } => Err(p),
+                            e => Ok((dfa, Err(e))),
                         }
-                        // Past the single DFA's limits: the parts, when the spec splits.
-                        Err(why @ LtlError::Product { .. }) => {
-                            let section =
-                                ltl::section_over(&formula, &names, &letters, &Default::default())?;
-                            let core = auvplan_core::composite::Composite::decode(&section)
-                                .map_err(|e| LtlError::Alphabet {
-                                    reason: format!("the composite section does not decode: {e}"),
-                                })?;
-                            let keep_out = composite_keep_outs(&core);
-                            drop(core);
-                            (SpecAutomaton::Composite { section, why }, keep_out)
-                        }
-                        Err(e) => return Err(e),
-                    };
-                let avoid_areas = keep_out_areas | ltl::negative_only_areas(&formula, &names)?;
-                Ok(Spec {
-                    formula,
-                    names: data.area_names.clone(),
-                    automaton,
-                    visit_areas,
-                    avoid_areas,
-                    keep_out_areas,
-                    compile_s: t.elapsed().as_secs_f64(),
-                })
-            });
+                    }
+                    dense => Ok((dfa, dense)),
+                });
+            let (automaton, keep_out_areas) = match compiled {
+                Ok((dfa, dense)) => {
+                    let keep_out = ltl::keep_out_areas(&dfa, names.len());
+                    (SpecAutomaton::Single { dfa, dense }, keep_out)
+                }
+                // Past the single DFA's limits: the parts, when the spec splits.
+                Err(why @ LtlError::Product { .. }) => {
+                    let section =
+                        ltl::section_over(&formula, &names, &letters, &Default::default())?;
+                    let core =
+                        auvplan_core::composite::Composite::decode(&section).map_err(|e| {
+                            LtlError::Alphabet {
+                                reason: format!("the composite section does not decode: {e}"),
+                            }
+                        })?;
+                    let keep_out = composite_keep_outs(&core);
+                    drop(core);
+                    (SpecAutomaton::Composite { section, why }, keep_out)
+                }
+                Err(e) => return Err(e),
+            };
+            let avoid_areas = keep_out_areas | ltl::negative_only_areas(&formula, &names)?;
+            Ok(Spec {
+                formula,
+                names: data.area_names.clone(),
+                automaton,
+                visit_areas,
+                avoid_areas,
+                keep_out_areas,
+                compile_s: t.elapsed().as_secs_f64(),
+            })
+        });
         built.as_ref().map_err(Clone::clone)
     }
 

@@ -131,5 +131,25 @@ fn check_says_the_compiler_takes_the_parts_for_thirty_areas() {
     let (code, out, err) = run(&["check", ten.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("automaton: the single DFA"), "{out}");
+    // Fifteen: the compiler builds the single DFA (2^15 states) but the core holds
+    // 8,192, so the parts are taken, and `plan` flies them.
+    let fifteen = dir.join("coverage-15.toml");
+    std::fs::write(
+        &fifteen,
+        auvplan::mission::generate::wide_coverage_mission(15),
+    )
+    .unwrap();
+    let (code, out, err) = run(&["check", fifteen.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("automaton: composite"), "{out}");
+    assert!(out.contains("MAX_DFA_STATES"), "{out}");
+    let json = dir.join("p15.json");
+    let (code, _, err) = run(&[
+        "plan",
+        fifteen.to_str().unwrap(),
+        "--out",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

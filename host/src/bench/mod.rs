@@ -1,7 +1,10 @@
 //! `auvplan bench`: the paper's experiments (Fig. 3) and ablations.
 //!
 //! Missions are the generated coverage-N and ordered-N of the paper's world
-//! (`mission::generate`), N areas out of the same ten. Each run builds the tables for
+//! (`mission::generate`), N areas out of the same ten; past ten ([`PAPER_MAX_N`]), the
+//! 3 km x 3 km world of the same kind (`wide_coverage_mission`, issue 19), N areas out
+//! of the same thirty, so the sweep reaches the composite automaton (coverage of more
+//! than 12 areas). Each run builds the tables for
 //! a seed (the seed drives the PRM samples and the planner) and plans under a wall-time
 //! limit covering the whole run (tables and planner). Approaches:
 //! - `new`: the paper, PRM decomposition + equivalence-class selection, extensions by
@@ -17,6 +20,12 @@
 //! (lead), the currents (none), the seafloor (flat); both priors for reference.
 //! Outputs: results.csv (or ablations.csv), one row per run, and fig3.svg (mean and sd
 //! of time against N).
+//!
+//! The full sweep stops an approach, per mission kind, at the first N where all of its
+//! seeds time out: the larger N are not run, and get one `skipped` row each in the CSV
+//! (seed 0), so the table and figure can say "timed out from N = k" (see
+//! [`Config::stop_when_all_timed_out`]). That keeps the sweep to N = 30 within minutes
+//! where an approach that times out at N = 12 would otherwise time out at every N.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -42,7 +51,7 @@ pub use fig3::fig3_svg;
 pub use ompl::*;
 pub use report::{ablation_table, ratio_table, table};
 use stats::series;
-pub use stats::{Cell, cells, mean_sd, median};
+pub use stats::{Cell, Stop, Unsolved, cells, mean_sd, median, stops, unsolved};
 
 /// The paper's two mission kinds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -183,26 +192,44 @@ pub struct Config {
     pub progress: bool,
     /// The compiled OMPL peer, for `ompl` variants (their runs are skipped without it).
     pub ompl_exe: Option<PathBuf>,
+    /// Stop an approach (per kind) at the first n where every one of its seeds timed
+    /// out: the larger n are not run and get a [`Row::skipped`] row each. (A run that
+    /// ends otherwise unsolved, say by a capacity, costs little and does not stop it.)
+    pub stop_when_all_timed_out: bool,
 }
 
+/// The largest n of the paper's world (its ten areas); larger n are the wide world's.
+pub const PAPER_MAX_N: usize = 10;
+/// The largest n `auvplan bench` sweeps (`--n`); the wide world's generator goes to 64,
+/// the figure to 30.
+pub const MAX_N: usize = 30;
+/// The full sweep's n: the paper's 1..=10, then the wide world's up to 30.
+pub const FULL_NS: [usize; 15] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 12, 15, 20, 25, 30];
+/// Seeds and time limit of the full sweep (`auvplan bench` without options).
+pub const FULL_SEEDS: u64 = 10;
+pub const FULL_TIME_LIMIT_S: f64 = 30.0;
+
 impl Config {
-    /// The paper's sweep: new and prior, both kinds, n = 1..10 (`auvplan bench` runs
-    /// [`Variant::approaches`]: prior + our steering too).
+    /// The paper's sweep extended to n = 30 ([`FULL_NS`]): new and prior, both kinds
+    /// (`auvplan bench` runs [`Variant::approaches`]: prior + our steering too), each
+    /// approach stopped at the first n where all its seeds time out.
     pub fn full(seeds: u64, time_limit_s: f64) -> Self {
         Config {
             variants: vec![Variant::new_approach(), Variant::prior()],
             kinds: vec![Kind::Coverage, Kind::Ordered],
-            ns: (1..=10).collect(),
+            ns: FULL_NS.to_vec(),
             seeds,
             time_limit_s,
             progress: true,
             ompl_exe: None,
+            stop_when_all_timed_out: true,
         }
     }
-    /// A smoke-test sweep: n in {1, 3, 5}, 2 seeds.
+    /// A smoke-test sweep: n in {1, 3, 5}, 2 seeds, every run made.
     pub fn quick(time_limit_s: f64) -> Self {
         Config {
             ns: vec![1, 3, 5],
+            stop_when_all_timed_out: false,
             ..Self::full(2, time_limit_s)
         }
     }
@@ -227,9 +254,17 @@ pub struct Row {
     /// Plan duration and length (0 when unsolved).
     pub cost_s: f64,
     pub length_m: f64,
-    /// `solved`, `timeout` or the planner's final status.
+    /// `solved`, `timeout`, the planner's final status, or `skipped` (not run: see
+    /// [`Row::skipped`]).
     pub status: String,
 }
+
+/// The status of a [`Row::skipped`] row.
+pub const SKIPPED: &str = "skipped";
+/// The status of a run ended by the time limit.
+pub const TIMEOUT: &str = "timeout";
+/// How the status of a [`Row::error`] row starts.
+pub const ERROR_PREFIX: &str = "error: ";
 
 /// The name of the `prior + our steering` approach.
 pub const PRIOR_STEERED: &str = "prior + our steering";
@@ -237,6 +272,57 @@ pub const PRIOR_STEERED: &str = "prior + our steering";
 pub const CSV_HEADER: &str = "approach,mission,n,seed,solved,time_s,decomposition_s,dfa_s,planner_s,iterations,vertices,cost_s,length_m,status";
 
 impl Row {
+    /// The row of an (approach, kind, n) not run because the approach solved no seed
+    /// of that kind at a smaller n: seed 0, unsolved, zero times, status `skipped`.
+    pub fn skipped(approach: &str, mission: Kind, n: usize) -> Self {
+        Row {
+            approach: approach.to_string(),
+            mission,
+            n,
+            seed: 0,
+            solved: false,
+            time_s: 0.0,
+            decomposition_s: 0.0,
+            dfa_s: 0.0,
+            planner_s: 0.0,
+            iterations: 0,
+            vertices: 0,
+            cost_s: 0.0,
+            length_m: 0.0,
+            status: SKIPPED.to_string(),
+        }
+    }
+    pub fn is_skipped(&self) -> bool {
+        self.status == SKIPPED
+    }
+    /// The row of a run the pipeline refused before planning (status `error: ...`).
+    pub fn error(
+        approach: &str,
+        mission: Kind,
+        n: usize,
+        seed: u64,
+        time_s: f64,
+        e: &PlanError,
+    ) -> Self {
+        let msg: String = e
+            .to_string()
+            .chars()
+            .map(|c| if c.is_control() { ' ' } else { c })
+            .collect();
+        Row {
+            seed,
+            time_s,
+            status: format!("{ERROR_PREFIX}{msg}"),
+            ..Self::skipped(approach, mission, n)
+        }
+    }
+    pub fn is_error(&self) -> bool {
+        self.status.starts_with(ERROR_PREFIX)
+    }
+    /// Ended by the time limit (status `timeout`).
+    pub fn is_timeout(&self) -> bool {
+        self.status == TIMEOUT
+    }
     pub fn csv(&self) -> String {
         format!(
             "{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{:.1},{:.1},{}",
@@ -338,13 +424,62 @@ pub fn parse_csv(text: &str) -> Result<Vec<Row>, String> {
     Ok(rows)
 }
 
-/// The generated paper mission `kind`-`n`, changed as `v` says.
+/// The text of the wide world's mission `kind`-`n` (n areas in the 3 km x 3 km world
+/// of `wide_coverage_mission`; ordered: the paper's ordered spec over the same areas).
+pub fn wide_mission_text(kind: Kind, n: usize) -> Result<String, PlanError> {
+    use crate::mission::generate::{coverage_spec, ordered_spec, wide_coverage_mission};
+    if !(1..=64).contains(&n) {
+        return Err(PlanError::input(format!(
+            "the wide world has 1..=64 areas, not {n}"
+        )));
+    }
+    let text = wide_coverage_mission(n);
+    Ok(match kind {
+        Kind::Coverage => text,
+        Kind::Ordered => {
+            let spec = |s: String| format!("spec = \"{s}\"\n");
+            let (from, to) = (spec(coverage_spec(n)), spec(ordered_spec(n)));
+            if !text.contains(&from) {
+                return Err(PlanError::input(format!(
+                    "wide coverage-{n}: generated text lacks {from:?}"
+                )));
+            }
+            text.replace(&from, &to)
+                .replace(
+                    &format!("name = \"coverage-{n}\""),
+                    &format!("name = \"ordered-{n}\""),
+                )
+                .replacen(
+                    "visit every area, in any order.",
+                    "visit a1, then a2, ... in turn, entering no other area on the way.",
+                    1,
+                )
+        }
+    })
+}
+
+/// The wide world's mission `kind`-`n`, parsed (see [`wide_mission_text`]).
+pub fn wide_mission(kind: Kind, n: usize) -> Result<Mission, PlanError> {
+    let text = wide_mission_text(kind, n)?;
+    toml::from_str(&text).map_err(|e| PlanError::input(format!("wide {}-{n}: {e}", kind.name())))
+}
+
+/// The generated mission `kind`-`n`, changed as `v` says: the paper's for
+/// n <= [`PAPER_MAX_N`], the wide world's past it.
 pub fn mission(v: &Variant, kind: Kind, n: usize) -> Result<Mission, PlanError> {
-    let file = format!("{}-{n}.toml", kind.name());
-    let (_, mut text) = crate::mission::generate::generated_missions()
-        .into_iter()
-        .find(|(f, _)| *f == file)
-        .ok_or_else(|| PlanError::input(format!("no generated mission {file}")))?;
+    let (file, mut text) = if n > PAPER_MAX_N {
+        (
+            format!("wide {}-{n}", kind.name()),
+            wide_mission_text(kind, n)?,
+        )
+    } else {
+        let file = format!("{}-{n}.toml", kind.name());
+        let (_, text) = crate::mission::generate::generated_missions()
+            .into_iter()
+            .find(|(f, _)| *f == file)
+            .ok_or_else(|| PlanError::input(format!("no generated mission {file}")))?;
+        (file, text)
+    };
     let mut swap = |from: &str, to: &str| {
         if !text.contains(from) {
             return Err(PlanError::input(format!(
@@ -418,7 +553,7 @@ pub fn run_one(
             };
             let cost = p.plan().map(|pl| pl.cost);
             let status = match end {
-                None => "timeout".to_string(),
+                None => TIMEOUT.to_string(),
                 Some(PlannerStatus::Solved) => "solved".to_string(),
                 Some(s) => format!("{s:?}"),
             };
@@ -453,7 +588,11 @@ pub fn sweep(cfg: &Config, mut row: impl FnMut(&Row)) -> Result<Vec<Row>, PlanEr
         .iter()
         .filter(|v| !v.ompl || cfg.ompl_exe.is_some())
         .collect();
-    let total = (variants.len() * cfg.kinds.len() * cfg.ns.len()) as u64 * cfg.seeds;
+    // Ascending, so "stop at the first n none solved" means the smaller n first.
+    let mut ns = cfg.ns.clone();
+    ns.sort_unstable();
+    ns.dedup();
+    let total = (variants.len() * cfg.kinds.len() * ns.len()) as u64 * cfg.seeds;
     let bar = if cfg.progress {
         indicatif::ProgressBar::new(total)
     } else {
@@ -466,10 +605,20 @@ pub fn sweep(cfg: &Config, mut row: impl FnMut(&Row)) -> Result<Vec<Row>, PlanEr
     );
     let mut rows = Vec::new();
     let mut solved = 0usize;
+    // (approach, kind) pairs stopped: none of their seeds solved at some smaller n.
+    let mut stopped: Vec<(String, Kind)> = Vec::new();
     // n outermost, so a sweep cut short still covers every approach at small n.
-    for &n in &cfg.ns {
+    for &n in &ns {
         for kind in &cfg.kinds {
             for v in &variants {
+                if stopped.iter().any(|(a, k)| *a == v.name && k == kind) {
+                    let r = Row::skipped(&v.name, *kind, n);
+                    row(&r);
+                    rows.push(r);
+                    bar.inc(cfg.seeds);
+                    continue;
+                }
+                let mut all_timeouts = true;
                 for seed in 1..=cfg.seeds {
                     bar.set_message(format!(
                         "{} {}-{n} seed {seed} | solved {solved}/{}",
@@ -477,19 +626,37 @@ pub fn sweep(cfg: &Config, mut row: impl FnMut(&Row)) -> Result<Vec<Row>, PlanEr
                         kind.name(),
                         rows.len()
                     ));
+                    let t0 = Instant::now();
                     let r = match (&cfg.ompl_exe, v.ompl) {
-                        (Some(exe), true) => run_ompl(exe, v, *kind, n, seed, cfg.time_limit_s)?,
-                        _ => run_one(v, *kind, n, seed, cfg.time_limit_s)?,
+                        (Some(exe), true) => run_ompl(exe, v, *kind, n, seed, cfg.time_limit_s),
+                        _ => run_one(v, *kind, n, seed, cfg.time_limit_s),
                     };
+                    // A mission the pipeline refuses (say a spec past the DFA limits)
+                    // is a row, not the end of the sweep: it says nothing of the
+                    // planner, so it neither solves nor stops the series.
+                    let r = r.unwrap_or_else(|e| {
+                        bar.println(format!("{} {}-{n} seed {seed}: {e}", v.name, kind.name()));
+                        Row::error(&v.name, *kind, n, seed, t0.elapsed().as_secs_f64(), &e)
+                    });
                     solved += usize::from(r.solved);
+                    all_timeouts &= r.is_timeout();
                     row(&r);
                     rows.push(r);
                     bar.inc(1);
                 }
+                if cfg.stop_when_all_timed_out && all_timeouts {
+                    bar.println(format!(
+                        "{} {}: every seed timed out at n = {n}; larger n not run",
+                        v.name,
+                        kind.name()
+                    ));
+                    stopped.push((v.name.clone(), *kind));
+                }
             }
         }
     }
-    bar.finish_with_message(format!("solved {solved}/{}", rows.len()));
+    let runs = rows.iter().filter(|r| !r.is_skipped()).count();
+    bar.finish_with_message(format!("solved {solved}/{runs}"));
     Ok(rows)
 }
 
@@ -575,14 +742,19 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
     let mut cfg = if a.quick {
         Config::quick(a.time_limit_s.unwrap_or(3.0))
     } else {
-        Config::full(a.seeds.unwrap_or(10), a.time_limit_s.unwrap_or(30.0))
+        Config::full(
+            a.seeds.unwrap_or(FULL_SEEDS),
+            a.time_limit_s.unwrap_or(FULL_TIME_LIMIT_S),
+        )
     };
     if let Some(s) = a.seeds {
         cfg.seeds = s;
     }
     if let Some(ns) = &a.ns {
-        if ns.iter().any(|&n| !(1..=10).contains(&n)) || ns.is_empty() {
-            return Err(PlanError::input("--n: expected values in 1..=10"));
+        if ns.iter().any(|&n| !(1..=MAX_N).contains(&n)) || ns.is_empty() {
+            return Err(PlanError::input(format!(
+                "--n: expected values in 1..={MAX_N} (past {PAPER_MAX_N}: the 3 km world)"
+            )));
         }
         cfg.ns = ns.clone();
     }
@@ -616,6 +788,12 @@ pub fn bench_command(a: &BenchArgs) -> Result<String, PlanError> {
         cfg.variants = Variant::ablations();
         if a.seeds.is_none() {
             cfg.seeds = if a.quick { 1 } else { 5 };
+        }
+        // The ablation table's medians count failures at the limit over every n, so
+        // every run is made; and the paper's n only, unless --n says otherwise.
+        cfg.stop_when_all_timed_out = false;
+        if a.ns.is_none() && !a.quick {
+            cfg.ns = (1..=PAPER_MAX_N).collect();
         }
         let rows = run_to_dir(&cfg, &a.out, "ablations.csv", false)?;
         return Ok(format!(
@@ -722,12 +900,88 @@ mod tests {
         let prior = paths.iter().find(|l| l.contains("prior")).unwrap();
         assert_eq!(prior.matches(" L").count(), 1);
         assert!(svg.contains("(log scale)"));
-        assert!(svg.contains("x on top"));
+        assert!(svg.contains("x at the limit line"));
+        assert!(svg.contains("time limit 30 s"));
+        assert!(svg.contains("prior, coverage: timed out from n = 2"));
         let t = table(&rows);
         assert!(t.contains("| prior | coverage | 2 | 0/1 | — | — |"));
         assert!(t.contains("| new | coverage | 1 | 1/1 | 0.10 | 0.10 ± 0.00 |"));
         let a = ablation_table(&rows, 30.0);
         assert!(a.contains("| prior | coverage | 1/2 | 17.50 | 5.00 |"));
+    }
+
+    #[test]
+    fn a_series_that_solves_nothing_is_stopped_and_the_outputs_say_from_which_n() {
+        let mut rows = vec![
+            row("new", Kind::Coverage, 10, true, 0.5),
+            row("new", Kind::Coverage, 20, true, 2.0),
+            row("prior", Kind::Coverage, 10, false, 20.0),
+            Row::skipped("prior", Kind::Coverage, 20),
+        ];
+        rows[2].seed = 2;
+        let st = stops(&rows);
+        assert_eq!(st.len(), 1);
+        assert_eq!((st[0].approach.as_str(), st[0].n), ("prior", 10));
+        assert_eq!(st[0].skipped, vec![20]);
+        assert_eq!(
+            st[0].describe(),
+            "all 1 runs timed out at n = 10; n = 20 not run"
+        );
+        // A skipped row is no run: no cell, no ablation count.
+        assert!(
+            !cells(&rows)
+                .iter()
+                .any(|c| c.n == 20 && c.approach == "prior")
+        );
+        assert!(ablation_table(&rows, 20.0).contains("| prior | coverage | 0/1 |"));
+        let t = table(&rows);
+        assert!(t.contains("- prior, coverage: all 1 runs timed out at n = 10"));
+        assert!(!t.contains("| prior | coverage | 20 |"));
+        let svg = fig3_svg(&rows, 20.0);
+        assert!(svg.contains("prior, coverage: timed out from n = 10, n &gt; 10 not run"));
+        assert!(svg.contains("2 km world") && svg.contains("3 km world"));
+        assert!(svg.contains("time limit 20 s"));
+        // Unsolved otherwise: noted, not a stop; refused: "error", neither.
+        let mut other = rows.clone();
+        other[2].status = "CapacityExhausted(PlanSegments)".into();
+        other.push(Row {
+            status: format!("{ERROR_PREFIX}spec: too large"),
+            ..row("new", Kind::Coverage, 15, false, 0.1)
+        });
+        assert!(stops(&other).is_empty());
+        let u = unsolved(&other);
+        assert_eq!(u.len(), 1);
+        assert_eq!(u[0].describe(), "1 x CapacityExhausted(PlanSegments)");
+        let t = table(&other);
+        assert!(t.contains("| new | coverage | 15 | 0/1 | error | — |"));
+        assert!(t.contains("- new, coverage-15: error: spec: too large"));
+        let svg = fig3_svg(&other, 20.0);
+        assert!(svg.contains("prior, coverage: unsolved at n = 10 (CapacityExhausted"));
+        assert!(svg.contains(">error</text>"));
+        // The CSV keeps the skipped row.
+        let text = format!("{CSV_HEADER}\n{}\n", rows[3].csv());
+        assert!(parse_csv(&text).unwrap()[0].is_skipped());
+    }
+
+    #[test]
+    fn past_ten_areas_the_missions_are_the_wide_worlds() {
+        let cov = mission(&Variant::new_approach(), Kind::Coverage, 20).unwrap();
+        assert_eq!(cov.areas.len(), 20);
+        assert_eq!(cov.world.as_ref().unwrap().x, [0.0, 3000.0]);
+        let ord = mission(&Variant::prior(), Kind::Ordered, 12).unwrap();
+        assert_eq!(ord.areas.len(), 12);
+        assert_eq!(
+            ord.planner.decomposition,
+            crate::mission::DecompositionKind::Grid
+        );
+        assert_eq!(
+            ord.spec,
+            crate::mission::generate::ordered_spec(12),
+            "ordered over the wide world's areas"
+        );
+        assert!(wide_mission(Kind::Coverage, 0).is_err());
+        assert_eq!(Config::full(1, 1.0).ns.last(), Some(&MAX_N));
+        assert!(!Config::quick(1.0).stop_when_all_timed_out);
     }
 
     #[test]

@@ -10,7 +10,9 @@ pub fn table(rows: &[Row]) -> String {
     );
     for c in cells(rows) {
         let (m, sd) = mean_sd(&c.solved_times);
-        let (med, ms) = if c.solved_times.is_empty() {
+        let (med, ms) = if c.all_errors() {
+            ("error".to_string(), "—".to_string())
+        } else if c.solved_times.is_empty() {
             ("—".to_string(), "—".to_string())
         } else {
             (
@@ -28,6 +30,48 @@ pub fn table(rows: &[Row]) -> String {
             c.runs
         );
     }
+    let mut refused: Vec<(String, Kind, usize, &str)> = Vec::new();
+    for r in rows.iter().filter(|r| r.is_error()) {
+        if !refused
+            .iter()
+            .any(|(a, k, n, _)| *a == r.approach && *k == r.mission && *n == r.n)
+        {
+            refused.push((r.approach.clone(), r.mission, r.n, &r.status));
+        }
+    }
+    if !refused.is_empty() {
+        s.push_str("\nRefused before planning (not counted as time-outs):\n");
+        for (a, k, n, why) in refused {
+            let _ = writeln!(s, "- {a}, {}-{n}: {why}", k.name());
+        }
+    }
+    let failed = unsolved(rows);
+    if !failed.is_empty() {
+        s.push_str("\nUnsolved, not by the time limit (the sweep goes on):\n");
+        for u in failed {
+            let _ = writeln!(
+                s,
+                "- {}, {}-{}: {}",
+                u.approach,
+                u.kind.name(),
+                u.n,
+                u.describe()
+            );
+        }
+    }
+    let stops = stops(rows);
+    if !stops.is_empty() {
+        s.push_str("\nTimed out (the first n at which every run of an approach timed out):\n");
+        for st in stops {
+            let _ = writeln!(
+                s,
+                "- {}, {}: {}",
+                st.approach,
+                st.kind.name(),
+                st.describe()
+            );
+        }
+    }
     s
 }
 
@@ -40,7 +84,7 @@ pub fn ablation_table(rows: &[Row], time_limit_s: f64) -> String {
     for (a, k) in series(rows) {
         let rs: Vec<&Row> = rows
             .iter()
-            .filter(|r| r.approach == a && r.mission == k)
+            .filter(|r| r.approach == a && r.mission == k && !r.is_skipped())
             .collect();
         let all: Vec<f64> = rs
             .iter()

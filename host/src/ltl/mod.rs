@@ -203,7 +203,7 @@ pub fn compile_over(
 
 /// `e`, and when it is a size limit of a spec made of parts over disjoint propositions,
 /// how large their product is ([`LtlError::Product`]).
-fn too_large_product(f: &Formula, names: &[&str], e: LtlError) -> LtlError {
+pub fn too_large_product(f: &Formula, names: &[&str], e: LtlError) -> LtlError {
     if !matches!(e, LtlError::TooLarge { .. } | LtlError::Capacity { .. }) {
         return e;
     }
