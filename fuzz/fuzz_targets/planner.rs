@@ -25,8 +25,12 @@ fn exercise(bytes: &[u8]) {
     let Ok(d) = decode_tables(bytes) else {
         return;
     };
-    let na = d.dfa.num_states() * d.dec.num_regions();
-    let nl = d.dfa.num_states() * d.dfa.num_letters();
+    // The single DFA's planner (a composite's section has its own target).
+    let Some(dfa) = d.dfa() else {
+        return;
+    };
+    let na = dfa.num_states() * d.dec.num_regions();
+    let nl = dfa.num_states() * dfa.num_letters();
     if na > MAX_ABSTRACT || nl > MAX_ABSTRACT {
         return;
     }
@@ -39,25 +43,28 @@ fn exercise(bytes: &[u8]) {
 }
 
 fn run(d: &auvplan::plan::Decoded<'_>, na: usize, nl: usize, layer_states: usize) {
+    let Some(dfa) = d.dfa() else {
+        return;
+    };
     let mut buf = PlannerBuffers::new(Sizes {
         abstract_states: na,
         layer_states,
         regions: d.dec.num_regions(),
-        dfa_states: d.dfa.num_states(),
+        dfa_states: dfa.num_states(),
         dfa_transitions: nl,
         tree_vertices: VERTICES,
         classes: CLASSES,
         plan_steps: STEPS,
         plan_segments: SEGMENTS,
         lead_words: 0,
+        tuples: 0,
     });
     let env = WorldEnv {
         world: &d.world,
         params: &d.params,
         max_current_mps: d.settings.max_current_mps,
     };
-    let Ok(mut p) = Planner::new(&env, &d.dfa, &d.dec, &d.params, &d.settings, buf.storage())
-    else {
+    let Ok(mut p) = Planner::new(&env, dfa, &d.dec, &d.params, &d.settings, buf.storage()) else {
         return;
     };
     let mut status = p.step(64);
@@ -78,7 +85,7 @@ fn run(d: &auvplan::plan::Decoded<'_>, na: usize, nl: usize, layer_states: usize
         // A solved plan must pass the core's own verifier.
         if status == PlannerStatus::Solved {
             let r = d.settings.reach_radius_m;
-            if let Err(e) = verify(&env, &d.dfa, &d.params, &d.params.start, plan.steps, r) {
+            if let Err(e) = verify(&env, dfa, &d.params, &d.params.start, plan.steps, r) {
                 panic!("solved plan fails verification: {e:?}");
             }
         }

@@ -8,24 +8,37 @@ use libfuzzer_sys::fuzz_target;
 
 fn exercise(bytes: &[u8]) {
     if let Ok(t) = Tables::decode(bytes) {
-        let dfa = t.dfa;
-        let mut z = dfa.initial();
+        // Decode validated the automaton's section: it is the DFA or the composite.
+        let aut = t.automaton.tracked().expect("a decoded automaton section");
+        let mut z = aut.initial();
         for (i, b) in bytes.iter().enumerate().take(64) {
-            let letter = dfa.letter(*b as usize % dfa.num_letters()).unwrap_or(0);
-            z = dfa.step(z, letter).unwrap_or(z);
-            let _ = (dfa.is_accepting(z), dfa.distance(z), dfa.prop_name(i));
+            let label = match aut.dfa() {
+                Some(d) => d.letter(*b as usize % d.num_letters()).unwrap_or(0),
+                None => u64::from(*b),
+            };
+            z = aut.step(z, label).unwrap_or(z);
+            let _ = (
+                aut.is_accepting(z),
+                aut.is_dead(z),
+                aut.distance(z),
+                aut.prop_name(i),
+            );
         }
         // A whole mission's tables: the cross-checks promise that every region's label
-        // steps the DFA from any state, and that the areas are the propositions.
+        // steps the automaton (the DFA from any state), and that the areas are the
+        // propositions.
         if let Ok(m) = t.mission() {
-            assert_eq!(m.world.num_areas(), m.dfa.num_props());
+            let aut = m.automaton.tracked().expect("a decoded automaton section");
+            assert_eq!(m.world.num_areas(), aut.num_props());
             let dec = &m.decomposition;
             for r in 0..dec.num_regions() {
                 let label = dec.label(r as u16).expect("region in range");
-                let z = (r % m.dfa.num_states()) as u16;
-                m.dfa
-                    .step(z, label)
-                    .expect("region label outside the DFA's alphabet");
+                let z = match aut.dfa() {
+                    Some(d) => (r % d.num_states()) as u64,
+                    None => aut.initial(),
+                };
+                aut.step(z, label)
+                    .expect("region label outside the automaton's alphabet");
                 for (nb, len) in dec.neighbors(r as u16) {
                     assert!((nb as usize) < dec.num_regions() && len > 0.0);
                 }
