@@ -277,14 +277,7 @@ fn plan_checks(
     let Some(dfa) = m.dfa() else {
         return 19;
     };
-    let mut p = match Planner::new(
-        &env,
-        dfa,
-        &m.decomposition,
-        &m.vehicle,
-        &settings,
-        storage,
-    ) {
+    let mut p = match Planner::new(&env, dfa, &m.decomposition, &m.vehicle, &settings, storage) {
         Ok(p) => p,
         Err(_) => return 2,
     };
