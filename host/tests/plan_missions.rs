@@ -176,3 +176,20 @@ fn the_tour_reference_follows_the_spec_and_plans_are_near_it() {
         );
     }
 }
+
+/// An operator's mission past the single DFA: eighteen stations and a cable kept out
+/// that splits the shelf but for its west end. Ignored: seed 2's roadmap traps the
+/// composite's lead north of the cable and the tree fills up (issue 19, open); seeds
+/// 1 and 3-10 plan. `cargo test -p auvplan --test plan_missions -- --ignored` shows it.
+#[test]
+#[ignore = "issue 19: the composite's lead is trapped on seed 2's roadmap"]
+fn a_cable_shelf_survey_plans_under_every_seed() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/test-worlds/cable-shelf-18.toml"
+    );
+    let m = auvplan::plan::load_mission(path).unwrap();
+    for seed in 1..=10 {
+        solve_and_verify(&m, seed);
+    }
+}
