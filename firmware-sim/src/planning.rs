@@ -259,6 +259,18 @@ impl<'m, 't> VehiclePlanner<'m, 't> {
     }
 }
 
+/// The planner's plan buffer and the last search's interner over its tuples, as
+/// that search left them (`None` when the storage holds no interner).
+fn search_interner(o: &mut OwnedPlannerStorage) -> (&[PlanPoint], Option<Interner<'_>>) {
+    let interner = Interner::resume(InternerStorage {
+        tuples: &mut o.tuples,
+        index: &mut o.tuple_index,
+        len: &mut o.tuples_len,
+    })
+    .ok();
+    (&o.steps, interner)
+}
+
 impl MissionPlanner for VehiclePlanner<'_, '_> {
     fn begin(
         &mut self,
@@ -351,19 +363,14 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
 
     fn adopt(&mut self) {
         let m = &mut *self.mem;
-        let o = &mut m.planner;
+        let (steps, interner) = search_interner(&mut m.planner);
         // A composite's tuples, read from the search's interner while it holds them.
         let interner = match &self.found_over {
-            Some(MissionAut::Composite(_)) => Interner::resume(InternerStorage {
-                tuples: &mut o.tuples,
-                index: &mut o.tuple_index,
-                len: &mut o.tuples_len,
-            })
-            .ok(),
+            Some(MissionAut::Composite(_)) => interner,
             _ => None,
         };
         let mut len = 0;
-        for (d, s) in m.plan.iter_mut().zip(o.steps.iter().take(m.found_len)) {
+        for (d, s) in m.plan.iter_mut().zip(steps.iter().take(m.found_len)) {
             *d = *s;
             if let (Some(i), Some(z)) = (&interner, m.plan_states.get_mut(len)) {
                 *z = i.tuple(s.dfa_state).map_or(AutState::MAX, |t| t.0);
@@ -375,17 +382,11 @@ impl MissionPlanner for VehiclePlanner<'_, '_> {
     }
 
     fn found(&mut self) -> (&[PlanPoint], Option<Automaton<'_>>) {
-        let o = &mut self.mem.planner;
-        let plan = o.steps.get(..self.mem.found_len).unwrap_or(&[]);
+        let (steps, interner) = search_interner(&mut self.mem.planner);
+        let plan = steps.get(..self.mem.found_len).unwrap_or(&[]);
         let aut = match &self.found_over {
             Some(MissionAut::Dfa(d)) => Some(Automaton::Single(d)),
-            Some(MissionAut::Composite(c)) => Interner::resume(InternerStorage {
-                tuples: &mut o.tuples,
-                index: &mut o.tuple_index,
-                len: &mut o.tuples_len,
-            })
-            .ok()
-            .map(|i| Automaton::Composite(c, i)),
+            Some(MissionAut::Composite(c)) => interner.map(|i| Automaton::Composite(c, i)),
             None => None,
         };
         (plan, aut)

@@ -181,7 +181,8 @@ impl<'s> Abstraction<'s> {
 
     /// The abstraction of a composite automaton: the tour heuristic over `st`'s
     /// buffers and a class hash table in `st.slot` (as many slots as the largest power
-    /// of two it holds, cleared unless `keep_classes`, which a resumed search sets).
+    /// of two it holds, cleared unless `keep_classes`, which a resumed search sets;
+    /// it then also reads the guide's distances as its first slice left them).
     /// Abstract state ids are `interned tuple x regions + region`, up to `tuples`
     /// tuples. `start` is the search's start region (the guide orders the visits
     /// from it).
@@ -219,8 +220,13 @@ impl<'s> Abstraction<'s> {
         if !keep_classes {
             slot.fill(FREE_SLOT);
         }
-        let tour = TourGuide::build(comp, dec, start, goal_region, tasks, ell, h, heap, pred)
-            .map_err(cap)?;
+        // A resumed search's guide is the one its first slice built, in `h` still.
+        let tour = if keep_classes {
+            TourGuide::resume(comp, dec, start, goal_region, tasks, ell, h, heap, pred)
+        } else {
+            TourGuide::build(comp, dec, start, goal_region, tasks, ell, h, heap, pred)
+        }
+        .map_err(cap)?;
         Ok(Abstraction {
             num_states: tuples,
             num_regions: nr,

@@ -107,6 +107,33 @@ impl<'s> AreaDistances<'s> {
         })
     }
 
+    /// The distances a [`AreaDistances::build`] over the same `dec` and `areas` left
+    /// in `st`, read as they are: a resumed search's guide, without the n searches.
+    pub fn resume(
+        dec: &Decomposition<'_>,
+        areas: usize,
+        st: AreaDistanceStorage<'s>,
+    ) -> Result<Self, Capacity> {
+        let regions = dec.num_regions();
+        if areas > MAX_AREAS {
+            return Err(Capacity::Areas);
+        }
+        let dist_m = st
+            .dist_m
+            .get(..areas * regions)
+            .ok_or(Capacity::AbstractStates)?;
+        let between_m = st
+            .between_m
+            .get(..areas * areas)
+            .ok_or(Capacity::AbstractStates)?;
+        Ok(AreaDistances {
+            areas,
+            regions,
+            dist_m,
+            between_m,
+        })
+    }
+
     pub fn areas(&self) -> usize {
         self.areas
     }

@@ -83,6 +83,62 @@ impl<'s> TourGuide<'s> {
         heap: &'s mut [u32],
         pred: &'s mut [u16],
     ) -> Result<Self, Capacity> {
+        Self::make(
+            comp,
+            dec,
+            start,
+            goal_region,
+            tasks,
+            ell,
+            h,
+            heap,
+            pred,
+            false,
+        )
+    }
+
+    /// The guide a [`TourGuide::build`] with the same inputs left in `h`: its
+    /// distances read as they are, not searched again (a suspended search resumes
+    /// every slice on the vehicle). The parts and the order are read again, the same.
+    #[allow(clippy::too_many_arguments)]
+    pub fn resume(
+        comp: &Composite<'_>,
+        dec: &Decomposition<'_>,
+        start: RegionId,
+        goal_region: Option<RegionId>,
+        tasks: TaskCosts,
+        ell: f32,
+        h: &'s mut [f32],
+        heap: &'s mut [u32],
+        pred: &'s mut [u16],
+    ) -> Result<Self, Capacity> {
+        Self::make(
+            comp,
+            dec,
+            start,
+            goal_region,
+            tasks,
+            ell,
+            h,
+            heap,
+            pred,
+            true,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn make(
+        comp: &Composite<'_>,
+        dec: &Decomposition<'_>,
+        start: RegionId,
+        goal_region: Option<RegionId>,
+        tasks: TaskCosts,
+        ell: f32,
+        h: &'s mut [f32],
+        heap: &'s mut [u32],
+        pred: &'s mut [u16],
+        resumed: bool,
+    ) -> Result<Self, Capacity> {
         let regions = dec.num_regions();
         let n = comp.num_props();
         if n > MAX_AREAS {
@@ -103,6 +159,7 @@ impl<'s> TourGuide<'s> {
             .ok_or(Capacity::AbstractStates)?;
 
         let goal_m: &'s [f32] = match goal_region {
+            Some(_) if resumed => goal_m,
             Some(g) => {
                 goal_m.fill(f32::INFINITY);
                 pos.fill(NOT_QUEUED);
@@ -171,16 +228,17 @@ impl<'s> TourGuide<'s> {
                 .map_err(|_| Capacity::DfaStates)?;
             offset += states;
         }
-        let dist = AreaDistances::build(
-            dec,
-            n,
-            AreaDistanceStorage {
-                dist_m,
-                between_m,
-                pos,
-                heap,
-            },
-        )?;
+        let st = AreaDistanceStorage {
+            dist_m,
+            between_m,
+            pos,
+            heap,
+        };
+        let dist = if resumed {
+            AreaDistances::resume(dec, n, st)?
+        } else {
+            AreaDistances::build(dec, n, st)?
+        };
         let mut g = TourGuide {
             dist,
             parts,
@@ -592,6 +650,47 @@ mod tests {
         let t2 = comp.step(t1, 0b10).unwrap();
         assert_eq!(g.h(t2, r), 0.0);
         assert_eq!(g.next_area(t2, r), None);
+    }
+
+    /// A resumed guide reads what the build left, with a recovery region too: every
+    /// value and the order equal the build's, with the searches' scratch clobbered.
+    #[test]
+    fn a_resumed_guide_reads_the_built_one() {
+        let env = TestEnv::with_current([0.0, 0.0]);
+        let fx = Fixture::new(&env);
+        let dec = fx.dec();
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
+        let r = dec.region_at(5.0, 5.0).unwrap();
+        let goal = dec.region_at(90.0, 90.0);
+        let args = (TaskCosts::NONE, 10.0);
+        let regions = dec.num_regions() as u16;
+        let t0 = comp.initial();
+        let t1 = comp.step(t0, 0b01).unwrap();
+        let read = |g: &TourGuide<'_>| {
+            let mut v = std::vec::Vec::new();
+            for q in 0..regions {
+                for t in [t0, t1] {
+                    v.push((g.h(t, q), g.bound(t, q), g.next_area(t, q)));
+                }
+                v.push((g.toward_goal(&dec, q).map_or(-1.0, f32::from), 0.0, None));
+            }
+            (v, std::vec::Vec::from(g.order()))
+        };
+        let built = {
+            let g = TourGuide::build(
+                &comp, &dec, r, goal, args.0, args.1, &mut h, &mut heap, &mut pred,
+            )
+            .unwrap();
+            read(&g)
+        };
+        heap.fill(7);
+        let g = TourGuide::resume(
+            &comp, &dec, r, goal, args.0, args.1, &mut h, &mut heap, &mut pred,
+        )
+        .unwrap();
+        assert_eq!(read(&g), built);
     }
 
     #[test]
