@@ -46,7 +46,7 @@ pub use abstraction::{
     Capacity, TaskCosts,
 };
 pub use lead::{LEAD_WORDS_PER_STATE, Lead};
-pub use plan::{Cost, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError};
+pub use plan::{Cost, MAX_VIAS, Plan, PlanBuf, PlanStep, PlanStorage, Segment, SimError, Via};
 pub use settings::{
     EXTENSION_RANDOM, EXTENSION_STEER, GUIDE_CLASSES, GUIDE_LEAD, OBJECTIVE_ENERGY, OBJECTIVE_TIME,
     Objective, PlannerSettings, energy_speeds, min_energy_speed_mps,

@@ -301,22 +301,77 @@ impl<'s> PlanBuf<'s> {
         if i >= j || j >= n {
             return Ok(false);
         }
-        let seg_i = *self.st.segments.get(i).ok_or(SimError::NoGoal)?;
-        let end_step = self
+        let k0 = self.st.segments.get(i).map_or(0, |s| s.start_step as usize);
+        // Past the last segment the join is the plan's last step (the storage may hold
+        // segments of an older plan beyond `num_segments`).
+        let m = self
             .st
             .segments
             .get(j + 1)
+            .filter(|_| j + 1 < n)
             .map_or(self.num_steps.saturating_sub(1), |s| s.start_step as usize);
-        let Some((end, joined)) = self.st.steps.get(end_step).map(|s| (s.state, s.dfa_state))
-        else {
+        let route = Route {
+            from: (i, k0),
+            vias: &[],
+            join: (j + 1, m),
+            max_steps,
+            speed_mps,
+            join_state: true,
+        };
+        self.reroute(sim, &route)
+    }
+
+    /// Tries flying from plan step `from_step` through `vias` (each leg ends on its
+    /// area's visit, [`Via`]) and straight on to where the plan is at `join_step`,
+    /// then the plan's own segments from there, all within `max_steps` steps to the
+    /// join. Kept on the terms of [`PlanBuf::try_shortcut`], except that the state at
+    /// the join may differ from the plan's (a reordered window of visits arrives in
+    /// the same tuple; one that visits more is still judged by the goal).
+    pub fn try_route<S: Sim + ?Sized>(
+        &mut self,
+        sim: &S,
+        from_step: usize,
+        vias: &[Via],
+        join_step: usize,
+        max_steps: u16,
+        speed_mps: f32,
+    ) -> Result<bool, SimError> {
+        let segs = self.st.segments.get(..self.num_segments).unwrap_or(&[]);
+        // The segment holding a step: the last one starting at or before it.
+        let holding = |k: usize| segs.iter().rposition(|s| s.start_step as usize <= k);
+        let (Some(i), Some(j)) = (holding(from_step), holding(join_step)) else {
             return Ok(false);
         };
-        let k0 = seg_i.start_step as usize;
+        // Rejoining at a segment's first step takes that segment whole.
+        let route = Route {
+            from: (i, from_step),
+            vias,
+            join: (j, join_step),
+            max_steps,
+            speed_mps,
+            join_state: false,
+        };
+        self.reroute(sim, &route)
+    }
+
+    /// The candidate of `route`: the plan up to its start, the new legs, the rest of
+    /// the plan from its join, simulated; kept when better (see the callers).
+    fn reroute<S: Sim + ?Sized>(&mut self, sim: &S, route: &Route<'_>) -> Result<bool, SimError> {
+        let n = self.num_segments;
+        let last = self.num_steps.saturating_sub(1);
+        let ((i, k0), (jn, m_step)) = (route.from, route.join);
+        let (max_steps, speed) = (route.max_steps, route.speed_mps);
+        if i >= n || k0 >= m_step || m_step > last || route.vias.len() > MAX_VIAS {
+            return Ok(false);
+        }
+        let seg_i = *self.st.segments.get(i).ok_or(SimError::NoGoal)?;
+        let Some((end, joined)) = self.st.steps.get(m_step).map(|s| (s.state, s.dfa_state)) else {
+            return Ok(false);
+        };
         let Some(mut cur) = self.cursor_at(sim, k0) else {
             return Ok(false);
         };
         let target = [end.x_m, end.y_m];
-        let speed = speed_mps;
         // The candidate's steps are recorded past the plan (when the storage has room),
         // so a kept shortcut is copied into place instead of simulated again.
         let base = self.num_steps;
@@ -333,65 +388,150 @@ impl<'s> PlanBuf<'s> {
         rec.start(&cur);
         let mut done = 0u16;
         let mut goal = false;
-        let mut reached = false;
-        // The rest keeps its step counts, so the gain is what the shortcut saves: one
-        // that does not arrive a step early cannot win and is not replayed.
-        while done + 1 < max_steps {
-            let prev = cur.state;
-            let Ok(helm) = sim.advance(&mut cur, target, speed, false) else {
-                return Ok(false);
-            };
-            rec.push(&prev, &cur, helm);
-            done += 1;
-            if sim.is_goal(&cur) {
-                goal = true;
-                break;
-            }
-            if sim.reached(&cur, target) {
-                reached = true;
-                break;
-            }
-        }
-        if !goal && !reached {
-            return Ok(false);
-        }
-        // A shortcut joins the plan at a product state: it must arrive in the DFA state
-        // the plan had there, or it skipped (or added) a visit the rest does not make up.
-        if !goal && joined != cur.z {
-            return Ok(false);
-        }
-        // Candidate: segments[..i] + shortcut + segments[j + 1..], each with the steps
-        // it actually ran (the one reaching the goal is cut there, later ones dropped).
-        let mut m = i + 1;
-        let shortcut = Segment {
-            target_m: target,
+        let mut legs: heapless::Vec<Segment, { MAX_VIAS + 1 }> = heapless::Vec::new();
+        let leg = |target_m, steps, from: u16| Segment {
+            target_m,
             speed_mps: speed,
-            steps: done,
+            steps,
             surface: false,
-            start_step: seg_i.start_step,
+            start_step: (k0 + usize::from(from)) as u32,
         };
+        // Areas the candidate has been in: a via already visited on the way is skipped.
+        let mut seen: Label = cur.label;
+        for via in route.vias {
+            let bit = 1u64.checked_shl(u32::from(via.area)).unwrap_or(0);
+            if bit == 0 || seen & bit != 0 {
+                continue;
+            }
+            let from = done;
+            loop {
+                if done.saturating_add(1) >= max_steps {
+                    return Ok(false);
+                }
+                let prev = cur.state;
+                let Ok(helm) = sim.advance(&mut cur, via.target_m, speed, false) else {
+                    return Ok(false);
+                };
+                rec.push(&prev, &cur, helm);
+                done += 1;
+                seen |= cur.label;
+                if sim.is_goal(&cur) {
+                    goal = true;
+                    break;
+                }
+                if cur.label & bit != 0 {
+                    break;
+                }
+                // At the point without the visit: the point is not deep enough inside.
+                if sim.reached(&cur, via.target_m) {
+                    return Ok(false);
+                }
+            }
+            if legs.push(leg(via.target_m, done - from, from)).is_err() {
+                return Ok(false);
+            }
+            if goal {
+                break;
+            }
+        }
+        if !goal {
+            let from = done;
+            let mut reached = false;
+            // The rest keeps its step counts, so the gain is what the shortcut saves: one
+            // that does not arrive a step early cannot win and is not replayed.
+            while done + 1 < max_steps {
+                let prev = cur.state;
+                let Ok(helm) = sim.advance(&mut cur, target, speed, false) else {
+                    return Ok(false);
+                };
+                rec.push(&prev, &cur, helm);
+                done += 1;
+                if sim.is_goal(&cur) {
+                    goal = true;
+                    break;
+                }
+                if sim.reached(&cur, target) {
+                    reached = true;
+                    break;
+                }
+            }
+            if !goal && !reached {
+                return Ok(false);
+            }
+            // A shortcut joins the plan at a product state: it must arrive in the DFA
+            // state the plan had there, or it skipped (or added) a visit the rest does
+            // not make up.
+            if !goal && route.join_state && joined != cur.z {
+                return Ok(false);
+            }
+            if legs.push(leg(target, done - from, from)).is_err() {
+                return Ok(false);
+            }
+        }
+        // Candidate: segments[..i], segment i cut at the start, the legs, the rest of
+        // the segment holding the join and the ones after, each with the steps it
+        // actually ran (the one reaching the goal is cut there, later ones dropped).
+        let cap = SimError::Capacity(Capacity::PlanSegments);
+        let segs = &*self.st.segments;
+        let cut = k0 - seg_i.start_step as usize;
+        let prefix_n = if cut > 0 { i + 1 } else { i };
+        let rem = match segs.get(jn) {
+            Some(sj) if jn < n => {
+                let j_end = segs
+                    .get(jn + 1)
+                    .filter(|_| jn + 1 < n)
+                    .map_or(last, |s| s.start_step as usize);
+                let left = j_end.saturating_sub(m_step);
+                let Ok(cut_steps) = u16::try_from(left) else {
+                    return Ok(false);
+                };
+                let steps = if m_step == sj.start_step as usize {
+                    sj.steps
+                } else {
+                    cut_steps
+                };
+                // A join at the segment's start takes it whole, as it stands (a
+                // shortcut's rest is the plan's segments after it, unchanged).
+                let whole = m_step == sj.start_step as usize;
+                (whole || steps > 0).then_some(Segment {
+                    steps,
+                    start_step: m_step as u32,
+                    ..*sj
+                })
+            }
+            _ => None,
+        };
+        let tail = segs.get(jn + 1..n).unwrap_or(&[]);
+        let rest_len = usize::from(rem.is_some()) + tail.len();
+        let mut m = prefix_n + legs.len();
         {
-            let (segs, scratch) = (&*self.st.segments, &mut *self.st.scratch);
-            let cap = SimError::Capacity(Capacity::PlanSegments);
-            let out = scratch.get_mut(..i + 1 + (n - j - 1)).ok_or(cap)?;
+            let scratch = &mut *self.st.scratch;
+            let out = scratch.get_mut(..m + rest_len).ok_or(cap)?;
             for (o, s) in out.iter_mut().zip(segs.get(..i).unwrap_or(&[])) {
                 *o = *s;
             }
-            if let Some(o) = out.get_mut(i) {
-                *o = shortcut;
+            if cut > 0
+                && let Some(o) = out.get_mut(i)
+            {
+                let Ok(steps) = u16::try_from(cut) else {
+                    return Ok(false);
+                };
+                *o = Segment { steps, ..seg_i };
+            }
+            for (o, l) in out.iter_mut().skip(prefix_n).zip(legs.iter()) {
+                *o = *l;
             }
             let mut k = k0 + done as usize;
-            let rest = segs.get(j + 1..n).unwrap_or(&[]);
-            let old_last = self.num_steps.saturating_sub(1);
+            let old_last = last;
             let mut lag = Lag::default();
-            for (r, seg) in rest.iter().enumerate() {
+            for (r, seg) in rem.iter().chain(tail.iter()).enumerate() {
                 if goal {
                     break;
                 }
                 // The last segment may run on while the candidate is still faster: an
                 // approach shifted by the shortcut that misses the goal by a hair at
                 // its old step count reaches it a few steps later.
-                let steps = if r + 1 == rest.len() {
+                let steps = if r + 1 == rest_len {
                     let left = old_last.saturating_sub(k + 1);
                     seg.steps.max(u16::try_from(left).unwrap_or(u16::MAX))
                 } else {
@@ -500,6 +640,32 @@ impl<'s> PlanBuf<'s> {
         };
         Ok(true)
     }
+}
+
+/// Most via points of one re-route ([`PlanBuf::try_route`]).
+pub const MAX_VIAS: usize = 8;
+
+/// A via point of a re-route: steer to `target_m` until the step label holds area
+/// `area` (a label bit), the visit the point stands for; the leg ends on the visit,
+/// as a tour touching the area does. A point reached without the visit fails the
+/// candidate (it is not deep enough inside the area).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Via {
+    pub target_m: [f32; 2],
+    pub area: u8,
+}
+
+/// A candidate re-route: from plan step `from.1` (in segment `from.0`) through the
+/// vias to plan step `join.1` (in segment `join.0`, or past the segments at the end).
+#[derive(Debug)]
+struct Route<'v> {
+    from: (usize, usize),
+    vias: &'v [Via],
+    join: (usize, usize),
+    max_steps: u16,
+    speed_mps: f32,
+    /// Whether the candidate must reach the join in the plan's state there.
+    join_state: bool,
 }
 
 /// Whether a candidate replaying the rest of a plan has fallen behind it for good: its
