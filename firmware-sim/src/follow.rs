@@ -119,7 +119,11 @@ pub fn follow(
         helm: Helm {
             heading_rad: heading,
             speed_mps: sched.helm.speed_mps,
-            depth_m: ahead.helm.depth_m,
+            // The shallower of the set-point now and the one ahead: a rising seafloor is
+            // met early, a falling one is not dived for before the plan dives (a dive
+            // ahead of the plan's own lands below the band where the floor is still
+            // shallow).
+            depth_m: sched.helm.depth_m.min(ahead.helm.depth_m),
         },
         index,
         cross_track_m: libm::sqrtf(d2),

@@ -524,6 +524,7 @@ pub fn plan_json(
             "iterations": run.stats.iterations, "vertices": run.stats.vertices,
             "classes": run.stats.classes, "improve_iterations": run.stats.improve_iterations,
             "improvements": run.stats.improvements,
+            "visit_moves": run.stats.visit_moves, "visit_moves_kept": run.stats.visit_moves_kept,
         },
         "states": states,
         "helm": helm,

@@ -177,6 +177,38 @@ fn the_tour_reference_follows_the_spec_and_plans_are_near_it() {
     }
 }
 
+/// Coverage of 20 and 30 areas (the composite automaton): every plan re-verified
+/// from the tables and accepted tuple by tuple, the visit moves kept on every seed,
+/// and the median length within 1.15x the tour reference (issue 19's target; before
+/// the moves, coverage-30's median was 1.24x).
+#[test]
+fn wide_coverage_plans_come_within_the_tour_target() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    for file in ["coverage-20.toml", "coverage-30.toml"] {
+        let m = auvplan::plan::load_mission(dir.join(file).to_str().unwrap()).unwrap();
+        let mut ratios = Vec::new();
+        for seed in 1..=5 {
+            solve_and_verify(&m, seed);
+            let t = build_tables(&m, Some(seed)).unwrap();
+            let run = plan_tables(&t.bytes, Some(seed), 60.0).unwrap();
+            assert!(
+                run.stats.visit_moves_kept > 0,
+                "{file} seed {seed}: {:?}",
+                run.stats
+            );
+            let d = decode_tables(&t.bytes).unwrap();
+            let v = auvplan::plan::plan_json(file, None, &d, &run, 0.0);
+            ratios.push(v["cost"]["length_over_tour"].as_f64().unwrap());
+        }
+        ratios.sort_by(f64::total_cmp);
+        assert!(
+            ratios[2] <= 1.15,
+            "{file}: lengths over the tour {ratios:?}"
+        );
+        assert!(ratios[0] >= 0.97, "{file}: below the reference {ratios:?}");
+    }
+}
+
 /// An operator's mission past the single DFA: eighteen stations and a cable kept out
 /// that splits the shelf but for its west end. Ignored: seed 2's roadmap traps the
 /// composite's lead north of the cable and the tree fills up (issue 19, open); seeds

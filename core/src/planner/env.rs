@@ -56,6 +56,15 @@ pub trait Env {
     fn area_deadline(&self, _i: usize) -> Option<([f32; 4], f32)> {
         None
     }
+    /// Area `i`'s (x, y) bounding box `[x0, y0, x1, y1]`, for the visit moves'
+    /// touch points ([`super::visit_moves`]); none by default (no moves).
+    fn area_box_m(&self, _i: usize) -> Option<[f32; 4]> {
+        None
+    }
+    /// Whether (x, y) lies in area `i`'s footprint at least `inset_m` inside its edges.
+    fn area_holds_inset(&self, _i: usize, _x_m: f32, _y_m: f32, _inset_m: f32) -> bool {
+        false
+    }
     /// The areas (bit `i`) with a dwell task ([`crate::world::task`]); none by default.
     fn dwell_areas(&self) -> Label {
         0

@@ -26,6 +26,7 @@ pub mod storage;
 pub mod tour_guide;
 pub mod tree;
 pub mod verify;
+pub mod visit_moves;
 pub mod world_env;
 
 mod env;
@@ -120,6 +121,7 @@ pub struct Suspended {
     tree: (usize, usize, f32),
     plan: (usize, usize, plan::Cost),
     lead: [u32; 4],
+    sweep: visit_moves::Sweep,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -150,6 +152,8 @@ pub struct Planner<'a, 's, E: Env + ?Sized> {
     last_units: u32,
     /// The least energy per metre over ground ([`energy_per_m_bound`]), J/m.
     energy_per_m: f32,
+    /// Where the visit moves' sweep is ([`visit_moves`]).
+    sweep: visit_moves::Sweep,
 }
 
 /// DFA states the deadline cut's reachability search handles (a bit set on the stack);
@@ -403,6 +407,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             steps: 0,
             last_units: 0,
             energy_per_m,
+            sweep: visit_moves::Sweep::default(),
         };
         let root = Vertex {
             state: start,
@@ -443,6 +448,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             tree: (self.tree.len, self.tree.num_classes, self.tree.h_min),
             plan: (self.plan.num_steps, self.plan.num_segments, self.plan.cost),
             lead: self.lead.counters(),
+            sweep: self.sweep,
         }
     }
 
@@ -520,6 +526,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             steps: 0,
             last_units: 0,
             energy_per_m: energy_per_m_bound(env, params),
+            sweep: s.sweep,
         })
     }
 
@@ -1312,9 +1319,13 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         };
     }
 
-    /// One shortcut attempt on the current best plan: up to [`SHORTCUT_MAX_SEGMENTS`]
-    /// segments from a random one.
+    /// One improvement attempt on the current best plan: a visit move while the
+    /// sweep has one to try ([`visit_moves`]), else a shortcut of up to
+    /// [`SHORTCUT_MAX_SEGMENTS`] segments from a random one.
     fn improve_once(&mut self) {
+        if self.visit_move_once() {
+            return;
+        }
         let n = self.plan.num_segments;
         if n < 2 {
             self.stats.improve_iterations = self.ctx.settings.improve_iterations;
@@ -1352,6 +1363,91 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             }
             Err(e) => self.phase = Phase::Done(PlannerStatus::ExtractionFailed(e)),
         }
+    }
+
+    /// Tries the sweep's next visit move that promises a gain; false when the sweep
+    /// is over (or never applies: a single DFA, no visit parts).
+    fn visit_move_once(&mut self) -> bool {
+        use visit_moves::{KINDS, MIN_GAIN_M, VisitSeq, plan_move};
+        if self.sweep.done {
+            return false;
+        }
+        let env = self.ctx.env;
+        let mask = match (&self.abs.tour, self.ctx.aut.composite()) {
+            (Some(g), Some(_)) => g.visit_areas() & !(env.dwell_areas() | env.survey_areas()),
+            _ => 0,
+        };
+        if mask == 0 {
+            self.sweep.done = true;
+            return false;
+        }
+        let found = {
+            let steps = self.plan.plan().steps;
+            let seq = VisitSeq::scan(steps, mask);
+            self.steps = self.steps.saturating_add(steps.len() as u32 / 4);
+            let slots = seq.len() * KINDS.len();
+            let mut found = None;
+            while slots > 0 && (self.sweep.idle as usize) < slots {
+                let slot = self.sweep.slot as usize % slots;
+                self.sweep.slot = (slot + 1) as u32;
+                self.sweep.idle += 1;
+                let Some(&(kind, len)) = KINDS.get(slot % KINDS.len()) else {
+                    continue;
+                };
+                let a = slot / KINDS.len();
+                // Deep enough inside that the leg's end (within the reach) is a visit
+                // under the margin the label takes there.
+                let from = steps.get(seq.mids_step(a)).map(|s| s.fix);
+                let drift_m = from.map_or(0.0, |f| f.drift_m(self.ctx.params));
+                let inset_m = self.ctx.params.nav_uncertainty_m
+                    + drift_m
+                    + self.ctx.settings.reach_radius_m
+                    + 1.0;
+                if let Some(mv) = plan_move(env, steps, &seq, a, kind, usize::from(len), inset_m)
+                    && mv.gain_m >= MIN_GAIN_M
+                {
+                    found = Some(mv);
+                    break;
+                }
+            }
+            found
+        };
+        let Some(mv) = found else {
+            self.sweep.done = true;
+            return false;
+        };
+        let speed = if self.ctx.by_energy() {
+            self.extension_speed()
+        } else {
+            self.ctx.fast_speed()
+        };
+        let sim = Counting {
+            sim: &self.ctx,
+            steps: core::cell::Cell::new(0),
+        };
+        let tried = self.plan.try_route(
+            &sim,
+            mv.from_step,
+            &mv.vias,
+            mv.join_step,
+            mv.max_steps,
+            speed,
+        );
+        self.steps = self.steps.saturating_add(sim.steps.get());
+        self.stats.visit_moves += 1;
+        match tried {
+            Ok(true) => {
+                self.stats.improvements += 1;
+                self.stats.visit_moves_kept += 1;
+                self.sweep.idle = 0;
+            }
+            Ok(false) => {}
+            Err(SimError::Capacity(c)) => {
+                self.phase = Phase::Done(PlannerStatus::CapacityExhausted(c));
+            }
+            Err(e) => self.phase = Phase::Done(PlannerStatus::ExtractionFailed(e)),
+        }
+        true
     }
 
     /// Verifies the best plan and reports.

@@ -76,6 +76,10 @@ pub struct Stats {
     pub iterations: u32,
     pub improve_iterations: u32,
     pub improvements: u32,
+    /// Visit moves tried ([`super::visit_moves`]), and kept (they count as
+    /// improvements too).
+    pub visit_moves: u32,
+    pub visit_moves_kept: u32,
     /// Extensions cut short by the endurance.
     pub endurance_cuts: u32,
     /// Extensions cut short by the energy budget.

@@ -7,6 +7,10 @@ use crate::vehicle::{Helm, VehicleState};
 
 use super::Env;
 
+/// How far inside the altitude band an area's depth aim stays, m (less in a band
+/// narrower than four times it).
+pub const BAND_EDGE_MARGIN_M: f32 = 1.0;
+
 /// The helm set-point that steers from `s` toward `target` at water speed `speed_mps`;
 /// `area_depths_m` is [`Env::area_depth_range_m`] at the target for the vehicle's label,
 /// `current_mps` the env's current at `s`.
@@ -87,7 +91,11 @@ pub fn steer<E: Env + ?Sized>(
             }
             let aim = 0.5 * (lo + hi);
             depth_m = if clo <= chi {
-                aim.clamp(clo, chi)
+                // Off the band's edge by a tracking margin, where the band is wide
+                // enough: a vehicle that follows the plan within a few decimetres must
+                // not leave the band where the plan runs along its edge.
+                let m = BAND_EDGE_MARGIN_M.min(0.25 * (chi - clo));
+                aim.max(clo + m).min(chi - m)
             } else {
                 // Not yet reachable here: as close to it as the band here allows.
                 here.map_or(depth_m, |[a, b]| aim.clamp(a, b))

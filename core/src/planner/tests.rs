@@ -68,6 +68,14 @@ impl Env for TestEnv {
         };
         self.valid(&m, band) && self.valid(b, band || self.in_band(b))
     }
+    fn area_box_m(&self, i: usize) -> Option<[f32; 4]> {
+        AREAS.get(i).map(|a| [a[0], a[2], a[1], a[3]])
+    }
+    fn area_holds_inset(&self, i: usize, x: f32, y: f32, inset: f32) -> bool {
+        AREAS.get(i).is_some_and(|a| {
+            x >= a[0] + inset && x <= a[1] - inset && y >= a[2] + inset && y <= a[3] - inset
+        })
+    }
     fn clear_by(&self, a: &VehicleState, b: &VehicleState, margin_m: f32) -> bool {
         let (mx, my) = (0.5 * (a.x_m + b.x_m), 0.5 * (a.y_m + b.y_m));
         !wall(mx, my, margin_m) && !wall(b.x_m, b.y_m, margin_m)

@@ -285,6 +285,16 @@ impl<'s> TourGuide<'s> {
         Some((open, other, other_props))
     }
 
+    /// The areas of the visit parts (bit `i` = area `i`): the ones a tour may order.
+    pub fn visit_areas(&self) -> Label {
+        self.parts
+            .iter()
+            .filter(|p| p.area != NO_AREA)
+            .fold(0, |m, p| {
+                m | 1u64.checked_shl(u32::from(p.area)).unwrap_or(0)
+            })
+    }
+
     /// The visits open in `t` (bit `i` = area `i`).
     pub fn open_areas(&self, t: Tuple) -> Label {
         self.open(t).map_or(0, |o| o.0)
@@ -577,7 +587,7 @@ fn bits(mut m: Label) -> impl Iterator<Item = usize> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     extern crate std;
     use std::vec;
     use std::vec::Vec;
@@ -594,7 +604,7 @@ mod tests {
     const LETTERS: [[u64; 2]; 2] = [[0, 1], [0, 2]];
 
     /// `F a` and `F b` of the planner's test world, as a composite section.
-    fn visits() -> Vec<u8> {
+    pub(crate) fn visits() -> Vec<u8> {
         let part = |i: usize| DfaParts {
             initial: 0,
             names: &NAMES,

@@ -121,6 +121,15 @@ impl Env for WorldEnv<'_> {
         let a = self.world.area(i)?;
         Some(([a.min_m[0], a.min_m[1], a.max_m[0], a.max_m[1]], a.by_s))
     }
+    fn area_box_m(&self, i: usize) -> Option<[f32; 4]> {
+        let a = self.world.area(i)?;
+        Some([a.min_m[0], a.min_m[1], a.max_m[0], a.max_m[1]])
+    }
+    fn area_holds_inset(&self, i: usize, x_m: f32, y_m: f32, inset_m: f32) -> bool {
+        self.world
+            .area(i)
+            .is_some_and(|a| a.footprint_contains_inset(x_m, y_m, inset_m))
+    }
     #[inline]
     fn in_band(&self, s: &VehicleState) -> bool {
         self.world.in_band(self.params, s)
