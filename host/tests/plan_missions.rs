@@ -209,6 +209,28 @@ fn wide_coverage_plans_come_within_the_tour_target() {
     }
 }
 
+/// An operator's day past the single DFA with a keep-out and a recovery point:
+/// twenty-four stations in any order, never through the anchorage, back to the boat,
+/// with a 3 m navigation uncertainty. Every seed plans, re-verified, within the tour
+/// target.
+#[test]
+fn a_shelf_sampling_day_plans_with_its_keep_out_and_recovery() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/test-worlds/shelf-sampling-24.toml"
+    );
+    let m = auvplan::plan::load_mission(path).unwrap();
+    for seed in 1..=3 {
+        solve_and_verify(&m, seed);
+        let t = build_tables(&m, Some(seed)).unwrap();
+        let run = plan_tables(&t.bytes, Some(seed), 60.0).unwrap();
+        let d = decode_tables(&t.bytes).unwrap();
+        let v = auvplan::plan::plan_json("shelf-sampling-24.toml", None, &d, &run, 0.0);
+        let ratio = v["cost"]["length_over_tour"].as_f64().unwrap();
+        assert!((0.97..1.15).contains(&ratio), "seed {seed}: {ratio}");
+    }
+}
+
 /// An operator's mission past the single DFA: eighteen stations and a cable kept out
 /// that splits the shelf but for its west end. Ignored: seed 2's roadmap traps the
 /// composite's lead north of the cable and the tree fills up (issue 19, open); seeds
