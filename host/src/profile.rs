@@ -1,7 +1,7 @@
 //! Capacity profiles on the host: the `--profile NAME` argument, and the fit of a tables
 //! file to a profile, checked before anything is uploaded.
 
-use auvplan_core::capacity::{Capacity, Exceeded, LARGE, Profile};
+use auvplan_core::capacity::{Capacity, Exceeded, LARGE, MEDIUM, Profile, SMALL};
 use auvplan_core::dfa::{ComponentStorage, Components, Dfa};
 use auvplan_core::tables::MissionTables;
 
@@ -47,10 +47,18 @@ pub fn check_fit(what: &str, bytes: &[u8], profile: &Profile) -> Result<(), Plan
         return Ok(());
     }
     let m = MissionTables::decode(bytes).map_err(|e| PlanError::input(format!("{what}: {e}")))?;
-    let over: Vec<Exceeded> = profile.exceeded(needs(&m, bytes.len())).collect();
+    let need = needs(&m, bytes.len());
+    let over: Vec<Exceeded> = profile.exceeded(need.clone()).collect();
     if over.is_empty() {
         return Ok(());
     }
+    // The smallest larger profile that holds it (`large` is the host's, and holds all).
+    let larger = [&SMALL, &MEDIUM, &LARGE]
+        .into_iter()
+        .skip_while(|p| **p != *profile)
+        .skip(1)
+        .find(|p| **p == LARGE || p.exceeded(need.clone()).next().is_none())
+        .unwrap_or(&LARGE);
     let mut msg = format!(
         "{what}: the tables do not fit the {} profile ({} of its capacities exceeded):",
         profile.name,
@@ -64,6 +72,9 @@ pub fn check_fit(what: &str, bytes: &[u8], profile: &Profile) -> Result<(), Plan
             e.limit
         ));
     }
-    msg.push_str("\n(a larger profile: --profile medium or large; `auvplan inspect FILE --profile NAME` shows the use)");
+    msg.push_str(&format!(
+        "\n(the smallest larger profile that holds it: --profile {}; `auvplan inspect FILE --profile NAME` shows the use)",
+        larger.name
+    ));
     Err(PlanError::input(msg))
 }
