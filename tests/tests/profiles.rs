@@ -59,6 +59,8 @@ fn compile_refuses_what_does_not_fit_and_names_each_capacity() {
         "the tables do not fit the small profile",
         "dfa_states         the mission needs      1024, the profile holds        64",
         "abstract_states    the mission needs    656384, the profile holds     20480",
+        // Coverage-10 fits medium: the hint names it, not a profile it was already on.
+        "the smallest larger profile that holds it: --profile medium",
     ] {
         assert!(err.contains(line), "missing {line:?} in:\n{err}");
     }
