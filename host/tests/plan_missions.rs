@@ -232,11 +232,11 @@ fn a_shelf_sampling_day_plans_with_its_keep_out_and_recovery() {
 }
 
 /// An operator's mission past the single DFA: eighteen stations and a cable kept out
-/// that splits the shelf but for its west end. Ignored: seed 2's roadmap traps the
-/// composite's lead north of the cable and the tree fills up (issue 19, open); seeds
-/// 1 and 3-10 plan. `cargo test -p auvplan --test plan_missions -- --ignored` shows it.
+/// that splits the shelf but for its west end. Seed 2's roadmap has a region whose
+/// cell reaches across the cable into st2, which made the tour guide's sum of legs
+/// drop toward st2 and rise by the detour after it: the tree filled up north of the
+/// cable. The guide's chain distances (`tour_guide.rs`) plan every seed.
 #[test]
-#[ignore = "issue 19: the composite's lead is trapped on seed 2's roadmap"]
 fn a_cable_shelf_survey_plans_under_every_seed() {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -16,16 +16,17 @@ use crate::dfa::Label;
 
 use super::abstraction::{Heap, NOT_QUEUED};
 
-/// Storage for [`AreaDistances::build`], handed in by the caller.
+/// Storage for [`AreaDistances::build`], handed in by the caller: the distances for
+/// the life `'s` of the result, the Dijkstra scratch only for the build (`'q`).
 #[derive(Debug)]
-pub struct AreaDistanceStorage<'s> {
+pub struct AreaDistanceStorage<'s, 'q> {
     /// `dist(i, r)` at `i * regions + r`: areas x regions.
     pub dist_m: &'s mut [f32],
     /// Area to area, `i * areas + j`: areas x areas.
     pub between_m: &'s mut [f32],
     /// Dijkstra's heap positions and heap: regions each.
-    pub pos: &'s mut [u32],
-    pub heap: &'s mut [u32],
+    pub pos: &'q mut [u32],
+    pub heap: &'q mut [u32],
 }
 
 /// Region-to-area distances over a decomposition.
@@ -43,7 +44,7 @@ impl<'s> AreaDistances<'s> {
     pub fn build(
         dec: &Decomposition<'_>,
         areas: usize,
-        st: AreaDistanceStorage<'s>,
+        st: AreaDistanceStorage<'s, '_>,
     ) -> Result<Self, Capacity> {
         let regions = dec.num_regions();
         if areas > MAX_AREAS {
@@ -112,7 +113,7 @@ impl<'s> AreaDistances<'s> {
     pub fn resume(
         dec: &Decomposition<'_>,
         areas: usize,
-        st: AreaDistanceStorage<'s>,
+        st: AreaDistanceStorage<'s, '_>,
     ) -> Result<Self, Capacity> {
         let regions = dec.num_regions();
         if areas > MAX_AREAS {

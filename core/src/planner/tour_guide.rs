@@ -10,6 +10,18 @@
 //! the start; a small ordered piece is not) weighs its DFA distance in mean roadmap
 //! edges; h is the larger of the two bounds. A dead part makes h infinite.
 //!
+//! While the open visits are the planned order's tail from its `k`-th visit on (the
+//! tree follows the order), the tour is `chain(k, r)`: the least roadmap way from
+//! `r` through a region of each of those visits in turn, then to the recovery: one
+//! Dijkstra per visit of the order, backwards, each seeded at its area's regions with
+//! the next one's values. Summing area-to-area legs instead (each the least over all
+//! of both areas' regions) assumes every visit is made in the region that suits the
+//! next leg best; where that region is far from where the tree gets into the area (a
+//! region of the roadmap that reaches across a keep-out strip), h drops toward
+//! visits that cannot lead on and rises by the detour once they are made, a trap for
+//! the class selection. The chain is what the tree sees after each visit too. Other
+//! open sets (a visit made out of the order) tour by the legs.
+//!
 //! The guide borrows the abstraction's buffers (see [`guide_sizes`]): `h` holds the
 //! distances, `heap` the Dijkstra queue, `pred` each part state's DFA distance.
 
@@ -55,6 +67,10 @@ pub struct TourGuide<'s> {
     /// The visits in the order the search follows: a short open tour over the
     /// roadmap distances from the start ([`plan_order`]).
     order: Vec<u8, MAX_AREAS>,
+    /// `chain(k, r)` at `k * regions + r`, `k` an index into `order` (see the module
+    /// docs).
+    chain_m: &'s [f32],
+    regions: usize,
 }
 
 /// How long each borrowed buffer must be: (`h` f32s, `heap` u32s, `pred` u16s).
@@ -64,7 +80,7 @@ pub fn guide_sizes(comp: &Composite<'_>, regions: usize) -> (usize, usize, usize
         .filter_map(|i| comp.part(i))
         .map(|(_, d)| d.num_states())
         .sum();
-    (n * regions + n * n + regions, 2 * regions, states)
+    (2 * n * regions + n * n + regions, 2 * regions, states)
 }
 
 impl<'s> TourGuide<'s> {
@@ -154,8 +170,11 @@ impl<'s> TourGuide<'s> {
         let (dist_m, rest) = h
             .split_at_mut_checked(n * regions)
             .ok_or(Capacity::AbstractStates)?;
-        let (between_m, goal_m) = rest
+        let (between_m, rest) = rest
             .split_at_mut_checked(n * n)
+            .ok_or(Capacity::AbstractStates)?;
+        let (goal_m, chain_m) = rest
+            .split_at_mut_checked(regions)
             .ok_or(Capacity::AbstractStates)?;
 
         let goal_m: &'s [f32] = match goal_region {
@@ -231,15 +250,36 @@ impl<'s> TourGuide<'s> {
         let st = AreaDistanceStorage {
             dist_m,
             between_m,
-            pos,
-            heap,
+            pos: &mut *pos,
+            heap: &mut *heap,
         };
         let dist = if resumed {
             AreaDistances::resume(dec, n, st)?
         } else {
             AreaDistances::build(dec, n, st)?
         };
-        let mut g = TourGuide {
+        let visits = {
+            let mut g = TourGuide {
+                dist,
+                parts,
+                part_dist,
+                goal_m,
+                area_goal_m,
+                ell,
+                tasks,
+                order: Vec::new(),
+                chain_m: &[],
+                regions,
+            };
+            let visits = g.open(comp.initial()).map_or(0, |o| o.0);
+            g.order = plan_order(&g.dist, start, visits, &g.area_goal_m, g.goal_m.is_empty());
+            if !resumed {
+                g.fill_chain(dec, chain_m, heap, pos);
+            }
+            (g.dist, g.parts, g.order)
+        };
+        let (dist, parts, order) = visits;
+        Ok(TourGuide {
             dist,
             parts,
             part_dist,
@@ -247,11 +287,71 @@ impl<'s> TourGuide<'s> {
             area_goal_m,
             ell,
             tasks,
-            order: Vec::new(),
-        };
-        let visits = g.open(comp.initial()).map_or(0, |o| o.0);
-        g.order = plan_order(&g.dist, start, visits, &g.area_goal_m, g.goal_m.is_empty());
-        Ok(g)
+            order,
+            chain_m,
+            regions,
+        })
+    }
+
+    /// Runs the chain's searches (see the module docs) into `chain_m`, one row of
+    /// regions per visit of the order, from the last back: row `k` from the regions
+    /// reaching `order[k]`, each seeded with row `k + 1` there (after the last, the
+    /// way to the recovery, or 0 without one).
+    fn fill_chain(
+        &self,
+        dec: &Decomposition<'_>,
+        chain_m: &mut [f32],
+        heap: &mut [u32],
+        pos: &mut [u32],
+    ) {
+        let regions = self.regions;
+        chain_m.fill(f32::INFINITY);
+        for (k, &a) in self.order.iter().enumerate().rev() {
+            let a = usize::from(a);
+            let Some((lo, hi)) = chain_m.split_at_mut_checked((k + 1) * regions) else {
+                continue;
+            };
+            let (Some(key), next) = (lo.get_mut(k * regions..), hi.get(..regions)) else {
+                continue;
+            };
+            pos.fill(NOT_QUEUED);
+            let mut q = Heap::new(heap, pos, key);
+            for r in 0..regions {
+                let reaches = dec.reach(r as RegionId).is_some_and(|l| l >> a & 1 == 1);
+                if !reaches {
+                    continue;
+                }
+                let on = match next {
+                    Some(row) if k + 1 < self.order.len() => {
+                        row.get(r).copied().unwrap_or(f32::INFINITY)
+                    }
+                    _ if !self.goal_m.is_empty() => {
+                        self.goal_m.get(r).copied().unwrap_or(f32::INFINITY)
+                    }
+                    _ => 0.0,
+                };
+                if on.is_finite() {
+                    q.push_or_decrease(r, on);
+                }
+            }
+            while let Some(r) = q.pop() {
+                let d = q.key_of(r);
+                for (nb, len_m) in dec.neighbors(r as RegionId) {
+                    q.push_or_decrease(usize::from(nb), d + len_m);
+                }
+            }
+        }
+    }
+
+    /// `chain(k, r)`, m (see the module docs).
+    fn chain(&self, k: usize, r: RegionId) -> f32 {
+        if usize::from(r) >= self.regions {
+            return f32::INFINITY;
+        }
+        self.chain_m
+            .get(k * self.regions + usize::from(r))
+            .copied()
+            .unwrap_or(f32::INFINITY)
     }
 
     /// The visits still open in `t` and the largest other part's bound, m; `None`
@@ -301,22 +401,35 @@ impl<'s> TourGuide<'s> {
     }
 
     /// The heuristic at `(t, r)`, m: the open visits toured in the planned order
-    /// ([`TourGuide::order`]), then to the recovery; infinite when no goal can be
-    /// reached. It guides; [`TourGuide::bound`] bounds.
+    /// ([`TourGuide::order`]), then to the recovery (the chain while they are the
+    /// order's tail, see the module docs); infinite when no goal can be reached. It
+    /// guides; [`TourGuide::bound`] bounds.
     pub fn h(&self, t: Tuple, r: RegionId) -> f32 {
         let Some((open, other, _)) = self.open(t) else {
             return f32::INFINITY;
         };
         let d = &self.dist;
+        // The order's tail from its first open visit on, all open: the chain.
+        let first = self.order.iter().position(|&a| open >> a & 1 == 1);
+        let chain = first.filter(|&k| {
+            self.order
+                .iter()
+                .enumerate()
+                .all(|(i, &a)| (open >> a & 1 == 1) == (i >= k))
+        });
         let mut at: Option<usize> = None;
         let mut tour = 0.0f32;
-        for &a in self.order.iter().filter(|&&a| open >> a & 1 == 1) {
-            let a = usize::from(a);
-            tour += match at {
-                None => d.to_area(a, r),
-                Some(p) => d.between(p, a).min(d.between(a, p)),
-            };
-            at = Some(a);
+        if let Some(k) = chain {
+            tour = self.chain(k, r);
+        } else {
+            for &a in self.order.iter().filter(|&&a| open >> a & 1 == 1) {
+                let a = usize::from(a);
+                tour += match at {
+                    None => d.to_area(a, r),
+                    Some(p) => d.between(p, a).min(d.between(a, p)),
+                };
+                at = Some(a);
+            }
         }
         // Visits the order does not hold (none, from the start's tuple) join by the
         // bound.
@@ -325,6 +438,8 @@ impl<'s> TourGuide<'s> {
             tour += d.tour_bound(r, unordered);
         }
         let tail = match at {
+            // The chain goes on to the recovery.
+            None if chain.is_some() => 0.0,
             None => self.tail(0, r),
             Some(last) if !self.goal_m.is_empty() => {
                 self.area_goal_m.get(last).copied().unwrap_or(f32::INFINITY)
@@ -648,8 +763,9 @@ pub(crate) mod tests {
         assert_eq!(g.open_areas(t0), 0b11);
         let d = g.distances();
         let both = d.to_area(0, r).min(d.to_area(1, r)) + d.between(0, 1);
-        // Two areas: the planned order goes to the nearer first, so h is the bound.
-        assert!((g.h(t0, r) - both).abs() < 1e-3, "{} vs {both}", g.h(t0, r));
+        // Two areas: the planned order goes to the nearer first; h, the way through a
+        // region of each in turn, is at least the bound (the legs' sum).
+        assert!(g.h(t0, r) >= both - 1e-3, "{} vs {both}", g.h(t0, r));
         assert!((g.bound(t0, r) - both).abs() < 1e-3);
         let first = usize::from(g.order()[0]);
         assert_eq!(g.next_area(t0, r), Some(first));
@@ -660,6 +776,51 @@ pub(crate) mod tests {
         let t2 = comp.step(t1, 0b10).unwrap();
         assert_eq!(g.h(t2, r), 0.0);
         assert_eq!(g.next_area(t2, r), None);
+    }
+
+    /// On the order's tails h is the chain: consistent along every roadmap edge, never
+    /// rising where a visit is made, and equal across the visit in the region that
+    /// leads on best (the legs' sum would drop toward a visit and rise after it).
+    #[test]
+    fn the_chain_is_consistent_across_edges_and_visits() {
+        let env = TestEnv::with_current([0.0, 0.0]);
+        let fx = Fixture::new(&env);
+        let dec = fx.dec();
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
+        let r0 = dec.region_at(5.0, 5.0).unwrap();
+        let goal = dec.region_at(90.0, 90.0);
+        let g = TourGuide::build(
+            &comp,
+            &dec,
+            r0,
+            goal,
+            TaskCosts::NONE,
+            10.0,
+            &mut h,
+            &mut heap,
+            &mut pred,
+        )
+        .unwrap();
+        let first = usize::from(g.order()[0]);
+        let t0 = comp.initial();
+        let t1 = comp.step(t0, 1u64 << first).unwrap();
+        assert_eq!(g.open_areas(t1).count_ones(), 1);
+        let mut tight = false;
+        for q in 0..dec.num_regions() as RegionId {
+            for t in [t0, t1] {
+                assert!(g.h(t, q).is_finite());
+                for (n, len_m) in dec.neighbors(q) {
+                    assert!(g.h(t, q) <= len_m + g.h(t, n) + 1e-2, "edge {q}-{n}");
+                }
+            }
+            if dec.reach(q).is_some_and(|l| l >> first & 1 == 1) {
+                assert!(g.h(t0, q) <= g.h(t1, q) + 1e-3, "visit in {q}");
+                tight |= (g.h(t0, q) - g.h(t1, q)).abs() < 1e-3;
+            }
+        }
+        assert!(tight);
     }
 
     /// A resumed guide reads what the build left, with a recovery region too: every
