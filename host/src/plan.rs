@@ -277,7 +277,7 @@ pub fn plan_tables_in(
         })
         .collect();
     let root = t.vertex(0).copied();
-    let bound = root.map(|r| planner.heuristic(r.z, r.region));
+    let bound = root.map(|r| planner.lower_bound_m(r.z, r.region));
     let (steps, segments, cost) = match planner.plan() {
         Some(p) => (p.steps.to_vec(), p.segments.to_vec(), p.cost),
         None => (Vec::new(), Vec::new(), Cost::default()),
@@ -518,7 +518,7 @@ pub fn plan_json(
             "length_m": straight,
             "duration_s": if best > 0.0 { straight / best } else { 0.0 },
             "roadmap_length_m": run.roadmap_bound_m,
-            "note": "length_m: straight line to the farthest area; roadmap_length_m: shortest roadmap tour (heuristic at the start)",
+            "note": "length_m: straight line to the farthest area; roadmap_length_m: a lower bound over the roadmap from the start (the abstraction's shortest path for a single DFA; the nearest area plus a spanning tree of the areas for a composite)",
         },
         "stats": {
             "iterations": run.stats.iterations, "vertices": run.stats.vertices,

@@ -661,6 +661,13 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         self.h(z, r)
     }
 
+    /// A lower bound on the rest at `<z, r>`, m, up to the roadmap: the heuristic over
+    /// a single DFA (the abstraction's shortest path), the tour guide's bound over a
+    /// composite (whose heuristic follows a planned order and bounds nothing).
+    pub fn lower_bound_m(&self, z: StateId, r: RegionId) -> f32 {
+        bound_of(&self.abs, &self.ctx.aut, z, r)
+    }
+
     /// The areas of `mask` that every accepting continuation from `z` still visits:
     /// [`needed_areas`] over a single DFA, the open visits over a composite.
     fn needed(&self, z: StateId, mask: Label) -> Label {
