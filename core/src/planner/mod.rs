@@ -1349,26 +1349,42 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             .get(i..=j)
             .map_or(0, |s| s.iter().map(|s| s.steps as u32).sum());
         let max_steps = max_steps.min(u16::MAX as u32) as u16;
-        // Under energy the shortcut's speed is drawn like an extension's; under time
-        // it is `max_speed` (no draw: the random stream, so the plan, as before).
-        let speed = if self.ctx.by_energy() {
-            self.extension_speed()
-        } else {
-            self.ctx.fast_speed()
-        };
+        let speed = self.improvement_speed();
         let sim = Counting {
             sim: &self.ctx,
             steps: core::cell::Cell::new(0),
         };
         let tried = self.plan.try_shortcut(&sim, i, j, max_steps, speed);
         self.steps = self.steps.saturating_add(sim.steps.get());
+        self.attempted(tried);
+    }
+
+    /// An improvement attempt's speed: under energy drawn like an extension's; under
+    /// time `max_speed` (no draw: the random stream, so the plan, as before).
+    fn improvement_speed(&mut self) -> f32 {
+        if self.ctx.by_energy() {
+            self.extension_speed()
+        } else {
+            self.ctx.fast_speed()
+        }
+    }
+
+    /// Counts an improvement attempt's outcome (a failed simulation ends the planner
+    /// with its status); whether it was kept.
+    fn attempted(&mut self, tried: Result<bool, SimError>) -> bool {
         match tried {
-            Ok(true) => self.stats.improvements += 1,
-            Ok(false) => {}
+            Ok(kept) => {
+                self.stats.improvements += u32::from(kept);
+                kept
+            }
             Err(SimError::Capacity(c)) => {
                 self.phase = Phase::Done(PlannerStatus::CapacityExhausted(c));
+                false
             }
-            Err(e) => self.phase = Phase::Done(PlannerStatus::ExtractionFailed(e)),
+            Err(e) => {
+                self.phase = Phase::Done(PlannerStatus::ExtractionFailed(e));
+                false
+            }
         }
     }
 
@@ -1423,11 +1439,7 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
             self.sweep.done = true;
             return false;
         };
-        let speed = if self.ctx.by_energy() {
-            self.extension_speed()
-        } else {
-            self.ctx.fast_speed()
-        };
+        let speed = self.improvement_speed();
         let sim = Counting {
             sim: &self.ctx,
             steps: core::cell::Cell::new(0),
@@ -1442,17 +1454,9 @@ impl<'a, 's, E: Env + ?Sized> Planner<'a, 's, E> {
         );
         self.steps = self.steps.saturating_add(sim.steps.get());
         self.stats.visit_moves += 1;
-        match tried {
-            Ok(true) => {
-                self.stats.improvements += 1;
-                self.stats.visit_moves_kept += 1;
-                self.sweep.idle = 0;
-            }
-            Ok(false) => {}
-            Err(SimError::Capacity(c)) => {
-                self.phase = Phase::Done(PlannerStatus::CapacityExhausted(c));
-            }
-            Err(e) => self.phase = Phase::Done(PlannerStatus::ExtractionFailed(e)),
+        if self.attempted(tried) {
+            self.stats.visit_moves_kept += 1;
+            self.sweep.idle = 0;
         }
         true
     }

@@ -864,39 +864,58 @@ pub(crate) mod tests {
         assert_eq!(read(&g), built);
     }
 
+    /// `F a & F b` planned as a composite over `env` (`p` its vehicle) with `seed`,
+    /// solved and verified: the plan's steps and cost, the planner's counters and the
+    /// tuples interned.
+    pub(crate) fn fly_composite<E: crate::planner::Env>(
+        env: &E,
+        p: &crate::vehicle::VehicleParams,
+        seed: u64,
+    ) -> (
+        Vec<crate::planner::PlanStep>,
+        crate::planner::Cost,
+        crate::planner::Stats,
+        usize,
+    ) {
+        let fx = Fixture::new(&TestEnv::with_current([0.05, 0.0]));
+        let dec = fx.dec();
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        let (mut tuples, mut index, mut len) = (vec![0u64; 256], vec![0u16; 512], 0u32);
+        let interner = Interner::new(InternerStorage {
+            tuples: &mut tuples,
+            index: &mut index,
+            len: &mut len,
+        })
+        .unwrap();
+        let aut = Automaton::Composite(&comp, interner);
+        let settings = PlannerSettings {
+            seed,
+            max_iterations: 20_000,
+            ..Default::default()
+        };
+        let mut st = owned(4096, 20_000, 4000, 4000, 1000);
+        let mut pl = Planner::new(env, aut, &dec, p, &settings, st.storage()).unwrap();
+        assert_eq!(pl.run(), PlannerStatus::Solved, "seed {seed}");
+        let plan = pl.plan().unwrap();
+        verify(env, aut, p, &p.start, plan.steps, 3.0).unwrap();
+        (plan.steps.to_vec(), plan.cost, pl.stats(), interner.len())
+    }
+
     #[test]
     fn the_planner_flies_a_composite_and_the_single_dfa_accepts_the_plan() {
         let env = TestEnv::with_current([0.05, 0.0]);
         let fx = Fixture::new(&env);
-        let (dec, single) = (fx.dec(), fx.dfa());
-        let bytes = visits();
-        let comp = Composite::decode(&bytes).unwrap();
+        let single = fx.dfa();
         for seed in 1..=5 {
-            let (mut tuples, mut index, mut len) = (vec![0u64; 256], vec![0u16; 512], 0u32);
-            let interner = Interner::new(InternerStorage {
-                tuples: &mut tuples,
-                index: &mut index,
-                len: &mut len,
-            })
-            .unwrap();
-            let aut = Automaton::Composite(&comp, interner);
-            let settings = PlannerSettings {
-                seed,
-                max_iterations: 20_000,
-                ..Default::default()
-            };
-            let mut st = owned(4096, 20_000, 4000, 4000, 1000);
-            let mut p = Planner::new(&env, aut, &dec, &env.p, &settings, st.storage()).unwrap();
-            assert_eq!(p.run(), PlannerStatus::Solved, "seed {seed}");
-            let steps = p.plan().unwrap().steps.to_vec();
-            verify(&env, aut, &env.p, &env.p.start, &steps, 3.0).unwrap();
+            let (steps, _, _, tuples) = fly_composite(&env, &env.p, seed);
             // The monolithic DFA, stepped on the plan's labels alone, accepts it.
             let mut z = single.initial();
             for s in &steps {
                 z = single.step(z, s.label).unwrap();
             }
             assert!(single.is_accepting(z), "seed {seed}");
-            assert!(interner.len() >= 3, "initial, one area, both");
+            assert!(tuples >= 3, "initial, one area, both");
         }
     }
 

@@ -195,8 +195,8 @@ pub fn plan_move<E: Env + ?Sized>(
     let (m, cum_m, join) = if tail_m > e_b {
         (tail_m, tail_cum, true)
     } else if b + 1 == n && e_b == seq.last {
-        let cum_last = cum_s + path_m(steps, s as usize, seq.last as usize);
-        (seq.last, cum_last, false)
+        // The tail is empty: its middle is the last step, with the whole length.
+        (seq.last, tail_cum, false)
     } else {
         return None;
     };
@@ -333,19 +333,6 @@ fn xy_dist(a: [f32; 2], b: [f32; 2]) -> f32 {
     crate::math::sqrtf(dx * dx + dy * dy)
 }
 
-/// The path length from step `from` to step `to`, m.
-fn path_m(steps: &[PlanStep], from: usize, to: usize) -> f32 {
-    steps
-        .get(from..=to)
-        .unwrap_or(&[])
-        .windows(2)
-        .map(|w| match w {
-            [p, q] => xy_dist(xy(p), xy(q)),
-            _ => 0.0,
-        })
-        .sum()
-}
-
 #[cfg(test)]
 mod tests {
     extern crate std;
@@ -356,11 +343,9 @@ mod tests {
         xy_dist(a, q) + xy_dist(q, b)
     }
 
-    use crate::automaton::{Automaton, Interner, InternerStorage};
     use crate::composite::Composite;
-    use crate::planner::tests::{Fixture, TestEnv, owned};
-    use crate::planner::tour_guide::tests::visits;
-    use crate::planner::{Planner, PlannerSettings, PlannerStatus, verify};
+    use crate::planner::tests::TestEnv;
+    use crate::planner::tour_guide::tests::{fly_composite, visits};
     use crate::vehicle::{Helm, VehicleState};
 
     /// The test world without area boxes: no touch points, so no visit moves.
@@ -396,41 +381,22 @@ mod tests {
         }
     }
 
-    /// `(length, visit moves tried, kept)` of the composite plan of `seed`, verified.
+    /// `(length, visit moves tried, kept)` of the composite plan of `seed`, verified
+    /// and accepted tuple by tuple.
     fn plan_length<E: Env>(
         env: &E,
         p: &crate::vehicle::VehicleParams,
         seed: u64,
     ) -> (f32, u32, u32) {
-        let fx = Fixture::new(&TestEnv::with_current([0.05, 0.0]));
-        let dec = fx.dec();
+        let (steps, cost, st, _) = fly_composite(env, p, seed);
         let bytes = visits();
         let comp = Composite::decode(&bytes).unwrap();
-        let (mut tuples, mut index, mut len) = (std::vec![0u64; 256], std::vec![0u16; 512], 0u32);
-        let interner = Interner::new(InternerStorage {
-            tuples: &mut tuples,
-            index: &mut index,
-            len: &mut len,
-        })
-        .unwrap();
-        let aut = Automaton::Composite(&comp, interner);
-        let settings = PlannerSettings {
-            seed,
-            max_iterations: 20_000,
-            ..Default::default()
-        };
-        let mut st = owned(4096, 20_000, 4000, 4000, 1000);
-        let mut pl = Planner::new(env, aut, &dec, p, &settings, st.storage()).unwrap();
-        assert_eq!(pl.run(), PlannerStatus::Solved, "seed {seed}");
-        let plan = pl.plan().unwrap();
-        verify(env, aut, p, &p.start, plan.steps, 3.0).unwrap();
         let mut t = comp.initial();
-        for s in plan.steps {
+        for s in &steps {
             t = comp.step(t, s.label).unwrap();
         }
         assert!(comp.is_accepting(t), "seed {seed}");
-        let st = pl.stats();
-        (plan.cost.length_m, st.visit_moves, st.visit_moves_kept)
+        (cost.length_m, st.visit_moves, st.visit_moves_kept)
     }
 
     /// Over the two areas either side of the wall, the moves are tried, some kept,
