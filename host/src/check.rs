@@ -70,6 +70,7 @@ pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
             });
         }
     };
+    let roadmap = roadmap_line(&pipeline);
     let Some(mission) = pipeline.into_checked() else {
         // A loaded pipeline always has its file.
         return Err(MissionError::Invalid {
@@ -77,12 +78,48 @@ pub fn check_mission(path: &Path) -> Result<CheckOutcome, MissionError> {
             problems: Vec::new(),
         });
     };
-    let summary = summarise(&mission, &spec);
+    let mut summary = summarise(&mission, &spec);
+    summary.push_str(&roadmap);
     Ok(CheckOutcome {
         mission,
         spec,
         summary,
     })
+}
+
+/// The roadmap's lines: its size, and the areas it does not reach from the start
+/// (none with a vehicle and world; the tables' error when they do not build).
+fn roadmap_line(p: &Pipeline) -> String {
+    let m = p.mission();
+    if m.world.is_none() || m.vehicle.is_none() {
+        return String::new();
+    }
+    let built = match p.tables() {
+        Ok(b) => b,
+        Err(e) => return format!("roadmap    not built: {}\n", e.message),
+    };
+    let d = &built.decomposition;
+    let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
+    let unreached: Vec<String> = names
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i < 64 && built.unreached.any() & (1u64 << i) != 0)
+        .map(|(_, n)| format!("`{n}`"))
+        .collect();
+    let mut s = format!(
+        "roadmap    {} regions, {} edges, from the start: {}\n",
+        d.num_regions(),
+        d.edges().count(),
+        if unreached.is_empty() {
+            "every area in reach (the keep-outs aside)".to_string()
+        } else {
+            format!("no point of {} in reach", unreached.join(", "))
+        }
+    );
+    if let Some(w) = p.roadmap_warning() {
+        s.push_str(&format!("warning    {w}\n"));
+    }
+    s
 }
 
 fn num(v: f64) -> String {

@@ -11,7 +11,7 @@ use auvplan_core::error::Section;
 use auvplan_core::planner::PlannerSettings;
 use auvplan_core::tables;
 
-use crate::decompose::{Decomp, Free, grid, prm};
+use crate::decompose::{Decomp, Free, Unreached, grid, prm, unreached_areas};
 use crate::error::PlanError;
 use crate::ltl::{self, AlphabetDfa, DenseDfa, Formula, LtlError};
 use crate::mission::{CheckedMission, MissionError, MissionFile, WorldModel, load_valid_mission};
@@ -28,6 +28,8 @@ pub struct BuiltTables {
     /// DFA, world, decomposition and emitting, together.
     pub build_s: f64,
     pub decomposition: Decomp,
+    /// The areas the roadmap does not reach from the start.
+    pub unreached: Unreached,
 }
 
 /// The spec compiled over the world's alphabet, with what the vehicle section takes
@@ -379,6 +381,99 @@ impl Pipeline {
         Ok(report.satisfiable)
     }
 
+    /// Whether some accepted trace never enters the areas of `mask` (over the world's
+    /// alphabet; a composite part by part).
+    pub fn satisfiable_avoiding(&self, mask: u64) -> Result<bool, PlanError> {
+        Ok(match &self.spec()?.automaton {
+            SpecAutomaton::Single { dfa, .. } => accepts_avoiding(
+                dfa.num_states(),
+                dfa.initial(),
+                dfa.letters(),
+                |z, l| dfa.step(z, l),
+                |z| dfa.is_accepting(z),
+                mask,
+            ),
+            SpecAutomaton::Composite { section, .. } => {
+                auvplan_core::composite::Composite::decode(section).is_ok_and(|c| {
+                    (0..c.num_parts()).all(|i| {
+                        c.part(i).is_some_and(|(_, d)| {
+                            let letters: Vec<u64> =
+                                (0..d.num_letters()).filter_map(|k| d.letter(k)).collect();
+                            accepts_avoiding(
+                                d.num_states(),
+                                u32::from(d.initial()),
+                                &letters,
+                                |z, l| {
+                                    u16::try_from(z)
+                                        .ok()
+                                        .and_then(|z| d.step(z, l).ok())
+                                        .map(u32::from)
+                                },
+                                |z| u16::try_from(z).is_ok_and(|z| d.is_accepting(z)),
+                                mask,
+                            )
+                        })
+                    })
+                })
+            }
+        })
+    }
+
+    /// A warning when every accepted trace enters an area the roadmap does not reach
+    /// from the start: the search will fail, and its guide, blind to the wall, cannot
+    /// say why. `None` when the tables do not build (their error is said elsewhere).
+    pub fn roadmap_warning(&self) -> Option<String> {
+        let u = self.tables().ok()?.unreached;
+        if u.any() == 0 || self.satisfiable_avoiding(u.any()).ok()? {
+            return None;
+        }
+        // Name the areas needed one by one (each `F a`); a choice among them (`F a |
+        // F b`) names them all.
+        let mut needed = 0u64;
+        for i in 0..64 {
+            let bit = 1u64 << i;
+            if u.any() & bit != 0 && !self.satisfiable_avoiding(bit).ok()? {
+                needed |= bit;
+            }
+        }
+        let u = if needed == 0 {
+            u
+        } else {
+            Unreached {
+                cut_off: u.cut_off & needed,
+                no_free_point: u.no_free_point & needed,
+            }
+        };
+        let names = &self.spec().ok()?.names;
+        let list = |mask: u64| {
+            names
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i < 64 && mask & (1u64 << i) != 0)
+                .map(|(_, n)| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut why = Vec::new();
+        if u.cut_off != 0 {
+            why.push(format!(
+                "the roadmap from the start reaches no point of {} (cut off by a keep-out, \
+                 the seafloor or an obstacle; raise [planner] samples if a passage exists)",
+                list(u.cut_off)
+            ));
+        }
+        if u.no_free_point != 0 {
+            why.push(format!(
+                "{} has no point a vehicle holding its altitude band may be in",
+                list(u.no_free_point)
+            ));
+        }
+        Some(format!(
+            "the spec needs an area the vehicle cannot reach: {}; the search will fail",
+            why.join("; ")
+        ))
+    }
+
     /// Planner settings for these tables.
     pub fn settings(&self) -> Result<PlannerSettings, PlanError> {
         Ok(settings_for(
@@ -500,6 +595,7 @@ impl Pipeline {
         }
         .map_err(|e| PlanError::input(format!("decomposition: {e}")))?;
         let decomposition_s = td.elapsed().as_secs_f64();
+        let unreached = unreached_areas(&free, &dec);
 
         let mut planner_section = VecSink(Vec::new());
         settings
@@ -521,6 +617,7 @@ impl Pipeline {
             decomposition_s,
             build_s: self.world_s + spec.compile_s + t0.elapsed().as_secs_f64(),
             decomposition: dec,
+            unreached,
         })
     }
 }
@@ -547,4 +644,34 @@ pub fn located_spec_error(file: &MissionFile, e: &LtlError) -> MissionError {
         path: file.path.clone(),
         problems: vec![problem],
     }
+}
+
+/// Whether an accepting state is reachable from `initial` on letters outside `mask`
+/// (`step` by letter).
+fn accepts_avoiding(
+    num_states: usize,
+    initial: u32,
+    letters: &[u64],
+    step: impl Fn(u32, u64) -> Option<u32>,
+    accepting: impl Fn(u32) -> bool,
+    mask: u64,
+) -> bool {
+    let mut seen = vec![false; num_states];
+    let mut stack = vec![initial];
+    while let Some(z) = stack.pop() {
+        match seen.get_mut(z as usize) {
+            Some(v) if !*v => *v = true,
+            _ => continue,
+        }
+        if accepting(z) {
+            return true;
+        }
+        stack.extend(
+            letters
+                .iter()
+                .filter(|&&l| l & mask == 0)
+                .filter_map(|&l| step(z, l)),
+        );
+    }
+    false
 }

@@ -786,6 +786,9 @@ pub fn plan_file_in(
     let p = Pipeline::for_command(path)?.with_seed(seed);
     let m = p.mission();
     let built = p.tables()?;
+    if let Some(w) = p.roadmap_warning() {
+        eprintln!("warning: {path}: {w}");
+    }
     let limit = time_limit_s.unwrap_or(m.planner.time_limit);
     crate::profile::check_fit(path, &built.bytes, profile)?;
     let run = plan_tables_in(&built.bytes, seed, limit, profile).map_err(in_file)?;

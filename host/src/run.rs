@@ -472,6 +472,9 @@ fn run(a: &RunArgs) -> Result<bool, PlanError> {
 
     eprintln!("compiling {path}");
     let built = pipeline.tables()?;
+    if let Some(w) = pipeline.roadmap_warning() {
+        eprintln!("warning: {path}: {w}");
+    }
     crate::profile::check_fit(&path, &built.bytes, a.profile)?;
     let auvt = write("mission.auvt", &built.bytes)?;
     let tables = MissionTables::decode(&built.bytes).map_err(|e| err2(format!("tables: {e}")))?;

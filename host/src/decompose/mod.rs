@@ -276,6 +276,72 @@ impl Free<'_> {
     }
 }
 
+/// Areas the roadmap does not reach from the start (bit `i` = area `i`), by why. The
+/// planner's guide cannot tell: a Voronoi cell of the roadmap can reach across a wall
+/// the roadmap's edges never cross, so its `reach` says the area is one region away.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Unreached {
+    /// Areas with a free point for the band, none of them on the roadmap: cut off from
+    /// the start (by a keep-out, the seafloor or an obstacle), or joined to it only
+    /// through a passage the samples missed.
+    pub cut_off: u64,
+    /// Areas with no free point for the band at all (a lattice over the footprint).
+    pub no_free_point: u64,
+}
+
+impl Unreached {
+    pub fn any(&self) -> u64 {
+        self.cut_off | self.no_free_point
+    }
+}
+
+/// Lattice points per side when looking for an area's free point.
+const AREA_PROBE_SIDE: usize = 16;
+
+/// The areas (not the roadmap's keep-outs) no region of `dec` is in: a PRM vertex's
+/// label, or a grid cell's reach (its own rectangle: a grid cell cannot straddle a
+/// wall wider than itself). The per-area samples put PRM vertices in every area with
+/// a free point, so an area without one on the roadmap has its vertices in another
+/// component.
+pub fn unreached_areas(free: &Free<'_>, dec: &Decomp) -> Unreached {
+    let on_roadmap = match dec.kind {
+        DecompositionKind::Prm => dec.labels.iter().fold(0, |m, l| m | l),
+        DecompositionKind::Grid => dec.reach.iter().fold(0, |m, l| m | l),
+    };
+    let b = free.world.bounds();
+    let mut out = Unreached::default();
+    for (i, a) in free.world.areas().enumerate().take(64) {
+        let bit = 1u64 << i;
+        if on_roadmap & bit != 0 || free.params.avoid_areas & bit != 0 {
+            continue;
+        }
+        let m = free.inset_m(i);
+        let (x0, x1) = (
+            (a.min_m[0] + m).max(b.x_m[0]),
+            (a.max_m[0] - m).min(b.x_m[1]),
+        );
+        let (y0, y1) = (
+            (a.min_m[1] + m).max(b.y_m[0]),
+            (a.max_m[1] - m).min(b.y_m[1]),
+        );
+        let k = AREA_PROBE_SIDE as f32;
+        let free_point = x0 <= x1
+            && y0 <= y1
+            && (0..AREA_PROBE_SIDE * AREA_PROBE_SIDE).any(|c| {
+                let fx = ((c % AREA_PROBE_SIDE) as f32 + 0.5) / k;
+                let fy = ((c / AREA_PROBE_SIDE) as f32 + 0.5) / k;
+                let (x, y) = (x0 + (x1 - x0) * fx, y0 + (y1 - y0) * fy);
+                free.point(x, y) && free.label(x, y) & bit != 0
+            });
+        if free_point {
+            out.cut_off |= bit;
+        } else {
+            out.no_free_point |= bit;
+        }
+    }
+    out
+}
+
 /// Keeps the vertices of the component holding `root` of an undirected graph given as
 /// neighbour lists; returns the kept vertices' old indices, in order.
 pub(crate) fn component(nbrs: &[Vec<(usize, f32)>], root: usize) -> Vec<usize> {
