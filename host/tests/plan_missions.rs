@@ -247,3 +247,20 @@ fn a_cable_shelf_survey_plans_under_every_seed() {
         solve_and_verify(&m, seed);
     }
 }
+
+/// An operator's mission mixing visits with an ordered piece: fourteen receivers in
+/// any order, the calibration leg `F (cal_a & F cal_b)`, a wreck and a cable kept
+/// out. The tour guide took the ordered piece for an "other" part, weighed by its DFA
+/// distance in mean roadmap edges alone, and 6 of 10 seeds filled the tree; toured as
+/// a sequence (its visits in the planned order, cal_a before cal_b) every seed plans.
+#[test]
+fn a_receiver_download_with_an_ordered_leg_plans_under_every_seed() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/test-worlds/receiver-download-16.toml"
+    );
+    let m = auvplan::plan::load_mission(path).unwrap();
+    for seed in 1..=10 {
+        solve_and_verify(&m, seed);
+    }
+}

@@ -99,6 +99,7 @@ fn the_example_missions_reach_every_area() {
         "coverage-30.toml",
         "survey-day.toml",
         "test-worlds/shelf-sampling-24.toml",
+        "test-worlds/receiver-download-16.toml",
     ] {
         let p = Pipeline::load(&Path::new(dir).join(name)).expect("load");
         let u = p.tables().expect("tables").unreached;

@@ -46,7 +46,16 @@ struct PartInfo {
     offset: u32,
     states: u16,
     props: Label,
-    /// The area a visit part waits for, else `NO_AREA`.
+    /// A sequence part's visits: `seq_len` entries of [`TourGuide::seq`] from
+    /// `seq_start` (none for any other part).
+    seq_start: u8,
+    seq_len: u8,
+}
+
+/// One visit of a sequence part: the part's state that waits for it, and its area.
+#[derive(Debug, Clone, Copy)]
+struct SeqVisit {
+    state: u16,
     area: u8,
 }
 
@@ -71,6 +80,10 @@ pub struct TourGuide<'s> {
     /// docs).
     chain_m: &'s [f32],
     regions: usize,
+    /// The sequence parts' visits, part after part, each part's in its order.
+    seq: Vec<SeqVisit, MAX_AREAS>,
+    /// Per area, the visit its sequence part makes just before it (`NO_AREA`: none).
+    prev: [u8; MAX_AREAS],
 }
 
 /// How long each borrowed buffer must be: (`h` f32s, `heap` u32s, `pred` u16s).
@@ -208,6 +221,8 @@ impl<'s> TourGuide<'s> {
         }
 
         let mut parts: Vec<PartInfo, MAX_PARTS> = Vec::new();
+        let mut seq: Vec<SeqVisit, MAX_AREAS> = Vec::new();
+        let mut prev = [NO_AREA; MAX_AREAS];
         let mut offset = 0usize;
         for i in 0..comp.num_parts() {
             let (Some((props, dfa)), Some((shift, width))) = (comp.part(i), comp.layout(i)) else {
@@ -220,20 +235,21 @@ impl<'s> TourGuide<'s> {
                     *x = d;
                 }
             }
-            let visit = props.count_ones() == 1 && {
-                let (none, bit) = (dfa.letter_index(0), dfa.letter_index(props));
-                (0..states as u16)
-                    .filter(|&s| !dfa.is_accepting(s) && !dfa.is_dead(s))
-                    .all(|s| {
-                        let stay = none.and_then(|l| dfa.step_letter(s, l));
-                        let go = bit.and_then(|l| dfa.step_letter(s, l));
-                        stay == Some(s) && go.is_some_and(|t| dfa.is_accepting(t))
-                    })
-            };
-            let area = if visit {
-                props.trailing_zeros() as u8
-            } else {
-                NO_AREA
+            let seq_start = seq.len();
+            let seq_len = match sequence_of(dfa) {
+                Some(v) if seq_start + v.len() <= MAX_AREAS => {
+                    for &x in &v {
+                        if let Some(p) = prev.get_mut(usize::from(x.area)) {
+                            *p = seq
+                                .last()
+                                .filter(|_| seq.len() > seq_start)
+                                .map_or(NO_AREA, |l| l.area);
+                        }
+                        let _ = seq.push(x);
+                    }
+                    v.len()
+                }
+                _ => 0,
             };
             parts
                 .push(PartInfo {
@@ -242,7 +258,8 @@ impl<'s> TourGuide<'s> {
                     offset: offset as u32,
                     states: states as u16,
                     props,
-                    area,
+                    seq_start: seq_start as u8,
+                    seq_len: seq_len as u8,
                 })
                 .map_err(|_| Capacity::DfaStates)?;
             offset += states;
@@ -270,15 +287,24 @@ impl<'s> TourGuide<'s> {
                 order: Vec::new(),
                 chain_m: &[],
                 regions,
+                seq,
+                prev,
             };
-            let visits = g.open(comp.initial()).map_or(0, |o| o.0);
-            g.order = plan_order(&g.dist, start, visits, &g.area_goal_m, g.goal_m.is_empty());
+            let visits = g.open(comp.initial()).map_or(0, |o| o.open);
+            g.order = plan_order(
+                &g.dist,
+                start,
+                visits,
+                &g.prev,
+                &g.area_goal_m,
+                g.goal_m.is_empty(),
+            );
             if !resumed {
                 g.fill_chain(dec, chain_m, heap, pos);
             }
-            (g.dist, g.parts, g.order)
+            (g.dist, g.parts, g.order, g.seq)
         };
-        let (dist, parts, order) = visits;
+        let (dist, parts, order, seq) = visits;
         Ok(TourGuide {
             dist,
             parts,
@@ -290,6 +316,8 @@ impl<'s> TourGuide<'s> {
             order,
             chain_m,
             regions,
+            seq,
+            prev,
         })
     }
 
@@ -354,10 +382,9 @@ impl<'s> TourGuide<'s> {
             .unwrap_or(f32::INFINITY)
     }
 
-    /// The visits still open in `t` and the largest other part's bound, m; `None`
-    /// when a part is dead.
-    fn open(&self, t: Tuple) -> Option<(Label, f32, Label)> {
-        let (mut open, mut other, mut other_props) = (0u64, 0.0f32, 0u64);
+    /// What is left in `t`; `None` when a part is dead.
+    fn open(&self, t: Tuple) -> Option<Open> {
+        let mut o = Open::default();
         for p in &self.parts {
             let mask = if p.width == 0 {
                 0
@@ -375,29 +402,45 @@ impl<'s> TourGuide<'s> {
             if d == 0 {
                 continue;
             }
-            if p.area == NO_AREA {
-                other = other.max(f32::from(d) * self.ell);
-                other_props |= p.props;
-            } else {
-                open |= 1u64 << p.area;
+            let start = usize::from(p.seq_start);
+            let visits = self
+                .seq
+                .get(start..start + usize::from(p.seq_len))
+                .unwrap_or(&[]);
+            match visits.iter().position(|v| usize::from(v.state) == s) {
+                Some(k) => {
+                    for (i, v) in visits.iter().enumerate().skip(k) {
+                        let bit = 1u64.checked_shl(u32::from(v.area)).unwrap_or(0);
+                        o.open |= bit;
+                        if i == k {
+                            o.ready |= bit;
+                        }
+                    }
+                }
+                None => {
+                    o.other = o.other.max(f32::from(d) * self.ell);
+                    o.other_props |= p.props;
+                }
             }
         }
-        Some((open, other, other_props))
+        Some(o)
     }
 
     /// The areas of the visit parts (bit `i` = area `i`): the ones a tour may order.
+    /// A longer sequence's visits are left out: a move on them could break its order.
     pub fn visit_areas(&self) -> Label {
         self.parts
             .iter()
-            .filter(|p| p.area != NO_AREA)
-            .fold(0, |m, p| {
-                m | 1u64.checked_shl(u32::from(p.area)).unwrap_or(0)
+            .filter(|p| p.seq_len == 1)
+            .filter_map(|p| self.seq.get(usize::from(p.seq_start)))
+            .fold(0, |m, v| {
+                m | 1u64.checked_shl(u32::from(v.area)).unwrap_or(0)
             })
     }
 
     /// The visits open in `t` (bit `i` = area `i`).
     pub fn open_areas(&self, t: Tuple) -> Label {
-        self.open(t).map_or(0, |o| o.0)
+        self.open(t).map_or(0, |o| o.open)
     }
 
     /// The heuristic at `(t, r)`, m: the open visits toured in the planned order
@@ -405,7 +448,7 @@ impl<'s> TourGuide<'s> {
     /// order's tail, see the module docs); infinite when no goal can be reached. It
     /// guides; [`TourGuide::bound`] bounds.
     pub fn h(&self, t: Tuple, r: RegionId) -> f32 {
-        let Some((open, other, _)) = self.open(t) else {
+        let Some(Open { open, other, .. }) = self.open(t) else {
             return f32::INFINITY;
         };
         let d = &self.dist;
@@ -453,7 +496,7 @@ impl<'s> TourGuide<'s> {
     /// the nearest open visit plus a spanning tree of them, the way on to the
     /// recovery, the tasks; the planner's endurance, energy and deadline cuts use it.
     pub fn bound(&self, t: Tuple, r: RegionId) -> f32 {
-        let Some((open, other, _)) = self.open(t) else {
+        let Some(Open { open, other, .. }) = self.open(t) else {
             return f32::INFINITY;
         };
         let tail = self.tail(open, r);
@@ -492,13 +535,19 @@ impl<'s> TourGuide<'s> {
     /// of the others, then to the recovery); failing those, the nearest area an
     /// unfinished other part names. `None` when nothing is left to visit.
     pub fn next_area(&self, t: Tuple, r: RegionId) -> Option<usize> {
-        let (open, _, other_props) = self.open(t)?;
+        let Open {
+            open,
+            ready,
+            other_props,
+            ..
+        } = self.open(t)?;
         let d = &self.dist;
         if let Some(&a) = self.order.iter().find(|&&a| open >> a & 1 == 1) {
             return Some(usize::from(a));
         }
         if open != 0 {
-            return bits(open)
+            // Only a visit its sequence waits for now can be made next.
+            return bits(ready)
                 .map(|j| {
                     let rest = open & !(1u64 << j);
                     let link = bits(rest)
@@ -556,6 +605,67 @@ impl<'s> TourGuide<'s> {
     }
 }
 
+/// What a tuple has left to do ([`TourGuide::open`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Open {
+    /// The sequence parts' visits still to make (a visit part's one area, a longer
+    /// sequence's rest).
+    open: Label,
+    /// Of those, the ones their parts wait for now.
+    ready: Label,
+    /// The largest other part's DFA distance, m.
+    other: f32,
+    other_props: Label,
+}
+
+/// The visits of a *sequence* part, in order: from its initial state, each live
+/// state that is not accepting waits for one area (a letter without it stays, one
+/// with it moves on), and the states so met are all of them. `F a` is the sequence
+/// `[a]`, `F (a & F b)` is `[a, b]`; a guard (`!b U a`, whose `b` kills) or a
+/// response (`G (a -> F b)`, accepting from the start) is none. `None` also when the
+/// sequence is longer than [`MAX_AREAS`].
+fn sequence_of(dfa: &crate::dfa::Dfa<'_>) -> Option<Vec<SeqVisit, MAX_AREAS>> {
+    let mut out: Vec<SeqVisit, MAX_AREAS> = Vec::new();
+    let mut s = dfa.initial();
+    let letters = dfa.num_letters();
+    while !dfa.is_accepting(s) {
+        if dfa.is_dead(s) || out.iter().any(|v| v.state == s) {
+            return None;
+        }
+        // The area: in every letter that leaves `s`, and one bit.
+        let leaving = (0..letters)
+            .filter(|&l| dfa.step_letter(s, l).is_some_and(|t| t != s))
+            .filter_map(|l| dfa.letter(l));
+        let area = leaving.fold(u64::MAX, |m, l| m & l);
+        if area.count_ones() != 1 {
+            return None;
+        }
+        // Every letter with it leaves, and never to a dead state.
+        let moves_on = (0..letters).all(|l| {
+            let (Some(label), Some(t)) = (dfa.letter(l), dfa.step_letter(s, l)) else {
+                return false;
+            };
+            (label & area == 0) || (t != s && !dfa.is_dead(t))
+        });
+        if !moves_on {
+            return None;
+        }
+        out.push(SeqVisit {
+            state: s,
+            area: area.trailing_zeros() as u8,
+        })
+        .ok()?;
+        s = dfa.step_letter(s, dfa.letter_index(area)?)?;
+    }
+    let live_open = (0..dfa.num_states())
+        .filter(|&z| {
+            let z = z as u16;
+            !dfa.is_accepting(z) && !dfa.is_dead(z)
+        })
+        .count();
+    (live_open == out.len()).then_some(out)
+}
+
 /// A short open tour over the visits in `visits` from region `start`, on the roadmap
 /// distances: nearest-next, then 2-opt and or-opt moves (a run of 1 to 3 visits moved,
 /// either way round) while one shortens it, at most `ORDER_PASSES` passes. It ends at
@@ -564,9 +674,24 @@ fn plan_order(
     d: &AreaDistances<'_>,
     start: RegionId,
     visits: Label,
+    prev: &[u8; MAX_AREAS],
     area_goal_m: &[f32; MAX_AREAS],
     open_end: bool,
 ) -> Vec<u8, MAX_AREAS> {
+    // Whether visit `a` may come once the visits of `placed` are made: its sequence's
+    // previous visit is made, or not to make.
+    let may_follow = |a: u8, placed: Label| {
+        let p = prev.get(usize::from(a)).copied().unwrap_or(NO_AREA);
+        p == NO_AREA || visits >> p & 1 == 0 || placed >> p & 1 == 1
+    };
+    let keeps_sequences = |o: &[u8]| {
+        let mut placed = 0u64;
+        o.iter().all(|&a| {
+            let ok = may_follow(a, placed);
+            placed |= 1u64 << a;
+            ok
+        })
+    };
     let leg = |a: u8, b: u8| {
         let (a, b) = (usize::from(a), usize::from(b));
         d.between(a, b).min(d.between(b, a))
@@ -600,10 +725,14 @@ fn plan_order(
     let mut left = visits & mask(d.areas());
     let mut at: Option<u8> = None;
     while left != 0 {
-        let next = bits(left).map(|j| j as u8).min_by(|&a, &b| {
-            let c = |x: u8| at.map_or_else(|| first(x), |p| leg(p, x));
-            c(a).total_cmp(&c(b))
-        });
+        let placed = visits & !left;
+        let next = bits(left)
+            .map(|j| j as u8)
+            .filter(|&j| may_follow(j, placed))
+            .min_by(|&a, &b| {
+                let c = |x: u8| at.map_or_else(|| first(x), |p| leg(p, x));
+                c(a).total_cmp(&c(b))
+            });
         let Some(j) = next else {
             break;
         };
@@ -626,7 +755,7 @@ fn plan_order(
                     s.reverse();
                 }
                 let l = length(&cand);
-                if l < best - 1e-3 {
+                if l < best - 1e-3 && keeps_sequences(&cand) {
                     (best, improved) = (l, true);
                     order.clone_from(&cand);
                 }
@@ -657,7 +786,7 @@ fn plan_order(
                             push_block(&mut cand, block, reversed);
                         }
                         let l = length(&cand);
-                        if l < best - 1e-3 {
+                        if l < best - 1e-3 && keeps_sequences(&cand) {
                             (best, improved) = (l, true);
                             order.clone_from(&cand);
                         }
@@ -710,7 +839,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::automaton::{Automaton, Interner, InternerStorage};
     use crate::composite::CompositeParts;
-    use crate::dfa::{DfaParts, FLAG_ACCEPTING};
+    use crate::dfa::{DfaParts, FLAG_ACCEPTING, FLAG_DEAD};
     use crate::le::{CountingSink, SliceSink};
     use crate::planner::tests::{Fixture, TestEnv, owned};
     use crate::planner::{Planner, PlannerSettings, PlannerStatus, verify};
@@ -736,6 +865,138 @@ pub(crate) mod tests {
             .emit(&mut SliceSink::new(&mut out))
             .unwrap();
         out
+    }
+
+    /// One part over `a` and `b` (letters none, a, b) with these flags, distances and
+    /// successors, as a composite section.
+    fn one_part(flags: &[u8], distance: &[u16], next: &[u16]) -> Vec<u8> {
+        let part = DfaParts {
+            initial: 0,
+            names: &NAMES,
+            letters: &[0, 1, 2],
+            flags,
+            distance,
+            next,
+        };
+        let parts = [(3u64, part)];
+        let mut count = CountingSink::default();
+        CompositeParts { parts: &parts }.emit(&mut count).unwrap();
+        let mut out = vec![0u8; count.len];
+        CompositeParts { parts: &parts }
+            .emit(&mut SliceSink::new(&mut out))
+            .unwrap();
+        out
+    }
+
+    /// `F (b & F a)`: wait for b, then for a.
+    fn b_then_a() -> Vec<u8> {
+        one_part(
+            &[0, 0, FLAG_ACCEPTING],
+            &[2, 1, 0],
+            &[0, 0, 1, 1, 2, 1, 2, 2, 2],
+        )
+    }
+
+    #[test]
+    fn sequences_are_read_off_the_parts() {
+        let seq = |bytes: &[u8]| {
+            let comp = Composite::decode(bytes).unwrap();
+            let (_, d) = comp.part(0).unwrap();
+            sequence_of(d).map(|v| v.iter().map(|x| x.area).collect::<Vec<u8>>())
+        };
+        let two = visits();
+        let comp = Composite::decode(&two).unwrap();
+        for i in 0..2 {
+            let (_, d) = comp.part(i).unwrap();
+            let v = sequence_of(d).unwrap();
+            assert_eq!(v.iter().map(|x| x.area).collect::<Vec<_>>(), [i as u8]);
+        }
+        assert_eq!(seq(&b_then_a()), Some(vec![1, 0]));
+        // `!b U a`: b kills.
+        let guard = one_part(
+            &[0, FLAG_ACCEPTING, FLAG_DEAD],
+            &[1, 0, u16::MAX],
+            &[0, 1, 2, 1, 1, 1, 2, 2, 2],
+        );
+        assert_eq!(seq(&guard), None);
+        // `G (a -> F b)`: accepting from the start, one open state off the walk.
+        let response = one_part(&[FLAG_ACCEPTING, 0], &[0, 1], &[0, 1, 0, 1, 1, 0]);
+        assert_eq!(seq(&response), None);
+        // `F a | F b` waits for either: no one area.
+        let either = one_part(&[0, FLAG_ACCEPTING], &[1, 0], &[0, 1, 1, 1, 1, 1]);
+        assert_eq!(seq(&either), None);
+    }
+
+    /// An ordered part's visits are toured in its order, whichever is nearer: h and the
+    /// lead go to b first from the start's tuple, to a once b is made, and the
+    /// planner's plan makes them in that order.
+    #[test]
+    fn an_ordered_part_is_toured_in_its_order() {
+        let env = TestEnv::with_current([0.0, 0.0]);
+        let fx = Fixture::new(&env);
+        let dec = fx.dec();
+        let bytes = b_then_a();
+        let comp = Composite::decode(&bytes).unwrap();
+        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
+        // Start in the region nearest a: the nearest-first tour would take a first.
+        let a = crate::planner::Env::area_box_m(&env, 0).unwrap();
+        let r = dec
+            .region_at(0.5 * (a[0] + a[2]), 0.5 * (a[1] + a[3]))
+            .unwrap();
+        let g = TourGuide::build(
+            &comp,
+            &dec,
+            r,
+            None,
+            TaskCosts::NONE,
+            10.0,
+            &mut h,
+            &mut heap,
+            &mut pred,
+        )
+        .unwrap();
+        let d = g.distances();
+        assert!(d.to_area(0, r) < d.to_area(1, r), "a is the nearer");
+        let t0 = comp.initial();
+        assert_eq!(g.open_areas(t0), 0b11);
+        assert_eq!(g.order(), [1, 0]);
+        assert_eq!(g.next_area(t0, r), Some(1));
+        assert!(g.h(t0, r) >= d.to_area(1, r) + d.between(1, 0) - 1e-3);
+        assert_eq!(g.visit_areas(), 0, "no moves on a longer sequence");
+        // Entering a first changes nothing; b then a finishes.
+        assert_eq!(comp.step(t0, 0b01).unwrap(), t0);
+        let t1 = comp.step(t0, 0b10).unwrap();
+        assert_eq!(g.open_areas(t1), 0b01);
+        assert_eq!(g.next_area(t1, r), Some(0));
+        assert_eq!(g.h(comp.step(t1, 0b01).unwrap(), r), 0.0);
+
+        let (mut tuples, mut index, mut len) = (vec![0u64; 256], vec![0u16; 512], 0u32);
+        let interner = Interner::new(InternerStorage {
+            tuples: &mut tuples,
+            index: &mut index,
+            len: &mut len,
+        })
+        .unwrap();
+        let aut = Automaton::Composite(&comp, interner);
+        for seed in 1..=3 {
+            let settings = PlannerSettings {
+                seed,
+                max_iterations: 20_000,
+                ..Default::default()
+            };
+            let mut st = owned(4096, 20_000, 4000, 4000, 1000);
+            let mut p = Planner::new(&env, aut, &dec, &env.p, &settings, st.storage()).unwrap();
+            assert_eq!(p.run(), PlannerStatus::Solved, "seed {seed}");
+            let steps = p.plan().unwrap().steps;
+            verify(&env, aut, &env.p, &env.p.start, steps, 3.0).unwrap();
+            let first = |bit: u64| steps.iter().position(|s| s.label & bit != 0);
+            assert!(first(0b10).unwrap() < steps.len(), "seed {seed}: b made");
+            let after_b = first(0b10).unwrap();
+            assert!(
+                steps.iter().skip(after_b).any(|s| s.label & 0b01 != 0),
+                "seed {seed}: a after b"
+            );
+        }
     }
 
     #[test]
