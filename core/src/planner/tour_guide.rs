@@ -2,13 +2,15 @@
 //! distances and a tour bound over the areas still open, in place of the paper's
 //! <DFA state, region> abstraction, which would enumerate 2^n states for n areas.
 //!
-//! A part whose propositions are one area `a` and whose open states wait for `a` (no
-//! `a`: stay; `a`: accept), as `F a` compiles, is a *visit*: while open, its area
-//! joins the tour ([`AreaDistances::tour_bound`]: nearest open area plus a minimum
-//! spanning tree over the open ones) with its task's cost, then the way from the
-//! last area to the recovery region. Any other part (`G !keepout` is accepting from
-//! the start; a small ordered piece is not) weighs its DFA distance in mean roadmap
-//! edges; h is the larger of the two bounds. A dead part makes h infinite.
+//! A part whose open states each wait for one area (without it: stay; with it: move
+//! on) is a *sequence* of visits (`sequence_of`): `F a` is `[a]`, an ordered piece
+//! `F (a & F b)` is `[a, b]`. While open, its visits still to make join the tour
+//! ([`AreaDistances::tour_bound`]: nearest open area plus a minimum spanning tree
+//! over the open ones) with their tasks' cost, then the way from the last area to the
+//! recovery region; the planned order keeps each sequence's order. Any other part
+//! (`G !keepout` is accepting from the start; a guard `!b U a` is not a sequence)
+//! weighs its DFA distance in mean roadmap edges; h is the larger of the two bounds.
+//! A dead part makes h infinite.
 //!
 //! While the open visits are the planned order's tail from its `k`-th visit on (the
 //! tree follows the order), the tour is `chain(k, r)`: the least roadmap way from
