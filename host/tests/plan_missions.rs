@@ -264,3 +264,44 @@ fn a_receiver_download_with_an_ordered_leg_plans_under_every_seed() {
         solve_and_verify(&m, seed);
     }
 }
+
+/// The same download day with tasks and a deadline: `by = 2500` s on rx10 (the far
+/// east receiver), 60 s dwells at rx3 and rx9, a survey of rx7. The composite's guide
+/// ordered its visits by length alone; on seeds 3 and 6 that order came to rx10 too
+/// late, every extension toward the rest was cut for the deadline, and the search
+/// failed. Ordered with the deadlines' path budgets, every seed plans, and its plan,
+/// accepted tuple by tuple, makes rx10 in time (the proposition holds only before
+/// `by`).
+#[test]
+fn a_download_day_with_a_deadline_plans_it_first() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/test-worlds/receiver-download-16.toml"
+    );
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace(
+            "rx10 = { min = [1718.8, 198.4, 0.0], max = [1790.9, 253.3, 180.0] }",
+            "rx10 = { min = [1718.8, 198.4, 0.0], max = [1790.9, 253.3, 180.0], by = 2500.0 }",
+        )
+        .replace(
+            "rx3 = { min = [973.2, 1568.0, 0.0], max = [1029.0, 1643.2, 180.0] }",
+            "rx3 = { min = [973.2, 1568.0, 0.0], max = [1029.0, 1643.2, 180.0], dwell = 60.0 }",
+        )
+        .replace(
+            "rx9 = { min = [1371.3, 1561.9, 0.0], max = [1460.6, 1641.5, 180.0] }",
+            "rx9 = { min = [1371.3, 1561.9, 0.0], max = [1460.6, 1641.5, 180.0], dwell = 60.0 }",
+        )
+        .replace(
+            "rx7 = { min = [448.7, 1078.4, 0.0], max = [506.4, 1131.6, 180.0] }",
+            "rx7 = { min = [448.7, 1078.4, 0.0], max = [506.4, 1131.6, 180.0], survey = { spacing = 20.0 } }",
+        );
+    assert!(text.contains("by = 2500.0") && text.matches("dwell = 60.0").count() == 2);
+    assert!(text.contains("survey = {"));
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("download-deadline.toml");
+    std::fs::write(&out, text).unwrap();
+    let m = auvplan::plan::load_mission(out.to_str().unwrap()).unwrap();
+    for seed in 1..=10 {
+        solve_and_verify(&m, seed);
+    }
+}

@@ -33,11 +33,15 @@ const SETTLED: u32 = u32::MAX - 1;
 /// What each task area's task costs, in metres of path, as a lower bound: producing a
 /// letter that holds a task area's proposition means its task completed there, so the
 /// abstraction charges the task on that edge. Areas without a task cost nothing, and a
-/// mission without tasks gets the heuristic it always had.
+/// mission without tasks gets the heuristic it always had. It also carries each
+/// deadline area's path budget (the way the vehicle can go before the area's `by`),
+/// which the composite's guide orders its visits by.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaskCosts {
     mask: Label,
     cost_m: [f32; MAX_AREAS],
+    by_mask: Label,
+    by_m: [f32; MAX_AREAS],
 }
 
 impl Default for TaskCosts {
@@ -51,7 +55,34 @@ impl TaskCosts {
     pub const NONE: TaskCosts = TaskCosts {
         mask: 0,
         cost_m: [0.0; MAX_AREAS],
+        by_mask: 0,
+        by_m: [0.0; MAX_AREAS],
     };
+
+    /// Sets area `i`'s deadline as the path the vehicle can go before it, m (a
+    /// non-finite one or an out-of-range area is ignored).
+    pub fn set_deadline(&mut self, i: usize, by_m: f32) {
+        if let Some(b) = self.by_m.get_mut(i)
+            && by_m.is_finite()
+        {
+            *b = by_m;
+            self.by_mask |= 1 << i;
+        }
+    }
+
+    /// Area `i`'s deadline as a path budget, m (`None` without one).
+    #[inline]
+    pub fn deadline_m(&self, i: usize) -> Option<f32> {
+        (i < 64 && self.by_mask >> i & 1 == 1)
+            .then(|| self.by_m.get(i).copied())
+            .flatten()
+    }
+
+    /// Whether any area has a deadline.
+    #[inline]
+    pub fn any_deadline(&self) -> bool {
+        self.by_mask != 0
+    }
 
     /// Sets area `i`'s task cost; a negative, non-finite or out-of-range one is ignored
     /// (the area then costs nothing extra, which keeps the bound a lower bound).

@@ -196,6 +196,16 @@ pub fn task_costs<E: Env + ?Sized>(env: &E, params: &VehicleParams) -> TaskCosts
         m &= m - 1;
         costs.set(i, env.dwell_s(i) * v);
     }
+    // A deadline as the path at cruise before it: the composite's guide orders the
+    // visits so that each deadline area comes within its budget (an order, not a cut).
+    let mut m = env.deadline_areas();
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        if let Some((_, by_s)) = env.area_deadline(i) {
+            costs.set_deadline(i, (by_s - params.start.t_s) * params.cruise_speed_mps);
+        }
+    }
     costs
 }
 

@@ -298,6 +298,7 @@ impl<'s> TourGuide<'s> {
                 start,
                 visits,
                 &g.prev,
+                &g.tasks,
                 &g.area_goal_m,
                 g.goal_m.is_empty(),
             );
@@ -677,6 +678,7 @@ fn plan_order(
     start: RegionId,
     visits: Label,
     prev: &[u8; MAX_AREAS],
+    tasks: &TaskCosts,
     area_goal_m: &[f32; MAX_AREAS],
     open_end: bool,
 ) -> Vec<u8, MAX_AREAS> {
@@ -722,6 +724,26 @@ fn plan_order(
                 .sum::<f32>()
             + last(t)
     };
+    // The path past each deadline area's budget along the order (arriving with the
+    // tasks before it done), weighed far above any length: a late order loses to any
+    // in time. 0 without deadlines, so the length alone decides.
+    let late = |o: &[u8]| -> f32 {
+        if !tasks.any_deadline() {
+            return 0.0;
+        }
+        let (mut at_m, mut late_m) = (0.0f32, 0.0f32);
+        let mut from: Option<u8> = None;
+        for &a in o {
+            at_m += from.map_or_else(|| first(a), |p| leg(p, a));
+            if let Some(by_m) = tasks.deadline_m(usize::from(a)) {
+                late_m += (at_m - by_m).max(0.0);
+            }
+            at_m += tasks.of_area(usize::from(a));
+            from = Some(a);
+        }
+        late_m
+    };
+    let cost = |o: &[u8]| length(o) + LATE_WEIGHT * late(o);
     // Nearest next.
     let mut order: Vec<u8, MAX_AREAS> = Vec::new();
     let mut left = visits & mask(d.areas());
@@ -745,7 +767,7 @@ fn plan_order(
         at = Some(j);
     }
     let n = order.len();
-    let mut best = length(&order);
+    let mut best = cost(&order);
     let mut cand: Vec<u8, MAX_AREAS> = Vec::new();
     for _ in 0..ORDER_PASSES {
         let mut improved = false;
@@ -756,7 +778,7 @@ fn plan_order(
                 if let Some(s) = cand.get_mut(i..=j) {
                     s.reverse();
                 }
-                let l = length(&cand);
+                let l = cost(&cand);
                 if l < best - 1e-3 && keeps_sequences(&cand) {
                     (best, improved) = (l, true);
                     order.clone_from(&cand);
@@ -787,7 +809,7 @@ fn plan_order(
                         if at == n - run {
                             push_block(&mut cand, block, reversed);
                         }
-                        let l = length(&cand);
+                        let l = cost(&cand);
                         if l < best - 1e-3 && keeps_sequences(&cand) {
                             (best, improved) = (l, true);
                             order.clone_from(&cand);
@@ -802,6 +824,10 @@ fn plan_order(
     }
     order
 }
+
+/// How much more a metre past a deadline weighs in [`plan_order`] than a metre of
+/// path.
+const LATE_WEIGHT: f32 = 1000.0;
 
 /// Most improvement passes of [`plan_order`] (each O(n^2) moves of O(n)).
 const ORDER_PASSES: usize = 16;
@@ -897,6 +923,41 @@ pub(crate) mod tests {
             &[2, 1, 0],
             &[0, 0, 1, 1, 2, 1, 2, 2, 2],
         )
+    }
+
+    /// A deadline reorders the visits: from the top right corner the nearer b first
+    /// without one; a first when its budget allows only the direct way there.
+    #[test]
+    fn a_deadline_brings_its_area_forward_in_the_order() {
+        let env = TestEnv::with_current([0.0, 0.0]);
+        let fx = Fixture::new(&env);
+        let dec = fx.dec();
+        let bytes = visits();
+        let comp = Composite::decode(&bytes).unwrap();
+        let r = dec.region_at(190.0, 90.0).unwrap();
+        let guide = |tasks: TaskCosts| {
+            let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
+            let g = TourGuide::build(
+                &comp, &dec, r, None, tasks, 10.0, &mut h, &mut heap, &mut pred,
+            )
+            .unwrap();
+            let d = g.distances();
+            (
+                Vec::from(g.order()),
+                d.to_area(0, r),
+                d.to_area(1, r) + d.between(1, 0),
+            )
+        };
+        let (order, direct_m, via_b_m) = guide(TaskCosts::NONE);
+        assert_eq!(order, [1, 0], "b is nearer");
+        assert!(direct_m + 1.0 < via_b_m, "{direct_m} {via_b_m}");
+        let mut tasks = TaskCosts::NONE;
+        tasks.set_deadline(0, direct_m + 1.0);
+        assert_eq!(guide(tasks).0, [0, 1]);
+        // A budget the way through b meets leaves the order as it was.
+        let mut tasks = TaskCosts::NONE;
+        tasks.set_deadline(0, via_b_m + 1.0);
+        assert_eq!(guide(tasks).0, [1, 0]);
     }
 
     #[test]
