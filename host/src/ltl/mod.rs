@@ -149,8 +149,8 @@ impl fmt::Display for LtlError {
                 f,
                 "{inner}: the spec is {parts} parts over disjoint propositions (the largest \
                  {largest} states), which as one DFA have up to 2^{product_bits} states, \
-                 past the vehicle's {} (MAX_DFA_STATES): plan the mission in legs of fewer \
-                 areas",
+                 past the vehicle's {} (MAX_DFA_STATES); a mission compiles it as the \
+                 composite automaton instead (`auvplan dfa --parts` prints its parts)",
                 auvplan_core::capacity::MAX_DFA_STATES
             ),
         }
