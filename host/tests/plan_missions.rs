@@ -8,6 +8,14 @@ use auvplan::plan::{build_tables, decode_tables, plan_tables};
 use auvplan_core::planner::PlannerStatus;
 use plan_common::{Spec, ompl, paper};
 
+/// The path of `missions/test-worlds/<name>`.
+fn test_world(name: &str) -> String {
+    format!(
+        "{}/../missions/test-worlds/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
 fn solve_and_verify(m: &auvplan::mission::Mission, seed: u64) -> f64 {
     let t = build_tables(m, Some(seed)).unwrap();
     let run = plan_tables(&t.bytes, Some(seed), 60.0).unwrap();
@@ -215,11 +223,8 @@ fn wide_coverage_plans_come_within_the_tour_target() {
 /// target.
 #[test]
 fn a_shelf_sampling_day_plans_with_its_keep_out_and_recovery() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/test-worlds/shelf-sampling-24.toml"
-    );
-    let m = auvplan::plan::load_mission(path).unwrap();
+    let path = test_world("shelf-sampling-24.toml");
+    let m = auvplan::plan::load_mission(&path).unwrap();
     for seed in 1..=3 {
         solve_and_verify(&m, seed);
         let t = build_tables(&m, Some(seed)).unwrap();
@@ -238,11 +243,8 @@ fn a_shelf_sampling_day_plans_with_its_keep_out_and_recovery() {
 /// cable. The guide's chain distances (`tour_guide.rs`) plan every seed.
 #[test]
 fn a_cable_shelf_survey_plans_under_every_seed() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/test-worlds/cable-shelf-18.toml"
-    );
-    let m = auvplan::plan::load_mission(path).unwrap();
+    let path = test_world("cable-shelf-18.toml");
+    let m = auvplan::plan::load_mission(&path).unwrap();
     for seed in 1..=10 {
         solve_and_verify(&m, seed);
     }
@@ -255,11 +257,8 @@ fn a_cable_shelf_survey_plans_under_every_seed() {
 /// a sequence (its visits in the planned order, cal_a before cal_b) every seed plans.
 #[test]
 fn a_receiver_download_with_an_ordered_leg_plans_under_every_seed() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/test-worlds/receiver-download-16.toml"
-    );
-    let m = auvplan::plan::load_mission(path).unwrap();
+    let path = test_world("receiver-download-16.toml");
+    let m = auvplan::plan::load_mission(&path).unwrap();
     for seed in 1..=10 {
         solve_and_verify(&m, seed);
     }
@@ -274,11 +273,8 @@ fn a_receiver_download_with_an_ordered_leg_plans_under_every_seed() {
 /// `by`).
 #[test]
 fn a_download_day_with_a_deadline_plans_it_first() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/test-worlds/receiver-download-16.toml"
-    );
-    let text = std::fs::read_to_string(path)
+    let path = test_world("receiver-download-16.toml");
+    let text = std::fs::read_to_string(&path)
         .unwrap()
         .replace(
             "rx10 = { min = [1718.8, 198.4, 0.0], max = [1790.9, 253.3, 180.0] }",

@@ -895,6 +895,34 @@ pub(crate) mod tests {
         out
     }
 
+    /// The guide's borrowed buffers, sized for the test world.
+    struct Bufs(Vec<f32>, Vec<u32>, Vec<u16>);
+
+    impl Bufs {
+        fn new() -> Self {
+            Bufs(vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16])
+        }
+
+        /// [`TourGuide::build`] (or, `resumed`, [`TourGuide::resume`]) over these
+        /// buffers, a mean edge of 10 m.
+        fn guide<'s>(
+            &'s mut self,
+            comp: &Composite<'_>,
+            dec: &Decomposition<'_>,
+            r: RegionId,
+            goal: Option<RegionId>,
+            tasks: TaskCosts,
+            resumed: bool,
+        ) -> TourGuide<'s> {
+            let Bufs(h, heap, pred) = self;
+            if resumed {
+                TourGuide::resume(comp, dec, r, goal, tasks, 10.0, h, heap, pred).unwrap()
+            } else {
+                TourGuide::build(comp, dec, r, goal, tasks, 10.0, h, heap, pred).unwrap()
+            }
+        }
+    }
+
     /// One part over `a` and `b` (letters none, a, b) with these flags, distances and
     /// successors, as a composite section.
     fn one_part(flags: &[u8], distance: &[u16], next: &[u16]) -> Vec<u8> {
@@ -936,11 +964,8 @@ pub(crate) mod tests {
         let comp = Composite::decode(&bytes).unwrap();
         let r = dec.region_at(190.0, 90.0).unwrap();
         let guide = |tasks: TaskCosts| {
-            let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
-            let g = TourGuide::build(
-                &comp, &dec, r, None, tasks, 10.0, &mut h, &mut heap, &mut pred,
-            )
-            .unwrap();
+            let mut bufs = Bufs::new();
+            let g = bufs.guide(&comp, &dec, r, None, tasks, false);
             let d = g.distances();
             (
                 Vec::from(g.order()),
@@ -1000,24 +1025,13 @@ pub(crate) mod tests {
         let dec = fx.dec();
         let bytes = b_then_a();
         let comp = Composite::decode(&bytes).unwrap();
-        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
         // Start in the region nearest a: the nearest-first tour would take a first.
         let a = crate::planner::Env::area_box_m(&env, 0).unwrap();
         let r = dec
             .region_at(0.5 * (a[0] + a[2]), 0.5 * (a[1] + a[3]))
             .unwrap();
-        let g = TourGuide::build(
-            &comp,
-            &dec,
-            r,
-            None,
-            TaskCosts::NONE,
-            10.0,
-            &mut h,
-            &mut heap,
-            &mut pred,
-        )
-        .unwrap();
+        let mut bufs = Bufs::new();
+        let g = bufs.guide(&comp, &dec, r, None, TaskCosts::NONE, false);
         let d = g.distances();
         assert!(d.to_area(0, r) < d.to_area(1, r), "a is the nearer");
         let t0 = comp.initial();
@@ -1033,25 +1047,8 @@ pub(crate) mod tests {
         assert_eq!(g.next_area(t1, r), Some(0));
         assert_eq!(g.h(comp.step(t1, 0b01).unwrap(), r), 0.0);
 
-        let (mut tuples, mut index, mut len) = (vec![0u64; 256], vec![0u16; 512], 0u32);
-        let interner = Interner::new(InternerStorage {
-            tuples: &mut tuples,
-            index: &mut index,
-            len: &mut len,
-        })
-        .unwrap();
-        let aut = Automaton::Composite(&comp, interner);
         for seed in 1..=3 {
-            let settings = PlannerSettings {
-                seed,
-                max_iterations: 20_000,
-                ..Default::default()
-            };
-            let mut st = owned(4096, 20_000, 4000, 4000, 1000);
-            let mut p = Planner::new(&env, aut, &dec, &env.p, &settings, st.storage()).unwrap();
-            assert_eq!(p.run(), PlannerStatus::Solved, "seed {seed}");
-            let steps = p.plan().unwrap().steps;
-            verify(&env, aut, &env.p, &env.p.start, steps, 3.0).unwrap();
+            let (steps, ..) = fly_composite(&env, &env.p, &bytes, seed);
             let first = |bit: u64| steps.iter().position(|s| s.label & bit != 0);
             assert!(first(0b10).unwrap() < steps.len(), "seed {seed}: b made");
             let after_b = first(0b10).unwrap();
@@ -1069,20 +1066,9 @@ pub(crate) mod tests {
         let dec = fx.dec();
         let bytes = visits();
         let comp = Composite::decode(&bytes).unwrap();
-        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
         let r = dec.region_at(5.0, 5.0).unwrap();
-        let g = TourGuide::build(
-            &comp,
-            &dec,
-            r,
-            None,
-            TaskCosts::NONE,
-            10.0,
-            &mut h,
-            &mut heap,
-            &mut pred,
-        )
-        .unwrap();
+        let mut bufs = Bufs::new();
+        let g = bufs.guide(&comp, &dec, r, None, TaskCosts::NONE, false);
         let t0 = comp.initial();
         assert_eq!(g.open_areas(t0), 0b11);
         let d = g.distances();
@@ -1112,21 +1098,10 @@ pub(crate) mod tests {
         let dec = fx.dec();
         let bytes = visits();
         let comp = Composite::decode(&bytes).unwrap();
-        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
         let r0 = dec.region_at(5.0, 5.0).unwrap();
         let goal = dec.region_at(90.0, 90.0);
-        let g = TourGuide::build(
-            &comp,
-            &dec,
-            r0,
-            goal,
-            TaskCosts::NONE,
-            10.0,
-            &mut h,
-            &mut heap,
-            &mut pred,
-        )
-        .unwrap();
+        let mut bufs = Bufs::new();
+        let g = bufs.guide(&comp, &dec, r0, goal, TaskCosts::NONE, false);
         let first = usize::from(g.order()[0]);
         let t0 = comp.initial();
         let t1 = comp.step(t0, 1u64 << first).unwrap();
@@ -1156,10 +1131,8 @@ pub(crate) mod tests {
         let dec = fx.dec();
         let bytes = visits();
         let comp = Composite::decode(&bytes).unwrap();
-        let (mut h, mut heap, mut pred) = (vec![0f32; 4096], vec![0u32; 4096], vec![0u16; 16]);
         let r = dec.region_at(5.0, 5.0).unwrap();
         let goal = dec.region_at(90.0, 90.0);
-        let args = (TaskCosts::NONE, 10.0);
         let regions = dec.num_regions() as u16;
         let t0 = comp.initial();
         let t1 = comp.step(t0, 0b01).unwrap();
@@ -1173,27 +1146,20 @@ pub(crate) mod tests {
             }
             (v, std::vec::Vec::from(g.order()))
         };
-        let built = {
-            let g = TourGuide::build(
-                &comp, &dec, r, goal, args.0, args.1, &mut h, &mut heap, &mut pred,
-            )
-            .unwrap();
-            read(&g)
-        };
-        heap.fill(7);
-        let g = TourGuide::resume(
-            &comp, &dec, r, goal, args.0, args.1, &mut h, &mut heap, &mut pred,
-        )
-        .unwrap();
+        let mut bufs = Bufs::new();
+        let built = read(&bufs.guide(&comp, &dec, r, goal, TaskCosts::NONE, false));
+        bufs.1.fill(7);
+        let g = bufs.guide(&comp, &dec, r, goal, TaskCosts::NONE, true);
         assert_eq!(read(&g), built);
     }
 
-    /// `F a & F b` planned as a composite over `env` (`p` its vehicle) with `seed`,
+    /// The composite section `bytes` planned over `env` (`p` its vehicle) with `seed`,
     /// solved and verified: the plan's steps and cost, the planner's counters and the
     /// tuples interned.
     pub(crate) fn fly_composite<E: crate::planner::Env>(
         env: &E,
         p: &crate::vehicle::VehicleParams,
+        bytes: &[u8],
         seed: u64,
     ) -> (
         Vec<crate::planner::PlanStep>,
@@ -1203,8 +1169,7 @@ pub(crate) mod tests {
     ) {
         let fx = Fixture::new(&TestEnv::with_current([0.05, 0.0]));
         let dec = fx.dec();
-        let bytes = visits();
-        let comp = Composite::decode(&bytes).unwrap();
+        let comp = Composite::decode(bytes).unwrap();
         let (mut tuples, mut index, mut len) = (vec![0u64; 256], vec![0u16; 512], 0u32);
         let interner = Interner::new(InternerStorage {
             tuples: &mut tuples,
@@ -1231,8 +1196,9 @@ pub(crate) mod tests {
         let env = TestEnv::with_current([0.05, 0.0]);
         let fx = Fixture::new(&env);
         let single = fx.dfa();
+        let bytes = visits();
         for seed in 1..=5 {
-            let (steps, _, _, tuples) = fly_composite(&env, &env.p, seed);
+            let (steps, _, _, tuples) = fly_composite(&env, &env.p, &bytes, seed);
             // The monolithic DFA, stepped on the plan's labels alone, accepts it.
             let mut z = single.initial();
             for s in &steps {

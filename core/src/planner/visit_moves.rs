@@ -388,8 +388,8 @@ mod tests {
         p: &crate::vehicle::VehicleParams,
         seed: u64,
     ) -> (f32, u32, u32) {
-        let (steps, cost, st, _) = fly_composite(env, p, seed);
         let bytes = visits();
+        let (steps, cost, st, _) = fly_composite(env, p, &bytes, seed);
         let comp = Composite::decode(&bytes).unwrap();
         let mut t = comp.initial();
         for s in &steps {
