@@ -100,12 +100,7 @@ fn roadmap_line(p: &Pipeline) -> String {
     };
     let d = &built.decomposition;
     let names: Vec<&str> = m.areas.keys().map(String::as_str).collect();
-    let unreached: Vec<String> = names
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| *i < 64 && built.unreached.any() & (1u64 << i) != 0)
-        .map(|(_, n)| format!("`{n}`"))
-        .collect();
+    let unreached = crate::pipeline::quoted_areas(&names, built.unreached.any());
     let mut s = format!(
         "roadmap    {} regions, {} edges, from the start: {}\n",
         d.num_regions(),
@@ -113,7 +108,7 @@ fn roadmap_line(p: &Pipeline) -> String {
         if unreached.is_empty() {
             "every area in reach (the keep-outs aside)".to_string()
         } else {
-            format!("no point of {} in reach", unreached.join(", "))
+            format!("no point of {unreached} in reach")
         }
     );
     if let Some(w) = p.roadmap_warning() {

@@ -445,15 +445,7 @@ impl Pipeline {
             }
         };
         let names = &self.spec().ok()?.names;
-        let list = |mask: u64| {
-            names
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| *i < 64 && mask & (1u64 << i) != 0)
-                .map(|(_, n)| format!("`{n}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
+        let list = |mask: u64| quoted_areas(names, mask);
         let mut why = Vec::new();
         if u.cut_off != 0 {
             why.push(format!(
@@ -644,6 +636,17 @@ pub fn located_spec_error(file: &MissionFile, e: &LtlError) -> MissionError {
         path: file.path.clone(),
         problems: vec![problem],
     }
+}
+
+/// The areas of `mask` (bit `i` = `names[i]`), each in backquotes, comma-separated.
+pub fn quoted_areas<S: AsRef<str>>(names: &[S], mask: u64) -> String {
+    names
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i < 64 && mask & (1u64 << i) != 0)
+        .map(|(_, n)| format!("`{}`", n.as_ref()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Whether an accepting state is reachable from `initial` on letters outside `mask`
